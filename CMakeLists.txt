@@ -1,0 +1,51 @@
+cmake_minimum_required(VERSION 3.22)
+# C is required by FindHDF5 (platform notes); the project itself is C++20.
+project(metrack VERSION 0.1.0 LANGUAGES C CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "" FORCE)
+endif()
+
+option(METRACK_BUILD_GUI "Build metrack-studio (Qt6)" ON)
+option(METRACK_BUILD_TESTS "Build the GoogleTest suites and benchmarks" ON)
+# core and its tests alone (no io, apps or GUI): for embedding the DSP elsewhere.
+option(METRACK_CORE_ONLY "Build only core/ and its tests" OFF)
+# The frame engine's inner loops are vectorized by the compiler; tuning for the
+# build machine roughly doubles throughput. Turn off for redistributable packages.
+option(METRACK_NATIVE_ARCH "Compile for the build machine's CPU (-march=native)" ON)
+
+add_compile_options(-Wall -Wextra)
+if(METRACK_NATIVE_ARCH)
+  add_compile_options(-march=native)
+endif()
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_LESS 13)
+  # GCC 12 false positives, both fixed in GCC 13: -Wmaybe-uninitialized inside
+  # avx512fintrin.h when Eigen vectorizes for AVX-512 (GCC PR 105593), and
+  # -Wrestrict inside std::string's operator+ at -O3 (GCC PR 105329).
+  add_compile_options(-Wno-maybe-uninitialized -Wno-restrict)
+endif()
+
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(nlohmann_json 3 REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(SNDFILE REQUIRED IMPORTED_TARGET sndfile)
+pkg_check_modules(FFTW REQUIRED IMPORTED_TARGET fftw3)
+
+add_subdirectory(core)
+if(NOT METRACK_CORE_ONLY)
+  add_subdirectory(io)
+  add_subdirectory(app)
+  if(METRACK_BUILD_GUI)
+    add_subdirectory(ui)
+  endif()
+endif()
+
+if(METRACK_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()

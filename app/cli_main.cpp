@@ -1,0 +1,104 @@
+// metrack: the command line (DESIGN 6). Thin: parses arguments, calls the jobs
+// in io/jobs that the GUI uses too, prints results; any error becomes one
+// message on stderr and a non-zero exit.
+#include <atomic>
+#include <chrono>
+#include <csignal>
+#include <cstdio>
+#include <iostream>
+
+#include <CLI/CLI.hpp>
+
+#include "core/error.h"
+#include "io/jobs/evaluate.h"
+#include "io/jobs/process.h"
+#include "io/jobs/simulate.h"
+
+namespace {
+
+std::atomic<bool> g_interrupted{false};
+extern "C" void on_sigint(int) { g_interrupted = true; }
+
+// Progress on stderr about twice a second; Ctrl-C cancels cleanly.
+metrack::io::Progress stderr_progress(const std::string& what) {
+  auto last = std::make_shared<std::chrono::steady_clock::time_point>(std::chrono::steady_clock::now());
+  return [what, last](double fraction) {
+    const auto now = std::chrono::steady_clock::now();
+    if (now - *last > std::chrono::milliseconds(500) || fraction >= 1.0) {
+      *last = now;
+      std::fprintf(stderr, "%s: %3.0f%%\n", what.c_str(), 100.0 * fraction);
+    }
+    return !g_interrupted.load();
+  };
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::signal(SIGINT, on_sigint);
+  CLI::App app{"metrack: magnetoelectric distance tracking (simulate, process, evaluate)"};
+  app.require_subcommand(1);
+  app.set_version_flag("--version", "metrack 0.1.0");
+
+  metrack::io::SimulateOptions sim;
+  auto* simulate = app.add_subcommand("simulate", "Simulate a recording: DIR/rig.json, DIR/raw.wav, DIR/reference.tsv");
+  simulate->add_option("--scenario", sim.scenario, "gait, wand or static")->capture_default_str();
+  simulate->add_option("--speed", sim.speed_m_per_s, "Treadmill speed in m/s (gait)")->capture_default_str();
+  simulate->add_option("--duration", sim.duration_s, "Seconds to record")->capture_default_str();
+  simulate->add_option("--seed", sim.seed, "Recording seed: motion, subject and noise")->capture_default_str();
+  simulate->add_option("--rig-seed", sim.rig_seed, "Hardware seed: tilts, constants, responses")->capture_default_str();
+  simulate->add_option("--imperfections", sim.imperfections, "default, noise-only or none")->capture_default_str();
+  simulate->add_option("--pair", sim.wand_pair, "The pair a wand recording moves")->capture_default_str();
+  simulate->add_flag("--rig-phases", sim.rig_phases, "Write the elements' carrier_phase_deg into rig.json (as characterization measures them)");
+  simulate->add_flag("--resonator-phase", sim.resonator_phase, "Ideal sensors keep the mechanical resonator's phase");
+  simulate->add_flag("--motion-artefacts", sim.motion_artefacts, "Heel-strike artefacts on body-worn sensors");
+  simulate->add_flag("--reference-noise", sim.reference_noise, "0.3 mm noise on the optical reference");
+  simulate->add_option("--out", sim.out_dir, "Output directory")->required();
+
+  metrack::io::ProcessOptions proc;
+  auto* process = app.add_subcommand("process", "Raw audio to distances (TSV)");
+  process->add_option("--rig", proc.rig_path, "rig.json")->required();
+  process->add_option("--audio", proc.audio_path, "Raw multichannel recording")->required();
+  process->add_option("--calibration", proc.calibration_path, "Calibration JSON to apply");
+  process->add_option("--out", proc.out_path, "Distances TSV to write")->required();
+
+  metrack::io::EvaluateOptions eval;
+  auto* evaluate = app.add_subcommand("evaluate", "Distances against the optical reference: per-pair MAE, mean and max");
+  evaluate->add_option("--rig", eval.rig_path, "rig.json")->required();
+  evaluate->add_option("--distances", eval.distances_path, "Distances TSV")->required();
+  evaluate->add_option("--reference", eval.reference_path, "Reference TSV")->required();
+  evaluate->add_option("--max-distance", eval.max_distance_m, "Range in metres")->capture_default_str();
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e);
+  }
+
+  try {
+    if (*simulate) {
+      const auto r = metrack::io::run_simulate(sim, stderr_progress("simulate"));
+      std::printf("wrote %s, %s (%lld frames), %s\n", r.rig_path.c_str(), r.audio_path.c_str(),
+                  static_cast<long long>(r.frames), r.reference_path.c_str());
+    } else if (*process) {
+      const auto r = metrack::io::run_process(proc, stderr_progress("process"));
+      for (const auto& w : r.warnings) std::fprintf(stderr, "warning: %s\n", w.c_str());
+      for (const auto& p : metrack::io::describe_problems(r))
+        std::fprintf(stderr, "warning: %s\n", p.c_str());
+      if (r.cancelled) {
+        std::fprintf(stderr, "metrack: interrupted: %s holds the estimates up to %.1f s\n",
+                     proc.out_path.c_str(), r.duration_s);
+        return 130;
+      }
+      std::printf("wrote %s: %lld estimates of %zu pairs over %.1f s\n", proc.out_path.c_str(),
+                  static_cast<long long>(r.frames), r.pairs.size(), r.duration_s);
+    } else if (*evaluate) {
+      const auto r = metrack::io::run_evaluate(eval);
+      std::fputs(metrack::io::format_evaluation(r).c_str(), stdout);
+    }
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "metrack: error: %s\n", e.what());
+    return 1;
+  }
+  return 0;
+}

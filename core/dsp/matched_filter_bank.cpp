@@ -1,0 +1,152 @@
+#include "core/dsp/matched_filter_bank.h"
+
+#include <cassert>
+#include <cmath>
+#include <numeric>
+
+namespace metrack::dsp {
+
+namespace {
+// partial (R x C, column-major) = table (R x B, column-major) * x (B x C,
+// row-major) with compile-time R and C: the R*C accumulators stay in vector
+// registers (144 doubles = 18 AVX-512 registers for the 2 x 4 rig) while the
+// block streams through, which Eigen's general GEMM (packing both operands on
+// every call) does not manage for these small shapes.
+template <int R, int C>
+void block_product(const double* table, const double* x, int block, double* partial) {
+  double acc[C][R] = {};
+  for (int m = 0; m < block; ++m) {
+    const double* t = table + static_cast<std::size_t>(m) * R;
+    const double* xm = x + static_cast<std::size_t>(m) * C;
+    for (int c = 0; c < C; ++c) {
+      const double v = xm[c];
+#pragma omp simd
+      for (int r = 0; r < R; ++r) acc[c][r] += t[r] * v;
+    }
+  }
+  for (int c = 0; c < C; ++c)
+    for (int r = 0; r < R; ++r) partial[static_cast<std::size_t>(c) * R + r] = acc[c][r];
+}
+}  // namespace
+
+MatchedFilterBank::MatchedFilterBank(int window_length, int frame_size, double sample_rate_hz,
+                                     std::vector<double> carriers_hz, int element_channels,
+                                     std::vector<int> shunt_carrier)
+    : window_length_(window_length),
+      frame_size_(frame_size),
+      block_(std::gcd(window_length, frame_size)),
+      ring_blocks_(window_length / std::gcd(window_length, frame_size)),
+      sample_rate_hz_(sample_rate_hz),
+      carriers_hz_(std::move(carriers_hz)),
+      element_channels_(element_channels),
+      shunt_carrier_(std::move(shunt_carrier)) {
+  const int k = carrier_count();
+  table_.resize(2 * k, block_);
+  for (int c = 0; c < k; ++c) {
+    for (int m = 0; m < block_; ++m) {
+      const std::complex<double> e = rotation(c, m);
+      table_(2 * c, m) = e.real();
+      table_(2 * c + 1, m) = e.imag();
+    }
+  }
+  partial_.resize(2 * k, element_channels_);
+  frame_rotation_.resize(k);
+  const std::size_t ns = shunt_carrier_.size();
+  shunt_cos_.resize(static_cast<std::size_t>(block_) * ns);
+  shunt_sin_.resize(static_cast<std::size_t>(block_) * ns);
+  for (std::size_t s = 0; s < ns; ++s)
+    for (int m = 0; m < block_; ++m) {
+      shunt_cos_[s * block_ + m] = table_(2 * shunt_carrier_[s], m);
+      shunt_sin_[s * block_ + m] = table_(2 * shunt_carrier_[s] + 1, m);
+    }
+  block_step_.resize(k);
+  for (int c = 0; c < k; ++c) block_step_[c] = rotation(c, block_);
+  element_ring_.assign(static_cast<std::size_t>(ring_blocks_) * k * element_channels_, {});
+  shunt_ring_.assign(static_cast<std::size_t>(ring_blocks_) * shunt_carrier_.size(), {});
+  element_window_.assign(static_cast<std::size_t>(k) * element_channels_, {});
+  shunt_window_.assign(shunt_carrier_.size(), {});
+}
+
+// exp(-j 2 pi f n / fs) with the phase reduced exactly: f*n is formed in long
+// double (exact for integer carriers up to ~1e15 samples) before the modulo.
+std::complex<double> MatchedFilterBank::rotation(int carrier, SampleIndex n0) const {
+  const long double cycles_ld =
+      std::fmod(static_cast<long double>(carriers_hz_[carrier]) * static_cast<long double>(n0),
+                static_cast<long double>(sample_rate_hz_)) /
+      static_cast<long double>(sample_rate_hz_);
+  const double phase = -kTwoPi * static_cast<double>(cycles_ld);
+  return {std::cos(phase), std::sin(phase)};
+}
+
+void MatchedFilterBank::push_frame(const Eigen::Ref<const RowMatrix>& elements,
+                                   const Eigen::Ref<const Eigen::MatrixXd>& shunts,
+                                   SampleIndex frame_start) {
+  assert(elements.rows() == frame_size_ && elements.cols() == element_channels_);
+  assert(shunts.rows() == frame_size_ &&
+         shunts.cols() == static_cast<Eigen::Index>(shunt_carrier_.size()));
+  assert(frame_start == next_start_);
+  const int k = carrier_count();
+  const int nch = element_channels_;
+  const int n_shunts = static_cast<int>(shunt_carrier_.size());
+  // Exact phase of the frame's first sample once per frame; within the frame
+  // the few block steps add round-off of ~1e-16 only.
+  for (int c = 0; c < k; ++c) frame_rotation_[c] = rotation(c, frame_start);
+  const bool fast = 2 * k == 12 && nch == 12 && elements.innerStride() == 1 &&
+                    elements.outerStride() == 12;
+  for (int b = 0; b < frame_size_ / block_; ++b) {
+    auto* ring_e = &element_ring_[static_cast<std::size_t>(ring_head_) * k * nch];
+    auto* ring_s = &shunt_ring_[static_cast<std::size_t>(ring_head_) * n_shunts];
+    if (nch > 0) {
+      if (fast)
+        block_product<12, 12>(table_.data(),
+                              elements.data() + static_cast<std::size_t>(b) * block_ * 12,
+                              block_, partial_.data());
+      else
+        partial_.noalias() = table_ * elements.middleRows(b * block_, block_);
+      const double* part = partial_.data();  // column-major 2K x nch
+      for (int ch = 0; ch < nch; ++ch) {
+        const double* col = part + static_cast<std::size_t>(ch) * 2 * k;
+        for (int c = 0; c < k; ++c)
+          ring_e[c * nch + ch] = frame_rotation_[c] * std::complex<double>(col[2 * c], col[2 * c + 1]);
+      }
+    }
+    // Shunts, each at its own carrier: contiguous samples against a
+    // contiguous table row.
+    for (int s = 0; s < n_shunts; ++s) {
+      const double* x = shunts.col(s).data() + static_cast<std::size_t>(b) * block_;
+      const double* tc = &shunt_cos_[static_cast<std::size_t>(s) * block_];
+      const double* ts = &shunt_sin_[static_cast<std::size_t>(s) * block_];
+      double re = 0.0, im = 0.0;
+#pragma omp simd reduction(+ : re, im)
+      for (int m = 0; m < block_; ++m) {
+        re += x[m] * tc[m];
+        im += x[m] * ts[m];
+      }
+      ring_s[s] = frame_rotation_[shunt_carrier_[s]] * std::complex<double>(re, im);
+    }
+    for (int c = 0; c < k; ++c) frame_rotation_[c] *= block_step_[c];
+    ring_head_ = (ring_head_ + 1) % ring_blocks_;
+  }
+  pushed_ += frame_size_;
+  next_start_ += frame_size_;
+  if (window_full()) sum_window();
+}
+
+void MatchedFilterBank::sum_window() {
+  const int k = carrier_count();
+  const std::size_t ne = static_cast<std::size_t>(k) * element_channels_;
+  const std::size_t ns = shunt_carrier_.size();
+  const double scale = 2.0 / window_length_;
+  std::fill(element_window_.begin(), element_window_.end(), std::complex<double>{});
+  std::fill(shunt_window_.begin(), shunt_window_.end(), std::complex<double>{});
+  for (int b = 0; b < ring_blocks_; ++b) {
+    const auto* re = &element_ring_[b * ne];
+    for (std::size_t i = 0; i < ne; ++i) element_window_[i] += re[i];
+    const auto* rs = &shunt_ring_[b * ns];
+    for (std::size_t i = 0; i < ns; ++i) shunt_window_[i] += rs[i];
+  }
+  for (auto& v : element_window_) v *= scale;
+  for (auto& v : shunt_window_) v *= scale;
+}
+
+}  // namespace metrack::dsp

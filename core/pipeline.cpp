@@ -1,0 +1,411 @@
+#include "core/pipeline.h"
+
+#include <cmath>
+#include <limits>
+
+#include "core/dsp/resonator.h"
+#include "core/dsp/sensor_model.h"
+
+namespace metrack {
+
+namespace {
+// After a NaN or a clipped sample the equalizer's output is wrong for about its
+// impulse response (the cut filter's poles are ~V0 * fb wide: well under 10 ms).
+constexpr SampleIndex kEqualizerSettleSamples = 480;  // 10 ms at 48 kHz
+constexpr int kPhaseUpdateEvery = 8;
+constexpr SampleIndex kNever = std::numeric_limits<SampleIndex>::min() / 2;
+// Equalizer, transposed direct form II, across elements: the element loop is
+// the inner one so it vectorizes, and with NE known at compile time the filter
+// states stay in registers for the whole frame (the recursion over samples is
+// latency-bound; NE independent lanes hide that latency).
+// Returns the largest |input| seen (NaN if any input was NaN or Inf): the
+// check rides along in a loop that is latency-bound anyway.
+template <int NE, typename T>
+double equalize_fixed(const T* src, std::size_t stride, double scale, int frame,
+                      const double* b0, const double* b1, const double* b2, const double* a1,
+                      const double* a2, double* s1_io, double* s2_io, double* out) {
+  double s1[NE], s2[NE], c0[NE], c1[NE], c2[NE], d1[NE], d2[NE], peak[NE], bad[NE];
+  for (int e = 0; e < NE; ++e) {
+    s1[e] = s1_io[e];
+    s2[e] = s2_io[e];
+    c0[e] = b0[e] * scale;  // input scaling folded into the feed-forward part
+    c1[e] = b1[e] * scale;
+    c2[e] = b2[e] * scale;
+    d1[e] = a1[e];
+    d2[e] = a2[e];
+    peak[e] = 0.0;
+    bad[e] = 0.0;
+  }
+  for (int n = 0; n < frame; ++n) {
+    const T* x = src + static_cast<std::size_t>(n) * stride;
+    double* y = out + static_cast<std::size_t>(n) * NE;
+#pragma omp simd
+    for (int e = 0; e < NE; ++e) {
+      const double xv = static_cast<double>(x[e]);
+      const double ax = xv < 0 ? -xv : xv;
+      peak[e] = ax > peak[e] ? ax : peak[e];
+      bad[e] += xv - xv;  // 0 for finite input, NaN for NaN or Inf
+      const double yv = c0[e] * xv + s1[e];
+      s1[e] = c1[e] * xv - d1[e] * yv + s2[e];
+      s2[e] = c2[e] * xv - d2[e] * yv;
+      y[e] = yv;
+    }
+  }
+  double worst = 0.0, nonfinite = 0.0;
+  for (int e = 0; e < NE; ++e) {
+    s1_io[e] = s1[e];
+    s2_io[e] = s2[e];
+    worst = peak[e] > worst ? peak[e] : worst;
+    nonfinite += bad[e];
+  }
+  return std::isnan(nonfinite) ? std::numeric_limits<double>::quiet_NaN() : worst;
+}
+
+}  // namespace
+
+const char* to_string(PhaseSource s) {
+  switch (s) {
+    case PhaseSource::kCalibration: return "calibration";
+    case PhaseSource::kRig: return "rig";
+    case PhaseSource::kData: return "data";
+  }
+  return "?";
+}
+
+const char* to_string(InvalidReason r) {
+  switch (r) {
+    case InvalidReason::kNone: return "valid";
+    case InvalidReason::kWindowFilling: return "window filling";
+    case InvalidReason::kNonFinite: return "NaN or Inf input";
+    case InvalidReason::kClipping: return "clipping";
+    case InvalidReason::kCoilSilent: return "coil silent";
+    case InvalidReason::kNoSignal: return "no signal";
+  }
+  return "?";
+}
+
+std::optional<Eigen::Matrix3d> rig_phases(const Rig& rig, int actuator, int sensor) {
+  Eigen::Matrix3d phi;
+  const auto& node = rig.sensors.at(sensor);
+  for (int i = 0; i < 3; ++i) {
+    const auto& p = node.elements.at(i).carrier_phase_rad;
+    if (!p) return std::nullopt;
+    for (int j = 0; j < 3; ++j) phi(i, j) = p->at(rig.coil_index(actuator, j));
+  }
+  return phi;
+}
+
+FramePipeline::FramePipeline(const Rig& rig, PipelineOptions options)
+    : rig_(rig),
+      options_(std::move(options)),
+      element_count_(0),
+      coil_count_(rig.coil_count()),
+      carrier_count_(rig.coil_count()),
+      bank_([&] {
+        std::vector<double> carriers;
+        for (const auto& a : rig.actuators)
+          for (const auto& c : a.coils) carriers.push_back(c.frequency_hz);
+        int elements = 0;
+        for (const auto& s : rig.sensors) elements += static_cast<int>(s.elements.size());
+        std::vector<int> shunt_carrier(carriers.size());
+        for (std::size_t k = 0; k < carriers.size(); ++k) shunt_carrier[k] = static_cast<int>(k);
+        return dsp::MatchedFilterBank(rig.matched_filter_length, rig.frame_size,
+                                      rig.sample_rate_hz, carriers, elements, shunt_carrier);
+      }()) {
+  const int n_in = options_.input_channel_count;
+  for (const auto& a : rig_.actuators)
+    for (const auto& c : a.coils) {
+      carriers_hz_.push_back(c.frequency_hz);
+      shunt_channel_.push_back(c.current_channel);
+    }
+  for (const auto& s : rig_.sensors)
+    for (const auto& e : s.elements) {
+      element_channel_.push_back(e.input_channel);
+      const auto q = dsp::equalizer(dsp::SensorResponse::of(e, rig_.sample_rate_hz));
+      b0_.push_back(q.b0);
+      b1_.push_back(q.b1);
+      b2_.push_back(q.b2);
+      a1_.push_back(q.a1);
+      a2_.push_back(q.a2);
+    }
+  element_count_ = static_cast<int>(element_channel_.size());
+  elements_contiguous_ = true;
+  for (int e = 1; e < element_count_; ++e)
+    elements_contiguous_ &= element_channel_[e] == element_channel_[0] + e;
+  s1_.assign(element_count_, 0.0);
+  s2_.assign(element_count_, 0.0);
+  s1_saved_ = s1_;
+  s2_saved_ = s2_;
+  raw_elements_.resize(rig_.frame_size, element_count_);
+  equalized_.resize(rig_.frame_size, element_count_);
+  currents_.resize(rig_.frame_size, coil_count_);
+  last_bad_nonfinite_.assign(n_in, kNever);
+  last_bad_clip_.assign(n_in, kNever);
+
+  const int n_pairs = rig_.pair_count();
+  options_.calibration.resize(n_pairs);
+  options_.data_phases_rad.resize(n_pairs);
+  estimators_.resize(n_pairs);
+  int element_base = 0;
+  std::vector<int> sensor_base;
+  for (const auto& s : rig_.sensors) {
+    sensor_base.push_back(element_base);
+    element_base += static_cast<int>(s.elements.size());
+  }
+  for (int a = 0; a < static_cast<int>(rig_.actuators.size()); ++a) {
+    for (int s = 0; s < static_cast<int>(rig_.sensors.size()); ++s) {
+      PairSetup p;
+      p.actuator = a;
+      p.sensor = s;
+      const auto& node = rig_.sensors[s];
+      const auto& act = rig_.actuators[a];
+      for (int i = 0; i < 3; ++i) {
+        p.element_slot[i] = sensor_base[s] + i;
+        p.channels[i] = node.elements[i].input_channel;
+      }
+      for (int j = 0; j < 3; ++j) {
+        p.coil_slot[j] = rig_.coil_index(a, j);
+        p.carrier_slot[j] = rig_.coil_index(a, j);
+        p.channels[3 + j] = act.coils[j].current_channel;
+      }
+      for (int i = 0; i < 3; ++i)
+        for (int j = 0; j < 3; ++j) {
+          const auto& e = node.elements[i];
+          p.scale(i, j) = kTwoPi / (kMu0 * act.coils[j].moment_per_ampere_m2 *
+                                    e.sensitivity_v_per_t);
+          p.prior_rad(i, j) = dsp::mechanical_residual_phase_rad(
+              dsp::SensorResponse::of(e, rig_.sample_rate_hz), act.coils[j].frequency_hz);
+        }
+      const int index = static_cast<int>(pairs_.size());
+      const auto& cal = options_.calibration[index];
+      if (cal) {
+        p.source = PhaseSource::kCalibration;
+        p.phase_rad = cal->phase_rad;
+        p.weights = cal->weights;
+      } else if (auto phi = rig_phases(rig_, a, s)) {
+        p.source = PhaseSource::kRig;
+        p.phase_rad = *phi;
+      } else if (const auto& d = options_.data_phases_rad[index]) {
+        p.source = PhaseSource::kData;
+        p.phase_rad = *d;
+      } else {
+        p.source = PhaseSource::kData;
+        p.phase_rad = p.prior_rad;
+        p.learning = true;
+      }
+      p.rotation = phase_rotation(p.phase_rad);
+      pairs_.push_back(p);
+    }
+  }
+}
+
+FrameResult FramePipeline::make_result() const {
+  FrameResult r;
+  r.pairs.resize(pairs_.size());
+  r.coil_current_a.resize(coil_count_);
+  r.element_phasor_v.resize(static_cast<std::size_t>(element_count_) * carrier_count_);
+  r.channel_clipped.resize(options_.input_channel_count);
+  r.channel_nonfinite.resize(options_.input_channel_count);
+  return r;
+}
+
+template <typename Sample>
+void FramePipeline::ingest(const Sample* in, FrameResult& out) {
+  const int n_in = options_.input_channel_count;
+  const int frame = rig_.frame_size;
+  const int ne = element_count_;
+  const double fs_v = rig_.input_full_scale_v;
+  const double amps_per_unit = fs_v / rig_.shunt_ohm;
+  const double clip = options_.clip_level;
+  std::fill(out.channel_clipped.begin(), out.channel_clipped.end(), 0);
+  std::fill(out.channel_nonfinite.begin(), out.channel_nonfinite.end(), 0);
+  const double *b0 = b0_.data(), *b1 = b1_.data(), *b2 = b2_.data(), *a1 = a1_.data(),
+               *a2 = a2_.data();
+
+  // Shunts (not equalized), channel-major for the matched filters; the peak
+  // check comes for free.
+  double shunt_peak = 0.0, shunt_bad = 0.0;
+  for (int c = 0; c < coil_count_; ++c) {
+    const Sample* src = in + shunt_channel_[c];
+    double* dst = currents_.col(c).data();
+    double peak = 0.0, bad = 0.0;
+#pragma omp simd reduction(max : peak) reduction(+ : bad)
+    for (int n = 0; n < frame; ++n) {
+      const double x = static_cast<double>(src[static_cast<std::size_t>(n) * n_in]);
+      const double ax = x < 0 ? -x : x;
+      peak = ax > peak ? ax : peak;
+      bad += x - x;  // 0 for finite input, NaN otherwise
+      dst[n] = x * amps_per_unit;
+    }
+    shunt_peak = std::max(shunt_peak, peak);
+    shunt_bad += bad;
+  }
+
+  // Optimistic path for the usual wiring (12 elements on consecutive inputs):
+  // equalize straight from the interleaved frame. Almost every frame is clean;
+  // one that is not is redone below from the saved filter state.
+  if (ne == 12 && elements_contiguous_ && shunt_peak < clip && !std::isnan(shunt_bad)) {
+    std::copy(s1_.begin(), s1_.end(), s1_saved_.begin());
+    std::copy(s2_.begin(), s2_.end(), s2_saved_.begin());
+    const double peak =
+        equalize_fixed<12>(in + element_channel_[0], static_cast<std::size_t>(n_in), fs_v, frame,
+                           b0, b1, b2, a1, a2, s1_.data(), s2_.data(), equalized_.data());
+    if (peak < clip) {  // false for NaN too
+      bank_.push_frame(equalized_, currents_, next_start_);
+      next_start_ += frame;
+      return;
+    }
+    std::copy(s1_saved_.begin(), s1_saved_.end(), s1_.begin());
+    std::copy(s2_saved_.begin(), s2_saved_.end(), s2_.begin());
+  }
+
+  // General path: gather every used channel, flag and neutralize bad samples.
+  auto take = [&](int n, int ch) -> double {
+    const double x = static_cast<double>(in[static_cast<std::size_t>(n) * n_in + ch]);
+    if (!std::isfinite(x)) {
+      out.channel_nonfinite[ch] = 1;
+      last_bad_nonfinite_[ch] = next_start_ + n;
+      return 0.0;  // keeps the filter state finite
+    }
+    if (std::abs(x) >= clip) {
+      out.channel_clipped[ch] = 1;
+      last_bad_clip_[ch] = next_start_ + n;
+    }
+    return x;
+  };
+  for (int n = 0; n < frame; ++n) {
+    double* row = raw_elements_.row(n).data();
+    for (int e = 0; e < ne; ++e) row[e] = take(n, element_channel_[e]) * fs_v;
+    for (int c = 0; c < coil_count_; ++c) currents_(n, c) = take(n, shunt_channel_[c]) * amps_per_unit;
+  }
+  if (ne == 12) {
+    equalize_fixed<12>(raw_elements_.data(), 12, 1.0, frame, b0, b1, b2, a1, a2, s1_.data(),
+                       s2_.data(), equalized_.data());
+  } else {
+    double* s1 = s1_.data();
+    double* s2 = s2_.data();
+    for (int n = 0; n < frame; ++n) {
+      const double* x = raw_elements_.row(n).data();
+      double* y = equalized_.row(n).data();
+#pragma omp simd
+      for (int e = 0; e < ne; ++e) {
+        const double yv = b0[e] * x[e] + s1[e];
+        s1[e] = b1[e] * x[e] - a1[e] * yv + s2[e];
+        s2[e] = b2[e] * x[e] - a2[e] * yv;
+        y[e] = yv;
+      }
+    }
+  }
+  bank_.push_frame(equalized_, currents_, next_start_);
+  next_start_ += frame;
+}
+
+void FramePipeline::process_frame(const float* interleaved, FrameResult& out) {
+  ingest(interleaved, out);
+  evaluate(out);
+}
+
+void FramePipeline::process_frame(const double* interleaved, FrameResult& out) {
+  ingest(interleaved, out);
+  evaluate(out);
+}
+
+void FramePipeline::evaluate(FrameResult& out) {
+  const int L = rig_.matched_filter_length;
+  out.end = next_start_;
+  out.time_s = (static_cast<double>(next_start_) - (L + 1) / 2.0) / rig_.sample_rate_hz;
+  out.window_full = bank_.window_full();
+  if (!out.window_full) {
+    for (auto& p : out.pairs) {
+      p.valid = false;
+      p.reason = InvalidReason::kWindowFilling;
+    }
+    return;
+  }
+  for (int c = 0; c < coil_count_; ++c) out.coil_current_a[c] = bank_.shunt_phasor(c);
+  for (int e = 0; e < element_count_; ++e)
+    for (int k = 0; k < carrier_count_; ++k)
+      out.element_phasor_v[static_cast<std::size_t>(e) * carrier_count_ + k] =
+          bank_.element_phasor(e, k);
+
+  const SampleIndex affected_from = next_start_ - L - kEqualizerSettleSamples;
+  for (std::size_t index = 0; index < pairs_.size(); ++index) {
+    PairSetup& p = pairs_[index];
+    PairResult& r = out.pairs[index];
+    r.phase_source = p.source;
+    r.valid = false;
+    r.reason = InvalidReason::kNone;
+    r.reason_channel = -1;
+    for (int ch : p.channels) {
+      if (last_bad_nonfinite_[ch] >= affected_from) {
+        r.reason = InvalidReason::kNonFinite;
+        r.reason_channel = ch;
+        break;
+      }
+      if (last_bad_clip_[ch] >= affected_from) {
+        r.reason = InvalidReason::kClipping;
+        r.reason_channel = ch;
+        break;
+      }
+    }
+    std::complex<double> current[3], inverse[3];
+    for (int j = 0; j < 3; ++j) {
+      current[j] = bank_.shunt_phasor(p.coil_slot[j]);
+      inverse[j] = std::conj(current[j]) / std::norm(current[j]);
+      if (r.reason == InvalidReason::kNone && std::abs(current[j]) < kMinCoilCurrentA) {
+        r.reason = InvalidReason::kCoilSilent;
+        r.reason_channel = p.coil_slot[j];
+      }
+    }
+    if (r.reason != InvalidReason::kNone) {
+      r.distance_m = r.distance_uncalibrated_m = std::numeric_limits<double>::quiet_NaN();
+      continue;
+    }
+    for (int i = 0; i < 3; ++i)
+      for (int j = 0; j < 3; ++j)
+        at(r.ratio, i, j) = bank_.element_phasor(p.element_slot[i], p.carrier_slot[j]) * inverse[j];
+
+    const double unsigned_norm = field_norm_unsigned(r.ratio, p.scale);
+    const double unsigned_distance = distance_from_norm(unsigned_norm);
+    if (!std::isfinite(unsigned_distance)) {
+      r.reason = InvalidReason::kNoSignal;
+      r.distance_m = r.distance_uncalibrated_m = std::numeric_limits<double>::quiet_NaN();
+      continue;
+    }
+    if (p.learning && unsigned_distance <= options_.strong_signal_range_m) {
+      PhaseEstimator& est = estimators_[index];
+      est.add(r.ratio);
+      // Re-derive phi every few strong frames: it moves slowly, and the
+      // arctangents cost more than the rest of the pair.
+      if (est.frames() % kPhaseUpdateEvery == 1 || est.frames() < kPhaseUpdateEvery) {
+        p.phase_rad = est.estimate(p.prior_rad);
+        p.rotation = phase_rotation(p.phase_rad);
+      }
+      if (options_.phase_learning_frames > 0 && est.frames() >= options_.phase_learning_frames) {
+        p.learning = false;  // hold from now on, at the estimate over the whole window
+        p.phase_rad = est.estimate(p.prior_rad);
+        p.rotation = phase_rotation(p.phase_rad);
+      }
+    }
+    r.phase_settled = !p.learning;
+    r.field = signed_field_rotated(r.ratio, p.scale, p.rotation);
+    r.distance_uncalibrated_m = unsigned_distance;
+    r.distance_m = p.weights ? calibrated_distance(r.field.theta, *p.weights) : unsigned_distance;
+    r.pose_valid = false;
+    if (p.source == PhaseSource::kRig) {
+      r.pose = pose_from_field(r.field.theta);
+      r.pose_valid = r.pose.rotation_valid;
+    }
+    r.valid = std::isfinite(r.distance_m);
+    if (!r.valid) r.reason = InvalidReason::kNoSignal;
+  }
+}
+
+std::vector<Eigen::Matrix3d> FramePipeline::learned_phases() const {
+  std::vector<Eigen::Matrix3d> out;
+  for (std::size_t i = 0; i < pairs_.size(); ++i)
+    out.push_back(estimators_[i].estimate(pairs_[i].prior_rad));
+  return out;
+}
+
+}  // namespace metrack

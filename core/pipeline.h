@@ -1,0 +1,173 @@
+#pragma once
+// FramePipeline: one frame of raw input in, one FrameResult out. The single
+// frame-by-frame engine behind live acquisition, replay and the offline CLI
+// (DESIGN 2). Per frame:
+//   1. scale to volts, flag NaN/Inf (replaced by 0 so no filter state is
+//      poisoned) and clipping per input channel;
+//   2. equalize every element channel with the inverse sensor model (double);
+//   3. matched filters: element channels at every carrier, shunts at their
+//      coil's carrier -> X_ij, I_j (global sample phase);
+//   4. per pair: z = X/I, signed normalized field matrix, distance
+//      (calibrated where a calibration is given), phase health, pose where the
+//      phases are absolute (from the rig).
+//
+// Lifecycle: construct from a validated rig (allocates all state) ->
+// process_frame() for consecutive frames (never allocates, never throws) ->
+// learned_phases() (data-estimated element phases, for a second offline pass).
+// Not thread safe: one pipeline belongs to one thread at a time.
+#include <complex>
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "core/distance.h"
+#include "core/dsp/biquad.h"
+#include "core/dsp/matched_filter_bank.h"
+#include "core/field.h"
+#include "core/phase_estimator.h"
+#include "core/pose.h"
+#include "core/rig.h"
+#include "core/units.h"
+
+namespace metrack {
+
+// Where a pair's element phases phi come from (DESIGN 2, step 3, in this order).
+enum class PhaseSource : std::uint8_t {
+  kCalibration,  // stored by the calibration being applied
+  kRig,          // carrier_phase_deg of every element (characterization): absolute signs
+  kData,         // estimated from this recording (fixed, or learned live)
+};
+const char* to_string(PhaseSource s);
+
+// Why an estimate is missing (n/a in the outputs).
+enum class InvalidReason : std::uint8_t {
+  kNone,
+  kWindowFilling,  // fewer than L samples so far
+  kNonFinite,      // NaN or Inf on a channel of the pair within the window
+  kClipping,       // a channel of the pair reached full scale within the window
+  kCoilSilent,     // a coil current below kMinCoilCurrentA
+  kNoSignal,       // field matrix zero
+};
+const char* to_string(InvalidReason r);
+
+struct PairCalibration {
+  PairWeights weights = identity_weights();
+  Eigen::Matrix3d phase_rad = Eigen::Matrix3d::Zero();  // [element][coil]
+};
+
+struct PipelineOptions {
+  // Channels of the recording or device (>= rig.required_input_channels()).
+  int input_channel_count = 0;
+  // Per pair (actuator-major): applied calibration, or none.
+  std::vector<std::optional<PairCalibration>> calibration;
+  // Per pair: phases estimated beforehand from this recording (offline pass 1).
+  std::vector<std::optional<Eigen::Matrix3d>> data_phases_rad;
+  // Live phase learning: frames of strong signal after which phi is held;
+  // 0 = never hold (accumulate over the whole recording, offline pass 1).
+  int phase_learning_frames = 938;  // ~10 s at 93.75 Hz
+  // A frame counts as strong signal for a pair when its sign-free distance is
+  // at most this (DESIGN 4's range).
+  double strong_signal_range_m = 0.6;
+  // |sample| at or above this fraction of full scale counts as clipped.
+  double clip_level = 0.9999;
+};
+
+struct PairResult {
+  bool valid = false;
+  InvalidReason reason = InvalidReason::kWindowFilling;
+  int reason_channel = -1;          // input channel (or coil index for kCoilSilent)
+  double distance_m = 0.0;          // calibrated where a calibration applies
+  double distance_uncalibrated_m = 0.0;
+  PairRatios ratio{};               // z = X/I in V/A
+  SignedField field;                // theta (before weights), phase health
+  PhaseSource phase_source = PhaseSource::kData;
+  bool phase_settled = false;       // false while phi is still being learned
+  bool pose_valid = false;          // only with absolute phases (rig)
+  RelativePose pose;
+};
+
+struct FrameResult {
+  SampleIndex end = 0;         // one past the window's last sample
+  double time_s = 0.0;         // (end - (L+1)/2) / fs: mean sample time of the window
+  bool window_full = false;
+  std::vector<PairResult> pairs;                       // actuator-major
+  std::vector<std::complex<double>> coil_current_a;    // phasor (peak amplitude) per coil
+  std::vector<std::complex<double>> element_phasor_v;  // [element * K + carrier], equalized volts
+  std::vector<std::uint8_t> channel_clipped;           // per input channel, within this frame
+  std::vector<std::uint8_t> channel_nonfinite;         // per input channel, within this frame
+};
+
+inline constexpr double kMinCoilCurrentA = 1e-3;
+
+class FramePipeline {
+ public:
+  FramePipeline(const Rig& rig, PipelineOptions options);
+
+  // An empty result of the right shape, to be passed to process_frame.
+  FrameResult make_result() const;
+
+  // frame: frame_size x input_channel_count samples, interleaved, in units of
+  // full scale (what audio files and devices deliver).
+  void process_frame(const float* interleaved, FrameResult& out);
+  void process_frame(const double* interleaved, FrameResult& out);
+
+  SampleIndex samples_processed() const { return next_start_; }
+  const Rig& rig() const { return rig_; }
+  int frame_size() const { return rig_.frame_size; }
+  int input_channel_count() const { return options_.input_channel_count; }
+
+  // Phases learned from the data so far, per pair (for pairs whose phases come
+  // from the data).
+  std::vector<Eigen::Matrix3d> learned_phases() const;
+  // The estimators themselves (to pool several recordings, e.g. calibration).
+  const std::vector<PhaseEstimator>& phase_estimators() const { return estimators_; }
+
+ private:
+  struct PairSetup {
+    int actuator = 0, sensor = 0;
+    int element_slot[3] = {0, 0, 0};   // into the element channel group
+    int coil_slot[3] = {0, 0, 0};      // global coil index
+    int carrier_slot[3] = {0, 0, 0};   // carrier index of each coil
+    int channels[6] = {0, 0, 0, 0, 0, 0};  // input channels used: 3 elements, 3 shunts
+    Eigen::Matrix3d scale;             // 2 pi / (mu0 K_j S_i)
+    Eigen::Matrix3d phase_rad;         // current phi
+    PairRatios rotation{};             // exp(-j phi), kept with phase_rad
+    Eigen::Matrix3d prior_rad;         // mechanical prior, for data estimates
+    PhaseSource source = PhaseSource::kData;
+    bool learning = false;             // phi from the data and not yet held
+    std::optional<PairWeights> weights;
+  };
+
+  template <typename Sample>
+  void ingest(const Sample* interleaved, FrameResult& out);
+  void evaluate(FrameResult& out);
+
+  Rig rig_;
+  PipelineOptions options_;
+  int element_count_ = 0, coil_count_ = 0, carrier_count_ = 0;
+  bool elements_contiguous_ = false;
+  std::vector<int> element_channel_;  // input channel per element slot
+  std::vector<int> shunt_channel_;    // input channel per coil
+  std::vector<double> carriers_hz_;
+  std::vector<dsp::BiquadCoefficients> eq_coeffs_;
+  // Equalizer state and coefficients as structure of arrays: the sample loop
+  // runs across elements so the compiler vectorizes it.
+  std::vector<double> b0_, b1_, b2_, a1_, a2_, s1_, s2_, s1_saved_, s2_saved_;
+  Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> raw_elements_,
+      equalized_;
+  Eigen::MatrixXd currents_;  // channel-major: each coil's samples contiguous
+  dsp::MatchedFilterBank bank_;
+  std::vector<PairSetup> pairs_;
+  std::vector<PhaseEstimator> estimators_;
+  std::vector<SampleIndex> last_bad_nonfinite_, last_bad_clip_;  // per input channel
+  SampleIndex next_start_ = 0;
+};
+
+// Which element phases a pair gets from a rig (kRig if every element of the
+// sensor has carrier_phase_deg), as a [element][coil] matrix.
+std::optional<Eigen::Matrix3d> rig_phases(const Rig& rig, int actuator, int sensor);
+
+}  // namespace metrack

@@ -1,0 +1,159 @@
+#include "core/rig.h"
+
+#include <cmath>
+#include <map>
+#include <sstream>
+
+#include "core/error.h"
+#include "core/units.h"
+
+namespace metrack {
+
+double db_to_amplitude(double db) { return std::pow(10.0, db / 20.0); }
+double amplitude_to_db(double ratio) { return 20.0 * std::log10(ratio); }
+
+int Rig::coil_count() const {
+  int n = 0;
+  for (const auto& a : actuators) n += static_cast<int>(a.coils.size());
+  return n;
+}
+
+int Rig::required_input_channels() const {
+  int highest = -1;
+  for (const auto& a : actuators)
+    for (const auto& c : a.coils) highest = std::max(highest, c.current_channel);
+  for (const auto& s : sensors)
+    for (const auto& e : s.elements) highest = std::max(highest, e.input_channel);
+  return highest + 1;
+}
+
+int Rig::required_output_channels() const {
+  int highest = -1;
+  for (const auto& a : actuators)
+    for (const auto& c : a.coils) highest = std::max(highest, c.output_channel);
+  return highest + 1;
+}
+
+std::string Rig::pair_name(int actuator, int sensor) const {
+  return actuators.at(actuator).name + "-" + sensors.at(sensor).name;
+}
+
+namespace {
+
+[[noreturn]] void fail(const std::string& path, const std::string& what) {
+  throw Error(path + ": " + what);
+}
+
+void require_positive(const std::string& path, double value) {
+  if (!(value > 0.0) || !std::isfinite(value)) {
+    std::ostringstream s;
+    s << value << ", must be a positive number";
+    fail(path, s.str());
+  }
+}
+
+std::string idx(const std::string& base, std::size_t i) {
+  return base + "[" + std::to_string(i) + "]";
+}
+
+}  // namespace
+
+std::vector<std::string> validate_rig(const Rig& rig) {
+  std::vector<std::string> warnings;
+  require_positive("sample_rate_hz", rig.sample_rate_hz);
+  if (rig.frame_size <= 0) fail("frame_size", std::to_string(rig.frame_size) + ", must be > 0");
+  if (rig.matched_filter_length <= 0)
+    fail("matched_filter_length",
+         std::to_string(rig.matched_filter_length) + ", must be > 0");
+  require_positive("input_full_scale_v", rig.input_full_scale_v);
+  require_positive("output_full_scale_v", rig.output_full_scale_v);
+  require_positive("shunt_ohm", rig.shunt_ohm);
+  if (rig.actuators.empty()) fail("actuators", "the rig has no actuator");
+  if (rig.sensors.empty()) fail("sensors", "the rig has no sensor node");
+
+  const double nyquist_hz = rig.sample_rate_hz / 2.0;
+  std::map<int, std::string> input_owner;
+  std::map<int, std::string> output_owner;
+  std::map<double, std::string> carrier_owner;
+  std::map<std::string, std::string> name_owner;
+  auto claim = [](std::map<int, std::string>& owner, int channel, const std::string& path) {
+    if (channel < 0) fail(path, std::to_string(channel) + ", channels are 0-based and >= 0");
+    auto [it, inserted] = owner.emplace(channel, path);
+    if (!inserted)
+      fail(path, "channel " + std::to_string(channel) + " already used by " + it->second);
+  };
+  auto claim_name = [&](const std::string& name, const std::string& path) {
+    if (name.empty()) fail(path, "empty name");
+    auto [it, inserted] = name_owner.emplace(name, path);
+    if (!inserted) fail(path, "name \"" + name + "\" already used by " + it->second);
+  };
+  const char axes[3] = {'x', 'y', 'z'};
+  const int total_coils = rig.coil_count();
+
+  for (std::size_t a = 0; a < rig.actuators.size(); ++a) {
+    const auto& act = rig.actuators[a];
+    const std::string ap = idx("actuators", a);
+    claim_name(act.name, ap + ".name");
+    require_positive(ap + ".drive_rms_v", act.drive_rms_v);
+    if (act.coils.size() != 3)
+      fail(ap + ".coils", std::to_string(act.coils.size()) + " coils, a triaxial actuator has 3");
+    for (std::size_t j = 0; j < act.coils.size(); ++j) {
+      const auto& c = act.coils[j];
+      const std::string cp = idx(ap + ".coils", j);
+      if (c.axis != axes[j])
+        fail(cp + ".axis", std::string("\"") + c.axis + "\", expected \"" + axes[j] + "\"");
+      require_positive(cp + ".frequency_hz", c.frequency_hz);
+      if (c.frequency_hz >= nyquist_hz)
+        fail(cp + ".frequency_hz", std::to_string(c.frequency_hz) + " Hz is above Nyquist");
+      require_positive(cp + ".moment_per_ampere_m2", c.moment_per_ampere_m2);
+      claim(output_owner, c.output_channel, cp + ".output_channel");
+      claim(input_owner, c.current_channel, cp + ".current_channel");
+      auto [it, inserted] = carrier_owner.emplace(c.frequency_hz, cp);
+      if (!inserted)
+        fail(cp + ".frequency_hz",
+             std::to_string(c.frequency_hz) + " Hz, the carrier of " + it->second);
+      const double cycles = c.frequency_hz * rig.matched_filter_length / rig.sample_rate_hz;
+      if (std::abs(cycles - std::round(cycles)) > 1e-9) {
+        std::ostringstream s;
+        s << cp << ".frequency_hz: " << c.frequency_hz << " Hz is " << cycles
+          << " cycles in the " << rig.matched_filter_length
+          << "-sample matched filter, not a whole number: carriers leak into each other";
+        warnings.push_back(s.str());
+      }
+    }
+  }
+  for (std::size_t s = 0; s < rig.sensors.size(); ++s) {
+    const auto& node = rig.sensors[s];
+    const std::string sp = idx("sensors", s);
+    claim_name(node.name, sp + ".name");
+    if (node.elements.size() != 3)
+      fail(sp + ".elements",
+           std::to_string(node.elements.size()) + " elements, a triaxial sensor has 3");
+    for (std::size_t i = 0; i < node.elements.size(); ++i) {
+      const auto& e = node.elements[i];
+      const std::string ep = idx(sp + ".elements", i);
+      if (e.axis != axes[i])
+        fail(ep + ".axis", std::string("\"") + e.axis + "\", expected \"" + axes[i] + "\"");
+      claim(input_owner, e.input_channel, ep + ".input_channel");
+      require_positive(ep + ".center_frequency_hz", e.center_frequency_hz);
+      if (e.center_frequency_hz >= nyquist_hz)
+        fail(ep + ".center_frequency_hz", "above Nyquist");
+      require_positive(ep + ".bandwidth_hz", e.bandwidth_hz);
+      require_positive(ep + ".sensitivity_v_per_t", e.sensitivity_v_per_t);
+      if (!std::isfinite(e.gain_db) || e.gain_db > 0.0)
+        fail(ep + ".gain_db", std::to_string(e.gain_db) +
+                                  ", the level far from resonance must be <= 0 dB");
+      if (e.carrier_phase_rad) {
+        if (static_cast<int>(e.carrier_phase_rad->size()) != total_coils)
+          fail(ep + ".carrier_phase_deg",
+               std::to_string(e.carrier_phase_rad->size()) + " values, the rig has " +
+                   std::to_string(total_coils) + " coils");
+        for (double p : *e.carrier_phase_rad)
+          if (!std::isfinite(p)) fail(ep + ".carrier_phase_deg", "not a finite number");
+      }
+    }
+  }
+  return warnings;
+}
+
+}  // namespace metrack

@@ -1,0 +1,75 @@
+#pragma once
+// The rig: actuators with their coils, sensor nodes with their elements, and the
+// acquisition constants. Plain value types whose field names mirror rig.json
+// (DESIGN 5); validation is core (validate_rig), parsing is io (rig_json).
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace metrack {
+
+struct Coil {
+  char axis = 'x';  // 'x', 'y' or 'z' of the actuator frame
+  double frequency_hz = 0.0;
+  int output_channel = 0;
+  int current_channel = 0;  // input channel carrying the shunt voltage
+  double moment_per_ampere_m2 = 0.0;  // K = N*A
+};
+
+struct Actuator {
+  std::string name;
+  std::string placement;
+  double drive_rms_v = 0.0;
+  std::vector<Coil> coils;  // exactly three: x, y, z
+};
+
+struct Element {
+  char axis = 'x';
+  int input_channel = 0;
+  double center_frequency_hz = 0.0;
+  double bandwidth_hz = 0.0;  // -3 dB width
+  double gain_db = 0.0;       // level far from resonance relative to the peak (< 0)
+  double sensitivity_v_per_t = 0.0;
+  // Residual phase at each coil's carrier after the equalizer, one value per
+  // coil of the rig in rig order (DESIGN 2, step 3). io converts from degrees.
+  std::optional<std::vector<double>> carrier_phase_rad;
+};
+
+struct SensorNode {
+  std::string name;
+  std::string placement;
+  std::string kind;               // "cube", "L", ...
+  std::vector<Element> elements;  // exactly three: x, y, z
+};
+
+struct Rig {
+  double sample_rate_hz = 48000.0;
+  int frame_size = 512;
+  int matched_filter_length = 1920;
+  double input_full_scale_v = 1.0;
+  double output_full_scale_v = 1.0;
+  double shunt_ohm = 0.1;
+  std::vector<Actuator> actuators;
+  std::vector<SensorNode> sensors;
+  // The JSON document this rig was read from, opaque to core: io writes it
+  // back with the known keys replaced, so unknown keys survive (DESIGN 5).
+  std::string source_json;
+
+  int coil_count() const;
+  // Highest input channel index used + 1: the recording must have at least this many.
+  int required_input_channels() const;
+  int required_output_channels() const;
+  // Global coil index (rig order, actuator-major) of coil j of actuator a.
+  int coil_index(int actuator, int coil) const { return 3 * actuator + coil; }
+  // "A0-S1"
+  std::string pair_name(int actuator, int sensor) const;
+  int pair_count() const { return static_cast<int>(actuators.size() * sensors.size()); }
+};
+
+// Checks every impossible value; throws metrack::Error naming the key path
+// (e.g. "sensors[1].elements[2].input_channel: channel 3 already used by
+// actuators[0].coils[0].current_channel"). Returns warnings that do not stop
+// processing (a carrier that is not a whole number of cycles in the window).
+std::vector<std::string> validate_rig(const Rig& rig);
+
+}  // namespace metrack

@@ -1,0 +1,136 @@
+#include "io/audio_file.h"
+
+#include <cmath>
+#include <sstream>
+#include <vector>
+
+#include <sndfile.h>
+
+#include "core/error.h"
+
+namespace metrack::io {
+
+struct AudioReader::Handle {
+  SNDFILE* file = nullptr;
+  ~Handle() {
+    if (file) sf_close(file);
+  }
+};
+
+struct AudioWriter::Handle {
+  SNDFILE* file = nullptr;
+  ~Handle() {
+    if (file) sf_close(file);
+  }
+};
+
+namespace {
+
+std::string describe_format(int format) {
+  SF_FORMAT_INFO major{}, sub{};
+  major.format = format & SF_FORMAT_TYPEMASK;
+  sub.format = format & SF_FORMAT_SUBMASK;
+  sf_command(nullptr, SFC_GET_FORMAT_INFO, &major, sizeof(major));
+  sf_command(nullptr, SFC_GET_FORMAT_INFO, &sub, sizeof(sub));
+  std::string s = major.name ? major.name : "?";
+  if (sub.name) s += std::string(" (") + sub.name + ")";
+  return s;
+}
+
+// libsndfile opens a file whose data chunk is shorter than its header says and
+// silently shortens it; its log then reads "data : N (should be M)".
+bool header_promises_more(SNDFILE* f) {
+  char log[8192] = {};
+  sf_command(f, SFC_GET_LOG_INFO, log, sizeof(log));
+  std::istringstream lines(log);
+  std::string line;
+  while (std::getline(lines, line))
+    if (line.rfind("data", 0) == 0 && line.find("should be") != std::string::npos) return true;
+  return false;
+}
+
+}  // namespace
+
+AudioReader::AudioReader(const std::string& path) : h_(std::make_unique<Handle>()), path_(path) {
+  SF_INFO sfinfo{};
+  h_->file = sf_open(path.c_str(), SFM_READ, &sfinfo);
+  if (!h_->file) throw Error(path + ": cannot read audio (" + sf_strerror(nullptr) + ")");
+  info_.sample_rate_hz = sfinfo.samplerate;
+  info_.channels = sfinfo.channels;
+  info_.frames = sfinfo.frames;
+  info_.format = describe_format(sfinfo.format);
+  if (header_promises_more(h_->file))
+    throw Error(path + ": truncated: the file ends before the length its header gives "
+                       "(an interrupted copy or recording?)");
+}
+
+AudioReader::~AudioReader() = default;
+
+SampleIndex AudioReader::read(float* interleaved, SampleIndex frames) {
+  const sf_count_t got = sf_readf_float(h_->file, interleaved, frames);
+  position_ += got;
+  if (got < frames && position_ < info_.frames)
+    throw Error(path_ + ": truncated or unreadable after frame " + std::to_string(position_) +
+                " of " + std::to_string(info_.frames) + " (" + sf_strerror(h_->file) + ")");
+  return got;
+}
+
+void AudioReader::rewind() {
+  if (sf_seek(h_->file, 0, SEEK_SET) < 0) throw Error(path_ + ": cannot seek to the start");
+  position_ = 0;
+}
+
+AudioWriter::AudioWriter(const std::string& path, int channels, double sample_rate_hz)
+    : h_(std::make_unique<Handle>()), path_(path), channels_(channels) {
+  SF_INFO sfinfo{};
+  sfinfo.samplerate = static_cast<int>(std::lround(sample_rate_hz));
+  sfinfo.channels = channels;
+  sfinfo.format = SF_FORMAT_RF64 | SF_FORMAT_FLOAT;
+  h_->file = sf_open(path.c_str(), SFM_WRITE, &sfinfo);
+  if (!h_->file) throw Error(path + ": cannot write audio (" + sf_strerror(nullptr) + ")");
+  sf_command(h_->file, SFC_RF64_AUTO_DOWNGRADE, nullptr, SF_TRUE);
+}
+
+AudioWriter::~AudioWriter() = default;
+
+void AudioWriter::write(const float* interleaved, SampleIndex frames) {
+  if (!h_->file) throw Error(path_ + ": already closed");
+  if (sf_writef_float(h_->file, interleaved, frames) != frames)
+    throw Error(path_ + ": write failed (" + sf_strerror(h_->file) + ")");
+}
+
+void AudioWriter::close() {
+  if (!h_->file) return;
+  const int rc = sf_close(h_->file);
+  h_->file = nullptr;
+  if (rc != 0) throw Error(path_ + ": closing failed (" + sf_error_number(rc) + ")");
+}
+
+void check_audio_matches_rig(const AudioInfo& info, const std::string& audio_path, const Rig& rig,
+                             const std::string& rig_path) {
+  if (std::abs(info.sample_rate_hz - rig.sample_rate_hz) > 1e-9) {
+    std::ostringstream s;
+    s << audio_path << ": sample rate " << info.sample_rate_hz << " Hz, the rig expects "
+      << rig.sample_rate_hz << " Hz (" << rig_path << ")";
+    throw Error(s.str());
+  }
+  // Name the first rig channel the file does not have.
+  for (std::size_t a = 0; a < rig.actuators.size(); ++a)
+    for (std::size_t j = 0; j < rig.actuators[a].coils.size(); ++j) {
+      const int ch = rig.actuators[a].coils[j].current_channel;
+      if (ch >= info.channels)
+        throw Error(rig_path + ": actuators[" + std::to_string(a) + "].coils[" + std::to_string(j) +
+                    "].current_channel: " + std::to_string(ch) + ", but " + audio_path + " has " +
+                    std::to_string(info.channels) + " channels");
+    }
+  for (std::size_t s = 0; s < rig.sensors.size(); ++s)
+    for (std::size_t i = 0; i < rig.sensors[s].elements.size(); ++i) {
+      const int ch = rig.sensors[s].elements[i].input_channel;
+      if (ch >= info.channels)
+        throw Error(rig_path + ": sensors[" + std::to_string(s) + "].elements[" + std::to_string(i) +
+                    "].input_channel: " + std::to_string(ch) + ", but " + audio_path + " has " +
+                    std::to_string(info.channels) + " channels");
+    }
+}
+
+}  // namespace metrack::io

@@ -1,0 +1,69 @@
+#include "io/distances_tsv.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "core/error.h"
+#include "io/tsv.h"
+
+namespace metrack::io {
+
+std::vector<std::string> pair_names(const Rig& rig) {
+  std::vector<std::string> out;
+  for (std::size_t a = 0; a < rig.actuators.size(); ++a)
+    for (std::size_t s = 0; s < rig.sensors.size(); ++s)
+      out.push_back(rig.pair_name(static_cast<int>(a), static_cast<int>(s)));
+  return out;
+}
+
+DistancesWriter::DistancesWriter(const std::string& path, std::vector<std::string> pairs)
+    : path_(path), out_(path), pairs_(pairs.size()) {
+  if (!out_) throw Error(path + ": cannot write distances");
+  out_ << "time_s";
+  for (const auto& p : pairs) out_ << '\t' << p;
+  out_ << '\n';
+}
+
+void DistancesWriter::write(double time_s, const std::vector<double>& d) {
+  out_ << tsv::format_value(time_s, 6);
+  for (std::size_t p = 0; p < pairs_; ++p) out_ << '\t' << tsv::format_value(d[p], 7);
+  out_ << '\n';
+}
+
+void DistancesWriter::close() {
+  out_.close();
+  if (!out_) throw Error(path_ + ": write failed");
+}
+
+int DistanceTable::pair_index(const std::string& name) const {
+  const auto it = std::find(pairs.begin(), pairs.end(), name);
+  return it == pairs.end() ? -1 : static_cast<int>(it - pairs.begin());
+}
+
+DistanceTable read_distances_tsv(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw Error(path + ": cannot open distances");
+  std::string line;
+  if (!std::getline(in, line)) throw Error(path + ": empty distances file");
+  const auto header = tsv::split(line);
+  if (header.empty() || header[0] != "time_s")
+    throw Error(path + ": the first column must be time_s");
+  DistanceTable t;
+  t.pairs.assign(header.begin() + 1, header.end());
+  t.distance_m.resize(t.pairs.size());
+  std::size_t line_no = 1;
+  while (std::getline(in, line)) {
+    ++line_no;
+    if (line.empty() || line == "\r") continue;
+    const auto f = tsv::split(line);
+    if (f.size() != header.size())
+      throw Error(path + ": line " + std::to_string(line_no) + " has " + std::to_string(f.size()) +
+                  " fields, the header " + std::to_string(header.size()));
+    t.time_s.push_back(tsv::parse_value(f[0], path, line_no, "time_s"));
+    for (std::size_t p = 0; p < t.pairs.size(); ++p)
+      t.distance_m[p].push_back(tsv::parse_value(f[p + 1], path, line_no, header[p + 1]));
+  }
+  return t;
+}
+
+}  // namespace metrack::io

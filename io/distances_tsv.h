@@ -1,0 +1,35 @@
+#pragma once
+// Distances TSV (DESIGN 5): header `time_s` then one column per pair (`A0-S0`,
+// ... in rig order, actuator-major), metres, `n/a` where invalid.
+#include <fstream>
+#include <string>
+#include <vector>
+
+#include "core/rig.h"
+
+namespace metrack::io {
+
+std::vector<std::string> pair_names(const Rig& rig);
+
+class DistancesWriter {
+ public:
+  DistancesWriter(const std::string& path, std::vector<std::string> pairs);
+  void write(double time_s, const std::vector<double>& distances_m);  // NaN -> n/a
+  void close();
+
+ private:
+  std::string path_;
+  std::ofstream out_;
+  std::size_t pairs_;
+};
+
+struct DistanceTable {
+  std::vector<std::string> pairs;
+  std::vector<double> time_s;
+  std::vector<std::vector<double>> distance_m;  // [pair][row], NaN for n/a
+  int pair_index(const std::string& name) const;
+};
+
+DistanceTable read_distances_tsv(const std::string& path);
+
+}  // namespace metrack::io

@@ -1,0 +1,122 @@
+#include "io/jobs/process.h"
+
+#include <cmath>
+#include <sstream>
+
+#include "core/error.h"
+#include "core/stream.h"
+#include "io/audio_file.h"
+#include "io/distances_tsv.h"
+#include "io/rig_json.h"
+
+namespace metrack::io {
+
+namespace {
+constexpr SampleIndex kChunkFrames = 48000 / 4;  // 0.25 s per read
+}
+
+ProcessReport run_process(const ProcessOptions& o, const Progress& progress) {
+  ProcessReport report;
+  const Rig rig = read_rig_file(o.rig_path, &report.warnings);
+  AudioReader audio(o.audio_path);
+  check_audio_matches_rig(audio.info(), o.audio_path, rig, o.rig_path);
+  if (!o.calibration_path.empty())
+    throw Error(o.calibration_path + ": calibration files are not supported by this build yet");
+
+  PipelineOptions options;
+  options.input_channel_count = audio.info().channels;
+  const int n_pairs = rig.pair_count();
+  bool need_data_phases = false;
+  for (int a = 0; a < static_cast<int>(rig.actuators.size()); ++a)
+    for (int s = 0; s < static_cast<int>(rig.sensors.size()); ++s)
+      need_data_phases |= !rig_phases(rig, a, s).has_value();
+  const int passes = need_data_phases ? 2 : 1;
+  report.passes = passes;
+  const SampleIndex total = std::max<SampleIndex>(audio.info().frames, 1);
+  std::vector<float> buffer(static_cast<std::size_t>(kChunkFrames) * audio.info().channels);
+
+  auto run_pass = [&](int pass, FramePipeline& pipeline,
+                      const StreamProcessor::Callback& on_frame) -> bool {
+    StreamProcessor stream(pipeline, on_frame);
+    audio.rewind();
+    SampleIndex done = 0;
+    while (true) {
+      const SampleIndex got = audio.read(buffer.data(), kChunkFrames);
+      if (got == 0) break;
+      stream.push(std::span<const float>(buffer.data(), static_cast<std::size_t>(got) *
+                                                            audio.info().channels));
+      done += got;
+      if (!keep_going(progress, (pass + static_cast<double>(done) / total) / passes)) return false;
+    }
+    return true;
+  };
+
+  if (need_data_phases) {
+    PipelineOptions learn = options;
+    learn.phase_learning_frames = 0;  // never hold: accumulate the whole recording
+    FramePipeline pipeline(rig, learn);
+    if (!run_pass(0, pipeline, [](const FrameResult&) {})) {
+      report.cancelled = true;
+      return report;
+    }
+    const auto phases = pipeline.learned_phases();
+    options.data_phases_rad.assign(phases.begin(), phases.end());
+  }
+
+  FramePipeline pipeline(rig, options);
+  DistancesWriter writer(o.out_path, pair_names(rig));
+  report.pairs.resize(n_pairs);
+  const auto names = pair_names(rig);
+  for (int p = 0; p < n_pairs; ++p) report.pairs[p].name = names[p];
+  report.clipped_frames.assign(options.input_channel_count, 0);
+  report.nonfinite_frames.assign(options.input_channel_count, 0);
+  std::vector<double> row(n_pairs);
+  const bool complete = run_pass(passes - 1, pipeline, [&](const FrameResult& r) {
+    for (int c = 0; c < options.input_channel_count; ++c) {
+      report.clipped_frames[c] += r.channel_clipped[c];
+      report.nonfinite_frames[c] += r.channel_nonfinite[c];
+    }
+    if (!r.window_full) return;
+    for (int p = 0; p < n_pairs; ++p) {
+      const PairResult& pr = r.pairs[p];
+      row[p] = pr.valid ? pr.distance_m : std::nan("");
+      report.pairs[p].phase_source = pr.phase_source;
+      if (pr.valid)
+        ++report.pairs[p].valid;
+      else
+        ++report.pairs[p].invalid_by_reason[static_cast<int>(pr.reason)];
+    }
+    writer.write(r.time_s, row);
+    ++report.frames;
+  });
+  writer.close();
+  report.cancelled = !complete;
+  report.duration_s = static_cast<double>(pipeline.samples_processed()) / rig.sample_rate_hz;
+  return report;
+}
+
+std::vector<std::string> describe_problems(const ProcessReport& r) {
+  std::vector<std::string> out;
+  for (std::size_t c = 0; c < r.clipped_frames.size(); ++c)
+    if (r.clipped_frames[c] > 0)
+      out.push_back("input channel " + std::to_string(c) + ": clipping in " +
+                    std::to_string(r.clipped_frames[c]) + " frames");
+  for (std::size_t c = 0; c < r.nonfinite_frames.size(); ++c)
+    if (r.nonfinite_frames[c] > 0)
+      out.push_back("input channel " + std::to_string(c) + ": NaN or Inf samples in " +
+                    std::to_string(r.nonfinite_frames[c]) + " frames");
+  for (const auto& p : r.pairs) {
+    std::ostringstream s;
+    bool any = false;
+    for (int reason = 2; reason < 6; ++reason)
+      if (p.invalid_by_reason[reason] > 0) {
+        s << (any ? ", " : "") << p.invalid_by_reason[reason] << " "
+          << to_string(static_cast<InvalidReason>(reason));
+        any = true;
+      }
+    if (any) out.push_back(p.name + ": estimates written as n/a: " + s.str());
+  }
+  return out;
+}
+
+}  // namespace metrack::io

@@ -1,0 +1,108 @@
+#include "io/jobs/simulate.h"
+
+#include <cmath>
+#include <filesystem>
+#include <vector>
+
+#include <Eigen/Geometry>
+
+#include "core/error.h"
+#include "core/sim/random.h"
+#include "io/audio_file.h"
+#include "io/reference_tsv.h"
+#include "io/rig_json.h"
+
+namespace metrack::io {
+
+sim::SimulationConfig simulation_config(const SimulateOptions& o) {
+  sim::SimulationConfig c;
+  c.motion.scenario = sim::parse_scenario(o.scenario);
+  c.motion.speed_m_per_s = o.speed_m_per_s;
+  c.motion.seed = o.seed;
+  c.rig_seed = o.rig_seed;
+  c.imperfections = sim::Imperfections::preset(o.imperfections);
+  c.imperfections.motion_artefacts = o.motion_artefacts;
+  c.imperfections.reference_noise = o.reference_noise;
+  c.imperfections.resonator_phase = o.resonator_phase;
+  c.rig_carrier_phases = o.rig_phases;
+  if (!(o.speed_m_per_s >= 0.0 && o.speed_m_per_s <= 2.0))
+    throw Error("--speed " + std::to_string(o.speed_m_per_s) + ": expected 0 to 2 m/s");
+  // Pair name -> indices in the default rig.
+  const auto dash = o.wand_pair.find('-');
+  bool found = false;
+  if (dash != std::string::npos)
+    for (std::size_t a = 0; a < c.rig.actuators.size(); ++a)
+      for (std::size_t s = 0; s < c.rig.sensors.size(); ++s)
+        if (c.rig.pair_name(static_cast<int>(a), static_cast<int>(s)) == o.wand_pair) {
+          c.motion.wand_actuator = static_cast<int>(a);
+          c.motion.wand_sensor = static_cast<int>(s);
+          found = true;
+        }
+  if (!found) throw Error("--pair " + o.wand_pair + ": not a pair of the rig (A0-S0 ... A1-S3)");
+  return c;
+}
+
+SimulateResult run_simulate(const SimulateOptions& o, const Progress& progress) {
+  if (!(o.duration_s > 0.0)) throw Error("--duration must be positive");
+  if (o.out_dir.empty()) throw Error("--out: no output directory given");
+  if (!(o.reference_rate_hz > 0.0)) throw Error("reference rate must be positive");
+  sim::Simulator simulator(simulation_config(o));
+  const Rig& rig = simulator.rig();
+  std::filesystem::create_directories(o.out_dir);
+  SimulateResult result;
+  result.rig_path = (std::filesystem::path(o.out_dir) / "rig.json").string();
+  result.audio_path = (std::filesystem::path(o.out_dir) / "raw.wav").string();
+  result.reference_path = (std::filesystem::path(o.out_dir) / "reference.tsv").string();
+  write_rig_file(result.rig_path, rig);
+
+  std::vector<std::string> nodes;
+  for (const auto& a : rig.actuators) nodes.push_back(a.name);
+  for (const auto& s : rig.sensors) nodes.push_back(s.name);
+  ReferenceWriter reference(result.reference_path, nodes, true);
+  AudioWriter audio(result.audio_path, simulator.channel_count(), rig.sample_rate_hz);
+
+  const SampleIndex total = static_cast<SampleIndex>(std::llround(o.duration_s * rig.sample_rate_hz));
+  const int chunk = 4800;  // 0.1 s
+  std::vector<float> buffer(static_cast<std::size_t>(chunk) * simulator.channel_count());
+  sim::Rng reference_rng = sim::Rng(o.seed).fork(0x0e7u);
+  const double noise_m = o.reference_noise ? 0.3e-3 : 0.0;
+  std::vector<sim::NodePose> act, sen;
+  std::vector<Eigen::Vector3d> pos(nodes.size());
+  std::vector<Eigen::Quaterniond> quat(nodes.size());
+  SampleIndex done = 0;
+  std::int64_t reference_row = 0;
+  while (done < total) {
+    const int n = static_cast<int>(std::min<SampleIndex>(chunk, total - done));
+    simulator.render(buffer.data(), n);
+    audio.write(buffer.data(), n);
+    done += n;
+    // Reference rows up to the audio written so far (rows at k / rate).
+    const double audio_end_s = static_cast<double>(done) / rig.sample_rate_hz;
+    while (true) {
+      const double t = static_cast<double>(reference_row) / o.reference_rate_hz;
+      if (t > audio_end_s || (done < total && t >= audio_end_s)) break;
+      simulator.node_poses(t, act, sen);
+      for (std::size_t k = 0; k < act.size(); ++k) {
+        pos[k] = act[k].position_m;
+        quat[k] = Eigen::Quaterniond(act[k].orientation);
+      }
+      for (std::size_t k = 0; k < sen.size(); ++k) {
+        pos[act.size() + k] = sen[k].position_m;
+        quat[act.size() + k] = Eigen::Quaterniond(sen[k].orientation);
+      }
+      if (noise_m > 0.0)
+        for (auto& p : pos)
+          p += noise_m * Eigen::Vector3d(reference_rng.normal(), reference_rng.normal(),
+                                         reference_rng.normal());
+      reference.write(t, pos, quat);
+      ++reference_row;
+    }
+    if (!keep_going(progress, static_cast<double>(done) / total)) break;
+  }
+  audio.close();
+  reference.close();
+  result.frames = done;
+  return result;
+}
+
+}  // namespace metrack::io

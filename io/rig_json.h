@@ -1,0 +1,25 @@
+#pragma once
+// rig.json (DESIGN 5, "format": "metrack-rig/1") <-> core::Rig, with
+// nlohmann-json. Unknown keys are kept (through Rig::source_json) and ignored;
+// a missing required key or an impossible value is a metrack::Error that names
+// the file and the key path, e.g.
+//   "rig.json: sensors[1].elements[2].input_channel: missing".
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+#include "core/rig.h"
+
+namespace metrack::io {
+
+inline constexpr const char* kRigFormat = "metrack-rig/1";
+
+// origin names the document in messages (usually the file name).
+Rig rig_from_json(const nlohmann::json& doc, const std::string& origin);
+nlohmann::json rig_to_json(const Rig& rig);
+
+// Reads and validates; warnings (validate_rig) are returned through `warnings`.
+Rig read_rig_file(const std::string& path, std::vector<std::string>* warnings = nullptr);
+void write_rig_file(const std::string& path, const Rig& rig);
+
+}  // namespace metrack::io

@@ -1,0 +1,17 @@
+#pragma once
+// Small helpers shared by the TSV readers: split a line on tabs, parse a
+// number or "n/a" with a message that names file, line and column.
+#include <string>
+#include <vector>
+
+namespace metrack::io::tsv {
+
+std::vector<std::string> split(const std::string& line);
+// "n/a" -> NaN. Anything else must be a finite number; NaN spelled out is an
+// error (missing samples are written n/a, DESIGN 5).
+double parse_value(const std::string& field, const std::string& path, std::size_t line,
+                   const std::string& column);
+// Fixed-point text of a value, "n/a" for NaN.
+std::string format_value(double v, int decimals);
+
+}  // namespace metrack::io::tsv

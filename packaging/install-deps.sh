@@ -1,0 +1,31 @@
+#!/usr/bin/env bash
+# Installs every Debian 12 package metrack needs to build, test and run.
+# Non-interactive and idempotent: packages already present are skipped by apt.
+set -euo pipefail
+
+packages=(
+  build-essential cmake pkg-config ninja-build git
+  qt6-base-dev qt6-base-dev-tools libqcustomplot-dev libgl1-mesa-dev
+  libeigen3-dev libfftw3-dev
+  portaudio19-dev libasound2-plugins pulseaudio pulseaudio-utils
+  libhdf5-dev hdf5-tools python3-h5py
+  nlohmann-json3-dev libcli11-dev libsndfile1-dev libreaderwriterqueue-dev
+  libgtest-dev libgmock-dev libbenchmark-dev
+  xvfb xauth imagemagick clang-format
+)
+
+missing=()
+for p in "${packages[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+if [ ${#missing[@]} -eq 0 ]; then
+  echo "install-deps: all ${#packages[@]} packages present"
+  exit 0
+fi
+SUDO=""
+[ "$(id -u)" -eq 0 ] || SUDO="sudo"
+export DEBIAN_FRONTEND=noninteractive
+echo "install-deps: installing ${missing[*]}"
+$SUDO apt-get update -qq
+$SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}" >/dev/null
+echo "install-deps: done"

@@ -1,0 +1,45 @@
+find_package(GTest REQUIRED)
+find_package(benchmark REQUIRED)
+include(GoogleTest)
+
+# One test program per source folder family; every TEST becomes a ctest entry.
+function(metrack_add_test name)
+  cmake_parse_arguments(T "" "" "SOURCES;LIBS" ${ARGN})
+  add_executable(${name} ${T_SOURCES})
+  target_link_libraries(${name} PRIVATE ${T_LIBS} GTest::gtest GTest::gtest_main)
+  target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR})
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
+endfunction()
+
+metrack_add_test(metrack_core_tests
+  SOURCES
+    core/rig_test.cpp
+    core/dsp/peak_filter_test.cpp
+    core/dsp/matched_filter_bank_test.cpp
+    core/field_test.cpp
+    core/pose_test.cpp
+    core/pipeline_test.cpp
+    core/sim/simulator_test.cpp
+  LIBS metrack_core)
+
+foreach(sub core/characterization core/calibration)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${sub}/CMakeLists.txt)
+    add_subdirectory(${sub})
+  endif()
+endforeach()
+
+if(NOT METRACK_CORE_ONLY)
+  metrack_add_test(metrack_io_tests
+    SOURCES
+      io/rig_json_test.cpp
+      io/audio_file_test.cpp
+      io/reference_tsv_test.cpp
+      io/distances_tsv_test.cpp
+    LIBS metrack_io)
+  add_subdirectory(app)
+  if(METRACK_BUILD_GUI)
+    add_subdirectory(ui)
+  endif()
+endif()
+
+add_subdirectory(bench)

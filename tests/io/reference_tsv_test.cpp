@@ -1,0 +1,69 @@
+#include "io/reference_tsv.h"
+
+#include <cmath>
+#include <fstream>
+
+#include <gtest/gtest.h>
+
+#include "tests/support/temp_dir.h"
+
+namespace metrack::io {
+namespace {
+
+TEST(ReferenceTsv, RoundTripAndInterpolation) {
+  test::TempDir dir;
+  {
+    ReferenceWriter w(dir.file("r.tsv"), {"A0", "S0"}, true);
+    for (int k = 0; k <= 10; ++k) {
+      const double t = 0.01 * k;
+      w.write(t, {Eigen::Vector3d(t, 0, 0), Eigen::Vector3d(0, 0.3, 0)},
+              {Eigen::Quaterniond::Identity(), Eigen::Quaterniond::Identity()});
+    }
+    w.close();
+  }
+  const ReferenceTrack track = read_reference_tsv(dir.file("r.tsv"));
+  ASSERT_EQ(track.nodes, (std::vector<std::string>{"A0", "S0"}));
+  ASSERT_EQ(track.time_s.size(), 11u);
+  // Linear motion: interpolation is exact between samples.
+  const auto d = reference_distances(track, 0, 1, {0.005, 0.0512, 0.1, 0.2});
+  EXPECT_NEAR(d[0], std::hypot(0.005, 0.3), 1e-7);
+  EXPECT_NEAR(d[1], std::hypot(0.0512, 0.3), 1e-7);
+  EXPECT_NEAR(d[2], std::hypot(0.1, 0.3), 1e-7);
+  EXPECT_TRUE(std::isnan(d[3]));  // past the end
+}
+
+TEST(ReferenceTsv, MissingSamplesAndLongGapsAreNotBridged) {
+  test::TempDir dir;
+  std::ofstream(dir.file("r.tsv")) << "time_s\tA0_x\tA0_y\tA0_z\n"
+                                   << "0.00\t0\t0\t0\n"
+                                   << "0.05\tn/a\tn/a\tn/a\n"
+                                   << "0.09\t0.09\t0\t0\n"
+                                   << "0.30\t0.30\t0\t0\n";
+  const ReferenceTrack t = read_reference_tsv(dir.file("r.tsv"));
+  const auto p = interpolate_positions(t, 0, {0.045, 0.2});
+  EXPECT_NEAR(p[0].x(), 0.045, 1e-12);  // 0.09 s apart: bridged
+  EXPECT_TRUE(std::isnan(p[1].x()));    // 0.21 s apart: not bridged
+}
+
+TEST(ReferenceTsv, BadFilesGiveClearMessages) {
+  test::TempDir dir;
+  std::ofstream(dir.file("nan.tsv")) << "time_s\tA0_x\tA0_y\tA0_z\n0\t0\t0\t0\n0.1\tnan\t0\t0\n";
+  EXPECT_NE(test::error_message([&] { read_reference_tsv(dir.file("nan.tsv")); })
+                .find("line 3, column A0_x: nan (write n/a"),
+            std::string::npos);
+  std::ofstream(dir.file("half.tsv")) << "time_s\tA0_x\tA0_y\n0\t0\t0\n1\t0\t0\n";
+  EXPECT_NE(test::error_message([&] { read_reference_tsv(dir.file("half.tsv")); })
+                .find("node A0 has no column A0_z"),
+            std::string::npos);
+  std::ofstream(dir.file("time.tsv")) << "time_s\tA0_x\tA0_y\tA0_z\n1\t0\t0\t0\n0.5\t0\t0\t0\n";
+  EXPECT_NE(test::error_message([&] { read_reference_tsv(dir.file("time.tsv")); })
+                .find("does not increase"),
+            std::string::npos);
+  std::ofstream(dir.file("ok.tsv")) << "time_s\tA0_x\tA0_y\tA0_z\n0\t0\t0\t0\n1\t0\t0\t0\n";
+  const ReferenceTrack t = read_reference_tsv(dir.file("ok.tsv"));
+  EXPECT_EQ(test::error_message([&] { require_reference_nodes(t, {"A0", "S2"}, "ok.tsv"); }),
+            "ok.tsv: no columns S2_x S2_y S2_z for node S2, which the rig needs");
+}
+
+}  // namespace
+}  // namespace metrack::io

@@ -1,0 +1,15 @@
+# ui: Qt widgets and plots only; no DSP (DESIGN 1).
+find_package(Qt6 REQUIRED COMPONENTS Widgets PrintSupport)
+find_package(QCustomPlotQt6 REQUIRED)
+set(CMAKE_AUTOMOC ON)
+add_library(metrack_ui STATIC
+  plots/plot_widget.cpp
+  plots/plot_widget.h
+  live/distance_grid.cpp
+  live/distance_grid.h
+  main_window.cpp
+  main_window.h
+)
+target_include_directories(metrack_ui PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(metrack_ui PUBLIC metrack_io Qt6::Widgets Qt6::PrintSupport
+                      PRIVATE QCustomPlotQt6::QCustomPlotQt6)
