@@ -9,16 +9,7 @@
 
 namespace {
 
-int argc = 1;
-char arg0[] = "metrack_ui_tests";
-char* argv[] = {arg0, nullptr};
-
-QApplication& app() {
-  // GUI tests run without a display unless one is asked for explicitly.
-  if (qEnvironmentVariableIsEmpty("QT_QPA_PLATFORM")) qputenv("QT_QPA_PLATFORM", "offscreen");
-  static QApplication a(argc, argv);
-  return a;
-}
+void app() { ASSERT_NE(QApplication::instance(), nullptr); }
 
 TEST(MainWindow, SimulatedRigFillsEveryPairTile) {
   app();
@@ -48,3 +39,13 @@ TEST(MainWindow, LiveTimerAdvancesTheSource) {
 }
 
 }  // namespace
+
+// One QApplication for the whole program, destroyed before Qt's own statics
+// (a function-local static one crashes at exit).
+int main(int argc, char** argv) {
+  // GUI tests run without a display unless one is asked for explicitly.
+  if (qEnvironmentVariableIsEmpty("QT_QPA_PLATFORM")) qputenv("QT_QPA_PLATFORM", "offscreen");
+  QApplication application(argc, argv);
+  ::testing::InitGoogleTest(&argc, argv);
+  return RUN_ALL_TESTS();
+}
