@@ -16,6 +16,15 @@ struct BiquadCoefficients {
   BiquadCoefficients scaled(double gain) const;
 };
 
+// Two sections in cascade (the physical resonator model is third order).
+// A first-order section is a biquad with b2 = a2 = 0; the identity has b0 = 1.
+struct SectionPair {
+  BiquadCoefficients first, second;
+  std::complex<double> response(double omega) const {
+    return first.response(omega) * second.response(omega);
+  }
+};
+
 struct BiquadState {
   double s1 = 0.0, s2 = 0.0;
 
@@ -26,6 +35,11 @@ struct BiquadState {
     return y;
   }
   void reset() { s1 = s2 = 0.0; }
+};
+
+struct SectionPairState {
+  BiquadState a, b;
+  double process(const SectionPair& c, double x) { return b.process(c.second, a.process(c.first, x)); }
 };
 
 }  // namespace metrack::dsp

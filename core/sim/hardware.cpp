@@ -99,7 +99,7 @@ TrueHardware TrueHardware::draw(const Rig& rig, std::uint64_t rig_seed, const Im
       TrueCoil c;
       const Eigen::Vector3d nominal = Eigen::Vector3d::Unit(static_cast<int>(j));
       const Eigen::Vector3d tilt = tilted(nominal, rng, deg_to_rad(1.0));
-      const double k_spread = rng.normal(0.0, 0.03);
+      const double k_spread = rng.normal(0.0, 0.04);
       const double i_spread = rng.normal(0.0, 0.03);
       const double phase = rng.uniform(-kPi, kPi);
       const double drift_depth = rng.uniform(0.005, 0.015);
@@ -129,15 +129,23 @@ TrueHardware TrueHardware::draw(const Rig& rig, std::uint64_t rig_seed, const Im
       const Element& e = node.elements[i];
       TrueElement t;
       const Eigen::Vector3d nominal = Eigen::Vector3d::Unit(static_cast<int>(i));
-      const Eigen::Vector3d tilt = tilted(nominal, rng, deg_to_rad(2.5));
-      const double s_spread = rng.normal(0.0, 0.04);
+      const Eigen::Vector3d tilt = tilted(nominal, rng, deg_to_rad(3.0));
+      const double s_spread = rng.normal(0.0, 0.05);
       const double delay = rng.uniform(-2e-6, 2e-6);
       const double mains = rng.uniform(-1.0, 1.0);
+      // The characterization behind the rig's (fc, fb) was not perfect, and a
+      // cantilever's resonance moves with temperature.
+      const double fc_error_hz = rng.normal(0.0, 0.5);
+      const double fb_error = rng.normal(0.0, 0.03);
       t.axis = imp.axis_tilt ? tilt : nominal;
       t.sensitivity_v_per_t = e.sensitivity_v_per_t * (imp.constant_spread ? 1.0 + s_spread : 1.0);
       t.nominal = dsp::SensorResponse::of(e, rig.sample_rate_hz);
-      t.response = imp.physical_resonator ? dsp::mechanical_resonator(t.nominal)
-                                          : dsp::sensor_model(t.nominal);
+      dsp::SensorResponse physical = t.nominal;
+      physical.center_frequency_hz += fc_error_hz;
+      physical.bandwidth_hz *= 1.0 + fb_error;
+      t.response = imp.physical_resonator
+                       ? dsp::mechanical_resonator(physical)
+                       : dsp::SectionPair{dsp::sensor_model(t.nominal), dsp::BiquadCoefficients{}};
       t.delay_s = imp.channel_delay ? delay : 0.0;
       for (const auto& act : rig.actuators)
         for (const auto& c : act.coils)

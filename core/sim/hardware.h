@@ -18,7 +18,9 @@ namespace metrack::sim {
 struct Imperfections {
   bool axis_tilt = true;           // element axis tilt, array non-orthogonality, coil tilt
   bool constant_spread = true;     // true K and S differ from the nominal rig by a few percent
-  bool physical_resonator = true;  // sensor = mechanical resonator, not the peak model
+  // Sensor = mechanical resonator, not the peak model, and its (fc, fb) off the
+  // rig's by sigma 0.5 Hz and 3 % (characterization error, temperature).
+  bool physical_resonator = true;
   // Ideal (peak-model) magnitude with the mechanical resonator's phase at every
   // carrier; used where physical_resonator is off to show that phases alone
   // cost nothing.
@@ -53,7 +55,7 @@ struct TrueCoil {
 struct TrueElement {
   Eigen::Vector3d axis = Eigen::Vector3d::UnitX();  // in the sensor node frame
   double sensitivity_v_per_t = 1e5;
-  dsp::BiquadCoefficients response;  // the true normalized response (0 dB at resonance)
+  dsp::SectionPair response;  // the true normalized response (about 0 dB at resonance)
   dsp::SensorResponse nominal;
   double delay_s = 0.0;
   std::vector<double> carrier_phase_shift_rad;  // resonator_phase mode, one per coil

@@ -78,7 +78,7 @@ class Simulator {
   std::vector<TrueCoil> coils_;          // flattened
   std::vector<int> coil_actuator_;
   std::vector<double> coil_scale_;
-  std::vector<dsp::BiquadState> filter_state_;
+  std::vector<dsp::SectionPairState> filter_state_;
   // Complex amplitude of each (element, coil) carrier term at the current
   // chunk's start and end (linear in between): C_ej * I_j(t) * exp(j(psi + delta)).
   std::vector<std::complex<double>> amp_start_, amp_end_;

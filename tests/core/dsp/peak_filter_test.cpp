@@ -7,6 +7,7 @@
 #include <gtest/gtest.h>
 
 #include "core/dsp/resonator.h"
+#include "core/dsp/biquad.h"
 #include "core/dsp/sensor_model.h"
 #include "core/sim/hardware.h"
 #include "core/units.h"
@@ -101,26 +102,36 @@ TEST(SensorModel, EqualizerTimesSensorIsFlatWithin001DbOverTheBand) {
     }
 }
 
-TEST(MechanicalResonator, PhaseIsMinus90AtResonanceAndMagnitudeNearPeakModel) {
+TEST(MechanicalResonator, PhaseNearMinus90AtResonanceAndMagnitudeNearPeakModel) {
   const SensorResponse s{7485.8, 8.8, -40.0, kFs};
-  const BiquadCoefficients m = mechanical_resonator(s);
+  const SectionPair m = mechanical_resonator(s);
   const double w0 = kTwoPi * s.center_frequency_hz / kFs;
-  // D(j w0) = -j: H = g (1 - j (V0 - 1)), V0 = 100 -> angle atan2(-99, 1).
-  EXPECT_NEAR(rad_to_deg(std::arg(m.response(w0))), rad_to_deg(std::atan2(-99.0, 1.0)), 0.05);
-  EXPECT_NEAR(std::abs(m.response(w0)), 0.01 * std::hypot(1.0, 99.0), 1e-3);
+  // R(j w0) = 1 - j eps and A(j w0) = -j: H = g (V0 - j (V0 - 1) eps) (-j), V0 = 100.
+  const std::complex<double> expected =
+      0.01 * std::complex<double>(100.0, -99.0 * kDisplacementShare) * std::complex<double>(0, -1);
+  EXPECT_NEAR(std::abs(m.response(w0) - expected), 0.0, 1e-9);
+  EXPECT_NEAR(std::arg(m.response(w0)),
+              std::atan2(-99.0 * kDisplacementShare, 100.0) - kPi / 2, 1e-9);
   // -3 dB width of the digital resonance is fb (prewarped).
   const double peak = std::abs(m.response(w0));
   const double lo = std::abs(m.response(kTwoPi * (s.center_frequency_hz - 4.4) / kFs));
   const double hi = std::abs(m.response(kTwoPi * (s.center_frequency_hz + 4.4) / kFs));
   EXPECT_NEAR(amplitude_to_db(lo / peak), -3.0, 0.15);
   EXPECT_NEAR(amplitude_to_db(hi / peak), -3.0, 0.15);
-  // 50 Hz away it differs from the peak model by about a decibel, not more.
-  for (double df : {-50.0, 50.0}) {
+  // Close to the peak model in magnitude over the carriers' band, but with
+  // tilted skirts (more than the peak model below resonance, less above).
+  for (double df = -100.0; df <= 200.0; df += 5.0) {  // the carriers lie in -61..+189 Hz
     const double f = s.center_frequency_hz + df;
-    const double ratio = std::abs(m.response(kTwoPi * f / kFs)) / sensor_model_magnitude(s, f);
-    EXPECT_LT(std::abs(amplitude_to_db(ratio)), 1.5) << df;
-    EXPECT_GT(std::abs(amplitude_to_db(ratio)), 0.3) << df;
+    const double ratio_db =
+        amplitude_to_db(std::abs(m.response(kTwoPi * f / kFs)) / sensor_model_magnitude(s, f));
+    ASSERT_LT(std::abs(ratio_db), 1.0) << df;
   }
+  const auto ratio_at = [&](double df) {
+    const double f = s.center_frequency_hz + df;
+    return std::abs(m.response(kTwoPi * f / kFs)) / sensor_model_magnitude(s, f);
+  };
+  EXPECT_GT(ratio_at(-150.0), 1.0);
+  EXPECT_LT(ratio_at(150.0), 1.0);
 }
 
 }  // namespace

@@ -1,0 +1,9 @@
+# Sensor characterization (paper 2.2, DESIGN 3): stimulus, Welch spectra,
+# sensor-model fit, and the characterization simulator.
+target_sources(metrack_core PRIVATE
+  stimulus.cpp
+  welch.cpp
+  sensor_fit.cpp
+  characterize.cpp
+  ../sim/characterization_sim.cpp
+)

@@ -1,0 +1,8 @@
+metrack_add_test(metrack_characterization_tests
+  SOURCES
+    welch_test.cpp
+    stimulus_test.cpp
+    sensor_fit_test.cpp
+    characterize_test.cpp
+    end_to_end_test.cpp
+  LIBS metrack_core)
