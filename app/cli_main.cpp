@@ -10,6 +10,7 @@
 #include <CLI/CLI.hpp>
 
 #include "core/error.h"
+#include "io/jobs/characterize.h"
 #include "io/jobs/evaluate.h"
 #include "io/jobs/process.h"
 #include "io/jobs/simulate.h"
@@ -36,13 +37,13 @@ metrack::io::Progress stderr_progress(const std::string& what) {
 
 int main(int argc, char** argv) {
   std::signal(SIGINT, on_sigint);
-  CLI::App app{"metrack: magnetoelectric distance tracking (simulate, process, evaluate)"};
+  CLI::App app{"metrack: magnetoelectric distance tracking"};
   app.require_subcommand(1);
   app.set_version_flag("--version", "metrack 0.1.0");
 
   metrack::io::SimulateOptions sim;
   auto* simulate = app.add_subcommand("simulate", "Simulate a recording: DIR/rig.json, DIR/raw.wav, DIR/reference.tsv");
-  simulate->add_option("--scenario", sim.scenario, "gait, wand or static")->capture_default_str();
+  simulate->add_option("--scenario", sim.scenario, "gait, wand, static or characterization")->capture_default_str();
   simulate->add_option("--speed", sim.speed_m_per_s, "Treadmill speed in m/s (gait)")->capture_default_str();
   simulate->add_option("--duration", sim.duration_s, "Seconds to record")->capture_default_str();
   simulate->add_option("--seed", sim.seed, "Recording seed: motion, subject and noise")->capture_default_str();
@@ -54,6 +55,13 @@ int main(int argc, char** argv) {
   simulate->add_flag("--motion-artefacts", sim.motion_artefacts, "Heel-strike artefacts on body-worn sensors");
   simulate->add_flag("--reference-noise", sim.reference_noise, "0.3 mm noise on the optical reference");
   simulate->add_option("--out", sim.out_dir, "Output directory")->required();
+  metrack::io::CharacterizationSimOptions csim;
+  simulate->add_option("--element", csim.element, "characterization: Table A1 element (S0-X ... S3-Z)")->capture_default_str();
+  double fc = 0, fb = 0, gain = 0, sens = 0;
+  auto* fc_opt = simulate->add_option("--fc", fc, "characterization: resonance frequency (Hz) instead of Table A1's");
+  auto* fb_opt = simulate->add_option("--fb", fb, "characterization: -3 dB bandwidth (Hz)");
+  auto* g_opt = simulate->add_option("--gain", gain, "characterization: off-resonance level G (dB, < 0)");
+  auto* s_opt = simulate->add_option("--sensitivity", sens, "characterization: sensitivity (V/T)");
 
   metrack::io::ProcessOptions proc;
   auto* process = app.add_subcommand("process", "Raw audio to distances (TSV)");
@@ -61,6 +69,19 @@ int main(int argc, char** argv) {
   process->add_option("--audio", proc.audio_path, "Raw multichannel recording")->required();
   process->add_option("--calibration", proc.calibration_path, "Calibration JSON to apply");
   process->add_option("--out", proc.out_path, "Distances TSV to write")->required();
+
+  metrack::io::CharacterizeOptions chr;
+  auto* characterize = app.add_subcommand("characterize", "Helmholtz-coil noise sweep to equalizer parameters, sensitivity and carrier phases");
+  characterize->add_option("--audio", chr.audio_path, "Sweep recording (ME and reference channels)")->required();
+  characterize->add_option("--sensor-channel", chr.sensor_channel, "Channel of the ME element (0-based)")->required();
+  characterize->add_option("--reference-channel", chr.reference_channel, "Channel of the reference magnetometer")->required();
+  characterize->add_option("--reference-sensitivity", chr.reference_sensitivity_v_per_t, "Reference magnetometer sensitivity (V/T)")->required();
+  characterize->add_option("--sensor-full-scale", chr.sensor_full_scale_v, "Volts of the ME channel at full scale")->capture_default_str();
+  characterize->add_option("--reference-full-scale", chr.reference_full_scale_v, "Volts of the reference channel at full scale")->capture_default_str();
+  characterize->add_option("--out", chr.out_path, "Write the parameters as JSON");
+  characterize->add_option("--rig", chr.rig_path, "Rig whose carriers to evaluate (and to update)");
+  characterize->add_option("--element", chr.element, "Element of the rig, e.g. S0-X");
+  characterize->add_flag("--update", chr.update, "Write the parameters into the rig's element");
 
   metrack::io::EvaluateOptions eval;
   auto* evaluate = app.add_subcommand("evaluate", "Distances against the optical reference: per-pair MAE, mean and max");
@@ -76,7 +97,18 @@ int main(int argc, char** argv) {
   }
 
   try {
-    if (*simulate) {
+    if (*simulate && sim.scenario == "characterization") {
+      csim.duration_s = sim.duration_s;
+      csim.seed = sim.seed;
+      csim.out_dir = sim.out_dir;
+      if (*fc_opt) csim.center_frequency_hz = fc;
+      if (*fb_opt) csim.bandwidth_hz = fb;
+      if (*g_opt) csim.gain_db = gain;
+      if (*s_opt) csim.sensitivity_v_per_t = sens;
+      const auto r = metrack::io::simulate_characterization(csim, stderr_progress("simulate"));
+      std::printf("wrote %s (channel 0: ME element, 1: reference at %.0f V/T), %s\n",
+                  r.audio_path.c_str(), r.reference_sensitivity_v_per_t, r.truth_path.c_str());
+    } else if (*simulate) {
       const auto r = metrack::io::run_simulate(sim, stderr_progress("simulate"));
       std::printf("wrote %s, %s (%lld frames), %s\n", r.rig_path.c_str(), r.audio_path.c_str(),
                   static_cast<long long>(r.frames), r.reference_path.c_str());
@@ -92,6 +124,11 @@ int main(int argc, char** argv) {
       }
       std::printf("wrote %s: %lld estimates of %zu pairs over %.1f s\n", proc.out_path.c_str(),
                   static_cast<long long>(r.frames), r.pairs.size(), r.duration_s);
+    } else if (*characterize) {
+      const auto r = metrack::io::run_characterize(chr, stderr_progress("characterize"));
+      std::fputs(metrack::io::format_characterization(r).c_str(), stdout);
+      if (!chr.out_path.empty()) std::printf("wrote %s\n", chr.out_path.c_str());
+      if (chr.update) std::printf("updated %s: %s\n", chr.rig_path.c_str(), chr.element.c_str());
     } else if (*evaluate) {
       const auto r = metrack::io::run_evaluate(eval);
       std::fputs(metrack::io::format_evaluation(r).c_str(), stdout);

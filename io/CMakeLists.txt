@@ -8,6 +8,7 @@ add_library(metrack_io STATIC
   jobs/simulate.cpp
   jobs/process.cpp
   jobs/evaluate.cpp
+  jobs/characterize.cpp
   live_sim.cpp
 )
 target_include_directories(metrack_io PUBLIC ${PROJECT_SOURCE_DIR})

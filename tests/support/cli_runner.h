@@ -1,0 +1,28 @@
+#pragma once
+// Runs the metrack command line (METRACK_CLI, set by CMake) and captures its
+// output and exit code, as a user's shell would see them.
+#include <array>
+#include <cstdio>
+#include <string>
+
+#include <sys/wait.h>
+
+namespace metrack::test {
+
+struct CommandResult {
+  int exit_code = -1;
+  std::string output;  // stdout and stderr
+};
+
+inline CommandResult run(const std::string& args) {
+  CommandResult r;
+  const std::string cmd = std::string(METRACK_CLI) + " " + args + " 2>&1";
+  FILE* p = popen(cmd.c_str(), "r");
+  std::array<char, 4096> buf{};
+  while (std::fgets(buf.data(), buf.size(), p)) r.output += buf.data();
+  const int status = pclose(p);
+  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  return r;
+}
+
+}  // namespace metrack::test
