@@ -1,2 +1,7 @@
-# Spatial calibration (DESIGN 4).
-target_sources(metrack_core PRIVATE metrics.cpp)
+target_sources(metrack_core PRIVATE
+  calibration_model.cpp
+  fit_result.cpp
+  paper_gd.cpp
+  levenberg_marquardt.cpp
+  metrics.cpp
+)

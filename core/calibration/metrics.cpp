@@ -60,7 +60,8 @@ ErrorSummary summarize_errors(std::vector<PairErrorStats> pairs) {
       summary.max_mae_pair = static_cast<std::ptrdiff_t>(p);
     }
   }
-  if (summary.valid_pairs > 0) summary.mean_mae_m = sum_mae / static_cast<double>(summary.valid_pairs);
+  if (summary.valid_pairs > 0)
+    summary.mean_mae_m = sum_mae / static_cast<double>(summary.valid_pairs);
   return summary;
 }
 

@@ -29,8 +29,8 @@ struct PairErrorStats {
 };
 
 struct ErrorSummary {
-  std::vector<PairErrorStats> pairs;  // in the caller's order
-  std::size_t valid_pairs = 0;        // pairs with count > 0
+  std::vector<PairErrorStats> pairs;                             // in the caller's order
+  std::size_t valid_pairs = 0;                                   // pairs with count > 0
   double mean_mae_m = std::numeric_limits<double>::quiet_NaN();  // over valid pairs
   double max_mae_m = std::numeric_limits<double>::quiet_NaN();
   std::ptrdiff_t max_mae_pair = -1;  // index into pairs of the worst pair, -1 if none

@@ -1,0 +1,7 @@
+metrack_add_test(metrack_calibration_tests
+  SOURCES
+    calibration_model_test.cpp
+    paper_gd_test.cpp
+    recovery_test.cpp
+    metrics_test.cpp
+  LIBS metrack_core)
