@@ -42,18 +42,70 @@ double Rng::uniform() { return static_cast<double>(next() >> 11) * 0x1.0p-53; }
 
 double Rng::uniform(double lo, double hi) { return lo + (hi - lo) * uniform(); }
 
-double Rng::normal() {
-  if (has_spare_) {
-    has_spare_ = false;
-    return spare_;
+namespace {
+struct ZigguratTables {
+  std::uint32_t kn[128];
+  double wn[128], fn[128];
+  ZigguratTables() {
+    const double m1 = 2147483648.0;
+    double dn = 3.442619855899, tn = dn;
+    const double vn = 9.91256303526217e-3;
+    const double q = vn / std::exp(-0.5 * dn * dn);
+    kn[0] = static_cast<std::uint32_t>((dn / q) * m1);
+    kn[1] = 0;
+    wn[0] = q / m1;
+    wn[127] = dn / m1;
+    fn[0] = 1.0;
+    fn[127] = std::exp(-0.5 * dn * dn);
+    for (int i = 126; i >= 1; --i) {
+      dn = std::sqrt(-2.0 * std::log(vn / dn + std::exp(-0.5 * dn * dn)));
+      kn[i + 1] = static_cast<std::uint32_t>((dn / tn) * m1);
+      tn = dn;
+      fn[i] = std::exp(-0.5 * dn * dn);
+      wn[i] = dn / m1;
+    }
   }
-  double u1 = uniform();
-  while (u1 <= 0.0) u1 = uniform();
-  const double u2 = uniform();
-  const double r = std::sqrt(-2.0 * std::log(u1));
-  spare_ = r * std::sin(kTwoPi * u2);
-  has_spare_ = true;
-  return r * std::cos(kTwoPi * u2);
+};
+const ZigguratTables& zig() {
+  static const ZigguratTables t;
+  return t;
+}
+constexpr double kZigguratR = 3.442620;
+}  // namespace
+
+double Rng::normal() {
+  const ZigguratTables& z = zig();
+  const auto hz = static_cast<std::int32_t>(static_cast<std::uint32_t>(next() >> 32));
+  const int iz = hz & 127;
+  const std::uint32_t mag = hz < 0 ? static_cast<std::uint32_t>(-static_cast<std::int64_t>(hz))
+                                   : static_cast<std::uint32_t>(hz);
+  if (mag < z.kn[iz]) return hz * z.wn[iz];
+  return normal_tail(hz, iz);
+}
+
+double Rng::normal_tail(std::int32_t hz, int iz) {
+  const ZigguratTables& z = zig();
+  while (true) {
+    const double x = hz * z.wn[iz];
+    if (iz == 0) {  // the base strip: sample the tail beyond r exactly
+      double tx, ty;
+      do {
+        double u1 = uniform();
+        while (u1 <= 0.0) u1 = uniform();
+        double u2 = uniform();
+        while (u2 <= 0.0) u2 = uniform();
+        tx = -std::log(u1) / kZigguratR;
+        ty = -std::log(u2);
+      } while (ty + ty < tx * tx);
+      return hz > 0 ? kZigguratR + tx : -kZigguratR - tx;
+    }
+    if (z.fn[iz] + uniform() * (z.fn[iz - 1] - z.fn[iz]) < std::exp(-0.5 * x * x)) return x;
+    hz = static_cast<std::int32_t>(static_cast<std::uint32_t>(next() >> 32));
+    iz = hz & 127;
+    const std::uint32_t mag = hz < 0 ? static_cast<std::uint32_t>(-static_cast<std::int64_t>(hz))
+                                     : static_cast<std::uint32_t>(hz);
+    if (mag < z.kn[iz]) return hz * z.wn[iz];
+  }
 }
 
 }  // namespace metrack::sim

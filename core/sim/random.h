@@ -1,8 +1,11 @@
 #pragma once
 // Deterministic random numbers for the simulator: xoshiro256** seeded through
-// splitmix64 (Blackman & Vigna, 2018), Gaussian by Box-Muller. Written out here
+// splitmix64 (Blackman & Vigna, 2018). Written out here
 // rather than taken from <random> because std::normal_distribution's output is
 // implementation-defined: a seed must give the same recording everywhere.
+// Gaussian by Marsaglia and Tsang's ziggurat (J. Stat. Softw. 5(8), 2000),
+// 128 layers: exact Gaussian, about a fifth of the cost of the polar method
+// (the simulator draws some 30 normals per sample).
 #include <cstdint>
 
 namespace metrack::sim {
@@ -21,8 +24,7 @@ class Rng {
 
  private:
   std::uint64_t s_[4];
-  double spare_ = 0.0;
-  bool has_spare_ = false;
+  double normal_tail(std::int32_t hz, int iz);
 };
 
 }  // namespace metrack::sim

@@ -49,6 +49,7 @@ Simulator::Simulator(SimulationConfig config)
   coil_scale_.assign(n_coils_, 1.0);
   osc_.assign(n_coils_, {});
   step_.assign(n_coils_, {});
+  for (int j = 0; j < n_coils_; ++j) step_[j] = std::polar(1.0, omega_[j]);
   filter_state_.assign(n_elements_, {});
   amp_start_.assign(static_cast<std::size_t>(n_elements_) * n_coils_, {});
   amp_end_ = amp_start_;
@@ -59,8 +60,11 @@ Simulator::Simulator(SimulationConfig config)
   for (int e = 0; e < n_elements_; ++e)
     for (int j = 0; j < n_coils_; ++j) {
       const double f = omega_[j] * fs_ / kTwoPi;
-      element_phase_offset_.push_back(-kTwoPi * f * elements_[e].delay_s +
-                                      elements_[e].carrier_phase_shift_rad[j]);
+      // Constant per (element, coil): the coil current's phase, the channel
+      // delay's phase and (resonator_phase mode) the imposed phase.
+      term_phase_.push_back(std::polar(1.0, coils_[j].current_phase_rad -
+                                                kTwoPi * f * elements_[e].delay_s +
+                                                elements_[e].carrier_phase_shift_rad[j]));
     }
   const double half_band = std::sqrt(fs_ / 2.0);  // white noise: sigma = density * sqrt(fs/2)
   thermal_sigma_t_ = hw_.thermal_noise_t_per_rthz * half_band;
@@ -74,7 +78,9 @@ Simulator::Simulator(SimulationConfig config)
          h * hw_.mains_hz <= 7800.0; ++h) {
       mains_hz_.push_back(h * hw_.mains_hz);
       mains_phase_.push_back(r.uniform(0.0, kTwoPi));
+      mains_step_.push_back(std::polar(1.0, kTwoPi * h * hw_.mains_hz / fs_));
     }
+    mains_osc_.resize(mains_hz_.size());
   }
   // Pre-roll: the coils were on before the recording started.
   n_ = -static_cast<SampleIndex>(std::llround(config_.preroll_s * fs_ / kChunk)) * kChunk;
@@ -129,9 +135,8 @@ void Simulator::update_chunk_end(SampleIndex n_end) {
       // Field per ampere of coil j at the element (T/A), projected on its axis.
       const double k = kMu0 * coils_[j].moment_per_ampere_m2 / (4.0 * kPi * r * r * r);
       const double coupling = k * (3.0 * m.dot(u) * u.dot(n_world) - m.dot(n_world));
-      amp_end_[static_cast<std::size_t>(e) * n_coils_ + j] =
-          std::polar(coupling * current[j],
-                     coils_[j].current_phase_rad + element_phase_offset_[e * n_coils_ + j]);
+      const std::size_t ej = static_cast<std::size_t>(e) * n_coils_ + j;
+      amp_end_[ej] = (coupling * current[j]) * term_phase_[ej];
     }
     double artefact = 0.0;
     if (imp.motion_artefacts && config_.motion.scenario == Scenario::kGait &&
@@ -167,18 +172,20 @@ void Simulator::render(float* out, int frames) {
     const int count = static_cast<int>(std::min<SampleIndex>(chunk_end - n_, frames - done));
     auto& osc = osc_;
     auto& step = step_;
-    for (int j = 0; j < n_coils_; ++j) {
-      osc[j] = carrier(j, n_);
-      step[j] = std::polar(1.0, omega_[j]);
-    }
+    for (int j = 0; j < n_coils_; ++j) osc[j] = carrier(j, n_);
+    // Mains harmonics as oscillators too, set exactly at the chunk's start.
+    const double t0 = static_cast<double>(n_) / fs_;
+    for (std::size_t h = 0; h < mains_hz_.size(); ++h)
+      mains_osc_[h] = std::polar(hw_.mains_field_t, kTwoPi * std::fmod(mains_hz_[h] * t0, 1.0) + mains_phase_[h]);
     for (int m = 0; m < count; ++m, ++n_) {
       const double w = static_cast<double>(n_ - chunk_start) / kChunk;
       float* frame = out + static_cast<std::size_t>(done + m) * channels_;
       std::fill(frame, frame + channels_, 0.0f);
       double mains = 0.0;
-      const double t = static_cast<double>(n_) / fs_;
-      for (std::size_t h = 0; h < mains_hz_.size(); ++h)
-        mains += hw_.mains_field_t * std::cos(kTwoPi * mains_hz_[h] * t + mains_phase_[h]);
+      for (std::size_t h = 0; h < mains_hz_.size(); ++h) {
+        mains += mains_osc_[h].real();
+        mains_osc_[h] *= mains_step_[h];
+      }
       for (int e = 0; e < n_elements_; ++e) {
         double field = 0.0;
         const auto* a0 = &amp_start_[static_cast<std::size_t>(e) * n_coils_];

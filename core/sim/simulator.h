@@ -83,9 +83,10 @@ class Simulator {
   // chunk's start and end (linear in between): C_ej * I_j(t) * exp(j(psi + delta)).
   std::vector<std::complex<double>> amp_start_, amp_end_;
   std::vector<std::complex<double>> shunt_start_, shunt_end_;
-  std::vector<double> element_phase_offset_;  // delta_ej
+  std::vector<std::complex<double>> term_phase_;  // exp(j(psi_j + delta_ej)) per (element, coil)
   std::vector<double> mains_hz_;              // harmonic frequencies near the carriers
   std::vector<double> mains_phase_;
+  std::vector<std::complex<double>> mains_osc_, mains_step_;
   std::vector<double> artefact_start_, artefact_end_;  // envelope per element
   std::vector<NodePose> act_pose_, sen_pose_;
   double thermal_sigma_t_ = 0.0, shunt_sigma_v_ = 0.0;

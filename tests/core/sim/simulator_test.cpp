@@ -121,3 +121,47 @@ TEST(Simulator, WandCoversTenToSixtyCentimetresAndAllDirections) {
 
 }  // namespace
 }  // namespace metrack::sim
+
+namespace metrack::sim {
+namespace {
+
+TEST(Rng, NormalHasGaussianMomentsAndTails) {
+  Rng rng(123);
+  const int n = 2000000;
+  double s1 = 0, s2 = 0, s4 = 0;
+  int beyond2 = 0, beyond3 = 0, beyond4 = 0;
+  for (int i = 0; i < n; ++i) {
+    const double x = rng.normal();
+    s1 += x;
+    s2 += x * x;
+    s4 += x * x * x * x;
+    beyond2 += std::abs(x) > 2.0;
+    beyond3 += std::abs(x) > 3.0;
+    beyond4 += std::abs(x) > 4.0;
+  }
+  // Standard errors at n = 2e6: mean 7e-4, variance 1e-3, kurtosis ~5e-3.
+  EXPECT_NEAR(s1 / n, 0.0, 4e-3);
+  EXPECT_NEAR(s2 / n, 1.0, 5e-3);
+  EXPECT_NEAR(s4 / n, 3.0, 3e-2);
+  // Two-sided tail probabilities of N(0,1): 4.550e-2, 2.700e-3, 6.334e-5.
+  EXPECT_NEAR(beyond2 / double(n), 4.550e-2, 1e-3);
+  EXPECT_NEAR(beyond3 / double(n), 2.700e-3, 2e-4);
+  EXPECT_NEAR(beyond4 / double(n), 6.334e-5, 2.5e-5);
+}
+
+TEST(Rng, UniformIsInUnitInterval) {
+  Rng rng(5);
+  double lo = 1, hi = 0, sum = 0;
+  for (int i = 0; i < 100000; ++i) {
+    const double u = rng.uniform();
+    lo = std::min(lo, u);
+    hi = std::max(hi, u);
+    sum += u;
+  }
+  EXPECT_GE(lo, 0.0);
+  EXPECT_LT(hi, 1.0);
+  EXPECT_NEAR(sum / 100000, 0.5, 0.005);
+}
+
+}  // namespace
+}  // namespace metrack::sim
