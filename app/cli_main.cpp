@@ -10,10 +10,12 @@
 #include <CLI/CLI.hpp>
 
 #include "core/error.h"
+#include "io/jobs/calibrate.h"
 #include "io/jobs/characterize.h"
 #include "io/jobs/evaluate.h"
 #include "io/jobs/process.h"
 #include "io/jobs/simulate.h"
+#include "io/jobs/study.h"
 
 namespace {
 
@@ -83,6 +85,25 @@ int main(int argc, char** argv) {
   characterize->add_option("--element", chr.element, "Element of the rig, e.g. S0-X");
   characterize->add_flag("--update", chr.update, "Write the parameters into the rig's element");
 
+  metrack::io::CalibrateOptions cal;
+  auto* calibrate = app.add_subcommand("calibrate", "Train the 27-weight spatial calibration against the optical reference");
+  calibrate->add_option("--rig", cal.rig_path, "rig.json")->required();
+  calibrate->add_option("--train", cal.train, "Training recording AUDIO:REFERENCE or RIG:AUDIO:REFERENCE (repeat)")->required();
+  calibrate->add_option("--validate", cal.validate, "Validation recording, same forms (repeat)");
+  calibrate->add_option("--method", cal.train_options.method, "paper-gd (the paper's gradient descent) or lm (Levenberg-Marquardt)")->capture_default_str();
+  calibrate->add_option("--max-distance", cal.train_options.max_distance_m, "Range in metres: samples beyond it are not used")->capture_default_str();
+  calibrate->add_option("--threads", cal.train_options.threads, "Pairs trained in parallel")->capture_default_str();
+  calibrate->add_option("--out", cal.out_path, "Calibration JSON to write")->required();
+
+  metrack::io::StudyOptions study_opt;
+  auto* study = app.add_subcommand("study", "Reproduce a study of the paper on the simulated rig");
+  auto* table1 = study->add_subcommand("table1", "The paper's Table 1: calibration trained on A, B, A and B; validated on A and B");
+  study->require_subcommand(1);
+  table1->add_option("--seed", study_opt.seed, "Seed of the rig and of every recording")->capture_default_str();
+  table1->add_option("--method", study_opt.method, "paper-gd or lm")->capture_default_str();
+  table1->add_option("--duration-scale", study_opt.duration_scale, "Scale the recordings' durations (1 = the paper's)")->capture_default_str();
+  table1->add_option("--threads", study_opt.threads, "Recordings simulated in parallel")->capture_default_str();
+
   metrack::io::EvaluateOptions eval;
   auto* evaluate = app.add_subcommand("evaluate", "Distances against the optical reference: per-pair MAE, mean and max");
   evaluate->add_option("--rig", eval.rig_path, "rig.json")->required();
@@ -129,6 +150,22 @@ int main(int argc, char** argv) {
       std::fputs(metrack::io::format_characterization(r).c_str(), stdout);
       if (!chr.out_path.empty()) std::printf("wrote %s\n", chr.out_path.c_str());
       if (chr.update) std::printf("updated %s: %s\n", chr.rig_path.c_str(), chr.element.c_str());
+    } else if (*calibrate) {
+      // Ctrl-C stops the descents; each pair keeps its best weights so far and
+      // the file is still written.
+      cal.train_options.cancel = &g_interrupted;
+      auto progress = stderr_progress("calibrate");
+      const auto r = metrack::io::run_calibrate(cal, [&](double f) {
+        progress(f);
+        return true;  // reading the recordings is not interrupted half-way
+      });
+      std::fputs(metrack::io::format_calibrate_report(r).c_str(), stdout);
+      std::printf("wrote %s\n", cal.out_path.c_str());
+      if (r.cancelled) return 130;
+    } else if (*table1) {
+      study_opt.cancel = &g_interrupted;
+      const auto r = metrack::io::run_study_table1(study_opt, stderr_progress("study"));
+      std::fputs(metrack::io::format_table1(r).c_str(), stdout);
     } else if (*evaluate) {
       const auto r = metrack::io::run_evaluate(eval);
       std::fputs(metrack::io::format_evaluation(r).c_str(), stdout);

@@ -95,6 +95,25 @@ std::optional<Eigen::Matrix3d> rig_phases(const Rig& rig, int actuator, int sens
   return phi;
 }
 
+Eigen::Matrix3d pair_scale(const Rig& rig, int a, int s) {
+  Eigen::Matrix3d scale;
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j)
+      scale(i, j) = kTwoPi / (kMu0 * rig.actuators.at(a).coils.at(j).moment_per_ampere_m2 *
+                              rig.sensors.at(s).elements.at(i).sensitivity_v_per_t);
+  return scale;
+}
+
+Eigen::Matrix3d pair_phase_prior(const Rig& rig, int a, int s) {
+  Eigen::Matrix3d prior;
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j)
+      prior(i, j) = dsp::mechanical_residual_phase_rad(
+          dsp::SensorResponse::of(rig.sensors.at(s).elements.at(i), rig.sample_rate_hz),
+          rig.actuators.at(a).coils.at(j).frequency_hz);
+  return prior;
+}
+
 FramePipeline::FramePipeline(const Rig& rig, PipelineOptions options)
     : rig_(rig),
       options_(std::move(options)),
@@ -168,14 +187,8 @@ FramePipeline::FramePipeline(const Rig& rig, PipelineOptions options)
         p.carrier_slot[j] = rig_.coil_index(a, j);
         p.channels[3 + j] = act.coils[j].current_channel;
       }
-      for (int i = 0; i < 3; ++i)
-        for (int j = 0; j < 3; ++j) {
-          const auto& e = node.elements[i];
-          p.scale(i, j) = kTwoPi / (kMu0 * act.coils[j].moment_per_ampere_m2 *
-                                    e.sensitivity_v_per_t);
-          p.prior_rad(i, j) = dsp::mechanical_residual_phase_rad(
-              dsp::SensorResponse::of(e, rig_.sample_rate_hz), act.coils[j].frequency_hz);
-        }
+      p.scale = pair_scale(rig_, a, s);
+      p.prior_rad = pair_phase_prior(rig_, a, s);
       const int index = static_cast<int>(pairs_.size());
       const auto& cal = options_.calibration[index];
       if (cal) {

@@ -169,5 +169,10 @@ class FramePipeline {
 // Which element phases a pair gets from a rig (kRig if every element of the
 // sensor has carrier_phase_deg), as a [element][coil] matrix.
 std::optional<Eigen::Matrix3d> rig_phases(const Rig& rig, int actuator, int sensor);
+// scale_ij = 2 pi / (mu0 K_j S_i): |z| to 1/r^3 (DESIGN 2 step 3).
+Eigen::Matrix3d pair_scale(const Rig& rig, int actuator, int sensor);
+// The residual phase a mechanical resonator with the rig's parameters would
+// show at each carrier: the prior that resolves data-estimated phases mod pi.
+Eigen::Matrix3d pair_phase_prior(const Rig& rig, int actuator, int sensor);
 
 }  // namespace metrack

@@ -36,6 +36,11 @@ if(NOT METRACK_CORE_ONLY)
       io/reference_tsv_test.cpp
       io/distances_tsv_test.cpp
     LIBS metrack_io)
+  foreach(sub io/session_h5 io/device)
+    if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${sub}/CMakeLists.txt)
+      add_subdirectory(${sub})
+    endif()
+  endforeach()
   add_subdirectory(app)
   if(METRACK_BUILD_GUI)
     add_subdirectory(ui)

@@ -6,6 +6,7 @@
 #include "core/error.h"
 #include "core/stream.h"
 #include "io/audio_file.h"
+#include "io/calibration_json.h"
 #include "io/distances_tsv.h"
 #include "io/rig_json.h"
 
@@ -20,16 +21,25 @@ ProcessReport run_process(const ProcessOptions& o, const Progress& progress) {
   const Rig rig = read_rig_file(o.rig_path, &report.warnings);
   AudioReader audio(o.audio_path);
   check_audio_matches_rig(audio.info(), o.audio_path, rig, o.rig_path);
-  if (!o.calibration_path.empty())
-    throw Error(o.calibration_path + ": calibration files are not supported by this build yet");
-
   PipelineOptions options;
   options.input_channel_count = audio.info().channels;
   const int n_pairs = rig.pair_count();
+  if (!o.calibration_path.empty()) {
+    std::vector<std::string> uncalibrated;
+    options.calibration = calibration_for_rig(read_calibration_file(o.calibration_path),
+                                              o.calibration_path, rig, o.rig_path, &uncalibrated);
+    for (const auto& p : uncalibrated)
+      report.warnings.push_back(o.calibration_path + ": has no weights for " + p +
+                                ", which stays uncalibrated");
+  }
+  // Phases from the data are needed for pairs without a calibration and
+  // without carrier_phase_deg in the rig.
   bool need_data_phases = false;
-  for (int a = 0; a < static_cast<int>(rig.actuators.size()); ++a)
-    for (int s = 0; s < static_cast<int>(rig.sensors.size()); ++s)
-      need_data_phases |= !rig_phases(rig, a, s).has_value();
+  for (int a = 0, k = 0; a < static_cast<int>(rig.actuators.size()); ++a)
+    for (int s = 0; s < static_cast<int>(rig.sensors.size()); ++s, ++k)
+      need_data_phases |= !options.calibration.empty() && options.calibration[k]
+                              ? false
+                              : !rig_phases(rig, a, s).has_value();
   const int passes = need_data_phases ? 2 : 1;
   report.passes = passes;
   const SampleIndex total = std::max<SampleIndex>(audio.info().frames, 1);

@@ -67,8 +67,9 @@ class CharacterizeBadInput : public ::testing::Test {
   std::string write_sweep(const std::string& name, double seconds, float reference_scale,
                           bool clip_reference) {
     const std::string src = dir_.path().string() + "/src";
-    if (!std::filesystem::exists(src + "/characterization.wav"))
+    if (!std::filesystem::exists(src + "/characterization.wav")) {
       EXPECT_EQ(run("simulate --scenario characterization --duration 30 --out " + src).exit_code, 0);
+    }
     metrack::io::AudioReader in(src + "/characterization.wav");
     const auto frames = static_cast<metrack::SampleIndex>(seconds * 48000);
     std::vector<float> v(static_cast<std::size_t>(frames) * 2);

@@ -1,0 +1,43 @@
+#pragma once
+// Calibration JSON (DESIGN 5, "format": "metrack-calibration/1"): per pair the
+// 27 weights (weights[9k + 3r + c] = row r, column c of W_k), the element
+// phases phi it was trained with (phase_deg[i][j]: element i, coil j), and the
+// training MAE before and after. Extra keys (iterations, stop reason, sample
+// counts) are informative; readers ignore unknown keys.
+#include <map>
+#include <string>
+#include <vector>
+
+#include "core/pipeline.h"
+#include "core/rig.h"
+
+namespace metrack::io {
+
+inline constexpr const char* kCalibrationFormat = "metrack-calibration/1";
+
+struct PairCalibrationRecord {
+  PairCalibration calibration;
+  double train_mae_before_m = 0.0, train_mae_after_m = 0.0;
+  std::size_t train_samples = 0;
+  int iterations = 0;
+  std::string stop_reason;
+};
+
+struct CalibrationFile {
+  std::string method = "paper-gd";
+  double max_distance_m = 0.6;
+  std::vector<std::string> training;
+  std::map<std::string, PairCalibrationRecord> pairs;
+};
+
+CalibrationFile read_calibration_file(const std::string& path);
+void write_calibration_file(const std::string& path, const CalibrationFile& file);
+
+// Per pair of the rig (actuator-major) the calibration to apply, or none.
+// Throws when the file names a pair the rig does not have; rig pairs the file
+// lacks come back empty and are listed in `uncalibrated`.
+std::vector<std::optional<PairCalibration>> calibration_for_rig(
+    const CalibrationFile& file, const std::string& file_path, const Rig& rig,
+    const std::string& rig_path, std::vector<std::string>* uncalibrated = nullptr);
+
+}  // namespace metrack::io

@@ -1,0 +1,373 @@
+#include "io/jobs/calibrate.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <mutex>
+#include <thread>
+
+#include "core/calibration/levenberg_marquardt.h"
+#include "core/calibration/paper_gd.h"
+#include "core/distance.h"
+#include "core/error.h"
+#include "core/pipeline.h"
+#include "core/stream.h"
+#include "io/audio_file.h"
+#include "io/distances_tsv.h"
+#include "io/reference_tsv.h"
+#include "io/rig_json.h"
+
+namespace metrack::io {
+
+const PairSeries* RecordingFields::find(const std::string& pair) const {
+  for (const auto& p : pairs)
+    if (p.name == pair) return &p;
+  return nullptr;
+}
+
+RecordingFields collect_fields(const Rig& rig, int channels, const SampleSource& source,
+                               const std::string& label, double expected_frames,
+                               const Progress& progress, const std::vector<std::string>& keep_pairs) {
+  RecordingFields rec;
+  rec.label = label;
+  PipelineOptions options;
+  options.input_channel_count = channels;
+  options.phase_learning_frames = 0;  // accumulate phase statistics over the whole recording
+  FramePipeline pipeline(rig, options);
+  std::vector<int> index;  // pipeline pair of each kept series
+  for (int a = 0, k = 0; a < static_cast<int>(rig.actuators.size()); ++a)
+    for (int s = 0; s < static_cast<int>(rig.sensors.size()); ++s, ++k) {
+      PairSeries p;
+      p.name = rig.pair_name(a, s);
+      if (!keep_pairs.empty() &&
+          std::find(keep_pairs.begin(), keep_pairs.end(), p.name) == keep_pairs.end())
+        continue;
+      p.scale = pair_scale(rig, a, s);
+      p.prior = pair_phase_prior(rig, a, s);
+      rec.pairs.push_back(std::move(p));
+      index.push_back(k);
+    }
+  StreamProcessor stream(pipeline, [&](const FrameResult& r) {
+    if (!r.window_full) return;
+    for (std::size_t k = 0; k < rec.pairs.size(); ++k) {
+      PairSeries& p = rec.pairs[k];
+      const PairResult& pr = r.pairs[index[k]];
+      p.time_s.push_back(r.time_s);
+      p.ratio.push_back(pr.ratio);
+      p.valid.push_back(pr.valid ? 1 : 0);
+    }
+  });
+  std::vector<float> buffer(static_cast<std::size_t>(12000) * channels);
+  double done = 0;
+  while (const SampleIndex n = source(buffer.data(), 12000)) {
+    stream.push(std::span<const float>(buffer.data(), static_cast<std::size_t>(n) * channels));
+    done += static_cast<double>(n);
+    if (expected_frames > 0 && !keep_going(progress, done / expected_frames))
+      throw Error(label + ": cancelled");
+  }
+  const auto& est = pipeline.phase_estimators();
+  for (std::size_t k = 0; k < rec.pairs.size(); ++k) rec.pairs[k].phases = est[index[k]];
+  return rec;
+}
+
+RecordingFields read_recording(const std::string& rig_path, const std::string& audio_path,
+                               const std::string& reference_path, const Progress& progress) {
+  const Rig rig = read_rig_file(rig_path);
+  AudioReader audio(audio_path);
+  check_audio_matches_rig(audio.info(), audio_path, rig, rig_path);
+  const ReferenceTrack track = read_reference_tsv(reference_path);
+  std::vector<std::string> nodes;
+  for (const auto& a : rig.actuators) nodes.push_back(a.name);
+  for (const auto& s : rig.sensors) nodes.push_back(s.name);
+  require_reference_nodes(track, nodes, reference_path);
+  const double audio_end_s = static_cast<double>(audio.info().frames) / audio.info().sample_rate_hz;
+  if (track.time_s.back() < 0.0 || track.time_s.front() > audio_end_s)
+    throw Error(reference_path + ": covers " + std::to_string(track.time_s.front()) + " to " +
+                std::to_string(track.time_s.back()) + " s, which does not overlap " + audio_path +
+                " (0 to " + std::to_string(audio_end_s) + " s)");
+  RecordingFields rec = collect_fields(
+      rig, audio.info().channels, [&](float* b, SampleIndex n) { return audio.read(b, n); },
+      audio_path, static_cast<double>(audio.info().frames), progress);
+  for (std::size_t a = 0, k = 0; a < rig.actuators.size(); ++a)
+    for (std::size_t s = 0; s < rig.sensors.size(); ++s, ++k) {
+      PairSeries& p = rec.pairs[k];
+      p.truth_m = reference_distances(track, track.node_index(rig.actuators[a].name),
+                                      track.node_index(rig.sensors[s].name), p.time_s);
+    }
+  return rec;
+}
+
+std::map<std::string, Eigen::Matrix3d> pooled_phases(const std::vector<const RecordingFields*>& recs) {
+  std::map<std::string, PhaseEstimator> pooled;
+  std::map<std::string, Eigen::Matrix3d> prior;
+  for (const auto* r : recs)
+    for (const auto& p : r->pairs) {
+      pooled[p.name].merge(p.phases);
+      prior.emplace(p.name, p.prior);
+    }
+  std::map<std::string, Eigen::Matrix3d> out;
+  for (const auto& [name, est] : pooled) out[name] = est.estimate(prior[name]);
+  return out;
+}
+
+namespace {
+calibration::FitResult fit(const calibration::CalibrationProblem& problem, const std::string& method,
+                           std::atomic<bool>* cancel) {
+  const auto keep_on = [cancel](int, double) { return !(cancel && cancel->load()); };
+  if (method == "lm") return calibration::levenberg_marquardt(problem, {}, keep_on);
+  return calibration::paper_gradient_descent(problem, {}, keep_on);
+}
+}  // namespace
+
+CalibrationFile train_calibration(const std::vector<const RecordingFields*>& training,
+                                  const TrainOptions& o, std::vector<std::string>* warnings) {
+  if (o.method != "paper-gd" && o.method != "lm")
+    throw Error("--method " + o.method + ": expected paper-gd or lm");
+  if (training.empty()) throw Error("no training recording given (--train)");
+  CalibrationFile file;
+  file.method = o.method;
+  file.max_distance_m = o.max_distance_m;
+  for (const auto* r : training) file.training.push_back(r->label);
+  const auto phases = pooled_phases(training);
+
+  struct Job {
+    std::string name;
+    std::vector<calibration::TrainingSample> samples;
+    std::vector<double> before;  // uncalibrated distances of the samples in range
+    std::vector<double> truth;
+  };
+  std::vector<Job> jobs;
+  std::vector<std::string> skipped;
+  for (const auto& [name, phi] : phases) {
+    Job job;
+    job.name = name;
+    for (const auto* r : training) {
+      const PairSeries* p = r->find(name);
+      if (!p || p->truth_m.size() != p->time_s.size()) continue;
+      for (std::size_t n = 0; n < p->time_s.size(); ++n) {
+        const double truth = p->truth_m[n];
+        if (!p->valid[n] || !std::isfinite(truth) || truth > o.max_distance_m) continue;
+        const SignedField f = signed_field(p->ratio[n], p->scale, phi);
+        job.samples.push_back({f.theta, truth});
+        job.before.push_back(distance_from_norm(field_norm_unsigned(p->ratio[n], p->scale)));
+        job.truth.push_back(truth);
+      }
+    }
+    if (job.samples.size() < static_cast<std::size_t>(calibration::kWeightCount)) {
+      char range[32];
+      std::snprintf(range, sizeof range, "%g", o.max_distance_m);
+      skipped.push_back(name + ": " + std::to_string(job.samples.size()) +
+                        " training samples within " + range + " m");
+      if (warnings)
+        warnings->push_back(skipped.back() + ", fewer than the 27 weights: left uncalibrated");
+      continue;
+    }
+    jobs.push_back(std::move(job));
+  }
+  if (jobs.empty()) {
+    std::string detail;
+    for (const auto& s : skipped) detail += (detail.empty() ? "" : "; ") + s;
+    throw Error("no pair has at least 27 valid training samples (one per weight) within the range: " +
+                detail);
+  }
+
+  std::mutex mutex;
+  std::size_t next = 0;
+  int done = 0;
+  std::string failure;
+  auto worker = [&] {
+    while (true) {
+      std::size_t k;
+      {
+        std::lock_guard lock(mutex);
+        if (next >= jobs.size() || !failure.empty()) return;
+        k = next++;
+      }
+      Job& job = jobs[k];
+      try {
+        const calibration::CalibrationProblem problem(job.samples, o.max_distance_m);
+        const calibration::FitResult result = fit(problem, o.method, o.cancel);
+        PairCalibrationRecord rec;
+        rec.calibration.weights = result.weights;
+        rec.calibration.phase_rad = phases.at(job.name);
+        rec.train_samples = job.samples.size();
+        rec.iterations = result.iterations;
+        rec.stop_reason = std::string(calibration::to_string(result.stop_reason));
+        std::vector<double> after(job.samples.size());
+        for (std::size_t n = 0; n < after.size(); ++n)
+          after[n] = calibrated_distance(job.samples[n].theta, result.weights);
+        rec.train_mae_before_m = calibration::pair_error_stats(job.before, job.truth, o.max_distance_m).mae_m;
+        rec.train_mae_after_m = calibration::pair_error_stats(after, job.truth, o.max_distance_m).mae_m;
+        std::lock_guard lock(mutex);
+        file.pairs[job.name] = rec;
+        ++done;
+        if (o.on_pair_done) o.on_pair_done(done, static_cast<int>(jobs.size()));
+      } catch (const std::exception& e) {
+        std::lock_guard lock(mutex);
+        failure = job.name + ": " + e.what();
+      }
+    }
+  };
+  std::vector<std::thread> threads;
+  for (int t = 0; t < std::max(1, o.threads); ++t) threads.emplace_back(worker);
+  for (auto& t : threads) t.join();
+  if (!failure.empty()) throw Error(failure);
+  return file;
+}
+
+std::vector<double> pair_distances(const PairSeries& p, const CalibrationFile* cal) {
+  const PairCalibrationRecord* rec = nullptr;
+  if (cal) {
+    const auto it = cal->pairs.find(p.name);
+    if (it != cal->pairs.end()) rec = &it->second;
+  }
+  std::vector<double> out(p.time_s.size(), std::nan(""));
+  const PairRatios rotation = rec ? phase_rotation(rec->calibration.phase_rad) : PairRatios{};
+  for (std::size_t n = 0; n < out.size(); ++n) {
+    if (!p.valid[n]) continue;
+    // What FramePipeline::evaluate computes for the same z (DESIGN 2 steps 3-4).
+    out[n] = rec ? calibrated_distance(signed_field_rotated(p.ratio[n], p.scale, rotation).theta,
+                                       rec->calibration.weights)
+                 : distance_from_norm(field_norm_unsigned(p.ratio[n], p.scale));
+  }
+  return out;
+}
+
+std::vector<PairEvaluation> evaluate_recordings(const std::vector<const RecordingFields*>& recs,
+                                                const CalibrationFile* cal, double max_distance_m,
+                                                const std::vector<std::string>& only_pairs) {
+  std::vector<PairEvaluation> out;
+  for (const auto* r : recs)
+    for (const auto& p : r->pairs) {
+      if (!only_pairs.empty() &&
+          std::find(only_pairs.begin(), only_pairs.end(), p.name) == only_pairs.end())
+        continue;
+      PairEvaluation e;
+      e.recording = r->label;
+      e.pair = p.name;
+      e.before = calibration::pair_error_stats(pair_distances(p, nullptr), p.truth_m, max_distance_m);
+      e.after = calibration::pair_error_stats(pair_distances(p, cal), p.truth_m, max_distance_m);
+      if (e.before.count == 0) continue;  // the pair never came within range here
+      out.push_back(e);
+    }
+  return out;
+}
+
+MaeSummary summarize(const std::vector<PairEvaluation>& evals, bool after) {
+  MaeSummary s;
+  double sum = 0.0;
+  for (const auto& e : evals) {
+    const auto& st = after ? e.after : e.before;
+    if (st.count == 0 || !std::isfinite(st.mae_m)) continue;
+    sum += st.mae_m;
+    ++s.pairs;
+    if (st.mae_m > s.max_m) {
+      s.max_m = st.mae_m;
+      s.worst = e.pair + " (" + e.recording + ")";
+    }
+  }
+  s.mean_m = s.pairs ? sum / static_cast<double>(s.pairs) : std::nan("");
+  return s;
+}
+
+namespace {
+struct Spec {
+  std::string rig, audio, reference;
+};
+Spec parse_spec(const std::string& spec, const std::string& default_rig) {
+  std::vector<std::string> parts;
+  std::size_t start = 0;
+  while (true) {
+    const auto colon = spec.find(':', start);
+    parts.push_back(spec.substr(start, colon == std::string::npos ? std::string::npos : colon - start));
+    if (colon == std::string::npos) break;
+    start = colon + 1;
+  }
+  if (parts.size() == 2) return {default_rig, parts[0], parts[1]};
+  if (parts.size() == 3) return {parts[0], parts[1], parts[2]};
+  throw Error("recording \"" + spec + "\": expected AUDIO:REFERENCE or RIG:AUDIO:REFERENCE");
+}
+}  // namespace
+
+CalibrateReport run_calibrate(const CalibrateOptions& o, const Progress& progress) {
+  if (o.train.empty()) throw Error("calibrate: give at least one --train AUDIO:REFERENCE");
+  if (!(o.train_options.max_distance_m > 0.0)) throw Error("--max-distance must be positive");
+  CalibrateReport report;
+  std::vector<RecordingFields> train, validate;
+  const std::size_t total = o.train.size() + o.validate.size();
+  std::size_t index = 0;
+  auto load = [&](const std::string& spec, std::vector<RecordingFields>& into) {
+    const Spec s = parse_spec(spec, o.rig_path);
+    if (s.rig.empty()) throw Error("calibrate: --rig is needed for " + spec);
+    const double base = static_cast<double>(index) / (total + 1);
+    into.push_back(read_recording(s.rig, s.audio, s.reference, [&](double f) {
+      return keep_going(progress, base + f / (total + 1));
+    }));
+    ++index;
+  };
+  for (const auto& spec : o.train) load(spec, train);
+  for (const auto& spec : o.validate) load(spec, validate);
+  // Pairs of the main rig (the calibration must match it).
+  if (!o.rig_path.empty()) {
+    const Rig rig = read_rig_file(o.rig_path);
+    const auto names = pair_names(rig);
+    for (const auto& r : train)
+      for (const auto& p : r.pairs)
+        if (std::find(names.begin(), names.end(), p.name) == names.end())
+          throw Error(r.label + ": pair " + p.name + " is not a pair of " + o.rig_path);
+  }
+  std::vector<const RecordingFields*> tr, va;
+  for (const auto& r : train) tr.push_back(&r);
+  for (const auto& r : validate) va.push_back(&r);
+  TrainOptions topt = o.train_options;
+  topt.on_pair_done = [&](int done, int all) {
+    keep_going(progress, (static_cast<double>(total) + static_cast<double>(done) / all) / (total + 1));
+  };
+  report.calibration = train_calibration(tr, topt, &report.warnings);
+  report.cancelled = topt.cancel && topt.cancel->load();
+  report.training = evaluate_recordings(tr, &report.calibration, topt.max_distance_m);
+  report.validation = evaluate_recordings(va, &report.calibration, topt.max_distance_m);
+  if (!o.out_path.empty()) write_calibration_file(o.out_path, report.calibration);
+  return report;
+}
+
+std::string format_calibrate_report(const CalibrateReport& r) {
+  std::string out;
+  char line[256];
+  std::snprintf(line, sizeof line, "calibration (%s, range %.2f m): %zu pairs\n",
+                r.calibration.method.c_str(), r.calibration.max_distance_m, r.calibration.pairs.size());
+  out += line;
+  std::snprintf(line, sizeof line, "%-8s %9s %6s %-18s %12s %12s\n", "pair", "samples", "iter",
+                "stop", "before_cm", "after_cm");
+  out += line;
+  for (const auto& [name, p] : r.calibration.pairs) {
+    std::snprintf(line, sizeof line, "%-8s %9zu %6d %-18s %12.3f %12.3f\n", name.c_str(),
+                  p.train_samples, p.iterations, p.stop_reason.c_str(), 100 * p.train_mae_before_m,
+                  100 * p.train_mae_after_m);
+    out += line;
+  }
+  auto table = [&](const char* title, const std::vector<PairEvaluation>& evals) {
+    if (evals.empty()) return;
+    out += std::string(title) + "\n";
+    std::snprintf(line, sizeof line, "%-28s %-8s %9s %12s %12s\n", "recording", "pair", "samples",
+                  "MAE_before", "MAE_after");
+    out += line;
+    for (const auto& e : evals) {
+      std::string rec = e.recording.size() > 28 ? "…" + e.recording.substr(e.recording.size() - 26) : e.recording;
+      std::snprintf(line, sizeof line, "%-28s %-8s %9zu %10.3fcm %10.3fcm\n", rec.c_str(),
+                    e.pair.c_str(), e.before.count, 100 * e.before.mae_m, 100 * e.after.mae_m);
+      out += line;
+    }
+    const MaeSummary b = summarize(evals, false), a = summarize(evals, true);
+    std::snprintf(line, sizeof line, "mean MAE %.3f cm -> %.3f cm, max MAE %.3f cm -> %.3f cm\n",
+                  100 * b.mean_m, 100 * a.mean_m, 100 * b.max_m, 100 * a.max_m);
+    out += line;
+  };
+  table("training recordings:", r.training);
+  table("validation recordings:", r.validation);
+  for (const auto& w : r.warnings) out += "warning: " + w + "\n";
+  if (r.cancelled) out += "interrupted: the weights are the best found so far\n";
+  return out;
+}
+
+}  // namespace metrack::io

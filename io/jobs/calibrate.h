@@ -1,0 +1,117 @@
+#pragma once
+// Spatial calibration jobs (paper 2.3, DESIGN 4 and 6).
+//
+// A recording is run through the frame engine once; per pair it keeps the
+// field ratios z = X/I of every frame, the time stamps, the reference
+// distances, and the phase statistics. Everything a calibration needs follows
+// from those with core's own functions (signed_field, calibrated_distance):
+// pooled element phases, the signed field matrices, the training samples, and
+// the distances under any calibration, without reading the audio again and
+// bit-identical to what `process --calibration` computes.
+#include <atomic>
+#include <functional>
+#include <map>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "core/calibration/metrics.h"
+#include "core/field.h"
+#include "core/phase_estimator.h"
+#include "core/reference.h"
+#include "core/rig.h"
+#include "io/calibration_json.h"
+#include "io/jobs/progress.h"
+
+namespace metrack::io {
+
+struct PairSeries {
+  std::string name;
+  Eigen::Matrix3d scale = Eigen::Matrix3d::Zero();  // from the recording's rig
+  Eigen::Matrix3d prior = Eigen::Matrix3d::Zero();
+  std::vector<double> time_s;
+  std::vector<PairRatios> ratio;
+  std::vector<std::uint8_t> valid;
+  std::vector<double> truth_m;  // NaN where the reference has none
+  PhaseEstimator phases;        // strong-signal frames of this recording
+};
+
+struct RecordingFields {
+  std::string label;
+  std::vector<PairSeries> pairs;  // the recording rig's pairs
+  const PairSeries* find(const std::string& pair) const;
+};
+
+// Delivers up to `frames` interleaved frames; returns how many (0 at the end).
+using SampleSource = std::function<SampleIndex(float* interleaved, SampleIndex frames)>;
+
+// keep_pairs: the pairs whose series are kept (empty = all), to bound memory.
+RecordingFields collect_fields(const Rig& rig, int channels, const SampleSource& source,
+                               const std::string& label, double expected_frames = 0,
+                               const Progress& progress = {},
+                               const std::vector<std::string>& keep_pairs = {});
+// A recording on disk (rig, audio, reference), with the checks of `process`
+// and `evaluate`: the reference must overlap the recording.
+RecordingFields read_recording(const std::string& rig_path, const std::string& audio_path,
+                               const std::string& reference_path, const Progress& progress = {});
+
+// Element phases pooled over recordings, per pair name (DESIGN 2 step 3).
+std::map<std::string, Eigen::Matrix3d> pooled_phases(const std::vector<const RecordingFields*>& recs);
+
+struct TrainOptions {
+  std::string method = "paper-gd";  // paper-gd | lm
+  double max_distance_m = 0.6;
+  int threads = 2;
+  std::atomic<bool>* cancel = nullptr;  // set -> descents stop, best weights kept
+  // Called after each finished pair with (pairs done, pairs total).
+  std::function<void(int, int)> on_pair_done;
+};
+
+// Trains every pair that has at least 27 samples within range over all the
+// training recordings; pairs with fewer are left out with a warning. Throws
+// when no pair can be trained.
+CalibrationFile train_calibration(const std::vector<const RecordingFields*>& training,
+                                  const TrainOptions& options, std::vector<std::string>* warnings);
+
+// Distances of one pair of a recording, uncalibrated (cal = nullptr) or under a
+// calibration (pairs the calibration lacks stay uncalibrated). NaN for invalid frames.
+std::vector<double> pair_distances(const PairSeries& series, const CalibrationFile* cal);
+
+struct PairEvaluation {
+  std::string recording, pair;
+  calibration::PairErrorStats before, after;
+};
+// Before/after error statistics of each pair of each recording; `only_pairs`
+// restricts the pairs (e.g. a wand recording's own pair).
+std::vector<PairEvaluation> evaluate_recordings(const std::vector<const RecordingFields*>& recs,
+                                                const CalibrationFile* cal, double max_distance_m,
+                                                const std::vector<std::string>& only_pairs = {});
+
+// Mean and max of the per-pair MAEs (the paper's Table 1 figures), before or after.
+struct MaeSummary {
+  double mean_m = 0.0, max_m = 0.0;
+  std::size_t pairs = 0;
+  std::string worst;
+};
+MaeSummary summarize(const std::vector<PairEvaluation>& evals, bool after);
+
+struct CalibrateOptions {
+  std::string rig_path;
+  // "AUDIO:REF" or "RIG:AUDIO:REF" (a recording with a rig of its own).
+  std::vector<std::string> train, validate;
+  TrainOptions train_options;
+  std::string out_path;
+};
+
+struct CalibrateReport {
+  CalibrationFile calibration;
+  std::vector<PairEvaluation> training, validation;
+  std::vector<std::string> warnings;
+  bool cancelled = false;
+};
+
+CalibrateReport run_calibrate(const CalibrateOptions& options, const Progress& progress = {});
+std::string format_calibrate_report(const CalibrateReport& report);
+
+}  // namespace metrack::io

@@ -1,0 +1,208 @@
+// Spatial calibration through the command line (issue 4): calibrate, apply
+// with process --calibration, the simulated Table 1, and bad input.
+#include <chrono>
+#include <cmath>
+#include <csignal>
+#include <fstream>
+#include <regex>
+#include <string>
+#include <thread>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include "io/calibration_json.h"
+#include "tests/support/cli_runner.h"
+#include "tests/support/temp_dir.h"
+
+namespace {
+
+using metrack::test::run;
+
+double mean_mae_cm(const std::string& text) {
+  std::smatch m;
+  if (!std::regex_search(text, m, std::regex("mean MAE ([0-9.]+) cm"))) return NAN;
+  return std::stod(m[1]);
+}
+
+// Three 30 s gait recordings of one rig: two subjects to train, one to validate.
+class CalibrateCli : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    dir_ = new metrack::test::TempDir;
+    for (int s = 1; s <= 3; ++s) {
+      const auto r = run("simulate --scenario gait --duration 30 --seed " + std::to_string(s) +
+                         " --out " + rec(s));
+      ASSERT_EQ(r.exit_code, 0) << r.output;
+    }
+  }
+  static void TearDownTestSuite() { delete dir_; }
+  static std::string rec(int s) { return dir_->path().string() + "/g" + std::to_string(s); }
+  static std::string spec(int s) { return rec(s) + "/raw.wav:" + rec(s) + "/reference.tsv"; }
+  static std::string path(const std::string& f) { return dir_->path().string() + "/" + f; }
+  static metrack::test::TempDir* dir_;
+};
+metrack::test::TempDir* CalibrateCli::dir_ = nullptr;
+
+TEST_F(CalibrateCli, TrainedWeightsLowerTheValidationErrorAndProcessAppliesThem) {
+  for (const std::string method : {"lm", "paper-gd"}) {
+    const std::string cal = path("cal-" + method + ".json");
+    const auto r = run("calibrate --rig " + rec(1) + "/rig.json --train " + spec(1) + " --train " +
+                       spec(2) + " --validate " + spec(3) + " --method " + method + " --out " + cal);
+    ASSERT_EQ(r.exit_code, 0) << r.output;
+    // The validation table's line: before -> after.
+    std::smatch m;
+    const std::string validation = r.output.substr(r.output.find("validation recordings:"));
+    ASSERT_TRUE(std::regex_search(validation, m,
+                                  std::regex("mean MAE ([0-9.]+) cm -> ([0-9.]+) cm")))
+        << r.output;
+    const double before = std::stod(m[1]), after = std::stod(m[2]);
+    EXPECT_LT(after, 0.6 * before) << method;
+    // process --calibration then evaluate gives the calibrate's figure.
+    const auto p = run("process --rig " + rec(3) + "/rig.json --audio " + rec(3) +
+                       "/raw.wav --calibration " + cal + " --out " + path("d.tsv"));
+    ASSERT_EQ(p.exit_code, 0) << p.output;
+    const auto e = run("evaluate --rig " + rec(3) + "/rig.json --distances " + path("d.tsv") +
+                       " --reference " + rec(3) + "/reference.tsv");
+    EXPECT_NEAR(mean_mae_cm(e.output), after, 0.002) << e.output;
+    // The file holds every pair, 27 weights, phases, MAE before/after.
+    const auto file = metrack::io::read_calibration_file(cal);
+    EXPECT_EQ(file.method, method);
+    EXPECT_EQ(file.pairs.size(), 8u);
+    for (const auto& [name, pc] : file.pairs) {
+      EXPECT_LT(pc.train_mae_after_m, pc.train_mae_before_m) << name;
+      EXPECT_GE(pc.train_samples, 27u);
+    }
+  }
+}
+
+TEST_F(CalibrateCli, CalibrationFileRoundTrip) {
+  metrack::io::CalibrationFile f;
+  f.method = "lm";
+  f.training = {"a.wav", "b.wav"};
+  metrack::io::PairCalibrationRecord r;
+  for (int k = 0; k < 27; ++k) r.calibration.weights[k] = 0.1 * k - 1.3e-7 * k * k;
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) r.calibration.phase_rad(i, j) = -1.6 + 0.01 * (3 * i + j);
+  r.train_mae_before_m = 0.011;
+  r.train_mae_after_m = 0.004;
+  f.pairs["A0-S0"] = r;
+  metrack::io::write_calibration_file(path("rt.json"), f);
+  const auto g = metrack::io::read_calibration_file(path("rt.json"));
+  ASSERT_EQ(g.pairs.count("A0-S0"), 1u);
+  const auto& q = g.pairs.at("A0-S0");
+  for (int k = 0; k < 27; ++k) EXPECT_EQ(q.calibration.weights[k], r.calibration.weights[k]);
+  EXPECT_NEAR((q.calibration.phase_rad - r.calibration.phase_rad).norm(), 0.0, 1e-14);
+  EXPECT_EQ(g.training, f.training);
+  EXPECT_DOUBLE_EQ(q.train_mae_after_m, 0.004);
+}
+
+TEST_F(CalibrateCli, ReferenceThatDoesNotOverlapTheRecording) {
+  std::ifstream in(rec(2) + "/reference.tsv");
+  std::ofstream out(path("late.tsv"));
+  std::string line;
+  std::getline(in, line);
+  out << line << "\n";
+  while (std::getline(in, line)) {
+    const auto tab = line.find('\t');
+    char t[32];
+    std::snprintf(t, sizeof t, "%.6f", std::stod(line.substr(0, tab)) + 1000.0);
+    out << t << line.substr(tab) << "\n";
+  }
+  out.close();
+  const auto r = run("calibrate --rig " + rec(1) + "/rig.json --train " + rec(2) + "/raw.wav:" +
+                     path("late.tsv") + " --out " + path("x.json"));
+  EXPECT_NE(r.exit_code, 0);
+  EXPECT_NE(r.output.find("does not overlap"), std::string::npos) << r.output;
+}
+
+TEST_F(CalibrateCli, FewerValidSamplesThanWeights) {
+  const auto r = run("calibrate --rig " + rec(1) + "/rig.json --train " + spec(1) +
+                     " --max-distance 0.05 --out " + path("x.json"));
+  EXPECT_NE(r.exit_code, 0);
+  EXPECT_NE(r.output.find("at least 27"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("A0-S0: 0 training samples within 0.05 m"), std::string::npos) << r.output;
+}
+
+TEST_F(CalibrateCli, CalibrationWhosePairsDoNotMatchTheRig) {
+  ASSERT_EQ(run("calibrate --rig " + rec(1) + "/rig.json --train " + spec(1) + " --method lm --out " +
+                path("c.json")).exit_code, 0);
+  nlohmann::json doc = nlohmann::json::parse(std::ifstream(path("c.json")));
+  doc["pairs"]["A7-S9"] = doc["pairs"]["A0-S0"];
+  std::ofstream(path("c2.json")) << doc.dump();
+  const auto r = run("process --rig " + rec(1) + "/rig.json --audio " + rec(1) +
+                     "/raw.wav --calibration " + path("c2.json") + " --out " + path("o.tsv"));
+  EXPECT_NE(r.exit_code, 0);
+  EXPECT_NE(r.output.find("pair A7-S9 is not a pair of"), std::string::npos) << r.output;
+}
+
+TEST_F(CalibrateCli, NanInTheReference) {
+  std::ifstream in(rec(2) + "/reference.tsv");
+  std::ofstream out(path("nan.tsv"));
+  std::string line;
+  int n = 0;
+  while (std::getline(in, line)) {
+    if (++n == 50) line = std::regex_replace(line, std::regex("\t[-0-9.]+"), "\tNaN", std::regex_constants::format_first_only);
+    out << line << "\n";
+  }
+  out.close();
+  const auto r = run("calibrate --rig " + rec(1) + "/rig.json --train " + rec(2) + "/raw.wav:" +
+                     path("nan.tsv") + " --out " + path("x.json"));
+  EXPECT_NE(r.exit_code, 0);
+  EXPECT_NE(r.output.find("line 50"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("NaN"), std::string::npos) << r.output;
+}
+
+TEST_F(CalibrateCli, CtrlCStopsCleanlyAndKeepsTheBestWeights) {
+  // Ctrl-C while the recordings are read: reading finishes, then every descent
+  // stops at its first iteration and the file is still written.
+  const std::string cal = path("int.json");
+  const std::string cmd = std::string(METRACK_CLI) + " calibrate --rig " + rec(1) +
+                          "/rig.json --train " + spec(1) + " --train " + spec(2) + " --train " +
+                          spec(3) + " --method paper-gd --threads 1 --out " + cal + " > " +
+                          path("int.log") + " 2>&1";
+  const pid_t pid = fork();
+  if (pid == 0) {
+    execl("/bin/sh", "sh", "-c", ("exec " + cmd).c_str(), nullptr);
+    _exit(127);
+  }
+  std::this_thread::sleep_for(std::chrono::milliseconds(150));
+  kill(pid, SIGINT);
+  int status = 0;
+  waitpid(pid, &status, 0);
+  std::ifstream log(path("int.log"));
+  const std::string text((std::istreambuf_iterator<char>(log)), {});
+  ASSERT_TRUE(WIFEXITED(status)) << text;
+  EXPECT_EQ(WEXITSTATUS(status), 130) << text;
+  EXPECT_NE(text.find("interrupted"), std::string::npos) << text;
+  const auto file = metrack::io::read_calibration_file(cal);
+  EXPECT_EQ(file.pairs.size(), 8u);
+  for (const auto& [name, pc] : file.pairs) {
+    EXPECT_EQ(pc.stop_reason, "cancelled") << name;
+    for (double w : pc.calibration.weights) EXPECT_TRUE(std::isfinite(w)) << name;
+  }
+}
+
+TEST(StudyCli, Table1OnTheSimulatedRig) {
+  // A fifth of the paper's durations and LM keep this under half a minute.
+  const auto r = run("study table1 --seed 1 --duration-scale 0.2 --method lm");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  std::printf("%s", r.output.c_str());
+  auto row = [&](const std::string& label) {
+    std::smatch m;
+    const std::regex re(label + " +([0-9.]+)(?: \\[[0-9.]+\\])? +([0-9.]+)(?: \\[[0-9.]+\\])? +"
+                                "([0-9.]+)(?: \\[[0-9.]+\\])? +([0-9.]+)");
+    EXPECT_TRUE(std::regex_search(r.output, m, re)) << label;
+    return std::array<double, 4>{std::stod(m[1]), std::stod(m[2]), std::stod(m[3]), std::stod(m[4])};
+  };
+  const auto none = row("without training"), b = row("Scenario B"), ab = row("Scenarios A and B"),
+             floor = row("noise only \\(ideal hardware\\)");
+  // Issue 4: training on B (or A and B) brings the B mean MAE below the
+  // untrained figure and within 25 % of the noise-only figure.
+  EXPECT_LT(b[2], none[2]);
+  EXPECT_LT(ab[2], none[2]);
+  EXPECT_LE(b[2], 1.25 * floor[2]);
+  EXPECT_LE(ab[2], 1.25 * floor[2]);
+}
+
+}  // namespace
