@@ -22,13 +22,16 @@ using testing::random_distortions;
 // LM solves an exact (zero-residual) problem to round-off: distances of 0.1-0.6 m carry
 // ~1e-16 m of round-off (measured max 3e-16 m); allow four orders of magnitude more.
 constexpr double kLmDistanceTolerance_m = 1e-12;
-// The paper's GD stops once an iteration improves the cost by less than 1e-15 m^2. It
-// reduces the cost by a roughly constant factor q per iteration, so it stops near
-// c = 1e-15 q / (1 - q): measured ~2e-15 m^2 here (q ~ 0.6), and even q = 0.99 gives 1e-13.
-// RMSE then is sqrt(1e-13) = 3e-7 m; the worst validation sample a few times that (measured
-// 2e-7 m). Both bounds are far below the ~1 cm uncalibrated error they replace.
-constexpr double kGdCost_m2 = 1e-13;
-constexpr double kGdDistanceTolerance_m = 1e-6;
+// The paper's GD stops once an iteration improves the cost by less than 1e-15 m^2. On a
+// quadratic of Hessian condition number kappa a line-searched gradient step removes at
+// least ~c / kappa of the cost c, so the rule can fire as late as c ~ kappa * 1e-15 m^2:
+// bound kappa by 1000 (these 3x3 tilts-and-gains are mildly conditioned). Measured: 2e-15
+// m^2 for most seeds, but 2.5e-13 m^2 after 47 iterations for seed 1 on an AMD EPYC
+// (-march=native changes the rounding and so the iterate where the rule fires). RMSE is
+// then below sqrt(1e-12) = 1e-6 m and the worst validation sample a few times that
+// (measured 1.5e-6 m): still 3000x below the > 5 mm uncalibrated error they replace.
+constexpr double kGdCost_m2 = 1e-12;
+constexpr double kGdDistanceTolerance_m = 5e-6;
 
 double max_distance_error_m(const std::vector<TrainingSample>& samples, const PairWeights& w) {
   double worst = 0.0;
