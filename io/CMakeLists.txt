@@ -19,6 +19,11 @@ add_library(metrack_io STATIC
   jobs/calibrate.cpp
   jobs/study.cpp
   live_sim.cpp
+  device/sim_device.cpp
+  device/replay_device.cpp
+  engine/engine.cpp
 )
 target_include_directories(metrack_io PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(metrack_io PUBLIC metrack_core nlohmann_json::nlohmann_json PkgConfig::SNDFILE)
+find_package(Threads REQUIRED)
+target_link_libraries(metrack_io PUBLIC metrack_core nlohmann_json::nlohmann_json PkgConfig::SNDFILE
+                      Threads::Threads)

@@ -36,6 +36,9 @@ if(NOT METRACK_CORE_ONLY)
       io/reference_tsv_test.cpp
       io/distances_tsv_test.cpp
     LIBS metrack_io)
+  metrack_add_test(metrack_engine_tests
+    SOURCES io/engine/engine_test.cpp
+    LIBS metrack_io)
   foreach(sub io/session_h5 io/device)
     if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${sub}/CMakeLists.txt)
       add_subdirectory(${sub})

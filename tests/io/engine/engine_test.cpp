@@ -1,0 +1,239 @@
+// The real-time engine on the simulated device (issue 5): every frame, one
+// path, faults, finalization (as LabRecorder's recording_finalization tests).
+#include "io/engine/engine.h"
+
+#include <chrono>
+#include <cmath>
+#include <dirent.h>
+#include <mutex>
+#include <thread>
+
+#include <gtest/gtest.h>
+
+#include "io/device/sim_device.h"
+#include "tests/support/sim_fixture.h"
+
+namespace metrack::io {
+namespace {
+
+using namespace std::chrono_literals;
+
+// Captures what the writer thread would write; can be told to fail or stall.
+class FakeRecord : public RecordTarget {
+ public:
+  void write(const float* raw, int frames, int channels, const FrameResult& r,
+             const std::vector<double>& reference_m) override {
+    if (stall) std::this_thread::sleep_for(*stall);
+    std::lock_guard lock(mutex);
+    raw_frames += frames;
+    (void)raw;
+    (void)channels;
+    if (r.window_full) {
+      ends.push_back(r.end);
+      distances.push_back(r.pairs[2].valid ? r.pairs[2].distance_m : std::nan(""));
+      reference.push_back(reference_m[2]);
+    }
+  }
+  void add_event(double t, const std::string& label) override {
+    std::lock_guard lock(mutex);
+    events.emplace_back(t, label);
+  }
+  bool poll(std::string& why) override {
+    ++polls;
+    if (fail_after_frames && raw_frames >= *fail_after_frames) {
+      why = "disk full: 10 MB left";
+      return false;
+    }
+    return true;
+  }
+  void close(const std::string& reason) override {
+    std::lock_guard lock(mutex);
+    ++closes;
+    end_reason = reason;
+  }
+  std::mutex mutex;
+  std::int64_t raw_frames = 0;
+  std::vector<SampleIndex> ends;
+  std::vector<double> distances, reference;
+  std::vector<std::pair<double, std::string>> events;
+  std::optional<std::int64_t> fail_after_frames;
+  std::optional<std::chrono::milliseconds> stall;
+  int polls = 0, closes = 0;
+  std::string end_reason;
+};
+
+SimDeviceOptions sim_options(bool real_time, std::optional<double> duration) {
+  SimDeviceOptions o;
+  o.simulation = test::sim_config(sim::Scenario::kGait, "default", 7);
+  o.real_time = real_time;
+  o.duration_s = duration;
+  return o;
+}
+
+int thread_count() {
+  int n = 0;
+  if (DIR* d = opendir("/proc/self/task")) {
+    while (dirent* e = readdir(d)) n += e->d_name[0] != '.';
+    closedir(d);
+  }
+  return n;
+}
+
+TEST(Engine, AsFastAsPossibleKeepsEveryFrameAndMatchesTheOfflinePipeline) {
+  SimDevice device(sim_options(false, 20.0));
+  Engine engine(device.rig());
+  FakeRecord record;
+  engine.start(device, &record);
+  ASSERT_TRUE(engine.wait_stopped(60s));
+  const EngineStats s = engine.stats();
+  EXPECT_EQ(s.frames_in, 20 * 48000 / 512);
+  EXPECT_EQ(s.frames_processed, s.frames_in);
+  EXPECT_EQ(s.overruns, 0);
+  EXPECT_EQ(engine.status().state, EngineState::kStopped);
+  EXPECT_EQ(record.closes, 1);
+  EXPECT_EQ(record.end_reason, "end of input");
+  EXPECT_EQ(record.raw_frames, s.frames_in * 512);
+
+  // One path: the same samples through FramePipeline directly give the same
+  // distances, bit for bit.
+  sim::Simulator simulator(sim_options(false, 20.0).simulation);
+  PipelineOptions po;
+  po.input_channel_count = simulator.channel_count();
+  FramePipeline pipeline(simulator.rig(), po);
+  std::vector<double> offline;
+  test::run_sim(simulator, pipeline, static_cast<int>(s.frames_in), [&](const FrameResult& r) {
+    if (r.window_full) offline.push_back(r.pairs[2].valid ? r.pairs[2].distance_m : std::nan(""));
+  });
+  ASSERT_EQ(offline.size(), record.distances.size());
+  for (std::size_t i = 0; i < offline.size(); ++i) {
+    if (std::isnan(offline[i]))
+      EXPECT_TRUE(std::isnan(record.distances[i]));
+    else
+      ASSERT_EQ(offline[i], record.distances[i]) << i;
+  }
+  // The simulated device gives the truth as reference.
+  EXPECT_TRUE(std::isfinite(record.reference.back()));
+  EXPECT_NEAR(record.reference.back(), record.distances.back(), 0.05);
+}
+
+TEST(Engine, StartAndStopManyTimesWithoutLeakingThreads) {
+  SimDevice device(sim_options(true, std::nullopt));
+  Engine engine(device.rig());
+  const int baseline = thread_count();
+  for (int i = 0; i < 15; ++i) {
+    engine.start(device);
+    std::this_thread::sleep_for(30ms);
+    EXPECT_TRUE(engine.running());
+    const auto t0 = std::chrono::steady_clock::now();
+    engine.stop();
+    EXPECT_LT(std::chrono::steady_clock::now() - t0, 500ms);  // stop does not hang
+    EXPECT_FALSE(engine.running());
+    engine.stop();  // a second stop is harmless
+    EXPECT_GT(engine.stats().frames_in, 0);
+  }
+  EXPECT_EQ(thread_count(), baseline);
+}
+
+TEST(Engine, ResultsReachAConsumerThatPolls) {
+  SimDevice device(sim_options(true, std::nullopt));
+  Engine engine(device.rig());
+  engine.start(device);
+  int got = 0;
+  double last_time = -1, last_distance = 0;
+  for (int k = 0; k < 30; ++k) {  // ~1 s at 30 Hz
+    std::this_thread::sleep_for(33ms);
+    got += engine.poll_results([&](const FrameResult& r, const std::vector<double>& ref) {
+      EXPECT_GT(r.time_s, last_time);  // in order
+      last_time = r.time_s;
+      if (r.window_full && r.pairs[0].valid) last_distance = r.pairs[0].distance_m;
+      EXPECT_EQ(ref.size(), 8u);
+    });
+  }
+  engine.stop();
+  EXPECT_GT(got, 60);  // ~93 frames/s
+  EXPECT_EQ(engine.stats().results_dropped, 0);
+  EXPECT_GT(last_distance, 0.05);
+}
+
+TEST(Engine, DeviceFailureEndsTheRecordingCleanlyWithTheReason) {
+  SimDeviceOptions o = sim_options(false, std::nullopt);
+  o.fail_after = 48000;
+  SimDevice device(o);
+  Engine engine(device.rig());
+  FakeRecord record;
+  engine.start(device, &record);
+  ASSERT_TRUE(engine.wait_stopped(30s));
+  EXPECT_EQ(engine.status().state, EngineState::kFailed);
+  EXPECT_NE(engine.status().message.find("device failed"), std::string::npos);
+  EXPECT_EQ(record.closes, 1);
+  EXPECT_NE(record.end_reason.find("device failed"), std::string::npos) << record.end_reason;
+  // Everything delivered up to the failure was recorded.
+  EXPECT_GE(record.raw_frames, 48000);
+  EXPECT_EQ(record.raw_frames, engine.stats().frames_in * 512);
+  engine.stop();
+  EXPECT_EQ(record.closes, 1);
+}
+
+TEST(Engine, ARecordingThatCannotGoOnStopsTheEngine) {
+  SimDevice device(sim_options(false, std::nullopt));
+  Engine engine(device.rig());
+  FakeRecord record;
+  record.fail_after_frames = 96000;
+  engine.start(device, &record);
+  ASSERT_TRUE(engine.wait_stopped(30s));
+  EXPECT_EQ(engine.status().state, EngineState::kFailed);
+  EXPECT_NE(engine.status().message.find("disk full"), std::string::npos) << engine.status().message;
+  EXPECT_EQ(record.end_reason, "disk full: 10 MB left");
+  EXPECT_EQ(record.closes, 1);
+}
+
+TEST(Engine, OverrunsAreCountedAndTheSampleIndexStaysExact) {
+  // A writer far slower than real time with a small pool: the device thread
+  // must drop frames. The worker fills the gaps with NaN frames, so frames
+  // processed equals frames delivered and the time stamps stay on the grid.
+  SimDevice device(sim_options(true, 1.0));
+  EngineOptions eo;
+  eo.pool_frames = 8;
+  Engine engine(device.rig(), eo);
+  FakeRecord record;
+  record.stall = 20ms;
+  engine.start(device, &record);
+  ASSERT_TRUE(engine.wait_stopped(30s));
+  const EngineStats s = engine.stats();
+  EXPECT_GT(s.overruns, 0);
+  EXPECT_EQ(s.frames_processed, s.frames_in);
+  EXPECT_EQ(record.raw_frames, s.frames_in * 512);  // gaps recorded as NaN frames
+  for (std::size_t i = 1; i < record.ends.size(); ++i)
+    ASSERT_EQ(record.ends[i], record.ends[i - 1] + 512) << i;
+}
+
+TEST(Engine, EventsReachTheRecording) {
+  SimDevice device(sim_options(true, std::nullopt));
+  Engine engine(device.rig());
+  FakeRecord record;
+  engine.start(device, &record);
+  std::this_thread::sleep_for(200ms);
+  engine.add_event("speed change");
+  std::this_thread::sleep_for(200ms);
+  engine.stop();
+  ASSERT_EQ(record.events.size(), 1u);
+  EXPECT_EQ(record.events[0].second, "speed change");
+  EXPECT_GT(record.events[0].first, 0.1);
+}
+
+TEST(Engine, ChannelMismatchIsAClearError) {
+  SimDevice device(sim_options(true, std::nullopt));
+  Rig rig = device.rig();
+  rig.sensors[3].elements[2].input_channel = 30;
+  Engine engine(rig);
+  try {
+    engine.start(device);
+    FAIL();
+  } catch (const std::exception& e) {
+    EXPECT_NE(std::string(e.what()).find("input channels"), std::string::npos) << e.what();
+  }
+  EXPECT_FALSE(engine.running());
+}
+
+}  // namespace
+}  // namespace metrack::io
