@@ -1,0 +1,17 @@
+# io/session_h5: the HDF5 session file (DESIGN 5), its own library so that
+# tools can read and write sessions without the rest of io (as LabRecorder
+# keeps xdfwriter apart). The C API is enough and avoids the C++ binding's ABI.
+find_package(HDF5 REQUIRED COMPONENTS C)
+
+add_library(metrack_session_h5 STATIC
+  h5_util.cpp
+  session_time.cpp
+  session_writer.cpp
+  session_reader.cpp
+)
+target_include_directories(metrack_session_h5 PUBLIC ${PROJECT_SOURCE_DIR})
+target_include_directories(metrack_session_h5 PRIVATE ${HDF5_INCLUDE_DIRS})
+target_compile_definitions(metrack_session_h5 PRIVATE
+  METRACK_VERSION="${PROJECT_VERSION}" ${HDF5_C_DEFINITIONS})
+# metrack_core: core/error.h, and the InvalidReason names written into the file.
+target_link_libraries(metrack_session_h5 PUBLIC metrack_core PRIVATE ${HDF5_C_LIBRARIES})

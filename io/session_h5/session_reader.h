@@ -1,0 +1,79 @@
+#pragma once
+// SessionReader: opens a metrack session file (DESIGN 5; layout in
+// session_format.h and FORMAT.md) for review, replay and evaluation.
+//
+// Lifecycle: constructor opens the file read-only, checks that it is a
+// metrack session, reads the layout, metadata, end reason and the number of
+// rows -> read_all() / read_events() / read_raw() any number of times ->
+// destructor closes the file.
+//
+// Files left open by their writer (killed, crashed, out of disk, or still
+// recording in another process) carry HDF5's "open for writing" status flag,
+// which makes a plain open fail. The reader then opens them in SWMR read
+// mode, which ignores the flag and never modifies the file (unlike
+// `h5clear -s`), and reports recovered() = true: such a file holds every row
+// flushed before the writer stopped. The row counts are those at open time.
+//
+// Errors are metrack::Error naming the file: "no such file", "not an HDF5
+// file", "not a metrack session (format attribute missing)", "unsupported
+// session format ...", "truncated or damaged (...)".
+//
+// Thread notes: const after construction; Debian's HDF5 is built thread-safe
+// (one global lock), so const methods may be called from any thread.
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "io/session_h5/session_types.h"
+
+namespace metrack::io {
+
+class SessionReader {
+ public:
+  explicit SessionReader(const std::string& path);
+  SessionReader(const SessionReader&) = delete;
+  SessionReader& operator=(const SessionReader&) = delete;
+  SessionReader(SessionReader&&) noexcept;
+  SessionReader& operator=(SessionReader&&) noexcept;
+  ~SessionReader();
+
+  const std::string& path() const { return path_; }
+  const SessionLayout& layout() const { return layout_; }
+  const SessionMetadata& metadata() const { return metadata_; }
+  const std::string& format() const { return format_; }
+  const std::string& created_utc() const { return created_utc_; }
+  const std::string& closed_utc() const { return closed_utc_; }  // empty unless closed
+
+  // Rows every per-frame dataset has (the shortest one, for a recovered file
+  // whose writer stopped between two datasets' writes).
+  std::int64_t frame_count() const { return frame_count_; }
+  // Raw sample instants (0 when the session has no raw samples).
+  std::int64_t raw_frame_count() const { return raw_frame_count_; }
+  std::int64_t event_count() const { return event_count_; }
+
+  // Every per-frame dataset and the events.
+  SessionData read_all() const;
+  std::vector<SessionEvent> read_events() const;
+  // Streaming replay: up to `frames` sample instants from `first_frame` into
+  // `interleaved` (frames * input_channels floats). Returns how many were
+  // read: fewer at the end of the recording, 0 past it.
+  std::int64_t read_raw(std::int64_t first_frame, std::int64_t frames, float* interleaved) const;
+
+  // Why the recording ended; empty when the writer did not close the file.
+  const std::string& end_reason() const { return end_reason_; }
+  bool closed_cleanly() const { return !recovered_ && !end_reason_.empty(); }
+  bool recovered() const { return recovered_; }
+
+ private:
+  struct File;  // the open HDF5 file; keeps hdf5.h out of this header
+  std::string path_;
+  std::unique_ptr<File> file_;
+  SessionLayout layout_;
+  SessionMetadata metadata_;
+  std::string format_, created_utc_, closed_utc_, end_reason_;
+  std::int64_t frame_count_ = 0, raw_frame_count_ = 0, event_count_ = 0;
+  bool recovered_ = false;
+};
+
+}  // namespace metrack::io

@@ -1,0 +1,70 @@
+#pragma once
+// Plain values shared by SessionWriter and SessionReader (DESIGN 5).
+#include <complex>
+#include <cstdint>
+#include <span>
+#include <string>
+#include <vector>
+
+namespace metrack::io {
+
+// What is fixed for the whole session; sizes every per-frame dataset.
+struct SessionLayout {
+  double sample_rate_hz = 0.0;
+  int frame_size = 0;                   // samples per pipeline frame
+  int input_channels = 0;               // columns of /raw/samples
+  int coils = 0;                        // C
+  std::vector<std::string> pair_names;  // P, rig order ("A0-S0", ...)
+  bool raw = true;                      // record /raw/samples
+  std::string rig_json;                 // the rig.json text, stored verbatim
+
+  int pairs() const { return static_cast<int>(pair_names.size()); }
+};
+
+struct SessionMetadata {
+  std::string subject, task, operator_name, notes;
+  std::string start_time_utc;    // ISO-8601; the writer fills in "now" when empty
+  std::string software_version;  // the writer fills in metrack's version when empty
+};
+
+// One frame's results; every span is sized from the layout and only viewed
+// during append_frame (the writer copies).
+struct FrameRecord {
+  std::int64_t end_sample = 0;  // one past the window's last sample (SampleIndex)
+  double time_s = 0.0;
+  std::span<const double> distance_m;                    // P, NaN = invalid
+  std::span<const std::uint8_t> reason;                  // P, 0 = valid (InvalidReason)
+  std::span<const double> field_matrix;                  // P*9, row-major per pair
+  std::span<const double> phase_residual_rad;            // P
+  std::span<const std::complex<double>> coil_current_a;  // C
+  std::span<const double> reference_distance_m;          // P, or empty = no reference
+};
+
+struct SessionEvent {
+  double time_s = 0.0;
+  std::string label;
+  bool operator==(const SessionEvent&) const = default;
+};
+
+// Everything per frame, read back. Series are pair- (or coil-) major, the shape
+// plots and evaluations want; the file itself is frame-major.
+struct SessionData {
+  SessionLayout layout;
+  SessionMetadata metadata;
+  std::vector<std::int64_t> end_sample;                           // [frame]
+  std::vector<double> time_s;                                     // [frame]
+  std::vector<std::vector<double>> distance_m;                    // [pair][frame]
+  std::vector<std::vector<std::uint8_t>> reason;                  // [pair][frame]
+  std::vector<std::vector<double>> field_matrix;                  // [pair][frame*9 + 3*row + col]
+  std::vector<std::vector<double>> phase_residual_rad;            // [pair][frame]
+  std::vector<std::vector<std::complex<double>>> coil_current_a;  // [coil][frame]
+  std::vector<std::vector<double>> reference_distance_m;          // [pair][frame]
+  std::vector<SessionEvent> events;
+  std::string end_reason;  // empty when the file was not closed cleanly
+  bool closed_cleanly = false;
+  bool recovered = false;
+
+  std::int64_t frame_count() const { return static_cast<std::int64_t>(time_s.size()); }
+};
+
+}  // namespace metrack::io

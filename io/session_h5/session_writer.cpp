@@ -1,0 +1,657 @@
+#include "io/session_h5/session_writer.h"
+
+#include <fcntl.h>
+#include <sys/statvfs.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cerrno>
+#include <cmath>
+#include <cstring>
+#include <filesystem>
+#include <iterator>
+#include <limits>
+#include <system_error>
+#include <vector>
+
+#include "core/error.h"
+#include "core/pipeline.h"
+#include "io/session_h5/h5_util.h"
+#include "io/session_h5/session_format.h"
+#include "io/session_h5/session_time.h"
+
+#ifndef METRACK_VERSION
+#define METRACK_VERSION "unknown"
+#endif
+
+namespace metrack::io {
+
+using h5::Handle;
+
+namespace {
+
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+// Fixed-length root attributes rewritten at close. Fixed-length because a
+// variable-length string would go to the global heap, which SWMR writing
+// does not cover; attributes themselves must exist before SWMR starts.
+constexpr std::size_t kEndReasonBytes = 512;
+constexpr std::size_t kUtcBytes = 40;
+// Chunk cache per dataset: several chunks, so that a chunk completed by two
+// writes is compressed once, on eviction or flush.
+constexpr std::size_t kCacheChunks = 4;
+constexpr std::size_t kCacheSlots = 521;  // a prime, as the HDF5 guide advises
+
+std::string format_bytes(std::uint64_t bytes) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.2f MB", static_cast<double>(bytes) / 1e6);
+  return buf;
+}
+
+// Cuts `s` to at most max_bytes without splitting a UTF-8 sequence.
+std::string utf8_prefix(const std::string& s, std::size_t max_bytes) {
+  if (s.size() <= max_bytes) return s;
+  std::size_t n = max_bytes;
+  while (n > 0 && (static_cast<unsigned char>(s[n]) & 0xC0) == 0x80) --n;
+  return s.substr(0, n);
+}
+
+// One chunked dataset, extended along its first dimension. Rows are staged
+// in memory and written in blocks: one H5Dset_extent + H5Dwrite per block
+// instead of per frame.
+class Column {
+ public:
+  Column() = default;
+  Column(hid_t file, const char* name, hid_t file_type, hid_t mem_type, std::size_t row_bytes,
+         std::vector<hsize_t> row_dims, hsize_t chunk_rows, int deflate_level,
+         const void* fill_value, const std::string& path)
+      : name_(name),
+        mem_type_(mem_type),
+        row_bytes_(row_bytes),
+        row_dims_(std::move(row_dims)),
+        chunk_rows_(chunk_rows) {
+    std::vector<hsize_t> dims{0}, max_dims{H5S_UNLIMITED}, chunk{chunk_rows};
+    for (const hsize_t d : row_dims_) {
+      dims.push_back(d);
+      max_dims.push_back(d);
+      chunk.push_back(d);
+    }
+    const int rank = static_cast<int>(dims.size());
+    const std::string what = std::string("creating ") + name;
+    const Handle space =
+        h5::own_space(H5Screate_simple(rank, dims.data(), max_dims.data()), path, what);
+    const Handle dcpl = h5::own_plist(H5Pcreate(H5P_DATASET_CREATE), path, what);
+    h5::check_status(H5Pset_chunk(dcpl.get(), rank, chunk.data()), path, what);
+    // Shuffle groups the bytes of each value, which is what lets deflate
+    // compress floats; fletcher32 makes a damaged chunk an error, not data.
+    h5::check_status(H5Pset_shuffle(dcpl.get()), path, what);
+    h5::check_status(H5Pset_deflate(dcpl.get(), static_cast<unsigned>(deflate_level)), path, what);
+    h5::check_status(H5Pset_fletcher32(dcpl.get()), path, what);
+    if (fill_value != nullptr) {
+      h5::check_status(H5Pset_fill_value(dcpl.get(), mem_type, fill_value), path, what);
+    }
+    const Handle dapl = h5::own_plist(H5Pcreate(H5P_DATASET_ACCESS), path, what);
+    const std::size_t chunk_bytes = chunk_rows * row_bytes;
+    h5::check_status(
+        H5Pset_chunk_cache(dapl.get(), kCacheSlots,
+                           std::max<std::size_t>(kCacheChunks * chunk_bytes, 1 << 20), 1.0),
+        path, what);
+    ds_ = h5::own_dataset(
+        H5Dcreate2(file, name, file_type, space.get(), H5P_DEFAULT, dcpl.get(), dapl.get()), path,
+        what);
+  }
+
+  void stage(const void* rows, std::size_t count) {
+    const auto* p = static_cast<const unsigned char*>(rows);
+    staged_.insert(staged_.end(), p, p + count * row_bytes_);
+  }
+  std::size_t staged_rows() const { return staged_.size() / row_bytes_; }
+  std::size_t staged_bytes() const { return staged_.size(); }
+  bool chunk_ready() const { return staged_rows() >= chunk_rows_; }
+  hsize_t rows_on_disk() const { return rows_on_disk_; }
+
+  // Writes the staged rows; with whole_chunks_only, only those up to the
+  // last chunk boundary (the rest stays staged).
+  void write_staged(const std::string& path, bool whole_chunks_only = false) {
+    hsize_t n = staged_rows();
+    if (whole_chunks_only) {
+      const hsize_t boundary = (rows_on_disk_ + n) / chunk_rows_ * chunk_rows_;
+      n = boundary > rows_on_disk_ ? boundary - rows_on_disk_ : 0;
+    }
+    if (n == 0) return;
+    const std::string what = std::string("writing ") + name_;
+    std::vector<hsize_t> dims{rows_on_disk_ + n}, offset{rows_on_disk_}, count{n};
+    for (const hsize_t d : row_dims_) {
+      dims.push_back(d);
+      offset.push_back(0);
+      count.push_back(d);
+    }
+    h5::check_status(H5Dset_extent(ds_.get(), dims.data()), path, what);
+    const Handle file_space = h5::own_space(H5Dget_space(ds_.get()), path, what);
+    h5::check_status(H5Sselect_hyperslab(file_space.get(), H5S_SELECT_SET, offset.data(), nullptr,
+                                         count.data(), nullptr),
+                     path, what);
+    const Handle mem_space = h5::own_space(
+        H5Screate_simple(static_cast<int>(count.size()), count.data(), nullptr), path, what);
+    h5::check_status(H5Dwrite(ds_.get(), mem_type_, mem_space.get(), file_space.get(), H5P_DEFAULT,
+                              staged_.data()),
+                     path, what);
+    rows_on_disk_ += n;
+    staged_.erase(staged_.begin(), staged_.begin() + static_cast<std::ptrdiff_t>(n * row_bytes_));
+  }
+
+  void flush(const std::string& path) {
+    h5::check_status(H5Dflush(ds_.get()), path, std::string("flushing ") + name_);
+  }
+  // After a complete flush: these rows are on disk.
+  void mark_durable() { durable_rows_ = rows_on_disk_; }
+  // After a write error: shrink back to the rows of the last complete flush.
+  // Shrinking drops the cached chunks past that point unwritten, so closing
+  // the file cannot record an extent whose chunks never reached the disk
+  // (seen with ENOSPC: the extent survived, the chunk read back as zeros).
+  bool roll_back() {
+    if (!ds_ || rows_on_disk_ == durable_rows_) return true;
+    std::vector<hsize_t> dims{durable_rows_};
+    dims.insert(dims.end(), row_dims_.begin(), row_dims_.end());
+    staged_.clear();
+    rows_on_disk_ = durable_rows_;
+    return H5Dset_extent(ds_.get(), dims.data()) >= 0;
+  }
+  herr_t close() { return ds_.close(); }
+
+ private:
+  Handle ds_;
+  const char* name_ = "";
+  hid_t mem_type_ = H5I_INVALID_HID;
+  std::size_t row_bytes_ = 1;
+  std::vector<hsize_t> row_dims_;
+  hsize_t chunk_rows_ = 1;
+  hsize_t rows_on_disk_ = 0;
+  hsize_t durable_rows_ = 0;
+  std::vector<unsigned char> staged_;
+};
+
+void validate(const std::string& path, const SessionLayout& layout) {
+  const auto bad = [&](const std::string& what) {
+    throw Error(path + ": cannot record a session: " + what);
+  };
+  if (!(layout.sample_rate_hz > 0.0) || !std::isfinite(layout.sample_rate_hz)) {
+    bad("sample_rate_hz must be positive");
+  }
+  if (layout.frame_size <= 0) bad("frame_size must be positive");
+  if (layout.pair_names.empty()) bad("no pairs");
+  if (layout.coils <= 0) bad("no coils");
+  if (layout.raw && layout.input_channels <= 0) bad("raw samples need input_channels > 0");
+  if (layout.input_channels < 0) bad("input_channels is negative");
+}
+
+std::string reason_codes() {
+  // Self-describing file: the InvalidReason names, as the pipeline spells them.
+  std::string codes;
+  for (int code = 0; code < 256; ++code) {
+    const std::string name = to_string(static_cast<InvalidReason>(code));
+    if (name == "?") break;
+    if (!codes.empty()) codes += "; ";
+    codes += std::to_string(code) + " = " + name;
+  }
+  return codes;
+}
+
+}  // namespace
+
+struct SessionWriter::State {
+  std::string path;
+  SessionLayout layout;
+  Options options;
+
+  Handle file;
+  Handle string_label_type;  // fixed-length event labels (memory = file type)
+  Handle end_reason_type;
+  Handle utc_type;
+  int fd = -1;  // for fsync; owned by HDF5's sec2 driver
+
+  // Frame columns, in FORMAT order.
+  Column end_sample, time_s, distance, reason, field, phase, current, reference;
+  Column raw;
+  Column event_time, event_label;
+
+  std::int64_t frames = 0, raw_frames = 0, events = 0;
+  std::int64_t frames_flushed = 0, raw_frames_flushed = 0;
+  std::chrono::steady_clock::time_point last_flush;
+  std::vector<double> nan_row;  // P NaNs, for frames without a reference
+  std::vector<char> label_buf;  // one fixed-length label
+
+  bool closed = false;
+  bool close_ok = false;
+  std::string failure;  // first write error; the writer then only closes
+  std::string end_reason;
+  std::string close_error;
+
+  Column* frame_columns[8] = {&end_sample, &time_s, &distance, &reason,
+                              &field,      &phase,  &current,  &reference};
+  std::vector<Column*> all_columns() {
+    std::vector<Column*> all(std::begin(frame_columns), std::end(frame_columns));
+    all.insert(all.end(), {&raw, &event_time, &event_label});
+    return all;
+  }
+
+  void require_writable() const {
+    if (closed) throw Error(path + ": session already closed (" + end_reason + ")");
+    if (!failure.empty()) throw Error(path + ": session stopped after a write error: " + failure);
+  }
+
+  // Runs a write step; the first error marks the writer failed.
+  template <typename F>
+  void guarded(F&& step) {
+    try {
+      step();
+    } catch (const std::exception& e) {
+      if (failure.empty()) failure = e.what();
+      throw;
+    }
+  }
+
+  std::size_t staged_bytes() const {
+    std::size_t n = raw.staged_bytes() + event_time.staged_bytes() + event_label.staged_bytes();
+    for (const Column* c : frame_columns) n += c->staged_bytes();
+    return n;
+  }
+
+  // hold_back_raw: raw samples go to disk in whole chunks only, the partial
+  // last chunk waits for the next flush. Each flushed partial chunk is
+  // compressed again and rewritten elsewhere when it grows, and HDF5 cannot
+  // reuse the smaller freed block for the bigger chunk: flushing partial raw
+  // chunks every 0.5 s made files ~10% bigger (every 10 ms: 6x). Holding back
+  // adds at most one raw chunk (0.1 s) to what a crash can lose. Per-frame
+  // datasets are small and always flushed whole.
+  void flush_now(bool hold_back_raw) {
+    for (Column* c : frame_columns) c->write_staged(path);
+    if (layout.raw) raw.write_staged(path, hold_back_raw);
+    event_time.write_staged(path);
+    event_label.write_staged(path);
+    for (Column* c : frame_columns) c->flush(path);
+    if (layout.raw) raw.flush(path);
+    event_time.flush(path);
+    event_label.flush(path);
+    h5::check_status(H5Fflush(file.get(), H5F_SCOPE_LOCAL), path, "flushing the file");
+    if (options.fsync && fd >= 0 && ::fsync(fd) != 0) {
+      throw Error(path + ": fsync failed: " + std::strerror(errno));
+    }
+    for (Column* c : all_columns()) c->mark_durable();
+    frames_flushed = frames;
+    raw_frames_flushed = static_cast<std::int64_t>(raw.rows_on_disk());
+    last_flush = std::chrono::steady_clock::now();
+  }
+
+  void write_fixed_root_attr(const char* name, hid_t type, std::size_t bytes,
+                             const std::string& value) {
+    std::vector<char> buf(bytes, '\0');
+    const std::string v = utf8_prefix(value, bytes - 1);  // NUL-terminated
+    std::copy(v.begin(), v.end(), buf.begin());
+    const Handle attr = h5::own_attr(H5Aopen(file.get(), name, H5P_DEFAULT), path,
+                                     std::string("attribute ") + name);
+    h5::check_status(H5Awrite(attr.get(), type, buf.data()), path,
+                     std::string("writing attribute ") + name);
+  }
+
+  void create_fixed_root_attr(const char* name, hid_t type, std::size_t bytes) {
+    const Handle space = h5::own_space(H5Screate(H5S_SCALAR), path, "dataspace");
+    const std::vector<char> zeros(bytes, '\0');
+    const Handle attr =
+        h5::own_attr(H5Acreate2(file.get(), name, type, space.get(), H5P_DEFAULT, H5P_DEFAULT),
+                     path, std::string("attribute ") + name);
+    h5::check_status(H5Awrite(attr.get(), type, zeros.data()), path,
+                     std::string("attribute ") + name);
+  }
+
+  void create_contents(const SessionMetadata& metadata_in) {
+    const std::string& p = path;
+    SessionMetadata metadata = metadata_in;
+    const std::string now = session::utc_now_iso8601();
+    if (metadata.start_time_utc.empty()) metadata.start_time_utc = now;
+    if (metadata.software_version.empty()) metadata.software_version = METRACK_VERSION;
+
+    const hid_t root = file.get();
+    h5::write_attr(root, session::kAttrFormat, std::string(session::kFormat), p);
+    h5::write_attr(root, session::kAttrSoftwareVersion, metadata.software_version, p);
+    h5::write_attr(root, session::kAttrCreatedUtc, now, p);
+    h5::write_attr(root, session::kAttrSampleRate, layout.sample_rate_hz, p);
+    h5::write_attr(root, session::kAttrFrameSize, std::int64_t{layout.frame_size}, p);
+    h5::write_attr(root, session::kAttrInputChannels, std::int64_t{layout.input_channels}, p);
+    h5::write_attr(root, session::kAttrCoilCount, std::int64_t{layout.coils}, p);
+    h5::write_attr(root, session::kAttrPairNames, layout.pair_names, p);
+    end_reason_type = h5::fixed_string_type(kEndReasonBytes, p);
+    utc_type = h5::fixed_string_type(kUtcBytes, p);
+    create_fixed_root_attr(session::kAttrEndReason, end_reason_type.get(), kEndReasonBytes);
+    create_fixed_root_attr(session::kAttrClosedUtc, utc_type.get(), kUtcBytes);
+
+    h5::write_string_dataset(root, session::kRigJson, layout.rig_json, p);
+    {
+      const Handle meta = h5::own_group(
+          H5Gcreate2(root, session::kMetadataGroup, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), p,
+          "creating /metadata");
+      h5::write_attr(meta.get(), session::kMetaSubject, metadata.subject, p);
+      h5::write_attr(meta.get(), session::kMetaTask, metadata.task, p);
+      h5::write_attr(meta.get(), session::kMetaOperator, metadata.operator_name, p);
+      h5::write_attr(meta.get(), session::kMetaNotes, metadata.notes, p);
+      h5::write_attr(meta.get(), session::kMetaStartTime, metadata.start_time_utc, p);
+      h5::write_attr(meta.get(), session::kMetaSoftwareVersion, metadata.software_version, p);
+    }
+    for (const char* g : {session::kFramesGroup, session::kEventsGroup}) {
+      h5::own_group(H5Gcreate2(root, g, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), p,
+                    std::string("creating ") + g);
+    }
+
+    const hsize_t P = static_cast<hsize_t>(layout.pairs());
+    const hsize_t C = static_cast<hsize_t>(layout.coils);
+    const hsize_t chunk = session::kFrameChunk;
+    const int level = session::kFrameDeflateLevel;
+    const std::int64_t no_sample = -1;
+    const std::uint8_t no_reason = 255;
+    const auto d = sizeof(double);
+    end_sample = Column(root, session::kEndSample, H5T_STD_I64LE, H5T_NATIVE_INT64,
+                        sizeof(std::int64_t), {}, chunk, level, &no_sample, p);
+    time_s = Column(root, session::kTime, H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, d, {}, chunk, level,
+                    &kNaN, p);
+    distance = Column(root, session::kDistance, H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, d * P, {P},
+                      chunk, level, &kNaN, p);
+    reason = Column(root, session::kReason, H5T_STD_U8LE, H5T_NATIVE_UINT8, P, {P}, chunk, level,
+                    &no_reason, p);
+    field = Column(root, session::kFieldMatrix, H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, d * P * 9,
+                   {P, 3, 3}, chunk, level, &kNaN, p);
+    phase = Column(root, session::kPhaseResidual, H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, d * P, {P},
+                   chunk, level, &kNaN, p);
+    current = Column(root, session::kCoilCurrent, H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, d * C * 2,
+                     {C, 2}, chunk, level, &kNaN, p);
+    reference = Column(root, session::kReferenceDistance, H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, d * P,
+                       {P}, chunk, level, &kNaN, p);
+    {
+      const Handle ds = h5::own_dataset(H5Dopen2(root, session::kReason, H5P_DEFAULT), p,
+                                        "opening /frames/reason");
+      h5::write_attr(ds.get(), session::kAttrReasonCodes, reason_codes(), p);
+    }
+
+    if (layout.raw) {
+      h5::own_group(H5Gcreate2(root, session::kRawGroup, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), p,
+                    "creating /raw");
+      const hsize_t K = static_cast<hsize_t>(layout.input_channels);
+      const auto raw_chunk = static_cast<hsize_t>(
+          std::max(1.0, std::round(session::kRawChunkSeconds * layout.sample_rate_hz)));
+      raw = Column(root, session::kRawSamples, H5T_IEEE_F32LE, H5T_NATIVE_FLOAT, sizeof(float) * K,
+                   {K}, raw_chunk, session::kRawDeflateLevel, nullptr, p);
+    }
+
+    string_label_type = h5::fixed_string_type(session::kEventLabelBytes, p);
+    event_time = Column(root, session::kEventTime, H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, d, {},
+                        session::kEventChunk, level, &kNaN, p);
+    event_label =
+        Column(root, session::kEventLabel, string_label_type.get(), string_label_type.get(),
+               session::kEventLabelBytes, {}, session::kEventChunk, level, nullptr, p);
+
+    nan_row.assign(P, kNaN);
+    label_buf.assign(session::kEventLabelBytes, '\0');
+  }
+
+  // Closes every dataset, then the file; false if any close failed.
+  bool close_handles() {
+    bool ok = true;
+    for (Column* c : frame_columns) ok = c->close() >= 0 && ok;
+    ok = raw.close() >= 0 && ok;
+    ok = event_time.close() >= 0 && ok;
+    ok = event_label.close() >= 0 && ok;
+    ok = string_label_type.close() >= 0 && ok;
+    ok = end_reason_type.close() >= 0 && ok;
+    ok = utc_type.close() >= 0 && ok;
+    ok = file.close() >= 0 && ok;
+    fd = -1;
+    return ok;
+  }
+};
+
+SessionWriter::SessionWriter(const std::string& path, const SessionLayout& layout,
+                             const SessionMetadata& metadata)
+    : SessionWriter(path, layout, metadata, Options{}) {}
+
+SessionWriter::SessionWriter(const std::string& path, const SessionLayout& layout,
+                             const SessionMetadata& metadata, Options options)
+    : s_(std::make_unique<State>()) {
+  validate(path, layout);
+  s_->path = path;
+  s_->layout = layout;
+  s_->options = options;
+
+  std::error_code ec;
+  if (std::filesystem::exists(std::filesystem::symlink_status(path, ec))) {
+    throw Error(path + ": file exists; a session file is never overwritten (choose a new name)");
+  }
+
+  const h5::QuietErrors quiet;
+  const Handle fapl = h5::own_plist(H5Pcreate(H5P_FILE_ACCESS), path, "file access");
+  // SWMR needs the latest file format (superblock v3, checksummed metadata).
+  h5::check_status(H5Pset_libver_bounds(fapl.get(), H5F_LIBVER_LATEST, H5F_LIBVER_LATEST), path,
+                   "file access");
+  // Lock where the file system can (never two writers), but record anyway on
+  // one that cannot (NFS without flock), where HDF5 would otherwise refuse.
+  h5::check_status(H5Pset_file_locking(fapl.get(), true, true), path, "file access");
+  // H5F_ACC_EXCL (O_EXCL) closes the race between the check above and here.
+  const hid_t id = H5Fcreate(path.c_str(), H5F_ACC_EXCL, H5P_DEFAULT, fapl.get());
+  if (id < 0) {
+    const auto stack = h5::take_error_stack();
+    if (std::filesystem::exists(std::filesystem::symlink_status(path, ec))) {
+      throw Error(path + ": file exists; a session file is never overwritten (choose a new name)");
+    }
+    throw Error(path + ": cannot create the session file (HDF5: " + stack.message + ")");
+  }
+  s_->file = Handle(id, H5Fclose);
+
+  try {
+    s_->create_contents(metadata);
+    // Everything exists now: SWMR forbids creating objects from here on.
+    h5::check_status(H5Fstart_swmr_write(s_->file.get()), path, "starting SWMR writing");
+    int* fd = nullptr;
+    if (H5Fget_vfd_handle(s_->file.get(), fapl.get(), reinterpret_cast<void**>(&fd)) >= 0 &&
+        fd != nullptr) {
+      s_->fd = *fd;
+    }
+  } catch (...) {
+    // We created the file (O_EXCL), so removing the half-made one is safe.
+    s_->close_handles();
+    std::filesystem::remove(path, ec);
+    throw;
+  }
+  s_->last_flush = std::chrono::steady_clock::now();
+}
+
+SessionWriter::~SessionWriter() {
+  if (s_ && !s_->closed) close("aborted: writer destroyed without close()");
+}
+
+void SessionWriter::append_raw(const float* interleaved, std::int64_t frames) {
+  State& s = *s_;
+  s.require_writable();
+  if (!s.layout.raw) throw Error(s.path + ": raw samples are not recorded in this session");
+  if (frames <= 0) return;
+  const h5::QuietErrors quiet;
+  s.guarded([&] {
+    s.raw.stage(interleaved, static_cast<std::size_t>(frames));
+    // Whole chunks only: each raw chunk is then compressed and written once.
+    if (s.raw.chunk_ready()) s.raw.write_staged(s.path, /*whole_chunks_only=*/true);
+  });
+  s.raw_frames += frames;
+}
+
+void SessionWriter::append_frame(const FrameRecord& f) {
+  State& s = *s_;
+  s.require_writable();
+  const std::size_t P = s.layout.pair_names.size();
+  const auto C = static_cast<std::size_t>(s.layout.coils);
+  const auto check_size = [&](const char* field, std::size_t got, std::size_t want) {
+    if (got != want) {
+      throw Error(s.path + ": frame " + std::to_string(s.frames) + ": " + field + " has " +
+                  std::to_string(got) + " values, the layout needs " + std::to_string(want));
+    }
+  };
+  check_size("distance_m", f.distance_m.size(), P);
+  check_size("reason", f.reason.size(), P);
+  check_size("field_matrix", f.field_matrix.size(), 9 * P);
+  check_size("phase_residual_rad", f.phase_residual_rad.size(), P);
+  check_size("coil_current_a", f.coil_current_a.size(), C);
+  if (!f.reference_distance_m.empty()) {
+    check_size("reference_distance_m", f.reference_distance_m.size(), P);
+  }
+
+  const h5::QuietErrors quiet;
+  s.guarded([&] {
+    s.end_sample.stage(&f.end_sample, 1);
+    s.time_s.stage(&f.time_s, 1);
+    s.distance.stage(f.distance_m.data(), 1);
+    s.reason.stage(f.reason.data(), 1);
+    s.field.stage(f.field_matrix.data(), 1);
+    s.phase.stage(f.phase_residual_rad.data(), 1);
+    // std::complex<double> is layout-compatible with double[2] ([complex.numbers]).
+    s.current.stage(f.coil_current_a.data(), 1);
+    s.reference.stage(
+        f.reference_distance_m.empty() ? s.nan_row.data() : f.reference_distance_m.data(), 1);
+    if (s.time_s.chunk_ready()) {
+      for (Column* c : s.frame_columns) c->write_staged(s.path);
+    }
+  });
+  ++s.frames;
+}
+
+void SessionWriter::add_event(double time_s, const std::string& label) {
+  State& s = *s_;
+  s.require_writable();
+  const h5::QuietErrors quiet;
+  const std::string cut = utf8_prefix(label, session::kEventLabelBytes - 1);
+  std::fill(s.label_buf.begin(), s.label_buf.end(), '\0');
+  std::copy(cut.begin(), cut.end(), s.label_buf.begin());
+  s.guarded([&] {
+    s.event_time.stage(&time_s, 1);
+    s.event_label.stage(s.label_buf.data(), 1);
+  });
+  ++s.events;
+}
+
+bool SessionWriter::maybe_flush() {
+  State& s = *s_;
+  if (s.closed) return false;
+  s.require_writable();
+  if (s.options.min_free_bytes > 0) {
+    struct statvfs fs {};
+    if (::statvfs(s.path.c_str(), &fs) == 0) {
+      const std::uint64_t free_bytes = static_cast<std::uint64_t>(fs.f_bavail) * fs.f_frsize;
+      // Rows staged in memory will need room too (before compression).
+      if (free_bytes < s.options.min_free_bytes + s.staged_bytes()) {
+        close("disk full: " + format_bytes(free_bytes) + " free on the session's file system, " +
+              "below the minimum of " + format_bytes(s.options.min_free_bytes));
+        return false;
+      }
+    }
+  }
+  if (std::chrono::steady_clock::now() - s.last_flush >= s.options.flush_interval) {
+    const h5::QuietErrors quiet;
+    s.guarded([&] { s.flush_now(/*hold_back_raw=*/true); });
+  }
+  return true;
+}
+
+void SessionWriter::flush() {
+  State& s = *s_;
+  s.require_writable();
+  const h5::QuietErrors quiet;
+  s.guarded([&] { s.flush_now(/*hold_back_raw=*/false); });
+}
+
+bool SessionWriter::close(const std::string& end_reason) {
+  State& s = *s_;
+  if (s.closed) return s.close_ok;
+  s.closed = true;
+  s.end_reason = end_reason;
+  const h5::QuietErrors quiet;
+  bool ok = true;
+  const auto note = [&](const std::string& what) {
+    ok = false;
+    if (!s.close_error.empty()) s.close_error += "; ";
+    s.close_error += what;
+  };
+  if (!s.failure.empty()) note("earlier write error: " + s.failure);
+  const auto attempt = [&](auto&& step) {
+    try {
+      step();
+    } catch (const std::exception& e) {
+      if (s.failure.empty()) s.failure = e.what();
+      note(e.what());
+    }
+  };
+  if (s.failure.empty()) attempt([&] { s.flush_now(/*hold_back_raw=*/false); });
+  if (!s.failure.empty()) {
+    bool rolled_back = true;
+    for (Column* c : s.all_columns()) rolled_back = c->roll_back() && rolled_back;
+    if (!rolled_back) {
+      note("shrinking to the flushed rows failed (HDF5: " + h5::take_error_stack().message + ")");
+    }
+  }
+  // Even after a write error: the attributes exist since creation, and
+  // rewriting their fixed-size values is allowed while SWMR writing and needs
+  // no new file space, so this may still reach the disk at H5Fclose.
+  attempt([&] {
+    s.write_fixed_root_attr(session::kAttrEndReason, s.end_reason_type.get(), kEndReasonBytes,
+                            end_reason);
+    s.write_fixed_root_attr(session::kAttrClosedUtc, s.utc_type.get(), kUtcBytes,
+                            session::utc_now_iso8601());
+  });
+  if (!s.close_handles()) {
+    note(s.path + ": closing the file failed (HDF5: " + h5::take_error_stack().message + ")");
+  }
+  if (ok && s.options.fsync) {
+    // H5Fclose wrote the final superblock (status flag cleared); make it durable.
+    const int fd = ::open(s.path.c_str(), O_RDONLY | O_CLOEXEC);
+    if (fd >= 0) {
+      (void)::fsync(fd);
+      ::close(fd);
+    }
+  }
+  s.close_ok = ok;
+  return ok;
+}
+
+const std::string& SessionWriter::path() const {
+  return s_->path;
+}
+bool SessionWriter::is_open() const {
+  return !s_->closed;
+}
+std::int64_t SessionWriter::frames_written() const {
+  return s_->frames;
+}
+std::int64_t SessionWriter::raw_frames_written() const {
+  return s_->raw_frames;
+}
+std::int64_t SessionWriter::frames_flushed() const {
+  return s_->frames_flushed;
+}
+std::int64_t SessionWriter::raw_frames_flushed() const {
+  return s_->raw_frames_flushed;
+}
+std::int64_t SessionWriter::events_written() const {
+  return s_->events;
+}
+const std::string& SessionWriter::end_reason() const {
+  return s_->end_reason;
+}
+const std::string& SessionWriter::close_error() const {
+  return s_->close_error;
+}
+
+std::uint64_t SessionWriter::bytes_on_disk() const {
+  if (s_->file) {
+    hsize_t size = 0;
+    const h5::QuietErrors quiet;
+    if (H5Fget_filesize(s_->file.get(), &size) >= 0) return size;
+  }
+  std::error_code ec;
+  const auto size = std::filesystem::file_size(s_->path, ec);
+  return ec ? 0 : size;
+}
+
+}  // namespace metrack::io

@@ -1,0 +1,41 @@
+# io/session_h5 tests: round trip, other readers (h5dump, h5py), refusal to
+# overwrite, damaged files, kill -9, disk full, flush cadence.
+find_package(HDF5 REQUIRED COMPONENTS C)
+find_program(METRACK_H5DUMP h5dump)
+find_program(METRACK_H5CLEAR h5clear)
+
+# The Python that has h5py: Debian's python3-h5py lives in /usr/bin/python3,
+# which a pyenv or venv python3 earlier on PATH does not see.
+set(METRACK_H5PY_PYTHON "")
+find_program(METRACK_PATH_PYTHON3 python3)
+foreach(py /usr/bin/python3 ${METRACK_PATH_PYTHON3})
+  if(NOT METRACK_H5PY_PYTHON AND EXISTS "${py}")
+    execute_process(COMMAND "${py}" -c "import h5py" RESULT_VARIABLE rc OUTPUT_QUIET ERROR_QUIET)
+    if(rc EQUAL 0)
+      set(METRACK_H5PY_PYTHON "${py}")
+    endif()
+  endif()
+endforeach()
+
+# Helper process: the writer the kill test SIGKILLs, and an SWMR reader.
+add_executable(metrack_session_test_helper session_test_helper.cpp)
+target_link_libraries(metrack_session_test_helper PRIVATE metrack_session_h5)
+target_include_directories(metrack_session_test_helper PRIVATE ${PROJECT_SOURCE_DIR})
+
+metrack_add_test(metrack_session_tests
+  SOURCES
+    session_roundtrip_test.cpp
+    session_tools_test.cpp
+    session_damage_test.cpp
+    session_crash_test.cpp
+    session_disk_full_test.cpp
+  LIBS metrack_session_h5)
+# The damage tests make a foreign HDF5 file with the C API.
+target_include_directories(metrack_session_tests PRIVATE ${HDF5_INCLUDE_DIRS})
+target_link_libraries(metrack_session_tests PRIVATE ${HDF5_C_LIBRARIES})
+target_compile_definitions(metrack_session_tests PRIVATE
+  METRACK_SESSION_HELPER="$<TARGET_FILE:metrack_session_test_helper>"
+  METRACK_H5DUMP="${METRACK_H5DUMP}"
+  METRACK_H5CLEAR="${METRACK_H5CLEAR}"
+  METRACK_H5PY_PYTHON="${METRACK_H5PY_PYTHON}")
+add_dependencies(metrack_session_tests metrack_session_test_helper)
