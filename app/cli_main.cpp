@@ -13,7 +13,9 @@
 #include "io/jobs/calibrate.h"
 #include "io/jobs/characterize.h"
 #include "io/jobs/evaluate.h"
+#include "io/device/device_list.h"
 #include "io/jobs/process.h"
+#include "io/jobs/record.h"
 #include "io/jobs/simulate.h"
 #include "io/jobs/study.h"
 
@@ -67,8 +69,11 @@ int main(int argc, char** argv) {
 
   metrack::io::ProcessOptions proc;
   auto* process = app.add_subcommand("process", "Raw audio to distances (TSV)");
-  process->add_option("--rig", proc.rig_path, "rig.json")->required();
-  process->add_option("--audio", proc.audio_path, "Raw multichannel recording")->required();
+  process->add_option("--rig", proc.rig_path, "rig.json (required with --audio)");
+  auto* audio_opt = process->add_option("--audio", proc.audio_path, "Raw multichannel recording");
+  auto* session_opt = process->add_option("--session", proc.session_path, "An HDF5 session: re-process its raw samples (rig from the session unless --rig)");
+  audio_opt->excludes(session_opt);
+  process->add_option("--phases", proc.phases, "Element phases from the data: offline (learned over the whole recording) or live (as during acquisition: a session's own distances, bit for bit)")->capture_default_str();
   process->add_option("--calibration", proc.calibration_path, "Calibration JSON to apply");
   process->add_option("--out", proc.out_path, "Distances TSV to write")->required();
 
@@ -105,6 +110,37 @@ int main(int argc, char** argv) {
   table1->add_option("--threads", study_opt.threads, "Recordings simulated in parallel")->capture_default_str();
 
   metrack::io::EvaluateOptions eval;
+  auto* devices = app.add_subcommand("devices", "Audio interfaces PortAudio sees, with channels and whether 48 kHz float works");
+  metrack::io::DeviceQuery dq;
+  devices->add_option("--rate", dq.sample_rate_hz, "Sample rate to check")->capture_default_str();
+  devices->add_option("--inputs", dq.input_channels, "Input channels to check (0: all the device has)")->capture_default_str();
+  devices->add_option("--outputs", dq.output_channels, "Output channels to check (0: all the device has)")->capture_default_str();
+
+  metrack::io::RecordOptions rec;
+  auto* record = app.add_subcommand("record", "Record a session (HDF5) from the simulated rig, an audio interface or a replay");
+  record->add_option("--device", rec.source.device, "sim, portaudio[:NAME] or replay:FILE (.h5 session or audio file)")->capture_default_str();
+  record->add_option("--host-api", rec.source.host_api, "portaudio: host API (ALSA, JACK, ...)");
+  record->add_option("--latency", rec.source.latency_s, "portaudio: suggested latency in seconds")->capture_default_str();
+  record->add_option("--rig", rec.source.rig_path, "rig.json (sim: the simulated rig's own by default; replay of a session: the session's)");
+  record->add_option("--duration", rec.duration_s, "Seconds to record (0: until the source ends or Ctrl-C)")->capture_default_str();
+  record->add_option("--out", rec.out_path, "Session file to create (never overwritten)")->required();
+  record->add_flag("--no-raw", [&](std::int64_t) { rec.raw = false; }, "Do not record the raw samples");
+  record->add_flag("--fast", rec.source.fast, "sim: as fast as possible instead of real time");
+  record->add_flag("--real-time", rec.source.real_time, "replay: at 1x instead of as fast as possible");
+  record->add_option("--reference", rec.source.reference_path, "replay of an audio file: its reference TSV");
+  record->add_option("--calibration", rec.calibration_path, "Calibration JSON to apply");
+  record->add_option("--scenario", rec.source.simulation.scenario, "sim: gait, wand or static")->capture_default_str();
+  record->add_option("--speed", rec.source.simulation.speed_m_per_s, "sim: treadmill speed in m/s")->capture_default_str();
+  record->add_option("--seed", rec.source.simulation.seed, "sim: motion and noise seed")->capture_default_str();
+  record->add_option("--rig-seed", rec.source.simulation.rig_seed, "sim: hardware seed")->capture_default_str();
+  record->add_option("--imperfections", rec.source.simulation.imperfections, "sim: default, noise-only or none")->capture_default_str();
+  record->add_option("--subject", rec.metadata.subject, "Subject (metadata)");
+  record->add_option("--task", rec.metadata.task, "Task (metadata)");
+  record->add_option("--operator", rec.metadata.operator_name, "Operator (metadata)");
+  record->add_option("--notes", rec.metadata.notes, "Notes (metadata)");
+  std::int64_t fail_after = -1;
+  record->add_option("--sim-fail-after", fail_after, "sim: fail the device after N frames (fault injection)")->group("");
+
   auto* evaluate = app.add_subcommand("evaluate", "Distances against the optical reference: per-pair MAE, mean and max");
   evaluate->add_option("--rig", eval.rig_path, "rig.json")->required();
   evaluate->add_option("--distances", eval.distances_path, "Distances TSV")->required();
@@ -166,6 +202,29 @@ int main(int argc, char** argv) {
       study_opt.cancel = &g_interrupted;
       const auto r = metrack::io::run_study_table1(study_opt, stderr_progress("study"));
       std::fputs(metrack::io::format_table1(r).c_str(), stdout);
+    } else if (*devices) {
+      std::fputs(metrack::io::format_device_list(metrack::io::list_audio_devices(dq), dq).c_str(), stdout);
+    } else if (*record) {
+      if (fail_after >= 0) rec.source.sim_fail_after = fail_after;
+      const auto r = metrack::io::run_record(rec, [&](const metrack::io::EngineStats& st, double t) {
+        std::fprintf(stderr, "record: %7.1f s, %lld frames, %lld overruns\n", t,
+                     static_cast<long long>(st.frames_in), static_cast<long long>(st.overruns));
+        return !g_interrupted.load();
+      });
+      std::printf("wrote %s: %lld frames (%.1f s), %lld overruns, %.1f MB; end: %s\n", r.path.c_str(),
+                  static_cast<long long>(r.stats.frames_recorded), r.duration_s,
+                  static_cast<long long>(r.stats.overruns), r.bytes / 1e6, r.end_reason.c_str());
+      if (!r.closed_cleanly) {
+        std::fprintf(stderr, "metrack: error: %s was not closed cleanly (%s); it holds what was flushed\n",
+                     r.path.c_str(), r.end_reason.c_str());
+        return 1;
+      }
+      if (r.failed) {
+        std::fprintf(stderr, "metrack: error: the recording ended early: %s (%s is complete up to there)\n",
+                     r.end_reason.c_str(), r.path.c_str());
+        return 1;
+      }
+      if (g_interrupted.load()) return 130;
     } else if (*evaluate) {
       const auto r = metrack::io::run_evaluate(eval);
       std::fputs(metrack::io::format_evaluation(r).c_str(), stdout);

@@ -1,10 +1,7 @@
 # io: files, devices, jobs shared by the CLI and the GUI (DESIGN 1).
 # Libraries of their own (own tests): devices, HDF5 sessions.
-foreach(sub device session_h5)
-  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${sub}/CMakeLists.txt)
-    add_subdirectory(${sub})
-  endif()
-endforeach()
+add_subdirectory(device)
+add_subdirectory(session_h5)
 add_library(metrack_io STATIC
   rig_json.cpp
   calibration_json.cpp
@@ -18,6 +15,9 @@ add_library(metrack_io STATIC
   jobs/characterize.cpp
   jobs/calibrate.cpp
   jobs/study.cpp
+  jobs/record.cpp
+  record/session_record.cpp
+  record/session_replay.cpp
   live_sim.cpp
   device/sim_device.cpp
   device/replay_device.cpp
@@ -25,5 +25,5 @@ add_library(metrack_io STATIC
 )
 target_include_directories(metrack_io PUBLIC ${PROJECT_SOURCE_DIR})
 find_package(Threads REQUIRED)
-target_link_libraries(metrack_io PUBLIC metrack_core nlohmann_json::nlohmann_json PkgConfig::SNDFILE
-                      Threads::Threads)
+target_link_libraries(metrack_io PUBLIC metrack_core metrack_session_h5 metrack_portaudio
+                      nlohmann_json::nlohmann_json PkgConfig::SNDFILE Threads::Threads)

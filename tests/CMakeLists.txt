@@ -39,11 +39,8 @@ if(NOT METRACK_CORE_ONLY)
   metrack_add_test(metrack_engine_tests
     SOURCES io/engine/engine_test.cpp
     LIBS metrack_io)
-  foreach(sub io/session_h5 io/device)
-    if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${sub}/CMakeLists.txt)
-      add_subdirectory(${sub})
-    endif()
-  endforeach()
+  add_subdirectory(io/session_h5)
+  add_subdirectory(io/device)
   add_subdirectory(app)
   if(METRACK_BUILD_GUI)
     add_subdirectory(ui)

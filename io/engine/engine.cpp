@@ -83,6 +83,7 @@ void Engine::start(Device& device, RecordTarget* record) {
   record_failed_ = false;
   worker_done_ = false;
   finishing_ = false;
+  limit_reached_ = false;
   status_ = {EngineState::kRunning, ""};
   {
     std::lock_guard r(reason_mutex_);
@@ -150,6 +151,10 @@ bool Engine::wait_stopped(std::chrono::milliseconds timeout) {
 void Engine::on_input(const float* in, int frames) {
   const std::size_t ch = static_cast<std::size_t>(channels_);
   while (frames > 0) {
+    if (options_.max_frames > 0 && next_sequence_.load(std::memory_order_relaxed) >= options_.max_frames) {
+      limit_reached_.store(true, std::memory_order_release);  // the worker ends the session
+      return;
+    }
     if (current_ < 0) {
       int slot;
       if (!free_.try_dequeue(slot)) {
@@ -256,7 +261,9 @@ void Engine::worker_loop() {
     // A device that ended is drained first; a recording that failed stops the
     // engine at once (there is nothing to keep the frames for).
     if (!self_stop_requested &&
-        ((device_ended_.load() && filled_.size_approx() == 0) || record_failed_.load())) {
+        (((device_ended_.load() || limit_reached_.load()) && filled_.size_approx() == 0) ||
+         record_failed_.load())) {
+      if (limit_reached_.load() && !device_ended_.load()) set_end_reason("duration reached", true);
       // Stop from a thread of our own: stop() joins the worker and the device.
       self_stop_requested = true;
       std::lock_guard lock(control_);

@@ -50,6 +50,9 @@ struct EngineOptions {
   int pool_frames = 512;            // ~5.5 s of audio at 512/48 kHz: rides out disk stalls
   int published_results = 64;       // latest results kept for the GUI
   PipelineOptions pipeline;         // input_channel_count is taken from the device
+  // Stop after this many frames (a recording of a set duration); 0 = run
+  // until stopped or the device ends. End reason "duration reached".
+  std::int64_t max_frames = 0;
 };
 
 struct EngineStats {
@@ -151,7 +154,7 @@ class Engine : private DeviceSink {
   std::atomic<EngineState> state_{EngineState::kStopped};
   std::atomic<bool> stopping_{false};
   std::atomic<bool> device_ended_{false}, device_failed_{false}, record_failed_{false},
-      worker_done_{false}, finishing_{false};
+      worker_done_{false}, finishing_{false}, limit_reached_{false};
   std::atomic<std::int64_t> frames_in_{0}, frames_processed_{0}, overruns_{0}, results_dropped_{0},
       frames_recorded_{0};
   std::atomic<double> last_latency_us_{0.0};

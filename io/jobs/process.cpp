@@ -1,6 +1,7 @@
 #include "io/jobs/process.h"
 
 #include <cmath>
+#include <memory>
 #include <sstream>
 
 #include "core/error.h"
@@ -9,6 +10,9 @@
 #include "io/calibration_json.h"
 #include "io/distances_tsv.h"
 #include "io/rig_json.h"
+#include "io/session_h5/session_reader.h"
+
+#include <nlohmann/json.hpp>
 
 namespace metrack::io {
 
@@ -16,18 +20,75 @@ namespace {
 constexpr SampleIndex kChunkFrames = 48000 / 4;  // 0.25 s per read
 }
 
+// A recording read in chunks, any number of times: an audio file or a
+// session's raw samples.
+class Recording {
+ public:
+  explicit Recording(const ProcessOptions& o) {
+    if (!o.session_path.empty() && !o.audio_path.empty())
+      throw Error("process: give --audio or --session, not both");
+    if (o.session_path.empty() && o.audio_path.empty())
+      throw Error("process: give --audio (a raw recording) or --session (an HDF5 session)");
+    if (!o.audio_path.empty()) {
+      audio_ = std::make_unique<AudioReader>(o.audio_path);
+      info_ = audio_->info();
+      origin_ = o.audio_path;
+    } else {
+      session_ = std::make_unique<SessionReader>(o.session_path);
+      const SessionLayout& l = session_->layout();
+      if (!l.raw || session_->raw_frame_count() == 0)
+        throw Error(o.session_path + ": the session holds no raw samples (recorded with --no-raw): nothing to re-process");
+      info_.channels = l.input_channels;
+      info_.sample_rate_hz = l.sample_rate_hz;
+      info_.frames = session_->raw_frame_count();
+      origin_ = o.session_path;
+    }
+  }
+  Rig rig(const ProcessOptions& o, std::vector<std::string>* warnings) const {
+    if (!o.rig_path.empty()) return read_rig_file(o.rig_path, warnings);
+    if (!session_) throw Error("process: --rig is required with --audio");
+    try {
+      return rig_from_json(nlohmann::json::parse(session_->layout().rig_json), origin_ + ":/rig_json");
+    } catch (const nlohmann::json::exception& e) {
+      throw Error(origin_ + ": /rig_json is not valid JSON (" + e.what() + ")");
+    }
+  }
+  const AudioInfo& info() const { return info_; }
+  const std::string& origin() const { return origin_; }
+  void rewind() {
+    if (audio_) audio_->rewind();
+    next_ = 0;
+  }
+  SampleIndex read(float* buffer, SampleIndex frames) {
+    if (audio_) return audio_->read(buffer, frames);
+    const std::int64_t got = session_->read_raw(next_, frames, buffer);
+    next_ += got;
+    return got;
+  }
+
+ private:
+  std::unique_ptr<AudioReader> audio_;
+  std::unique_ptr<SessionReader> session_;
+  AudioInfo info_;
+  std::string origin_;
+  std::int64_t next_ = 0;
+};
+
 ProcessReport run_process(const ProcessOptions& o, const Progress& progress) {
   ProcessReport report;
-  const Rig rig = read_rig_file(o.rig_path, &report.warnings);
-  AudioReader audio(o.audio_path);
-  check_audio_matches_rig(audio.info(), o.audio_path, rig, o.rig_path);
+  if (o.phases != "offline" && o.phases != "live")
+    throw Error("--phases " + o.phases + ": must be offline or live");
+  Recording audio(o);
+  const Rig rig = audio.rig(o, &report.warnings);
+  const std::string rig_origin = o.rig_path.empty() ? audio.origin() + ":/rig_json" : o.rig_path;
+  check_audio_matches_rig(audio.info(), audio.origin(), rig, rig_origin);
   PipelineOptions options;
   options.input_channel_count = audio.info().channels;
   const int n_pairs = rig.pair_count();
   if (!o.calibration_path.empty()) {
     std::vector<std::string> uncalibrated;
     options.calibration = calibration_for_rig(read_calibration_file(o.calibration_path),
-                                              o.calibration_path, rig, o.rig_path, &uncalibrated);
+                                              o.calibration_path, rig, rig_origin, &uncalibrated);
     for (const auto& p : uncalibrated)
       report.warnings.push_back(o.calibration_path + ": has no weights for " + p +
                                 ", which stays uncalibrated");
@@ -40,6 +101,7 @@ ProcessReport run_process(const ProcessOptions& o, const Progress& progress) {
       need_data_phases |= !options.calibration.empty() && options.calibration[k]
                               ? false
                               : !rig_phases(rig, a, s).has_value();
+  need_data_phases &= o.phases == "offline";
   const int passes = need_data_phases ? 2 : 1;
   report.passes = passes;
   const SampleIndex total = std::max<SampleIndex>(audio.info().frames, 1);

@@ -17,8 +17,16 @@ namespace metrack::io {
 struct ProcessOptions {
   std::string rig_path;
   std::string audio_path;
+  // Instead of audio_path: the raw samples of an HDF5 session; rig_path then
+  // defaults to the rig stored in the session.
+  std::string session_path;
   std::string out_path;           // distances TSV
   std::string calibration_path;   // optional (metrack-calibration/1)
+  // Where element phases come from the data: "offline" learns them over the
+  // whole recording first (two passes, the best estimate); "live" learns and
+  // holds them as acquisition does (one pass): a session re-processed "live"
+  // gives the distances it recorded, bit for bit.
+  std::string phases = "offline";
 };
 
 struct PairReport {

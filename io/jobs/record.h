@@ -1,0 +1,78 @@
+#pragma once
+// `metrack record` (DESIGN 6) and the source choice metrack-studio shares:
+// a device spec -> a Device and its rig -> the real-time engine -> an HDF5
+// session. The one path for live acquisition and replay (DESIGN 2).
+//
+// Device specs: "sim" (the simulated rig, paced in real time unless fast),
+// "portaudio" or "portaudio:NAME" (NAME a substring of the device name; the
+// host API separately), "replay:FILE" (an audio file or a session's raw
+// samples, as fast as possible unless real_time).
+#include <atomic>
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <optional>
+#include <string>
+
+#include "core/rig.h"
+#include "io/device/device.h"
+#include "io/engine/engine.h"
+#include "io/jobs/simulate.h"
+#include "io/session_h5/session_types.h"
+
+namespace metrack::io {
+
+struct SourceOptions {
+  std::string device = "sim";
+  std::string rig_path;           // required for portaudio and audio replay
+  SimulateOptions simulation;     // sim: scenario, speed, seeds, imperfections
+  std::string host_api;           // portaudio
+  double latency_s = 0.1;         // portaudio suggested latency
+  bool fast = false;              // sim: as fast as the engine takes it
+  bool real_time = false;         // replay: at 1x
+  std::string reference_path;     // replay of an audio file: its optical reference
+  std::optional<std::int64_t> sim_fail_after;  // fault injection (tests)
+};
+
+struct Source {
+  std::unique_ptr<Device> device;
+  Rig rig;            // what the engine processes with
+  std::string label;  // "sim (gait 1.0 m/s)", "portaudio:pulse", "replay:walk.h5"
+};
+
+// Throws metrack::Error naming the problem (unknown spec, missing rig, a file
+// that is no recording, a device that is not there).
+Source open_source(const SourceOptions& options);
+
+struct RecordOptions {
+  SourceOptions source;
+  double duration_s = 0.0;  // 0 = until the source ends or cancel
+  std::string out_path;     // session .h5, never overwritten
+  bool raw = true;
+  std::string calibration_path;
+  SessionMetadata metadata;
+  double flush_interval_s = 0.5;
+  std::uint64_t min_free_bytes = 64ull << 20;
+};
+
+struct RecordReport {
+  std::string path;
+  std::string end_reason;
+  bool failed = false;         // the device or the disk ended the session
+  bool closed_cleanly = false;
+  EngineStats stats;
+  double duration_s = 0.0;     // audio recorded
+  std::uint64_t bytes = 0;
+};
+
+// status: called about twice a second with the engine's figures; returning
+// false stops the recording (Ctrl-C). The session is closed in every case.
+using RecordStatus = std::function<bool(const EngineStats&, double seconds)>;
+RecordReport run_record(const RecordOptions& options, const RecordStatus& status = {});
+
+// Pipeline options for a rig and an optional calibration file (also the GUI's).
+PipelineOptions live_pipeline_options(const Rig& rig, const std::string& rig_origin,
+                                      const std::string& calibration_path,
+                                      std::vector<std::string>* warnings = nullptr);
+
+}  // namespace metrack::io

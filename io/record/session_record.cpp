@@ -1,0 +1,118 @@
+#include "io/record/session_record.h"
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <limits>
+
+#include "core/error.h"
+#include "io/rig_json.h"
+
+namespace metrack::io {
+
+SessionLayout session_layout(const Rig& rig, int input_channels, bool raw) {
+  SessionLayout l;
+  l.sample_rate_hz = rig.sample_rate_hz;
+  l.frame_size = rig.frame_size;
+  l.input_channels = input_channels;
+  l.coils = 0;
+  for (const auto& a : rig.actuators) l.coils += static_cast<int>(a.coils.size());
+  for (std::size_t a = 0; a < rig.actuators.size(); ++a)
+    for (std::size_t s = 0; s < rig.sensors.size(); ++s)
+      l.pair_names.push_back(rig.pair_name(static_cast<int>(a), static_cast<int>(s)));
+  l.raw = raw;
+  l.rig_json = rig_to_json(rig).dump(2);
+  return l;
+}
+
+SessionRecordTarget::SessionRecordTarget(const std::string& path, const Rig& rig,
+                                         int input_channels_hint, SessionRecordOptions options)
+    : path_(path), rig_(rig), channels_hint_(input_channels_hint), options_(std::move(options)),
+      raw_(options_.raw) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  if (fs::exists(path, ec))
+    throw Error(path + ": exists; metrack never overwrites a recording (choose another name)");
+  const fs::path parent = fs::absolute(fs::path(path), ec).parent_path();
+  if (!fs::is_directory(parent, ec)) throw Error(path + ": folder " + parent.string() + " does not exist");
+  const SessionLayout l = session_layout(rig, std::max(input_channels_hint, 1), options_.raw);
+  pairs_ = l.pairs();
+  coils_ = l.coils;
+  distance_m_.resize(pairs_);
+  field_.resize(9 * static_cast<std::size_t>(pairs_));
+  residual_rad_.resize(pairs_);
+  reference_m_.resize(pairs_);
+  reason_.resize(pairs_);
+}
+
+SessionRecordTarget::~SessionRecordTarget() = default;  // the writer closes itself
+
+void SessionRecordTarget::create(int input_channels) {
+  writer_ = std::make_unique<SessionWriter>(path_, session_layout(rig_, input_channels, raw_),
+                                            options_.metadata, options_.writer);
+  for (const auto& [t, label] : pending_events_) writer_->add_event(t, label);
+  pending_events_.clear();
+}
+
+void SessionRecordTarget::write(const float* raw, int frames, int channels,
+                                const FrameResult& result, const std::vector<double>& reference_m) {
+  if (!writer_) create(channels);  // the writer checks later shapes against its layout
+  if (raw_) writer_->append_raw(raw, frames);
+  if (static_cast<int>(result.pairs.size()) != pairs_)
+    throw Error("session " + path_ + ": a frame with " +
+                std::to_string(result.pairs.size()) + " pairs, the rig has " +
+                std::to_string(pairs_));
+  constexpr double nan = std::numeric_limits<double>::quiet_NaN();
+  for (int p = 0; p < pairs_; ++p) {
+    const PairResult& r = result.pairs[p];
+    const bool valid = result.window_full && r.valid;
+    distance_m_[p] = valid ? r.distance_m : nan;
+    reason_[p] = static_cast<std::uint8_t>(
+        valid ? InvalidReason::kNone
+              : (result.window_full ? r.reason : InvalidReason::kWindowFilling));
+    for (int i = 0; i < 3; ++i)
+      for (int j = 0; j < 3; ++j)
+        field_[9 * static_cast<std::size_t>(p) + 3 * i + j] =
+            result.window_full ? r.field.theta(i, j) : nan;
+    residual_rad_[p] = result.window_full ? r.field.phase_residual_rms_rad : nan;
+    reference_m_[p] = p < static_cast<int>(reference_m.size()) ? reference_m[p] : nan;
+  }
+  FrameRecord row;
+  row.end_sample = result.end;
+  row.time_s = result.time_s;
+  row.distance_m = distance_m_;
+  row.reason = reason_;
+  row.field_matrix = field_;
+  row.phase_residual_rad = residual_rad_;
+  row.coil_current_a = result.coil_current_a;
+  row.reference_distance_m = reference_m_;
+  writer_->append_frame(row);
+}
+
+void SessionRecordTarget::add_event(double time_s, const std::string& label) {
+  if (writer_)
+    writer_->add_event(time_s, label);
+  else
+    pending_events_.emplace_back(time_s, label);
+}
+
+bool SessionRecordTarget::poll(std::string& why_not) {
+  if (!writer_ || writer_->maybe_flush()) return true;
+  why_not = writer_->end_reason().empty() ? "the session file was closed" : writer_->end_reason();
+  return false;
+}
+
+void SessionRecordTarget::close(const std::string& end_reason) {
+  if (!writer_) {
+    try {
+      create(std::max(channels_hint_, 1));
+    } catch (const std::exception&) {
+      closed_ok_ = false;
+      return;
+    }
+  }
+  closed_ok_ = writer_->close(end_reason.empty() ? "stopped" : end_reason);
+  end_reason_ = writer_->end_reason();
+}
+
+}  // namespace metrack::io

@@ -1,0 +1,78 @@
+#pragma once
+// SessionRecordTarget: the engine's RecordTarget that writes an HDF5 session
+// (io/session_h5). Turns each FrameResult into a FrameRecord row and hands
+// raw samples, events and the end reason on to the SessionWriter.
+//
+// Lifecycle: construct [control thread, before Engine::start()]: checks that
+// the file does not exist and its folder does (throws metrack::Error) -> the
+// engine's writer thread owns it: the first write() creates the file with the
+// channel count the device really delivers (an audio interface tells it only
+// once opened), then write()/add_event()/poll() per frame, close(reason) once
+// (creates an empty session if no frame ever came, so a device that failed at
+// once still leaves a file that says why) -> destructor (the writer closes
+// with "aborted" if nobody did).
+//
+// Every frame gets a row, also the first L/hop ones whose window is still
+// filling (distance NaN, reason kWindowFilling), so a session of D seconds
+// holds D x fs / frame_size rows and row k ends at sample (k + 1) x frame_size.
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "core/rig.h"
+#include "io/engine/record_target.h"
+#include "io/session_h5/session_types.h"
+#include "io/session_h5/session_writer.h"
+
+namespace metrack::io {
+
+struct SessionRecordOptions {
+  bool raw = true;  // record /raw/samples
+  SessionMetadata metadata;
+  SessionWriter::Options writer;
+};
+
+// The layout a session of this rig and channel count has.
+SessionLayout session_layout(const Rig& rig, int input_channels, bool raw);
+
+class SessionRecordTarget final : public RecordTarget {
+ public:
+  // input_channels_hint: the layout of a session that never got a frame.
+  SessionRecordTarget(const std::string& path, const Rig& rig, int input_channels_hint,
+                      SessionRecordOptions options = {});
+  ~SessionRecordTarget() override;
+
+  void write(const float* raw, int frames, int channels, const FrameResult& result,
+             const std::vector<double>& reference_m) override;
+  void add_event(double time_s, const std::string& label) override;
+  bool poll(std::string& why_not) override;
+  void close(const std::string& end_reason) override;
+
+  // Writer-thread figures, read after the engine stopped (or, for the status
+  // bar, approximately while it runs: plain loads of counters).
+  const std::string& path() const { return path_; }
+  std::int64_t frames_written() const { return writer_ ? writer_->frames_written() : 0; }
+  std::uint64_t bytes_on_disk() const { return writer_ ? writer_->bytes_on_disk() : 0; }
+  bool closed_cleanly() const { return closed_ok_; }
+  std::string close_error() const { return writer_ ? writer_->close_error() : std::string(); }
+  const std::string& end_reason() const { return end_reason_; }
+
+ private:
+  void create(int input_channels);
+
+  std::string path_;
+  Rig rig_;
+  int channels_hint_ = 0;
+  SessionRecordOptions options_;
+  std::unique_ptr<SessionWriter> writer_;
+  std::vector<std::pair<double, std::string>> pending_events_;
+  std::string end_reason_;
+  int pairs_ = 0, coils_ = 0;
+  bool raw_ = true;
+  bool closed_ok_ = false;
+  // Row scratch, sized once.
+  std::vector<double> distance_m_, field_, residual_rad_, reference_m_;
+  std::vector<std::uint8_t> reason_;
+};
+
+}  // namespace metrack::io

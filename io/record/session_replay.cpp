@@ -1,0 +1,59 @@
+#include "io/record/session_replay.h"
+
+#include <cmath>
+
+#include <nlohmann/json.hpp>
+
+#include "core/error.h"
+#include "io/rig_json.h"
+
+namespace metrack::io {
+
+namespace {
+std::shared_ptr<SessionReader> open_with_raw(const std::string& path) {
+  auto reader = std::make_shared<SessionReader>(path);
+  if (!reader->layout().raw || reader->raw_frame_count() == 0)
+    throw Error(path + ": the session holds no raw samples (recorded with --no-raw?): nothing to replay");
+  return reader;
+}
+}  // namespace
+
+SessionReplayDevice::SessionReplayDevice(const std::string& path, ReplayOptions options)
+    : SessionReplayDevice(open_with_raw(path), options) {}
+
+SessionReplayDevice::SessionReplayDevice(std::shared_ptr<SessionReader> reader, ReplayOptions options)
+    : ReplayDevice("replay:" + reader->path(), reader->layout().input_channels,
+                   reader->layout().sample_rate_hz,
+                   [reader, next = std::int64_t{0}](float* b, SampleIndex n) mutable {
+                     const std::int64_t got = reader->read_raw(next, n, b);
+                     next += got;
+                     return static_cast<SampleIndex>(got);
+                   },
+                   options),
+      reader_(std::move(reader)) {
+  try {
+    rig_ = rig_from_json(nlohmann::json::parse(reader_->layout().rig_json), reader_->path() + ":/rig_json");
+  } catch (const nlohmann::json::exception& e) {
+    throw Error(reader_->path() + ": /rig_json is not valid JSON (" + e.what() + ")");
+  }
+  const SessionData data = reader_->read_all();
+  reference_m_ = data.reference_distance_m;
+  for (const auto& pair : reference_m_)
+    for (double r : pair) has_reference_ |= std::isfinite(r);
+}
+
+bool SessionReplayDevice::reference_distances_m(double t_s, std::vector<double>& out) const {
+  if (!has_reference_) return false;
+  // The recording's frame k has time ((k + 1) F - (L + 1) / 2) / fs: the
+  // replayed frame at t is the recorded one at the same index.
+  const double F = rig_.frame_size;
+  const double k = (t_s * rig_.sample_rate_hz + 0.5 * (rig_.matched_filter_length + 1)) / F - 1.0;
+  const auto i = static_cast<std::int64_t>(std::llround(k));
+  out.resize(reference_m_.size());
+  for (std::size_t p = 0; p < reference_m_.size(); ++p)
+    out[p] = i >= 0 && i < static_cast<std::int64_t>(reference_m_[p].size()) ? reference_m_[p][i]
+                                                                                : std::nan("");
+  return true;
+}
+
+}  // namespace metrack::io
