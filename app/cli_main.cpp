@@ -138,8 +138,10 @@ int main(int argc, char** argv) {
   record->add_option("--task", rec.metadata.task, "Task (metadata)");
   record->add_option("--operator", rec.metadata.operator_name, "Operator (metadata)");
   record->add_option("--notes", rec.metadata.notes, "Notes (metadata)");
-  std::int64_t fail_after = -1;
-  record->add_option("--sim-fail-after", fail_after, "sim: fail the device after N frames (fault injection)")->group("");
+  double min_free_mb = 64.0;
+  record->add_option("--min-free-mb", min_free_mb, "End the recording cleanly when the disk has less than this free")->capture_default_str();
+  double fail_after_s = -1.0;
+  record->add_option("--sim-fail-after", fail_after_s, "sim: the device fails after this many seconds (fault injection)")->group("");
 
   auto* evaluate = app.add_subcommand("evaluate", "Distances against the optical reference: per-pair MAE, mean and max");
   evaluate->add_option("--rig", eval.rig_path, "rig.json")->required();
@@ -205,7 +207,8 @@ int main(int argc, char** argv) {
     } else if (*devices) {
       std::fputs(metrack::io::format_device_list(metrack::io::list_audio_devices(dq), dq).c_str(), stdout);
     } else if (*record) {
-      if (fail_after >= 0) rec.source.sim_fail_after = fail_after;
+      if (fail_after_s >= 0.0) rec.source.sim_fail_after_s = fail_after_s;
+      rec.min_free_bytes = static_cast<std::uint64_t>(std::max(0.0, min_free_mb) * 1048576.0);
       const auto r = metrack::io::run_record(rec, [&](const metrack::io::EngineStats& st, double t) {
         std::fprintf(stderr, "record: %7.1f s, %lld frames, %lld overruns\n", t,
                      static_cast<long long>(st.frames_in), static_cast<long long>(st.overruns));

@@ -91,7 +91,7 @@ void SimDevice::run() {
     if (options_.fail_after && delivered_ >= *options_.fail_after) {
       sink_->on_stopped({StopReason::Kind::kDeviceFailed,
                          "sim: device failed (injected after " + std::to_string(delivered_) +
-                             " frames)"});
+                             " samples)"});
       break;
     }
     simulator_->render(buffer.data(), n);

@@ -22,7 +22,7 @@ struct SimDeviceOptions {
   bool real_time = true;
   int block_frames = 512;                  // frames per callback
   std::optional<double> duration_s;        // end of input after this much audio
-  std::optional<std::int64_t> fail_after;  // device failure after this many frames
+  std::optional<std::int64_t> fail_after;  // device failure after this many samples (per channel)
 };
 
 class SimDevice : public Device {

@@ -28,7 +28,8 @@ Source open_sim(const SourceOptions& o) {
   SimDeviceOptions d;
   d.simulation = simulation_config(o.simulation);
   d.real_time = !o.fast;
-  d.fail_after = o.sim_fail_after;
+  if (o.sim_fail_after_s)
+    d.fail_after = std::llround(*o.sim_fail_after_s * d.simulation.rig.sample_rate_hz);
   auto device = std::make_unique<SimDevice>(d);
   Source s;
   s.rig = o.rig_path.empty() ? device->rig() : read_rig_file(o.rig_path);

@@ -31,7 +31,7 @@ struct SourceOptions {
   bool fast = false;              // sim: as fast as the engine takes it
   bool real_time = false;         // replay: at 1x
   std::string reference_path;     // replay of an audio file: its optical reference
-  std::optional<std::int64_t> sim_fail_after;  // fault injection (tests)
+  std::optional<double> sim_fail_after_s;  // fault injection: the sim fails after this much audio
 };
 
 struct Source {

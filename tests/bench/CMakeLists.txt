@@ -8,3 +8,6 @@ file(GLOB feature_benches ${CMAKE_CURRENT_SOURCE_DIR}/bench_*.cmake)
 foreach(f ${feature_benches})
   include(${f})
 endforeach()
+
+add_executable(bench_engine_latency engine_latency_bench.cpp)
+target_link_libraries(bench_engine_latency PRIVATE metrack_io benchmark::benchmark)

@@ -1,0 +1,396 @@
+// Live acquisition through the command line (issue 5): metrack record on the
+// simulated rig, an audio interface (a private PulseAudio null sink) and a
+// replay; crash safety (kill -9), faults and bad files, as a user meets them.
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <complex>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <regex>
+#include <string>
+#include <thread>
+
+#include <fcntl.h>
+#include <signal.h>
+#include <sys/mount.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <gtest/gtest.h>
+
+#include "core/sim/hardware.h"
+#include "io/rig_json.h"
+#include "io/session_h5/session_reader.h"
+#include "tests/io/device/pulse_server.h"
+#include "tests/support/cli_runner.h"
+#include "tests/support/temp_dir.h"
+
+namespace {
+
+using metrack::test::run;
+using metrack::test::TempDir;
+using Clock = std::chrono::steady_clock;
+constexpr double kFrameRateHz = 48000.0 / 512.0;  // 93.75
+
+std::int64_t number_before(const std::string& text, const std::string& word) {
+  std::smatch m;
+  if (!std::regex_search(text, m, std::regex("([0-9]+) " + word))) return -1;
+  return std::stoll(m[1]);
+}
+
+// ---------------------------------------------------------------------------
+// A 10-minute session as fast as possible: every frame, no overruns.
+
+TEST(RecordCli, TenMinuteSimulatedSessionHoldsEveryFrame) {
+  TempDir dir;
+  const std::string out = dir.file("ten.h5");
+  const auto r = run("record --device sim --fast --duration 600 --out " + out);
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_EQ(number_before(r.output, "overruns;"), 0) << r.output;
+
+  const metrack::io::SessionReader reader(out);
+  EXPECT_TRUE(reader.closed_cleanly());
+  EXPECT_EQ(reader.end_reason(), "duration reached");
+  EXPECT_NEAR(static_cast<double>(reader.frame_count()), 600.0 * kFrameRateHz, 1.0);
+  EXPECT_EQ(reader.raw_frame_count(), reader.frame_count() * 512);
+  const metrack::io::SessionData d = reader.read_all();
+  // Every frame, in order, none twice: end samples step by exactly one frame.
+  for (std::int64_t k = 0; k < d.frame_count(); ++k)
+    ASSERT_EQ(d.end_sample[k], (k + 1) * 512) << "frame " << k;
+  // A NaN stand-in (an overrun) would leave a frame without any valid pair.
+  std::int64_t frames_without_estimate = 0;
+  for (std::int64_t k = 10; k < d.frame_count(); ++k) {
+    bool any = false;
+    for (const auto& pair : d.distance_m) any |= std::isfinite(pair[k]);
+    frames_without_estimate += !any;
+  }
+  EXPECT_EQ(frames_without_estimate, 0);
+
+  // Other tools read it: h5py (Debian's python3-h5py).
+  const std::string py = "/usr/bin/python3 -c \"import h5py,sys; f=h5py.File(sys.argv[1],'r'); "
+                         "print(f['frames/distance_m'].shape[0], f['raw/samples'].shape[1], "
+                         "f.attrs['format'])\" " + out + " 2>&1";
+  FILE* p = popen(py.c_str(), "r");
+  char buf[256] = {};
+  std::string h5py_out;
+  while (std::fgets(buf, sizeof buf, p)) h5py_out += buf;
+  EXPECT_EQ(pclose(p), 0) << h5py_out;
+  EXPECT_EQ(h5py_out, std::to_string(reader.frame_count()) + " 18 metrack-session/1\n");
+}
+
+// ---------------------------------------------------------------------------
+// kill -9 in the middle of a session loses at most the last second.
+
+TEST(RecordCli, KillNineLosesAtMostOneSecond) {
+  TempDir dir;
+  const std::string out = dir.file("killed.h5");
+  int err_pipe[2];
+  ASSERT_EQ(pipe(err_pipe), 0);
+  const pid_t pid = fork();
+  ASSERT_GE(pid, 0);
+  if (pid == 0) {
+    dup2(err_pipe[1], STDERR_FILENO);
+    close(err_pipe[0]);
+    execl(METRACK_CLI, METRACK_CLI, "record", "--device", "sim", "--out", out.c_str(),
+          static_cast<char*>(nullptr));
+    _exit(127);
+  }
+  close(err_pipe[1]);
+  // The status lines ("record:   3.5 s, 328 frames, ...") come twice a second,
+  // the simulated rig runs in real time: the frame count at the kill is the
+  // last line's plus the time since it.
+  FILE* err = fdopen(err_pipe[0], "r");
+  char line[512];
+  std::int64_t reported = -1;
+  Clock::time_point reported_at;
+  const std::regex status_line("record: +[0-9.]+ s, ([0-9]+) frames");
+  while (std::fgets(line, sizeof line, err)) {
+    std::cmatch m;
+    if (std::regex_search(line, m, status_line)) {
+      reported = std::stoll(m[1]);
+      reported_at = Clock::now();
+      if (reported >= static_cast<std::int64_t>(4.0 * kFrameRateHz)) break;
+    }
+  }
+  ASSERT_GT(reported, 0) << "metrack record printed no status";
+  std::this_thread::sleep_for(std::chrono::milliseconds(230));  // not on a flush boundary
+  const auto killed_at = Clock::now();
+  ASSERT_EQ(kill(pid, SIGKILL), 0);
+  int status = 0;
+  waitpid(pid, &status, 0);
+  fclose(err);
+  ASSERT_TRUE(WIFSIGNALED(status));
+
+  const double since_report_s = std::chrono::duration<double>(killed_at - reported_at).count();
+  const double frames_at_kill = static_cast<double>(reported) + since_report_s * kFrameRateHz;
+  const metrack::io::SessionReader reader(out);  // opens at once: no h5clear needed
+  EXPECT_TRUE(reader.recovered());
+  EXPECT_FALSE(reader.closed_cleanly());
+  const double lost_s = (frames_at_kill - static_cast<double>(reader.frame_count())) / kFrameRateHz;
+  const double raw_lost_s =
+      (frames_at_kill * 512.0 - static_cast<double>(reader.raw_frame_count())) / 48000.0;
+  std::printf("  killed at ~%.0f frames; file holds %lld frames (lost %.2f s), raw lost %.2f s\n",
+              frames_at_kill, static_cast<long long>(reader.frame_count()), lost_s, raw_lost_s);
+  EXPECT_LE(lost_s, 1.0);
+  EXPECT_LE(raw_lost_s, 1.0);
+  EXPECT_GT(reader.frame_count(), 0);
+  // What is there is whole: consecutive frames, readable raw samples.
+  const metrack::io::SessionData d = reader.read_all();
+  for (std::int64_t k = 0; k < d.frame_count(); ++k) ASSERT_EQ(d.end_sample[k], (k + 1) * 512);
+  std::vector<float> raw(512 * 18);
+  EXPECT_EQ(reader.read_raw(reader.raw_frame_count() - 512, 512, raw.data()), 512);
+}
+
+// ---------------------------------------------------------------------------
+// Replay gives, bit for bit, the distances computed while recording.
+
+TEST(RecordCli, ReplayingASessionGivesBitIdenticalDistances) {
+  TempDir dir;
+  const std::string live = dir.file("live.h5"), replay = dir.file("replay.h5");
+  auto r = run("record --device sim --fast --duration 20 --seed 3 --subject P07 --out " + live);
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  r = run("record --device replay:" + live + " --out " + replay);
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("end: end of input"), std::string::npos) << r.output;
+
+  const auto a = metrack::io::SessionReader(live).read_all();
+  const auto b = metrack::io::SessionReader(replay).read_all();
+  EXPECT_EQ(a.metadata.subject, "P07");
+  ASSERT_EQ(a.frame_count(), b.frame_count());
+  ASSERT_EQ(a.distance_m.size(), b.distance_m.size());
+  std::int64_t finite = 0;
+  for (std::size_t p = 0; p < a.distance_m.size(); ++p) {
+    // memcmp: the same bits, NaNs of the window-filling frames included.
+    EXPECT_EQ(std::memcmp(a.distance_m[p].data(), b.distance_m[p].data(),
+                          a.distance_m[p].size() * sizeof(double)), 0) << a.layout.pair_names[p];
+    EXPECT_EQ(a.reason[p], b.reason[p]);
+    EXPECT_EQ(std::memcmp(a.field_matrix[p].data(), b.field_matrix[p].data(),
+                          a.field_matrix[p].size() * sizeof(double)), 0);
+    for (double x : a.distance_m[p]) finite += std::isfinite(x);
+    // The replay carries the recorded reference along.
+    EXPECT_EQ(std::memcmp(a.reference_distance_m[p].data(), b.reference_distance_m[p].data(),
+                          a.reference_distance_m[p].size() * sizeof(double)), 0);
+  }
+  EXPECT_GT(finite, 8 * (a.frame_count() - 10));  // not an all-NaN coincidence
+
+  // process --session --phases live re-runs the same engine offline: the same
+  // distances (the TSV keeps 7 decimals, 0.1 um).
+  const std::string tsv = dir.file("live.tsv");
+  r = run("process --session " + live + " --phases live --out " + tsv);
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  std::ifstream in(tsv);
+  std::string header, row;
+  std::getline(in, header);
+  std::int64_t k = 3;  // the TSV starts at the first full window (frame 3)
+  double worst = 0.0;
+  while (std::getline(in, row)) {
+    std::istringstream s(row);
+    std::string cell;
+    std::getline(s, cell, '\t');
+    for (std::size_t p = 0; p < a.distance_m.size(); ++p) {
+      std::getline(s, cell, '\t');
+      const double want = a.distance_m[p][k];
+      if (cell == "n/a" || cell == "nan") {
+        EXPECT_TRUE(std::isnan(want)) << "frame " << k;
+      } else {
+        worst = std::max(worst, std::abs(std::stod(cell) - want));
+      }
+    }
+    ++k;
+  }
+  EXPECT_EQ(k, a.frame_count());
+  EXPECT_LT(worst, 1e-7);
+}
+
+// ---------------------------------------------------------------------------
+// Faults: each ends the recording with one clear message and a valid file.
+
+TEST(RecordCli, DeviceFailingMidStreamEndsTheSessionCleanly) {
+  TempDir dir;
+  const std::string out = dir.file("failed.h5");
+  const auto r = run("record --device sim --fast --duration 60 --sim-fail-after 5 --out " + out);
+  EXPECT_NE(r.exit_code, 0);
+  EXPECT_NE(r.output.find("the recording ended early"), std::string::npos) << r.output;
+  const metrack::io::SessionReader reader(out);
+  EXPECT_TRUE(reader.closed_cleanly());
+  EXPECT_NE(reader.end_reason().find("fail"), std::string::npos) << reader.end_reason();
+  EXPECT_NE(r.output.find(reader.end_reason()), std::string::npos) << r.output;
+  // Everything the device delivered before it failed is in the file.
+  // The sim delivers 512-sample blocks until it has passed 5 s = 240000
+  // samples: 469 blocks, each a frame.
+  EXPECT_EQ(reader.frame_count(), 469);
+  EXPECT_EQ(reader.raw_frame_count(), 469 * 512);
+}
+
+class SmallFilesystem : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    if (geteuid() != 0) GTEST_SKIP() << "mounting a small tmpfs needs root (CI runs as root)";
+    ASSERT_EQ(mount("tmpfs", dir_.path().c_str(), "tmpfs", 0, "size=120m"), 0) << std::strerror(errno);
+    mounted_ = true;
+  }
+  void TearDown() override {
+    if (mounted_) umount2(dir_.path().c_str(), MNT_DETACH);
+  }
+  TempDir dir_;
+  bool mounted_ = false;
+};
+
+TEST_F(SmallFilesystem, DiskFillingUpEndsTheRecordingBeforeItIsFull) {
+  // 120 MB, keep 64 MB free: ~56 MB of raw samples (~18 s) fit.
+  const std::string out = dir_.file("full.h5");
+  const auto r = run("record --device sim --fast --duration 120 --out " + out);
+  EXPECT_NE(r.exit_code, 0);
+  EXPECT_NE(r.output.find("disk full"), std::string::npos) << r.output;
+  const auto space = std::filesystem::space(dir_.path());
+  EXPECT_GT(space.available, 32ull << 20) << "the disk was allowed to fill up";
+  const metrack::io::SessionReader reader(out);
+  EXPECT_TRUE(reader.closed_cleanly());
+  EXPECT_EQ(reader.end_reason().rfind("disk full", 0), 0u) << reader.end_reason();
+  EXPECT_GT(reader.frame_count(), static_cast<std::int64_t>(5 * kFrameRateHz));
+  EXPECT_LT(reader.frame_count(), static_cast<std::int64_t>(60 * kFrameRateHz));
+  EXPECT_EQ(reader.raw_frame_count(), reader.frame_count() * 512);
+}
+
+TEST_F(SmallFilesystem, NoHeadroomStillLeavesAReadableFile) {
+  // With no free-space margin the writer meets ENOSPC itself: the file keeps
+  // every row flushed before, and says it was not closed cleanly.
+  const std::string out = dir_.file("enospc.h5");
+  const auto r = run("record --device sim --fast --duration 120 --min-free-mb 0 --out " + out);
+  EXPECT_NE(r.exit_code, 0);
+  EXPECT_NE(r.output.find(out), std::string::npos) << r.output;
+  const metrack::io::SessionReader reader(out);
+  EXPECT_GT(reader.frame_count(), static_cast<std::int64_t>(5 * kFrameRateHz));
+  const auto d = reader.read_all();
+  EXPECT_EQ(d.end_sample.back(), d.frame_count() * 512);
+}
+
+TEST(RecordCli, TruncatedAndForeignHdf5FilesAreRefusedByName) {
+  TempDir dir;
+  const std::string good = dir.file("good.h5");
+  auto r = run("record --device sim --fast --duration 5 --out " + good);
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  // Truncated: the first half of a good session.
+  const std::string cut = dir.file("cut.h5");
+  std::filesystem::copy_file(good, cut);
+  std::filesystem::resize_file(cut, std::filesystem::file_size(good) / 2);
+  // Foreign: an HDF5 file that is no metrack session.
+  const std::string foreign = dir.file("foreign.h5");
+  ASSERT_EQ(std::system(("/usr/bin/python3 -c \"import h5py; h5py.File('" + foreign +
+                         "','w').create_dataset('x', data=[1,2,3])\"").c_str()),
+            0);
+  // Not HDF5 at all.
+  const std::string text = dir.file("text.h5");
+  std::ofstream(text) << "hello\n";
+
+  for (const std::string& bad : {cut, foreign, text}) {
+    for (const std::string& cmd : {"process --session " + bad + " --out " + dir.file("d.tsv"),
+                                   "record --device replay:" + bad + " --out " + dir.file("x.h5")}) {
+      r = run(cmd);
+      EXPECT_NE(r.exit_code, 0) << cmd;
+      EXPECT_NE(r.output.find(bad), std::string::npos) << cmd << "\n" << r.output;
+      EXPECT_EQ(r.output.find("terminate"), std::string::npos) << r.output;
+      EXPECT_FALSE(std::filesystem::exists(dir.file("x.h5")));
+    }
+  }
+  EXPECT_NE(run("process --session " + foreign + " --out " + dir.file("d.tsv")).output.find("not a metrack session"),
+            std::string::npos);
+  EXPECT_NE(run("process --session " + text + " --out " + dir.file("d.tsv")).output.find("not an HDF5 file"),
+            std::string::npos);
+}
+
+TEST(RecordCli, NeverOverwritesAndNamesBadSources) {
+  TempDir dir;
+  const std::string out = dir.file("s.h5");
+  std::ofstream(out) << "precious";
+  auto r = run("record --device sim --fast --duration 1 --out " + out);
+  EXPECT_NE(r.exit_code, 0);
+  EXPECT_NE(r.output.find("never overwrites"), std::string::npos) << r.output;
+  std::ifstream in(out);
+  std::string content;
+  in >> content;
+  EXPECT_EQ(content, "precious");
+
+  r = run("record --device tape --duration 1 --out " + dir.file("t.h5"));
+  EXPECT_NE(r.exit_code, 0);
+  EXPECT_NE(r.output.find("--device tape: unknown source"), std::string::npos) << r.output;
+  r = run("record --device portaudio --duration 1 --out " + dir.file("t.h5"));
+  EXPECT_NE(r.exit_code, 0);
+  EXPECT_NE(r.output.find("needs --rig"), std::string::npos) << r.output;
+  r = run("record --device replay:" + dir.file("none.wav") + " --out " + dir.file("t.h5"));
+  EXPECT_NE(r.exit_code, 0);
+  EXPECT_NE(r.output.find("no such file"), std::string::npos) << r.output;
+
+  // A session recorded without raw samples has nothing to replay.
+  const std::string noraw = dir.file("noraw.h5");
+  r = run("record --device sim --fast --duration 2 --no-raw --out " + noraw);
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_EQ(metrack::io::SessionReader(noraw).raw_frame_count(), 0);
+  EXPECT_GT(metrack::io::SessionReader(noraw).frame_count(), 180);
+  r = run("process --session " + noraw + " --out " + dir.file("d.tsv"));
+  EXPECT_NE(r.exit_code, 0);
+  EXPECT_NE(r.output.find("no raw samples"), std::string::npos) << r.output;
+}
+
+// ---------------------------------------------------------------------------
+// A real audio interface: PortAudio -> PulseAudio null sink -> its monitor.
+// The coils' carriers are played on outputs 12-17 and come back on inputs
+// 12-17, the rig's coil-current (shunt) channels: the engine must measure each
+// coil's current as commanded.
+
+TEST(RecordCli, PortAudioLoopbackSessionMeasuresTheCommandedCurrents) {
+  metrack::test::PulseLoopbackServer server(24);
+  if (server.unavailable()) GTEST_SKIP() << server.problem();
+  ASSERT_TRUE(server.running()) << server.problem();
+  TempDir dir;
+  metrack::Rig rig = metrack::sim::default_rig();
+  const double drive_rms_v[2] = {0.5, 0.3};  // below the 1 V full scale
+  for (int a = 0; a < 2; ++a) {
+    rig.actuators[a].drive_rms_v = drive_rms_v[a];
+    for (int j = 0; j < 3; ++j) rig.actuators[a].coils[j].output_channel = 12 + 3 * a + j;
+  }
+  const std::string rig_path = dir.file("loopback-rig.json");
+  metrack::io::write_rig_file(rig_path, rig);
+  const std::string out = dir.file("pulse.h5");
+  const auto r = run("devices") ;
+  EXPECT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("pulse"), std::string::npos) << r.output;
+  const auto rec = run("record --device portaudio:pulse --host-api ALSA --rig " + rig_path +
+                       " --duration 5 --out " + out);
+  ASSERT_EQ(rec.exit_code, 0) << rec.output;
+  EXPECT_NE(rec.output.find("end: duration reached"), std::string::npos) << rec.output;
+
+  const auto d = metrack::io::SessionReader(out).read_all();
+  EXPECT_NEAR(static_cast<double>(d.frame_count()), 5.0 * kFrameRateHz, 1.0);
+  ASSERT_EQ(d.coil_current_a.size(), 6u);
+  // Input sample = output sample (unity loopback); current = volts / shunt.
+  for (int c = 0; c < 6; ++c) {
+    const double want_a = std::sqrt(2.0) * drive_rms_v[c / 3] / rig.output_full_scale_v *
+                          rig.input_full_scale_v / rig.shunt_ohm;
+    // The monitor starts late (~1 s of silence first): from the first frame
+    // that hears the carrier, skip the fade-in (50 ms) and a full window
+    // (40 ms), then every frame must hold the commanded current within 1 %.
+    std::int64_t first = -1;
+    for (std::int64_t k = 0; k < d.frame_count() && first < 0; ++k)
+      if (std::abs(d.coil_current_a[c][k]) > 0.5 * want_a) first = k;
+    ASSERT_GE(first, 0) << "coil " << c << ": the carrier never came back";
+    double lo = 1e9, hi = 0.0;
+    std::int64_t frames = 0;
+    for (std::int64_t k = first + 10; k < d.frame_count(); ++k, ++frames) {
+      const double amp = std::abs(d.coil_current_a[c][k]);
+      lo = std::min(lo, amp);
+      hi = std::max(hi, amp);
+    }
+    std::printf("  coil %d: commanded %.4f A, measured %.6f..%.6f A over %lld frames from %lld\n",
+                c, want_a, lo, hi, static_cast<long long>(frames), static_cast<long long>(first));
+    EXPECT_GE(frames, static_cast<std::int64_t>(2.0 * kFrameRateHz));
+    EXPECT_NEAR(lo / want_a, 1.0, 0.01) << "coil " << c;
+    EXPECT_NEAR(hi / want_a, 1.0, 0.01) << "coil " << c;
+  }
+}
+
+}  // namespace
