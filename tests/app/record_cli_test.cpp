@@ -50,7 +50,7 @@ TEST(RecordCli, TenMinuteSimulatedSessionHoldsEveryFrame) {
   const std::string out = dir.file("ten.h5");
   const auto r = run("record --device sim --fast --duration 600 --out " + out);
   ASSERT_EQ(r.exit_code, 0) << r.output;
-  EXPECT_EQ(number_before(r.output, "overruns;"), 0) << r.output;
+  EXPECT_EQ(number_before(r.output, "overruns, [0-9.]+ MB"), 0) << r.output;
 
   const metrack::io::SessionReader reader(out);
   EXPECT_TRUE(reader.closed_cleanly());
