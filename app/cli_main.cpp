@@ -121,6 +121,9 @@ int main(int argc, char** argv) {
   record->add_option("--device", rec.source.device, "sim, portaudio[:NAME] or replay:FILE (.h5 session or audio file)")->capture_default_str();
   record->add_option("--host-api", rec.source.host_api, "portaudio: host API (ALSA, JACK, ...)");
   record->add_option("--latency", rec.source.latency_s, "portaudio: suggested latency in seconds")->capture_default_str();
+  int helmholtz_channel = -1;
+  record->add_option("--helmholtz-output", helmholtz_channel, "portaudio: output channel of a Helmholtz coil to drive with 6-9 kHz noise (characterization)");
+  record->add_option("--helmholtz-noise-rms", rec.source.helmholtz_noise_rms_v, "portaudio: that noise's RMS in volts")->capture_default_str();
   record->add_option("--rig", rec.source.rig_path, "rig.json (sim: the simulated rig's own by default; replay of a session: the session's)");
   record->add_option("--duration", rec.duration_s, "Seconds to record (0: until the source ends or Ctrl-C)")->capture_default_str();
   record->add_option("--out", rec.out_path, "Session file to create (never overwritten)")->required();
@@ -208,6 +211,7 @@ int main(int argc, char** argv) {
       std::fputs(metrack::io::format_device_list(metrack::io::list_audio_devices(dq), dq).c_str(), stdout);
     } else if (*record) {
       if (fail_after_s >= 0.0) rec.source.sim_fail_after_s = fail_after_s;
+      if (helmholtz_channel >= 0) rec.source.helmholtz_output_channel = helmholtz_channel;
       rec.min_free_bytes = static_cast<std::uint64_t>(std::max(0.0, min_free_mb) * 1048576.0);
       const auto r = metrack::io::run_record(rec, [&](const metrack::io::EngineStats& st, double t) {
         std::fprintf(stderr, "record: %7.1f s, %lld frames, %lld overruns\n", t,

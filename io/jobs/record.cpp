@@ -49,6 +49,8 @@ Source open_portaudio(const SourceOptions& o, const std::string& name) {
   p.host_api = o.host_api;
   p.device_name = name;
   p.suggested_latency_s = o.latency_s;
+  p.helmholtz_output_channel = o.helmholtz_output_channel;
+  p.helmholtz_noise_rms_v = o.helmholtz_noise_rms_v;
   Source s;
   s.rig = read_rig_file(o.rig_path);
   s.device = std::make_unique<PortAudioDevice>(p);

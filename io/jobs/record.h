@@ -28,6 +28,10 @@ struct SourceOptions {
   SimulateOptions simulation;     // sim: scenario, speed, seeds, imperfections
   std::string host_api;           // portaudio
   double latency_s = 0.1;         // portaudio suggested latency
+  // portaudio: band-limited 6-9 kHz noise on this output (a Helmholtz coil,
+  // for characterizing sensors live), at this RMS voltage.
+  std::optional<int> helmholtz_output_channel;
+  double helmholtz_noise_rms_v = 0.0;
   bool fast = false;              // sim: as fast as the engine takes it
   bool real_time = false;         // replay: at 1x
   std::string reference_path;     // replay of an audio file: its optical reference
