@@ -393,4 +393,32 @@ TEST(RecordCli, PortAudioLoopbackSessionMeasuresTheCommandedCurrents) {
   }
 }
 
+// The sound server dies in the middle of a session (an interface unplugged):
+// one message, and the session is closed with what came before.
+TEST(RecordCli, AudioServerDyingMidSessionEndsItCleanly) {
+  metrack::test::PulseLoopbackServer server(24);
+  if (server.unavailable()) GTEST_SKIP() << server.problem();
+  ASSERT_TRUE(server.running()) << server.problem();
+  TempDir dir;
+  metrack::Rig rig = metrack::sim::default_rig();
+  for (auto& a : rig.actuators) a.drive_rms_v = 0.3;
+  const std::string rig_path = dir.file("rig.json");
+  metrack::io::write_rig_file(rig_path, rig);
+  const std::string out = dir.file("unplugged.h5");
+  std::thread killer([&] {
+    // Long enough for the streams to run (they start within ~2 s here).
+    std::this_thread::sleep_for(std::chrono::seconds(4));
+    server.kill_server();
+  });
+  const auto r = run("record --device portaudio:pulse --rig " + rig_path + " --out " + out);
+  killer.join();
+  EXPECT_EQ(r.exit_code, 1) << r.output;
+  EXPECT_NE(r.output.find("the recording ended early: portaudio:pulse: stream stopped"),
+            std::string::npos) << r.output;
+  const metrack::io::SessionReader reader(out);
+  EXPECT_TRUE(reader.closed_cleanly());
+  EXPECT_EQ(reader.end_reason().rfind("portaudio:pulse: stream stopped", 0), 0u) << reader.end_reason();
+  EXPECT_GT(reader.frame_count(), static_cast<std::int64_t>(1.0 * kFrameRateHz));
+}
+
 }  // namespace
