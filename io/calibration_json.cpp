@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <fstream>
+#include <iterator>
 
 #include <nlohmann/json.hpp>
 
@@ -16,9 +17,14 @@ using nlohmann::json;
 CalibrationFile read_calibration_file(const std::string& path) {
   std::ifstream in(path);
   if (!in) throw Error(path + ": cannot open calibration");
+  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  return parse_calibration(text, path);
+}
+
+CalibrationFile parse_calibration(const std::string& text, const std::string& path) {
   json doc;
   try {
-    doc = json::parse(in);
+    doc = json::parse(text);
   } catch (const json::parse_error& e) {
     throw Error(path + ": not valid JSON (" + e.what() + ")");
   }

@@ -31,6 +31,9 @@ struct CalibrationFile {
 };
 
 CalibrationFile read_calibration_file(const std::string& path);
+// The same from the file's text (e.g. a session's /calibration_json); origin
+// names it in errors.
+CalibrationFile parse_calibration(const std::string& text, const std::string& origin);
 void write_calibration_file(const std::string& path, const CalibrationFile& file);
 
 // Per pair of the rig (actuator-major) the calibration to apply, or none.

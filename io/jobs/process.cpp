@@ -54,6 +54,7 @@ class Recording {
     }
   }
   const AudioInfo& info() const { return info_; }
+  std::string calibration_json() const { return session_ ? session_->layout().calibration_json : ""; }
   const std::string& origin() const { return origin_; }
   void rewind() {
     if (audio_) audio_->rewind();
@@ -85,12 +86,18 @@ ProcessReport run_process(const ProcessOptions& o, const Progress& progress) {
   PipelineOptions options;
   options.input_channel_count = audio.info().channels;
   const int n_pairs = rig.pair_count();
-  if (!o.calibration_path.empty()) {
+  const std::string calibration_origin =
+      !o.calibration_path.empty() ? o.calibration_path : audio.origin() + ":/calibration_json";
+  if (!o.calibration_path.empty() || !audio.calibration_json().empty()) {
+    // A session recorded with a calibration is re-processed with it unless
+    // another is given: it then gives the distances it recorded.
+    const CalibrationFile file = !o.calibration_path.empty()
+                                     ? read_calibration_file(o.calibration_path)
+                                     : parse_calibration(audio.calibration_json(), calibration_origin);
     std::vector<std::string> uncalibrated;
-    options.calibration = calibration_for_rig(read_calibration_file(o.calibration_path),
-                                              o.calibration_path, rig, rig_origin, &uncalibrated);
+    options.calibration = calibration_for_rig(file, calibration_origin, rig, rig_origin, &uncalibrated);
     for (const auto& p : uncalibrated)
-      report.warnings.push_back(o.calibration_path + ": has no weights for " + p +
+      report.warnings.push_back(calibration_origin + ": has no weights for " + p +
                                 ", which stays uncalibrated");
   }
   // Phases from the data are needed for pairs without a calibration and

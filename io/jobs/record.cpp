@@ -3,6 +3,8 @@
 #include <chrono>
 #include <cmath>
 #include <filesystem>
+#include <fstream>
+#include <iterator>
 #include <sstream>
 #include <thread>
 
@@ -68,6 +70,7 @@ Source open_replay(const SourceOptions& o, const std::string& path) {
   if (ends_with(path, ".h5") || ends_with(path, ".hdf5")) {
     auto device = std::make_unique<SessionReplayDevice>(path, r);
     s.rig = o.rig_path.empty() ? device->rig() : read_rig_file(o.rig_path);
+    s.calibration_json = device->reader().layout().calibration_json;
     s.device = std::move(device);
     return s;
   }
@@ -93,19 +96,47 @@ Source open_source(const SourceOptions& o) {
   throw Error("--device " + spec + ": unknown source (sim, portaudio[:NAME] or replay:FILE)");
 }
 
+namespace {
+void set_calibration(const Rig& rig, const std::string& rig_origin, const CalibrationFile& file,
+                     const std::string& origin, PipelineOptions& p, std::vector<std::string>* warnings) {
+  std::vector<std::string> uncalibrated;
+  p.calibration = calibration_for_rig(file, origin, rig, rig_origin, &uncalibrated);
+  if (warnings)
+    for (const auto& name : uncalibrated)
+      warnings->push_back(origin + ": has no weights for " + name + ", which stays uncalibrated");
+}
+
+std::string read_text(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw Error(path + ": cannot open calibration");
+  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+}
+}  // namespace
+
 PipelineOptions live_pipeline_options(const Rig& rig, const std::string& rig_origin,
                                       const std::string& calibration_path,
                                       std::vector<std::string>* warnings) {
   PipelineOptions p;
-  if (!calibration_path.empty()) {
-    std::vector<std::string> uncalibrated;
-    p.calibration = calibration_for_rig(read_calibration_file(calibration_path), calibration_path,
-                                        rig, rig_origin, &uncalibrated);
-    if (warnings)
-      for (const auto& name : uncalibrated)
-        warnings->push_back(calibration_path + ": has no weights for " + name + ", which stays uncalibrated");
-  }
+  if (!calibration_path.empty())
+    set_calibration(rig, rig_origin, read_calibration_file(calibration_path), calibration_path, p, warnings);
   return p;
+}
+
+std::string apply_calibration(const Rig& rig, const std::string& rig_origin,
+                              const std::string& calibration_path, const Source& source,
+                              PipelineOptions& options, std::vector<std::string>* warnings) {
+  if (!calibration_path.empty()) {
+    const std::string text = read_text(calibration_path);
+    set_calibration(rig, rig_origin, parse_calibration(text, calibration_path), calibration_path,
+                    options, warnings);
+    return text;
+  }
+  if (!source.calibration_json.empty()) {
+    const std::string origin = source.label + ":/calibration_json";
+    set_calibration(rig, rig_origin, parse_calibration(source.calibration_json, origin), origin,
+                    options, warnings);
+  }
+  return source.calibration_json;
 }
 
 RecordReport run_record(const RecordOptions& o, const RecordStatus& status) {
@@ -115,14 +146,16 @@ RecordReport run_record(const RecordOptions& o, const RecordStatus& status) {
   Source source = open_source(o.source);
   const Rig& rig = source.rig;
   EngineOptions eo;
-  eo.pipeline = live_pipeline_options(rig, o.source.rig_path.empty() ? source.label : o.source.rig_path,
-                                      o.calibration_path);
+  const std::string calibration_json =
+      apply_calibration(rig, o.source.rig_path.empty() ? source.label : o.source.rig_path,
+                        o.calibration_path, source, eo.pipeline);
   if (o.duration_s > 0.0)
     eo.max_frames = std::max<std::int64_t>(
         1, std::llround(o.duration_s * rig.sample_rate_hz / rig.frame_size));
 
   SessionRecordOptions ro;
   ro.raw = o.raw;
+  ro.calibration_json = calibration_json;
   ro.metadata = o.metadata;
   ro.writer.flush_interval = std::chrono::milliseconds(
       std::max<long long>(10, std::llround(1000.0 * o.flush_interval_s)));

@@ -42,6 +42,9 @@ struct Source {
   std::unique_ptr<Device> device;
   Rig rig;            // what the engine processes with
   std::string label;  // "sim (gait 1.0 m/s)", "portaudio:pulse", "replay:walk.h5"
+  // A replayed session's calibration (its /calibration_json): applied unless
+  // another is given, so that the replay computes what the recording did.
+  std::string calibration_json;
 };
 
 // Throws metrack::Error naming the problem (unknown spec, missing rig, a file
@@ -78,5 +81,12 @@ RecordReport run_record(const RecordOptions& options, const RecordStatus& status
 PipelineOptions live_pipeline_options(const Rig& rig, const std::string& rig_origin,
                                       const std::string& calibration_path,
                                       std::vector<std::string>* warnings = nullptr);
+
+// The calibration a recording or replay applies: the file given, else the one
+// the replayed session stored (empty text: none). Returns the JSON text to
+// store in the new session; fills options.calibration.
+std::string apply_calibration(const Rig& rig, const std::string& rig_origin,
+                              const std::string& calibration_path, const Source& source,
+                              PipelineOptions& options, std::vector<std::string>* warnings = nullptr);
 
 }  // namespace metrack::io

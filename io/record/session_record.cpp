@@ -48,8 +48,9 @@ SessionRecordTarget::SessionRecordTarget(const std::string& path, const Rig& rig
 SessionRecordTarget::~SessionRecordTarget() = default;  // the writer closes itself
 
 void SessionRecordTarget::create(int input_channels) {
-  writer_ = std::make_unique<SessionWriter>(path_, session_layout(rig_, input_channels, raw_),
-                                            options_.metadata, options_.writer);
+  SessionLayout layout = session_layout(rig_, input_channels, raw_);
+  layout.calibration_json = options_.calibration_json;
+  writer_ = std::make_unique<SessionWriter>(path_, layout, options_.metadata, options_.writer);
   for (const auto& [t, label] : pending_events_) writer_->add_event(t, label);
   pending_events_.clear();
 }

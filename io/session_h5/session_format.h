@@ -12,6 +12,8 @@
 //                           written at close only: end_reason, closed_utc.
 //                           A file without end_reason was not closed cleanly.
 //   /rig_json               scalar string: the rig.json text of the session
+//                           (with the characterized element parameters)
+//   /calibration_json       scalar string, only when a calibration was applied
 //   /metadata               group, string attrs: subject, task, operator, notes,
 //                           start_time_utc, software_version
 //   /raw/samples            f32 [N, K]  (only when raw samples were recorded)
@@ -49,6 +51,7 @@ inline constexpr const char* kAttrEndReason = "end_reason";
 inline constexpr const char* kAttrClosedUtc = "closed_utc";
 
 inline constexpr const char* kRigJson = "/rig_json";
+inline constexpr const char* kCalibrationJson = "/calibration_json";
 
 inline constexpr const char* kMetadataGroup = "/metadata";
 inline constexpr const char* kMetaSubject = "subject";

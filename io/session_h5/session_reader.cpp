@@ -184,6 +184,8 @@ SessionReader::SessionReader(const std::string& path)
     layout_.pair_names = h5::read_string_array_attr(f, session::kAttrPairNames, path);
     layout_.raw = h5::link_exists(f, session::kRawSamples);
     layout_.rig_json = h5::read_string_dataset(f, session::kRigJson, path);
+    if (h5::link_exists(f, session::kCalibrationJson))
+      layout_.calibration_json = h5::read_string_dataset(f, session::kCalibrationJson, path);
     created_utc_ = str(f, session::kAttrCreatedUtc);
     end_reason_ = str(f, session::kAttrEndReason);
     closed_utc_ = str(f, session::kAttrClosedUtc);

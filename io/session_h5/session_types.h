@@ -17,6 +17,9 @@ struct SessionLayout {
   std::vector<std::string> pair_names;  // P, rig order ("A0-S0", ...)
   bool raw = true;                      // record /raw/samples
   std::string rig_json;                 // the rig.json text, stored verbatim
+  // The calibration applied while recording (metrack-calibration/1 JSON),
+  // verbatim; empty = none (no /calibration_json in the file).
+  std::string calibration_json;
 
   int pairs() const { return static_cast<int>(pair_names.size()); }
 };

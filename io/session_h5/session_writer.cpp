@@ -325,6 +325,8 @@ struct SessionWriter::State {
     create_fixed_root_attr(session::kAttrClosedUtc, utc_type.get(), kUtcBytes);
 
     h5::write_string_dataset(root, session::kRigJson, layout.rig_json, p);
+    if (!layout.calibration_json.empty())
+      h5::write_string_dataset(root, session::kCalibrationJson, layout.calibration_json, p);
     {
       const Handle meta = h5::own_group(
           H5Gcreate2(root, session::kMetadataGroup, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), p,

@@ -10,6 +10,8 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
+#include <sstream>
 #include <regex>
 #include <string>
 #include <thread>
@@ -204,6 +206,45 @@ TEST(RecordCli, ReplayingASessionGivesBitIdenticalDistances) {
   }
   EXPECT_EQ(k, a.frame_count());
   EXPECT_LT(worst, 1e-7);
+}
+
+// A calibrated recording stores its calibration; the replay and process
+// --session apply it again, so they reproduce the calibrated distances.
+TEST(RecordCli, CalibratedSessionCarriesItsCalibrationIntoReplay) {
+  TempDir dir;
+  auto r = run("simulate --scenario gait --duration 20 --seed 5 --out " + dir.file("train"));
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const std::string cal = dir.file("cal.json");
+  r = run("calibrate --rig " + dir.file("train") + "/rig.json --train " + dir.file("train") +
+          "/raw.wav:" + dir.file("train") + "/reference.tsv --method lm --out " + cal);
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const std::string plain = dir.file("plain.h5"), calibrated = dir.file("cal.h5"),
+                    replay = dir.file("replay.h5");
+  r = run("record --device sim --fast --duration 15 --seed 6 --out " + plain);
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  r = run("record --device sim --fast --duration 15 --seed 6 --calibration " + cal + " --out " + calibrated);
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  r = run("record --device replay:" + calibrated + " --out " + replay);
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+
+  std::ifstream in(cal);
+  const std::string cal_text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const metrack::io::SessionReader c(calibrated), p(plain), rp(replay);
+  EXPECT_EQ(c.layout().calibration_json, cal_text);
+  EXPECT_EQ(p.layout().calibration_json, "");
+  EXPECT_EQ(rp.layout().calibration_json, cal_text);
+  const auto dc = c.read_all(), dp = p.read_all(), dr = rp.read_all();
+  // The calibration was in effect (the paper's weights move distances by mm)...
+  double moved = 0.0;
+  for (std::size_t q = 0; q < dc.distance_m.size(); ++q)
+    for (std::int64_t k = 0; k < dc.frame_count(); ++k)
+      if (std::isfinite(dc.distance_m[q][k]) && std::isfinite(dp.distance_m[q][k]))
+        moved = std::max(moved, std::abs(dc.distance_m[q][k] - dp.distance_m[q][k]));
+  EXPECT_GT(moved, 1e-3);
+  // ... and the replay reproduces it bit for bit.
+  for (std::size_t q = 0; q < dc.distance_m.size(); ++q)
+    EXPECT_EQ(std::memcmp(dc.distance_m[q].data(), dr.distance_m[q].data(),
+                          dc.distance_m[q].size() * sizeof(double)), 0) << dc.layout.pair_names[q];
 }
 
 // ---------------------------------------------------------------------------

@@ -176,6 +176,17 @@ TEST(SessionRoundTrip, WithoutRawSamples) {
   EXPECT_THROW(w.append_raw(&x, 1), Error);
 }
 
+TEST(SessionRoundTrip, CalibrationTextIsStoredVerbatimAndOnlyWhenGiven) {
+  TempDir dir;
+  SessionLayout layout = test_layout();
+  write_session(dir.file("none.h5"), layout);
+  EXPECT_EQ(SessionReader(dir.file("none.h5")).layout().calibration_json, "");
+  // Any text, byte for byte (multi-line, non-ASCII, quotes).
+  layout.calibration_json = "{\n  \"format\": \"metrack-calibration/1\",\n  \"note\": \"\u00b5m \\\" ok\"\n}\n";
+  write_session(dir.file("cal.h5"), layout);
+  EXPECT_EQ(SessionReader(dir.file("cal.h5")).layout().calibration_json, layout.calibration_json);
+}
+
 TEST(SessionRoundTrip, EmptySessionAndLongLabels) {
   TempDir dir;
   const std::string path = dir.file("s.h5");
