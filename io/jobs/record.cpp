@@ -46,7 +46,8 @@ Source open_sim(const SourceOptions& o) {
 
 Source open_portaudio(const SourceOptions& o, const std::string& name) {
   if (o.rig_path.empty())
-    throw Error("--device " + o.device + ": an audio interface needs --rig (which channel is which coil and element)");
+    throw Error("--device " + o.device +
+                ": an audio interface needs --rig (which channel is which coil and element)");
   PortAudioOptions p;
   p.host_api = o.host_api;
   p.device_name = name;
@@ -61,7 +62,8 @@ Source open_portaudio(const SourceOptions& o, const std::string& name) {
 }
 
 Source open_replay(const SourceOptions& o, const std::string& path) {
-  if (path.empty()) throw Error("--device replay: give the file, e.g. replay:session.h5 or replay:raw.wav");
+  if (path.empty())
+    throw Error("--device replay: give the file, e.g. replay:session.h5 or replay:raw.wav");
   if (!std::filesystem::exists(path)) throw Error(path + ": no such file");
   ReplayOptions r;
   r.real_time = o.real_time;
@@ -74,7 +76,8 @@ Source open_replay(const SourceOptions& o, const std::string& path) {
     s.device = std::move(device);
     return s;
   }
-  if (o.rig_path.empty()) throw Error("--device " + o.device + ": replaying an audio file needs --rig");
+  if (o.rig_path.empty())
+    throw Error("--device " + o.device + ": replaying an audio file needs --rig");
   s.rig = read_rig_file(o.rig_path);
   auto device = std::make_unique<ReplayDevice>(path, r);
   if (!o.reference_path.empty()) {
@@ -98,7 +101,8 @@ Source open_source(const SourceOptions& o) {
 
 namespace {
 void set_calibration(const Rig& rig, const std::string& rig_origin, const CalibrationFile& file,
-                     const std::string& origin, PipelineOptions& p, std::vector<std::string>* warnings) {
+                     const std::string& origin, PipelineOptions& p,
+                     std::vector<std::string>* warnings) {
   std::vector<std::string> uncalibrated;
   p.calibration = calibration_for_rig(file, origin, rig, rig_origin, &uncalibrated);
   if (warnings)
@@ -118,7 +122,8 @@ PipelineOptions live_pipeline_options(const Rig& rig, const std::string& rig_ori
                                       std::vector<std::string>* warnings) {
   PipelineOptions p;
   if (!calibration_path.empty())
-    set_calibration(rig, rig_origin, read_calibration_file(calibration_path), calibration_path, p, warnings);
+    set_calibration(rig, rig_origin, read_calibration_file(calibration_path), calibration_path, p,
+                    warnings);
   return p;
 }
 
@@ -150,15 +155,15 @@ RecordReport run_record(const RecordOptions& o, const RecordStatus& status) {
       apply_calibration(rig, o.source.rig_path.empty() ? source.label : o.source.rig_path,
                         o.calibration_path, source, eo.pipeline);
   if (o.duration_s > 0.0)
-    eo.max_frames = std::max<std::int64_t>(
-        1, std::llround(o.duration_s * rig.sample_rate_hz / rig.frame_size));
+    eo.max_frames =
+        std::max<std::int64_t>(1, std::llround(o.duration_s * rig.sample_rate_hz / rig.frame_size));
 
   SessionRecordOptions ro;
   ro.raw = o.raw;
   ro.calibration_json = calibration_json;
   ro.metadata = o.metadata;
-  ro.writer.flush_interval = std::chrono::milliseconds(
-      std::max<long long>(10, std::llround(1000.0 * o.flush_interval_s)));
+  ro.writer.flush_interval =
+      std::chrono::milliseconds(std::max<long long>(10, std::llround(1000.0 * o.flush_interval_s)));
   ro.writer.min_free_bytes = o.min_free_bytes;
   const int hint = std::max(source.device->info().input_channels, rig.required_input_channels());
   SessionRecordTarget target(o.out_path, rig, hint, ro);
@@ -185,7 +190,8 @@ RecordReport run_record(const RecordOptions& o, const RecordStatus& status) {
   r.stats = engine.stats();
   const EngineStatus es = engine.status();
   r.failed = es.state == EngineState::kFailed;
-  r.end_reason = target.end_reason().empty() ? (stopped_by_user ? "stopped" : es.message) : target.end_reason();
+  r.end_reason = target.end_reason().empty() ? (stopped_by_user ? "stopped" : es.message)
+                                             : target.end_reason();
   r.closed_cleanly = target.closed_cleanly();
   r.duration_s = static_cast<double>(r.stats.frames_in) * rig.frame_size / rig.sample_rate_hz;
   std::error_code ec;

@@ -24,17 +24,17 @@ namespace metrack::io {
 
 struct SourceOptions {
   std::string device = "sim";
-  std::string rig_path;           // required for portaudio and audio replay
-  SimulateOptions simulation;     // sim: scenario, speed, seeds, imperfections
-  std::string host_api;           // portaudio
-  double latency_s = 0.1;         // portaudio suggested latency
+  std::string rig_path;        // required for portaudio and audio replay
+  SimulateOptions simulation;  // sim: scenario, speed, seeds, imperfections
+  std::string host_api;        // portaudio
+  double latency_s = 0.1;      // portaudio suggested latency
   // portaudio: band-limited 6-9 kHz noise on this output (a Helmholtz coil,
   // for characterizing sensors live), at this RMS voltage.
   std::optional<int> helmholtz_output_channel;
   double helmholtz_noise_rms_v = 0.0;
-  bool fast = false;              // sim: as fast as the engine takes it
-  bool real_time = false;         // replay: at 1x
-  std::string reference_path;     // replay of an audio file: its optical reference
+  bool fast = false;                       // sim: as fast as the engine takes it
+  bool real_time = false;                  // replay: at 1x
+  std::string reference_path;              // replay of an audio file: its optical reference
   std::optional<double> sim_fail_after_s;  // fault injection: the sim fails after this much audio
 };
 
@@ -65,10 +65,10 @@ struct RecordOptions {
 struct RecordReport {
   std::string path;
   std::string end_reason;
-  bool failed = false;         // the device or the disk ended the session
+  bool failed = false;  // the device or the disk ended the session
   bool closed_cleanly = false;
   EngineStats stats;
-  double duration_s = 0.0;     // audio recorded
+  double duration_s = 0.0;  // audio recorded
   std::uint64_t bytes = 0;
 };
 
@@ -87,6 +87,7 @@ PipelineOptions live_pipeline_options(const Rig& rig, const std::string& rig_ori
 // store in the new session; fills options.calibration.
 std::string apply_calibration(const Rig& rig, const std::string& rig_origin,
                               const std::string& calibration_path, const Source& source,
-                              PipelineOptions& options, std::vector<std::string>* warnings = nullptr);
+                              PipelineOptions& options,
+                              std::vector<std::string>* warnings = nullptr);
 
 }  // namespace metrack::io

@@ -27,14 +27,18 @@ SessionLayout session_layout(const Rig& rig, int input_channels, bool raw) {
 
 SessionRecordTarget::SessionRecordTarget(const std::string& path, const Rig& rig,
                                          int input_channels_hint, SessionRecordOptions options)
-    : path_(path), rig_(rig), channels_hint_(input_channels_hint), options_(std::move(options)),
+    : path_(path),
+      rig_(rig),
+      channels_hint_(input_channels_hint),
+      options_(std::move(options)),
       raw_(options_.raw) {
   namespace fs = std::filesystem;
   std::error_code ec;
   if (fs::exists(path, ec))
     throw Error(path + ": exists; metrack never overwrites a recording (choose another name)");
   const fs::path parent = fs::absolute(fs::path(path), ec).parent_path();
-  if (!fs::is_directory(parent, ec)) throw Error(path + ": folder " + parent.string() + " does not exist");
+  if (!fs::is_directory(parent, ec))
+    throw Error(path + ": folder " + parent.string() + " does not exist");
   const SessionLayout l = session_layout(rig, std::max(input_channels_hint, 1), options_.raw);
   pairs_ = l.pairs();
   coils_ = l.coils;
@@ -60,9 +64,8 @@ void SessionRecordTarget::write(const float* raw, int frames, int channels,
   if (!writer_) create(channels);  // the writer checks later shapes against its layout
   if (raw_) writer_->append_raw(raw, frames);
   if (static_cast<int>(result.pairs.size()) != pairs_)
-    throw Error("session " + path_ + ": a frame with " +
-                std::to_string(result.pairs.size()) + " pairs, the rig has " +
-                std::to_string(pairs_));
+    throw Error("session " + path_ + ": a frame with " + std::to_string(result.pairs.size()) +
+                " pairs, the rig has " + std::to_string(pairs_));
   constexpr double nan = std::numeric_limits<double>::quiet_NaN();
   for (int p = 0; p < pairs_; ++p) {
     const PairResult& r = result.pairs[p];

@@ -27,7 +27,7 @@
 namespace metrack::io {
 
 struct SessionRecordOptions {
-  bool raw = true;  // record /raw/samples
+  bool raw = true;               // record /raw/samples
   std::string calibration_json;  // the applied calibration's text, stored verbatim
   SessionMetadata metadata;
   SessionWriter::Options writer;

@@ -13,7 +13,8 @@ namespace {
 std::shared_ptr<SessionReader> open_with_raw(const std::string& path) {
   auto reader = std::make_shared<SessionReader>(path);
   if (!reader->layout().raw || reader->raw_frame_count() == 0)
-    throw Error(path + ": the session holds no raw samples (recorded with --no-raw?): nothing to replay");
+    throw Error(path +
+                ": the session holds no raw samples (recorded with --no-raw?): nothing to replay");
   return reader;
 }
 }  // namespace
@@ -21,18 +22,21 @@ std::shared_ptr<SessionReader> open_with_raw(const std::string& path) {
 SessionReplayDevice::SessionReplayDevice(const std::string& path, ReplayOptions options)
     : SessionReplayDevice(open_with_raw(path), options) {}
 
-SessionReplayDevice::SessionReplayDevice(std::shared_ptr<SessionReader> reader, ReplayOptions options)
-    : ReplayDevice("replay:" + reader->path(), reader->layout().input_channels,
-                   reader->layout().sample_rate_hz,
-                   [reader, next = std::int64_t{0}](float* b, SampleIndex n) mutable {
-                     const std::int64_t got = reader->read_raw(next, n, b);
-                     next += got;
-                     return static_cast<SampleIndex>(got);
-                   },
-                   options),
+SessionReplayDevice::SessionReplayDevice(std::shared_ptr<SessionReader> reader,
+                                         ReplayOptions options)
+    : ReplayDevice(
+          "replay:" + reader->path(), reader->layout().input_channels,
+          reader->layout().sample_rate_hz,
+          [reader, next = std::int64_t{0}](float* b, SampleIndex n) mutable {
+            const std::int64_t got = reader->read_raw(next, n, b);
+            next += got;
+            return static_cast<SampleIndex>(got);
+          },
+          options),
       reader_(std::move(reader)) {
   try {
-    rig_ = rig_from_json(nlohmann::json::parse(reader_->layout().rig_json), reader_->path() + ":/rig_json");
+    rig_ = rig_from_json(nlohmann::json::parse(reader_->layout().rig_json),
+                         reader_->path() + ":/rig_json");
   } catch (const nlohmann::json::exception& e) {
     throw Error(reader_->path() + ": /rig_json is not valid JSON (" + e.what() + ")");
   }
@@ -52,7 +56,7 @@ bool SessionReplayDevice::reference_distances_m(double t_s, std::vector<double>&
   out.resize(reference_m_.size());
   for (std::size_t p = 0; p < reference_m_.size(); ++p)
     out[p] = i >= 0 && i < static_cast<std::int64_t>(reference_m_[p].size()) ? reference_m_[p][i]
-                                                                                : std::nan("");
+                                                                             : std::nan("");
   return true;
 }
 

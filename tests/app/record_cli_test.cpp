@@ -11,8 +11,8 @@
 #include <filesystem>
 #include <fstream>
 #include <iterator>
-#include <sstream>
 #include <regex>
+#include <sstream>
 #include <string>
 #include <thread>
 
@@ -73,9 +73,11 @@ TEST(RecordCli, TenMinuteSimulatedSessionHoldsEveryFrame) {
   EXPECT_EQ(frames_without_estimate, 0);
 
   // Other tools read it: h5py (Debian's python3-h5py).
-  const std::string py = "/usr/bin/python3 -c \"import h5py,sys; f=h5py.File(sys.argv[1],'r'); "
-                         "print(f['frames/distance_m'].shape[0], f['raw/samples'].shape[1], "
-                         "f.attrs['format'])\" " + out + " 2>&1";
+  const std::string py =
+      "/usr/bin/python3 -c \"import h5py,sys; f=h5py.File(sys.argv[1],'r'); "
+      "print(f['frames/distance_m'].shape[0], f['raw/samples'].shape[1], "
+      "f.attrs['format'])\" " +
+      out + " 2>&1";
   FILE* p = popen(py.c_str(), "r");
   char buf[256] = {};
   std::string h5py_out;
@@ -168,14 +170,18 @@ TEST(RecordCli, ReplayingASessionGivesBitIdenticalDistances) {
   for (std::size_t p = 0; p < a.distance_m.size(); ++p) {
     // memcmp: the same bits, NaNs of the window-filling frames included.
     EXPECT_EQ(std::memcmp(a.distance_m[p].data(), b.distance_m[p].data(),
-                          a.distance_m[p].size() * sizeof(double)), 0) << a.layout.pair_names[p];
+                          a.distance_m[p].size() * sizeof(double)),
+              0)
+        << a.layout.pair_names[p];
     EXPECT_EQ(a.reason[p], b.reason[p]);
     EXPECT_EQ(std::memcmp(a.field_matrix[p].data(), b.field_matrix[p].data(),
-                          a.field_matrix[p].size() * sizeof(double)), 0);
+                          a.field_matrix[p].size() * sizeof(double)),
+              0);
     for (double x : a.distance_m[p]) finite += std::isfinite(x);
     // The replay carries the recorded reference along.
     EXPECT_EQ(std::memcmp(a.reference_distance_m[p].data(), b.reference_distance_m[p].data(),
-                          a.reference_distance_m[p].size() * sizeof(double)), 0);
+                          a.reference_distance_m[p].size() * sizeof(double)),
+              0);
   }
   EXPECT_GT(finite, 8 * (a.frame_count() - 10));  // not an all-NaN coincidence
 
@@ -222,13 +228,15 @@ TEST(RecordCli, CalibratedSessionCarriesItsCalibrationIntoReplay) {
                     replay = dir.file("replay.h5");
   r = run("record --device sim --fast --duration 15 --seed 6 --out " + plain);
   ASSERT_EQ(r.exit_code, 0) << r.output;
-  r = run("record --device sim --fast --duration 15 --seed 6 --calibration " + cal + " --out " + calibrated);
+  r = run("record --device sim --fast --duration 15 --seed 6 --calibration " + cal + " --out " +
+          calibrated);
   ASSERT_EQ(r.exit_code, 0) << r.output;
   r = run("record --device replay:" + calibrated + " --out " + replay);
   ASSERT_EQ(r.exit_code, 0) << r.output;
 
   std::ifstream in(cal);
-  const std::string cal_text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const std::string cal_text((std::istreambuf_iterator<char>(in)),
+                             std::istreambuf_iterator<char>());
   const metrack::io::SessionReader c(calibrated), p(plain), rp(replay);
   EXPECT_EQ(c.layout().calibration_json, cal_text);
   EXPECT_EQ(p.layout().calibration_json, "");
@@ -244,7 +252,9 @@ TEST(RecordCli, CalibratedSessionCarriesItsCalibrationIntoReplay) {
   // ... and the replay reproduces it bit for bit.
   for (std::size_t q = 0; q < dc.distance_m.size(); ++q)
     EXPECT_EQ(std::memcmp(dc.distance_m[q].data(), dr.distance_m[q].data(),
-                          dc.distance_m[q].size() * sizeof(double)), 0) << dc.layout.pair_names[q];
+                          dc.distance_m[q].size() * sizeof(double)),
+              0)
+        << dc.layout.pair_names[q];
 }
 
 // ---------------------------------------------------------------------------
@@ -271,7 +281,8 @@ class SmallFilesystem : public ::testing::Test {
  protected:
   void SetUp() override {
     if (geteuid() != 0) GTEST_SKIP() << "mounting a small tmpfs needs root (CI runs as root)";
-    ASSERT_EQ(mount("tmpfs", dir_.path().c_str(), "tmpfs", 0, "size=120m"), 0) << std::strerror(errno);
+    ASSERT_EQ(mount("tmpfs", dir_.path().c_str(), "tmpfs", 0, "size=120m"), 0)
+        << std::strerror(errno);
     mounted_ = true;
   }
   void TearDown() override {
@@ -322,15 +333,17 @@ TEST(RecordCli, TruncatedAndForeignHdf5FilesAreRefusedByName) {
   // Foreign: an HDF5 file that is no metrack session.
   const std::string foreign = dir.file("foreign.h5");
   ASSERT_EQ(std::system(("/usr/bin/python3 -c \"import h5py; h5py.File('" + foreign +
-                         "','w').create_dataset('x', data=[1,2,3])\"").c_str()),
+                         "','w').create_dataset('x', data=[1,2,3])\"")
+                            .c_str()),
             0);
   // Not HDF5 at all.
   const std::string text = dir.file("text.h5");
   std::ofstream(text) << "hello\n";
 
   for (const std::string& bad : {cut, foreign, text}) {
-    for (const std::string& cmd : {"process --session " + bad + " --out " + dir.file("d.tsv"),
-                                   "record --device replay:" + bad + " --out " + dir.file("x.h5")}) {
+    for (const std::string& cmd :
+         {"process --session " + bad + " --out " + dir.file("d.tsv"),
+          "record --device replay:" + bad + " --out " + dir.file("x.h5")}) {
       r = run(cmd);
       EXPECT_NE(r.exit_code, 0) << cmd;
       EXPECT_NE(r.output.find(bad), std::string::npos) << cmd << "\n" << r.output;
@@ -338,9 +351,11 @@ TEST(RecordCli, TruncatedAndForeignHdf5FilesAreRefusedByName) {
       EXPECT_FALSE(std::filesystem::exists(dir.file("x.h5")));
     }
   }
-  EXPECT_NE(run("process --session " + foreign + " --out " + dir.file("d.tsv")).output.find("not a metrack session"),
+  EXPECT_NE(run("process --session " + foreign + " --out " + dir.file("d.tsv"))
+                .output.find("not a metrack session"),
             std::string::npos);
-  EXPECT_NE(run("process --session " + text + " --out " + dir.file("d.tsv")).output.find("not an HDF5 file"),
+  EXPECT_NE(run("process --session " + text + " --out " + dir.file("d.tsv"))
+                .output.find("not an HDF5 file"),
             std::string::npos);
 }
 
@@ -397,7 +412,7 @@ TEST(RecordCli, PortAudioLoopbackSessionMeasuresTheCommandedCurrents) {
   const std::string rig_path = dir.file("loopback-rig.json");
   metrack::io::write_rig_file(rig_path, rig);
   const std::string out = dir.file("pulse.h5");
-  const auto r = run("devices") ;
+  const auto r = run("devices");
   EXPECT_EQ(r.exit_code, 0) << r.output;
   EXPECT_NE(r.output.find("pulse"), std::string::npos) << r.output;
   const auto rec = run("record --device portaudio:pulse --host-api ALSA --rig " + rig_path +
@@ -455,10 +470,12 @@ TEST(RecordCli, AudioServerDyingMidSessionEndsItCleanly) {
   killer.join();
   EXPECT_EQ(r.exit_code, 1) << r.output;
   EXPECT_NE(r.output.find("the recording ended early: portaudio:pulse: stream stopped"),
-            std::string::npos) << r.output;
+            std::string::npos)
+      << r.output;
   const metrack::io::SessionReader reader(out);
   EXPECT_TRUE(reader.closed_cleanly());
-  EXPECT_EQ(reader.end_reason().rfind("portaudio:pulse: stream stopped", 0), 0u) << reader.end_reason();
+  EXPECT_EQ(reader.end_reason().rfind("portaudio:pulse: stream stopped", 0), 0u)
+      << reader.end_reason();
   EXPECT_GT(reader.frame_count(), static_cast<std::int64_t>(1.0 * kFrameRateHz));
 }
 

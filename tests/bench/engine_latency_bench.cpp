@@ -62,11 +62,12 @@ void BM_EngineLatency(benchmark::State& state) {
         ro);
     metrack::io::Engine engine(audio.simulator.rig());
     std::unique_ptr<metrack::io::SessionRecordTarget> target;
-    const auto path = std::filesystem::temp_directory_path() /
-                      ("metrack-bench-" + std::to_string(::getpid()) + "-" + std::to_string(run++) + ".h5");
+    const auto path =
+        std::filesystem::temp_directory_path() /
+        ("metrack-bench-" + std::to_string(::getpid()) + "-" + std::to_string(run++) + ".h5");
     if (record)
-      target = std::make_unique<metrack::io::SessionRecordTarget>(path.string(), audio.simulator.rig(),
-                                                                  audio.channels);
+      target = std::make_unique<metrack::io::SessionRecordTarget>(
+          path.string(), audio.simulator.rig(), audio.channels);
     const double cpu0 = process_cpu_s();
     engine.start(device, target.get());
     while (!engine.wait_stopped(std::chrono::milliseconds(100))) {
@@ -81,7 +82,9 @@ void BM_EngineLatency(benchmark::State& state) {
     if (engine.stats().overruns != 0) state.SkipWithError("overruns");
   }
   std::sort(all.begin(), all.end());
-  auto pct = [&](double q) { return all.empty() ? 0.0 : all[static_cast<std::size_t>(q * (all.size() - 1))]; };
+  auto pct = [&](double q) {
+    return all.empty() ? 0.0 : all[static_cast<std::size_t>(q * (all.size() - 1))];
+  };
   state.counters["latency_median_us"] = pct(0.5);
   state.counters["latency_p99_us"] = pct(0.99);
   state.counters["latency_max_us"] = all.empty() ? 0.0 : all.back();
@@ -89,7 +92,13 @@ void BM_EngineLatency(benchmark::State& state) {
   state.counters["frames"] = static_cast<double>(all.size());
 }
 
-BENCHMARK(BM_EngineLatency)->Arg(0)->Arg(1)->ArgName("rec")->Iterations(1)->Unit(benchmark::kSecond)->UseRealTime();
+BENCHMARK(BM_EngineLatency)
+    ->Arg(0)
+    ->Arg(1)
+    ->ArgName("rec")
+    ->Iterations(1)
+    ->Unit(benchmark::kSecond)
+    ->UseRealTime();
 
 }  // namespace
 
