@@ -1,6 +1,9 @@
 // metrack-studio: the GUI entry point. Thin: builds the main window, starts
 // the default source (the simulated rig) and runs the event loop.
+//   --no-start   open without starting the simulated rig
+//   --tile       show every live view at once (View > Tile all live views)
 #include <QApplication>
+#include <QCommandLineParser>
 
 #include "ui/main_window.h"
 
@@ -8,8 +11,17 @@ int main(int argc, char** argv) {
   QApplication app(argc, argv);
   QApplication::setApplicationName("metrack-studio");
   QApplication::setOrganizationName("metrack");
+  QCommandLineParser args;
+  args.setApplicationDescription("metrack-studio: operate a magnetoelectric distance-tracking rig live");
+  args.addHelpOption();
+  QCommandLineOption no_start("no-start", "Do not start the simulated rig at launch.");
+  QCommandLineOption tile("tile", "Show every live view at once.");
+  args.addOption(no_start);
+  args.addOption(tile);
+  args.process(app);
   metrack::ui::MainWindow window;
   window.show();
-  window.start();
+  if (args.isSet(tile)) window.tileViews();
+  if (!args.isSet(no_start)) window.start();
   return QApplication::exec();
 }

@@ -18,10 +18,10 @@ add_library(metrack_io STATIC
   jobs/record.cpp
   record/session_record.cpp
   record/session_replay.cpp
-  live_sim.cpp
   device/sim_device.cpp
   device/replay_device.cpp
   engine/engine.cpp
+  live/spectrum_monitor.cpp live/channel_health.cpp live/coil_monitor.cpp
 )
 target_include_directories(metrack_io PUBLIC ${PROJECT_SOURCE_DIR})
 find_package(Threads REQUIRED)

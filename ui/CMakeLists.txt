@@ -7,6 +7,19 @@ add_library(metrack_ui STATIC
   plots/plot_widget.h
   live/distance_grid.cpp
   live/distance_grid.h
+  live/elided_label.h
+  live/spectrum_view.cpp
+  live/spectrum_view.h
+  live/coil_panel.cpp
+  live/coil_panel.h
+  live/health_panel.cpp
+  live/health_panel.h
+  rig_view.cpp
+  rig_view.h
+  record_dialog.cpp
+  record_dialog.h
+  source_panel.cpp
+  source_panel.h
   main_window.cpp
   main_window.h
 )

@@ -1,104 +1,568 @@
 #include "ui/main_window.h"
 
-#include <QHBoxLayout>
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+
+#include <QApplication>
+#include <QCloseEvent>
+#include <QDateTime>
+#include <QDir>
+#include <QFileDialog>
+#include <QFileInfo>
+#include <QMenuBar>
+#include <QScrollBar>
+#include <QSettings>
+#include <QStandardPaths>
 #include <QStatusBar>
 #include <QToolBar>
-#include <QVBoxLayout>
 
 #include "core/sim/hardware.h"
+#include "io/rig_json.h"
+#include "ui/record_dialog.h"
 
 namespace metrack::ui {
 
 namespace {
-constexpr int kRedrawIntervalMs = 33;  // about 30 redraws a second
-constexpr double kMaxCatchUpS = 0.25;  // after a stall, skip rather than flood
+constexpr int kRedrawIntervalMs = 33;  // at most ~30 redraws a second (DESIGN notes: GUI polls)
+constexpr int kCoilEvery = 3;          // ticks: coil view at ~10 Hz
+constexpr int kSpectrumEvery = 10;     // ~3 Hz: a Welch run per shown channel each time
+constexpr int kHealthEvery = 30;       // ~1 Hz
+constexpr int kStatusEvery = 15;       // ~2 Hz
+// Raw frames the engine keeps for the GUI: 32 frames = 0.34 s, enough for a
+// tick or two of GUI stall; beyond that the spectra skip frames, nothing else.
+constexpr int kRawTapFrames = 32;
+constexpr double kHealthSpectrumS = 2.0;
+
+QString format_bytes(double b) {
+  if (b >= 1e9) return QString("%1 GB").arg(b / 1e9, 0, 'f', 1);
+  if (b >= 1e6) return QString("%1 MB").arg(b / 1e6, 0, 'f', 1);
+  return QString("%1 kB").arg(b / 1e3, 0, 'f', 0);
+}
+
+QString format_duration(double s) {
+  const int t = static_cast<int>(s);
+  return QString("%1:%2:%3").arg(t / 3600, 2, 10, QChar('0')).arg((t / 60) % 60, 2, 10, QChar('0')).arg(t % 60, 2, 10, QChar('0'));
+}
+
+// Sim and audio interfaces go on after a recording; a replay is not restarted.
+bool live_source(const std::string& label) { return label.rfind("replay:", 0) != 0; }
 }  // namespace
 
 MainWindow::MainWindow(QWidget* parent) : QMainWindow(parent) {
-  setWindowTitle("metrack-studio — simulated rig");
-  auto* bar = addToolBar("Source");
-  bar->setMovable(false);
-  bar->addWidget(new QLabel(" Source: simulated rig  ", this));
-  scenario_ = new QComboBox(this);
-  scenario_->addItem("Treadmill gait, 1.0 m/s", 1.0);
-  scenario_->addItem("Treadmill gait, 0.5 m/s", 0.5);
-  scenario_->addItem("Wand around A0-S0", -1.0);
-  scenario_->addItem("Static", 0.0);
-  bar->addWidget(scenario_);
-  bar->addSeparator();
-  start_ = new QPushButton("Stop", this);
-  bar->addWidget(start_);
-  bar->addSeparator();
-  bar->addWidget(new QLabel(" Window: ", this));
-  window_ = new QComboBox(this);
-  for (int s : {5, 10, 20, 60}) window_->addItem(QString("%1 s").arg(s), s);
-  window_->setCurrentIndex(1);
-  bar->addWidget(window_);
-
-  status_ = new QLabel(this);
-  statusBar()->addPermanentWidget(status_);
-
-  rebuildSource();
-  connect(&timer_, &QTimer::timeout, this, &MainWindow::tick);
-  connect(start_, &QPushButton::clicked, this, [this] { running() ? stop() : start(); });
-  connect(scenario_, &QComboBox::currentIndexChanged, this, [this] {
-    const bool was = running();
-    stop();
-    rebuildSource();
-    if (was) start();
-  });
-  connect(window_, &QComboBox::currentIndexChanged, this,
-          [this] { grid_->setWindowSeconds(window_->currentData().toDouble()); });
+  setWindowTitle("metrack-studio");
+  setObjectName("metrackStudio");
+  setDockNestingEnabled(true);
   resize(1600, 1000);
-}
+  auto* placeholder = new QWidget(this);  // QMainWindow needs one; the docks are the views
+  placeholder->setMaximumSize(0, 0);
+  setCentralWidget(placeholder);
+  placeholder->hide();
 
-MainWindow::~MainWindow() = default;
+  source_panel_ = new SourcePanel(this);
+  rig_view_ = new RigView(this);
+  log_ = new QPlainTextEdit(this);
+  log_->setReadOnly(true);
+  log_->setMaximumBlockCount(5000);
+  log_->setObjectName("log");
 
-void MainWindow::rebuildSource() {
-  sim::SimulationConfig c;
-  const double v = scenario_->currentData().toDouble();
-  c.motion.scenario = v > 0 ? sim::Scenario::kGait : v < 0 ? sim::Scenario::kWand : sim::Scenario::kStatic;
-  c.motion.speed_m_per_s = v > 0 ? v : 1.0;
-  source_ = std::make_unique<io::LiveSimulation>(c);
-  last_ = FrameResult{};
-  frames_ = 0;
-  if (!grid_) {
-    grid_ = new DistanceGrid(source_->rig(), this);
-    setCentralWidget(grid_);
-  }
-  grid_->clear();
-}
+  const Rig rig = sim::default_rig();
+  grid_ = new DistanceGrid(rig, this);
+  coil_panel_ = new CoilPanel(rig, this);
+  spectrum_view_ = new SpectrumView(rig, rig.required_input_channels(), this);
+  health_ = std::make_unique<io::ChannelHealth>(rig, rig.required_input_channels());
+  health_panel_ = new HealthPanel(*health_, rig, this);
+  rig_view_->setRig(rig, "the simulated rig (default; start to use it)");
 
-void MainWindow::start() {
-  clock_.start();
+  source_dock_ = addDock("Source", "sourceDock", source_panel_, Qt::LeftDockWidgetArea);
+  rig_dock_ = addDock("Rig", "rigDock", rig_view_, Qt::LeftDockWidgetArea);
+  log_dock_ = addDock("Log", "logDock", log_, Qt::LeftDockWidgetArea);
+  distance_dock_ = addDock("Distances", "distanceDock", grid_, Qt::RightDockWidgetArea);
+  coil_dock_ = addDock("Coil currents", "coilDock", coil_panel_, Qt::RightDockWidgetArea);
+  spectrum_dock_ = addDock("Spectra", "spectrumDock", spectrum_view_, Qt::RightDockWidgetArea);
+  health_dock_ = addDock("Channel health", "healthDock", health_panel_, Qt::RightDockWidgetArea);
+  // Default layout: source and rig tabbed above the log on the left; the
+  // distances on top, the other live views tabbed below them.
+  splitDockWidget(source_dock_, log_dock_, Qt::Vertical);
+  tabifyDockWidget(source_dock_, rig_dock_);
+  source_dock_->raise();
+  splitDockWidget(distance_dock_, coil_dock_, Qt::Vertical);
+  tabifyDockWidget(coil_dock_, spectrum_dock_);
+  tabifyDockWidget(spectrum_dock_, health_dock_);
+  coil_dock_->raise();
+  resizeDocks({source_dock_, distance_dock_}, {330, 1270}, Qt::Horizontal);
+  resizeDocks({distance_dock_, coil_dock_}, {560, 380}, Qt::Vertical);
+  resizeDocks({source_dock_, log_dock_}, {650, 250}, Qt::Vertical);
+
+  // -- actions
+  auto* file = menuBar()->addMenu("&File");
+  auto* open_rig = file->addAction("Open rig…");
+  connect(open_rig, &QAction::triggered, this, [this] {
+    const QString f = QFileDialog::getOpenFileName(this, "Open rig", source_panel_->rigPath(), "Rig (*.json)");
+    if (!f.isEmpty()) openRigFile(f);
+  });
+  file->addSeparator();
+  file->addAction("Quit", QKeySequence::Quit, this, &QWidget::close);
+
+  auto* bar = addToolBar("Acquisition");
+  bar->setObjectName("acquisitionToolBar");
+  bar->setMovable(false);
+  bar->setToolButtonStyle(Qt::ToolButtonTextOnly);
+  start_action_ = bar->addAction("Start");
+  start_action_->setObjectName("startAction");
+  connect(start_action_, &QAction::triggered, this, [this] { running() ? stop() : (void)start(); });
+  record_action_ = bar->addAction("Record…");
+  record_action_->setObjectName("recordAction");
+  connect(record_action_, &QAction::triggered, this, [this] { recording() ? stopRecording() : showRecordDialog(); });
+  bar->addSeparator();
+  bar->addWidget(new QLabel(" Event: ", this));
+  event_label_ = new QLineEdit(this);
+  event_label_->setPlaceholderText("speed change");
+  event_label_->setMaximumWidth(220);
+  bar->addWidget(event_label_);
+  event_button_ = new QPushButton("Mark event", this);
+  event_button_->setToolTip("Adds an event with this label to the recording, at the newest frame's time");
+  bar->addWidget(event_button_);
+  auto mark = [this] { markEvent(event_label_->text().trimmed().isEmpty() ? "speed change" : event_label_->text().trimmed()); };
+  connect(event_button_, &QPushButton::clicked, this, mark);
+  connect(event_label_, &QLineEdit::returnPressed, this, mark);
+
+  auto* acquisition = menuBar()->addMenu("&Acquisition");
+  acquisition->addAction(start_action_);
+  acquisition->addAction(record_action_);
+  auto* view = menuBar()->addMenu("&View");
+  for (QDockWidget* d : {distance_dock_, spectrum_dock_, coil_dock_, health_dock_, rig_dock_, source_dock_, log_dock_})
+    view->addAction(d->toggleViewAction());
+  view->addSeparator();
+  view->addAction("Tile all live views", this, &MainWindow::tileViews);
+
+  state_label_ = new QLabel(this);
+  rate_label_ = new QLabel(this);
+  drop_label_ = new QLabel(this);
+  record_label_ = new QLabel(this);
+  disk_label_ = new QLabel(this);
+  alarm_label_ = new QLabel(this);
+  alarm_label_->setStyleSheet("QLabel { background: #c81e1e; color: white; padding: 1px 6px; }");
+  alarm_label_->hide();
+  statusBar()->addWidget(state_label_, 1);
+  statusBar()->addPermanentWidget(alarm_label_);
+  statusBar()->addPermanentWidget(rate_label_);
+  statusBar()->addPermanentWidget(drop_label_);
+  statusBar()->addPermanentWidget(record_label_);
+  statusBar()->addPermanentWidget(disk_label_);
+
+  connect(source_panel_, &SourcePanel::message, this, &MainWindow::log);
+  connect(source_panel_, &SourcePanel::rigPathChanged, this, [this](const QString& p) {
+    if (!p.isEmpty() && QFileInfo(p).isFile() && !running()) openRigFile(p);
+  });
+  connect(&timer_, &QTimer::timeout, this, &MainWindow::tick);
+
+  // The layout and choices of the last run (read here, not in the widgets).
+  QSettings settings;
+  restoreGeometry(settings.value("window/geometry").toByteArray());
+  restoreState(settings.value("window/state").toByteArray());
+  record_folder_ = settings.value("record/folder", QStandardPaths::writableLocation(QStandardPaths::DocumentsLocation)).toString();
+  if (record_folder_.isEmpty() || !QFileInfo(record_folder_).isDir()) record_folder_ = QDir::homePath();
+  grid_->setWindowSeconds(settings.value("distances/window_s", 10.0).toDouble());
+  spectrum_view_->setAverageSeconds(settings.value("spectra/average_s", 2.0).toDouble());
+
   timer_.start(kRedrawIntervalMs);
-  start_->setText("Stop");
+  updateActions();
+  updateStatus();
+  log("metrack-studio ready. Choose a source and press Start.");
+}
+
+MainWindow::~MainWindow() {
+  timer_.stop();
+  if (engine_) engine_->stop();  // closes a recording, if any
+}
+
+QDockWidget* MainWindow::addDock(const QString& title, const QString& name, QWidget* w, Qt::DockWidgetArea area) {
+  auto* d = new QDockWidget(title, this);
+  d->setObjectName(name);
+  d->setWidget(w);
+  d->setFeatures(QDockWidget::DockWidgetMovable | QDockWidget::DockWidgetFloatable | QDockWidget::DockWidgetClosable);
+  addDockWidget(area, d);
+  return d;
+}
+
+QDockWidget* MainWindow::dock(const QString& object_name) const {
+  return findChild<QDockWidget*>(object_name);
+}
+
+void MainWindow::replaceDockWidget(QDockWidget* dock, QWidget* w) {
+  QWidget* old = dock->widget();
+  dock->setWidget(w);
+  if (old) old->deleteLater();
+}
+
+void MainWindow::buildViews(const Rig& rig, int input_channels) {
+  const double window_s = grid_ ? grid_->windowSeconds() : 10.0;
+  const double average_s = spectrum_view_ ? spectrum_view_->averageSeconds() : 2.0;
+  std::vector<int> chosen = spectrum_view_ ? spectrum_view_->selectedChannels() : std::vector<int>{};
+  const int channels = std::max(input_channels, rig.required_input_channels());
+
+  grid_ = new DistanceGrid(rig, this);
+  grid_->setWindowSeconds(window_s);
+  replaceDockWidget(distance_dock_, grid_);
+  coil_panel_ = new CoilPanel(rig, this);
+  replaceDockWidget(coil_dock_, coil_panel_);
+  coil_monitor_ = std::make_unique<io::CoilMonitor>(rig);
+  logged_coil_state_.assign(static_cast<std::size_t>(rig.coil_count()), io::CoilState::kLearning);
+  health_ = std::make_unique<io::ChannelHealth>(rig, channels);
+  health_panel_ = new HealthPanel(*health_, rig, this);
+  replaceDockWidget(health_dock_, health_panel_);
+
+  io::SpectrumConfig sc = io::spectrum_config_for(rig);
+  spectrum_ = std::make_unique<io::SpectrumMonitor>(sc);
+  io::SpectrumConfig hc = sc;
+  hc.segment_length = 32768;  // 1.46 Hz bins: noise bins between carriers, clear of their lobes
+  hc.average_s = hc.max_average_s = kHealthSpectrumS;
+  health_spectrum_ = std::make_unique<io::SpectrumMonitor>(hc);
+  health_spectrum_->set_channels(health_->monitored_channels());
+
+  spectrum_view_ = new SpectrumView(rig, channels, this);
+  replaceDockWidget(spectrum_dock_, spectrum_view_);
+  connect(spectrum_view_, &SpectrumView::channelsChanged, this,
+          [this](const std::vector<int>& ch) { spectrum_->set_channels(ch); });
+  connect(spectrum_view_, &SpectrumView::averagingChanged, this,
+          [this](double s) { spectrum_->set_average_s(s); });
+  spectrum_view_->setAverageSeconds(average_s);
+  spectrum_->set_average_s(spectrum_view_->averageSeconds());
+  chosen.erase(std::remove_if(chosen.begin(), chosen.end(), [&](int c) { return c >= channels; }), chosen.end());
+  if (chosen.empty() && !rig.sensors.empty())
+    for (const auto& e : rig.sensors.front().elements) chosen.push_back(e.input_channel);
+  spectrum_view_->setSelectedChannels(chosen);  // emits channelsChanged
+}
+
+void MainWindow::clearViews() {
+  last_ = FrameResult{};
+  grid_->clear();
+  if (coil_monitor_) coil_monitor_->reset();
+  coil_panel_->clear();
+  std::fill(logged_coil_state_.begin(), logged_coil_state_.end(), io::CoilState::kLearning);
+  if (health_) health_->clear();
+  if (spectrum_) spectrum_->clear();
+  if (health_spectrum_) health_spectrum_->clear();
+}
+
+bool MainWindow::running() const { return engine_ && engine_->running(); }
+
+bool MainWindow::start() {
+  if (running()) return true;
+  stop();
+  try {
+    io::Source s = io::open_source(source_panel_->options());
+    engine_.reset();  // lets go of the old device before it is destroyed
+    target_.reset();
+    source_ = std::move(s);
+    io::EngineOptions eo;
+    eo.raw_tap_frames = kRawTapFrames;
+    // A replayed session's own calibration is applied again (as the CLI does),
+    // so the replay shows what was recorded; live sources run uncalibrated.
+    calibration_json_ = io::apply_calibration(source_.rig, source_.label, "", source_, eo.pipeline);
+    engine_ = std::make_unique<io::Engine>(source_.rig, eo);
+  } catch (const std::exception& e) {
+    reportError("Cannot open the source", QString::fromUtf8(e.what()));
+    return false;
+  }
+  if (!startEngine(nullptr)) return false;
+  buildViews(source_.rig, source_.device->info().input_channels);
+  rig_view_->setRig(source_.rig, QString::fromStdString(source_.label));
+  setWindowTitle("metrack-studio — " + QString::fromStdString(source_.label));
+  log("Started " + QString::fromStdString(source_.label));
+  updateActions();
+  updateStatus();
+  return true;
+}
+
+bool MainWindow::startEngine(io::RecordTarget* target) {
+  try {
+    engine_->start(*source_.device, target);
+  } catch (const std::exception& e) {
+    reportError("Cannot start the source", QString::fromUtf8(e.what()));
+    engine_was_running_ = false;
+    updateActions();
+    return false;
+  }
+  engine_was_running_ = true;
+  rate_since_ = std::chrono::steady_clock::now();
+  rate_frames_ = 0;
+  frame_rate_hz_ = 0.0;
+  return true;
 }
 
 void MainWindow::stop() {
-  timer_.stop();
-  start_->setText("Start");
+  if (!engine_) return;
+  const bool was = engine_was_running_;
+  engine_->stop();
+  engine_was_running_ = false;
+  tick();  // what the engine published before it stopped
+  if (recording()) finalizeRecording();
+  if (was) log("Stopped.");
+  updateActions();
+  updateStatus();
 }
 
-void MainWindow::advance(double seconds) {
-  std::vector<double> reference(static_cast<std::size_t>(source_->rig().pair_count()));
-  source_->advance(seconds, [&](const FrameResult& r) {
-    for (std::size_t p = 0; p < reference.size(); ++p)
-      reference[p] = source_->reference_distance_m(static_cast<int>(p), r.time_s);
-    grid_->append(r, reference);
-    last_ = r;
-    ++frames_;
-  });
-  grid_->refresh();
-  status_->setText(QString("simulated %1 s · %2 frames · %3 Hz frame rate")
-                       .arg(source_->time_s(), 0, 'f', 1)
-                       .arg(frames_)
-                       .arg(source_->rig().sample_rate_hz / source_->rig().frame_size, 0, 'f', 2));
+bool MainWindow::startRecording(const QString& path, const io::SessionMetadata& metadata, bool raw) {
+  if (recording()) {
+    reportError("Record", "A recording is already running.");
+    return false;
+  }
+  if (!running() && !start()) return false;
+  engine_->stop();
+  engine_was_running_ = false;
+  try {
+    io::SessionRecordOptions ro;
+    ro.calibration_json = calibration_json_;
+    ro.raw = raw;
+    ro.metadata = metadata;
+    const int hint = std::max(source_.device->info().input_channels, source_.rig.required_input_channels());
+    target_ = std::make_unique<io::SessionRecordTarget>(path.toStdString(), source_.rig, hint, ro);
+  } catch (const std::exception& e) {
+    reportError("Cannot record", QString::fromUtf8(e.what()));
+    if (live_source(source_.label) && startEngine(nullptr)) clearViews();
+    updateActions();
+    return false;
+  }
+  clearViews();
+  if (!startEngine(target_.get())) {
+    target_.reset();
+    return false;
+  }
+  record_started_ = std::chrono::steady_clock::now();
+  record_folder_ = QFileInfo(path).absolutePath();
+  log(QString("Recording to %1 (subject '%2', task '%3')")
+          .arg(path, QString::fromStdString(metadata.subject), QString::fromStdString(metadata.task)));
+  updateActions();
+  updateStatus();
+  return true;
+}
+
+void MainWindow::stopRecording() {
+  if (!recording()) return;
+  engine_->stop();  // returns once the writer closed the session
+  engine_was_running_ = false;
+  tick();
+  finalizeRecording();
+  if (live_source(source_.label) && startEngine(nullptr)) clearViews();
+  updateActions();
+  updateStatus();
+}
+
+void MainWindow::finalizeRecording() {
+  if (!target_) return;
+  const QString path = QString::fromStdString(target_->path());
+  const std::int64_t frames = target_->frames_written();
+  const bool clean = target_->closed_cleanly();
+  const QString why = QString::fromStdString(target_->end_reason());
+  const QString error = QString::fromStdString(target_->close_error());
+  target_.reset();
+  std::error_code ec;
+  const auto bytes = std::filesystem::file_size(path.toStdString(), ec);
+  const double seconds = static_cast<double>(frames) * source_.rig.frame_size / source_.rig.sample_rate_hz;
+  log(QString("Recording closed: %1 — %2 frames (%3 s), %4, end reason '%5'%6")
+          .arg(path)
+          .arg(frames)
+          .arg(seconds, 0, 'f', 1)
+          .arg(format_bytes(ec ? 0.0 : static_cast<double>(bytes)))
+          .arg(why)
+          .arg(clean ? "" : " — NOT closed cleanly"));
+  if (!clean) reportError("Recording", QString("%1 was not closed cleanly: %2").arg(path, error.isEmpty() ? why : error));
+}
+
+void MainWindow::onEngineStopped() {
+  engine_was_running_ = false;
+  tick();  // drain
+  const io::EngineStatus st = engine_->status();
+  if (recording()) finalizeRecording();
+  if (st.state == io::EngineState::kFailed)
+    reportError("Acquisition stopped", QString::fromStdString(st.message));
+  else
+    log("Source ended: " + QString::fromStdString(st.message.empty() ? "stopped" : st.message));
+  updateActions();
+  updateStatus();
+}
+
+void MainWindow::markEvent(const QString& label) {
+  if (!recording() || !engine_) {
+    log("Events go into a recording: start one first.");
+    return;
+  }
+  engine_->add_event(label.toStdString());
+  grid_->addEventMarker(last_.time_s, label);
+  log(QString("Event '%1' at %2 s").arg(label).arg(last_.time_s, 0, 'f', 2));
 }
 
 void MainWindow::tick() {
-  const double elapsed = std::min(clock_.restart() / 1000.0, kMaxCatchUpS);
-  advance(elapsed);
+  if (!engine_ || !grid_) return;
+  const int got = engine_->poll_results([this](const FrameResult& r, const std::vector<double>& reference) {
+    grid_->append(r, reference);
+    if (coil_monitor_) {
+      coil_monitor_->push(r);
+      if (r.window_full) coil_panel_->append(r.time_s, *coil_monitor_);
+    }
+    if (health_) health_->push(r);
+    last_ = r;
+    if (observer_) observer_(r, reference);
+  });
+  engine_->poll_raw([this](const float* raw, int frames, int channels) {
+    if (spectrum_) spectrum_->push(raw, frames, channels);
+    if (health_spectrum_) health_spectrum_->push(raw, frames, channels);
+  });
+  ++ticks_;
+  if (got > 0 && grid_->isVisible()) grid_->refresh();
+  if (ticks_ % kCoilEvery == 0 && coil_monitor_) {
+    if (got > 0) coil_panel_->refresh(*coil_monitor_);
+    for (int j = 0; j < coil_monitor_->coil_count(); ++j) {
+      const io::CoilState s = coil_monitor_->reading(j).state;
+      auto& logged = logged_coil_state_[static_cast<std::size_t>(j)];
+      if (s == logged) continue;
+      if (coil_monitor_->reading(j).alarm() || logged == io::CoilState::kSilent || logged == io::CoilState::kOffBand)
+        log(QString::fromStdString(coil_monitor_->describe(j)));
+      logged = s;
+    }
+  }
+  if (ticks_ % kSpectrumEvery == 0 && spectrum_ && spectrum_view_->isVisible() && spectrum_->compute())
+    spectrum_view_->showSpectra(*spectrum_);
+  if (ticks_ % kHealthEvery == 0 && health_ && health_panel_->isVisible()) {
+    if (health_spectrum_->compute()) health_->update_snr(*health_spectrum_);
+    health_panel_->refresh(*health_);
+  }
+  if (ticks_ % kStatusEvery == 0) updateStatus();
+  if (engine_was_running_ && !engine_->running()) onEngineStopped();
+}
+
+QString MainWindow::statusText() const {
+  return QStringList{state_label_->text(), alarm_label_->isVisible() ? alarm_label_->text() : QString(),
+                     rate_label_->text(), drop_label_->text(), record_label_->text(), disk_label_->text()}
+      .join(" | ");
+}
+
+void MainWindow::updateStatus() {
+  const auto now = std::chrono::steady_clock::now();
+  io::EngineStats st;
+  if (engine_) st = engine_->stats();
+  const bool run = running();
+  if (run) {
+    const double dt = std::chrono::duration<double>(now - rate_since_).count();
+    if (dt >= 0.4) {
+      frame_rate_hz_ = static_cast<double>(st.frames_processed - rate_frames_) / dt;
+      rate_frames_ = st.frames_processed;
+      rate_since_ = now;
+    }
+  } else {
+    frame_rate_hz_ = 0.0;
+  }
+  state_label_->setText(run ? (recording() ? "● recording: " : "▶ running: ") + QString::fromStdString(source_.label)
+                            : QStringLiteral("■ stopped"));
+  rate_label_->setText(QString("%1 frames/s").arg(frame_rate_hz_, 0, 'f', 1));
+  drop_label_->setText(QString("dropped: %1 frames · %2 results not drawn").arg(st.overruns).arg(st.results_dropped));
+  drop_label_->setStyleSheet(st.overruns > 0 ? "color: #c81e1e" : "");
+  if (recording()) {
+    const double rec_s = static_cast<double>(st.frames_recorded) * source_.rig.frame_size / source_.rig.sample_rate_hz;
+    std::error_code ec;
+    const auto bytes = std::filesystem::file_size(target_->path(), ec);
+    record_label_->setText(QString("REC %1 · %2").arg(format_duration(rec_s), format_bytes(ec ? 0.0 : static_cast<double>(bytes))));
+    record_label_->setStyleSheet("QLabel { color: #c81e1e; font-weight: bold; }");
+  } else {
+    record_label_->setText("not recording");
+    record_label_->setStyleSheet("");
+  }
+  std::error_code ec;
+  const auto space = std::filesystem::space(record_folder_.toStdString(), ec);
+  disk_label_->setText(ec ? QString("free disk: ?") : QString("free: %1").arg(format_bytes(static_cast<double>(space.available))));
+  disk_label_->setToolTip(record_folder_);
+  QStringList alarms;
+  if (coil_monitor_ && run)
+    for (int j = 0; j < coil_monitor_->coil_count(); ++j)
+      if (coil_monitor_->reading(j).alarm()) alarms << QString::fromStdString(coil_monitor_->coil_name(j));
+  alarm_label_->setText("COIL ALARM: " + alarms.join(", "));
+  alarm_label_->setVisible(!alarms.isEmpty());
+}
+
+void MainWindow::updateActions() {
+  const bool run = running();
+  start_action_->setText(run ? "Stop" : "Start");
+  record_action_->setText(recording() ? "Stop recording" : "Record…");
+  event_button_->setEnabled(recording());
+  event_label_->setEnabled(recording());
+  source_panel_->setLocked(run);
+}
+
+void MainWindow::showRecordDialog() {
+  RecordDialog dialog(record_folder_, this);
+  if (dialog.exec() != QDialog::Accepted) return;
+  record_folder_ = dialog.folder();
+  startRecording(dialog.path(), dialog.metadata(), dialog.recordRaw());
+}
+
+void MainWindow::openRigFile(const QString& path) {
+  try {
+    const Rig rig = io::read_rig_file(path.toStdString());
+    rig_view_->setRig(rig, path);
+    rig_dock_->show();
+    rig_dock_->raise();
+    if (source_panel_->rigPath() != path) source_panel_->setRigPath(path);
+    log("Rig " + path + " opened");
+  } catch (const std::exception& e) {
+    reportError("Cannot open the rig", QString::fromUtf8(e.what()));
+  }
+}
+
+void MainWindow::tileViews() {
+  for (QDockWidget* d : {distance_dock_, spectrum_dock_, coil_dock_, health_dock_}) {
+    d->setFloating(false);
+    d->show();
+  }
+  // The source, rig and log make room (View menu brings them back).
+  for (QDockWidget* d : {source_dock_, rig_dock_, log_dock_}) d->hide();
+  addDockWidget(Qt::RightDockWidgetArea, distance_dock_);
+  splitDockWidget(distance_dock_, spectrum_dock_, Qt::Horizontal);
+  splitDockWidget(spectrum_dock_, coil_dock_, Qt::Vertical);
+  splitDockWidget(coil_dock_, health_dock_, Qt::Vertical);
+  resizeDocks({distance_dock_, spectrum_dock_}, {width() * 48 / 100, width() * 52 / 100}, Qt::Horizontal);
+  resizeDocks({spectrum_dock_, coil_dock_, health_dock_}, {30, 35, 35}, Qt::Vertical);
+}
+
+void MainWindow::reportError(const QString& title, const QString& message) {
+  last_error_ = message;
+  log("ERROR: " + title + ": " + message);
+  // Non-modal: acquisition and the GUI go on while the message is shown.
+  if (!error_box_) {
+    error_box_ = new QMessageBox(QMessageBox::Critical, title, message, QMessageBox::Ok, this);
+    error_box_->setWindowModality(Qt::NonModal);
+  }
+  error_box_->setWindowTitle(title);
+  error_box_->setText(message);
+  error_box_->show();
+  error_box_->raise();
+}
+
+void MainWindow::log(const QString& line) {
+  log_->appendPlainText(QDateTime::currentDateTime().toString("HH:mm:ss  ") + line);
+}
+
+void MainWindow::closeEvent(QCloseEvent* event) {
+  if (recording()) {
+    const bool ok = confirm_close_
+                        ? confirm_close_()
+                        : QMessageBox::question(this, "Recording",
+                                                "A recording is running. Stop it, close the session file and quit?",
+                                                QMessageBox::Yes | QMessageBox::No, QMessageBox::No) == QMessageBox::Yes;
+    if (!ok) {
+      event->ignore();
+      return;
+    }
+  }
+  stop();  // closes the session, if any, before the window goes
+  QSettings settings;
+  settings.setValue("window/geometry", saveGeometry());
+  settings.setValue("window/state", saveState());
+  settings.setValue("record/folder", record_folder_);
+  settings.setValue("distances/window_s", grid_->windowSeconds());
+  settings.setValue("spectra/average_s", spectrum_view_->averageSeconds());
+  event->accept();
 }
 
 }  // namespace metrack::ui

@@ -1,52 +1,162 @@
 #pragma once
-// metrack-studio's main window: the simulated rig (default source) with its
-// scenario and speed, Start/Stop, and the live per-pair distances. A 30 Hz
-// timer advances the source by the wall time elapsed and redraws once per
-// tick, never per frame.
+// metrack-studio's main window: operate an experiment live (issue 6).
+//
+//   source (SourcePanel -> io::open_source) -> io::Engine (its own threads)
+//   GUI thread, QTimer every 33 ms: poll_results() -> distance grid, coil
+//   monitor, channel health; poll_raw() -> spectrum monitors; redraw what is
+//   visible (distances 30 Hz, coils 10 Hz, spectra 3 Hz, health 1 Hz).
+//   Nothing on the GUI thread can stall acquisition: the engine's rings drop
+//   results for the GUI (counted) rather than wait for it.
+//
+// Recording: Record = stop the engine and start it again with an
+// io::SessionRecordTarget (the session starts at sample 0 with fresh pipeline
+// state, so a replay of the file reproduces its distances); Stop recording =
+// stop (the writer closes the file before stop() returns) and start again
+// without a target. Closing the window while recording asks first and then
+// stops the engine, which closes the session.
+//
+// Lifecycle: construct (views for the simulated rig, restores the saved dock
+// layout) -> start() [opens the chosen source] -> startRecording() /
+// stopRecording() -> stop() -> ... -> close (saves the layout).
+#include <chrono>
+#include <functional>
 #include <memory>
+#include <vector>
 
-#include <QComboBox>
-#include <QElapsedTimer>
+#include <QDockWidget>
 #include <QLabel>
+#include <QLineEdit>
 #include <QMainWindow>
+#include <QMessageBox>
+#include <QPlainTextEdit>
 #include <QPushButton>
 #include <QTimer>
 
-#include "io/live_sim.h"
+#include "io/engine/engine.h"
+#include "io/jobs/record.h"
+#include "io/live/channel_health.h"
+#include "io/live/coil_monitor.h"
+#include "io/live/spectrum_monitor.h"
+#include "io/record/session_record.h"
+#include "ui/live/coil_panel.h"
 #include "ui/live/distance_grid.h"
+#include "ui/live/health_panel.h"
+#include "ui/live/spectrum_view.h"
+#include "ui/rig_view.h"
+#include "ui/source_panel.h"
 
 namespace metrack::ui {
 
 class MainWindow : public QMainWindow {
   Q_OBJECT
  public:
+  using ResultObserver = std::function<void(const FrameResult&, const std::vector<double>& reference_m)>;
+
   explicit MainWindow(QWidget* parent = nullptr);
   ~MainWindow() override;
 
-  void start();
+  // Opens the source chosen in the source panel and starts the engine.
+  // False (with the error in a dialog and the log) if that fails.
+  bool start();
   void stop();
-  bool running() const { return timer_.isActive(); }
-  // Advances the source by `seconds` at once (tests; the timer does it live).
-  void advance(double seconds);
+  bool running() const;
+  // Restarts the engine with a session target (starting the source first if
+  // needed). False (error shown) if the file exists or cannot be created.
+  bool startRecording(const QString& path, const io::SessionMetadata& metadata, bool raw = true);
+  void stopRecording();
+  bool recording() const { return target_ != nullptr; }
+  // Marks an event in the recording and on the distance plots.
+  void markEvent(const QString& label);
+  // Splits the live views so that all of them are visible at once.
+  void tileViews();
+
+  // For tests and tools.
   DistanceGrid* distanceGrid() const { return grid_; }
-  io::LiveSimulation* source() const { return source_.get(); }
-  // The engine's newest estimate per pair (what the tiles must show).
+  CoilPanel* coilPanel() const { return coil_panel_; }
+  SpectrumView* spectrumView() const { return spectrum_view_; }
+  HealthPanel* healthPanel() const { return health_panel_; }
+  SourcePanel* sourcePanel() const { return source_panel_; }
+  RigView* rigView() const { return rig_view_; }
+  QDockWidget* dock(const QString& object_name) const;
+  io::Engine* engine() const { return engine_.get(); }
+  io::Device* device() const { return source_.device.get(); }
+  const io::SpectrumMonitor* spectrumMonitor() const { return spectrum_.get(); }
+  const io::CoilMonitor* coilMonitor() const { return coil_monitor_.get(); }
+  // The newest result the GUI took from the engine (what the tiles show).
   const FrameResult& lastResult() const { return last_; }
+  // Called for every result the GUI takes, after the views got it.
+  void setResultObserver(ResultObserver f) { observer_ = std::move(f); }
+  QString lastError() const { return last_error_; }
+  QString logText() const { return log_->toPlainText(); }
+  QString statusText() const;
+  // Replaces the "stop the recording and close?" question (tests).
+  void setCloseConfirmation(std::function<bool()> f) { confirm_close_ = std::move(f); }
+  // Runs one timer tick now (tests; the timer does it live).
+  void tick();
+  void openRigFile(const QString& path);
+
+ protected:
+  void closeEvent(QCloseEvent* event) override;
 
  private:
-  void rebuildSource();
-  void tick();
+  void buildViews(const Rig& rig, int input_channels);
+  bool startEngine(io::RecordTarget* target);
+  void finalizeRecording();
+  void onEngineStopped();
+  void updateStatus();
+  void updateActions();
+  void clearViews();
+  void reportError(const QString& title, const QString& message);
+  void log(const QString& line);
+  void showRecordDialog();
+  QDockWidget* addDock(const QString& title, const QString& name, QWidget* w, Qt::DockWidgetArea area);
+  void replaceDockWidget(QDockWidget* dock, QWidget* w);
 
-  std::unique_ptr<io::LiveSimulation> source_;
+  // Order matters: the engine stops (and lets go of device and target)
+  // before either is destroyed.
+  io::Source source_;
+  std::unique_ptr<io::SessionRecordTarget> target_;
+  std::string calibration_json_;  // the calibration in effect (stored in recordings)
+  std::unique_ptr<io::Engine> engine_;
+  bool engine_was_running_ = false;
+
+  std::unique_ptr<io::SpectrumMonitor> spectrum_, health_spectrum_;
+  std::unique_ptr<io::CoilMonitor> coil_monitor_;
+  std::unique_ptr<io::ChannelHealth> health_;
+  std::vector<io::CoilState> logged_coil_state_;
+
   DistanceGrid* grid_ = nullptr;
-  QComboBox* scenario_ = nullptr;
-  QComboBox* window_ = nullptr;
-  QPushButton* start_ = nullptr;
-  QLabel* status_ = nullptr;
+  CoilPanel* coil_panel_ = nullptr;
+  SpectrumView* spectrum_view_ = nullptr;
+  HealthPanel* health_panel_ = nullptr;
+  SourcePanel* source_panel_ = nullptr;
+  RigView* rig_view_ = nullptr;
+  QPlainTextEdit* log_ = nullptr;
+  QDockWidget *distance_dock_ = nullptr, *spectrum_dock_ = nullptr, *coil_dock_ = nullptr,
+              *health_dock_ = nullptr, *rig_dock_ = nullptr, *source_dock_ = nullptr, *log_dock_ = nullptr;
+
+  QAction* start_action_ = nullptr;
+  QAction* record_action_ = nullptr;
+  QLineEdit* event_label_ = nullptr;
+  QPushButton* event_button_ = nullptr;
+  QLabel* state_label_ = nullptr;
+  QLabel* rate_label_ = nullptr;
+  QLabel* drop_label_ = nullptr;
+  QLabel* record_label_ = nullptr;
+  QLabel* disk_label_ = nullptr;
+  QLabel* alarm_label_ = nullptr;
+  QMessageBox* error_box_ = nullptr;
+
   QTimer timer_;
-  QElapsedTimer clock_;
+  long long ticks_ = 0;
   FrameResult last_;
-  long long frames_ = 0;
+  ResultObserver observer_;
+  QString last_error_;
+  QString record_folder_;
+  std::function<bool()> confirm_close_;
+  std::chrono::steady_clock::time_point record_started_{}, rate_since_{};
+  std::int64_t rate_frames_ = 0;
+  double frame_rate_hz_ = 0.0;
 };
 
 }  // namespace metrack::ui

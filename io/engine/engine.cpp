@@ -69,6 +69,13 @@ void Engine::start(Device& device, RecordTarget* record) {
   published_free_ = moodycamel::ReaderWriterQueue<int>(pub);
   published_ready_ = moodycamel::ReaderWriterQueue<int>(pub);
   for (int i = 0; i < pub; ++i) published_free_.enqueue(i);
+  const int tap = std::max(options_.raw_tap_frames, 0);
+  tap_.assign(static_cast<std::size_t>(tap),
+              std::vector<float>(static_cast<std::size_t>(frame_size_) * channels_, 0.0f));
+  tap_free_ = moodycamel::ReaderWriterQueue<int>(std::max(tap, 1));
+  tap_ready_ = moodycamel::ReaderWriterQueue<int>(std::max(tap, 1));
+  for (int i = 0; i < tap; ++i) tap_free_.enqueue(i);
+  raw_tap_dropped_ = 0;
   latency_ring_.assign(kLatencyHistory, 0.0);
   latency_next_ = 0;
 
@@ -240,6 +247,18 @@ void Engine::process_slot(Slot& s) {
   } else {
     results_dropped_.fetch_add(1, std::memory_order_relaxed);
   }
+  if (!tap_.empty()) tap_raw(s);
+}
+
+void Engine::tap_raw(const Slot& s) {
+  int k;
+  if (!tap_free_.try_dequeue(k)) {
+    raw_tap_dropped_.fetch_add(1, std::memory_order_relaxed);
+    return;
+  }
+  auto& dst = tap_[static_cast<std::size_t>(k)];
+  std::memcpy(dst.data(), s.raw.data(), dst.size() * sizeof(float));  // same size: no allocation
+  tap_ready_.enqueue(k);  // capacity = tap pool size: never allocates
 }
 
 void Engine::worker_loop() {
@@ -370,6 +389,16 @@ int Engine::poll_results(
   return n;
 }
 
+int Engine::poll_raw(const std::function<void(const float*, int, int)>& f) {
+  int n = 0, k;
+  while (tap_ready_.try_dequeue(k)) {
+    f(tap_[static_cast<std::size_t>(k)].data(), frame_size_, channels_);
+    tap_free_.enqueue(k);
+    ++n;
+  }
+  return n;
+}
+
 void Engine::add_event(const std::string& label) {
   std::lock_guard lock(events_mutex_);
   events_.enqueue(label);
@@ -382,6 +411,7 @@ EngineStats Engine::stats() const {
   s.overruns = overruns_.load();
   s.results_dropped = results_dropped_.load();
   s.frames_recorded = frames_recorded_.load();
+  s.raw_tap_dropped = raw_tap_dropped_.load();
   s.pool_in_use = static_cast<int>(slots_.size()) - static_cast<int>(free_.size_approx());
   s.last_latency_us = last_latency_us_.load();
   return s;

@@ -25,6 +25,13 @@
 //                                   stops the device, drains every ring, lets
 //                                   the writer close the recording, joins
 //   start() again                   a new session, new pipeline state
+//
+// Raw tap (for live spectra, off unless options.raw_tap_frames > 0): the
+// worker copies each processed frame's raw samples into a small pool of its
+// own (fixed at start, no allocation) and hands it to poll_raw() through an
+// SPSC ring; when the consumer is behind and no tap slot is free the frame is
+// skipped for the tap only (counted in raw_tap_dropped), never for processing
+// or recording.
 // A device that fails or ends, or a recording that cannot go on (disk full),
 // stops the engine by itself: status() then says why; the recording is closed
 // cleanly with that reason.
@@ -53,6 +60,9 @@ struct EngineOptions {
   // Stop after this many frames (a recording of a set duration); 0 = run
   // until stopped or the device ends. End reason "duration reached".
   std::int64_t max_frames = 0;
+  // Raw tap: recent raw frames kept for poll_raw() (0 = no tap). ~32 frames
+  // (0.34 s) ride out a GUI that polls at 30 Hz with a stall or two.
+  int raw_tap_frames = 0;
 };
 
 struct EngineStats {
@@ -61,6 +71,7 @@ struct EngineStats {
   std::int64_t overruns = 0;          // frames dropped: no free slot
   std::int64_t results_dropped = 0;   // results the GUI did not take in time
   std::int64_t frames_recorded = 0;
+  std::int64_t raw_tap_dropped = 0;   // raw frames the tap skipped (consumer behind)
   int pool_in_use = 0;                // slots not free (fill level of the rings)
   // Latency from a frame's last sample arriving in the callback to its result.
   double last_latency_us = 0.0;
@@ -90,6 +101,11 @@ class Engine : private DeviceSink {
   // Takes the results published since the last call (oldest first). One
   // consumer thread. Returns how many were delivered.
   int poll_results(const std::function<void(const FrameResult&, const std::vector<double>&)>& f);
+  // Takes the raw frames tapped since the last call (oldest first): f gets
+  // frame_size x channels samples, interleaved, in units of full scale, valid
+  // only during the call. The consumer thread of poll_results(), never
+  // concurrently with start(). Returns how many frames were delivered.
+  int poll_raw(const std::function<void(const float* interleaved, int frames, int channels)>& f);
   // Marks an event in the recording (e.g. "speed change"), at the newest frame's time.
   void add_event(const std::string& label);
 
@@ -139,6 +155,11 @@ class Engine : private DeviceSink {
   std::vector<FrameResult> published_;
   std::vector<std::vector<double>> published_reference_;
   moodycamel::ReaderWriterQueue<int> published_free_{1}, published_ready_{1};
+  // Raw tap: its own pool of frame copies (worker -> poll_raw consumer).
+  std::vector<std::vector<float>> tap_;
+  moodycamel::ReaderWriterQueue<int> tap_free_{1}, tap_ready_{1};
+  std::atomic<std::int64_t> raw_tap_dropped_{0};
+  void tap_raw(const Slot& slot);
 
   // Device-thread state (touched only by on_input).
   int current_ = -1;

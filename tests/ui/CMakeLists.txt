@@ -2,3 +2,8 @@ find_package(Qt6 REQUIRED COMPONENTS Test)
 metrack_add_test(metrack_ui_tests
   SOURCES main_window_test.cpp
   LIBS metrack_ui Qt6::Test)
+
+# The README's screenshots (a tool, not a test): studio_screenshots OUT_DIR.
+add_executable(studio_screenshots studio_screenshots.cpp)
+target_link_libraries(studio_screenshots PRIVATE metrack_ui Qt6::Test)
+target_include_directories(studio_screenshots PRIVATE ${PROJECT_SOURCE_DIR})

@@ -1,41 +1,350 @@
-// GUI wiring (offscreen): a result of the engine reaches every pair's tile.
+// metrack-studio, offscreen (issue 6): the simulated rig reaches every view,
+// a recording is a valid session, a silent coil raises its alarm, and the
+// replay of a recording shows the distances it holds. Assertions compare the
+// GUI with the engine's results and the file, never with copied constants.
+#include <chrono>
 #include <cmath>
+#include <fstream>
+#include <map>
 
 #include <QApplication>
+#include <QDockWidget>
+#include <QElapsedTimer>
+#include <QMessageBox>
 #include <QTest>
 #include <gtest/gtest.h>
 
+#include "io/device/sim_device.h"
+#include "io/session_h5/session_reader.h"
+#include "tests/support/temp_dir.h"
 #include "ui/main_window.h"
+#include "ui/record_dialog.h"
 
 namespace {
 
-void app() { ASSERT_NE(QApplication::instance(), nullptr); }
+using metrack::FrameResult;
+using metrack::ui::MainWindow;
 
-TEST(MainWindow, SimulatedRigFillsEveryPairTile) {
-  app();
-  metrack::ui::MainWindow w;
+constexpr double kShownToleranceM = 1e-3;  // the brief: the tile matches the engine within 1 mm
+constexpr double kFrameRateHz = 48000.0 / 512.0;
+
+// Processes events until pred() holds or timeout_ms passes.
+template <typename Pred>
+bool wait_until(Pred pred, int timeout_ms) {
+  QElapsedTimer t;
+  t.start();
+  while (!pred()) {
+    if (t.elapsed() > timeout_ms) return false;
+    QTest::qWait(20);
+  }
+  return true;
+}
+
+// The last result (and reference) the GUI took from the engine, as the
+// engine handed it over: the observer sees the engine's values, the grid
+// shows its own copy.
+struct Observed {
+  FrameResult last;
+  std::vector<double> reference;
+  std::int64_t count = 0;
+};
+
+void observe(MainWindow& w, Observed& o) {
+  w.setResultObserver([&o](const FrameResult& r, const std::vector<double>& ref) {
+    o.last = r;
+    o.reference = ref;
+    ++o.count;
+  });
+}
+
+double parse_cm(const QString& text) {
+  bool ok = false;
+  const double v = QString(text).remove(" cm").toDouble(&ok);
+  return ok ? v / 100.0 : std::nan("");
+}
+
+// Records `seconds` of the simulated rig; returns false on failure.
+bool record_sim(MainWindow& w, const std::string& path, double seconds, const std::string& subject) {
+  metrack::io::SessionMetadata m;
+  m.subject = subject;
+  m.task = "treadmill 1.0 m/s";
+  m.operator_name = "test";
+  m.notes = "GUI test";
+  if (!w.startRecording(QString::fromStdString(path), m)) return false;
+  QTest::qWait(static_cast<int>(1000 * seconds));
+  w.stopRecording();
+  return true;
+}
+
+// ---- live view -------------------------------------------------------------
+
+TEST(MainWindow, SimulatedRigFillsEveryPairPlotAndEveryViewWithTheEnginesValues) {
+  MainWindow w;
   w.show();
-  w.stop();  // drive time by hand
-  w.advance(2.0);
+  w.tileViews();  // every live view visible: they draw only when shown
+  Observed seen;
+  observe(w, seen);
+  ASSERT_TRUE(w.start()) << w.lastError().toStdString();
+  QTest::qWait(2000);
+  ASSERT_TRUE(w.running());
+  w.tick();  // take and draw the newest results now
   auto* grid = w.distanceGrid();
   ASSERT_EQ(grid->pairCount(), 8);
-  const auto& last = w.lastResult();
-  ASSERT_TRUE(last.window_full);
+  ASSERT_TRUE(seen.last.window_full);
+  EXPECT_GT(seen.count, 1.5 * kFrameRateHz);
   for (int p = 0; p < 8; ++p) {
-    EXPECT_GT(grid->plottedPoints(p), 150) << p;  // ~2 s at 93.75 Hz
-    ASSERT_TRUE(last.pairs[p].valid);
-    EXPECT_NEAR(grid->shownDistanceM(p), last.pairs[p].distance_m, 1e-3) << p;
+    EXPECT_GT(grid->plottedPoints(p), 1.2 * kFrameRateHz) << p;  // ~2 s of estimates
+    ASSERT_TRUE(seen.last.pairs[p].valid) << p;
+    EXPECT_NEAR(grid->shownDistanceM(p), seen.last.pairs[p].distance_m, kShownToleranceM) << p;
+    EXPECT_NEAR(parse_cm(grid->shownText(p)), seen.last.pairs[p].distance_m, kShownToleranceM)
+        << p << " shows " << grid->shownText(p).toStdString();
+    // The simulator has a reference: it is overlaid.
+    ASSERT_TRUE(std::isfinite(seen.reference[p])) << p;
+    EXPECT_GT(grid->plot(p)->pointCount(1), 0) << p;
+  }
+  // Spectra of the default channels and the health table are filled.
+  EXPECT_GT(w.spectrumView()->plottedBins(0), 500);
+  EXPECT_EQ(w.spectrumMonitor()->channels().size(), 3u);
+  ASSERT_TRUE(wait_until([&] { return w.healthPanel()->cellText(0, 0).contains("dB"); }, 3000))
+      << w.healthPanel()->cellText(0, 0).toStdString();
+  // Coil currents: every coil's value is its RMS in mA from the engine's phasor.
+  for (int j = 0; j < 6; ++j) {
+    const double rms_ma = 1e3 * std::abs(w.coilMonitor()->reading(j).rms_a);
+    EXPECT_GT(rms_ma, 1.0) << j;
+    EXPECT_FALSE(w.coilPanel()->alarmShown(j)) << j;
+  }
+  const double engine_rms_ma = 1e3 * std::abs(seen.last.coil_current_a[0]) / std::sqrt(2.0);
+  EXPECT_NEAR(w.coilMonitor()->reading(0).rms_a * 1e3, engine_rms_ma, 1e-9);
+  // Status bar: frame rate near 93.75 Hz, no drops.
+  ASSERT_TRUE(wait_until([&] { return w.statusText().contains("frames/s") && !w.statusText().startsWith("■"); }, 1000));
+  const QString status = w.statusText();
+  EXPECT_TRUE(status.contains("dropped: 0 frames")) << status.toStdString();
+  EXPECT_TRUE(status.contains("free: ")) << status.toStdString();
+  w.stop();
+  EXPECT_FALSE(w.running());
+}
+
+// ---- recording -------------------------------------------------------------
+
+TEST(MainWindow, RecordsFiveSecondsIntoAValidSessionWithItsMetadataAndEvents) {
+  metrack::test::TempDir dir;
+  const std::string path = dir.file("walk.h5");
+  MainWindow w;
+  w.show();
+  ASSERT_TRUE(w.start());
+  QTest::qWait(300);
+  metrack::io::SessionMetadata m;
+  m.subject = "P07";
+  m.task = "treadmill 1.0 m/s";
+  m.operator_name = "tester";
+  m.notes = "five seconds";
+  ASSERT_TRUE(w.startRecording(QString::fromStdString(path), m)) << w.lastError().toStdString();
+  EXPECT_TRUE(w.recording());
+  QTest::qWait(2500);
+  w.markEvent("speed change");
+  ASSERT_TRUE(wait_until([&] { return w.statusText().contains("REC 00:00:0"); }, 1000)) << w.statusText().toStdString();
+  QTest::qWait(2500);
+  w.stopRecording();
+  EXPECT_FALSE(w.recording());
+  EXPECT_TRUE(w.running());  // the simulated rig goes on without a target
+
+  metrack::io::SessionReader reader(path);
+  EXPECT_TRUE(reader.closed_cleanly()) << reader.end_reason();
+  EXPECT_NEAR(static_cast<double>(reader.frame_count()), 5.0 * kFrameRateHz, 0.1 * 5.0 * kFrameRateHz);
+  EXPECT_EQ(reader.raw_frame_count(), reader.frame_count() * 512);
+  EXPECT_EQ(reader.metadata().subject, "P07");
+  EXPECT_EQ(reader.metadata().task, "treadmill 1.0 m/s");
+  EXPECT_EQ(reader.metadata().operator_name, "tester");
+  EXPECT_EQ(reader.metadata().notes, "five seconds");
+  const auto events = reader.read_events();
+  ASSERT_EQ(events.size(), 1u);
+  EXPECT_EQ(events[0].label, "speed change");
+  EXPECT_NEAR(events[0].time_s, 2.5, 0.5);
+  EXPECT_TRUE(w.logText().contains("Recording closed")) << w.logText().toStdString();
+
+  // Never overwritten: the same name again is refused and the file stays.
+  const auto size = std::filesystem::file_size(path);
+  EXPECT_FALSE(w.startRecording(QString::fromStdString(path), m));
+  EXPECT_NE(w.lastError().indexOf("exist"), -1) << w.lastError().toStdString();
+  EXPECT_EQ(std::filesystem::file_size(path), size);
+  EXPECT_FALSE(w.recording());
+  EXPECT_TRUE(w.running());
+  w.stop();
+}
+
+TEST(MainWindow, ClosingWhileRecordingAsksFirstAndThenClosesTheSession) {
+  metrack::test::TempDir dir;
+  const std::string path = dir.file("closing.h5");
+  auto w = std::make_unique<MainWindow>();
+  w->show();
+  ASSERT_TRUE(w->startRecording(QString::fromStdString(path), {}));
+  QTest::qWait(600);
+  int asked = 0;
+  w->setCloseConfirmation([&] { return ++asked > 1; });  // "no", then "yes"
+  EXPECT_FALSE(w->close());
+  EXPECT_TRUE(w->recording());
+  EXPECT_TRUE(w->close());
+  EXPECT_EQ(asked, 2);
+  EXPECT_FALSE(w->recording());
+  w.reset();
+  metrack::io::SessionReader reader(path);
+  EXPECT_TRUE(reader.closed_cleanly());
+  EXPECT_GT(reader.frame_count(), 0.3 * kFrameRateHz);
+}
+
+// ---- alarms and errors -----------------------------------------------------
+
+TEST(MainWindow, ASilentCoilInTheSimulatorRaisesThatCoilsAlarm) {
+  MainWindow w;
+  w.show();
+  ASSERT_TRUE(w.start());
+  auto* sim = dynamic_cast<metrack::io::SimDevice*>(w.device());
+  ASSERT_NE(sim, nullptr);
+  constexpr int kCoil = 4;  // A1.y
+  QTest::qWait(500);
+  w.tick();
+  for (int j = 0; j < 6; ++j) EXPECT_FALSE(w.coilPanel()->alarmShown(j)) << j;
+  sim->set_coil_current_scale(kCoil, 0.0);
+  ASSERT_TRUE(wait_until([&] { return w.coilPanel()->alarmShown(kCoil); }, 3000));
+  for (int j = 0; j < 6; ++j) {
+    if (j == kCoil) continue;
+    EXPECT_FALSE(w.coilPanel()->alarmShown(j)) << j;
+  }
+  EXPECT_TRUE(w.coilPanel()->bannerText().contains("A1.y open or silent")) << w.coilPanel()->bannerText().toStdString();
+  EXPECT_LT(w.coilMonitor()->reading(kCoil).rms_a, 1e-3);
+  ASSERT_TRUE(wait_until([&] { return w.statusText().contains("COIL ALARM: A1.y"); }, 1000)) << w.statusText().toStdString();
+  EXPECT_TRUE(w.logText().contains("A1.y open or silent"));
+  // Back on: the alarm clears.
+  sim->set_coil_current_scale(kCoil, 1.0);
+  EXPECT_TRUE(wait_until([&] { return !w.coilPanel()->alarmShown(kCoil); }, 3000));
+  w.stop();
+}
+
+TEST(MainWindow, AnErrorFromStartingASourceAppearsInADialogAndTheLog) {
+  MainWindow w;
+  w.show();
+  w.sourcePanel()->setKind(metrack::ui::SourcePanel::kReplay);
+  w.sourcePanel()->setReplay("/nonexistent/walk.h5", false);
+  EXPECT_FALSE(w.start());
+  EXPECT_FALSE(w.running());
+  EXPECT_TRUE(w.lastError().contains("no such file")) << w.lastError().toStdString();
+  EXPECT_TRUE(w.logText().contains("ERROR: Cannot open the source")) << w.logText().toStdString();
+  bool dialog = false;
+  for (auto* box : w.findChildren<QMessageBox*>()) dialog |= box->isVisible() && box->text().contains("no such file");
+  EXPECT_TRUE(dialog);
+}
+
+TEST(MainWindow, ADeviceThatFailsWhileRunningIsReportedAndClosesTheRecording) {
+  metrack::test::TempDir dir;
+  const std::string path = dir.file("failing.h5");
+  MainWindow w;
+  w.show();
+  w.sourcePanel()->setSimFailAfter(1.0);
+  ASSERT_TRUE(w.startRecording(QString::fromStdString(path), {}));
+  ASSERT_TRUE(wait_until([&] { return w.logText().contains("ERROR: Acquisition stopped"); }, 5000))
+      << w.logText().toStdString();
+  EXPECT_FALSE(w.running());
+  EXPECT_FALSE(w.recording());
+  const metrack::io::SessionReader reader(path);
+  EXPECT_FALSE(reader.end_reason().empty());
+  EXPECT_EQ(w.lastError().toStdString(), reader.end_reason());  // the engine's message, in the dialog
+}
+
+// ---- replay ----------------------------------------------------------------
+
+TEST(MainWindow, ReplayingARecordedSessionShowsTheDistancesItHolds) {
+  metrack::test::TempDir dir;
+  const std::string path = dir.file("replay-me.h5");
+  MainWindow w;
+  w.show();
+  ASSERT_TRUE(w.start());
+  ASSERT_TRUE(record_sim(w, path, 3.0, "P01"));
+  w.stop();
+
+  Observed seen;
+  std::map<std::int64_t, std::vector<double>> shown;  // end sample -> distances the GUI got
+  w.setResultObserver([&](const FrameResult& r, const std::vector<double>& ref) {
+    seen.last = r;
+    seen.reference = ref;
+    if (!r.window_full) return;
+    auto& d = shown[r.end];
+    for (const auto& p : r.pairs) d.push_back(p.valid ? p.distance_m : std::nan(""));
+  });
+  w.sourcePanel()->setKind(metrack::ui::SourcePanel::kReplay);
+  w.sourcePanel()->setReplay(QString::fromStdString(path), /*real_time=*/false);
+  ASSERT_TRUE(w.start()) << w.lastError().toStdString();
+  // The replay ends by itself; the window notices on its next tick.
+  ASSERT_TRUE(wait_until([&] { return w.logText().contains("Source ended: end of input"); }, 20000))
+      << w.logText().toStdString();
+  EXPECT_FALSE(w.running());
+
+  const auto data = metrack::io::SessionReader(path).read_all();
+  std::map<std::int64_t, std::size_t> row;
+  for (std::size_t k = 0; k < data.end_sample.size(); ++k) row[data.end_sample[k]] = k;
+  ASSERT_GT(shown.size(), 10u);
+  int compared = 0;
+  for (const auto& [end, d] : shown) {
+    ASSERT_TRUE(row.count(end)) << end;
+    const std::size_t k = row[end];
+    for (std::size_t p = 0; p < d.size(); ++p) {
+      const double in_file = data.distance_m[p][k];
+      if (std::isnan(in_file)) {
+        EXPECT_TRUE(std::isnan(d[p])) << end << " " << p;
+        continue;
+      }
+      ASSERT_NEAR(d[p], in_file, 1e-9) << "end " << end << " pair " << p;
+      ++compared;
+    }
+  }
+  EXPECT_GT(compared, 50);
+  // What the tiles show at the end is the file's row at that end sample.
+  const std::size_t last = row.at(seen.last.end);
+  for (int p = 0; p < 8; ++p) {
+    const double in_file = data.distance_m[p][last];
+    if (std::isnan(in_file)) continue;
+    EXPECT_NEAR(w.distanceGrid()->shownDistanceM(p), in_file, kShownToleranceM) << p;
+    EXPECT_NEAR(parse_cm(w.distanceGrid()->shownText(p)), in_file, kShownToleranceM) << p;
+    // The session's reference comes back with the replay.
+    EXPECT_NEAR(seen.reference[p], data.reference_distance_m[p][last], 1e-12) << p;
   }
 }
 
-TEST(MainWindow, LiveTimerAdvancesTheSource) {
-  app();
-  metrack::ui::MainWindow w;
-  w.show();
-  w.start();
-  QTest::qWait(400);
-  EXPECT_GT(w.source()->time_s(), 0.1);
-  w.stop();
+// ---- record dialog and layout ----------------------------------------------
+
+TEST(StudioRecordDialog, ProposesAUniqueNameAndRefusesExistingFiles) {
+  metrack::test::TempDir dir;
+  const QString folder = QString::fromStdString(dir.path().string());
+  const QDateTime when(QDate(2025, 3, 4), QTime(14, 5, 6));
+  EXPECT_EQ(metrack::ui::RecordDialog::proposeName(folder, when), "session-20250304-140506.h5");
+  std::ofstream(dir.file("session-20250304-140506.h5")) << "x";
+  EXPECT_EQ(metrack::ui::RecordDialog::proposeName(folder, when), "session-20250304-140506-2.h5");
+
+  metrack::ui::RecordDialog dialog(folder);
+  EXPECT_TRUE(dialog.problem().isEmpty()) << dialog.problem().toStdString();  // the default is free
+  dialog.setFileName("session-20250304-140506");  // ".h5" is added, and that file exists
+  EXPECT_TRUE(dialog.problem().contains("already exists")) << dialog.problem().toStdString();
+  dialog.setFileName("fresh");
+  EXPECT_TRUE(dialog.problem().isEmpty());
+  EXPECT_EQ(dialog.path(), QDir(folder).filePath("fresh.h5"));
+  dialog.setSubject("  P09 ");
+  EXPECT_EQ(dialog.metadata().subject, "P09");
+  metrack::ui::RecordDialog elsewhere(folder + "/missing");
+  EXPECT_TRUE(elsewhere.problem().contains("does not exist"));
+}
+
+TEST(StudioLayout, DockLayoutIsKeptBetweenRuns) {
+  {
+    MainWindow w;
+    w.show();
+    ASSERT_TRUE(w.dock("logDock")->isVisible());
+    w.dock("logDock")->hide();
+    w.close();
+  }
+  MainWindow again;
+  again.show();
+  EXPECT_FALSE(again.dock("logDock")->isVisible());
+  again.dock("logDock")->show();
+  again.close();
 }
 
 }  // namespace
@@ -43,9 +352,14 @@ TEST(MainWindow, LiveTimerAdvancesTheSource) {
 // One QApplication for the whole program, destroyed before Qt's own statics
 // (a function-local static one crashes at exit).
 int main(int argc, char** argv) {
-  // GUI tests run without a display unless one is asked for explicitly.
+  // GUI tests run without a display unless one is asked for explicitly, and
+  // keep their settings (dock layout) out of the user's.
   if (qEnvironmentVariableIsEmpty("QT_QPA_PLATFORM")) qputenv("QT_QPA_PLATFORM", "offscreen");
+  metrack::test::TempDir config;
+  qputenv("XDG_CONFIG_HOME", QByteArray::fromStdString(config.path().string()));
   QApplication application(argc, argv);
+  QApplication::setOrganizationName("metrack-test");
+  QApplication::setApplicationName("metrack-studio-test");
   ::testing::InitGoogleTest(&argc, argv);
   return RUN_ALL_TESTS();
 }

@@ -3,18 +3,51 @@
 #include <cmath>
 
 #include <QGridLayout>
+#include <QHBoxLayout>
 #include <QVBoxLayout>
+
+#include "ui/live/elided_label.h"
 
 namespace metrack::ui {
 
 namespace {
 // 60 s at 93.75 Hz: the longest window the view offers.
 constexpr std::size_t kSeriesCapacity = 5625;
-}
+constexpr double kYMaxCm = 70.0;  // the gait and wand scenarios span 10-60 cm
+const QColor kEstimateColor(0, 90, 181);
+const QColor kReferenceColor(213, 94, 0);  // vermillion: tells apart from the blue estimate where they overlap
+const QColor kEventColor(200, 110, 0);
+}  // namespace
 
 DistanceGrid::DistanceGrid(const Rig& rig, QWidget* parent) : QWidget(parent) {
-  auto* grid = new QGridLayout(this);
-  grid->setSpacing(8);
+  auto* outer = new QVBoxLayout(this);
+  outer->setContentsMargins(4, 4, 4, 4);
+  auto* bar = new QHBoxLayout();
+  bar->addWidget(new QLabel("Window:", this));
+  window_ = new QComboBox(this);
+  window_->setObjectName("distanceWindow");
+  for (int s : {5, 10, 20, 30, 60}) window_->addItem(QString("%1 s").arg(s), s);
+  bar->addWidget(window_);
+  pause_ = new QPushButton("Pause", this);
+  pause_->setObjectName("distancePause");
+  pause_->setCheckable(true);
+  pause_->setToolTip("Freeze the plots (acquisition and recording go on). "
+                     "While paused: mouse wheel zooms, drag pans, double-click resets.");
+  bar->addWidget(pause_);
+  auto* legend = new QLabel(
+      "<span style='color:#005ab5'>━ estimate</span>&nbsp;&nbsp;"
+      "<span style='color:#d55e00'>╌ reference</span>&nbsp;&nbsp;"
+      "<span style='color:gray'>wheel: zoom y · double-click: reset</span>",
+      this);
+  legend->setTextFormat(Qt::RichText);
+  bar->addSpacing(12);
+  bar->addWidget(legend);
+  bar->addStretch(1);
+  outer->addLayout(bar);
+
+  auto* grid = new QGridLayout();
+  grid->setSpacing(6);
+  outer->addLayout(grid, 1);
   const int sensors = static_cast<int>(rig.sensors.size());
   for (int a = 0; a < static_cast<int>(rig.actuators.size()); ++a) {
     for (int s = 0; s < sensors; ++s) {
@@ -24,35 +57,55 @@ DistanceGrid::DistanceGrid(const Rig& rig, QWidget* parent) : QWidget(parent) {
       box->setStyleSheet("#pairTile { background: palette(base); border: 1px solid palette(mid); border-radius: 4px; }");
       auto* v = new QVBoxLayout(box);
       v->setContentsMargins(6, 4, 6, 4);
-      auto* head = new QHBoxLayout();
-      t.title = new QLabel(QString::fromStdString(rig.pair_name(a, s)) + "  <span style='color:gray'>" +
-                               QString::fromStdString(rig.actuators[a].placement) + " – " +
-                               QString::fromStdString(rig.sensors[s].placement) + "</span>",
-                           box);
+      v->setSpacing(2);
+      // Row 1: pair name and the current value; row 2: placements and the reference.
+      auto* head = new QGridLayout();
+      head->setHorizontalSpacing(6);
+      head->setVerticalSpacing(0);
+      t.title = new QLabel("<b>" + QString::fromStdString(rig.pair_name(a, s)) + "</b>", box);
       t.title->setTextFormat(Qt::RichText);
+      auto* where = new ElidedLabel(QString::fromStdString(rig.actuators[a].placement) + " – " +
+                                        QString::fromStdString(rig.sensors[s].placement),
+                                    box);
+      where->setStyleSheet("color: gray");
       t.value = new QLabel("—", box);
       QFont big = t.value->font();
       big.setPointSizeF(big.pointSizeF() * 1.6);
       big.setBold(true);
       t.value->setFont(big);
       t.value->setAlignment(Qt::AlignRight | Qt::AlignVCenter);
-      head->addWidget(t.title, 1);
-      head->addWidget(t.value);
+      t.value->setMinimumWidth(t.value->fontMetrics().horizontalAdvance("100.0 cm"));
+      t.reference_value = new QLabel(box);
+      t.reference_value->setAlignment(Qt::AlignRight | Qt::AlignVCenter);
+      t.reference_value->setStyleSheet("color: gray");
+      head->addWidget(t.title, 0, 0, Qt::AlignLeft | Qt::AlignVCenter);
+      head->addWidget(t.value, 0, 1);
+      head->addWidget(where, 1, 0);
+      head->addWidget(t.reference_value, 1, 1);
+      head->setColumnStretch(0, 1);
       v->addLayout(head);
       t.plot = new PlotWidget(box);
       t.plot->setYLabel("distance (cm)");
-      t.plot->setYRange(0, 70);
+      t.plot->setYRange(0, kYMaxCm);
+      t.plot->setInteractive(true);
       t.estimate = std::make_unique<SeriesBuffer>(kSeriesCapacity);
       t.reference = std::make_unique<SeriesBuffer>(kSeriesCapacity);
-      t.plot->addCurve(t.estimate.get(), QColor(0, 90, 181), "estimate");
-      t.plot->addCurve(t.reference.get(), QColor(120, 120, 120), "reference", true);
-      t.plot->setMinimumHeight(150);
+      t.plot->addCurve(t.estimate.get(), kEstimateColor, "estimate");
+      t.plot->addCurve(t.reference.get(), kReferenceColor, "reference", true);
+      t.plot->setMinimumHeight(110);
       v->addWidget(t.plot, 1);
       grid->addWidget(box, a, s);
       tiles_.push_back(std::move(t));
     }
   }
+  connect(window_, &QComboBox::currentIndexChanged, this, [this] {
+    setWindowSeconds(window_->currentData().toDouble());
+    refresh();
+  });
+  connect(pause_, &QPushButton::toggled, this, [this](bool on) { setPaused(on); });
+  window_->setCurrentIndex(1);
   setWindowSeconds(10.0);
+  clear();
 }
 
 void DistanceGrid::append(const FrameResult& r, const std::vector<double>& reference_m) {
@@ -60,17 +113,31 @@ void DistanceGrid::append(const FrameResult& r, const std::vector<double>& refer
   for (std::size_t p = 0; p < tiles_.size() && p < r.pairs.size(); ++p) {
     const PairResult& pr = r.pairs[p];
     const double d = pr.valid ? pr.distance_m : std::nan("");
-    tiles_[p].estimate->append(r.time_s, 100.0 * d);
-    tiles_[p].reference->append(r.time_s, p < reference_m.size() ? 100.0 * reference_m[p] : std::nan(""));
-    tiles_[p].shown_m = d;
+    const double ref = p < reference_m.size() ? reference_m[p] : std::nan("");
+    Tile& t = tiles_[p];
+    t.estimate->append(r.time_s, 100.0 * d);
+    t.reference->append(r.time_s, 100.0 * ref);
+    t.shown_m = d;
+    t.reference_m = ref;
+    t.reason = pr.reason;
   }
 }
 
 void DistanceGrid::refresh() {
   for (auto& t : tiles_) {
-    t.value->setText(std::isfinite(t.shown_m) ? QString::number(100.0 * t.shown_m, 'f', 1) + " cm"
-                                              : QStringLiteral("n/a"));
-    t.plot->refresh();
+    if (std::isfinite(t.shown_m)) {
+      t.value->setText(QString::number(100.0 * t.shown_m, 'f', 1) + " cm");
+      t.value->setToolTip({});
+    } else {
+      t.value->setText(t.reason == InvalidReason::kWindowFilling ? QStringLiteral("—") : QStringLiteral("n/a"));
+      t.value->setToolTip(QString("no estimate: %1").arg(to_string(t.reason)));
+    }
+    t.reference_value->setText(std::isfinite(t.reference_m)
+                                   ? QString("ref %1 cm").arg(100.0 * t.reference_m, 0, 'f', 1)
+                                   : (std::isfinite(t.shown_m) || t.reason == InvalidReason::kWindowFilling
+                                          ? QString()
+                                          : QString::fromUtf8(to_string(t.reason))));
+    if (!paused_) t.plot->refresh();
   }
 }
 
@@ -78,16 +145,43 @@ void DistanceGrid::clear() {
   for (auto& t : tiles_) {
     t.estimate->clear();
     t.reference->clear();
-    t.shown_m = std::nan("");
+    t.shown_m = t.reference_m = std::nan("");
+    t.reason = InvalidReason::kWindowFilling;
+    t.plot->clearMarkers();
+    t.plot->refresh();
   }
   refresh();
 }
 
 void DistanceGrid::setWindowSeconds(double seconds) {
+  const int i = window_->findData(static_cast<int>(std::lround(seconds)));
+  if (i >= 0 && i != window_->currentIndex()) window_->setCurrentIndex(i);
   for (auto& t : tiles_) t.plot->setXWindow(seconds);
 }
 
+double DistanceGrid::windowSeconds() const { return window_->currentData().toDouble(); }
+
+void DistanceGrid::setPaused(bool paused) {
+  paused_ = paused;
+  if (pause_->isChecked() != paused) pause_->setChecked(paused);
+  pause_->setText(paused ? "Resume" : "Pause");
+  for (auto& t : tiles_) {
+    t.plot->setFrozen(paused);
+    if (paused)
+      t.plot->refresh();  // hands the plot all 60 s kept, so the user can pan back
+    else
+      t.plot->resetView();
+  }
+  if (!paused) refresh();
+}
+
+void DistanceGrid::addEventMarker(double time_s, const QString& label) {
+  for (auto& t : tiles_) t.plot->addVerticalMarker(time_s, kEventColor, label, Qt::SolidLine);
+}
+
 double DistanceGrid::shownDistanceM(int pair) const { return tiles_.at(pair).shown_m; }
+
+QString DistanceGrid::shownText(int pair) const { return tiles_.at(pair).value->text(); }
 
 int DistanceGrid::plottedPoints(int pair) const { return tiles_.at(pair).plot->pointCount(0); }
 

@@ -2,12 +2,16 @@
 // The per-pair distance view: one tile per actuator-sensor pair (actuators as
 // rows, sensors as columns, as the paper's Figure 5), each with the current
 // value in cm and a scrolling plot of the estimate and, where the source has
-// one, the reference. Fed from FrameResults by the window's timer; draws only
-// on refresh().
+// one, the reference (dashed). A bar above the tiles picks the time window
+// (5-60 s) and pauses the display (acquisition goes on; while paused the
+// plots zoom and drag with the mouse, double-click resets). Fed from
+// FrameResults by the window's timer; draws only on refresh().
 #include <memory>
 #include <vector>
 
+#include <QComboBox>
 #include <QLabel>
+#include <QPushButton>
 #include <QWidget>
 
 #include "core/pipeline.h"
@@ -19,28 +23,42 @@ namespace metrack::ui {
 class DistanceGrid : public QWidget {
   Q_OBJECT
  public:
-  DistanceGrid(const Rig& rig, QWidget* parent = nullptr);
+  explicit DistanceGrid(const Rig& rig, QWidget* parent = nullptr);
 
   // Appends one frame's estimates (and the reference distances, NaN if none).
   void append(const FrameResult& result, const std::vector<double>& reference_m);
+  // Redraws the values and, unless paused, the plots.
   void refresh();
   void clear();
   void setWindowSeconds(double seconds);
+  double windowSeconds() const;
+  void setPaused(bool paused);
+  bool paused() const { return paused_; }
+  // A vertical line with a label on every plot (an event marker).
+  void addEventMarker(double time_s, const QString& label);
 
-  // What the tile shows, for tests: the newest estimate in metres (NaN = n/a).
+  // What the tile shows, for tests: the newest estimate in metres (NaN = n/a),
+  // and the value label's text.
   double shownDistanceM(int pair) const;
+  QString shownText(int pair) const;
   int plottedPoints(int pair) const;
   int pairCount() const { return static_cast<int>(tiles_.size()); }
+  PlotWidget* plot(int pair) const { return tiles_.at(static_cast<std::size_t>(pair)).plot; }
 
  private:
   struct Tile {
     QLabel* title = nullptr;
     QLabel* value = nullptr;
+    QLabel* reference_value = nullptr;
     PlotWidget* plot = nullptr;
     std::unique_ptr<SeriesBuffer> estimate, reference;
-    double shown_m = 0.0;
+    double shown_m = 0.0, reference_m = 0.0;
+    InvalidReason reason = InvalidReason::kWindowFilling;
   };
   std::vector<Tile> tiles_;
+  QComboBox* window_ = nullptr;
+  QPushButton* pause_ = nullptr;
+  bool paused_ = false;
 };
 
 }  // namespace metrack::ui

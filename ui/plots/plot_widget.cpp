@@ -1,6 +1,8 @@
 #include "ui/plots/plot_widget.h"
 
+#include <algorithm>
 #include <cmath>
+#include <limits>
 #include <vector>
 
 #include <QVBoxLayout>
@@ -10,10 +12,27 @@
 
 namespace metrack::ui {
 
+namespace {
+constexpr double kYMargin = 0.08;  // fraction of the span added above and below in auto range
+}
+
 struct PlotWidget::Impl {
   QCustomPlot* plot = nullptr;
-  std::vector<const SeriesBuffer*> series;
+  struct Curve {
+    const SeriesBuffer* series = nullptr;  // null: static curve
+    QCPGraph* graph = nullptr;
+  };
+  std::vector<Curve> curves;
+  std::vector<QCPAbstractItem*> markers;
   double window_s = 10.0;
+  bool strip = true;      // scrolling time axis
+  bool y_auto = false;
+  double y_min_span = 0.0;
+  double y_lo = 0.0, y_hi = 1.0;  // the configured fixed range
+  bool log_y = false;
+  bool frozen = false;
+  bool user_y = false;  // the user zoomed or dragged: keep their y range
+  QVector<double> t, v;  // scratch, reused
 };
 
 PlotWidget::PlotWidget(QWidget* parent) : QWidget(parent), d_(std::make_unique<Impl>()) {
@@ -21,16 +40,27 @@ PlotWidget::PlotWidget(QWidget* parent) : QWidget(parent), d_(std::make_unique<I
   layout->setContentsMargins(0, 0, 0, 0);
   d_->plot = new QCustomPlot(this);
   d_->plot->setNoAntialiasingOnDrag(true);
+  d_->plot->setPlottingHint(QCP::phFastPolylines, true);
   d_->plot->xAxis->setLabel("time (s)");
   d_->plot->axisRect()->setAutoMargins(QCP::msLeft | QCP::msBottom);
-  d_->plot->axisRect()->setMargins(QMargins(0, 6, 6, 0));
+  d_->plot->axisRect()->setMargins(QMargins(0, 8, 10, 0));
   QFont tick = font();
   tick.setPointSizeF(tick.pointSizeF() * 0.85);
   d_->plot->xAxis->setTickLabelFont(tick);
   d_->plot->yAxis->setTickLabelFont(tick);
   d_->plot->xAxis->setLabelFont(tick);
   d_->plot->yAxis->setLabelFont(tick);
+  d_->plot->legend->setFont(tick);
+  d_->plot->legend->setVisible(false);
+  d_->plot->legend->setBrush(QColor(255, 255, 255, 220));
+  d_->plot->axisRect()->insetLayout()->setInsetAlignment(0, Qt::AlignTop | Qt::AlignRight);
   layout->addWidget(d_->plot);
+  connect(d_->plot, &QCustomPlot::mouseWheel, this, [this] { d_->user_y = true; });
+  connect(d_->plot, &QCustomPlot::mousePress, this, [this] { d_->user_y = true; });
+  connect(d_->plot, &QCustomPlot::mouseDoubleClick, this, [this] {
+    resetView();
+    refresh();
+  });
 }
 
 PlotWidget::~PlotWidget() = default;
@@ -38,40 +68,223 @@ PlotWidget::~PlotWidget() = default;
 int PlotWidget::addCurve(const SeriesBuffer* series, const QColor& color, const QString& name,
                          bool dashed) {
   QCPGraph* g = d_->plot->addGraph();
+  // Width-1 pens take the raster engine's fast path for polylines: thicker
+  // or antialiased strokes cost several times more at 30 redraws a second.
   QPen pen(color);
-  pen.setWidthF(dashed ? 1.2 : 1.6);
+  pen.setWidthF(1.0);
   if (dashed) pen.setStyle(Qt::DashLine);
   g->setPen(pen);
   g->setName(name);
   g->setAdaptiveSampling(true);
-  d_->series.push_back(series);
-  return static_cast<int>(d_->series.size()) - 1;
+  d_->curves.push_back({series, g});
+  return static_cast<int>(d_->curves.size()) - 1;
 }
 
+int PlotWidget::addStaticCurve(const QColor& color, const QString& name) {
+  const int i = addCurve(nullptr, color, name);
+  QPen pen(color);
+  pen.setWidthF(1.0);
+  d_->curves[static_cast<std::size_t>(i)].graph->setPen(pen);
+  return i;
+}
+
+void PlotWidget::setCurveData(int curve, const std::vector<double>& x, const std::vector<double>& y) {
+  const std::size_t n = std::min(x.size(), y.size());
+  d_->t.resize(static_cast<int>(n));
+  d_->v.resize(static_cast<int>(n));
+  for (std::size_t i = 0; i < n; ++i) {
+    d_->t[static_cast<int>(i)] = x[i];
+    // Zero has no place on a log axis: show it as a gap.
+    d_->v[static_cast<int>(i)] = (d_->log_y && !(y[i] > 0.0)) ? std::nan("") : y[i];
+  }
+  d_->curves.at(static_cast<std::size_t>(curve)).graph->setData(d_->t, d_->v, true);
+}
+
+void PlotWidget::setCurveVisible(int curve, bool visible) {
+  QCPGraph* g = d_->curves.at(static_cast<std::size_t>(curve)).graph;
+  g->setVisible(visible);
+  if (visible)
+    g->addToLegend();
+  else
+    g->removeFromLegend();
+}
+
+void PlotWidget::setCurveName(int curve, const QString& name) {
+  d_->curves.at(static_cast<std::size_t>(curve)).graph->setName(name);
+}
+
+int PlotWidget::curveCount() const { return static_cast<int>(d_->curves.size()); }
+
+void PlotWidget::setXLabel(const QString& label) { d_->plot->xAxis->setLabel(label); }
 void PlotWidget::setYLabel(const QString& label) { d_->plot->yAxis->setLabel(label); }
-void PlotWidget::setXWindow(double seconds) { d_->window_s = seconds; }
-void PlotWidget::setYRange(double lo, double hi) { d_->plot->yAxis->setRange(lo, hi); }
+
+void PlotWidget::setLogY(bool log) {
+  d_->log_y = log;
+  QCPAxis* y = d_->plot->yAxis;
+  if (log) {
+    y->setScaleType(QCPAxis::stLogarithmic);
+    QSharedPointer<QCPAxisTickerLog> ticker(new QCPAxisTickerLog);
+    y->setTicker(ticker);
+    y->setNumberFormat("eb");  // 10^k
+    y->setNumberPrecision(0);
+  } else {
+    y->setScaleType(QCPAxis::stLinear);
+    y->setTicker(QSharedPointer<QCPAxisTicker>(new QCPAxisTicker));
+    y->setNumberFormat("gb");
+    y->setNumberPrecision(6);
+  }
+}
+
+void PlotWidget::setYTickCount(int count) { d_->plot->yAxis->ticker()->setTickCount(count); }
+
+void PlotWidget::setXWindow(double seconds) {
+  d_->strip = true;
+  d_->window_s = seconds;
+}
+
+void PlotWidget::setXRange(double lo, double hi) {
+  d_->strip = false;
+  d_->plot->xAxis->setRange(lo, hi);
+}
+
+void PlotWidget::setYRange(double lo, double hi) {
+  d_->y_lo = lo;
+  d_->y_hi = hi;
+  d_->plot->yAxis->setRange(lo, hi);
+}
+
+void PlotWidget::setYAuto(bool on, double min_span) {
+  d_->y_auto = on;
+  d_->y_min_span = min_span;
+}
+
+void PlotWidget::setLegendVisible(bool visible) { d_->plot->legend->setVisible(visible); }
+
+void PlotWidget::setBackground(const QColor& color) {
+  d_->plot->axisRect()->setBackground(QBrush(color));
+}
+
+void PlotWidget::addVerticalMarker(double x, const QColor& color, const QString& label,
+                                   Qt::PenStyle style) {
+  auto* line = new QCPItemStraightLine(d_->plot);
+  line->point1->setCoords(x, 0.0);
+  line->point2->setCoords(x, 1.0);
+  QPen pen(color);
+  pen.setStyle(style);
+  line->setPen(pen);
+  line->setClipToAxisRect(true);
+  d_->markers.push_back(line);
+  if (!label.isEmpty()) {
+    auto* text = new QCPItemText(d_->plot);
+    text->position->setTypeX(QCPItemPosition::ptPlotCoords);
+    text->position->setTypeY(QCPItemPosition::ptAxisRectRatio);
+    text->position->setCoords(x, 0.01);
+    text->setRotation(-90);
+    text->setPositionAlignment(Qt::AlignRight | Qt::AlignBottom);
+    text->setText(label);
+    QFont f = font();
+    f.setPointSizeF(f.pointSizeF() * 0.75);
+    text->setFont(f);
+    text->setColor(color.darker(130));
+    text->setClipToAxisRect(true);
+    d_->markers.push_back(text);
+  }
+}
+
+void PlotWidget::addHorizontalMarker(double y, const QColor& color, const QString& label,
+                                     Qt::PenStyle style) {
+  auto* line = new QCPItemStraightLine(d_->plot);
+  line->point1->setCoords(0.0, y);
+  line->point2->setCoords(1.0, y);
+  QPen pen(color);
+  pen.setStyle(style);
+  line->setPen(pen);
+  d_->markers.push_back(line);
+  if (!label.isEmpty()) {
+    auto* text = new QCPItemText(d_->plot);
+    text->position->setTypeX(QCPItemPosition::ptAxisRectRatio);
+    text->position->setTypeY(QCPItemPosition::ptPlotCoords);
+    text->position->setCoords(0.01, y);
+    text->setPositionAlignment(Qt::AlignLeft | Qt::AlignBottom);
+    text->setText(label);
+    QFont f = font();
+    f.setPointSizeF(f.pointSizeF() * 0.75);
+    text->setFont(f);
+    text->setColor(color.darker(130));
+    text->setClipToAxisRect(true);
+    d_->markers.push_back(text);
+  }
+}
+
+void PlotWidget::clearMarkers() {
+  for (QCPAbstractItem* m : d_->markers) d_->plot->removeItem(m);
+  d_->markers.clear();
+}
+
+void PlotWidget::setInteractive(bool on) {
+  d_->plot->setInteractions(on ? (QCP::iRangeDrag | QCP::iRangeZoom) : QCP::Interactions());
+  setFrozen(d_->frozen);
+}
+
+void PlotWidget::setFrozen(bool frozen) {
+  d_->frozen = frozen;
+  const Qt::Orientations o = (frozen || !d_->strip) ? (Qt::Horizontal | Qt::Vertical) : Qt::Vertical;
+  d_->plot->axisRect()->setRangeZoom(o);
+  d_->plot->axisRect()->setRangeDrag(o);
+}
+
+bool PlotWidget::frozen() const { return d_->frozen; }
+
+void PlotWidget::resetView() {
+  d_->user_y = false;
+  d_->plot->yAxis->setRange(d_->y_lo, d_->y_hi);
+}
 
 void PlotWidget::refresh() {
-  double newest = 0.0;
-  for (std::size_t i = 0; i < d_->series.size(); ++i) {
-    QVector<double> t, v;
-    const auto& pts = d_->series[i]->points();
-    t.reserve(static_cast<int>(pts.size()));
-    v.reserve(static_cast<int>(pts.size()));
-    for (const auto& [x, y] : pts) {
-      t.push_back(x);
-      v.push_back(y);  // NaN leaves a gap in QCustomPlot's line
+  double newest = -std::numeric_limits<double>::infinity();
+  for (const auto& c : d_->curves)
+    if (c.series && !c.series->empty()) newest = std::max(newest, c.series->last_time());
+  const bool have = std::isfinite(newest);
+  const double x_hi = have ? std::max(newest, d_->window_s) : d_->window_s;
+  const double x_lo = x_hi - d_->window_s;
+  double y_min = std::numeric_limits<double>::infinity(), y_max = -y_min;
+  for (const auto& c : d_->curves) {
+    if (!c.series) continue;
+    // Only what the window shows (plus one point either side) goes to the plot.
+    const auto& pts = c.series->points();
+    auto first = std::lower_bound(pts.begin(), pts.end(), x_lo,
+                                  [](const auto& p, double x) { return p.first < x; });
+    if (first != pts.begin() && !d_->frozen) --first;
+    if (d_->frozen) first = pts.begin();
+    d_->t.resize(0);
+    d_->v.resize(0);
+    for (auto it = first; it != pts.end(); ++it) {
+      d_->t.push_back(it->first);
+      d_->v.push_back(it->second);  // NaN leaves a gap in QCustomPlot's line
+      if (std::isfinite(it->second) && c.graph->visible()) {
+        y_min = std::min(y_min, it->second);
+        y_max = std::max(y_max, it->second);
+      }
     }
-    if (!pts.empty()) newest = std::max(newest, pts.back().first);
-    d_->plot->graph(static_cast<int>(i))->setData(t, v, true);
+    c.graph->setData(d_->t, d_->v, true);
   }
-  d_->plot->xAxis->setRange(std::max(0.0, newest - d_->window_s), std::max(newest, d_->window_s));
+  if (!d_->frozen) {
+    if (d_->strip) d_->plot->xAxis->setRange(std::max(0.0, x_lo), x_hi);
+    if (d_->y_auto && !d_->user_y && y_min <= y_max) {
+      const double mid = 0.5 * (y_min + y_max);
+      const double span = std::max(y_max - y_min, d_->y_min_span);
+      d_->plot->yAxis->setRange(mid - (0.5 + kYMargin) * span, mid + (0.5 + kYMargin) * span);
+    }
+  }
   d_->plot->replot(QCustomPlot::rpQueuedReplot);
 }
 
 int PlotWidget::pointCount(int curve) const {
-  return d_->plot->graph(curve)->dataCount();
+  return d_->curves.at(static_cast<std::size_t>(curve)).graph->dataCount();
+}
+
+std::pair<double, double> PlotWidget::xRange() const {
+  return {d_->plot->xAxis->range().lower, d_->plot->xAxis->range().upper};
 }
 
 }  // namespace metrack::ui

@@ -1,8 +1,11 @@
 #pragma once
-// A strip-chart plot widget. Its header names no plotting-library type: the
-// QCustomPlot instance lives in the pimpl (plot_widget.cpp), so a Qwt backend
-// could replace it where Qwt for Qt6 exists (DESIGN 1).
+// A plot widget: strip charts (time series from SeriesBuffers, scrolling to
+// the newest sample) and static curves (e.g. spectra, set as arrays). Its
+// header names no plotting-library type: the QCustomPlot instance lives in
+// the pimpl (plot_widget.cpp), so a Qwt backend could replace it where Qwt
+// for Qt6 exists (DESIGN 1).
 #include <memory>
+#include <vector>
 
 #include <QColor>
 #include <QString>
@@ -18,16 +21,52 @@ class PlotWidget : public QWidget {
   explicit PlotWidget(QWidget* parent = nullptr);
   ~PlotWidget() override;
 
-  // Adds a curve drawn from `series` (not owned; must outlive the widget).
+  // A curve drawn from `series` (not owned; must outlive the widget).
   int addCurve(const SeriesBuffer* series, const QColor& color, const QString& name,
                bool dashed = false);
+  // A curve whose points are given by setCurveData().
+  int addStaticCurve(const QColor& color, const QString& name);
+  void setCurveData(int curve, const std::vector<double>& x, const std::vector<double>& y);
+  void setCurveVisible(int curve, bool visible);
+  void setCurveName(int curve, const QString& name);
+  int curveCount() const;
+
+  void setXLabel(const QString& label);
   void setYLabel(const QString& label);
-  void setXWindow(double seconds);  // the visible time span, ending at the newest sample
+  void setLogY(bool log);
+  void setYTickCount(int count);  // approximate; fewer for short plots
+  // Strip chart: the visible time span, ending at the newest sample.
+  void setXWindow(double seconds);
+  // Fixed x axis (no scrolling), e.g. a frequency band.
+  void setXRange(double lo, double hi);
   void setYRange(double lo, double hi);
+  // Fit the y axis to the visible data on every refresh (with a margin),
+  // spanning at least min_span (linear axes).
+  void setYAuto(bool on, double min_span = 0.0);
+  void setLegendVisible(bool visible);
+  void setBackground(const QColor& color);
+
+  // Markers: vertical (x) or horizontal (y) lines with an optional label.
+  void addVerticalMarker(double x, const QColor& color, const QString& label = {},
+                         Qt::PenStyle style = Qt::DashLine);
+  void addHorizontalMarker(double y, const QColor& color, const QString& label = {},
+                           Qt::PenStyle style = Qt::DashLine);
+  void clearMarkers();
+
+  // Mouse zoom and drag (wheel / drag; double-click resets). Live, only the
+  // y axis zooms and the x axis keeps scrolling; frozen (paused), both zoom
+  // and refresh() no longer moves the axes.
+  void setInteractive(bool on);
+  void setFrozen(bool frozen);
+  bool frozen() const;
+  void resetView();
+
   // Redraws from the series; called by a timer, never per sample.
   void refresh();
-  // Number of points the curve holds after the last refresh (for tests).
+  // Points the curve holds after the last refresh (for tests).
   int pointCount(int curve) const;
+  // Visible x range (for tests).
+  std::pair<double, double> xRange() const;
 
  private:
   struct Impl;

@@ -235,5 +235,50 @@ TEST(Engine, ChannelMismatchIsAClearError) {
   EXPECT_FALSE(engine.running());
 }
 
+TEST(Engine, RawTapHandsOutTheDeviceFramesAndDropsOnlyForItselfWhenFull) {
+  constexpr int kTapFrames = 16;
+  SimDevice device(sim_options(true, 1.2));
+  EngineOptions eo;
+  eo.raw_tap_frames = kTapFrames;
+  Engine engine(device.rig(), eo);
+  EXPECT_EQ(engine.poll_raw([](const float*, int, int) { FAIL(); }), 0);  // nothing before start
+  engine.start(device);
+  std::vector<std::vector<float>> tapped;
+  int tap_channels = 0;
+  auto take = [&](const float* raw, int frames, int channels) {
+    tap_channels = channels;
+    tapped.emplace_back(raw, raw + static_cast<std::size_t>(frames) * channels);
+    EXPECT_EQ(frames, 512);
+  };
+  // A consumer that keeps up gets every frame.
+  const auto t0 = std::chrono::steady_clock::now();
+  while (std::chrono::steady_clock::now() - t0 < 300ms) {
+    engine.poll_raw(take);
+    std::this_thread::sleep_for(5ms);
+  }
+  EXPECT_EQ(engine.stats().raw_tap_dropped, 0);
+  const std::size_t kept = tapped.size();
+  EXPECT_GT(kept, 15u);
+  // A consumer that stalls (0.4 s, ~37 frames) gets at most the tap's pool,
+  // and the engine itself loses nothing.
+  std::this_thread::sleep_for(400ms);
+  const int burst = engine.poll_raw([](const float*, int, int) {});
+  EXPECT_LE(burst, kTapFrames);
+  EXPECT_GT(engine.stats().raw_tap_dropped, 0);
+  ASSERT_TRUE(engine.wait_stopped(10s));
+  const EngineStats s = engine.stats();
+  EXPECT_EQ(s.overruns, 0);
+  EXPECT_EQ(s.frames_processed, s.frames_in);
+
+  // The frames of the first phase are the device's first frames, bit for bit.
+  sim::Simulator simulator(sim_options(true, 1.2).simulation);
+  ASSERT_EQ(tap_channels, simulator.channel_count());
+  std::vector<float> expected(static_cast<std::size_t>(512) * simulator.channel_count());
+  for (std::size_t k = 0; k < kept; ++k) {
+    simulator.render(expected.data(), 512);
+    ASSERT_EQ(tapped[k], expected) << "frame " << k;
+  }
+}
+
 }  // namespace
 }  // namespace metrack::io

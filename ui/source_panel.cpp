@@ -1,0 +1,290 @@
+#include "ui/source_panel.h"
+
+#include <set>
+
+#include <QFileDialog>
+#include <QFormLayout>
+#include <QHBoxLayout>
+#include <QVBoxLayout>
+
+#include "io/rig_json.h"
+
+namespace metrack::ui {
+
+namespace {
+QWidget* with_browse(QWidget* parent, QLineEdit* edit, const std::function<void()>& browse) {
+  auto* w = new QWidget(parent);
+  auto* h = new QHBoxLayout(w);
+  h->setContentsMargins(0, 0, 0, 0);
+  h->addWidget(edit, 1);
+  auto* b = new QPushButton("…", w);
+  b->setMaximumWidth(32);
+  b->setToolTip("Browse");
+  QObject::connect(b, &QPushButton::clicked, w, browse);
+  h->addWidget(b);
+  return w;
+}
+}  // namespace
+
+SourcePanel::SourcePanel(QWidget* parent) : QWidget(parent) {
+  auto* v = new QVBoxLayout(this);
+  v->setContentsMargins(6, 6, 6, 6);
+  kind_ = new QComboBox(this);
+  kind_->setObjectName("sourceKind");
+  kind_->addItem("Simulated rig");
+  kind_->addItem("Audio interface");
+  kind_->addItem("Replay a recording");
+  v->addWidget(kind_);
+  pages_ = new QStackedWidget(this);
+  v->addWidget(pages_);
+  v->addStretch(1);
+
+  // -- simulated rig
+  auto* sim = new QWidget(pages_);
+  auto* sf = new QFormLayout(sim);
+  scenario_ = new QComboBox(sim);
+  scenario_->setObjectName("simScenario");
+  scenario_->addItem("gait (treadmill)", "gait");
+  scenario_->addItem("wand around A0-S0", "wand");
+  scenario_->addItem("static", "static");
+  sf->addRow("Scenario:", scenario_);
+  speed_ = new QComboBox(sim);
+  speed_->setObjectName("simSpeed");
+  speed_->addItem("1.0 m/s", 1.0);
+  speed_->addItem("0.5 m/s", 0.5);
+  sf->addRow("Speed:", speed_);
+  auto* note = new QLabel("Paced in real time; reference distances are the simulator's truth.", sim);
+  note->setWordWrap(true);
+  note->setStyleSheet("color: gray");
+  sf->addRow(note);
+  pages_->addWidget(sim);
+  connect(scenario_, &QComboBox::currentIndexChanged, this,
+          [this] { speed_->setEnabled(scenario_->currentData().toString() == "gait"); });
+
+  // -- audio interface
+  auto* audio = new QWidget(pages_);
+  auto* af = new QFormLayout(audio);
+  host_api_ = new QComboBox(audio);
+  host_api_->addItem("any host API", QString());
+  af->addRow("Host API:", host_api_);
+  device_ = new QComboBox(audio);
+  device_->addItem("default device", QString());
+  af->addRow("Device:", device_);
+  refresh_ = new QPushButton("Refresh devices", audio);
+  af->addRow("", refresh_);
+  rig_ = new QLineEdit(audio);
+  rig_->setObjectName("audioRig");
+  rig_->setPlaceholderText("rig.json (which channel is which coil and element)");
+  af->addRow("Rig:", with_browse(audio, rig_, [this] {
+               const QString f = QFileDialog::getOpenFileName(this, "Rig", rig_->text(), "Rig (*.json)");
+               if (!f.isEmpty()) setRigPath(f);
+             }));
+  check_ = new QLabel("Refresh the devices to check them against the rig.", audio);
+  check_->setWordWrap(true);
+  check_->setTextFormat(Qt::RichText);
+  af->addRow("Check:", check_);
+  pages_->addWidget(audio);
+  connect(refresh_, &QPushButton::clicked, this, &SourcePanel::refreshDevices);
+  connect(host_api_, &QComboBox::currentIndexChanged, this, &SourcePanel::fillDevices);
+  connect(device_, &QComboBox::currentIndexChanged, this, [this] { updateCheck(); });
+  connect(rig_, &QLineEdit::editingFinished, this, [this] {
+    updateCheck();
+    emit rigPathChanged(rig_->text());
+  });
+
+  // -- replay
+  auto* replay = new QWidget(pages_);
+  auto* rf = new QFormLayout(replay);
+  replay_file_ = new QLineEdit(replay);
+  replay_file_->setObjectName("replayFile");
+  replay_file_->setPlaceholderText("session .h5, or an audio file (WAV, RF64, FLAC, …)");
+  rf->addRow("File:", with_browse(replay, replay_file_, [this] {
+               const QString f = QFileDialog::getOpenFileName(
+                   this, "Recording", replay_file_->text(),
+                   "Recordings (*.h5 *.hdf5 *.wav *.w64 *.rf64 *.caf *.flac);;All files (*)");
+               if (!f.isEmpty()) replay_file_->setText(f);
+             }));
+  replay_rig_ = new QLineEdit(replay);
+  replay_rig_->setPlaceholderText("rig.json (audio files; a session has its own)");
+  rf->addRow("Rig:", with_browse(replay, replay_rig_, [this] {
+               const QString f = QFileDialog::getOpenFileName(this, "Rig", replay_rig_->text(), "Rig (*.json)");
+               if (!f.isEmpty()) setRigPath(f);
+             }));
+  reference_ = new QLineEdit(replay);
+  reference_->setPlaceholderText("optional optical reference (*.tsv)");
+  rf->addRow("Reference:", with_browse(replay, reference_, [this] {
+               const QString f =
+                   QFileDialog::getOpenFileName(this, "Optical reference", reference_->text(), "Reference (*.tsv)");
+               if (!f.isEmpty()) reference_->setText(f);
+             }));
+  real_time_ = new QCheckBox("at recorded speed (1×)", replay);
+  real_time_->setToolTip("Off: as fast as the engine takes it (the views then skip results)");
+  real_time_->setObjectName("replayRealTime");
+  real_time_->setChecked(true);
+  rf->addRow("", real_time_);
+  pages_->addWidget(replay);
+
+  connect(kind_, &QComboBox::currentIndexChanged, pages_, &QStackedWidget::setCurrentIndex);
+}
+
+io::SourceOptions SourcePanel::options() const {
+  io::SourceOptions o;
+  switch (kind()) {
+    case kSimulated:
+      o.device = "sim";
+      o.simulation.scenario = scenario_->currentData().toString().toStdString();
+      o.simulation.speed_m_per_s = speed_->currentData().toDouble();
+      o.sim_fail_after_s = sim_fail_after_s_;
+      break;
+    case kAudio: {
+      const QString name = device_->currentData().toString();
+      o.device = name.isEmpty() ? "portaudio" : "portaudio:" + name.toStdString();
+      o.host_api = host_api_->currentData().toString().toStdString();
+      o.rig_path = rig_->text().trimmed().toStdString();
+      break;
+    }
+    case kReplay:
+      o.device = "replay:" + replay_file_->text().trimmed().toStdString();
+      o.rig_path = replay_rig_->text().trimmed().toStdString();
+      if (QString::fromStdString(o.device).endsWith(".h5")) o.rig_path.clear();  // the session's own rig
+      o.reference_path = reference_->text().trimmed().toStdString();
+      o.real_time = real_time_->isChecked();
+      break;
+  }
+  return o;
+}
+
+void SourcePanel::setSimulation(const QString& scenario, double speed) {
+  const int i = scenario_->findData(scenario);
+  if (i >= 0) scenario_->setCurrentIndex(i);
+  const int j = speed_->findData(speed);
+  if (j >= 0) speed_->setCurrentIndex(j);
+}
+
+void SourcePanel::setReplay(const QString& file, bool real_time, const QString& rig, const QString& reference) {
+  replay_file_->setText(file);
+  real_time_->setChecked(real_time);
+  if (!rig.isEmpty()) replay_rig_->setText(rig);
+  reference_->setText(reference);
+}
+
+void SourcePanel::setRigPath(const QString& path) {
+  rig_->setText(path);
+  replay_rig_->setText(path);
+  updateCheck();
+  emit rigPathChanged(path);
+}
+
+void SourcePanel::setLocked(bool locked) {
+  kind_->setEnabled(!locked);
+  pages_->setEnabled(!locked);
+}
+
+std::optional<Rig> SourcePanel::loadRig(QString* why) const {
+  if (rig_->text().trimmed().isEmpty()) {
+    *why = "no rig chosen";
+    return std::nullopt;
+  }
+  try {
+    return io::read_rig_file(rig_->text().trimmed().toStdString());
+  } catch (const std::exception& e) {
+    *why = QString::fromUtf8(e.what());
+    return std::nullopt;
+  }
+}
+
+void SourcePanel::refreshDevices() {
+  QString why;
+  const auto rig = loadRig(&why);
+  io::DeviceQuery q;
+  if (rig) {
+    q.sample_rate_hz = rig->sample_rate_hz;
+    q.input_channels = rig->required_input_channels();
+    q.output_channels = rig->required_output_channels();
+  }
+  try {
+    devices_ = io::list_audio_devices(q);
+  } catch (const std::exception& e) {
+    devices_.clear();
+    emit message(QString("audio devices: %1").arg(e.what()));
+  }
+  std::set<std::string> apis;
+  for (const auto& d : devices_) apis.insert(d.host_api);
+  const QString keep = host_api_->currentData().toString();
+  {
+    const QSignalBlocker b(host_api_);
+    host_api_->clear();
+    host_api_->addItem("any host API", QString());
+    for (const auto& a : apis) host_api_->addItem(QString::fromStdString(a), QString::fromStdString(a));
+    const int i = host_api_->findData(keep);
+    host_api_->setCurrentIndex(i >= 0 ? i : 0);
+  }
+  fillDevices();
+  emit message(QString("%1 audio devices found").arg(devices_.size()));
+}
+
+void SourcePanel::fillDevices() {
+  const QString api = host_api_->currentData().toString();
+  {
+    const QSignalBlocker b(device_);
+    device_->clear();
+    device_->addItem("default device", QString());
+    for (const auto& d : devices_)
+      if (api.isEmpty() || QString::fromStdString(d.host_api) == api)
+        device_->addItem(QString("%1 (%2 in, %3 out)")
+                             .arg(QString::fromStdString(d.name))
+                             .arg(d.max_input_channels)
+                             .arg(d.max_output_channels),
+                         QString::fromStdString(d.name));
+  }
+  updateCheck();
+}
+
+void SourcePanel::updateCheck() {
+  QString why;
+  const auto rig = loadRig(&why);
+  const QString name = device_->currentData().toString();
+  const QString api = host_api_->currentData().toString();
+  const io::AudioDeviceEntry* dev = nullptr;
+  for (const auto& d : devices_) {
+    if (!api.isEmpty() && QString::fromStdString(d.host_api) != api) continue;
+    if (name.isEmpty() ? d.default_input : QString::fromStdString(d.name) == name) {
+      dev = &d;
+      break;
+    }
+  }
+  if (!rig) {
+    check_->setText(QString("<span style='color:#b35c00'>Rig: %1</span>").arg(why.toHtmlEscaped()));
+    return;
+  }
+  if (!dev) {
+    check_->setText(QString("The rig needs %1 inputs and %2 outputs at %3 Hz. %4")
+                        .arg(rig->required_input_channels())
+                        .arg(rig->required_output_channels())
+                        .arg(rig->sample_rate_hz, 0, 'f', 0)
+                        .arg(devices_.empty() ? "Refresh the devices to check one." : "Pick a device."));
+    return;
+  }
+  QStringList lines;
+  bool ok = true;
+  auto line = [&](bool good, const QString& text) {
+    ok &= good;
+    lines << QString("<span style='color:%1'>%2 %3</span>").arg(good ? "#0b7d2b" : "#c81e1e", good ? "✓" : "✗", text);
+  };
+  line(dev->max_input_channels >= rig->required_input_channels(),
+       QString("%1 inputs (rig needs %2)").arg(dev->max_input_channels).arg(rig->required_input_channels()));
+  line(dev->max_output_channels >= rig->required_output_channels(),
+       QString("%1 outputs (rig needs %2)").arg(dev->max_output_channels).arg(rig->required_output_channels()));
+  line(dev->input_rate_supported,
+       QString("%1 Hz input%2")
+           .arg(rig->sample_rate_hz, 0, 'f', 0)
+           .arg(dev->input_note.empty() ? QString() : ": " + QString::fromStdString(dev->input_note).toHtmlEscaped()));
+  line(dev->output_rate_supported,
+       QString("%1 Hz output%2")
+           .arg(rig->sample_rate_hz, 0, 'f', 0)
+           .arg(dev->output_note.empty() ? QString() : ": " + QString::fromStdString(dev->output_note).toHtmlEscaped()));
+  check_->setText(lines.join("<br>"));
+  (void)ok;
+}
+
+}  // namespace metrack::ui

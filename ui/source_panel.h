@@ -1,0 +1,78 @@
+#pragma once
+// The source selector: the simulated rig (default; scenario gait, wand or
+// static, gait speed 0.5 or 1.0 m/s), an audio interface (host API and
+// device from PortAudio's list, the rig file, and a check of the device's
+// channels and rate against the rig), or the replay of a recording (a session
+// .h5, or an audio file with its rig and optional optical reference).
+// Produces io::SourceOptions for io::open_source(); opens nothing itself
+// (the device list is probed only on Refresh: probing opens every device).
+#include <optional>
+#include <vector>
+
+#include <QCheckBox>
+#include <QComboBox>
+#include <QLabel>
+#include <QLineEdit>
+#include <QPushButton>
+#include <QStackedWidget>
+#include <QWidget>
+
+#include "core/rig.h"
+#include "io/device/device_list.h"
+#include "io/jobs/record.h"
+
+namespace metrack::ui {
+
+class SourcePanel : public QWidget {
+  Q_OBJECT
+ public:
+  enum Kind { kSimulated = 0, kAudio = 1, kReplay = 2 };
+
+  explicit SourcePanel(QWidget* parent = nullptr);
+
+  io::SourceOptions options() const;
+  Kind kind() const { return static_cast<Kind>(kind_->currentIndex()); }
+  void setKind(Kind k) { kind_->setCurrentIndex(k); }
+  void setSimulation(const QString& scenario, double speed_m_per_s);
+  void setReplay(const QString& file, bool real_time, const QString& rig = {}, const QString& reference = {});
+  void setRigPath(const QString& path);
+  QString rigPath() const { return rig_->text(); }
+  // Enables the controls while stopped; a running source keeps them locked.
+  void setLocked(bool locked);
+  // PortAudio's devices (probes; a fraction of a second) and the channel check.
+  void refreshDevices();
+  QString checkText() const { return check_->text(); }
+  // Fault injection (tests): the simulated rig fails after this much audio.
+  void setSimFailAfter(std::optional<double> seconds) { sim_fail_after_s_ = seconds; }
+
+ signals:
+  void rigPathChanged(const QString& path);
+  void message(const QString& text);
+
+ private:
+  void updateCheck();
+  void fillDevices();
+  std::optional<Rig> loadRig(QString* why) const;
+
+  QComboBox* kind_ = nullptr;
+  QStackedWidget* pages_ = nullptr;
+  // simulated
+  QComboBox* scenario_ = nullptr;
+  QComboBox* speed_ = nullptr;
+  // audio
+  QComboBox* host_api_ = nullptr;
+  QComboBox* device_ = nullptr;
+  QPushButton* refresh_ = nullptr;
+  QLabel* check_ = nullptr;
+  std::vector<io::AudioDeviceEntry> devices_;
+  // shared by audio and replay of audio files
+  QLineEdit* rig_ = nullptr;
+  QLineEdit* replay_rig_ = nullptr;
+  // replay
+  QLineEdit* replay_file_ = nullptr;
+  QLineEdit* reference_ = nullptr;
+  QCheckBox* real_time_ = nullptr;
+  std::optional<double> sim_fail_after_s_;
+};
+
+}  // namespace metrack::ui
