@@ -398,11 +398,18 @@ TEST(RecordCli, NeverOverwritesAndNamesBadSources) {
 // 12-17, the rig's coil-current (shunt) channels: the engine must measure each
 // coil's current as commanded.
 
-TEST(RecordCli, PortAudioLoopbackSessionMeasuresTheCommandedCurrents) {
-  metrack::test::PulseLoopbackServer server(24);
-  if (server.unavailable()) GTEST_SKIP() << server.problem();
-  ASSERT_TRUE(server.running()) << server.problem();
+// A private PulseAudio server with a 24-channel null sink per test.
+class PulseRecordCli : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    if (server_.unavailable()) GTEST_SKIP() << server_.problem();
+    ASSERT_TRUE(server_.running()) << server_.problem();
+  }
+  metrack::test::PulseLoopbackServer server_{24};
   TempDir dir;
+};
+
+TEST_F(PulseRecordCli, PortAudioLoopbackSessionMeasuresTheCommandedCurrents) {
   metrack::Rig rig = metrack::sim::default_rig();
   const double drive_rms_v[2] = {0.5, 0.3};  // below the 1 V full scale
   for (int a = 0; a < 2; ++a) {
@@ -451,11 +458,7 @@ TEST(RecordCli, PortAudioLoopbackSessionMeasuresTheCommandedCurrents) {
 
 // The sound server dies in the middle of a session (an interface unplugged):
 // one message, and the session is closed with what came before.
-TEST(RecordCli, AudioServerDyingMidSessionEndsItCleanly) {
-  metrack::test::PulseLoopbackServer server(24);
-  if (server.unavailable()) GTEST_SKIP() << server.problem();
-  ASSERT_TRUE(server.running()) << server.problem();
-  TempDir dir;
+TEST_F(PulseRecordCli, AudioServerDyingMidSessionEndsItCleanly) {
   metrack::Rig rig = metrack::sim::default_rig();
   for (auto& a : rig.actuators) a.drive_rms_v = 0.3;
   const std::string rig_path = dir.file("rig.json");
@@ -464,7 +467,7 @@ TEST(RecordCli, AudioServerDyingMidSessionEndsItCleanly) {
   std::thread killer([&] {
     // Long enough for the streams to run (they start within ~2 s here).
     std::this_thread::sleep_for(std::chrono::seconds(4));
-    server.kill_server();
+    server_.kill_server();
   });
   const auto r = run("record --device portaudio:pulse --rig " + rig_path + " --out " + out);
   killer.join();
