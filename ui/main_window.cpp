@@ -258,9 +258,11 @@ bool MainWindow::start() {
     source_ = std::move(s);
     io::EngineOptions eo;
     eo.raw_tap_frames = kRawTapFrames;
-    // A replayed session's own calibration is applied again (as the CLI does),
-    // so the replay shows what was recorded; live sources run uncalibrated.
-    calibration_json_ = io::apply_calibration(source_.rig, source_.label, "", source_, eo.pipeline);
+    // The chosen calibration; without one a replayed session's own is applied
+    // again (as the CLI does), so the replay shows what was recorded.
+    calibration_json_ = io::apply_calibration(source_.rig, source_.label,
+                                              source_panel_->calibrationPath().toStdString(), source_,
+                                              eo.pipeline);
     engine_ = std::make_unique<io::Engine>(source_.rig, eo);
   } catch (const std::exception& e) {
     reportError("Cannot open the source", QString::fromUtf8(e.what()));
@@ -270,7 +272,11 @@ bool MainWindow::start() {
   buildViews(source_.rig, source_.device->info().input_channels);
   rig_view_->setRig(source_.rig, QString::fromStdString(source_.label));
   setWindowTitle("metrack-studio — " + QString::fromStdString(source_.label));
-  log("Started " + QString::fromStdString(source_.label));
+  log("Started " + QString::fromStdString(source_.label) +
+      (calibration_json_.empty() ? QString(", uncalibrated")
+       : source_panel_->calibrationPath().isEmpty()
+           ? QString(", with the session's own calibration")
+           : ", calibrated with " + source_panel_->calibrationPath()));
   updateActions();
   updateStatus();
   return true;

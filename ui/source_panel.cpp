@@ -37,6 +37,22 @@ SourcePanel::SourcePanel(QWidget* parent) : QWidget(parent) {
   v->addWidget(kind_);
   pages_ = new QStackedWidget(this);
   v->addWidget(pages_);
+  // The calibration applies to whichever source runs.
+  auto* cal_row = new QWidget(this);
+  auto* cf = new QFormLayout(cal_row);
+  cf->setContentsMargins(0, 0, 0, 0);
+  calibration_ = new QLineEdit(cal_row);
+  calibration_->setObjectName("calibrationFile");
+  calibration_->setPlaceholderText("none");
+  calibration_->setToolTip("metrack calibrate's JSON (27 weights and element phases per pair), applied "
+                           "to the running source. None: uncalibrated; a replayed session applies "
+                           "the calibration it was recorded with.");
+  cf->addRow("Calibration:", with_browse(cal_row, calibration_, [this] {
+               const QString f = QFileDialog::getOpenFileName(this, "Calibration", calibration_->text(),
+                                                              "Calibration (*.json)");
+               if (!f.isEmpty()) calibration_->setText(f);
+             }));
+  v->addWidget(cal_row);
   v->addStretch(1);
 
   // -- simulated rig
@@ -178,6 +194,7 @@ void SourcePanel::setRigPath(const QString& path) {
 void SourcePanel::setLocked(bool locked) {
   kind_->setEnabled(!locked);
   pages_->setEnabled(!locked);
+  calibration_->setEnabled(!locked);
 }
 
 std::optional<Rig> SourcePanel::loadRig(QString* why) const {

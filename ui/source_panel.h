@@ -37,6 +37,10 @@ class SourcePanel : public QWidget {
   void setReplay(const QString& file, bool real_time, const QString& rig = {}, const QString& reference = {});
   void setRigPath(const QString& path);
   QString rigPath() const { return rig_->text(); }
+  // The calibration JSON the live pipeline applies (any source); empty = none
+  // (a replayed session then applies its own stored one).
+  QString calibrationPath() const { return calibration_->text().trimmed(); }
+  void setCalibrationPath(const QString& path) { calibration_->setText(path); }
   // Enables the controls while stopped; a running source keeps them locked.
   void setLocked(bool locked);
   // PortAudio's devices (probes; a fraction of a second) and the channel check.
@@ -72,6 +76,7 @@ class SourcePanel : public QWidget {
   QLineEdit* replay_file_ = nullptr;
   QLineEdit* reference_ = nullptr;
   QCheckBox* real_time_ = nullptr;
+  QLineEdit* calibration_ = nullptr;
   std::optional<double> sim_fail_after_s_;
 };
 

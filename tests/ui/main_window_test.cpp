@@ -5,6 +5,7 @@
 #include <chrono>
 #include <cmath>
 #include <fstream>
+#include <iterator>
 #include <map>
 
 #include <QApplication>
@@ -14,6 +15,7 @@
 #include <QTest>
 #include <gtest/gtest.h>
 
+#include "io/calibration_json.h"
 #include "io/device/sim_device.h"
 #include "io/session_h5/session_reader.h"
 #include "tests/support/temp_dir.h"
@@ -232,6 +234,43 @@ TEST(MainWindow, AnErrorFromStartingASourceAppearsInADialogAndTheLog) {
   bool dialog = false;
   for (auto* box : w.findChildren<QMessageBox*>()) dialog |= box->isVisible() && box->text().contains("no such file");
   EXPECT_TRUE(dialog);
+}
+
+TEST(MainWindow, ACalibrationFileIsAppliedLiveAndStoredInTheRecording) {
+  metrack::test::TempDir dir;
+  // Weights for one pair only: that pair's phases then come from the
+  // calibration, every other pair stays uncalibrated (phases from the data).
+  metrack::io::CalibrationFile cal;
+  cal.method = "lm";
+  cal.pairs["A0-S0"].calibration.weights = metrack::identity_weights();
+  const std::string cal_path = dir.file("cal.json");
+  metrack::io::write_calibration_file(cal_path, cal);
+  MainWindow w;
+  w.show();
+  w.sourcePanel()->setCalibrationPath(QString::fromStdString(cal_path));
+  Observed o;
+  observe(w, o);
+  ASSERT_TRUE(w.start()) << w.lastError().toStdString();
+  EXPECT_TRUE(w.logText().contains("calibrated with " + QString::fromStdString(cal_path)))
+      << w.logText().toStdString();
+  ASSERT_TRUE(wait_until([&] { return o.count > 20 && o.last.window_full; }, 5000));
+  EXPECT_EQ(o.last.pairs[0].phase_source, metrack::PhaseSource::kCalibration);
+  for (std::size_t p = 1; p < o.last.pairs.size(); ++p)
+    EXPECT_EQ(o.last.pairs[p].phase_source, metrack::PhaseSource::kData) << p;
+  const std::string path = dir.file("cal-session.h5");
+  ASSERT_TRUE(record_sim(w, path, 1.0, "P01")) << w.lastError().toStdString();
+  w.stop();
+  std::ifstream in(cal_path);
+  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  EXPECT_EQ(metrack::io::SessionReader(path).layout().calibration_json, text);
+
+  // A calibration whose pairs the rig does not have is refused by name.
+  cal.pairs["A7-S9"] = cal.pairs["A0-S0"];
+  const std::string bad = dir.file("bad.json");
+  metrack::io::write_calibration_file(bad, cal);
+  w.sourcePanel()->setCalibrationPath(QString::fromStdString(bad));
+  EXPECT_FALSE(w.start());
+  EXPECT_TRUE(w.lastError().contains("A7-S9")) << w.lastError().toStdString();
 }
 
 TEST(MainWindow, ADeviceThatFailsWhileRunningIsReportedAndClosesTheRecording) {
