@@ -18,6 +18,7 @@
 #include <QToolBar>
 
 #include "core/sim/hardware.h"
+#include "io/record/session_replay.h"
 #include "io/rig_json.h"
 #include "ui/record_dialog.h"
 
@@ -260,6 +261,13 @@ bool MainWindow::start() {
     eo.raw_tap_frames = kRawTapFrames;
     // The chosen calibration; without one a replayed session's own is applied
     // again (as the CLI does), so the replay shows what was recorded.
+    replay_events_.clear();
+    next_replay_event_ = 0;
+    if (const auto* replay = dynamic_cast<const io::SessionReplayDevice*>(source_.device.get())) {
+      replay_events_ = replay->reader().read_events();
+      std::stable_sort(replay_events_.begin(), replay_events_.end(),
+                       [](const auto& a, const auto& b) { return a.time_s < b.time_s; });
+    }
     calibration_json_ = io::apply_calibration(source_.rig, source_.label,
                                               source_panel_->calibrationPath().toStdString(), source_,
                                               eo.pipeline);
@@ -412,6 +420,13 @@ void MainWindow::tick() {
     last_ = r;
     if (observer_) observer_(r, reference);
   });
+  // A replayed session's own events, marked as the replay passes them.
+  while (next_replay_event_ < replay_events_.size() &&
+         replay_events_[next_replay_event_].time_s <= last_.time_s) {
+    const auto& e = replay_events_[next_replay_event_++];
+    grid_->addEventMarker(e.time_s, QString::fromStdString(e.label));
+    log(QString("Recorded event '%1' at %2 s").arg(QString::fromStdString(e.label)).arg(e.time_s, 0, 'f', 2));
+  }
   engine_->poll_raw([this](const float* raw, int frames, int channels) {
     if (spectrum_) spectrum_->push(raw, frames, channels);
     if (health_spectrum_) health_spectrum_->push(raw, frames, channels);

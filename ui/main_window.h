@@ -117,6 +117,8 @@ class MainWindow : public QMainWindow {
   io::Source source_;
   std::unique_ptr<io::SessionRecordTarget> target_;
   std::string calibration_json_;  // the calibration in effect (stored in recordings)
+  std::vector<io::SessionEvent> replay_events_;  // a replayed session's events, by time
+  std::size_t next_replay_event_ = 0;
   std::unique_ptr<io::Engine> engine_;
   bool engine_was_running_ = false;
 

@@ -297,7 +297,11 @@ TEST(MainWindow, ReplayingARecordedSessionShowsTheDistancesItHolds) {
   MainWindow w;
   w.show();
   ASSERT_TRUE(w.start());
-  ASSERT_TRUE(record_sim(w, path, 3.0, "P01"));
+  ASSERT_TRUE(w.startRecording(QString::fromStdString(path), {})) << w.lastError().toStdString();
+  QTest::qWait(1500);
+  w.markEvent("turn");
+  QTest::qWait(1500);
+  w.stopRecording();
   w.stop();
 
   Observed seen;
@@ -316,6 +320,11 @@ TEST(MainWindow, ReplayingARecordedSessionShowsTheDistancesItHolds) {
   ASSERT_TRUE(wait_until([&] { return w.logText().contains("Source ended: end of input"); }, 20000))
       << w.logText().toStdString();
   EXPECT_FALSE(w.running());
+  // The session's own event is marked as the replay passes it.
+  const auto recorded_events = metrack::io::SessionReader(path).read_events();
+  ASSERT_EQ(recorded_events.size(), 1u);
+  EXPECT_TRUE(w.logText().contains(QString("Recorded event 'turn' at %1 s").arg(recorded_events[0].time_s, 0, 'f', 2)))
+      << w.logText().toStdString();
 
   const auto data = metrack::io::SessionReader(path).read_all();
   std::map<std::int64_t, std::size_t> row;
