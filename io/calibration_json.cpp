@@ -14,11 +14,30 @@ namespace metrack::io {
 
 using nlohmann::json;
 
-CalibrationFile read_calibration_file(const std::string& path) {
+std::string read_calibration_text(const std::string& path) {
   std::ifstream in(path);
   if (!in) throw Error(path + ": cannot open calibration");
-  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  return parse_calibration(text, path);
+  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+}
+
+CalibrationFile read_calibration_file(const std::string& path) {
+  return parse_calibration(read_calibration_text(path), path);
+}
+
+std::string resolve_calibration(const std::string& path, const std::string& stored_text,
+                                const std::string& stored_origin, const Rig& rig,
+                                const std::string& rig_origin,
+                                std::vector<std::optional<PairCalibration>>& out,
+                                std::vector<std::string>* warnings) {
+  const std::string text = path.empty() ? stored_text : read_calibration_text(path);
+  if (text.empty()) return text;
+  const std::string& origin = path.empty() ? stored_origin : path;
+  std::vector<std::string> uncalibrated;
+  out = calibration_for_rig(parse_calibration(text, origin), origin, rig, rig_origin, &uncalibrated);
+  if (warnings)
+    for (const auto& name : uncalibrated)
+      warnings->push_back(origin + ": has no weights for " + name + ", which stays uncalibrated");
+  return text;
 }
 
 CalibrationFile parse_calibration(const std::string& text, const std::string& path) {

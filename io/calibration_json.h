@@ -31,6 +31,8 @@ struct CalibrationFile {
 };
 
 CalibrationFile read_calibration_file(const std::string& path);
+// The file's text, as read_calibration_file reads it (to store it verbatim).
+std::string read_calibration_text(const std::string& path);
 // The same from the file's text (e.g. a session's /calibration_json); origin
 // names it in errors.
 CalibrationFile parse_calibration(const std::string& text, const std::string& origin);
@@ -42,5 +44,16 @@ void write_calibration_file(const std::string& path, const CalibrationFile& file
 std::vector<std::optional<PairCalibration>> calibration_for_rig(
     const CalibrationFile& file, const std::string& file_path, const Rig& rig,
     const std::string& rig_path, std::vector<std::string>* uncalibrated = nullptr);
+
+// The calibration a run applies: the file at `path` if one is given, else
+// `stored_text` (a session's /calibration_json, named `stored_origin` in
+// messages), else none. Sets `out` per pair of the rig, adds a warning for
+// every rig pair without weights, and returns the JSON text in effect (empty
+// for none), to be stored with a recording.
+std::string resolve_calibration(const std::string& path, const std::string& stored_text,
+                                const std::string& stored_origin, const Rig& rig,
+                                const std::string& rig_origin,
+                                std::vector<std::optional<PairCalibration>>& out,
+                                std::vector<std::string>* warnings = nullptr);
 
 }  // namespace metrack::io

@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <fstream>
+#include <iterator>
 #include <sstream>
 
 #include "core/error.h"
@@ -218,16 +219,21 @@ json rig_to_json(const Rig& rig) {
 Rig read_rig_file(const std::string& path, std::vector<std::string>* warnings) {
   std::ifstream in(path);
   if (!in) throw Error(path + ": cannot open rig file");
+  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  return parse_rig(text, path, warnings);
+}
+
+Rig parse_rig(const std::string& text, const std::string& origin, std::vector<std::string>* warnings) {
   json doc;
   try {
-    doc = json::parse(in);
+    doc = json::parse(text);
   } catch (const json::parse_error& e) {
-    throw Error(path + ": not valid JSON (" + e.what() + ")");
+    throw Error(origin + ": not valid JSON (" + e.what() + ")");
   }
-  Rig rig = rig_from_json(doc, path);
+  Rig rig = rig_from_json(doc, origin);
   const auto w = validate_rig(rig);
   if (warnings)
-    for (const auto& s : w) warnings->push_back(path + ": " + s);
+    for (const auto& s : w) warnings->push_back(origin + ": " + s);
   return rig;
 }
 

@@ -20,6 +20,9 @@ nlohmann::json rig_to_json(const Rig& rig);
 
 // Reads and validates; warnings (validate_rig) are returned through `warnings`.
 Rig read_rig_file(const std::string& path, std::vector<std::string>* warnings = nullptr);
+// The same from rig.json text (e.g. a session's /rig_json); origin names it.
+Rig parse_rig(const std::string& text, const std::string& origin,
+              std::vector<std::string>* warnings = nullptr);
 void write_rig_file(const std::string& path, const Rig& rig);
 
 }  // namespace metrack::io

@@ -10,9 +10,8 @@
 #include "io/calibration_json.h"
 #include "io/distances_tsv.h"
 #include "io/rig_json.h"
+#include "io/record/session_replay.h"
 #include "io/session_h5/session_reader.h"
-
-#include <nlohmann/json.hpp>
 
 namespace metrack::io {
 
@@ -35,9 +34,8 @@ class Recording {
       origin_ = o.audio_path;
     } else {
       session_ = std::make_unique<SessionReader>(o.session_path);
+      require_raw_samples(*session_, "re-process");
       const SessionLayout& l = session_->layout();
-      if (!l.raw || session_->raw_frame_count() == 0)
-        throw Error(o.session_path + ": the session holds no raw samples (recorded with --no-raw): nothing to re-process");
       info_.channels = l.input_channels;
       info_.sample_rate_hz = l.sample_rate_hz;
       info_.frames = session_->raw_frame_count();
@@ -47,11 +45,7 @@ class Recording {
   Rig rig(const ProcessOptions& o, std::vector<std::string>* warnings) const {
     if (!o.rig_path.empty()) return read_rig_file(o.rig_path, warnings);
     if (!session_) throw Error("process: --rig is required with --audio");
-    try {
-      return rig_from_json(nlohmann::json::parse(session_->layout().rig_json), origin_ + ":/rig_json");
-    } catch (const nlohmann::json::exception& e) {
-      throw Error(origin_ + ": /rig_json is not valid JSON (" + e.what() + ")");
-    }
+    return session_rig(*session_);
   }
   const AudioInfo& info() const { return info_; }
   std::string calibration_json() const { return session_ ? session_->layout().calibration_json : ""; }
@@ -86,20 +80,11 @@ ProcessReport run_process(const ProcessOptions& o, const Progress& progress) {
   PipelineOptions options;
   options.input_channel_count = audio.info().channels;
   const int n_pairs = rig.pair_count();
-  const std::string calibration_origin =
-      !o.calibration_path.empty() ? o.calibration_path : audio.origin() + ":/calibration_json";
-  if (!o.calibration_path.empty() || !audio.calibration_json().empty()) {
-    // A session recorded with a calibration is re-processed with it unless
-    // another is given: it then gives the distances it recorded.
-    const CalibrationFile file = !o.calibration_path.empty()
-                                     ? read_calibration_file(o.calibration_path)
-                                     : parse_calibration(audio.calibration_json(), calibration_origin);
-    std::vector<std::string> uncalibrated;
-    options.calibration = calibration_for_rig(file, calibration_origin, rig, rig_origin, &uncalibrated);
-    for (const auto& p : uncalibrated)
-      report.warnings.push_back(calibration_origin + ": has no weights for " + p +
-                                ", which stays uncalibrated");
-  }
+  // A session recorded with a calibration is re-processed with it unless
+  // another is given: it then gives the distances it recorded.
+  resolve_calibration(o.calibration_path, audio.calibration_json(),
+                      audio.origin() + ":/calibration_json", rig, rig_origin, options.calibration,
+                      &report.warnings);
   // Phases from the data are needed for pairs without a calibration and
   // without carrier_phase_deg in the rig.
   bool need_data_phases = false;

@@ -3,8 +3,6 @@
 #include <chrono>
 #include <cmath>
 #include <filesystem>
-#include <fstream>
-#include <iterator>
 #include <sstream>
 #include <thread>
 
@@ -99,49 +97,12 @@ Source open_source(const SourceOptions& o) {
   throw Error("--device " + spec + ": unknown source (sim, portaudio[:NAME] or replay:FILE)");
 }
 
-namespace {
-void set_calibration(const Rig& rig, const std::string& rig_origin, const CalibrationFile& file,
-                     const std::string& origin, PipelineOptions& p,
-                     std::vector<std::string>* warnings) {
-  std::vector<std::string> uncalibrated;
-  p.calibration = calibration_for_rig(file, origin, rig, rig_origin, &uncalibrated);
-  if (warnings)
-    for (const auto& name : uncalibrated)
-      warnings->push_back(origin + ": has no weights for " + name + ", which stays uncalibrated");
-}
-
-std::string read_text(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw Error(path + ": cannot open calibration");
-  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
-}
-}  // namespace
-
-PipelineOptions live_pipeline_options(const Rig& rig, const std::string& rig_origin,
-                                      const std::string& calibration_path,
-                                      std::vector<std::string>* warnings) {
-  PipelineOptions p;
-  if (!calibration_path.empty())
-    set_calibration(rig, rig_origin, read_calibration_file(calibration_path), calibration_path, p,
-                    warnings);
-  return p;
-}
-
 std::string apply_calibration(const Rig& rig, const std::string& rig_origin,
                               const std::string& calibration_path, const Source& source,
                               PipelineOptions& options, std::vector<std::string>* warnings) {
-  if (!calibration_path.empty()) {
-    const std::string text = read_text(calibration_path);
-    set_calibration(rig, rig_origin, parse_calibration(text, calibration_path), calibration_path,
-                    options, warnings);
-    return text;
-  }
-  if (!source.calibration_json.empty()) {
-    const std::string origin = source.label + ":/calibration_json";
-    set_calibration(rig, rig_origin, parse_calibration(source.calibration_json, origin), origin,
-                    options, warnings);
-  }
-  return source.calibration_json;
+  return resolve_calibration(calibration_path, source.calibration_json,
+                             source.label + ":/calibration_json", rig, rig_origin,
+                             options.calibration, warnings);
 }
 
 RecordReport run_record(const RecordOptions& o, const RecordStatus& status) {

@@ -77,11 +77,6 @@ struct RecordReport {
 using RecordStatus = std::function<bool(const EngineStats&, double seconds)>;
 RecordReport run_record(const RecordOptions& options, const RecordStatus& status = {});
 
-// Pipeline options for a rig and an optional calibration file (also the GUI's).
-PipelineOptions live_pipeline_options(const Rig& rig, const std::string& rig_origin,
-                                      const std::string& calibration_path,
-                                      std::vector<std::string>* warnings = nullptr);
-
 // The calibration a recording or replay applies: the file given, else the one
 // the replayed session stored (empty text: none). Returns the JSON text to
 // store in the new session; fills options.calibration.

@@ -6,6 +6,7 @@
 #include <limits>
 
 #include "core/error.h"
+#include "io/distances_tsv.h"
 #include "io/rig_json.h"
 
 namespace metrack::io {
@@ -15,11 +16,8 @@ SessionLayout session_layout(const Rig& rig, int input_channels, bool raw) {
   l.sample_rate_hz = rig.sample_rate_hz;
   l.frame_size = rig.frame_size;
   l.input_channels = input_channels;
-  l.coils = 0;
-  for (const auto& a : rig.actuators) l.coils += static_cast<int>(a.coils.size());
-  for (std::size_t a = 0; a < rig.actuators.size(); ++a)
-    for (std::size_t s = 0; s < rig.sensors.size(); ++s)
-      l.pair_names.push_back(rig.pair_name(static_cast<int>(a), static_cast<int>(s)));
+  l.coils = rig.coil_count();
+  l.pair_names = pair_names(rig);
   l.raw = raw;
   l.rig_json = rig_to_json(rig).dump(2);
   return l;
@@ -39,9 +37,7 @@ SessionRecordTarget::SessionRecordTarget(const std::string& path, const Rig& rig
   const fs::path parent = fs::absolute(fs::path(path), ec).parent_path();
   if (!fs::is_directory(parent, ec))
     throw Error(path + ": folder " + parent.string() + " does not exist");
-  const SessionLayout l = session_layout(rig, std::max(input_channels_hint, 1), options_.raw);
-  pairs_ = l.pairs();
-  coils_ = l.coils;
+  pairs_ = rig.pair_count();
   distance_m_.resize(pairs_);
   field_.resize(9 * static_cast<std::size_t>(pairs_));
   residual_rad_.resize(pairs_);

@@ -68,7 +68,7 @@ class SessionRecordTarget final : public RecordTarget {
   std::unique_ptr<SessionWriter> writer_;
   std::vector<std::pair<double, std::string>> pending_events_;
   std::string end_reason_;
-  int pairs_ = 0, coils_ = 0;
+  int pairs_ = 0;
   bool raw_ = true;
   bool closed_ok_ = false;
   // Row scratch, sized once.

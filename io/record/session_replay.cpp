@@ -2,19 +2,25 @@
 
 #include <cmath>
 
-#include <nlohmann/json.hpp>
-
 #include "core/error.h"
 #include "io/rig_json.h"
 
 namespace metrack::io {
 
+void require_raw_samples(const SessionReader& reader, const std::string& purpose) {
+  if (!reader.layout().raw || reader.raw_frame_count() == 0)
+    throw Error(reader.path() + ": the session holds no raw samples (recorded with --no-raw?): nothing to " +
+                purpose);
+}
+
+Rig session_rig(const SessionReader& reader) {
+  return parse_rig(reader.layout().rig_json, reader.path() + ":/rig_json");
+}
+
 namespace {
 std::shared_ptr<SessionReader> open_with_raw(const std::string& path) {
   auto reader = std::make_shared<SessionReader>(path);
-  if (!reader->layout().raw || reader->raw_frame_count() == 0)
-    throw Error(path +
-                ": the session holds no raw samples (recorded with --no-raw?): nothing to replay");
+  require_raw_samples(*reader, "replay");
   return reader;
 }
 }  // namespace
@@ -34,14 +40,8 @@ SessionReplayDevice::SessionReplayDevice(std::shared_ptr<SessionReader> reader,
           },
           options),
       reader_(std::move(reader)) {
-  try {
-    rig_ = rig_from_json(nlohmann::json::parse(reader_->layout().rig_json),
-                         reader_->path() + ":/rig_json");
-  } catch (const nlohmann::json::exception& e) {
-    throw Error(reader_->path() + ": /rig_json is not valid JSON (" + e.what() + ")");
-  }
-  const SessionData data = reader_->read_all();
-  reference_m_ = data.reference_distance_m;
+  rig_ = session_rig(*reader_);
+  reference_m_ = reader_->read_reference_distances();
   for (const auto& pair : reference_m_)
     for (double r : pair) has_reference_ |= std::isfinite(r);
 }

@@ -15,6 +15,12 @@
 
 namespace metrack::io {
 
+// Throws metrack::Error naming the file when the session has no raw samples
+// ("... nothing to <purpose>").
+void require_raw_samples(const SessionReader& reader, const std::string& purpose);
+// The rig the session was recorded with (its /rig_json), validated.
+Rig session_rig(const SessionReader& reader);
+
 class SessionReplayDevice final : public ReplayDevice {
  public:
   // Throws metrack::Error naming the file when it is no session, is damaged

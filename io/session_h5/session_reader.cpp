@@ -111,6 +111,17 @@ void read_frame_major(hid_t file, const char* name, const std::vector<hsize_t>& 
   }
 }
 
+// A [frame][pair] dataset on disk -> [pair][frame] in memory.
+std::vector<std::vector<double>> read_per_pair(hid_t file, const char* name, std::size_t pairs,
+                                               hsize_t rows, const std::string& path) {
+  std::vector<std::vector<double>> out(pairs, std::vector<double>(static_cast<std::size_t>(rows)));
+  read_frame_major<double>(file, name, {static_cast<hsize_t>(pairs)}, H5T_NATIVE_DOUBLE, rows, path,
+                           [&](hsize_t i, const double* row) {
+                             for (std::size_t p = 0; p < pairs; ++p) out[p][i] = row[p];
+                           });
+  return out;
+}
+
 }  // namespace
 
 SessionReader::SessionReader(SessionReader&&) noexcept = default;
@@ -228,6 +239,17 @@ SessionReader::SessionReader(const std::string& path)
   }
 }
 
+std::vector<std::vector<double>> SessionReader::read_reference_distances() const {
+  const h5::QuietErrors quiet;
+  try {
+    return read_per_pair(file_->file.get(), session::kReferenceDistance,
+                         static_cast<std::size_t>(layout_.pairs()),
+                         static_cast<hsize_t>(frame_count_), path_);
+  } catch (const Error& e) {
+    damaged(path_, detail_of(path_, e));
+  }
+}
+
 SessionData SessionReader::read_all() const {
   const h5::QuietErrors quiet;
   const hid_t f = file_->file.get();
@@ -254,17 +276,9 @@ SessionData SessionReader::read_all() const {
     read_frame_major<double>(f, session::kTime, {}, H5T_NATIVE_DOUBLE, F, path,
                              [&](hsize_t i, const double* row) { d.time_s[i] = *row; });
 
-    // [frame][pair] on disk -> [pair][frame] in memory.
-    const auto per_pair = [&](const char* name, std::vector<std::vector<double>>& out) {
-      out.assign(P, std::vector<double>(nF));
-      read_frame_major<double>(f, name, {hP}, H5T_NATIVE_DOUBLE, F, path,
-                               [&](hsize_t i, const double* row) {
-                                 for (std::size_t p = 0; p < P; ++p) out[p][i] = row[p];
-                               });
-    };
-    per_pair(session::kDistance, d.distance_m);
-    per_pair(session::kPhaseResidual, d.phase_residual_rad);
-    per_pair(session::kReferenceDistance, d.reference_distance_m);
+    d.distance_m = read_per_pair(f, session::kDistance, P, F, path);
+    d.phase_residual_rad = read_per_pair(f, session::kPhaseResidual, P, F, path);
+    d.reference_distance_m = read_per_pair(f, session::kReferenceDistance, P, F, path);
 
     d.reason.assign(P, std::vector<std::uint8_t>(nF));
     read_frame_major<std::uint8_t>(f, session::kReason, {hP}, H5T_NATIVE_UINT8, F, path,

@@ -55,6 +55,9 @@ class SessionReader {
   // Every per-frame dataset and the events.
   SessionData read_all() const;
   std::vector<SessionEvent> read_events() const;
+  // /frames/reference_distance_m alone, [pair][frame] (what a replay needs,
+  // without reading every field matrix).
+  std::vector<std::vector<double>> read_reference_distances() const;
   // Streaming replay: up to `frames` sample instants from `first_frame` into
   // `interleaved` (frames * input_channels floats). Returns how many were
   // read: fewer at the end of the recording, 0 past it.

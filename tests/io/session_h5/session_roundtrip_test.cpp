@@ -97,6 +97,14 @@ TEST(SessionRoundTrip, EveryDatasetAndAttribute) {
 
   const SessionData d = r.read_all();
   ASSERT_EQ(d.frame_count(), kFrames);
+  // The reference alone (what a replay reads) is the same series, bit for bit.
+  const auto references = r.read_reference_distances();
+  ASSERT_EQ(references.size(), d.reference_distance_m.size());
+  for (std::size_t p = 0; p < references.size(); ++p) {
+    ASSERT_EQ(references[p].size(), static_cast<std::size_t>(kFrames));
+    for (std::int64_t i = 0; i < kFrames; ++i)
+      EXPECT_TRUE(same_bits(references[p][i], d.reference_distance_m[p][i])) << p << " " << i;
+  }
   EXPECT_TRUE(d.closed_cleanly);
   EXPECT_FALSE(d.recovered);
   EXPECT_EQ(d.end_reason, "user stop");
