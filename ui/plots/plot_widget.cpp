@@ -14,7 +14,21 @@ namespace metrack::ui {
 
 namespace {
 constexpr double kYMargin = 0.08;  // fraction of the span added above and below in auto range
+
+// A marker's label: small, in a darker shade of its line, clipped to the
+// plot; the caller places it.
+QCPItemText* marker_label(QCustomPlot* plot, const QFont& base, const QString& label,
+                          const QColor& color) {
+  auto* text = new QCPItemText(plot);
+  text->setText(label);
+  QFont f = base;
+  f.setPointSizeF(f.pointSizeF() * 0.75);
+  text->setFont(f);
+  text->setColor(color.darker(130));
+  text->setClipToAxisRect(true);
+  return text;
 }
+}  // namespace
 
 struct PlotWidget::Impl {
   QCustomPlot* plot = nullptr;
@@ -174,21 +188,15 @@ void PlotWidget::addVerticalMarker(double x, const QColor& color, const QString&
   line->setPen(pen);
   line->setClipToAxisRect(true);
   d_->markers.push_back(line);
-  if (!label.isEmpty()) {
-    auto* text = new QCPItemText(d_->plot);
-    text->position->setTypeX(QCPItemPosition::ptPlotCoords);
-    text->position->setTypeY(QCPItemPosition::ptAxisRectRatio);
-    text->position->setCoords(x, 0.01);
-    text->setRotation(-90);
-    text->setPositionAlignment(Qt::AlignRight | Qt::AlignBottom);
-    text->setText(label);
-    QFont f = font();
-    f.setPointSizeF(f.pointSizeF() * 0.75);
-    text->setFont(f);
-    text->setColor(color.darker(130));
-    text->setClipToAxisRect(true);
-    d_->markers.push_back(text);
-  }
+  if (label.isEmpty()) return;
+  // Along the line, at the bottom, in plot x and axis-rect y.
+  QCPItemText* text = marker_label(d_->plot, font(), label, color);
+  d_->markers.push_back(text);
+  text->position->setTypeX(QCPItemPosition::ptPlotCoords);
+  text->position->setTypeY(QCPItemPosition::ptAxisRectRatio);
+  text->position->setCoords(x, 0.01);
+  text->setRotation(-90);
+  text->setPositionAlignment(Qt::AlignRight | Qt::AlignBottom);
 }
 
 void PlotWidget::addHorizontalMarker(double y, const QColor& color, const QString& label,
@@ -200,20 +208,14 @@ void PlotWidget::addHorizontalMarker(double y, const QColor& color, const QStrin
   pen.setStyle(style);
   line->setPen(pen);
   d_->markers.push_back(line);
-  if (!label.isEmpty()) {
-    auto* text = new QCPItemText(d_->plot);
-    text->position->setTypeX(QCPItemPosition::ptAxisRectRatio);
-    text->position->setTypeY(QCPItemPosition::ptPlotCoords);
-    text->position->setCoords(0.01, y);
-    text->setPositionAlignment(Qt::AlignLeft | Qt::AlignBottom);
-    text->setText(label);
-    QFont f = font();
-    f.setPointSizeF(f.pointSizeF() * 0.75);
-    text->setFont(f);
-    text->setColor(color.darker(130));
-    text->setClipToAxisRect(true);
-    d_->markers.push_back(text);
-  }
+  if (label.isEmpty()) return;
+  // Above the line, at the left, in axis-rect x and plot y.
+  QCPItemText* text = marker_label(d_->plot, font(), label, color);
+  d_->markers.push_back(text);
+  text->position->setTypeX(QCPItemPosition::ptAxisRectRatio);
+  text->position->setTypeY(QCPItemPosition::ptPlotCoords);
+  text->position->setCoords(0.01, y);
+  text->setPositionAlignment(Qt::AlignLeft | Qt::AlignBottom);
 }
 
 void PlotWidget::clearMarkers() {
