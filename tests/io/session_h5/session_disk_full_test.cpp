@@ -79,6 +79,16 @@ void expect_rows_intact(const SessionReader& r) {
   EXPECT_TRUE(raw == raw_block(0, n, 16));
 }
 
+// After a write error: every row flushed before it is in the file, intact,
+// and nothing the writer never took.
+void expect_flushed_rows_kept(const SessionReader& r, std::int64_t flushed,
+                              std::int64_t flushed_raw, const SessionWriter& w) {
+  EXPECT_GE(r.frame_count(), flushed);
+  EXPECT_GE(r.raw_frame_count(), flushed_raw);
+  EXPECT_LE(r.frame_count(), w.frames_written());
+  expect_rows_intact(r);
+}
+
 TEST_F(SessionDiskFull, FreeSpaceCheckEndsTheRecordingCleanly) {
   const std::string path = file("full.h5");
   const SessionLayout layout = test_layout();
@@ -143,10 +153,7 @@ TEST_F(SessionDiskFull, RealEnospcStillLeavesAReadableFile) {
   EXPECT_NE(w.close_error(), "");
 
   const SessionReader r(path);
-  EXPECT_GE(r.frame_count(), flushed);
-  EXPECT_GE(r.raw_frame_count(), flushed_raw);
-  EXPECT_LE(r.frame_count(), w.frames_written());
-  expect_rows_intact(r);
+  expect_flushed_rows_kept(r, flushed, flushed_raw, w);
   std::printf(
       "[ info     ] ENOSPC after %lld frames (%lld flushed): reader: %lld frames, "
       "recovered=%d, closed_cleanly=%d, end_reason \"%.40s\"\n[ info     ] close: %.300s\n",
@@ -193,10 +200,7 @@ TEST_F(SessionDiskFull, NoRoomEvenToCloseStillLeavesTheFlushedRows) {
   EXPECT_NE(w.close_error(), "");
 
   const SessionReader r(path);
-  EXPECT_GE(r.frame_count(), flushed);
-  EXPECT_GE(r.raw_frame_count(), flushed_raw);
-  EXPECT_LE(r.frame_count(), w.frames_written());
-  expect_rows_intact(r);
+  expect_flushed_rows_kept(r, flushed, flushed_raw, w);
   std::printf(
       "[ info     ] no room to close: %lld frames flushed; reader: %lld frames, "
       "recovered=%d, closed_cleanly=%d, end_reason \"%s\"\n[ info     ] close: %.400s\n",
