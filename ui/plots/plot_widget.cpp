@@ -189,7 +189,7 @@ void PlotWidget::addVerticalMarker(double x, const QColor& color, const QString&
   line->setClipToAxisRect(true);
   d_->markers.push_back(line);
   if (label.isEmpty()) return;
-  // Along the line, at the bottom, in plot x and axis-rect y.
+  // Along the line, from the top of the plot, in plot x and axis-rect y.
   QCPItemText* text = marker_label(d_->plot, font(), label, color);
   d_->markers.push_back(text);
   text->position->setTypeX(QCPItemPosition::ptPlotCoords);
