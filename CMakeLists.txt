@@ -1,6 +1,6 @@
 cmake_minimum_required(VERSION 3.22)
 # C is required by FindHDF5 (platform notes); the project itself is C++20.
-project(metrack VERSION 0.1.0 LANGUAGES C CXX)
+project(metrack VERSION 0.2.0 LANGUAGES C CXX)
 
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)

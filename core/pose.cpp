@@ -36,6 +36,11 @@ RelativePose pose_from_field(const Eigen::Matrix3d& theta) {
   return p;
 }
 
+Eigen::Vector3d hemisphere_position(const RelativePose& pose, const Eigen::Vector3d& hemisphere) {
+  const double sign = pose.direction.dot(hemisphere) < 0.0 ? -1.0 : 1.0;
+  return sign * pose.distance_m * pose.direction;
+}
+
 Eigen::Matrix3d dipole_field_matrix(const Eigen::Vector3d& offset_m, const Eigen::Matrix3d& r_rel) {
   const double r = offset_m.norm();
   const Eigen::Vector3d e = offset_m / r;

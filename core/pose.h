@@ -13,7 +13,8 @@ namespace metrack {
 
 struct RelativePose {
   double distance_m = 0.0;
-  Eigen::Vector3d direction = Eigen::Vector3d::UnitX();  // unit, sign canonical: largest |component| > 0
+  Eigen::Vector3d direction =
+      Eigen::Vector3d::UnitX();  // unit, sign canonical: largest |component| > 0
   Eigen::Matrix3d rotation = Eigen::Matrix3d::Identity();  // the paper's R, nearest proper rotation
   // || R_raw - rotation ||_F: 0 for an ideal dipole, grows with model error and
   // with sign errors (a flipped entry makes R_raw far from any rotation).
@@ -27,5 +28,16 @@ RelativePose pose_from_field(const Eigen::Matrix3d& theta);
 // frame), sensor orientation relative to the actuator R (columns = sensor axes in
 // the actuator frame): Theta = R^T Phi(e) / r^3.
 Eigen::Matrix3d dipole_field_matrix(const Eigen::Vector3d& offset_m, const Eigen::Matrix3d& r_rel);
+
+}  // namespace metrack
+
+namespace metrack {
+
+// The sensor's position relative to the actuator, in the actuator frame:
+// distance times direction. A dipole field is the same at e and -e, so the
+// position is known only up to that sign; like magnetic trackers' "hemisphere"
+// setting, the sign is the one with position . hemisphere >= 0 (default +x).
+Eigen::Vector3d hemisphere_position(const RelativePose& pose,
+                                    const Eigen::Vector3d& hemisphere = Eigen::Vector3d::UnitX());
 
 }  // namespace metrack

@@ -7,6 +7,7 @@
 #include <vector>
 
 #include <Eigen/Core>
+#include <Eigen/Geometry>
 
 namespace metrack {
 
@@ -15,6 +16,9 @@ struct ReferenceTrack {
   std::vector<std::string> nodes;
   // positions[node][sample]; a NaN component marks a missing sample.
   std::vector<std::vector<Eigen::Vector3d>> positions_m;
+  // orientations[node][sample] (the node's axes in the reference frame), or
+  // an empty series for a node without quaternion columns; NaN = missing.
+  std::vector<std::vector<Eigen::Quaterniond>> orientations;
 
   int node_index(const std::string& name) const;  // -1 if absent
 };

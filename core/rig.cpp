@@ -9,8 +9,12 @@
 
 namespace metrack {
 
-double db_to_amplitude(double db) { return std::pow(10.0, db / 20.0); }
-double amplitude_to_db(double ratio) { return 20.0 * std::log10(ratio); }
+double db_to_amplitude(double db) {
+  return std::pow(10.0, db / 20.0);
+}
+double amplitude_to_db(double ratio) {
+  return 20.0 * std::log10(ratio);
+}
 
 int Rig::coil_count() const {
   int n = 0;
@@ -61,10 +65,17 @@ std::string idx(const std::string& base, std::size_t i) {
 std::vector<std::string> validate_rig(const Rig& rig) {
   std::vector<std::string> warnings;
   require_positive("sample_rate_hz", rig.sample_rate_hz);
-  if (rig.frame_size <= 0) fail("frame_size", std::to_string(rig.frame_size) + ", must be > 0");
-  if (rig.matched_filter_length <= 0)
-    fail("matched_filter_length",
-         std::to_string(rig.matched_filter_length) + ", must be > 0");
+  // Upper bounds keep a typo from sizing buffers of gigabytes.
+  if (rig.sample_rate_hz > kMaxSampleRateHz)
+    fail("sample_rate_hz", std::to_string(rig.sample_rate_hz) + " Hz, above the " +
+                               std::to_string(static_cast<int>(kMaxSampleRateHz)) +
+                               " Hz of any audio interface");
+  if (rig.frame_size <= 0 || rig.frame_size > kMaxFrameSize)
+    fail("frame_size",
+         std::to_string(rig.frame_size) + ", must be 1 to " + std::to_string(kMaxFrameSize));
+  if (rig.matched_filter_length <= 0 || rig.matched_filter_length > kMaxMatchedFilterLength)
+    fail("matched_filter_length", std::to_string(rig.matched_filter_length) + ", must be 1 to " +
+                                      std::to_string(kMaxMatchedFilterLength));
   require_positive("input_full_scale_v", rig.input_full_scale_v);
   require_positive("output_full_scale_v", rig.output_full_scale_v);
   require_positive("shunt_ohm", rig.shunt_ohm);
@@ -78,6 +89,9 @@ std::vector<std::string> validate_rig(const Rig& rig) {
   std::map<std::string, std::string> name_owner;
   auto claim = [](std::map<int, std::string>& owner, int channel, const std::string& path) {
     if (channel < 0) fail(path, std::to_string(channel) + ", channels are 0-based and >= 0");
+    if (channel >= kMaxChannels)
+      fail(path, std::to_string(channel) + ", above the " + std::to_string(kMaxChannels) +
+                     " channels metrack handles");
     auto [it, inserted] = owner.emplace(channel, path);
     if (!inserted)
       fail(path, "channel " + std::to_string(channel) + " already used by " + it->second);
@@ -115,8 +129,8 @@ std::vector<std::string> validate_rig(const Rig& rig) {
       const double cycles = c.frequency_hz * rig.matched_filter_length / rig.sample_rate_hz;
       if (std::abs(cycles - std::round(cycles)) > 1e-9) {
         std::ostringstream s;
-        s << cp << ".frequency_hz: " << c.frequency_hz << " Hz is " << cycles
-          << " cycles in the " << rig.matched_filter_length
+        s << cp << ".frequency_hz: " << c.frequency_hz << " Hz is " << cycles << " cycles in the "
+          << rig.matched_filter_length
           << "-sample matched filter, not a whole number: carriers leak into each other";
         warnings.push_back(s.str());
       }
@@ -136,24 +150,87 @@ std::vector<std::string> validate_rig(const Rig& rig) {
         fail(ep + ".axis", std::string("\"") + e.axis + "\", expected \"" + axes[i] + "\"");
       claim(input_owner, e.input_channel, ep + ".input_channel");
       require_positive(ep + ".center_frequency_hz", e.center_frequency_hz);
-      if (e.center_frequency_hz >= nyquist_hz)
-        fail(ep + ".center_frequency_hz", "above Nyquist");
+      if (e.center_frequency_hz >= nyquist_hz) fail(ep + ".center_frequency_hz", "above Nyquist");
       require_positive(ep + ".bandwidth_hz", e.bandwidth_hz);
+      if (e.bandwidth_hz >= nyquist_hz) fail(ep + ".bandwidth_hz", "above Nyquist");
       require_positive(ep + ".sensitivity_v_per_t", e.sensitivity_v_per_t);
-      if (!std::isfinite(e.gain_db) || e.gain_db > 0.0)
+      if (!std::isfinite(e.gain_db) || e.gain_db > 0.0 || e.gain_db < kMinGainDb)
         fail(ep + ".gain_db", std::to_string(e.gain_db) +
-                                  ", the level far from resonance must be <= 0 dB");
+                                  ", the level far from resonance must be " +
+                                  std::to_string(static_cast<int>(kMinGainDb)) + " to 0 dB");
       if (e.carrier_phase_rad) {
         if (static_cast<int>(e.carrier_phase_rad->size()) != total_coils)
-          fail(ep + ".carrier_phase_deg",
-               std::to_string(e.carrier_phase_rad->size()) + " values, the rig has " +
-                   std::to_string(total_coils) + " coils");
+          fail(ep + ".carrier_phase_deg", std::to_string(e.carrier_phase_rad->size()) +
+                                              " values, the rig has " +
+                                              std::to_string(total_coils) + " coils");
         for (double p : *e.carrier_phase_rad)
           if (!std::isfinite(p)) fail(ep + ".carrier_phase_deg", "not a finite number");
       }
     }
   }
   return warnings;
+}
+
+}  // namespace metrack
+
+namespace metrack {
+
+namespace {
+// Canonical text of a number: 9 significant digits, so that a rig read back
+// from its own JSON (17 digits, phases rounded to 1e-9 degrees) hashes alike.
+void put(std::string& out, double v) {
+  char buf[40];
+  std::snprintf(buf, sizeof buf, "%.9g;", v == 0.0 ? 0.0 : v);  // -0 and 0 alike
+  out += buf;
+}
+void put(std::string& out, const std::string& s) {
+  out += std::to_string(s.size()) + ":" + s + ";";
+}
+}  // namespace
+
+std::string rig_fingerprint(const Rig& rig) {
+  std::string text = "metrack-rig-hardware/1;";
+  put(text, rig.rig_id);
+  put(text, rig.sample_rate_hz);
+  put(text, static_cast<double>(rig.frame_size));
+  put(text, static_cast<double>(rig.matched_filter_length));
+  put(text, rig.input_full_scale_v);
+  put(text, rig.shunt_ohm);
+  for (const auto& a : rig.actuators) {
+    put(text, "A" + a.name);
+    for (const auto& c : a.coils) {
+      put(text, std::string(1, c.axis));
+      put(text, c.frequency_hz);
+      put(text, static_cast<double>(c.output_channel));
+      put(text, static_cast<double>(c.current_channel));
+      put(text, c.moment_per_ampere_m2);
+    }
+  }
+  for (const auto& s : rig.sensors) {
+    put(text, "S" + s.name);
+    for (const auto& e : s.elements) {
+      put(text, std::string(1, e.axis));
+      put(text, static_cast<double>(e.input_channel));
+      put(text, e.center_frequency_hz);
+      put(text, e.bandwidth_hz);
+      put(text, e.gain_db);
+      put(text, e.sensitivity_v_per_t);
+      if (e.carrier_phase_rad) {
+        text += "phases;";
+        // Degrees rounded to 1e-6: what rig.json keeps, with margin.
+        for (double p : *e.carrier_phase_rad) put(text, std::round(rad_to_deg(p) * 1e6) / 1e6);
+      }
+    }
+  }
+  // FNV-1a, 64 bit: an identity check, not a security measure.
+  std::uint64_t h = 0xcbf29ce484222325ull;
+  for (unsigned char c : text) {
+    h ^= c;
+    h *= 0x100000001b3ull;
+  }
+  char out[32];
+  std::snprintf(out, sizeof out, "fnv1a64:%016llx", static_cast<unsigned long long>(h));
+  return out;
 }
 
 }  // namespace metrack

@@ -12,7 +12,7 @@ struct Coil {
   char axis = 'x';  // 'x', 'y' or 'z' of the actuator frame
   double frequency_hz = 0.0;
   int output_channel = 0;
-  int current_channel = 0;  // input channel carrying the shunt voltage
+  int current_channel = 0;            // input channel carrying the shunt voltage
   double moment_per_ampere_m2 = 0.0;  // K = N*A
 };
 
@@ -43,6 +43,10 @@ struct SensorNode {
 };
 
 struct Rig {
+  // Which physical rig this is (a serial number, "lab 2 treadmill rig"):
+  // optional, but it makes two rigs with the same nominal parameters
+  // distinguishable for rig_fingerprint().
+  std::string rig_id;
   double sample_rate_hz = 48000.0;
   int frame_size = 512;
   int matched_filter_length = 1920;
@@ -65,6 +69,24 @@ struct Rig {
   std::string pair_name(int actuator, int sensor) const;
   int pair_count() const { return static_cast<int>(actuators.size() * sensors.size()); }
 };
+
+// Bounds validate_rig enforces beyond positivity: a value past them is a typo
+// (it would size buffers of gigabytes or an equalizer of absurd gain).
+inline constexpr double kMaxSampleRateHz = 1'000'000.0;
+inline constexpr int kMaxFrameSize = 65536;
+inline constexpr int kMaxMatchedFilterLength = 1 << 20;
+inline constexpr int kMaxChannels = 1024;
+inline constexpr double kMinGainDb =
+    -120.0;  // a 120 dB equalizer boost already amplifies noise 1e6x
+
+// A short, stable identity of the physical rig a calibration was trained on:
+// a hash of the hardware fields (acquisition constants; every coil's axis,
+// carrier, channels and constant; every element's axis, channel, fc, fb, G, S
+// and carrier phases; the rig_id) in canonical text, "fnv1a64:0123456789abcdef". Names of
+// nodes count; placements, kinds, drive levels and unknown keys do not (they
+// do not change what a calibration corrects). Re-characterized sensors change
+// it: a calibration trained before no longer fits them.
+std::string rig_fingerprint(const Rig& rig);
 
 // Checks every impossible value; throws metrack::Error naming the key path
 // (e.g. "sensors[1].elements[2].input_channel: channel 3 already used by

@@ -5,5 +5,6 @@ target_sources(metrack_core PRIVATE
   welch.cpp
   sensor_fit.cpp
   characterize.cpp
+  quality.cpp
   ../sim/characterization_sim.cpp
 )

@@ -26,6 +26,10 @@ Simulator::Simulator(SimulationConfig config)
       motion_(config_.motion),
       noise_rng_(Rng(config_.motion.seed).fork(0xa0d1u)) {
   validate_rig(config_.rig);
+  // Each rig seed is another physical rig: its description says so, so that a
+  // calibration trained on one is recognized on another (rig_fingerprint).
+  if (config_.rig.rig_id.empty())
+    config_.rig.rig_id = "simulated, rig seed " + std::to_string(config_.rig_seed);
   if (config_.rig_carrier_phases) attach_true_carrier_phases(config_.rig, hw_);
   const Rig& rig = config_.rig;
   fs_ = rig.sample_rate_hz;
@@ -74,8 +78,8 @@ Simulator::Simulator(SimulationConfig config)
                                   half_band);
   if (hw_.mains_field_t > 0.0) {
     Rng r = Rng(config_.rig_seed).fork(0x3a175u);
-    for (int h = static_cast<int>(std::ceil(7300.0 / hw_.mains_hz));
-         h * hw_.mains_hz <= 7800.0; ++h) {
+    for (int h = static_cast<int>(std::ceil(7300.0 / hw_.mains_hz)); h * hw_.mains_hz <= 7800.0;
+         ++h) {
       mains_hz_.push_back(h * hw_.mains_hz);
       mains_phase_.push_back(r.uniform(0.0, kTwoPi));
       mains_step_.push_back(std::polar(1.0, kTwoPi * h * hw_.mains_hz / fs_));
@@ -88,7 +92,9 @@ Simulator::Simulator(SimulationConfig config)
   while (n_ < 0) render(scratch.data(), static_cast<int>(std::min<SampleIndex>(-n_, kChunk * 64)));
 }
 
-void Simulator::set_coil_current_scale(int coil, double scale) { coil_scale_.at(coil) = scale; }
+void Simulator::set_coil_current_scale(int coil, double scale) {
+  coil_scale_.at(coil) = scale;
+}
 
 void Simulator::node_poses(double t, std::vector<NodePose>& a, std::vector<NodePose>& s) const {
   motion_.poses(t, a, s);
@@ -102,10 +108,9 @@ double Simulator::true_distance_m(int actuator, int sensor, double t) const {
 
 std::complex<double> Simulator::carrier(int coil, SampleIndex n) const {
   const double f = omega_[coil] * fs_ / kTwoPi;
-  const long double cycles =
-      std::fmod(static_cast<long double>(f) * static_cast<long double>(n),
-                static_cast<long double>(fs_)) /
-      static_cast<long double>(fs_);
+  const long double cycles = std::fmod(static_cast<long double>(f) * static_cast<long double>(n),
+                                       static_cast<long double>(fs_)) /
+                             static_cast<long double>(fs_);
   return std::polar(1.0, kTwoPi * static_cast<double>(cycles));
 }
 
@@ -176,7 +181,8 @@ void Simulator::render(float* out, int frames) {
     // Mains harmonics as oscillators too, set exactly at the chunk's start.
     const double t0 = static_cast<double>(n_) / fs_;
     for (std::size_t h = 0; h < mains_hz_.size(); ++h)
-      mains_osc_[h] = std::polar(hw_.mains_field_t, kTwoPi * std::fmod(mains_hz_[h] * t0, 1.0) + mains_phase_[h]);
+      mains_osc_[h] = std::polar(hw_.mains_field_t,
+                                 kTwoPi * std::fmod(mains_hz_[h] * t0, 1.0) + mains_phase_[h]);
     for (int m = 0; m < count; ++m, ++n_) {
       const double w = static_cast<double>(n_ - chunk_start) / kChunk;
       float* frame = out + static_cast<std::size_t>(done + m) * channels_;
@@ -190,7 +196,8 @@ void Simulator::render(float* out, int frames) {
         double field = 0.0;
         const auto* a0 = &amp_start_[static_cast<std::size_t>(e) * n_coils_];
         const auto* a1 = &amp_end_[static_cast<std::size_t>(e) * n_coils_];
-        for (int j = 0; j < n_coils_; ++j) field += (((1.0 - w) * a0[j] + w * a1[j]) * osc[j]).real();
+        for (int j = 0; j < n_coils_; ++j)
+          field += (((1.0 - w) * a0[j] + w * a1[j]) * osc[j]).real();
         field += elements_[e].mains_coupling * mains;
         if (thermal_sigma_t_ > 0.0) field += thermal_sigma_t_ * noise_rng_.normal();
         const double art = (1.0 - w) * artefact_start_[e] + w * artefact_end_[e];
