@@ -25,6 +25,13 @@ herr_t Handle::close() noexcept {
 }
 
 QuietErrors::QuietErrors() {
+  // Before the library's first use: no clean-up at exit. After a failed open
+  // HDF5 keeps internal objects it cannot release, and its exit handler then
+  // prints "HDF5: infinite loop closing library" after metrack's own message.
+  // Every file metrack writes is closed explicitly, so there is nothing left
+  // for the handler to flush.
+  static const bool no_atexit = (H5dont_atexit(), true);
+  (void)no_atexit;
   H5Eget_auto2(H5E_DEFAULT, &func_, &data_);
   H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
 }
@@ -169,6 +176,16 @@ bool has_attr(hid_t obj, const char* name) {
 }
 
 namespace {
+// As has_attr, but a failure to tell (a damaged object header) is an error,
+// not "missing".
+bool attr_exists(hid_t obj, const char* name, const std::string& file) {
+  const htri_t r = H5Aexists(obj, name);
+  if (r < 0) fail(file, std::string("checking for attribute ") + name);
+  return r > 0;
+}
+}  // namespace
+
+namespace {
 
 // Reads n strings (variable- or fixed-length) from an attribute or dataset.
 template <typename ReadFn>
@@ -209,7 +226,7 @@ std::size_t element_count(hid_t space) {
 }  // namespace
 
 std::optional<std::string> read_string_attr(hid_t obj, const char* name, const std::string& file) {
-  if (!has_attr(obj, name)) return std::nullopt;
+  if (!attr_exists(obj, name, file)) return std::nullopt;
   const std::string what = std::string("attribute ") + name;
   const Handle attr = own_attr(H5Aopen(obj, name, H5P_DEFAULT), file, what);
   const Handle type = own_type(H5Aget_type(attr.get()), file, what);
@@ -224,7 +241,7 @@ std::optional<std::string> read_string_attr(hid_t obj, const char* name, const s
 std::vector<std::string> read_string_array_attr(hid_t obj, const char* name,
                                                 const std::string& file) {
   const std::string what = std::string("attribute ") + name;
-  if (!has_attr(obj, name)) throw Error(file + ": " + what + " missing");
+  if (!attr_exists(obj, name, file)) throw Error(file + ": " + what + " missing");
   const Handle attr = own_attr(H5Aopen(obj, name, H5P_DEFAULT), file, what);
   const Handle type = own_type(H5Aget_type(attr.get()), file, what);
   const Handle space = own_space(H5Aget_space(attr.get()), file, what);
@@ -239,7 +256,7 @@ template <typename T>
 T read_scalar_attr(hid_t obj, const char* name, hid_t mem_type, H5T_class_t expected,
                    const std::string& file) {
   const std::string what = std::string("attribute ") + name;
-  if (!has_attr(obj, name)) throw Error(file + ": " + what + " missing");
+  if (!attr_exists(obj, name, file)) throw Error(file + ": " + what + " missing");
   const Handle attr = own_attr(H5Aopen(obj, name, H5P_DEFAULT), file, what);
   const Handle type = own_type(H5Aget_type(attr.get()), file, what);
   const Handle space = own_space(H5Aget_space(attr.get()), file, what);

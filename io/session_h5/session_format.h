@@ -60,6 +60,9 @@ inline constexpr const char* kMetaOperator = "operator";
 inline constexpr const char* kMetaNotes = "notes";
 inline constexpr const char* kMetaStartTime = "start_time_utc";
 inline constexpr const char* kMetaSoftwareVersion = "software_version";
+// Where the samples came from ("sim (gait 1 m/s, ...)", "portaudio:UMC1820",
+// "replay:walk1.h5"); absent in files written before metrack 0.2.
+inline constexpr const char* kMetaSource = "source";
 
 inline constexpr const char* kRawGroup = "/raw";
 inline constexpr const char* kRawSamples = "/raw/samples";
@@ -73,6 +76,10 @@ inline constexpr const char* kFieldMatrix = "/frames/field_matrix";
 inline constexpr const char* kPhaseResidual = "/frames/phase_residual_rad";
 inline constexpr const char* kCoilCurrent = "/frames/coil_current_a";
 inline constexpr const char* kReferenceDistance = "/frames/reference_distance_m";
+// The full relative pose (metrack 0.2; absent in older files): where the
+// rig's element phases are absolute, NaN elsewhere.
+inline constexpr const char* kPosePosition = "/frames/pose_position_m";  // f64 [F, P, 3]
+inline constexpr const char* kPoseRotation = "/frames/pose_rotation";    // f64 [F, P, 3, 3]
 inline constexpr const char* kAttrReasonCodes = "codes";
 
 inline constexpr const char* kEventsGroup = "/events";

@@ -1,8 +1,10 @@
 #include "io/session_h5/session_reader.h"
 
 #include <algorithm>
+#include <cstdint>
 #include <cstring>
 #include <filesystem>
+#include <fstream>
 #include <limits>
 #include <optional>
 
@@ -19,6 +21,95 @@ struct SessionReader::File {
 };
 
 namespace {
+
+// Attempts at reading a piece of metadata whose checksum fails, in SWMR read
+// mode (HDF5's default there is 100, to ride out a writer's concurrent
+// update). A damaged file must fail fast: a flipped bit once kept H5Fopen
+// busy for over two minutes.
+constexpr unsigned kSwmrReadAttempts = 10;
+
+// HDF5's own metadata checksum (Jenkins lookup3), exported by libhdf5 since
+// 1.8.7 though declared only in its private headers.
+extern "C" std::uint32_t H5_checksum_metadata(const void* data, std::size_t len,
+                                              std::uint32_t initval);
+
+// Checks the superblock (HDF5 file format, version 2 and 3: signature,
+// version, sizes, addresses, lookup3 checksum over the first 44 bytes) before
+// HDF5 sees the file, so a damaged one is refused at once with a clear reason.
+// Files with a user block or an older superblock are left to HDF5.
+void check_superblock(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  unsigned char b[48] = {};
+  if (!in.read(reinterpret_cast<char*>(b), sizeof b)) return;  // HDF5 will say what is wrong
+  static const unsigned char kSignature[8] = {0x89, 'H', 'D', 'F', '\r', '\n', 0x1a, '\n'};
+  if (std::memcmp(b, kSignature, 8) != 0) return;
+  const unsigned version = b[8];
+  if (version < 2) return;
+  if (version > 3 || b[9] != 8 || b[10] != 8)
+    throw Error(path + ": truncated or damaged (superblock version " + std::to_string(version) +
+                " with " + std::to_string(b[9]) + "-byte addresses: not a file HDF5 1.10 writes)");
+  std::uint32_t stored = 0;
+  for (int k = 0; k < 4; ++k) stored |= static_cast<std::uint32_t>(b[44 + k]) << (8 * k);
+  if (H5_checksum_metadata(b, 44, 0) != stored)
+    throw Error(path + ": truncated or damaged (the HDF5 superblock's checksum does not match)");
+}
+
+// HDF5's global heap (where variable-length strings live: the format, pair
+// names, metadata, rig and calibration JSON) has no checksum, and libhdf5
+// 1.10 copies a heap object by the size the heap states: one flipped bit in a
+// size crashed the reader (memcpy in H5HG_read). Every metrack writer creates
+// its strings when the file is created, before any sample, so the heap
+// collections sit near the start of the file: they are checked here, before
+// HDF5 reads them. A collection (format: "GCOL", version 1, 3 zero bytes,
+// 8-byte size, then objects of 2-byte index, 2-byte reference count, 4
+// reserved bytes, 8-byte size and the data padded to 8 bytes; index 0 is the
+// free space, whose size covers the rest) must be tiled exactly by its objects.
+constexpr std::size_t kGlobalHeapScanBytes = std::size_t{4} << 20;
+constexpr std::uint64_t kGlobalHeapMinSize = 4096;  // HDF5's H5HG_MINSIZE
+
+std::uint64_t le(const unsigned char* p, int bytes) {
+  std::uint64_t v = 0;
+  for (int k = bytes - 1; k >= 0; --k) v = (v << 8) | p[k];
+  return v;
+}
+
+void check_global_heaps(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::vector<unsigned char> b(kGlobalHeapScanBytes);
+  in.read(reinterpret_cast<char*>(b.data()), static_cast<std::streamsize>(b.size()));
+  b.resize(static_cast<std::size_t>(in.gcount()));
+  std::error_code ec;
+  const std::uint64_t file_size = std::filesystem::file_size(path, ec);
+  if (ec) return;
+  for (std::size_t at = 0; at + 16 <= b.size(); ++at) {
+    if (b[at] != 'G' || std::memcmp(&b[at], "GCOL", 4) != 0) continue;
+    if (b[at + 4] != 1 || b[at + 5] != 0 || b[at + 6] != 0 || b[at + 7] != 0) continue;
+    const std::uint64_t size = le(&b[at + 8], 8);
+    const auto bad = [&](const std::string& why) {
+      throw Error(path + ": truncated or damaged (the global heap collection at byte " +
+                  std::to_string(at) + " " + why + ")");
+    };
+    if (size < kGlobalHeapMinSize || size > file_size - at) bad("has an impossible size");
+    if (at + size > b.size()) continue;  // beyond the part read: left to HDF5
+    std::uint64_t p = 16;
+    std::vector<bool> seen;
+    while (size - p >= 16) {
+      const unsigned char* o = &b[at + p];
+      const std::uint64_t index = le(o, 2), bytes = le(o + 8, 8);
+      if (index == 0) {
+        if (bytes != size - p) bad("has a free space that does not end it");
+        p = size;
+        break;
+      }
+      if (index >= seen.size()) seen.resize(index + 1, false);
+      if (seen[index]) bad("names object " + std::to_string(index) + " twice");
+      seen[index] = true;
+      const std::uint64_t need = 16 + (bytes + 7) / 8 * 8;
+      if (bytes > size || need > size - p) bad("has an object larger than the collection");
+      p += need;
+    }
+  }
+}
 
 // Rows are read in blocks so that read_all() needs little memory beyond its
 // result, even for an hour-long session.
@@ -57,11 +148,63 @@ std::string shape_text(const std::vector<hsize_t>& dims) {
   return s + "]";
 }
 
-// Opens `name` and checks that its dims after the first are `row_dims`.
+// A file whose layout metrack did not write: said as it is, not as "damaged".
+class ForeignLayout : public Error {
+ public:
+  using Error::Error;
+};
+
+// The type every dataset of the layout is stored as (FORMAT.md). HDF5 would
+// convert an int32 or bool dataset to float silently; a session whose
+// datasets have other types was not written by metrack and is refused.
+struct StoredType {
+  H5T_class_t cls;
+  std::size_t bytes;
+  const char* text;
+};
+StoredType stored_type_of(const char* name) {
+  const std::string n = name;
+  if (n == session::kEndSample) return {H5T_INTEGER, 8, "int64"};
+  if (n == session::kReason) return {H5T_INTEGER, 1, "uint8"};
+  if (n == session::kEventLabel)
+    return {H5T_STRING, session::kEventLabelBytes, "a 128-byte string"};
+  if (n == session::kRawSamples) return {H5T_FLOAT, 4, "float32"};
+  return {H5T_FLOAT, 8, "float64"};
+}
+
+std::string describe_type(hid_t type) {
+  const H5T_class_t cls = H5Tget_class(type);
+  const std::size_t bytes = H5Tget_size(type);
+  switch (cls) {
+    case H5T_INTEGER:
+      return (H5Tget_sign(type) == H5T_SGN_NONE ? "uint" : "int") + std::to_string(8 * bytes);
+    case H5T_FLOAT:
+      return "float" + std::to_string(8 * bytes);
+    case H5T_STRING:
+      return "a " + std::to_string(bytes) + "-byte string";
+    case H5T_ENUM:
+      return "an enum (e.g. bool)";
+    case H5T_COMPOUND:
+      return "a compound type";
+    default:
+      return "type class " + std::to_string(static_cast<int>(cls));
+  }
+}
+
+// Opens `name`, checks its stored type and that its dims after the first are
+// `row_dims`.
 Handle open_rows(hid_t file, const char* name, const std::vector<hsize_t>& row_dims,
                  const std::string& path, hsize_t* rows) {
   Handle ds =
       h5::own_dataset(H5Dopen2(file, name, H5P_DEFAULT), path, std::string("opening ") + name);
+  {
+    const Handle type = h5::own_type(H5Dget_type(ds.get()), path, std::string("reading ") + name);
+    const StoredType want = stored_type_of(name);
+    if (H5Tget_class(type.get()) != want.cls || H5Tget_size(type.get()) != want.bytes)
+      throw ForeignLayout(path + ": " + name + " is stored as " + describe_type(type.get()) +
+                          ", a metrack session stores " + want.text +
+                          " (a file not written by metrack?)");
+  }
   const auto dims = dims_of(ds.get(), path, name);
   std::vector<hsize_t> want{0};
   want.insert(want.end(), row_dims.begin(), row_dims.end());
@@ -134,6 +277,8 @@ SessionReader::SessionReader(const std::string& path)
   if (!std::filesystem::exists(path, ec)) throw Error(path + ": no such file");
   if (!std::filesystem::is_regular_file(path, ec)) throw Error(path + ": not a regular file");
 
+  check_superblock(path);
+  check_global_heaps(path);
   const h5::QuietErrors quiet;
   const htri_t is_hdf5 = H5Fis_hdf5(path.c_str());
   if (is_hdf5 == 0) throw Error(path + ": not an HDF5 file, so not a metrack session");
@@ -155,6 +300,8 @@ SessionReader::SessionReader(const std::string& path)
     }
     // The status flag of a file whose writer never closed it: SWMR read
     // ignores it (and writes nothing), and only needs the latest format.
+    h5::check_status(H5Pset_metadata_read_attempts(fapl.get(), kSwmrReadAttempts), path,
+                     "file access");
     id = H5Fopen(path.c_str(), H5F_ACC_RDONLY | H5F_ACC_SWMR_READ, fapl.get());
     if (id < 0) {
       const h5::ErrorStack second = h5::take_error_stack();
@@ -170,8 +317,9 @@ SessionReader::SessionReader(const std::string& path)
   try {
     format = h5::read_string_attr(f, session::kAttrFormat, path);
   } catch (const Error& e) {
-    throw Error(
-        path + ": not a metrack session (format attribute unreadable: " + detail_of(path, e) + ")");
+    // A foreign file's root is readable (its attribute is merely missing): a
+    // root that cannot be read is damage.
+    damaged(path, "cannot read its format attribute: " + detail_of(path, e));
   }
   if (!format) throw Error(path + ": not a metrack session (format attribute missing)");
   format_ = *format;
@@ -209,6 +357,7 @@ SessionReader::SessionReader(const std::string& path)
     metadata_.notes = str(meta.get(), session::kMetaNotes);
     metadata_.start_time_utc = str(meta.get(), session::kMetaStartTime);
     metadata_.software_version = str(meta.get(), session::kMetaSoftwareVersion);
+    metadata_.source = str(meta.get(), session::kMetaSource);
 
     const auto P = static_cast<hsize_t>(layout_.pairs());
     const auto C = static_cast<hsize_t>(layout_.coils);
@@ -223,6 +372,15 @@ SessionReader::SessionReader(const std::string& path)
       open_rows(f, name, row_dims, path, &rows);
       frames = std::min(frames, rows);
     }
+    has_pose_ =
+        h5::link_exists(f, session::kPosePosition) && h5::link_exists(f, session::kPoseRotation);
+    if (has_pose_) {
+      hsize_t rows = 0;
+      open_rows(f, session::kPosePosition, {P, 3}, path, &rows);
+      frames = std::min(frames, rows);
+      open_rows(f, session::kPoseRotation, {P, 3, 3}, path, &rows);
+      frames = std::min(frames, rows);
+    }
     frame_count_ = static_cast<std::int64_t>(frames);
     if (layout_.raw) {
       hsize_t rows = 0;
@@ -234,6 +392,8 @@ SessionReader::SessionReader(const std::string& path)
     open_rows(f, session::kEventTime, {}, path, &times);
     open_rows(f, session::kEventLabel, {}, path, &labels);
     event_count_ = static_cast<std::int64_t>(std::min(times, labels));
+  } catch (const ForeignLayout&) {
+    throw;
   } catch (const Error& e) {
     damaged(path, detail_of(path, e));
   }
@@ -293,6 +453,20 @@ SessionData SessionReader::read_all() const {
                                  std::copy_n(row + 9 * p, 9, d.field_matrix[p].begin() + 9 * i);
                                }
                              });
+
+    if (has_pose_) {
+      const auto per_pair = [&](const char* name, std::size_t width, std::vector<hsize_t> dims) {
+        std::vector<std::vector<double>> out(P, std::vector<double>(nF * width));
+        read_frame_major<double>(
+            f, name, dims, H5T_NATIVE_DOUBLE, F, path, [&](hsize_t i, const double* row) {
+              for (std::size_t p = 0; p < P; ++p)
+                std::copy_n(row + width * p, width, out[p].begin() + width * i);
+            });
+        return out;
+      };
+      d.pose_position_m = per_pair(session::kPosePosition, 3, {hP, 3});
+      d.pose_rotation = per_pair(session::kPoseRotation, 9, {hP, 3, 3});
+    }
 
     d.coil_current_a.assign(C, std::vector<std::complex<double>>(nF));
     read_frame_major<double>(f, session::kCoilCurrent, {hC, 2}, H5T_NATIVE_DOUBLE, F, path,

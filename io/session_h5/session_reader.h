@@ -67,6 +67,8 @@ class SessionReader {
   const std::string& end_reason() const { return end_reason_; }
   bool closed_cleanly() const { return !recovered_ && !end_reason_.empty(); }
   bool recovered() const { return recovered_; }
+  // The file has the pose datasets (metrack 0.2 and later).
+  bool has_pose() const { return has_pose_; }
 
  private:
   struct File;  // the open HDF5 file; keeps hdf5.h out of this header
@@ -77,6 +79,7 @@ class SessionReader {
   std::string format_, created_utc_, closed_utc_, end_reason_;
   std::int64_t frame_count_ = 0, raw_frame_count_ = 0, event_count_ = 0;
   bool recovered_ = false;
+  bool has_pose_ = false;
 };
 
 }  // namespace metrack::io

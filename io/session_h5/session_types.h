@@ -28,6 +28,7 @@ struct SessionMetadata {
   std::string subject, task, operator_name, notes;
   std::string start_time_utc;    // ISO-8601; the writer fills in "now" when empty
   std::string software_version;  // the writer fills in metrack's version when empty
+  std::string source;            // where the samples came from (device label, replayed file)
 };
 
 // One frame's results; every span is sized from the layout and only viewed
@@ -41,6 +42,12 @@ struct FrameRecord {
   std::span<const double> phase_residual_rad;            // P
   std::span<const std::complex<double>> coil_current_a;  // C
   std::span<const double> reference_distance_m;          // P, or empty = no reference
+  // The relative pose (DESIGN 2, "beyond distance"), NaN where a pair has none;
+  // empty = none at all. Position: the sensor's centre in the actuator frame
+  // (m, hemisphere +x); rotation: row-major, columns = the sensor's axes in
+  // actuator coordinates.
+  std::span<const double> pose_position_m;  // P*3
+  std::span<const double> pose_rotation;    // P*9
 };
 
 struct SessionEvent {
@@ -62,6 +69,9 @@ struct SessionData {
   std::vector<std::vector<double>> phase_residual_rad;            // [pair][frame]
   std::vector<std::vector<std::complex<double>>> coil_current_a;  // [coil][frame]
   std::vector<std::vector<double>> reference_distance_m;          // [pair][frame]
+  // Empty when the file has no pose datasets (written before metrack 0.2).
+  std::vector<std::vector<double>> pose_position_m;  // [pair][frame*3 + k]
+  std::vector<std::vector<double>> pose_rotation;    // [pair][frame*9 + 3*row + col]
   std::vector<SessionEvent> events;
   std::string end_reason;  // empty when the file was not closed cleanly
   bool closed_cleanly = false;

@@ -210,14 +210,15 @@ struct SessionWriter::State {
   int fd = -1;  // for fsync; owned by HDF5's sec2 driver
 
   // Frame columns, in FORMAT order.
-  Column end_sample, time_s, distance, reason, field, phase, current, reference;
+  Column end_sample, time_s, distance, reason, field, phase, current, reference, pose_position,
+      pose_rotation;
   Column raw;
   Column event_time, event_label;
 
   std::int64_t frames = 0, raw_frames = 0, events = 0;
   std::int64_t frames_flushed = 0, raw_frames_flushed = 0;
   std::chrono::steady_clock::time_point last_flush;
-  std::vector<double> nan_row;  // P NaNs, for frames without a reference
+  std::vector<double> nan_row;  // NaNs for rows a frame does not give (reference, pose)
   std::vector<char> label_buf;  // one fixed-length label
 
   bool closed = false;
@@ -226,8 +227,8 @@ struct SessionWriter::State {
   std::string end_reason;
   std::string close_error;
 
-  Column* frame_columns[8] = {&end_sample, &time_s, &distance, &reason,
-                              &field,      &phase,  &current,  &reference};
+  Column* frame_columns[10] = {&end_sample,    &time_s, &distance, &reason,  &pose_position,
+                               &pose_rotation, &field,  &phase,    &current, &reference};
   std::vector<Column*> all_columns() {
     std::vector<Column*> all(std::begin(frame_columns), std::end(frame_columns));
     all.insert(all.end(), {&raw, &event_time, &event_label});
@@ -337,6 +338,7 @@ struct SessionWriter::State {
       h5::write_attr(meta.get(), session::kMetaNotes, metadata.notes, p);
       h5::write_attr(meta.get(), session::kMetaStartTime, metadata.start_time_utc, p);
       h5::write_attr(meta.get(), session::kMetaSoftwareVersion, metadata.software_version, p);
+      h5::write_attr(meta.get(), session::kMetaSource, metadata.source, p);
     }
     for (const char* g : {session::kFramesGroup, session::kEventsGroup}) {
       h5::own_group(H5Gcreate2(root, g, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), p,
@@ -366,6 +368,10 @@ struct SessionWriter::State {
                      {C, 2}, chunk, level, &kNaN, p);
     reference = Column(root, session::kReferenceDistance, H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, d * P,
                        {P}, chunk, level, &kNaN, p);
+    pose_position = Column(root, session::kPosePosition, H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE,
+                           d * P * 3, {P, 3}, chunk, level, &kNaN, p);
+    pose_rotation = Column(root, session::kPoseRotation, H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE,
+                           d * P * 9, {P, 3, 3}, chunk, level, &kNaN, p);
     {
       const Handle ds = h5::own_dataset(H5Dopen2(root, session::kReason, H5P_DEFAULT), p,
                                         "opening /frames/reason");
@@ -389,7 +395,7 @@ struct SessionWriter::State {
         Column(root, session::kEventLabel, string_label_type.get(), string_label_type.get(),
                session::kEventLabelBytes, {}, session::kEventChunk, level, nullptr, p);
 
-    nan_row.assign(P, kNaN);
+    nan_row.assign(9 * P, kNaN);  // the widest per-pair row (a rotation per pair)
     label_buf.assign(session::kEventLabelBytes, '\0');
   }
 
@@ -500,6 +506,8 @@ void SessionWriter::append_frame(const FrameRecord& f) {
   if (!f.reference_distance_m.empty()) {
     check_size("reference_distance_m", f.reference_distance_m.size(), P);
   }
+  if (!f.pose_position_m.empty()) check_size("pose_position_m", f.pose_position_m.size(), 3 * P);
+  if (!f.pose_rotation.empty()) check_size("pose_rotation", f.pose_rotation.size(), 9 * P);
 
   const h5::QuietErrors quiet;
   s.guarded([&] {
@@ -513,6 +521,9 @@ void SessionWriter::append_frame(const FrameRecord& f) {
     s.current.stage(f.coil_current_a.data(), 1);
     s.reference.stage(
         f.reference_distance_m.empty() ? s.nan_row.data() : f.reference_distance_m.data(), 1);
+    s.pose_position.stage(f.pose_position_m.empty() ? s.nan_row.data() : f.pose_position_m.data(),
+                          1);
+    s.pose_rotation.stage(f.pose_rotation.empty() ? s.nan_row.data() : f.pose_rotation.data(), 1);
     if (s.time_s.chunk_ready()) {
       for (Column* c : s.frame_columns) c->write_staged(s.path);
     }

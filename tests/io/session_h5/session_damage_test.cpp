@@ -2,9 +2,12 @@
 // that names the file and says what is wrong.
 #include <hdf5.h>
 
+#include <chrono>
+#include <cstdio>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <random>
 #include <string>
 #include <vector>
@@ -141,6 +144,67 @@ TEST(SessionDamage, TextFileAndMissingFile) {
   expect_message(open_and_read_everything(empty), empty, "not an HDF5 file");
   const std::string missing = dir.file("missing.h5");
   expect_message(open_and_read_everything(missing), missing, "no such file");
+}
+
+// Issue 9: a session with one bit flipped in its superblock (byte 31, in the
+// end-of-file address) hung `process --session` inside H5Fopen for over 120 s.
+TEST(SessionDamage, AFlippedBitInTheSuperblockIsRefusedAtOnce) {
+  TempDir dir;
+  const std::string good = dir.file("good.h5");
+  write_closed_session(good, 20);
+  std::ifstream in(good, std::ios::binary);
+  const std::string bytes((std::istreambuf_iterator<char>(in)), {});
+  for (const int bit : {0, 4, 7}) {
+    std::string flipped = bytes;
+    flipped[31] = static_cast<char>(flipped[31] ^ (1 << bit));
+    const std::string path = dir.file("flip" + std::to_string(bit) + ".h5");
+    std::ofstream(path, std::ios::binary) << flipped;
+    const auto t0 = std::chrono::steady_clock::now();
+    expect_message(open_and_read_everything(path), path,
+                   "truncated or damaged (the HDF5 superblock's checksum");
+    // A hang guard, not a benchmark: failing takes milliseconds.
+    EXPECT_LT(std::chrono::steady_clock::now() - t0, std::chrono::seconds(10));
+  }
+}
+
+// A single-bit flip at every byte of the first 4 KB of a small session (bit 0
+// at even offsets, bit 7 at odd ones):
+// it opens and reads, or it fails with a metrack::Error naming the file.
+// Never another exception, never a hang.
+TEST(SessionDamage, EveryBitFlipInTheFirst4KbIsOpenedOrRefusedByName) {
+  TempDir dir;
+  const std::string good = dir.file("good.h5");
+  write_closed_session(good, 20);
+  std::ifstream in(good, std::ios::binary);
+  const std::string bytes((std::istreambuf_iterator<char>(in)), {});
+  ASSERT_GT(bytes.size(), 4096u);
+  const std::string path = dir.file("flipped.h5");
+  int refused = 0, opened = 0;
+  const auto t0 = std::chrono::steady_clock::now();
+  for (std::size_t offset = 0; offset < 4096; ++offset)
+    for (const int bit : {offset % 2 == 0 ? 0 : 7}) {
+      std::string flipped = bytes;
+      flipped[offset] = static_cast<char>(flipped[offset] ^ (1 << bit));
+      std::filesystem::remove(path);
+      std::ofstream(path, std::ios::binary) << flipped;
+      std::string msg;
+      try {
+        msg = open_and_read_everything(path);
+      } catch (const std::exception& e) {
+        ADD_FAILURE() << "offset " << offset << " bit " << bit << ": " << e.what();
+      }
+      if (msg.empty()) {
+        ++opened;
+      } else {
+        ++refused;
+        EXPECT_EQ(msg.rfind(path + ": ", 0), 0u)
+            << "offset " << offset << " bit " << bit << ": " << msg;
+      }
+    }
+  std::printf("bit flips: %d refused by name, %d opened (flips in unused or data bytes)\n", refused,
+              opened);
+  EXPECT_GT(refused, 1000);  // the flips really hit metadata (about 1800 of 4096 here)
+  EXPECT_LT(std::chrono::steady_clock::now() - t0, std::chrono::seconds(120));  // hang guard
 }
 
 }  // namespace

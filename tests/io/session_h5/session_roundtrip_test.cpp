@@ -90,6 +90,7 @@ TEST(SessionRoundTrip, EveryDatasetAndAttribute) {
   EXPECT_EQ(m.notes, want.notes);
   EXPECT_EQ(m.start_time_utc, want.start_time_utc);
   EXPECT_EQ(m.software_version, want.software_version);
+  EXPECT_EQ(m.source, want.source);
 
   ASSERT_EQ(r.frame_count(), kFrames);
   ASSERT_EQ(r.raw_frame_count(), kFrames * 512);
@@ -97,6 +98,9 @@ TEST(SessionRoundTrip, EveryDatasetAndAttribute) {
 
   const SessionData d = r.read_all();
   ASSERT_EQ(d.frame_count(), kFrames);
+  ASSERT_TRUE(r.has_pose());
+  ASSERT_EQ(d.pose_position_m.size(), static_cast<std::size_t>(layout.pairs()));
+  ASSERT_EQ(d.pose_rotation.size(), static_cast<std::size_t>(layout.pairs()));
   // The reference alone (what a replay reads) is the same series, bit for bit.
   const auto references = r.read_reference_distances();
   ASSERT_EQ(references.size(), d.reference_distance_m.size());
@@ -126,7 +130,10 @@ TEST(SessionRoundTrip, EveryDatasetAndAttribute) {
       }
       for (int k = 0; k < 9; ++k) {
         EXPECT_TRUE(same_bits(d.field_matrix[p][9 * i + k], f.field[9 * p + k]));
+        EXPECT_TRUE(same_bits(d.pose_rotation[p][9 * i + k], f.pose_rotation[9 * p + k]));
       }
+      for (int k = 0; k < 3; ++k)
+        EXPECT_TRUE(same_bits(d.pose_position_m[p][3 * i + k], f.pose_position[3 * p + k]));
       nan_distances += std::isnan(d.distance_m[p][i]);
       nan_references += std::isnan(d.reference_distance_m[p][i]);
     }
@@ -190,7 +197,8 @@ TEST(SessionRoundTrip, CalibrationTextIsStoredVerbatimAndOnlyWhenGiven) {
   write_session(dir.file("none.h5"), layout);
   EXPECT_EQ(SessionReader(dir.file("none.h5")).layout().calibration_json, "");
   // Any text, byte for byte (multi-line, non-ASCII, quotes).
-  layout.calibration_json = "{\n  \"format\": \"metrack-calibration/1\",\n  \"note\": \"\u00b5m \\\" ok\"\n}\n";
+  layout.calibration_json =
+      "{\n  \"format\": \"metrack-calibration/1\",\n  \"note\": \"\u00b5m \\\" ok\"\n}\n";
   write_session(dir.file("cal.h5"), layout);
   EXPECT_EQ(SessionReader(dir.file("cal.h5")).layout().calibration_json, layout.calibration_json);
 }

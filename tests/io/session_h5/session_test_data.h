@@ -28,8 +28,13 @@ inline io::SessionLayout test_layout(bool raw = true, int channels = 16) {
 }
 
 inline io::SessionMetadata test_metadata() {
-  return {"subject-07", "walk", "J. Doe", "line one\nline two \xC3\xA9", "2024-05-01T10:00:00.000Z",
-          "test-1.2.3"};
+  return {"subject-07",
+          "walk",
+          "J. Doe",
+          "line one\nline two \xC3\xA9",
+          "2024-05-01T10:00:00.000Z",
+          "test-1.2.3",
+          "replay:walk \xC3\xA9.h5"};
 }
 
 // splitmix64: a bijective hash, so neighbouring indices give unrelated bits.
@@ -63,12 +68,13 @@ inline double unit(std::uint64_t seed) {
 struct TestFrame {
   std::int64_t end_sample = 0;
   double time_s = 0.0;
-  std::vector<double> distance, field, phase, reference;
+  std::vector<double> distance, field, phase, reference, pose_position, pose_rotation;
   std::vector<std::uint8_t> reason;
   std::vector<std::complex<double>> current;
 
   io::FrameRecord record() const {
-    return {end_sample, time_s, distance, reason, field, phase, current, reference};
+    return {end_sample, time_s,  distance,  reason,        field,
+            phase,      current, reference, pose_position, pose_rotation};
   }
 };
 
@@ -92,6 +98,14 @@ inline TestFrame make_frame(const io::SessionLayout& layout, std::int64_t i,
                                               : 0.04 + 0.6 * unit(u + 300 + p));
     }
     for (int k = 0; k < 9; ++k) f.field.push_back(2.0 * unit(u + 1000 + 9 * p + k) - 1.0);
+    // A pose on some pairs only, NaN on the others (as for data phases).
+    const bool pose = (i + p) % 5 != 1;
+    for (int k = 0; k < 3; ++k)
+      f.pose_position.push_back(pose ? unit(u + 2000 + 3 * p + k) - 0.5
+                                     : std::numeric_limits<double>::quiet_NaN());
+    for (int k = 0; k < 9; ++k)
+      f.pose_rotation.push_back(pose ? 2.0 * unit(u + 3000 + 9 * p + k) - 1.0
+                                     : std::numeric_limits<double>::quiet_NaN());
   }
   for (int c = 0; c < layout.coils; ++c) {
     f.current.emplace_back(0.2 * unit(u + 400 + c), -0.2 * unit(u + 500 + c));
