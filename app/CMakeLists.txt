@@ -1,5 +1,6 @@
 add_executable(metrack cli_main.cpp)
 target_link_libraries(metrack PRIVATE metrack_io CLI11::CLI11)
+target_compile_definitions(metrack PRIVATE METRACK_VERSION="${PROJECT_VERSION}")
 
 if(METRACK_BUILD_GUI)
   add_executable(metrack-studio studio_main.cpp)

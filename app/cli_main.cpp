@@ -10,10 +10,11 @@
 #include <CLI/CLI.hpp>
 
 #include "core/error.h"
+#include "io/device/device_list.h"
 #include "io/jobs/calibrate.h"
 #include "io/jobs/characterize.h"
 #include "io/jobs/evaluate.h"
-#include "io/device/device_list.h"
+#include "io/jobs/export_audio.h"
 #include "io/jobs/process.h"
 #include "io/jobs/record.h"
 #include "io/jobs/simulate.h"
@@ -22,11 +23,14 @@
 namespace {
 
 std::atomic<bool> g_interrupted{false};
-extern "C" void on_sigint(int) { g_interrupted = true; }
+extern "C" void on_sigint(int) {
+  g_interrupted = true;
+}
 
 // Progress on stderr about twice a second; Ctrl-C cancels cleanly.
 metrack::io::Progress stderr_progress(const std::string& what) {
-  auto last = std::make_shared<std::chrono::steady_clock::time_point>(std::chrono::steady_clock::now());
+  auto last =
+      std::make_shared<std::chrono::steady_clock::time_point>(std::chrono::steady_clock::now());
   return [what, last](double fraction) {
     const auto now = std::chrono::steady_clock::now();
     if (now - *last > std::chrono::milliseconds(500) || fraction >= 1.0) {
@@ -43,114 +47,241 @@ int main(int argc, char** argv) {
   std::signal(SIGINT, on_sigint);
   CLI::App app{"metrack: magnetoelectric distance tracking"};
   app.require_subcommand(1);
-  app.set_version_flag("--version", "metrack 0.1.0");
+  app.set_version_flag("--version", "metrack " METRACK_VERSION);
 
   metrack::io::SimulateOptions sim;
-  auto* simulate = app.add_subcommand("simulate", "Simulate a recording: DIR/rig.json, DIR/raw.wav, DIR/reference.tsv");
-  simulate->add_option("--scenario", sim.scenario, "gait, wand, static or characterization")->capture_default_str();
-  simulate->add_option("--speed", sim.speed_m_per_s, "Treadmill speed in m/s (gait)")->capture_default_str();
+  auto* simulate = app.add_subcommand(
+      "simulate", "Simulate a recording: DIR/rig.json, DIR/raw.wav, DIR/reference.tsv");
+  simulate->add_option("--scenario", sim.scenario, "gait, wand, static or characterization")
+      ->capture_default_str();
+  simulate->add_option("--speed", sim.speed_m_per_s, "Treadmill speed in m/s (gait)")
+      ->capture_default_str();
   simulate->add_option("--duration", sim.duration_s, "Seconds to record")->capture_default_str();
-  simulate->add_option("--seed", sim.seed, "Recording seed: motion, subject and noise")->capture_default_str();
-  simulate->add_option("--rig-seed", sim.rig_seed, "Hardware seed: tilts, constants, responses")->capture_default_str();
-  simulate->add_option("--imperfections", sim.imperfections, "default, noise-only or none")->capture_default_str();
-  simulate->add_option("--pair", sim.wand_pair, "The pair a wand recording moves")->capture_default_str();
-  simulate->add_flag("--rig-phases", sim.rig_phases, "Write the elements' carrier_phase_deg into rig.json (as characterization measures them)");
-  simulate->add_flag("--resonator-phase", sim.resonator_phase, "Ideal sensors keep the mechanical resonator's phase");
-  simulate->add_flag("--motion-artefacts", sim.motion_artefacts, "Heel-strike artefacts on body-worn sensors");
-  simulate->add_flag("--reference-noise", sim.reference_noise, "0.3 mm noise on the optical reference");
-  simulate->add_option("--out", sim.out_dir, "Output directory")->required();
+  simulate->add_option("--seed", sim.seed, "Recording seed: motion, subject and noise")
+      ->capture_default_str();
+  simulate->add_option("--rig-seed", sim.rig_seed, "Hardware seed: tilts, constants, responses")
+      ->capture_default_str();
+  simulate->add_option("--imperfections", sim.imperfections, "default, noise-only or none")
+      ->capture_default_str();
+  simulate->add_option("--pair", sim.wand_pair, "The pair a wand recording moves")
+      ->capture_default_str();
+  simulate->add_flag(
+      "--rig-phases", sim.rig_phases,
+      "Write the elements' carrier_phase_deg into rig.json (as characterization measures them)");
+  simulate->add_flag("--resonator-phase", sim.resonator_phase,
+                     "Ideal sensors keep the mechanical resonator's phase");
+  simulate->add_flag("--motion-artefacts", sim.motion_artefacts,
+                     "Heel-strike artefacts on body-worn sensors");
+  simulate->add_flag("--reference-noise", sim.reference_noise,
+                     "0.3 mm noise on the optical reference");
+  simulate->add_option("--out", sim.out_dir, "Output folder (created if missing)")->required();
+  simulate->add_flag("--force", sim.force, "Replace files of an earlier run in the output folder");
   metrack::io::CharacterizationSimOptions csim;
-  simulate->add_option("--element", csim.element, "characterization: Table A1 element (S0-X ... S3-Z)")->capture_default_str();
+  simulate
+      ->add_option("--element", csim.element, "characterization: Table A1 element (S0-X ... S3-Z)")
+      ->capture_default_str();
   double fc = 0, fb = 0, gain = 0, sens = 0;
-  auto* fc_opt = simulate->add_option("--fc", fc, "characterization: resonance frequency (Hz) instead of Table A1's");
+  auto* fc_opt = simulate->add_option(
+      "--fc", fc, "characterization: resonance frequency (Hz) instead of Table A1's");
   auto* fb_opt = simulate->add_option("--fb", fb, "characterization: -3 dB bandwidth (Hz)");
-  auto* g_opt = simulate->add_option("--gain", gain, "characterization: off-resonance level G (dB, < 0)");
+  auto* g_opt =
+      simulate->add_option("--gain", gain, "characterization: off-resonance level G (dB, < 0)");
   auto* s_opt = simulate->add_option("--sensitivity", sens, "characterization: sensitivity (V/T)");
 
   metrack::io::ProcessOptions proc;
   auto* process = app.add_subcommand("process", "Raw audio to distances (TSV)");
   process->add_option("--rig", proc.rig_path, "rig.json (required with --audio)");
   auto* audio_opt = process->add_option("--audio", proc.audio_path, "Raw multichannel recording");
-  auto* session_opt = process->add_option("--session", proc.session_path, "An HDF5 session: re-process its raw samples (rig from the session unless --rig)");
+  auto* session_opt = process->add_option(
+      "--session", proc.session_path,
+      "An HDF5 session: re-process its raw samples (rig from the session unless --rig)");
   audio_opt->excludes(session_opt);
-  process->add_option("--phases", proc.phases, "Element phases from the data: offline (learned over the whole recording) or live (as during acquisition: a session's own distances, bit for bit)")->capture_default_str();
+  auto* phases_opt = process->add_option(
+      "--phases", proc.phases,
+      "Kept for metrack 0.1 scripts (offline or live); changes no output: distances are sign-free "
+      "unless calibrated, and a calibration brings its own phases");
   process->add_option("--calibration", proc.calibration_path, "Calibration JSON to apply");
   process->add_option("--out", proc.out_path, "Distances TSV to write")->required();
+  process->add_option("--pose-out", proc.pose_out_path,
+                      "Pose TSV to write: every pair's relative position and orientation (needs "
+                      "the rig's carrier_phase_deg)");
+  process->add_flag("--force", proc.force, "Replace existing output files");
 
   metrack::io::CharacterizeOptions chr;
-  auto* characterize = app.add_subcommand("characterize", "Helmholtz-coil noise sweep to equalizer parameters, sensitivity and carrier phases");
-  characterize->add_option("--audio", chr.audio_path, "Sweep recording (ME and reference channels)")->required();
-  characterize->add_option("--sensor-channel", chr.sensor_channel, "Channel of the ME element (0-based)")->required();
-  characterize->add_option("--reference-channel", chr.reference_channel, "Channel of the reference magnetometer")->required();
-  characterize->add_option("--reference-sensitivity", chr.reference_sensitivity_v_per_t, "Reference magnetometer sensitivity (V/T)")->required();
-  characterize->add_option("--sensor-full-scale", chr.sensor_full_scale_v, "Volts of the ME channel at full scale")->capture_default_str();
-  characterize->add_option("--reference-full-scale", chr.reference_full_scale_v, "Volts of the reference channel at full scale")->capture_default_str();
+  auto* characterize = app.add_subcommand(
+      "characterize",
+      "Helmholtz-coil noise sweep to equalizer parameters, sensitivity and carrier phases");
+  auto* chr_audio = characterize->add_option("--audio", chr.audio_path,
+                                             "Sweep recording (ME and reference channels)");
+  auto* chr_session =
+      characterize->add_option("--session", chr.session_path,
+                               "Or an HDF5 session holding the sweep (record --helmholtz-output)");
+  chr_audio->excludes(chr_session);
+  characterize
+      ->add_option("--sensor-channel", chr.sensor_channel, "Channel of the ME element (0-based)")
+      ->required();
+  characterize
+      ->add_option("--reference-channel", chr.reference_channel,
+                   "Channel of the reference magnetometer")
+      ->required();
+  characterize
+      ->add_option("--reference-sensitivity", chr.reference_sensitivity_v_per_t,
+                   "Reference magnetometer sensitivity (V/T)")
+      ->required();
+  double sensor_fs = 1.0, reference_fs = 1.0;
+  auto* sensor_fs_opt = characterize->add_option("--sensor-full-scale", sensor_fs,
+                                                 "Volts of the ME channel at full scale (default: "
+                                                 "the session rig's input_full_scale_v, else 1)");
+  auto* reference_fs_opt =
+      characterize->add_option("--reference-full-scale", reference_fs,
+                               "Volts of the reference channel at full scale (default as above)");
   characterize->add_option("--out", chr.out_path, "Write the parameters as JSON");
   characterize->add_option("--rig", chr.rig_path, "Rig whose carriers to evaluate (and to update)");
   characterize->add_option("--element", chr.element, "Element of the rig, e.g. S0-X");
-  characterize->add_flag("--update", chr.update, "Write the parameters into the rig's element");
+  characterize->add_flag("--update", chr.update,
+                         "Write the parameters into the rig's element if the fit passes the "
+                         "quality gates (the old rig is kept as RIG.bak-<time>)");
+  characterize->add_option("--rig-out", chr.rig_out_path,
+                           "With --update: write the updated rig here instead of in place");
+  characterize->add_flag("--force", chr.force,
+                         "Replace existing --out/--rig-out files; update the rig although the fit "
+                         "fails the quality gates");
 
   metrack::io::CalibrateOptions cal;
-  auto* calibrate = app.add_subcommand("calibrate", "Train the 27-weight spatial calibration against the optical reference");
+  auto* calibrate = app.add_subcommand(
+      "calibrate", "Train the 27-weight spatial calibration against the optical reference");
   calibrate->add_option("--rig", cal.rig_path, "rig.json")->required();
-  calibrate->add_option("--train", cal.train, "Training recording AUDIO:REFERENCE or RIG:AUDIO:REFERENCE (repeat)")->required();
+  calibrate
+      ->add_option("--train", cal.train,
+                   "Training recording AUDIO:REFERENCE or RIG:AUDIO:REFERENCE (repeat)")
+      ->required();
   calibrate->add_option("--validate", cal.validate, "Validation recording, same forms (repeat)");
-  calibrate->add_option("--method", cal.train_options.method, "paper-gd (the paper's gradient descent) or lm (Levenberg-Marquardt)")->capture_default_str();
-  calibrate->add_option("--max-distance", cal.train_options.max_distance_m, "Range in metres: samples beyond it are not used")->capture_default_str();
-  calibrate->add_option("--threads", cal.train_options.threads, "Pairs trained in parallel")->capture_default_str();
+  calibrate
+      ->add_option("--method", cal.train_options.method,
+                   "paper-gd (the paper's gradient descent) or lm (Levenberg-Marquardt)")
+      ->capture_default_str();
+  calibrate
+      ->add_option("--max-distance", cal.train_options.max_distance_m,
+                   "Range in metres: samples beyond it are not used")
+      ->capture_default_str();
+  calibrate->add_option("--threads", cal.train_options.threads, "Pairs trained in parallel")
+      ->capture_default_str();
   calibrate->add_option("--out", cal.out_path, "Calibration JSON to write")->required();
+  calibrate->add_flag("--force", cal.force, "Replace an existing --out");
 
   metrack::io::StudyOptions study_opt;
   auto* study = app.add_subcommand("study", "Reproduce a study of the paper on the simulated rig");
-  auto* table1 = study->add_subcommand("table1", "The paper's Table 1: calibration trained on A, B, A and B; validated on A and B");
+  auto* table1 = study->add_subcommand(
+      "table1", "The paper's Table 1: calibration trained on A, B, A and B; validated on A and B");
   study->require_subcommand(1);
-  table1->add_option("--seed", study_opt.seed, "Seed of the rig and of every recording")->capture_default_str();
+  table1->add_option("--seed", study_opt.seed, "Seed of the rig and of every recording")
+      ->capture_default_str();
   table1->add_option("--method", study_opt.method, "paper-gd or lm")->capture_default_str();
-  table1->add_option("--duration-scale", study_opt.duration_scale, "Scale the recordings' durations (1 = the paper's)")->capture_default_str();
-  table1->add_option("--threads", study_opt.threads, "Recordings simulated in parallel")->capture_default_str();
+  table1
+      ->add_option("--duration-scale", study_opt.duration_scale,
+                   "Scale the recordings' durations (1 = the paper's)")
+      ->capture_default_str();
+  table1->add_option("--threads", study_opt.threads, "Recordings simulated in parallel")
+      ->capture_default_str();
 
   metrack::io::EvaluateOptions eval;
-  auto* devices = app.add_subcommand("devices", "Audio interfaces PortAudio sees, with channels and whether 48 kHz float works");
+  auto* devices = app.add_subcommand(
+      "devices", "Audio interfaces PortAudio sees, with channels and whether 48 kHz float works");
   metrack::io::DeviceQuery dq;
   devices->add_option("--rate", dq.sample_rate_hz, "Sample rate to check")->capture_default_str();
-  devices->add_option("--inputs", dq.input_channels, "Input channels to check (0: all the device has)")->capture_default_str();
-  devices->add_option("--outputs", dq.output_channels, "Output channels to check (0: all the device has)")->capture_default_str();
+  devices
+      ->add_option("--inputs", dq.input_channels, "Input channels to check (0: all the device has)")
+      ->capture_default_str();
+  devices
+      ->add_option("--outputs", dq.output_channels,
+                   "Output channels to check (0: all the device has)")
+      ->capture_default_str();
 
   metrack::io::RecordOptions rec;
-  auto* record = app.add_subcommand("record", "Record a session (HDF5) from the simulated rig, an audio interface or a replay");
-  record->add_option("--device", rec.source.device, "sim, portaudio[:NAME] or replay:FILE (.h5 session or audio file)")->capture_default_str();
+  auto* record = app.add_subcommand(
+      "record", "Record a session (HDF5) from the simulated rig, an audio interface or a replay");
+  record
+      ->add_option("--device", rec.source.device,
+                   "sim, portaudio[:NAME] or replay:FILE (.h5 session or audio file)")
+      ->capture_default_str();
   record->add_option("--host-api", rec.source.host_api, "portaudio: host API (ALSA, JACK, ...)");
-  record->add_option("--latency", rec.source.latency_s, "portaudio: suggested latency in seconds")->capture_default_str();
+  record->add_option("--latency", rec.source.latency_s, "portaudio: suggested latency in seconds")
+      ->capture_default_str();
   int helmholtz_channel = -1;
-  record->add_option("--helmholtz-output", helmholtz_channel, "portaudio: output channel of a Helmholtz coil to drive with 6-9 kHz noise (characterization)");
-  record->add_option("--helmholtz-noise-rms", rec.source.helmholtz_noise_rms_v, "portaudio: that noise's RMS in volts")->capture_default_str();
-  record->add_option("--rig", rec.source.rig_path, "rig.json (sim: the simulated rig's own by default; replay of a session: the session's)");
-  record->add_option("--duration", rec.duration_s, "Seconds to record (0: until the source ends or Ctrl-C)")->capture_default_str();
-  record->add_option("--out", rec.out_path, "Session file to create (never overwritten)")->required();
-  record->add_flag("--no-raw", [&](std::int64_t) { rec.raw = false; }, "Do not record the raw samples");
-  record->add_flag("--fast", rec.source.fast, "sim: as fast as possible instead of real time");
-  record->add_flag("--real-time", rec.source.real_time, "replay: at 1x instead of as fast as possible");
-  record->add_option("--reference", rec.source.reference_path, "replay of an audio file: its reference TSV");
+  record->add_option("--helmholtz-output", helmholtz_channel,
+                     "portaudio: output channel of a Helmholtz coil to drive with 6-9 kHz noise "
+                     "(characterization)");
+  record
+      ->add_option("--helmholtz-noise-rms", rec.source.helmholtz_noise_rms_v,
+                   "portaudio: that noise's RMS in volts")
+      ->capture_default_str();
+  record->add_option(
+      "--rig", rec.source.rig_path,
+      "rig.json (sim: the simulated rig's own by default; replay of a session: the session's)");
+  record
+      ->add_option("--duration", rec.duration_s,
+                   "Seconds to record (0: until the source ends or Ctrl-C)")
+      ->capture_default_str();
+  record->add_option("--out", rec.out_path, "Session file to create (never overwritten)")
+      ->required();
+  record->add_flag(
+      "--no-raw", [&](std::int64_t) { rec.raw = false; }, "Do not record the raw samples");
+  auto* fast_opt =
+      record->add_flag("--fast", rec.source.fast, "sim: as fast as possible instead of real time");
+  auto* real_time_opt = record->add_flag("--real-time", rec.source.real_time,
+                                         "replay: at 1x instead of as fast as possible");
+  fast_opt->excludes(real_time_opt);
+  record->add_option("--reference", rec.source.reference_path,
+                     "replay of an audio file: its reference TSV");
   record->add_option("--calibration", rec.calibration_path, "Calibration JSON to apply");
-  record->add_option("--scenario", rec.source.simulation.scenario, "sim: gait, wand or static")->capture_default_str();
-  record->add_option("--speed", rec.source.simulation.speed_m_per_s, "sim: treadmill speed in m/s")->capture_default_str();
-  record->add_option("--seed", rec.source.simulation.seed, "sim: motion and noise seed")->capture_default_str();
-  record->add_option("--rig-seed", rec.source.simulation.rig_seed, "sim: hardware seed")->capture_default_str();
-  record->add_option("--imperfections", rec.source.simulation.imperfections, "sim: default, noise-only or none")->capture_default_str();
+  record->add_option("--scenario", rec.source.simulation.scenario, "sim: gait, wand or static")
+      ->capture_default_str();
+  record->add_option("--speed", rec.source.simulation.speed_m_per_s, "sim: treadmill speed in m/s")
+      ->capture_default_str();
+  record->add_option("--seed", rec.source.simulation.seed, "sim: motion and noise seed")
+      ->capture_default_str();
+  record->add_option("--rig-seed", rec.source.simulation.rig_seed, "sim: hardware seed")
+      ->capture_default_str();
+  record
+      ->add_option("--imperfections", rec.source.simulation.imperfections,
+                   "sim: default, noise-only or none")
+      ->capture_default_str();
   record->add_option("--subject", rec.metadata.subject, "Subject (metadata)");
   record->add_option("--task", rec.metadata.task, "Task (metadata)");
   record->add_option("--operator", rec.metadata.operator_name, "Operator (metadata)");
   record->add_option("--notes", rec.metadata.notes, "Notes (metadata)");
   double min_free_mb = 64.0;
-  record->add_option("--min-free-mb", min_free_mb, "End the recording cleanly when the disk has less than this free")->capture_default_str();
+  record
+      ->add_option("--min-free-mb", min_free_mb,
+                   "End the recording cleanly when the disk has less than this free")
+      ->capture_default_str();
   double fail_after_s = -1.0;
-  record->add_option("--sim-fail-after", fail_after_s, "sim: the device fails after this many seconds (fault injection)")->group("");
+  record
+      ->add_option("--sim-fail-after", fail_after_s,
+                   "sim: the device fails after this many seconds (fault injection)")
+      ->group("");
 
-  auto* evaluate = app.add_subcommand("evaluate", "Distances against the optical reference: per-pair MAE, mean and max");
+  metrack::io::ExportAudioOptions exp;
+  auto* export_audio = app.add_subcommand(
+      "export-audio", "A session's raw samples to an audio file (WAV, W64, RF64, CAF, FLAC)");
+  export_audio->add_option("--session", exp.session_path, "HDF5 session with raw samples")
+      ->required();
+  export_audio
+      ->add_option("--out", exp.out_path, "Audio file to write (.wav .w64 .rf64 .caf .flac)")
+      ->required();
+  export_audio
+      ->add_option("--channels", exp.channels,
+                   "Input channels to export, in this order (default: all)")
+      ->delimiter(',');
+  export_audio->add_flag("--force", exp.force, "Replace an existing --out");
+
+  auto* evaluate = app.add_subcommand(
+      "evaluate", "Distances against the optical reference: per-pair MAE, mean and max");
   evaluate->add_option("--rig", eval.rig_path, "rig.json")->required();
   evaluate->add_option("--distances", eval.distances_path, "Distances TSV")->required();
   evaluate->add_option("--reference", eval.reference_path, "Reference TSV")->required();
-  evaluate->add_option("--max-distance", eval.max_distance_m, "Range in metres")->capture_default_str();
+  evaluate->add_option("--max-distance", eval.max_distance_m, "Range in metres")
+      ->capture_default_str();
 
   try {
     app.parse(argc, argv);
@@ -175,22 +306,41 @@ int main(int argc, char** argv) {
       std::printf("wrote %s, %s (%lld frames), %s\n", r.rig_path.c_str(), r.audio_path.c_str(),
                   static_cast<long long>(r.frames), r.reference_path.c_str());
     } else if (*process) {
+      if (*phases_opt)
+        std::fprintf(stderr,
+                     "note: --phases changes no output of process (distances are sign-free "
+                     "unless calibrated, and a calibration applies its own phases)\n");
       const auto r = metrack::io::run_process(proc, stderr_progress("process"));
       for (const auto& w : r.warnings) std::fprintf(stderr, "warning: %s\n", w.c_str());
-      for (const auto& p : metrack::io::describe_problems(r))
-        std::fprintf(stderr, "warning: %s\n", p.c_str());
       if (r.cancelled) {
-        std::fprintf(stderr, "metrack: interrupted: %s holds the estimates up to %.1f s\n",
-                     proc.out_path.c_str(), r.duration_s);
+        std::fprintf(stderr, "metrack: interrupted: nothing written (%s is as it was)\n",
+                     proc.out_path.c_str());
         return 130;
       }
+      for (const auto& p : metrack::io::describe_problems(r))
+        std::fprintf(stderr, "warning: %s\n", p.c_str());
       std::printf("wrote %s: %lld estimates of %zu pairs over %.1f s\n", proc.out_path.c_str(),
                   static_cast<long long>(r.frames), r.pairs.size(), r.duration_s);
+      if (!proc.pose_out_path.empty())
+        std::printf("wrote %s: a pose in %lld of the estimates\n", proc.pose_out_path.c_str(),
+                    static_cast<long long>(r.pose_frames));
     } else if (*characterize) {
+      if (*sensor_fs_opt) chr.sensor_full_scale_v = sensor_fs;
+      if (*reference_fs_opt) chr.reference_full_scale_v = reference_fs;
       const auto r = metrack::io::run_characterize(chr, stderr_progress("characterize"));
       std::fputs(metrack::io::format_characterization(r).c_str(), stdout);
       if (!chr.out_path.empty()) std::printf("wrote %s\n", chr.out_path.c_str());
-      if (chr.update) std::printf("updated %s: %s\n", chr.rig_path.c_str(), chr.element.c_str());
+      if (r.update_refused) {
+        std::fprintf(stderr,
+                     "metrack: error: the fit of %s fails the quality gates above; %s is unchanged "
+                     "(--force writes it anyway)\n",
+                     chr.element.c_str(), chr.rig_path.c_str());
+        return 1;
+      }
+      if (!r.rig_written.empty())
+        std::printf("updated %s: %s%s%s\n", r.rig_written.c_str(), chr.element.c_str(),
+                    r.rig_backup.empty() ? "" : "; the previous rig is kept as ",
+                    r.rig_backup.c_str());
     } else if (*calibrate) {
       // Ctrl-C stops the descents; each pair keeps its best weights so far and
       // the file is still written.
@@ -208,35 +358,61 @@ int main(int argc, char** argv) {
       const auto r = metrack::io::run_study_table1(study_opt, stderr_progress("study"));
       std::fputs(metrack::io::format_table1(r).c_str(), stdout);
     } else if (*devices) {
-      std::fputs(metrack::io::format_device_list(metrack::io::list_audio_devices(dq), dq).c_str(), stdout);
+      std::fputs(metrack::io::format_device_list(metrack::io::list_audio_devices(dq), dq).c_str(),
+                 stdout);
     } else if (*record) {
+      // Simulator options with another source would be ignored: refuse them.
+      if (rec.source.device != "sim")
+        for (const char* name :
+             {"--scenario", "--speed", "--seed", "--rig-seed", "--imperfections"})
+          if (record->count(name) > 0)
+            throw metrack::Error(std::string("--device ") + rec.source.device + ": " + name +
+                                 " applies to --device sim");
       if (fail_after_s >= 0.0) rec.source.sim_fail_after_s = fail_after_s;
       if (helmholtz_channel >= 0) rec.source.helmholtz_output_channel = helmholtz_channel;
       rec.min_free_bytes = static_cast<std::uint64_t>(std::max(0.0, min_free_mb) * 1048576.0);
-      const auto r = metrack::io::run_record(rec, [&](const metrack::io::EngineStats& st, double t) {
-        std::fprintf(stderr, "record: %7.1f s, %lld frames, %lld overruns\n", t,
-                     static_cast<long long>(st.frames_in), static_cast<long long>(st.overruns));
-        return !g_interrupted.load();
-      });
-      std::printf("wrote %s: %lld frames (%.1f s), %lld overruns, %.1f MB; end: %s\n", r.path.c_str(),
-                  static_cast<long long>(r.stats.frames_recorded), r.duration_s,
+      const auto r =
+          metrack::io::run_record(rec, [&](const metrack::io::EngineStats& st, double t) {
+            std::fprintf(stderr, "record: %7.1f s, %lld frames, %lld overruns\n", t,
+                         static_cast<long long>(st.frames_in), static_cast<long long>(st.overruns));
+            return !g_interrupted.load();
+          });
+      std::printf("wrote %s: %lld frames (%.1f s), %lld overruns, %.1f MB; end: %s\n",
+                  r.path.c_str(), static_cast<long long>(r.stats.frames_recorded), r.duration_s,
                   static_cast<long long>(r.stats.overruns), r.bytes / 1e6, r.end_reason.c_str());
+      for (const auto& w : r.warnings) std::fprintf(stderr, "warning: %s\n", w.c_str());
       if (!r.closed_cleanly) {
-        std::fprintf(stderr, "metrack: error: %s was not closed cleanly (%s); it holds what was flushed\n",
+        std::fprintf(stderr,
+                     "metrack: error: %s was not closed cleanly (%s); it holds what was flushed\n",
                      r.path.c_str(), r.end_reason.c_str());
         return 1;
       }
       if (r.failed) {
-        std::fprintf(stderr, "metrack: error: the recording ended early: %s (%s is complete up to there)\n",
+        std::fprintf(stderr,
+                     "metrack: error: the recording ended early: %s (%s is complete up to there)\n",
                      r.end_reason.c_str(), r.path.c_str());
         return 1;
       }
       if (g_interrupted.load()) return 130;
+    } else if (*export_audio) {
+      const auto r = metrack::io::run_export_audio(exp, stderr_progress("export-audio"));
+      if (r.cancelled) {
+        std::fprintf(stderr, "metrack: interrupted: nothing written\n");
+        return 130;
+      }
+      std::printf("wrote %s: %d channels, %lld samples (%.1f s) at %.0f Hz\n", r.path.c_str(),
+                  r.channels, static_cast<long long>(r.frames), r.frames / r.sample_rate_hz,
+                  r.sample_rate_hz);
     } else if (*evaluate) {
       const auto r = metrack::io::run_evaluate(eval);
+      for (const auto& w : r.warnings) std::fprintf(stderr, "warning: %s\n", w.c_str());
       std::fputs(metrack::io::format_evaluation(r).c_str(), stdout);
     }
   } catch (const std::exception& e) {
+    if (g_interrupted.load()) {
+      std::fprintf(stderr, "metrack: interrupted: %s\n", e.what());
+      return 130;
+    }
     std::fprintf(stderr, "metrack: error: %s\n", e.what());
     return 1;
   }

@@ -3,8 +3,12 @@
 add_subdirectory(device)
 add_subdirectory(session_h5)
 add_library(metrack_io STATIC
+  input_file.cpp
+  output_file.cpp
+  json_reader.cpp
   rig_json.cpp
   calibration_json.cpp
+  pose_tsv.cpp
   tsv.cpp
   audio_file.cpp
   reference_tsv.cpp
@@ -16,6 +20,7 @@ add_library(metrack_io STATIC
   jobs/calibrate.cpp
   jobs/study.cpp
   jobs/record.cpp
+  jobs/export_audio.cpp
   record/session_record.cpp
   record/session_replay.cpp
   device/sim_device.cpp

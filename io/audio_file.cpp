@@ -1,12 +1,14 @@
 #include "io/audio_file.h"
 
 #include <cmath>
+#include <filesystem>
 #include <sstream>
 #include <vector>
 
 #include <sndfile.h>
 
 #include "core/error.h"
+#include "io/input_file.h"
 
 namespace metrack::io {
 
@@ -52,6 +54,7 @@ bool header_promises_more(SNDFILE* f) {
 }  // namespace
 
 AudioReader::AudioReader(const std::string& path) : h_(std::make_unique<Handle>()), path_(path) {
+  check_input_file(path, "audio file");
   SF_INFO sfinfo{};
   h_->file = sf_open(path.c_str(), SFM_READ, &sfinfo);
   if (!h_->file) throw Error(path + ": cannot read audio (" + sf_strerror(nullptr) + ")");
@@ -60,8 +63,9 @@ AudioReader::AudioReader(const std::string& path) : h_(std::make_unique<Handle>(
   info_.frames = sfinfo.frames;
   info_.format = describe_format(sfinfo.format);
   if (header_promises_more(h_->file))
-    throw Error(path + ": truncated: the file ends before the length its header gives "
-                       "(an interrupted copy or recording?)");
+    throw Error(path +
+                ": truncated: the file ends before the length its header gives "
+                "(an interrupted copy or recording?)");
 }
 
 AudioReader::~AudioReader() = default;
@@ -80,15 +84,44 @@ void AudioReader::rewind() {
   position_ = 0;
 }
 
-AudioWriter::AudioWriter(const std::string& path, int channels, double sample_rate_hz)
+AudioContainer audio_container_for(const std::string& path) {
+  std::string ext = std::filesystem::path(path).extension().string();
+  for (auto& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  if (ext == ".wav" || ext == ".wave") return AudioContainer::kWav;
+  if (ext == ".w64") return AudioContainer::kW64;
+  if (ext == ".rf64") return AudioContainer::kRf64;
+  if (ext == ".caf") return AudioContainer::kCaf;
+  if (ext == ".flac") return AudioContainer::kFlac;
+  throw Error(path + ": an audio file is named .wav, .w64, .rf64, .caf or .flac");
+}
+
+AudioWriter::AudioWriter(const std::string& path, int channels, double sample_rate_hz,
+                         AudioContainer container)
     : h_(std::make_unique<Handle>()), path_(path), channels_(channels) {
   SF_INFO sfinfo{};
   sfinfo.samplerate = static_cast<int>(std::lround(sample_rate_hz));
   sfinfo.channels = channels;
-  sfinfo.format = SF_FORMAT_RF64 | SF_FORMAT_FLOAT;
+  switch (container) {
+    case AudioContainer::kWav:
+    case AudioContainer::kRf64:
+      sfinfo.format = SF_FORMAT_RF64 | SF_FORMAT_FLOAT;
+      break;
+    case AudioContainer::kW64:
+      sfinfo.format = SF_FORMAT_W64 | SF_FORMAT_FLOAT;
+      break;
+    case AudioContainer::kCaf:
+      sfinfo.format = SF_FORMAT_CAF | SF_FORMAT_FLOAT;
+      break;
+    case AudioContainer::kFlac:
+      if (channels > 8)
+        throw Error(path + ": FLAC holds at most 8 channels, not " + std::to_string(channels));
+      sfinfo.format = SF_FORMAT_FLAC | SF_FORMAT_PCM_24;
+      break;
+  }
   h_->file = sf_open(path.c_str(), SFM_WRITE, &sfinfo);
   if (!h_->file) throw Error(path + ": cannot write audio (" + sf_strerror(nullptr) + ")");
-  sf_command(h_->file, SFC_RF64_AUTO_DOWNGRADE, nullptr, SF_TRUE);
+  if (container == AudioContainer::kWav)
+    sf_command(h_->file, SFC_RF64_AUTO_DOWNGRADE, nullptr, SF_TRUE);
 }
 
 AudioWriter::~AudioWriter() = default;
@@ -104,6 +137,21 @@ void AudioWriter::close() {
   const int rc = sf_close(h_->file);
   h_->file = nullptr;
   if (rc != 0) throw Error(path_ + ": closing failed (" + sf_error_number(rc) + ")");
+}
+
+void check_long_enough(const AudioInfo& info, const std::string& audio_path, const Rig& rig) {
+  const SampleIndex F = rig.frame_size, L = rig.matched_filter_length;
+  const SampleIndex needed = (L + F - 1) / F * F;
+  if (info.frames <= 0) throw Error(audio_path + ": holds no samples");
+  if (info.frames < needed) {
+    std::ostringstream s;
+    s << audio_path << ": " << info.frames << " samples ("
+      << 1e3 * info.frames / info.sample_rate_hz
+      << " ms), fewer than one estimate needs: " << needed << " samples ("
+      << 1e3 * needed / rig.sample_rate_hz << " ms, the " << 1e3 * L / rig.sample_rate_hz
+      << " ms matched-filter window in whole frames)";
+    throw Error(s.str());
+  }
 }
 
 void check_audio_matches_rig(const AudioInfo& info, const std::string& audio_path, const Rig& rig,
@@ -127,9 +175,9 @@ void check_audio_matches_rig(const AudioInfo& info, const std::string& audio_pat
     for (std::size_t i = 0; i < rig.sensors[s].elements.size(); ++i) {
       const int ch = rig.sensors[s].elements[i].input_channel;
       if (ch >= info.channels)
-        throw Error(rig_path + ": sensors[" + std::to_string(s) + "].elements[" + std::to_string(i) +
-                    "].input_channel: " + std::to_string(ch) + ", but " + audio_path + " has " +
-                    std::to_string(info.channels) + " channels");
+        throw Error(rig_path + ": sensors[" + std::to_string(s) + "].elements[" +
+                    std::to_string(i) + "].input_channel: " + std::to_string(ch) + ", but " +
+                    audio_path + " has " + std::to_string(info.channels) + " channels");
     }
 }
 

@@ -45,10 +45,18 @@ class AudioReader {
   SampleIndex position_ = 0;
 };
 
+// The container an audio output gets, from the name the user gave it: .wav
+// (float32; RF64 that stays plain WAV under 4 GB), .w64, .rf64, .caf (float32),
+// .flac (24-bit PCM, at most 8 channels). Throws for another extension.
+enum class AudioContainer { kWav, kW64, kRf64, kCaf, kFlac };
+AudioContainer audio_container_for(const std::string& path);
+
 class AudioWriter {
  public:
-  // Float32; RF64 that downgrades itself to plain WAV(EX) when under 4 GB.
-  AudioWriter(const std::string& path, int channels, double sample_rate_hz);
+  // `path` is the file to write (an OutputFile's temporary name); the
+  // container is given separately because that name has no extension.
+  AudioWriter(const std::string& path, int channels, double sample_rate_hz,
+              AudioContainer container = AudioContainer::kWav);
   ~AudioWriter();
   AudioWriter(const AudioWriter&) = delete;
   AudioWriter& operator=(const AudioWriter&) = delete;
@@ -67,5 +75,10 @@ class AudioWriter {
 // channels for every channel the rig names. Throws a message naming both.
 void check_audio_matches_rig(const AudioInfo& info, const std::string& audio_path, const Rig& rig,
                              const std::string& rig_path);
+
+// The recording must hold at least one estimate: the first window of L
+// samples ends at the first frame boundary at or after L (2048 samples for the
+// 40 ms window at 48 kHz and 512-sample frames). Throws naming the file.
+void check_long_enough(const AudioInfo& info, const std::string& audio_path, const Rig& rig);
 
 }  // namespace metrack::io

@@ -1,100 +1,84 @@
 #include "io/calibration_json.h"
 
+#include <algorithm>
 #include <cmath>
-#include <fstream>
-#include <iterator>
 
 #include <nlohmann/json.hpp>
 
 #include "core/error.h"
 #include "core/units.h"
 #include "io/distances_tsv.h"
+#include "io/input_file.h"
+#include "io/json_reader.h"
+#include "io/output_file.h"
 
 namespace metrack::io {
 
 using nlohmann::json;
 
 std::string read_calibration_text(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw Error(path + ": cannot open calibration");
-  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+  return read_text_input(path, "calibration");
 }
 
 CalibrationFile read_calibration_file(const std::string& path) {
   return parse_calibration(read_calibration_text(path), path);
 }
 
-std::string resolve_calibration(const std::string& path, const std::string& stored_text,
-                                const std::string& stored_origin, const Rig& rig,
-                                const std::string& rig_origin,
-                                std::vector<std::optional<PairCalibration>>& out,
-                                std::vector<std::string>* warnings) {
-  const std::string text = path.empty() ? stored_text : read_calibration_text(path);
-  if (text.empty()) return text;
-  const std::string& origin = path.empty() ? stored_origin : path;
-  std::vector<std::string> uncalibrated;
-  out = calibration_for_rig(parse_calibration(text, origin), origin, rig, rig_origin, &uncalibrated);
-  if (warnings)
-    for (const auto& name : uncalibrated)
-      warnings->push_back(origin + ": has no weights for " + name + ", which stays uncalibrated");
-  return text;
-}
-
-CalibrationFile parse_calibration(const std::string& text, const std::string& path) {
-  json doc;
-  try {
-    doc = json::parse(text);
-  } catch (const json::parse_error& e) {
-    throw Error(path + ": not valid JSON (" + e.what() + ")");
-  }
-  auto fail = [&](const std::string& key, const std::string& what) -> void {
-    throw Error(path + ": " + key + ": " + what);
-  };
-  if (!doc.is_object() || !doc.contains("format")) fail("format", "missing");
-  if (doc["format"] != kCalibrationFormat)
-    fail("format", doc["format"].dump() + ", expected \"" + kCalibrationFormat + "\"");
+CalibrationFile parse_calibration(const std::string& text, const std::string& origin) {
+  const json doc = parse_json_text(text, origin);
+  const JsonReader r(origin);
+  if (!doc.is_object()) r.fail("", "expected a JSON object (a metrack-calibration/1 file)");
+  const std::string format = r.text(doc, "", "format");
+  if (format != kCalibrationFormat)
+    r.fail("format", "\"" + format + "\", expected \"" + kCalibrationFormat + "\"");
   CalibrationFile f;
-  if (doc.contains("method") && doc["method"].is_string()) f.method = doc["method"];
-  if (doc.contains("max_distance_m") && doc["max_distance_m"].is_number())
-    f.max_distance_m = doc["max_distance_m"];
-  if (doc.contains("training") && doc["training"].is_array())
-    for (const auto& t : doc["training"])
-      if (t.is_string()) f.training.push_back(t);
-  if (!doc.contains("pairs") || !doc["pairs"].is_object()) fail("pairs", "missing");
-  for (const auto& [name, p] : doc["pairs"].items()) {
+  if (r.has(doc, "", "method")) f.method = r.text(doc, "", "method");
+  f.max_distance_m = r.number_or(doc, "", "max_distance_m", f.max_distance_m);
+  if (!(f.max_distance_m > 0.0)) r.fail("max_distance_m", "must be a positive number of metres");
+  if (r.has(doc, "", "training")) {
+    const json& t = r.array(doc, "", "training");
+    for (std::size_t i = 0; i < t.size(); ++i) {
+      if (!t[i].is_string()) r.fail(JsonReader::index("training", i), "expected a string");
+      f.training.push_back(t[i].get<std::string>());
+    }
+  }
+  f.rig_fingerprint = r.text_or(doc, "", "rig_fingerprint");
+  const json& pairs = r.object(doc, "", "pairs");
+  if (pairs.empty()) r.fail("pairs", "empty: the file calibrates no pair");
+  for (const auto& [name, p] : pairs.items()) {
     const std::string key = "pairs." + name;
-    PairCalibrationRecord r;
-    if (!p.contains("weights") || !p["weights"].is_array() || p["weights"].size() != 27)
-      fail(key + ".weights", "expected 27 numbers");
-    for (int k = 0; k < 27; ++k) {
-      if (!p["weights"][k].is_number()) fail(key + ".weights[" + std::to_string(k) + "]", "not a number");
-      r.calibration.weights[k] = p["weights"][k];
-      if (!std::isfinite(r.calibration.weights[k]))
-        fail(key + ".weights[" + std::to_string(k) + "]", "not finite");
+    if (!p.is_object()) r.fail(key, "expected an object");
+    PairCalibrationRecord rec;
+    const json& w = r.array(p, key, "weights");
+    if (w.size() != rec.calibration.weights.size())
+      r.fail(key + ".weights", std::to_string(w.size()) + " values, expected 27 numbers");
+    for (std::size_t k = 0; k < w.size(); ++k)
+      rec.calibration.weights[k] = r.number_at(w, key + ".weights", k);
+    const json& ph = r.array(p, key, "phase_deg");
+    if (ph.size() != 3) r.fail(key + ".phase_deg", "expected 3 rows of 3 numbers");
+    for (std::size_t i = 0; i < 3; ++i) {
+      const std::string row_key = JsonReader::index(key + ".phase_deg", i);
+      if (!ph[i].is_array() || ph[i].size() != 3) r.fail(row_key, "expected 3 numbers");
+      for (std::size_t j = 0; j < 3; ++j)
+        rec.calibration.phase_rad(static_cast<int>(i), static_cast<int>(j)) =
+            deg_to_rad(r.number_at(ph[i], row_key, j));
     }
-    if (!p.contains("phase_deg") || !p["phase_deg"].is_array() || p["phase_deg"].size() != 3)
-      fail(key + ".phase_deg", "expected 3 x 3 numbers");
-    for (int i = 0; i < 3; ++i) {
-      const auto& row = p["phase_deg"][i];
-      if (!row.is_array() || row.size() != 3) fail(key + ".phase_deg", "expected 3 x 3 numbers");
-      for (int j = 0; j < 3; ++j) {
-        if (!row[j].is_number()) fail(key + ".phase_deg", "not a number");
-        r.calibration.phase_rad(i, j) = deg_to_rad(row[j].get<double>());
-      }
+    if (r.has(p, key, "train_mae_m")) {
+      const json& mae = r.object(p, key, "train_mae_m");
+      rec.train_mae_before_m = r.number_or(mae, key + ".train_mae_m", "before", 0.0);
+      rec.train_mae_after_m = r.number_or(mae, key + ".train_mae_m", "after", 0.0);
     }
-    if (p.contains("train_mae_m") && p["train_mae_m"].is_object()) {
-      r.train_mae_before_m = p["train_mae_m"].value("before", 0.0);
-      r.train_mae_after_m = p["train_mae_m"].value("after", 0.0);
-    }
-    r.train_samples = p.value("train_samples", std::size_t{0});
-    r.iterations = p.value("iterations", 0);
-    r.stop_reason = p.value("stop_reason", std::string());
-    f.pairs[name] = r;
+    const int samples = r.integer_or(p, key, "train_samples", 0);
+    if (samples < 0) r.fail(key + ".train_samples", "must not be negative");
+    rec.train_samples = static_cast<std::size_t>(samples);
+    rec.iterations = r.integer_or(p, key, "iterations", 0);
+    rec.stop_reason = r.text_or(p, key, "stop_reason");
+    f.pairs[name] = rec;
   }
   return f;
 }
 
-void write_calibration_file(const std::string& path, const CalibrationFile& f) {
+std::string calibration_text(const CalibrationFile& f) {
   json pairs = json::object();
   for (const auto& [name, r] : f.pairs) {
     json w = json::array(), ph = json::array();
@@ -104,21 +88,27 @@ void write_calibration_file(const std::string& path, const CalibrationFile& f) {
       for (int j = 0; j < 3; ++j) row.push_back(rad_to_deg(r.calibration.phase_rad(i, j)));
       ph.push_back(row);
     }
-    pairs[name] = {{"weights", w},
-                   {"phase_deg", ph},
-                   {"train_mae_m", {{"before", r.train_mae_before_m}, {"after", r.train_mae_after_m}}},
-                   {"train_samples", r.train_samples},
-                   {"iterations", r.iterations},
-                   {"stop_reason", r.stop_reason}};
+    pairs[name] = {
+        {"weights", w},
+        {"phase_deg", ph},
+        {"train_mae_m", {{"before", r.train_mae_before_m}, {"after", r.train_mae_after_m}}},
+        {"train_samples", r.train_samples},
+        {"iterations", r.iterations},
+        {"stop_reason", r.stop_reason}};
   }
-  const json doc = {{"format", kCalibrationFormat}, {"method", f.method},
-                    {"max_distance_m", f.max_distance_m}, {"training", f.training},
-                    {"pairs", pairs}};
-  std::ofstream out(path);
-  if (!out) throw Error(path + ": cannot write calibration");
-  // 17 significant digits: the weights round-trip exactly.
-  out << doc.dump(2) << "\n";
-  if (!out) throw Error(path + ": write failed");
+  json doc = {{"format", kCalibrationFormat},
+              {"method", f.method},
+              {"max_distance_m", f.max_distance_m},
+              {"training", f.training},
+              {"pairs", pairs}};
+  if (!f.rig_fingerprint.empty()) doc["rig_fingerprint"] = f.rig_fingerprint;
+  // nlohmann writes 17 significant digits: the weights round-trip exactly.
+  return doc.dump(2) + "\n";
+}
+
+void write_calibration_file(const std::string& path, const CalibrationFile& f,
+                            const std::vector<std::string>& inputs, bool force) {
+  write_text_output(path, calibration_text(f), inputs, force, FileKind::kJson, "calibration");
 }
 
 std::vector<std::optional<PairCalibration>> calibration_for_rig(
@@ -137,6 +127,39 @@ std::vector<std::optional<PairCalibration>> calibration_for_rig(
     else if (uncalibrated)
       uncalibrated->push_back(names[p]);
   }
+  return out;
+}
+
+std::string rig_mismatch(const CalibrationFile& file, const std::string& file_origin,
+                         const Rig& rig, const std::string& rig_origin) {
+  if (file.rig_fingerprint.empty()) return {};
+  const std::string here = rig_fingerprint(rig);
+  if (here == file.rig_fingerprint) return {};
+  return file_origin + " was trained on another rig (fingerprint " + file.rig_fingerprint +
+         ") than " + rig_origin + " (" + here +
+         "): another physical rig, or sensors re-characterized since; its weights may not fit";
+}
+
+ResolvedCalibration resolve_calibration(const std::string& path, const std::string& stored_text,
+                                        const std::string& stored_origin, const Rig& rig,
+                                        const std::string& rig_origin) {
+  ResolvedCalibration out;
+  out.pairs.assign(static_cast<std::size_t>(rig.pair_count()), std::nullopt);
+  if (path.empty() && stored_text.empty()) return out;
+  out.text = path.empty() ? stored_text : read_calibration_text(path);
+  out.origin = path.empty() ? stored_origin : path;
+  const CalibrationFile file = parse_calibration(out.text, out.origin);
+  std::vector<std::string> uncalibrated;
+  out.pairs = calibration_for_rig(file, out.origin, rig, rig_origin, &uncalibrated);
+  for (const auto& name : uncalibrated)
+    out.warnings.push_back(out.origin + ": has no weights for " + name +
+                           ", which stays uncalibrated");
+  out.rig_mismatch = rig_mismatch(file, out.origin, rig, rig_origin);
+  if (file.rig_fingerprint.empty())
+    out.warnings.push_back(out.origin +
+                           ": carries no rig fingerprint (written before metrack 0.2): cannot "
+                           "check that it was trained on " +
+                           rig_origin);
   return out;
 }
 

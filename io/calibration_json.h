@@ -27,16 +27,24 @@ struct CalibrationFile {
   std::string method = "paper-gd";
   double max_distance_m = 0.6;
   std::vector<std::string> training;
+  // rig_fingerprint() of the rig it was trained on; empty in files written
+  // before metrack 0.2 (then no check is possible).
+  std::string rig_fingerprint;
   std::map<std::string, PairCalibrationRecord> pairs;
 };
 
+// Strict: a missing required key, a known key of the wrong type, an empty
+// file or a calibration of no pair is an error naming the file and the key.
 CalibrationFile read_calibration_file(const std::string& path);
 // The file's text, as read_calibration_file reads it (to store it verbatim).
 std::string read_calibration_text(const std::string& path);
 // The same from the file's text (e.g. a session's /calibration_json); origin
 // names it in errors.
 CalibrationFile parse_calibration(const std::string& text, const std::string& origin);
-void write_calibration_file(const std::string& path, const CalibrationFile& file);
+std::string calibration_text(const CalibrationFile& file);
+// Through io/output_file.h (never an input, never over a file unless forced).
+void write_calibration_file(const std::string& path, const CalibrationFile& file,
+                            const std::vector<std::string>& inputs = {}, bool force = false);
 
 // Per pair of the rig (actuator-major) the calibration to apply, or none.
 // Throws when the file names a pair the rig does not have; rig pairs the file
@@ -45,15 +53,25 @@ std::vector<std::optional<PairCalibration>> calibration_for_rig(
     const CalibrationFile& file, const std::string& file_path, const Rig& rig,
     const std::string& rig_path, std::vector<std::string>* uncalibrated = nullptr);
 
+// What to tell a user when `file` was trained on a rig other than `rig` (the
+// fingerprints differ); empty when they match or the file has none.
+std::string rig_mismatch(const CalibrationFile& file, const std::string& file_origin,
+                         const Rig& rig, const std::string& rig_origin);
+
 // The calibration a run applies: the file at `path` if one is given, else
 // `stored_text` (a session's /calibration_json, named `stored_origin` in
-// messages), else none. Sets `out` per pair of the rig, adds a warning for
-// every rig pair without weights, and returns the JSON text in effect (empty
-// for none), to be stored with a recording.
-std::string resolve_calibration(const std::string& path, const std::string& stored_text,
-                                const std::string& stored_origin, const Rig& rig,
-                                const std::string& rig_origin,
-                                std::vector<std::optional<PairCalibration>>& out,
-                                std::vector<std::string>* warnings = nullptr);
+// messages), else none. A file that is given must be a valid calibration:
+// empty, unreadable or partly valid is an error, never "no calibration".
+struct ResolvedCalibration {
+  std::string text;    // the JSON in effect, stored with a recording; empty = none
+  std::string origin;  // where it came from (file or session dataset)
+  std::vector<std::optional<PairCalibration>> pairs;  // per pair of the rig
+  std::vector<std::string> warnings;                  // rig pairs without weights, no fingerprint
+  std::string rig_mismatch;  // non-empty: trained on another rig (warn or ask)
+  bool applied() const { return !text.empty(); }
+};
+ResolvedCalibration resolve_calibration(const std::string& path, const std::string& stored_text,
+                                        const std::string& stored_origin, const Rig& rig,
+                                        const std::string& rig_origin);
 
 }  // namespace metrack::io

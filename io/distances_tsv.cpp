@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "core/error.h"
+#include "io/input_file.h"
 #include "io/tsv.h"
 
 namespace metrack::io {
@@ -41,13 +42,24 @@ int DistanceTable::pair_index(const std::string& name) const {
 }
 
 DistanceTable read_distances_tsv(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw Error(path + ": cannot open distances");
+  std::ifstream in = open_input(path, "distances table");
+  return parse_distances_tsv(in, path);
+}
+
+DistanceTable parse_distances_tsv(std::istream& in, const std::string& path) {
   std::string line;
-  if (!std::getline(in, line)) throw Error(path + ": empty distances file");
+  if (!std::getline(in, line)) {
+    check_read_ok(in, path);
+    throw Error(path + ": empty distances file");
+  }
   const auto header = tsv::split(line);
   if (header.empty() || header[0] != "time_s")
-    throw Error(path + ": the first column must be time_s");
+    throw Error(path + ": the first column must be time_s, found \"" +
+                tsv::shown(header.empty() ? "" : header[0]) + "\"");
+  for (std::size_t c = 1; c < header.size(); ++c)
+    for (std::size_t d = 1; d < c; ++d)
+      if (header[c] == header[d])
+        throw Error(path + ": column " + tsv::shown(header[c]) + " appears twice");
   DistanceTable t;
   t.pairs.assign(header.begin() + 1, header.end());
   t.distance_m.resize(t.pairs.size());
@@ -59,10 +71,22 @@ DistanceTable read_distances_tsv(const std::string& path) {
     if (f.size() != header.size())
       throw Error(path + ": line " + std::to_string(line_no) + " has " + std::to_string(f.size()) +
                   " fields, the header " + std::to_string(header.size()));
-    t.time_s.push_back(tsv::parse_value(f[0], path, line_no, "time_s"));
-    for (std::size_t p = 0; p < t.pairs.size(); ++p)
-      t.distance_m[p].push_back(tsv::parse_value(f[p + 1], path, line_no, header[p + 1]));
+    const double time = tsv::parse_value(f[0], path, line_no, "time_s");
+    if (std::isnan(time))
+      throw Error(path + ": line " + std::to_string(line_no) + ": time_s is n/a");
+    if (!t.time_s.empty() && time <= t.time_s.back())
+      throw Error(path + ": line " + std::to_string(line_no) + ": time_s " + tsv::shown(f[0]) +
+                  " does not increase");
+    t.time_s.push_back(time);
+    for (std::size_t p = 0; p < t.pairs.size(); ++p) {
+      const double d = tsv::parse_value(f[p + 1], path, line_no, header[p + 1]);
+      if (d < 0.0)
+        throw Error(path + ": line " + std::to_string(line_no) + ", column " + header[p + 1] +
+                    ": " + tsv::shown(f[p + 1]) + " is negative, not a distance");
+      t.distance_m[p].push_back(d);
+    }
   }
+  check_read_ok(in, path);
   return t;
 }
 

@@ -30,6 +30,9 @@ struct DistanceTable {
   int pair_index(const std::string& name) const;
 };
 
+// Strict: time_s must increase, distances are n/a or non-negative finite
+// numbers, a column name appears once. Errors name file, line and column.
 DistanceTable read_distances_tsv(const std::string& path);
+DistanceTable parse_distances_tsv(std::istream& in, const std::string& origin);
 
 }  // namespace metrack::io

@@ -13,9 +13,11 @@
 
 namespace metrack::io {
 
-// Throws on a malformed file: no time_s column, a node lacking one of x/y/z,
-// a value that is not a number, NaN spelled out, time not increasing.
+// Throws on a malformed file: no time_s column, a node lacking one of x/y/z
+// (or one of qw/qx/qy/qz when it has any), a value that is not a number,
+// NaN spelled out, a quaternion that is not of unit norm, time not increasing.
 ReferenceTrack read_reference_tsv(const std::string& path);
+ReferenceTrack parse_reference_tsv(std::istream& in, const std::string& origin);
 
 // Throws naming the first node of `nodes` the reference does not track.
 void require_reference_nodes(const ReferenceTrack& track, const std::vector<std::string>& nodes,

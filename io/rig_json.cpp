@@ -1,84 +1,33 @@
 #include "io/rig_json.h"
 
 #include <cmath>
-#include <fstream>
-#include <iterator>
-#include <sstream>
 
 #include "core/error.h"
 #include "core/units.h"
+#include "io/input_file.h"
+#include "io/json_reader.h"
+#include "io/output_file.h"
 
 namespace metrack::io {
 
 using nlohmann::json;
 
 namespace {
-
-// Walks a document, naming every value it touches by its key path.
-class Reader {
- public:
-  explicit Reader(std::string origin) : origin_(std::move(origin)) {}
-
-  [[noreturn]] void fail(const std::string& path, const std::string& what) const {
-    throw Error(origin_ + ": " + path + ": " + what);
-  }
-  const json& member(const json& obj, const std::string& path, const char* key) const {
-    if (!obj.is_object()) fail(path, "expected an object");
-    const auto it = obj.find(key);
-    if (it == obj.end()) fail(join(path, key), "missing");
-    return *it;
-  }
-  double number(const json& obj, const std::string& path, const char* key) const {
-    const json& v = member(obj, path, key);
-    if (!v.is_number()) fail(join(path, key), "expected a number, got " + v.dump());
-    return v.get<double>();
-  }
-  double number_or(const json& obj, const std::string& path, const char* key, double fallback) const {
-    return obj.contains(key) ? number(obj, path, key) : fallback;
-  }
-  int integer(const json& obj, const std::string& path, const char* key) const {
-    const json& v = member(obj, path, key);
-    if (!v.is_number_integer()) fail(join(path, key), "expected an integer, got " + v.dump());
-    return v.get<int>();
-  }
-  std::string text(const json& obj, const std::string& path, const char* key) const {
-    const json& v = member(obj, path, key);
-    if (!v.is_string()) fail(join(path, key), "expected a string, got " + v.dump());
-    return v.get<std::string>();
-  }
-  std::string text_or(const json& obj, const std::string& path, const char* key) const {
-    return obj.contains(key) ? text(obj, path, key) : std::string();
-  }
-  char axis(const json& obj, const std::string& path) const {
-    const std::string a = text(obj, path, "axis");
-    if (a != "x" && a != "y" && a != "z") fail(join(path, "axis"), "\"" + a + "\", expected x, y or z");
-    return a[0];
-  }
-  const json& array(const json& obj, const std::string& path, const char* key) const {
-    const json& v = member(obj, path, key);
-    if (!v.is_array()) fail(join(path, key), "expected an array");
-    return v;
-  }
-  static std::string join(const std::string& path, const std::string& key) {
-    return path.empty() ? key : path + "." + key;
-  }
-  static std::string index(const std::string& path, std::size_t i) {
-    return path + "[" + std::to_string(i) + "]";
-  }
-
- private:
-  std::string origin_;
-};
-
+char axis(const JsonReader& r, const json& obj, const std::string& path) {
+  const std::string a = r.text(obj, path, "axis");
+  if (a != "x" && a != "y" && a != "z")
+    r.fail(JsonReader::join(path, "axis"), "\"" + a + "\", expected x, y or z");
+  return a[0];
+}
 }  // namespace
 
 Rig rig_from_json(const json& doc, const std::string& origin) {
-  const Reader r(origin);
+  const JsonReader r(origin);
   if (!doc.is_object()) r.fail("(document)", "expected a JSON object");
   const std::string format = r.text(doc, "", "format");
-  if (format != kRigFormat)
-    r.fail("format", "\"" + format + "\", expected \"" + kRigFormat + "\"");
+  if (format != kRigFormat) r.fail("format", "\"" + format + "\", expected \"" + kRigFormat + "\"");
   Rig rig;
+  rig.rig_id = r.text_or(doc, "", "rig_id");
   rig.sample_rate_hz = r.number(doc, "", "sample_rate_hz");
   rig.frame_size = r.integer(doc, "", "frame_size");
   rig.matched_filter_length = r.integer(doc, "", "matched_filter_length");
@@ -87,16 +36,16 @@ Rig rig_from_json(const json& doc, const std::string& origin) {
   rig.shunt_ohm = r.number(doc, "", "shunt_ohm");
   const json& acts = r.array(doc, "", "actuators");
   for (std::size_t a = 0; a < acts.size(); ++a) {
-    const std::string ap = Reader::index("actuators", a);
+    const std::string ap = JsonReader::index("actuators", a);
     Actuator act;
     act.name = r.text(acts[a], ap, "name");
     act.placement = r.text_or(acts[a], ap, "placement");
     act.drive_rms_v = r.number(acts[a], ap, "drive_rms_v");
     const json& coils = r.array(acts[a], ap, "coils");
     for (std::size_t j = 0; j < coils.size(); ++j) {
-      const std::string cp = Reader::index(ap + ".coils", j);
+      const std::string cp = JsonReader::index(ap + ".coils", j);
       Coil c;
-      c.axis = r.axis(coils[j], cp);
+      c.axis = axis(r, coils[j], cp);
       c.frequency_hz = r.number(coils[j], cp, "frequency_hz");
       c.output_channel = r.integer(coils[j], cp, "output_channel");
       c.current_channel = r.integer(coils[j], cp, "current_channel");
@@ -107,16 +56,16 @@ Rig rig_from_json(const json& doc, const std::string& origin) {
   }
   const json& sens = r.array(doc, "", "sensors");
   for (std::size_t s = 0; s < sens.size(); ++s) {
-    const std::string sp = Reader::index("sensors", s);
+    const std::string sp = JsonReader::index("sensors", s);
     SensorNode node;
     node.name = r.text(sens[s], sp, "name");
     node.placement = r.text_or(sens[s], sp, "placement");
     node.kind = r.text_or(sens[s], sp, "kind");
     const json& els = r.array(sens[s], sp, "elements");
     for (std::size_t i = 0; i < els.size(); ++i) {
-      const std::string ep = Reader::index(sp + ".elements", i);
+      const std::string ep = JsonReader::index(sp + ".elements", i);
       Element e;
-      e.axis = r.axis(els[i], ep);
+      e.axis = axis(r, els[i], ep);
       e.input_channel = r.integer(els[i], ep, "input_channel");
       e.center_frequency_hz = r.number(els[i], ep, "center_frequency_hz");
       e.bandwidth_hz = r.number(els[i], ep, "bandwidth_hz");
@@ -125,11 +74,8 @@ Rig rig_from_json(const json& doc, const std::string& origin) {
       if (els[i].contains("carrier_phase_deg")) {
         const json& ph = r.array(els[i], ep, "carrier_phase_deg");
         std::vector<double> rad;
-        for (std::size_t k = 0; k < ph.size(); ++k) {
-          if (!ph[k].is_number())
-            r.fail(Reader::index(ep + ".carrier_phase_deg", k), "expected a number");
-          rad.push_back(deg_to_rad(ph[k].get<double>()));
-        }
+        for (std::size_t k = 0; k < ph.size(); ++k)
+          rad.push_back(deg_to_rad(r.number_at(ph, ep + ".carrier_phase_deg", k)));
         e.carrier_phase_rad = rad;
       }
       node.elements.push_back(e);
@@ -154,14 +100,20 @@ json rig_to_json(const Rig& rig) {
     return arr[i];
   };
   doc["format"] = kRigFormat;
+  if (!rig.rig_id.empty())
+    doc["rig_id"] = rig.rig_id;
+  else
+    doc.erase("rig_id");
   doc["sample_rate_hz"] = rig.sample_rate_hz;
   doc["frame_size"] = rig.frame_size;
   doc["matched_filter_length"] = rig.matched_filter_length;
   doc["input_full_scale_v"] = rig.input_full_scale_v;
   doc["output_full_scale_v"] = rig.output_full_scale_v;
   doc["shunt_ohm"] = rig.shunt_ohm;
-  json acts = doc.contains("actuators") && doc["actuators"].is_array() ? doc["actuators"] : json::array();
-  if (acts.size() > rig.actuators.size()) acts.erase(acts.begin() + rig.actuators.size(), acts.end());
+  json acts =
+      doc.contains("actuators") && doc["actuators"].is_array() ? doc["actuators"] : json::array();
+  if (acts.size() > rig.actuators.size())
+    acts.erase(acts.begin() + rig.actuators.size(), acts.end());
   for (std::size_t a = 0; a < rig.actuators.size(); ++a) {
     const Actuator& act = rig.actuators[a];
     json& ja = object_at(acts, a);
@@ -190,7 +142,8 @@ json rig_to_json(const Rig& rig) {
     js["name"] = node.name;
     js["placement"] = node.placement;
     js["kind"] = node.kind;
-    json els = js.contains("elements") && js["elements"].is_array() ? js["elements"] : json::array();
+    json els =
+        js.contains("elements") && js["elements"].is_array() ? js["elements"] : json::array();
     if (els.size() > node.elements.size()) els.erase(els.begin() + node.elements.size(), els.end());
     for (std::size_t i = 0; i < node.elements.size(); ++i) {
       const Element& e = node.elements[i];
@@ -217,19 +170,12 @@ json rig_to_json(const Rig& rig) {
 }
 
 Rig read_rig_file(const std::string& path, std::vector<std::string>* warnings) {
-  std::ifstream in(path);
-  if (!in) throw Error(path + ": cannot open rig file");
-  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  return parse_rig(text, path, warnings);
+  return parse_rig(read_text_input(path, "rig file"), path, warnings);
 }
 
-Rig parse_rig(const std::string& text, const std::string& origin, std::vector<std::string>* warnings) {
-  json doc;
-  try {
-    doc = json::parse(text);
-  } catch (const json::parse_error& e) {
-    throw Error(origin + ": not valid JSON (" + e.what() + ")");
-  }
+Rig parse_rig(const std::string& text, const std::string& origin,
+              std::vector<std::string>* warnings) {
+  const json doc = parse_json_text(text, origin);
   Rig rig = rig_from_json(doc, origin);
   const auto w = validate_rig(rig);
   if (warnings)
@@ -237,11 +183,13 @@ Rig parse_rig(const std::string& text, const std::string& origin, std::vector<st
   return rig;
 }
 
-void write_rig_file(const std::string& path, const Rig& rig) {
-  std::ofstream out(path);
-  if (!out) throw Error(path + ": cannot write rig file");
-  out << rig_to_json(rig).dump(2) << "\n";
-  if (!out) throw Error(path + ": write failed");
+std::string rig_text(const Rig& rig) {
+  return rig_to_json(rig).dump(2) + "\n";
+}
+
+void write_rig_file(const std::string& path, const Rig& rig, const std::vector<std::string>& inputs,
+                    bool force) {
+  write_text_output(path, rig_text(rig), inputs, force, FileKind::kJson, "rig file");
 }
 
 }  // namespace metrack::io

@@ -5,6 +5,7 @@
 // the file and the key path, e.g.
 //   "rig.json: sensors[1].elements[2].input_channel: missing".
 #include <string>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 
@@ -23,6 +24,11 @@ Rig read_rig_file(const std::string& path, std::vector<std::string>* warnings = 
 // The same from rig.json text (e.g. a session's /rig_json); origin names it.
 Rig parse_rig(const std::string& text, const std::string& origin,
               std::vector<std::string>* warnings = nullptr);
-void write_rig_file(const std::string& path, const Rig& rig);
+// The rig.json text of a rig (2-space indent, trailing newline).
+std::string rig_text(const Rig& rig);
+// Through io/output_file.h: refuses an input of the run and, unless forced, an
+// existing file; temporary name, then rename.
+void write_rig_file(const std::string& path, const Rig& rig,
+                    const std::vector<std::string>& inputs = {}, bool force = false);
 
 }  // namespace metrack::io

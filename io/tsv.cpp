@@ -31,11 +31,17 @@ double parse_value(const std::string& field, const std::string& path, std::size_
   const auto [ptr, ec] = std::from_chars(begin, end, v);
   const std::string where = path + ": line " + std::to_string(line) + ", column " + column;
   if (ec != std::errc() || ptr != end) {
-    throw Error(where + ": \"" + field + "\" is not a number (write n/a for a missing value)");
+    throw Error(where + ": \"" + shown(field) +
+                "\" is not a number (write n/a for a missing value)");
   }
   if (!std::isfinite(v))
-    throw Error(where + ": " + field + " (write n/a for a missing value)");
+    throw Error(where + ": " + shown(field) +
+                " is not a finite number (write n/a for a missing value)");
   return v;
+}
+
+std::string shown(const std::string& field) {
+  return field.size() > 40 ? field.substr(0, 37) + "..." : field;
 }
 
 std::string format_value(double v, int decimals) {

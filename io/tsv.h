@@ -11,6 +11,8 @@ std::vector<std::string> split(const std::string& line);
 // error (missing samples are written n/a, DESIGN 5).
 double parse_value(const std::string& field, const std::string& path, std::size_t line,
                    const std::string& column);
+// A field as quoted in a message: cut to a readable length.
+std::string shown(const std::string& field);
 // Fixed-point text of a value, "n/a" for NaN.
 std::string format_value(double v, int decimals);
 

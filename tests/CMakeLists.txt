@@ -2,6 +2,19 @@ find_package(GTest REQUIRED)
 find_package(benchmark REQUIRED)
 include(GoogleTest)
 
+# The Python that has h5py (session and CLI tests read sessions with it): Debian's python3-h5py lives in /usr/bin/python3,
+# which a pyenv or venv python3 earlier on PATH does not see.
+set(METRACK_H5PY_PYTHON "")
+find_program(METRACK_PATH_PYTHON3 python3)
+foreach(py /usr/bin/python3 ${METRACK_PATH_PYTHON3})
+  if(NOT METRACK_H5PY_PYTHON AND EXISTS "${py}")
+    execute_process(COMMAND "${py}" -c "import h5py" RESULT_VARIABLE rc OUTPUT_QUIET ERROR_QUIET)
+    if(rc EQUAL 0)
+      set(METRACK_H5PY_PYTHON "${py}")
+    endif()
+  endif()
+endforeach()
+
 # One test program per source folder family; every TEST becomes a ctest entry.
 function(metrack_add_test name)
   cmake_parse_arguments(T "" "" "SOURCES;LIBS" ${ARGN})
@@ -35,6 +48,10 @@ if(NOT METRACK_CORE_ONLY)
       io/audio_file_test.cpp
       io/reference_tsv_test.cpp
       io/distances_tsv_test.cpp
+      io/calibration_json_test.cpp
+      io/output_file_test.cpp
+      io/input_file_test.cpp
+      io/jobs/process_job_test.cpp
     LIBS metrack_io)
   metrack_add_test(metrack_engine_tests
     SOURCES io/engine/engine_test.cpp

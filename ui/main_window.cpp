@@ -43,11 +43,16 @@ QString format_bytes(double b) {
 
 QString format_duration(double s) {
   const int t = static_cast<int>(s);
-  return QString("%1:%2:%3").arg(t / 3600, 2, 10, QChar('0')).arg((t / 60) % 60, 2, 10, QChar('0')).arg(t % 60, 2, 10, QChar('0'));
+  return QString("%1:%2:%3")
+      .arg(t / 3600, 2, 10, QChar('0'))
+      .arg((t / 60) % 60, 2, 10, QChar('0'))
+      .arg(t % 60, 2, 10, QChar('0'));
 }
 
 // Sim and audio interfaces go on after a recording; a replay is not restarted.
-bool live_source(const std::string& label) { return label.rfind("replay:", 0) != 0; }
+bool live_source(const std::string& label) {
+  return label.rfind("replay:", 0) != 0;
+}
 }  // namespace
 
 MainWindow::MainWindow(QWidget* parent) : QMainWindow(parent) {
@@ -99,7 +104,8 @@ MainWindow::MainWindow(QWidget* parent) : QMainWindow(parent) {
   auto* file = menuBar()->addMenu("&File");
   auto* open_rig = file->addAction("Open rig…");
   connect(open_rig, &QAction::triggered, this, [this] {
-    const QString f = QFileDialog::getOpenFileName(this, "Open rig", source_panel_->rigPath(), "Rig (*.json)");
+    const QString f =
+        QFileDialog::getOpenFileName(this, "Open rig", source_panel_->rigPath(), "Rig (*.json)");
     if (!f.isEmpty()) openRigFile(f);
   });
   file->addSeparator();
@@ -114,7 +120,8 @@ MainWindow::MainWindow(QWidget* parent) : QMainWindow(parent) {
   connect(start_action_, &QAction::triggered, this, [this] { running() ? stop() : (void)start(); });
   record_action_ = bar->addAction("Record…");
   record_action_->setObjectName("recordAction");
-  connect(record_action_, &QAction::triggered, this, [this] { recording() ? stopRecording() : showRecordDialog(); });
+  connect(record_action_, &QAction::triggered, this,
+          [this] { recording() ? stopRecording() : showRecordDialog(); });
   bar->addSeparator();
   bar->addWidget(new QLabel(" Event: ", this));
   event_label_ = new QLineEdit(this);
@@ -122,9 +129,13 @@ MainWindow::MainWindow(QWidget* parent) : QMainWindow(parent) {
   event_label_->setMaximumWidth(220);
   bar->addWidget(event_label_);
   event_button_ = new QPushButton("Mark event", this);
-  event_button_->setToolTip("Adds an event with this label to the recording, at the newest frame's time");
+  event_button_->setToolTip(
+      "Adds an event with this label to the recording, at the newest frame's time");
   bar->addWidget(event_button_);
-  auto mark = [this] { markEvent(event_label_->text().trimmed().isEmpty() ? "speed change" : event_label_->text().trimmed()); };
+  auto mark = [this] {
+    markEvent(event_label_->text().trimmed().isEmpty() ? "speed change"
+                                                       : event_label_->text().trimmed());
+  };
   connect(event_button_, &QPushButton::clicked, this, mark);
   connect(event_label_, &QLineEdit::returnPressed, this, mark);
 
@@ -132,7 +143,8 @@ MainWindow::MainWindow(QWidget* parent) : QMainWindow(parent) {
   acquisition->addAction(start_action_);
   acquisition->addAction(record_action_);
   auto* view = menuBar()->addMenu("&View");
-  for (QDockWidget* d : {distance_dock_, spectrum_dock_, coil_dock_, health_dock_, rig_dock_, source_dock_, log_dock_})
+  for (QDockWidget* d : {distance_dock_, spectrum_dock_, coil_dock_, health_dock_, rig_dock_,
+                         source_dock_, log_dock_})
     view->addAction(d->toggleViewAction());
   view->addSeparator();
   view->addAction("Tile all live views", this, &MainWindow::tileViews);
@@ -162,8 +174,12 @@ MainWindow::MainWindow(QWidget* parent) : QMainWindow(parent) {
   QSettings settings;
   restoreGeometry(settings.value("window/geometry").toByteArray());
   restoreState(settings.value("window/state").toByteArray());
-  record_folder_ = settings.value("record/folder", QStandardPaths::writableLocation(QStandardPaths::DocumentsLocation)).toString();
-  if (record_folder_.isEmpty() || !QFileInfo(record_folder_).isDir()) record_folder_ = QDir::homePath();
+  record_folder_ = settings
+                       .value("record/folder",
+                              QStandardPaths::writableLocation(QStandardPaths::DocumentsLocation))
+                       .toString();
+  if (record_folder_.isEmpty() || !QFileInfo(record_folder_).isDir())
+    record_folder_ = QDir::homePath();
   grid_->setWindowSeconds(settings.value("distances/window_s", 10.0).toDouble());
   spectrum_view_->setAverageSeconds(settings.value("spectra/average_s", 2.0).toDouble());
 
@@ -178,11 +194,13 @@ MainWindow::~MainWindow() {
   if (engine_) engine_->stop();  // closes a recording, if any
 }
 
-QDockWidget* MainWindow::addDock(const QString& title, const QString& name, QWidget* w, Qt::DockWidgetArea area) {
+QDockWidget* MainWindow::addDock(const QString& title, const QString& name, QWidget* w,
+                                 Qt::DockWidgetArea area) {
   auto* d = new QDockWidget(title, this);
   d->setObjectName(name);
   d->setWidget(w);
-  d->setFeatures(QDockWidget::DockWidgetMovable | QDockWidget::DockWidgetFloatable | QDockWidget::DockWidgetClosable);
+  d->setFeatures(QDockWidget::DockWidgetMovable | QDockWidget::DockWidgetFloatable |
+                 QDockWidget::DockWidgetClosable);
   addDockWidget(area, d);
   return d;
 }
@@ -200,7 +218,8 @@ void MainWindow::replaceDockWidget(QDockWidget* dock, QWidget* w) {
 void MainWindow::buildViews(const Rig& rig, int input_channels) {
   const double window_s = grid_ ? grid_->windowSeconds() : 10.0;
   const double average_s = spectrum_view_ ? spectrum_view_->averageSeconds() : 2.0;
-  std::vector<int> chosen = spectrum_view_ ? spectrum_view_->selectedChannels() : std::vector<int>{};
+  std::vector<int> chosen =
+      spectrum_view_ ? spectrum_view_->selectedChannels() : std::vector<int>{};
   const int channels = std::max(input_channels, rig.required_input_channels());
 
   grid_ = new DistanceGrid(rig, this);
@@ -230,7 +249,8 @@ void MainWindow::buildViews(const Rig& rig, int input_channels) {
           [this](double s) { spectrum_->set_average_s(s); });
   spectrum_view_->setAverageSeconds(average_s);
   spectrum_->set_average_s(spectrum_view_->averageSeconds());
-  chosen.erase(std::remove_if(chosen.begin(), chosen.end(), [&](int c) { return c >= channels; }), chosen.end());
+  chosen.erase(std::remove_if(chosen.begin(), chosen.end(), [&](int c) { return c >= channels; }),
+               chosen.end());
   if (chosen.empty() && !rig.sensors.empty())
     for (const auto& e : rig.sensors.front().elements) chosen.push_back(e.input_channel);
   spectrum_view_->setSelectedChannels(chosen);  // emits channelsChanged
@@ -247,7 +267,15 @@ void MainWindow::clearViews() {
   if (health_spectrum_) health_spectrum_->clear();
 }
 
-bool MainWindow::running() const { return engine_ && engine_->running(); }
+bool MainWindow::ask(const QString& title, const QString& text) {
+  if (ask_) return ask_(title, text);
+  return QMessageBox::question(this, title, text, QMessageBox::Yes | QMessageBox::No,
+                               QMessageBox::No) == QMessageBox::Yes;
+}
+
+bool MainWindow::running() const {
+  return engine_ && engine_->running();
+}
 
 bool MainWindow::start() {
   if (running()) return true;
@@ -268,9 +296,18 @@ bool MainWindow::start() {
       std::stable_sort(replay_events_.begin(), replay_events_.end(),
                        [](const auto& a, const auto& b) { return a.time_s < b.time_s; });
     }
-    calibration_json_ = io::apply_calibration(source_.rig, source_.label,
-                                              source_panel_->calibrationPath().toStdString(), source_,
-                                              eo.pipeline);
+    const io::ResolvedCalibration cal = io::source_calibration(
+        source_, source_.label, source_panel_->calibrationPath().toStdString());
+    if (!cal.rig_mismatch.empty() &&
+        !ask("Calibration of another rig",
+             QString::fromStdString(cal.rig_mismatch) + ".\n\nApply it anyway?")) {
+      log("Not started: " + QString::fromStdString(cal.rig_mismatch));
+      return false;
+    }
+    for (const auto& w : cal.warnings) log("Warning: " + QString::fromStdString(w));
+    eo.pipeline.calibration = cal.pairs;
+    calibration_json_ = cal.text;
+    calibration_origin_ = QString::fromStdString(cal.origin);
     engine_ = std::make_unique<io::Engine>(source_.rig, eo);
   } catch (const std::exception& e) {
     reportError("Cannot open the source", QString::fromUtf8(e.what()));
@@ -284,7 +321,7 @@ bool MainWindow::start() {
       (calibration_json_.empty() ? QString(", uncalibrated")
        : source_panel_->calibrationPath().isEmpty()
            ? QString(", with the session's own calibration")
-           : ", calibrated with " + source_panel_->calibrationPath()));
+           : ", calibrated with " + calibration_origin_));
   updateActions();
   updateStatus();
   return true;
@@ -318,7 +355,8 @@ void MainWindow::stop() {
   updateStatus();
 }
 
-bool MainWindow::startRecording(const QString& path, const io::SessionMetadata& metadata, bool raw) {
+bool MainWindow::startRecording(const QString& path, const io::SessionMetadata& metadata,
+                                bool raw) {
   if (recording()) {
     reportError("Record", "A recording is already running.");
     return false;
@@ -330,8 +368,9 @@ bool MainWindow::startRecording(const QString& path, const io::SessionMetadata& 
     io::SessionRecordOptions ro;
     ro.calibration_json = calibration_json_;
     ro.raw = raw;
-    ro.metadata = metadata;
-    const int hint = std::max(source_.device->info().input_channels, source_.rig.required_input_channels());
+    ro.metadata = io::session_metadata(source_, metadata);
+    const int hint =
+        std::max(source_.device->info().input_channels, source_.rig.required_input_channels());
     target_ = std::make_unique<io::SessionRecordTarget>(path.toStdString(), source_.rig, hint, ro);
   } catch (const std::exception& e) {
     reportError("Cannot record", QString::fromUtf8(e.what()));
@@ -347,7 +386,8 @@ bool MainWindow::startRecording(const QString& path, const io::SessionMetadata& 
   record_started_ = std::chrono::steady_clock::now();
   record_folder_ = QFileInfo(path).absolutePath();
   log(QString("Recording to %1 (subject '%2', task '%3')")
-          .arg(path, QString::fromStdString(metadata.subject), QString::fromStdString(metadata.task)));
+          .arg(path, QString::fromStdString(metadata.subject),
+               QString::fromStdString(metadata.task)));
   updateActions();
   updateStatus();
   return true;
@@ -374,7 +414,8 @@ void MainWindow::finalizeRecording() {
   target_.reset();
   std::error_code ec;
   const auto bytes = std::filesystem::file_size(path.toStdString(), ec);
-  const double seconds = static_cast<double>(frames) * source_.rig.frame_size / source_.rig.sample_rate_hz;
+  const double seconds =
+      static_cast<double>(frames) * source_.rig.frame_size / source_.rig.sample_rate_hz;
   log(QString("Recording closed: %1 — %2 frames (%3 s), %4, end reason '%5'%6")
           .arg(path)
           .arg(frames)
@@ -382,7 +423,9 @@ void MainWindow::finalizeRecording() {
           .arg(format_bytes(ec ? 0.0 : static_cast<double>(bytes)))
           .arg(why)
           .arg(clean ? "" : " — NOT closed cleanly"));
-  if (!clean) reportError("Recording", QString("%1 was not closed cleanly: %2").arg(path, error.isEmpty() ? why : error));
+  if (!clean)
+    reportError("Recording",
+                QString("%1 was not closed cleanly: %2").arg(path, error.isEmpty() ? why : error));
 }
 
 void MainWindow::onEngineStopped() {
@@ -410,22 +453,25 @@ void MainWindow::markEvent(const QString& label) {
 
 void MainWindow::tick() {
   if (!engine_ || !grid_) return;
-  const int got = engine_->poll_results([this](const FrameResult& r, const std::vector<double>& reference) {
-    grid_->append(r, reference);
-    if (coil_monitor_) {
-      coil_monitor_->push(r);
-      if (r.window_full) coil_panel_->append(r.time_s, *coil_monitor_);
-    }
-    if (health_) health_->push(r);
-    last_ = r;
-    if (observer_) observer_(r, reference);
-  });
+  const int got =
+      engine_->poll_results([this](const FrameResult& r, const std::vector<double>& reference) {
+        grid_->append(r, reference);
+        if (coil_monitor_) {
+          coil_monitor_->push(r);
+          if (r.window_full) coil_panel_->append(r.time_s, *coil_monitor_);
+        }
+        if (health_) health_->push(r);
+        last_ = r;
+        if (observer_) observer_(r, reference);
+      });
   // A replayed session's own events, marked as the replay passes them.
   while (next_replay_event_ < replay_events_.size() &&
          replay_events_[next_replay_event_].time_s <= last_.time_s) {
     const auto& e = replay_events_[next_replay_event_++];
     grid_->addEventMarker(e.time_s, QString::fromStdString(e.label));
-    log(QString("Recorded event '%1' at %2 s").arg(QString::fromStdString(e.label)).arg(e.time_s, 0, 'f', 2));
+    log(QString("Recorded event '%1' at %2 s")
+            .arg(QString::fromStdString(e.label))
+            .arg(e.time_s, 0, 'f', 2));
   }
   engine_->poll_raw([this](const float* raw, int frames, int channels) {
     if (spectrum_) spectrum_->push(raw, frames, channels);
@@ -439,12 +485,14 @@ void MainWindow::tick() {
       const io::CoilState s = coil_monitor_->reading(j).state;
       auto& logged = logged_coil_state_[static_cast<std::size_t>(j)];
       if (s == logged) continue;
-      if (coil_monitor_->reading(j).alarm() || logged == io::CoilState::kSilent || logged == io::CoilState::kOffBand)
+      if (coil_monitor_->reading(j).alarm() || logged == io::CoilState::kSilent ||
+          logged == io::CoilState::kOffBand)
         log(QString::fromStdString(coil_monitor_->describe(j)));
       logged = s;
     }
   }
-  if (ticks_ % kSpectrumEvery == 0 && spectrum_ && spectrum_view_->isVisible() && spectrum_->compute())
+  if (ticks_ % kSpectrumEvery == 0 && spectrum_ && spectrum_view_->isVisible() &&
+      spectrum_->compute())
     spectrum_view_->showSpectra(*spectrum_);
   if (ticks_ % kHealthEvery == 0 && health_ && health_panel_->isVisible()) {
     if (health_spectrum_->compute()) health_->update_snr(*health_spectrum_);
@@ -455,8 +503,10 @@ void MainWindow::tick() {
 }
 
 QString MainWindow::statusText() const {
-  return QStringList{state_label_->text(), alarm_label_->isVisible() ? alarm_label_->text() : QString(),
-                     rate_label_->text(), drop_label_->text(), record_label_->text(), disk_label_->text()}
+  return QStringList{
+      state_label_->text(),  alarm_label_->isVisible() ? alarm_label_->text() : QString(),
+      rate_label_->text(),   drop_label_->text(),
+      record_label_->text(), disk_label_->text()}
       .join(" | ");
 }
 
@@ -475,16 +525,22 @@ void MainWindow::updateStatus() {
   } else {
     frame_rate_hz_ = 0.0;
   }
-  state_label_->setText(run ? (recording() ? "● recording: " : "▶ running: ") + QString::fromStdString(source_.label)
+  state_label_->setText(run ? (recording() ? "● recording: " : "▶ running: ") +
+                                  QString::fromStdString(source_.label)
                             : QStringLiteral("■ stopped"));
   rate_label_->setText(QString("%1 frames/s").arg(frame_rate_hz_, 0, 'f', 1));
-  drop_label_->setText(QString("dropped: %1 frames · %2 results not drawn").arg(st.overruns).arg(st.results_dropped));
+  drop_label_->setText(QString("dropped: %1 frames · %2 results not drawn")
+                           .arg(st.overruns)
+                           .arg(st.results_dropped));
   drop_label_->setStyleSheet(st.overruns > 0 ? "color: #c81e1e" : "");
   if (recording()) {
-    const double rec_s = static_cast<double>(st.frames_recorded) * source_.rig.frame_size / source_.rig.sample_rate_hz;
+    const double rec_s = static_cast<double>(st.frames_recorded) * source_.rig.frame_size /
+                         source_.rig.sample_rate_hz;
     std::error_code ec;
     const auto bytes = std::filesystem::file_size(target_->path(), ec);
-    record_label_->setText(QString("REC %1 · %2").arg(format_duration(rec_s), format_bytes(ec ? 0.0 : static_cast<double>(bytes))));
+    record_label_->setText(
+        QString("REC %1 · %2")
+            .arg(format_duration(rec_s), format_bytes(ec ? 0.0 : static_cast<double>(bytes))));
     record_label_->setStyleSheet("QLabel { color: #c81e1e; font-weight: bold; }");
   } else {
     record_label_->setText("not recording");
@@ -492,12 +548,15 @@ void MainWindow::updateStatus() {
   }
   std::error_code ec;
   const auto space = std::filesystem::space(record_folder_.toStdString(), ec);
-  disk_label_->setText(ec ? QString("free disk: ?") : QString("free: %1").arg(format_bytes(static_cast<double>(space.available))));
+  disk_label_->setText(
+      ec ? QString("free disk: ?")
+         : QString("free: %1").arg(format_bytes(static_cast<double>(space.available))));
   disk_label_->setToolTip(record_folder_);
   QStringList alarms;
   if (coil_monitor_ && run)
     for (int j = 0; j < coil_monitor_->coil_count(); ++j)
-      if (coil_monitor_->reading(j).alarm()) alarms << QString::fromStdString(coil_monitor_->coil_name(j));
+      if (coil_monitor_->reading(j).alarm())
+        alarms << QString::fromStdString(coil_monitor_->coil_name(j));
   alarm_label_->setText("COIL ALARM: " + alarms.join(", "));
   alarm_label_->setVisible(!alarms.isEmpty());
 }
@@ -542,7 +601,8 @@ void MainWindow::tileViews() {
   splitDockWidget(distance_dock_, spectrum_dock_, Qt::Horizontal);
   splitDockWidget(spectrum_dock_, coil_dock_, Qt::Vertical);
   splitDockWidget(coil_dock_, health_dock_, Qt::Vertical);
-  resizeDocks({distance_dock_, spectrum_dock_}, {width() * 48 / 100, width() * 52 / 100}, Qt::Horizontal);
+  resizeDocks({distance_dock_, spectrum_dock_}, {width() * 48 / 100, width() * 52 / 100},
+              Qt::Horizontal);
   resizeDocks({spectrum_dock_, coil_dock_, health_dock_}, {30, 35, 35}, Qt::Vertical);
 }
 
@@ -566,11 +626,13 @@ void MainWindow::log(const QString& line) {
 
 void MainWindow::closeEvent(QCloseEvent* event) {
   if (recording()) {
-    const bool ok = confirm_close_
-                        ? confirm_close_()
-                        : QMessageBox::question(this, "Recording",
-                                                "A recording is running. Stop it, close the session file and quit?",
-                                                QMessageBox::Yes | QMessageBox::No, QMessageBox::No) == QMessageBox::Yes;
+    const bool ok =
+        confirm_close_
+            ? confirm_close_()
+            : QMessageBox::question(
+                  this, "Recording",
+                  "A recording is running. Stop it, close the session file and quit?",
+                  QMessageBox::Yes | QMessageBox::No, QMessageBox::No) == QMessageBox::Yes;
     if (!ok) {
       event->ignore();
       return;

@@ -50,7 +50,8 @@ namespace metrack::ui {
 class MainWindow : public QMainWindow {
   Q_OBJECT
  public:
-  using ResultObserver = std::function<void(const FrameResult&, const std::vector<double>& reference_m)>;
+  using ResultObserver =
+      std::function<void(const FrameResult&, const std::vector<double>& reference_m)>;
 
   explicit MainWindow(QWidget* parent = nullptr);
   ~MainWindow() override;
@@ -91,6 +92,11 @@ class MainWindow : public QMainWindow {
   QString statusText() const;
   // Replaces the "stop the recording and close?" question (tests).
   void setCloseConfirmation(std::function<bool()> f) { confirm_close_ = std::move(f); }
+  // Replaces yes/no questions such as "apply another rig's calibration?"
+  // (tests); gets the title and the text, returns the answer.
+  void setQuestionHandler(std::function<bool(const QString&, const QString&)> f) {
+    ask_ = std::move(f);
+  }
   // Runs one timer tick now (tests; the timer does it live).
   void tick();
   void openRigFile(const QString& path);
@@ -109,14 +115,16 @@ class MainWindow : public QMainWindow {
   void reportError(const QString& title, const QString& message);
   void log(const QString& line);
   void showRecordDialog();
-  QDockWidget* addDock(const QString& title, const QString& name, QWidget* w, Qt::DockWidgetArea area);
+  QDockWidget* addDock(const QString& title, const QString& name, QWidget* w,
+                       Qt::DockWidgetArea area);
   void replaceDockWidget(QDockWidget* dock, QWidget* w);
 
   // Order matters: the engine stops (and lets go of device and target)
   // before either is destroyed.
   io::Source source_;
   std::unique_ptr<io::SessionRecordTarget> target_;
-  std::string calibration_json_;  // the calibration in effect (stored in recordings)
+  std::string calibration_json_;                 // the calibration in effect (stored in recordings)
+  QString calibration_origin_;                   // its file (or the replayed session's dataset)
   std::vector<io::SessionEvent> replay_events_;  // a replayed session's events, by time
   std::size_t next_replay_event_ = 0;
   std::unique_ptr<io::Engine> engine_;
@@ -135,7 +143,8 @@ class MainWindow : public QMainWindow {
   RigView* rig_view_ = nullptr;
   QPlainTextEdit* log_ = nullptr;
   QDockWidget *distance_dock_ = nullptr, *spectrum_dock_ = nullptr, *coil_dock_ = nullptr,
-              *health_dock_ = nullptr, *rig_dock_ = nullptr, *source_dock_ = nullptr, *log_dock_ = nullptr;
+              *health_dock_ = nullptr, *rig_dock_ = nullptr, *source_dock_ = nullptr,
+              *log_dock_ = nullptr;
 
   QAction* start_action_ = nullptr;
   QAction* record_action_ = nullptr;
@@ -156,6 +165,8 @@ class MainWindow : public QMainWindow {
   QString last_error_;
   QString record_folder_;
   std::function<bool()> confirm_close_;
+  std::function<bool(const QString&, const QString&)> ask_;
+  bool ask(const QString& title, const QString& text);
   std::chrono::steady_clock::time_point record_started_{}, rate_since_{};
   std::int64_t rate_frames_ = 0;
   double frame_rate_hz_ = 0.0;

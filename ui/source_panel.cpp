@@ -44,12 +44,13 @@ SourcePanel::SourcePanel(QWidget* parent) : QWidget(parent) {
   calibration_ = new QLineEdit(cal_row);
   calibration_->setObjectName("calibrationFile");
   calibration_->setPlaceholderText("none");
-  calibration_->setToolTip("metrack calibrate's JSON (27 weights and element phases per pair), applied "
-                           "to the running source. None: uncalibrated; a replayed session applies "
-                           "the calibration it was recorded with.");
+  calibration_->setToolTip(
+      "metrack calibrate's JSON (27 weights and element phases per pair), applied "
+      "to the running source. None: uncalibrated; a replayed session applies "
+      "the calibration it was recorded with.");
   cf->addRow("Calibration:", with_browse(cal_row, calibration_, [this] {
-               const QString f = QFileDialog::getOpenFileName(this, "Calibration", calibration_->text(),
-                                                              "Calibration (*.json)");
+               const QString f = QFileDialog::getOpenFileName(
+                   this, "Calibration", calibration_->text(), "Calibration (*.json)");
                if (!f.isEmpty()) calibration_->setText(f);
              }));
   v->addWidget(cal_row);
@@ -69,7 +70,8 @@ SourcePanel::SourcePanel(QWidget* parent) : QWidget(parent) {
   speed_->addItem("1.0 m/s", 1.0);
   speed_->addItem("0.5 m/s", 0.5);
   sf->addRow("Speed:", speed_);
-  auto* note = new QLabel("Paced in real time; reference distances are the simulator's truth.", sim);
+  auto* note =
+      new QLabel("Paced in real time; reference distances are the simulator's truth.", sim);
   note->setWordWrap(true);
   note->setStyleSheet("color: gray");
   sf->addRow(note);
@@ -92,7 +94,8 @@ SourcePanel::SourcePanel(QWidget* parent) : QWidget(parent) {
   rig_->setObjectName("audioRig");
   rig_->setPlaceholderText("rig.json (which channel is which coil and element)");
   af->addRow("Rig:", with_browse(audio, rig_, [this] {
-               const QString f = QFileDialog::getOpenFileName(this, "Rig", rig_->text(), "Rig (*.json)");
+               const QString f =
+                   QFileDialog::getOpenFileName(this, "Rig", rig_->text(), "Rig (*.json)");
                if (!f.isEmpty()) setRigPath(f);
              }));
   check_ = new QLabel("Refresh the devices to check them against the rig.", audio);
@@ -123,14 +126,15 @@ SourcePanel::SourcePanel(QWidget* parent) : QWidget(parent) {
   replay_rig_ = new QLineEdit(replay);
   replay_rig_->setPlaceholderText("rig.json (audio files; a session has its own)");
   rf->addRow("Rig:", with_browse(replay, replay_rig_, [this] {
-               const QString f = QFileDialog::getOpenFileName(this, "Rig", replay_rig_->text(), "Rig (*.json)");
+               const QString f =
+                   QFileDialog::getOpenFileName(this, "Rig", replay_rig_->text(), "Rig (*.json)");
                if (!f.isEmpty()) setRigPath(f);
              }));
   reference_ = new QLineEdit(replay);
   reference_->setPlaceholderText("optional optical reference (*.tsv)");
   rf->addRow("Reference:", with_browse(replay, reference_, [this] {
-               const QString f =
-                   QFileDialog::getOpenFileName(this, "Optical reference", reference_->text(), "Reference (*.tsv)");
+               const QString f = QFileDialog::getOpenFileName(
+                   this, "Optical reference", reference_->text(), "Reference (*.tsv)");
                if (!f.isEmpty()) reference_->setText(f);
              }));
   real_time_ = new QCheckBox("at recorded speed (1×)", replay);
@@ -162,8 +166,11 @@ io::SourceOptions SourcePanel::options() const {
     case kReplay:
       o.device = "replay:" + replay_file_->text().trimmed().toStdString();
       o.rig_path = replay_rig_->text().trimmed().toStdString();
-      if (QString::fromStdString(o.device).endsWith(".h5")) o.rig_path.clear();  // the session's own rig
       o.reference_path = reference_->text().trimmed().toStdString();
+      if (QString::fromStdString(o.device).endsWith(".h5")) {
+        o.rig_path.clear();  // the session's own rig and reference
+        o.reference_path.clear();
+      }
       o.real_time = real_time_->isChecked();
       break;
   }
@@ -177,7 +184,8 @@ void SourcePanel::setSimulation(const QString& scenario, double speed) {
   if (j >= 0) speed_->setCurrentIndex(j);
 }
 
-void SourcePanel::setReplay(const QString& file, bool real_time, const QString& rig, const QString& reference) {
+void SourcePanel::setReplay(const QString& file, bool real_time, const QString& rig,
+                            const QString& reference) {
   replay_file_->setText(file);
   real_time_->setChecked(real_time);
   if (!rig.isEmpty()) replay_rig_->setText(rig);
@@ -232,7 +240,8 @@ void SourcePanel::refreshDevices() {
     const QSignalBlocker b(host_api_);
     host_api_->clear();
     host_api_->addItem("any host API", QString());
-    for (const auto& a : apis) host_api_->addItem(QString::fromStdString(a), QString::fromStdString(a));
+    for (const auto& a : apis)
+      host_api_->addItem(QString::fromStdString(a), QString::fromStdString(a));
     const int i = host_api_->findData(keep);
     host_api_->setCurrentIndex(i >= 0 ? i : 0);
   }
@@ -275,31 +284,41 @@ void SourcePanel::updateCheck() {
     return;
   }
   if (!dev) {
-    check_->setText(QString("The rig needs %1 inputs and %2 outputs at %3 Hz. %4")
-                        .arg(rig->required_input_channels())
-                        .arg(rig->required_output_channels())
-                        .arg(rig->sample_rate_hz, 0, 'f', 0)
-                        .arg(devices_.empty() ? "Refresh the devices to check one." : "Pick a device."));
+    check_->setText(
+        QString("The rig needs %1 inputs and %2 outputs at %3 Hz. %4")
+            .arg(rig->required_input_channels())
+            .arg(rig->required_output_channels())
+            .arg(rig->sample_rate_hz, 0, 'f', 0)
+            .arg(devices_.empty() ? "Refresh the devices to check one." : "Pick a device."));
     return;
   }
   QStringList lines;
   bool ok = true;
   auto line = [&](bool good, const QString& text) {
     ok &= good;
-    lines << QString("<span style='color:%1'>%2 %3</span>").arg(good ? "#0b7d2b" : "#c81e1e", good ? "✓" : "✗", text);
+    lines << QString("<span style='color:%1'>%2 %3</span>")
+                 .arg(good ? "#0b7d2b" : "#c81e1e", good ? "✓" : "✗", text);
   };
   line(dev->max_input_channels >= rig->required_input_channels(),
-       QString("%1 inputs (rig needs %2)").arg(dev->max_input_channels).arg(rig->required_input_channels()));
+       QString("%1 inputs (rig needs %2)")
+           .arg(dev->max_input_channels)
+           .arg(rig->required_input_channels()));
   line(dev->max_output_channels >= rig->required_output_channels(),
-       QString("%1 outputs (rig needs %2)").arg(dev->max_output_channels).arg(rig->required_output_channels()));
+       QString("%1 outputs (rig needs %2)")
+           .arg(dev->max_output_channels)
+           .arg(rig->required_output_channels()));
   line(dev->input_rate_supported,
        QString("%1 Hz input%2")
            .arg(rig->sample_rate_hz, 0, 'f', 0)
-           .arg(dev->input_note.empty() ? QString() : ": " + QString::fromStdString(dev->input_note).toHtmlEscaped()));
+           .arg(dev->input_note.empty()
+                    ? QString()
+                    : ": " + QString::fromStdString(dev->input_note).toHtmlEscaped()));
   line(dev->output_rate_supported,
        QString("%1 Hz output%2")
            .arg(rig->sample_rate_hz, 0, 'f', 0)
-           .arg(dev->output_note.empty() ? QString() : ": " + QString::fromStdString(dev->output_note).toHtmlEscaped()));
+           .arg(dev->output_note.empty()
+                    ? QString()
+                    : ": " + QString::fromStdString(dev->output_note).toHtmlEscaped()));
   check_->setText(lines.join("<br>"));
   (void)ok;
 }

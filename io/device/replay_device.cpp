@@ -14,18 +14,22 @@ ReplayDevice::ReplayDevice(const std::string& audio_path, ReplayOptions options)
       options_(options) {
   channels_ = reader_->info().channels;
   sample_rate_hz_ = reader_->info().sample_rate_hz;
+  total_frames_ = reader_->info().frames;
   source_ = [this](float* b, SampleIndex n) { return reader_->read(b, n); };
 }
 
-ReplayDevice::ReplayDevice(std::string name, int channels, double sample_rate_hz, Source source,
-                           ReplayOptions options)
+ReplayDevice::ReplayDevice(std::string name, int channels, double sample_rate_hz,
+                           SampleIndex total_frames, Source source, ReplayOptions options)
     : name_(std::move(name)),
       channels_(channels),
       sample_rate_hz_(sample_rate_hz),
+      total_frames_(total_frames),
       source_(std::move(source)),
       options_(options) {}
 
-ReplayDevice::~ReplayDevice() { stop(); }
+ReplayDevice::~ReplayDevice() {
+  stop();
+}
 
 void ReplayDevice::set_reference(ReferenceTrack track, const Rig& rig) {
   track_ = std::move(track);
@@ -41,10 +45,9 @@ DeviceInfo ReplayDevice::info() const {
 }
 
 void ReplayDevice::open(const Rig& rig, DeviceSink& sink) {
-  AudioInfo i;
-  i.channels = channels_;
-  i.sample_rate_hz = sample_rate_hz_;
+  const AudioInfo i = recording_info();
   check_audio_matches_rig(i, name_, rig, "the rig");
+  check_long_enough(i, name_, rig);
   sink_ = &sink;
 }
 
@@ -92,8 +95,9 @@ void ReplayDevice::run() {
     sink_->on_input(buffer.data(), static_cast<int>(n));
     delivered += n;
     if (options_.real_time)
-      std::this_thread::sleep_until(t0 + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
-                                             std::chrono::duration<double>(delivered / sample_rate_hz_)));
+      std::this_thread::sleep_until(
+          t0 + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+                   std::chrono::duration<double>(delivered / sample_rate_hz_)));
   }
   running_ = false;
 }

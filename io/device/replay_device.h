@@ -14,11 +14,10 @@
 
 #include "core/reference.h"
 #include "core/units.h"
+#include "io/audio_file.h"
 #include "io/device/device.h"
 
 namespace metrack::io {
-
-class AudioReader;
 
 struct ReplayOptions {
   bool real_time = false;
@@ -30,15 +29,19 @@ class ReplayDevice : public Device {
   using Source = std::function<SampleIndex(float* interleaved, SampleIndex frames)>;
   // An audio file.
   ReplayDevice(const std::string& audio_path, ReplayOptions options);
-  // Any source of frames with the given shape (e.g. a session's raw samples).
-  ReplayDevice(std::string name, int channels, double sample_rate_hz, Source source,
-               ReplayOptions options);
+  // Any source of `total_frames` frames with the given shape (e.g. a
+  // session's raw samples).
+  ReplayDevice(std::string name, int channels, double sample_rate_hz, SampleIndex total_frames,
+               Source source, ReplayOptions options);
   ~ReplayDevice() override;
 
   // Reference distances for the GUI and the recording (optical reference).
   void set_reference(ReferenceTrack track, const Rig& rig);
 
   DeviceInfo info() const override;
+  SampleIndex total_frames() const { return total_frames_; }
+  // Channels, rate and length of what is replayed, as a file would give them.
+  AudioInfo recording_info() const { return {sample_rate_hz_, channels_, total_frames_, ""}; }
   void open(const Rig& rig, DeviceSink& sink) override;
   void start() override;
   void stop() override;
@@ -50,6 +53,7 @@ class ReplayDevice : public Device {
   std::string name_;
   int channels_ = 0;
   double sample_rate_hz_ = 0;
+  SampleIndex total_frames_ = 0;
   std::unique_ptr<AudioReader> reader_;
   Source source_;
   ReplayOptions options_;

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdio>
 #include <mutex>
+#include <optional>
 #include <thread>
 
 #include "core/calibration/levenberg_marquardt.h"
@@ -14,6 +15,7 @@
 #include "core/stream.h"
 #include "io/audio_file.h"
 #include "io/distances_tsv.h"
+#include "io/output_file.h"
 #include "io/reference_tsv.h"
 #include "io/rig_json.h"
 
@@ -27,7 +29,8 @@ const PairSeries* RecordingFields::find(const std::string& pair) const {
 
 RecordingFields collect_fields(const Rig& rig, int channels, const SampleSource& source,
                                const std::string& label, double expected_frames,
-                               const Progress& progress, const std::vector<std::string>& keep_pairs) {
+                               const Progress& progress,
+                               const std::vector<std::string>& keep_pairs) {
   RecordingFields rec;
   rec.label = label;
   PipelineOptions options;
@@ -97,7 +100,8 @@ RecordingFields read_recording(const std::string& rig_path, const std::string& a
   return rec;
 }
 
-std::map<std::string, Eigen::Matrix3d> pooled_phases(const std::vector<const RecordingFields*>& recs) {
+std::map<std::string, Eigen::Matrix3d> pooled_phases(
+    const std::vector<const RecordingFields*>& recs) {
   std::map<std::string, PhaseEstimator> pooled;
   std::map<std::string, Eigen::Matrix3d> prior;
   for (const auto* r : recs)
@@ -111,8 +115,8 @@ std::map<std::string, Eigen::Matrix3d> pooled_phases(const std::vector<const Rec
 }
 
 namespace {
-calibration::FitResult fit(const calibration::CalibrationProblem& problem, const std::string& method,
-                           std::atomic<bool>* cancel) {
+calibration::FitResult fit(const calibration::CalibrationProblem& problem,
+                           const std::string& method, std::atomic<bool>* cancel) {
   const auto keep_on = [cancel](int, double) { return !(cancel && cancel->load()); };
   if (method == "lm") return calibration::levenberg_marquardt(problem, {}, keep_on);
   return calibration::paper_gradient_descent(problem, {}, keep_on);
@@ -167,8 +171,9 @@ CalibrationFile train_calibration(const std::vector<const RecordingFields*>& tra
   if (jobs.empty()) {
     std::string detail;
     for (const auto& s : skipped) detail += (detail.empty() ? "" : "; ") + s;
-    throw Error("no pair has at least 27 valid training samples (one per weight) within the range: " +
-                detail);
+    throw Error(
+        "no pair has at least 27 valid training samples (one per weight) within the range: " +
+        detail);
   }
 
   std::mutex mutex;
@@ -196,8 +201,10 @@ CalibrationFile train_calibration(const std::vector<const RecordingFields*>& tra
         std::vector<double> after(job.samples.size());
         for (std::size_t n = 0; n < after.size(); ++n)
           after[n] = calibrated_distance(job.samples[n].theta, result.weights);
-        rec.train_mae_before_m = calibration::pair_error_stats(job.before, job.truth, o.max_distance_m).mae_m;
-        rec.train_mae_after_m = calibration::pair_error_stats(after, job.truth, o.max_distance_m).mae_m;
+        rec.train_mae_before_m =
+            calibration::pair_error_stats(job.before, job.truth, o.max_distance_m).mae_m;
+        rec.train_mae_after_m =
+            calibration::pair_error_stats(after, job.truth, o.max_distance_m).mae_m;
         std::lock_guard lock(mutex);
         file.pairs[job.name] = rec;
         ++done;
@@ -245,7 +252,8 @@ std::vector<PairEvaluation> evaluate_recordings(const std::vector<const Recordin
       PairEvaluation e;
       e.recording = r->label;
       e.pair = p.name;
-      e.before = calibration::pair_error_stats(pair_distances(p, nullptr), p.truth_m, max_distance_m);
+      e.before =
+          calibration::pair_error_stats(pair_distances(p, nullptr), p.truth_m, max_distance_m);
       e.after = calibration::pair_error_stats(pair_distances(p, cal), p.truth_m, max_distance_m);
       if (e.before.count == 0) continue;  // the pair never came within range here
       out.push_back(e);
@@ -279,7 +287,8 @@ Spec parse_spec(const std::string& spec, const std::string& default_rig) {
   std::size_t start = 0;
   while (true) {
     const auto colon = spec.find(':', start);
-    parts.push_back(spec.substr(start, colon == std::string::npos ? std::string::npos : colon - start));
+    parts.push_back(
+        spec.substr(start, colon == std::string::npos ? std::string::npos : colon - start));
     if (colon == std::string::npos) break;
     start = colon + 1;
   }
@@ -293,6 +302,15 @@ CalibrateReport run_calibrate(const CalibrateOptions& o, const Progress& progres
   if (o.train.empty()) throw Error("calibrate: give at least one --train AUDIO:REFERENCE");
   if (!(o.train_options.max_distance_m > 0.0)) throw Error("--max-distance must be positive");
   CalibrateReport report;
+  // Every file of the run is an input the calibration must not replace.
+  std::vector<std::string> inputs = {o.rig_path};
+  for (const auto* list : {&o.train, &o.validate})
+    for (const auto& spec : *list) {
+      const Spec s = parse_spec(spec, o.rig_path);
+      inputs.insert(inputs.end(), {s.rig, s.audio, s.reference});
+    }
+  std::optional<OutputFile> out;
+  if (!o.out_path.empty()) out.emplace(o.out_path, inputs, o.force, FileKind::kJson, "--out");
   std::vector<RecordingFields> train, validate;
   const std::size_t total = o.train.size() + o.validate.size();
   std::size_t index = 0;
@@ -308,8 +326,10 @@ CalibrateReport run_calibrate(const CalibrateOptions& o, const Progress& progres
   for (const auto& spec : o.train) load(spec, train);
   for (const auto& spec : o.validate) load(spec, validate);
   // Pairs of the main rig (the calibration must match it).
+  std::string fingerprint;
   if (!o.rig_path.empty()) {
     const Rig rig = read_rig_file(o.rig_path);
+    fingerprint = rig_fingerprint(rig);
     const auto names = pair_names(rig);
     for (const auto& r : train)
       for (const auto& p : r.pairs)
@@ -321,13 +341,18 @@ CalibrateReport run_calibrate(const CalibrateOptions& o, const Progress& progres
   for (const auto& r : validate) va.push_back(&r);
   TrainOptions topt = o.train_options;
   topt.on_pair_done = [&](int done, int all) {
-    keep_going(progress, (static_cast<double>(total) + static_cast<double>(done) / all) / (total + 1));
+    keep_going(progress,
+               (static_cast<double>(total) + static_cast<double>(done) / all) / (total + 1));
   };
   report.calibration = train_calibration(tr, topt, &report.warnings);
+  report.calibration.rig_fingerprint = fingerprint;
   report.cancelled = topt.cancel && topt.cancel->load();
   report.training = evaluate_recordings(tr, &report.calibration, topt.max_distance_m);
   report.validation = evaluate_recordings(va, &report.calibration, topt.max_distance_m);
-  if (!o.out_path.empty()) write_calibration_file(o.out_path, report.calibration);
+  if (out) {
+    write_text(*out, calibration_text(report.calibration));
+    out->commit();
+  }
   return report;
 }
 
@@ -335,7 +360,8 @@ std::string format_calibrate_report(const CalibrateReport& r) {
   std::string out;
   char line[256];
   std::snprintf(line, sizeof line, "calibration (%s, range %.2f m): %zu pairs\n",
-                r.calibration.method.c_str(), r.calibration.max_distance_m, r.calibration.pairs.size());
+                r.calibration.method.c_str(), r.calibration.max_distance_m,
+                r.calibration.pairs.size());
   out += line;
   std::snprintf(line, sizeof line, "%-8s %9s %6s %-18s %12s %12s\n", "pair", "samples", "iter",
                 "stop", "before_cm", "after_cm");
@@ -353,7 +379,8 @@ std::string format_calibrate_report(const CalibrateReport& r) {
                   "MAE_before", "MAE_after");
     out += line;
     for (const auto& e : evals) {
-      std::string rec = e.recording.size() > 28 ? "…" + e.recording.substr(e.recording.size() - 26) : e.recording;
+      std::string rec =
+          e.recording.size() > 28 ? "…" + e.recording.substr(e.recording.size() - 26) : e.recording;
       std::snprintf(line, sizeof line, "%-28s %-8s %9zu %10.3fcm %10.3fcm\n", rec.c_str(),
                     e.pair.c_str(), e.before.count, 100 * e.before.mae_m, 100 * e.after.mae_m);
       out += line;

@@ -57,7 +57,8 @@ RecordingFields read_recording(const std::string& rig_path, const std::string& a
                                const std::string& reference_path, const Progress& progress = {});
 
 // Element phases pooled over recordings, per pair name (DESIGN 2 step 3).
-std::map<std::string, Eigen::Matrix3d> pooled_phases(const std::vector<const RecordingFields*>& recs);
+std::map<std::string, Eigen::Matrix3d> pooled_phases(
+    const std::vector<const RecordingFields*>& recs);
 
 struct TrainOptions {
   std::string method = "paper-gd";  // paper-gd | lm
@@ -102,6 +103,7 @@ struct CalibrateOptions {
   std::vector<std::string> train, validate;
   TrainOptions train_options;
   std::string out_path;
+  bool force = false;  // replace an existing --out
 };
 
 struct CalibrateReport {

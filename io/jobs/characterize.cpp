@@ -11,11 +11,15 @@
 #include "core/sim/hardware.h"
 #include "core/units.h"
 #include "io/audio_file.h"
+#include "io/output_file.h"
+#include "io/record/session_replay.h"
 #include "io/rig_json.h"
+#include "io/session_h5/session_reader.h"
 
 namespace metrack::io {
 
-std::pair<int, int> find_element(const Rig& rig, const std::string& name, const std::string& rig_path) {
+std::pair<int, int> find_element(const Rig& rig, const std::string& name,
+                                 const std::string& rig_path) {
   const auto dash = name.find('-');
   if (dash != std::string::npos && dash + 2 == name.size()) {
     const std::string sensor = name.substr(0, dash);
@@ -23,7 +27,8 @@ std::pair<int, int> find_element(const Rig& rig, const std::string& name, const 
     for (std::size_t s = 0; s < rig.sensors.size(); ++s)
       if (rig.sensors[s].name == sensor)
         for (std::size_t i = 0; i < rig.sensors[s].elements.size(); ++i)
-          if (rig.sensors[s].elements[i].axis == axis) return {static_cast<int>(s), static_cast<int>(i)};
+          if (rig.sensors[s].elements[i].axis == axis)
+            return {static_cast<int>(s), static_cast<int>(i)};
   }
   throw Error("element \"" + name + "\": not in " + rig_path +
               " (name it as sensor-axis, e.g. S0-X)");
@@ -44,12 +49,14 @@ CharacterizationSimResult simulate_characterization(const CharacterizationSimOpt
   sc.seed = o.seed;
   sim::CharacterizationSim simulator(sc);
 
-  std::filesystem::create_directories(o.out_dir);
+  make_output_folder(o.out_dir);
   CharacterizationSimResult r;
   r.audio_path = (std::filesystem::path(o.out_dir) / "characterization.wav").string();
   r.truth_path = (std::filesystem::path(o.out_dir) / "truth.json").string();
   r.reference_sensitivity_v_per_t = sc.reference_sensitivity_v_per_t;
-  AudioWriter audio(r.audio_path, sim::CharacterizationSim::kChannels, sc.sample_rate_hz);
+  OutputFile audio_out(r.audio_path, {}, o.force, FileKind::kAudio);
+  OutputFile truth_out(r.truth_path, {}, o.force, FileKind::kJson);
+  AudioWriter audio(audio_out.temp_path(), sim::CharacterizationSim::kChannels, sc.sample_rate_hz);
   const auto total = static_cast<std::size_t>(std::llround(o.duration_s * sc.sample_rate_hz));
   std::vector<float> block(2 * 4800);
   for (std::size_t done = 0; done < total;) {
@@ -57,43 +64,104 @@ CharacterizationSimResult simulate_characterization(const CharacterizationSimOpt
     simulator.render(block.data(), n);
     audio.write(block.data(), static_cast<SampleIndex>(n));
     done += n;
-    if (!keep_going(progress, static_cast<double>(done) / total)) break;
+    if (!keep_going(progress, static_cast<double>(done) / total))
+      throw Error("simulate: cancelled; nothing written");
   }
   audio.close();
 
   const auto& t = simulator.truth();
-  nlohmann::json truth = {
-      {"format", "metrack-characterization-truth/1"},
-      {"element", o.element},
-      {"physical", {{"center_frequency_hz", t.response.center_frequency_hz},
-                    {"bandwidth_hz", t.response.bandwidth_hz},
-                    {"gain_db", t.response.gain_db},
-                    {"sensitivity_v_per_t", t.sensitivity_v_per_t}}},
-      {"peak_frequency_hz", t.peak_frequency_hz},
-      {"peak_sensitivity_v_per_t", t.peak_sensitivity_v_per_t},
-      {"reference_sensitivity_v_per_t", t.reference_sensitivity_v_per_t},
-      {"field_rms_t", t.field_rms_t},
-      {"sensor_channel", 0},
-      {"reference_channel", 1}};
-  std::ofstream(r.truth_path) << truth.dump(2) << "\n";
+  nlohmann::json truth = {{"format", "metrack-characterization-truth/1"},
+                          {"element", o.element},
+                          {"physical",
+                           {{"center_frequency_hz", t.response.center_frequency_hz},
+                            {"bandwidth_hz", t.response.bandwidth_hz},
+                            {"gain_db", t.response.gain_db},
+                            {"sensitivity_v_per_t", t.sensitivity_v_per_t}}},
+                          {"peak_frequency_hz", t.peak_frequency_hz},
+                          {"peak_sensitivity_v_per_t", t.peak_sensitivity_v_per_t},
+                          {"reference_sensitivity_v_per_t", t.reference_sensitivity_v_per_t},
+                          {"field_rms_t", t.field_rms_t},
+                          {"sensor_channel", 0},
+                          {"reference_channel", 1}};
+  write_text(truth_out, truth.dump(2) + "\n");
+  audio_out.commit();
+  truth_out.commit();
   return r;
 }
 
+namespace {
+
+// A sweep recording read in blocks: an audio file or a session's raw samples.
+struct SweepSource {
+  std::unique_ptr<AudioReader> audio;
+  std::unique_ptr<SessionReader> session;
+  AudioInfo info;
+  double full_scale_v = 1.0;  // the session rig's input_full_scale_v
+  std::string origin;
+  std::int64_t next = 0;
+
+  explicit SweepSource(const CharacterizeOptions& o) {
+    if (o.audio_path.empty() == o.session_path.empty())
+      throw Error(
+          "characterize: give --audio (a sweep recording) or --session (an HDF5 session), "
+          "one of them");
+    if (!o.audio_path.empty()) {
+      audio = std::make_unique<AudioReader>(o.audio_path);
+      info = audio->info();
+      origin = o.audio_path;
+    } else {
+      session = std::make_unique<SessionReader>(o.session_path);
+      require_raw_samples(*session, "characterize");
+      info.channels = session->layout().input_channels;
+      info.sample_rate_hz = session->layout().sample_rate_hz;
+      info.frames = session->raw_frame_count();
+      full_scale_v = session_rig(*session).input_full_scale_v;
+      origin = o.session_path;
+    }
+  }
+  SampleIndex read(float* block, SampleIndex frames) {
+    if (audio) return audio->read(block, frames);
+    const std::int64_t got = session->read_raw(next, frames, block);
+    next += got;
+    return got;
+  }
+};
+
+// The sweep spans 6-9 kHz (paper 2.2) and the fit 7.3-7.9 kHz.
+constexpr double kMinSweepSampleRateHz = 2.0 * 9000.0;
+
+}  // namespace
+
 CharacterizeReport run_characterize(const CharacterizeOptions& o, const Progress& progress) {
-  if (!(o.reference_sensitivity_v_per_t > 0.0))
-  {
+  if (!(o.reference_sensitivity_v_per_t > 0.0)) {
     char v[64];
     std::snprintf(v, sizeof v, "%g", o.reference_sensitivity_v_per_t);
     throw Error(std::string("--reference-sensitivity ") + v + ": must be a positive number of V/T");
   }
   if (o.update && (o.rig_path.empty() || o.element.empty()))
     throw Error("--update needs --rig and --element");
+  if (!o.rig_out_path.empty() && !o.update) throw Error("--rig-out needs --update");
+  SweepSource sweep(o);
+  const std::vector<std::string> inputs = {sweep.origin, o.rig_path};
+  // Outputs are checked before the work, so a bad name costs nothing.
+  std::optional<OutputFile> json_out;
+  if (!o.out_path.empty()) json_out.emplace(o.out_path, inputs, o.force, FileKind::kJson, "--out");
+  if (!o.rig_out_path.empty()) {
+    if (same_path(o.rig_out_path, o.out_path))
+      throw Error("--rig-out " + o.rig_out_path + ": the same file as --out");
+    check_output_path(o.rig_out_path, inputs, o.force, FileKind::kJson, "--rig-out");
+  }
   CharacterizeReport report;
   report.element = o.element;
+  report.origin = sweep.origin;
   std::optional<Rig> rig;
+  std::optional<Element> previous;
   if (!o.rig_path.empty()) {
     rig = read_rig_file(o.rig_path);
-    if (!o.element.empty()) find_element(*rig, o.element, o.rig_path);  // fail early
+    if (!o.element.empty()) {
+      const auto [s, i] = find_element(*rig, o.element, o.rig_path);  // fail early
+      previous = rig->sensors[s].elements[i];
+    }
     for (const auto& a : rig->actuators)
       for (const auto& c : a.coils) report.carriers_hz.push_back(c.frequency_hz);
   }
@@ -101,36 +169,56 @@ CharacterizeReport run_characterize(const CharacterizeOptions& o, const Progress
   if (!report.carriers_hz.empty()) config.carriers_hz = report.carriers_hz;
   report.carriers_hz = config.carriers_hz;
   config.reference_sensitivity_v_per_t = o.reference_sensitivity_v_per_t;
-  config.sensor_full_scale_v = o.sensor_full_scale_v;
-  config.reference_full_scale_v = o.reference_full_scale_v;
+  config.sensor_full_scale_v = o.sensor_full_scale_v.value_or(sweep.full_scale_v);
+  config.reference_full_scale_v = o.reference_full_scale_v.value_or(sweep.full_scale_v);
 
-  AudioReader audio(o.audio_path);
-  const int ch = audio.info().channels;
+  const int ch = sweep.info.channels;
   for (int c : {o.sensor_channel, o.reference_channel})
     if (c < 0 || c >= ch)
-      throw Error(o.audio_path + ": has " + std::to_string(ch) + " channels, channel " +
+      throw Error(sweep.origin + ": has " + std::to_string(ch) + " channels, channel " +
                   std::to_string(c) + " was asked for");
   if (o.sensor_channel == o.reference_channel)
-    throw Error("--sensor-channel and --reference-channel are both " + std::to_string(o.sensor_channel));
-  config.welch.sample_rate_hz = audio.info().sample_rate_hz;
-  characterization::Characterizer characterizer(config);
-  std::vector<float> block(static_cast<std::size_t>(ch) * 4800);
-  const double total = std::max<double>(1.0, static_cast<double>(audio.info().frames));
-  SampleIndex done = 0;
-  while (const SampleIndex n = audio.read(block.data(), 4800)) {
-    characterizer.push_interleaved(block.data(), static_cast<std::size_t>(n), ch, o.sensor_channel,
-                                   o.reference_channel);
-    done += n;
-    if (!keep_going(progress, done / total)) throw Error("characterization cancelled");
+    throw Error("--sensor-channel and --reference-channel are both " +
+                std::to_string(o.sensor_channel));
+  if (sweep.info.sample_rate_hz < kMinSweepSampleRateHz) {
+    char v[160];
+    std::snprintf(v, sizeof v,
+                  ": sample rate %g Hz; the 6-9 kHz sweep needs at least %g Hz (the rig runs at "
+                  "48000 Hz)",
+                  sweep.info.sample_rate_hz, kMinSweepSampleRateHz);
+    throw Error(sweep.origin + v);
   }
-  report.result = characterizer.finish();
+  config.welch.sample_rate_hz = sweep.info.sample_rate_hz;
+  try {
+    characterization::Characterizer characterizer(config);
+    std::vector<float> block(static_cast<std::size_t>(ch) * 4800);
+    const double total = std::max<double>(1.0, static_cast<double>(sweep.info.frames));
+    SampleIndex done = 0;
+    while (const SampleIndex n = sweep.read(block.data(), 4800)) {
+      characterizer.push_interleaved(block.data(), static_cast<std::size_t>(n), ch,
+                                     o.sensor_channel, o.reference_channel);
+      done += n;
+      if (!keep_going(progress, done / total))
+        throw Error("characterization cancelled; nothing written");
+    }
+    report.result = characterizer.finish();
+  } catch (const Error& e) {
+    const std::string msg = e.what();
+    if (msg.rfind(sweep.origin, 0) == 0) throw;
+    throw Error(sweep.origin + ": " + msg);
+  }
+  if (rig && !o.element.empty())
+    report.quality = characterization::assess_fit(report.result.fit, previous, o.element);
 
-  if (!o.out_path.empty()) {
-    std::ofstream out(o.out_path);
-    if (!out) throw Error(o.out_path + ": cannot write");
-    out << characterization_to_json(report).dump(2) << "\n";
+  if (json_out) {
+    write_text(*json_out, characterization_to_json(report).dump(2) + "\n");
+    json_out->commit();
   }
   if (o.update) {
+    if (!report.quality.passed() && !o.force) {
+      report.update_refused = true;  // the rig stays as it is
+      return report;
+    }
     const auto [s, i] = find_element(*rig, o.element, o.rig_path);
     Element& e = rig->sensors[s].elements[i];
     const auto& fit = report.result.fit;
@@ -139,7 +227,23 @@ CharacterizeReport run_characterize(const CharacterizeOptions& o, const Progress
     e.gain_db = std::round(fit.response.gain_db * 1000.0) / 1000.0;
     e.sensitivity_v_per_t = std::round(fit.sensitivity_v_per_t);
     e.carrier_phase_rad = fit.carrier_phase_rad;
-    write_rig_file(o.rig_path, *rig);
+    // What is written must read back as a valid rig.
+    const std::string text = rig_text(*rig);
+    try {
+      parse_rig(text, o.rig_path);
+    } catch (const Error& err) {
+      throw Error(std::string("the updated rig would not be valid; ") + o.rig_path +
+                  " is unchanged: " + err.what());
+    }
+    if (o.rig_out_path.empty()) {
+      OutputFile out(o.rig_path, {sweep.origin}, /*force=*/true, FileKind::kJson, "--rig");
+      write_text(out, text);
+      report.rig_backup = out.commit_keeping_backup();
+      report.rig_written = o.rig_path;
+    } else {
+      write_text_output(o.rig_out_path, text, inputs, o.force, FileKind::kJson, "--rig-out");
+      report.rig_written = o.rig_out_path;
+    }
   }
   return report;
 }
@@ -165,23 +269,28 @@ nlohmann::json characterization_to_json(const CharacterizeReport& r) {
             {"max_abs_error_db", fit.max_abs_error_db},
             {"mean_coherence", fit.mean_coherence},
             {"segments", fit.segments},
-            {"bandpass", {{"center_frequency_hz", fit.bandpass.response.center_frequency_hz},
-                          {"bandwidth_hz", fit.bandpass.response.bandwidth_hz},
-                          {"gain_db", fit.bandpass.response.gain_db}}},
-            {"sweep", {{"center_frequency_hz", fit.sweep.response.center_frequency_hz},
-                       {"bandwidth_hz", fit.sweep.response.bandwidth_hz},
-                       {"gain_db", fit.sweep.response.gain_db}}}}},
-          {"warnings", fit.warnings}};
+            {"bandpass",
+             {{"center_frequency_hz", fit.bandpass.response.center_frequency_hz},
+              {"bandwidth_hz", fit.bandpass.response.bandwidth_hz},
+              {"gain_db", fit.bandpass.response.gain_db}}},
+            {"sweep",
+             {{"center_frequency_hz", fit.sweep.response.center_frequency_hz},
+              {"bandwidth_hz", fit.sweep.response.bandwidth_hz},
+              {"gain_db", fit.sweep.response.gain_db}}}}},
+          {"warnings", fit.warnings},
+          {"source", r.origin},
+          {"quality", {{"passed", r.quality.passed()}, {"problems", r.quality.problems}}}};
 }
 
 std::string format_characterization(const CharacterizeReport& r) {
   const auto& fit = r.result.fit;
   std::string out;
   char line[200];
-  std::snprintf(line, sizeof line, "element %s: %.1f s of sweep, %zu Welch segments, coherence %.4f\n",
+  std::snprintf(line, sizeof line,
+                "element %s: %.1f s of sweep, %zu Welch segments, coherence %.4f\n",
                 r.element.empty() ? "(unnamed)" : r.element.c_str(),
-                static_cast<double>(r.result.frames) / r.result.transfer.sample_rate_hz, fit.segments,
-                fit.mean_coherence);
+                static_cast<double>(r.result.frames) / r.result.transfer.sample_rate_hz,
+                fit.segments, fit.mean_coherence);
   out += line;
   std::snprintf(line, sizeof line, "%-10s %12s %10s %9s %12s\n", "stage", "fc_hz", "fb_hz", "G_db",
                 "error_db");
@@ -202,6 +311,7 @@ std::string format_characterization(const CharacterizeReport& r) {
     out += line;
   }
   for (const auto& w : fit.warnings) out += "warning: " + w + "\n";
+  for (const auto& p : r.quality.problems) out += "quality: " + p + "\n";
   return out;
 }
 

@@ -19,8 +19,13 @@ struct EvaluateOptions {
 struct EvaluateReport {
   std::vector<std::string> pairs;
   calibration::ErrorSummary summary;
+  // Rig pairs the distances lack, a reference covering part of the
+  // estimates' time span: the figures hold, but for less than asked.
+  std::vector<std::string> warnings;
 };
 
+// Throws when nothing can be compared: a distances file without estimates, a
+// reference that does not overlap it, no sample of any pair within range.
 EvaluateReport run_evaluate(const EvaluateOptions& options);
 
 // The table as printed by the CLI (cm, as in the paper's Table 1).

@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <memory>
+#include <optional>
 #include <sstream>
 
 #include "core/error.h"
@@ -9,8 +10,10 @@
 #include "io/audio_file.h"
 #include "io/calibration_json.h"
 #include "io/distances_tsv.h"
-#include "io/rig_json.h"
+#include "io/output_file.h"
+#include "io/pose_tsv.h"
 #include "io/record/session_replay.h"
+#include "io/rig_json.h"
 #include "io/session_h5/session_reader.h"
 
 namespace metrack::io {
@@ -48,7 +51,9 @@ class Recording {
     return session_rig(*session_);
   }
   const AudioInfo& info() const { return info_; }
-  std::string calibration_json() const { return session_ ? session_->layout().calibration_json : ""; }
+  std::string calibration_json() const {
+    return session_ ? session_->layout().calibration_json : "";
+  }
   const std::string& origin() const { return origin_; }
   void rewind() {
     if (audio_) audio_->rewind();
@@ -74,76 +79,64 @@ ProcessReport run_process(const ProcessOptions& o, const Progress& progress) {
   if (o.phases != "offline" && o.phases != "live")
     throw Error("--phases " + o.phases + ": must be offline or live");
   Recording audio(o);
+  const std::vector<std::string> inputs = {o.rig_path, audio.origin(), o.calibration_path};
+  // Refuse unusable outputs before any work.
+  OutputFile out(o.out_path, inputs, o.force, FileKind::kTsv, "--out");
+  std::optional<OutputFile> pose_out;
+  if (!o.pose_out_path.empty()) {
+    if (same_path(o.pose_out_path, o.out_path))
+      throw Error("--pose-out " + o.pose_out_path + ": the same file as --out");
+    pose_out.emplace(o.pose_out_path, inputs, o.force, FileKind::kTsv, "--pose-out");
+  }
   const Rig rig = audio.rig(o, &report.warnings);
   const std::string rig_origin = o.rig_path.empty() ? audio.origin() + ":/rig_json" : o.rig_path;
   check_audio_matches_rig(audio.info(), audio.origin(), rig, rig_origin);
+  check_long_enough(audio.info(), audio.origin(), rig);
   PipelineOptions options;
   options.input_channel_count = audio.info().channels;
   const int n_pairs = rig.pair_count();
   // A session recorded with a calibration is re-processed with it unless
   // another is given: it then gives the distances it recorded.
-  resolve_calibration(o.calibration_path, audio.calibration_json(),
-                      audio.origin() + ":/calibration_json", rig, rig_origin, options.calibration,
-                      &report.warnings);
-  // Phases from the data are needed for pairs without a calibration and
-  // without carrier_phase_deg in the rig.
-  bool need_data_phases = false;
-  for (int a = 0, k = 0; a < static_cast<int>(rig.actuators.size()); ++a)
-    for (int s = 0; s < static_cast<int>(rig.sensors.size()); ++s, ++k)
-      need_data_phases |= !options.calibration.empty() && options.calibration[k]
-                              ? false
-                              : !rig_phases(rig, a, s).has_value();
-  need_data_phases &= o.phases == "offline";
-  const int passes = need_data_phases ? 2 : 1;
-  report.passes = passes;
-  const SampleIndex total = std::max<SampleIndex>(audio.info().frames, 1);
-  std::vector<float> buffer(static_cast<std::size_t>(kChunkFrames) * audio.info().channels);
-
-  auto run_pass = [&](int pass, FramePipeline& pipeline,
-                      const StreamProcessor::Callback& on_frame) -> bool {
-    StreamProcessor stream(pipeline, on_frame);
-    audio.rewind();
-    SampleIndex done = 0;
-    while (true) {
-      const SampleIndex got = audio.read(buffer.data(), kChunkFrames);
-      if (got == 0) break;
-      stream.push(std::span<const float>(buffer.data(), static_cast<std::size_t>(got) *
-                                                            audio.info().channels));
-      done += got;
-      if (!keep_going(progress, (pass + static_cast<double>(done) / total) / passes)) return false;
-    }
-    return true;
-  };
-
-  if (need_data_phases) {
-    PipelineOptions learn = options;
-    learn.phase_learning_frames = 0;  // never hold: accumulate the whole recording
-    FramePipeline pipeline(rig, learn);
-    if (!run_pass(0, pipeline, [](const FrameResult&) {})) {
-      report.cancelled = true;
-      return report;
-    }
-    const auto phases = pipeline.learned_phases();
-    options.data_phases_rad.assign(phases.begin(), phases.end());
+  ResolvedCalibration cal =
+      resolve_calibration(o.calibration_path, audio.calibration_json(),
+                          audio.origin() + ":/calibration_json", rig, rig_origin);
+  options.calibration = cal.pairs;
+  report.warnings.insert(report.warnings.end(), cal.warnings.begin(), cal.warnings.end());
+  if (!cal.rig_mismatch.empty()) report.warnings.push_back(cal.rig_mismatch);
+  if (pose_out) {
+    bool any = false;
+    for (int a = 0; a < static_cast<int>(rig.actuators.size()); ++a)
+      for (int s = 0; s < static_cast<int>(rig.sensors.size()); ++s)
+        any |= rig_phases(rig, a, s).has_value();
+    if (!any)
+      throw Error("--pose-out: no pair of " + rig_origin +
+                  " has absolute element phases (carrier_phase_deg of every element, from "
+                  "characterization): a pose needs them");
   }
 
   FramePipeline pipeline(rig, options);
-  DistancesWriter writer(o.out_path, pair_names(rig));
-  report.pairs.resize(n_pairs);
   const auto names = pair_names(rig);
+  DistancesWriter writer(out.temp_path(), names);
+  std::optional<PoseWriter> poses;
+  if (pose_out) poses.emplace(pose_out->temp_path(), names);
+  report.pairs.resize(n_pairs);
   for (int p = 0; p < n_pairs; ++p) report.pairs[p].name = names[p];
   report.clipped_frames.assign(options.input_channel_count, 0);
   report.nonfinite_frames.assign(options.input_channel_count, 0);
   std::vector<double> row(n_pairs);
-  const bool complete = run_pass(passes - 1, pipeline, [&](const FrameResult& r) {
+  std::vector<const RelativePose*> pose_row(n_pairs, nullptr);
+  StreamProcessor stream(pipeline, [&](const FrameResult& r) {
     for (int c = 0; c < options.input_channel_count; ++c) {
       report.clipped_frames[c] += r.channel_clipped[c];
       report.nonfinite_frames[c] += r.channel_nonfinite[c];
     }
     if (!r.window_full) return;
+    bool any_pose = false;
     for (int p = 0; p < n_pairs; ++p) {
       const PairResult& pr = r.pairs[p];
       row[p] = pr.valid ? pr.distance_m : std::nan("");
+      pose_row[p] = pr.valid && pr.pose_valid ? &pr.pose : nullptr;
+      any_pose |= pose_row[p] != nullptr;
       report.pairs[p].phase_source = pr.phase_source;
       if (pr.valid)
         ++report.pairs[p].valid;
@@ -151,10 +144,26 @@ ProcessReport run_process(const ProcessOptions& o, const Progress& progress) {
         ++report.pairs[p].invalid_by_reason[static_cast<int>(pr.reason)];
     }
     writer.write(r.time_s, row);
+    if (poses) poses->write(r.time_s, pose_row);
+    report.pose_frames += any_pose;
     ++report.frames;
   });
+  const SampleIndex total = std::max<SampleIndex>(audio.info().frames, 1);
+  std::vector<float> buffer(static_cast<std::size_t>(kChunkFrames) * audio.info().channels);
+  SampleIndex done = 0;
+  while (const SampleIndex got = audio.read(buffer.data(), kChunkFrames)) {
+    stream.push(std::span<const float>(buffer.data(),
+                                       static_cast<std::size_t>(got) * audio.info().channels));
+    done += got;
+    if (!keep_going(progress, static_cast<double>(done) / total)) {
+      report.cancelled = true;  // `out` and `pose_out` remove their temporary files
+      return report;
+    }
+  }
   writer.close();
-  report.cancelled = !complete;
+  if (poses) poses->close();
+  out.commit();
+  if (pose_out) pose_out->commit();
   report.duration_s = static_cast<double>(pipeline.samples_processed()) / rig.sample_rate_hz;
   return report;
 }

@@ -1,9 +1,16 @@
 #pragma once
-// `metrack process` (DESIGN 6): raw audio + rig -> distances TSV, through the
-// one frame engine (core::FramePipeline). Where a pair's element phases must
-// come from the data, the recording is read twice: pass 1 learns phi over the
-// whole recording (DESIGN 2 step 3: "offline over the whole recording"),
-// pass 2 applies it. Constant memory either way.
+// `metrack process` (DESIGN 6): raw audio + rig -> distances TSV (and, where
+// the rig's element phases are absolute, a pose TSV), through the one frame
+// engine (core::FramePipeline), in one pass and constant memory.
+//
+// One pass is enough: an uncalibrated distance is sign-free (it depends on
+// |X/I| only), a calibrated pair applies the phases its calibration stores,
+// and a pose needs the rig's phases. Element phases learned from the data
+// therefore change nothing this job writes (README, "--phases").
+//
+// Outputs go through io/output_file.h: never onto an input, never over an
+// existing file unless forced, complete or not at all (an interrupted run
+// writes nothing).
 #include <array>
 #include <cstdint>
 #include <string>
@@ -20,12 +27,12 @@ struct ProcessOptions {
   // Instead of audio_path: the raw samples of an HDF5 session; rig_path then
   // defaults to the rig stored in the session.
   std::string session_path;
-  std::string out_path;           // distances TSV
-  std::string calibration_path;   // optional (metrack-calibration/1)
-  // Where element phases come from the data: "offline" learns them over the
-  // whole recording first (two passes, the best estimate); "live" learns and
-  // holds them as acquisition does (one pass): a session re-processed "live"
-  // gives the distances it recorded, bit for bit.
+  std::string out_path;          // distances TSV
+  std::string pose_out_path;     // optional pose TSV (pairs with rig phases)
+  std::string calibration_path;  // optional (metrack-calibration/1)
+  bool force = false;            // replace existing outputs
+  // Kept for scripts written for metrack 0.1 ("offline" or "live"); it
+  // changes none of the outputs (see above).
   std::string phases = "offline";
 };
 
@@ -37,14 +44,14 @@ struct PairReport {
 };
 
 struct ProcessReport {
-  std::int64_t frames = 0;     // estimates written (window full)
+  std::int64_t frames = 0;  // estimates written (window full)
   double duration_s = 0.0;
   std::vector<PairReport> pairs;
   std::vector<std::int64_t> clipped_frames;    // per input channel
   std::vector<std::int64_t> nonfinite_frames;  // per input channel
   std::vector<std::string> warnings;
-  int passes = 0;
-  bool cancelled = false;
+  std::int64_t pose_frames = 0;  // estimates with at least one pair's pose
+  bool cancelled = false;        // nothing was written
 };
 
 ProcessReport run_process(const ProcessOptions& options, const Progress& progress = {});

@@ -7,10 +7,13 @@
 #include <thread>
 
 #include "core/error.h"
+#include "io/audio_file.h"
 #include "io/calibration_json.h"
 #include "io/device/portaudio_device.h"
 #include "io/device/replay_device.h"
 #include "io/device/sim_device.h"
+#include "io/input_file.h"
+#include "io/output_file.h"
 #include "io/record/session_record.h"
 #include "io/record/session_replay.h"
 #include "io/reference_tsv.h"
@@ -24,7 +27,27 @@ bool ends_with(const std::string& s, const std::string& tail) {
   return s.size() >= tail.size() && s.compare(s.size() - tail.size(), tail.size(), tail) == 0;
 }
 
+// An option that the chosen source would ignore is an error: a user who gives
+// it expects it to do something.
+void refuse_unused(const SourceOptions& o, bool portaudio, bool replay, bool audio_replay) {
+  const std::string dev = "--device " + o.device;
+  if (o.fast && !(o.device == "sim"))
+    throw Error(dev +
+                ": --fast applies to --device sim (a replay runs as fast as possible already)");
+  if (o.real_time && !replay) throw Error(dev + ": --real-time applies to a replay");
+  if (o.helmholtz_output_channel && !portaudio)
+    throw Error(dev + ": --helmholtz-output applies to an audio interface (--device portaudio)");
+  if (o.helmholtz_noise_rms_v != 0.0 && !o.helmholtz_output_channel)
+    throw Error("--helmholtz-noise-rms needs --helmholtz-output");
+  if (!o.host_api.empty() && !portaudio)
+    throw Error(dev + ": --host-api applies to an audio interface (--device portaudio)");
+  if (!o.reference_path.empty() && !audio_replay)
+    throw Error(dev + ": --reference applies to the replay of an audio file" +
+                (replay ? std::string(" (a session replays the reference it recorded)") : ""));
+}
+
 Source open_sim(const SourceOptions& o) {
+  refuse_unused(o, false, false, false);
   SimDeviceOptions d;
   d.simulation = simulation_config(o.simulation);
   d.real_time = !o.fast;
@@ -46,6 +69,7 @@ Source open_portaudio(const SourceOptions& o, const std::string& name) {
   if (o.rig_path.empty())
     throw Error("--device " + o.device +
                 ": an audio interface needs --rig (which channel is which coil and element)");
+  refuse_unused(o, true, false, false);
   PortAudioOptions p;
   p.host_api = o.host_api;
   p.device_name = name;
@@ -62,15 +86,20 @@ Source open_portaudio(const SourceOptions& o, const std::string& name) {
 Source open_replay(const SourceOptions& o, const std::string& path) {
   if (path.empty())
     throw Error("--device replay: give the file, e.g. replay:session.h5 or replay:raw.wav");
-  if (!std::filesystem::exists(path)) throw Error(path + ": no such file");
+  const bool session = ends_with(path, ".h5") || ends_with(path, ".hdf5");
+  refuse_unused(o, false, true, !session);
+  check_input_file(path, session ? "session" : "recording");
   ReplayOptions r;
   r.real_time = o.real_time;
   Source s;
   s.label = "replay:" + path;
-  if (ends_with(path, ".h5") || ends_with(path, ".hdf5")) {
+  s.path = path;
+  if (session) {
     auto device = std::make_unique<SessionReplayDevice>(path, r);
     s.rig = o.rig_path.empty() ? device->rig() : read_rig_file(o.rig_path);
     s.calibration_json = device->reader().layout().calibration_json;
+    s.replayed_metadata = device->reader().metadata();
+    check_long_enough(device->recording_info(), path, s.rig);
     s.device = std::move(device);
     return s;
   }
@@ -78,6 +107,7 @@ Source open_replay(const SourceOptions& o, const std::string& path) {
     throw Error("--device " + o.device + ": replaying an audio file needs --rig");
   s.rig = read_rig_file(o.rig_path);
   auto device = std::make_unique<ReplayDevice>(path, r);
+  check_long_enough(device->recording_info(), path, s.rig);
   if (!o.reference_path.empty()) {
     ReferenceTrack track = read_reference_tsv(o.reference_path);
     device->set_reference(std::move(track), s.rig);
@@ -97,32 +127,54 @@ Source open_source(const SourceOptions& o) {
   throw Error("--device " + spec + ": unknown source (sim, portaudio[:NAME] or replay:FILE)");
 }
 
-std::string apply_calibration(const Rig& rig, const std::string& rig_origin,
-                              const std::string& calibration_path, const Source& source,
-                              PipelineOptions& options, std::vector<std::string>* warnings) {
+ResolvedCalibration source_calibration(const Source& source, const std::string& rig_origin,
+                                       const std::string& calibration_path) {
   return resolve_calibration(calibration_path, source.calibration_json,
-                             source.label + ":/calibration_json", rig, rig_origin,
-                             options.calibration, warnings);
+                             source.label + ":/calibration_json", source.rig, rig_origin);
+}
+
+SessionMetadata session_metadata(const Source& source, const SessionMetadata& given) {
+  SessionMetadata m = given;
+  if (source.replayed_metadata) {
+    const SessionMetadata& old = *source.replayed_metadata;
+    for (auto [field, from] : {std::pair{&m.subject, &old.subject},
+                               {&m.task, &old.task},
+                               {&m.operator_name, &old.operator_name},
+                               {&m.notes, &old.notes},
+                               {&m.start_time_utc, &old.start_time_utc}})
+      if (field->empty()) *field = *from;
+  }
+  m.source = source.label;
+  return m;
 }
 
 RecordReport run_record(const RecordOptions& o, const RecordStatus& status) {
   if (o.out_path.empty()) throw Error("record: --out is required");
   if (!(o.duration_s >= 0.0) || !std::isfinite(o.duration_s))
     throw Error("--duration must be a non-negative number of seconds");
+  const std::string replayed =
+      o.source.device.rfind("replay:", 0) == 0 ? o.source.device.substr(7) : std::string();
+  // Sessions are written in place and never replace anything (output_file.h).
+  check_output_path(o.out_path,
+                    {replayed, o.source.rig_path, o.source.reference_path, o.calibration_path},
+                    false, FileKind::kSession, "--out");
   Source source = open_source(o.source);
   const Rig& rig = source.rig;
   EngineOptions eo;
-  const std::string calibration_json =
-      apply_calibration(rig, o.source.rig_path.empty() ? source.label : o.source.rig_path,
-                        o.calibration_path, source, eo.pipeline);
+  const ResolvedCalibration cal = source_calibration(
+      source, o.source.rig_path.empty() ? source.label : o.source.rig_path, o.calibration_path);
+  eo.pipeline.calibration = cal.pairs;
+  RecordReport r;
+  r.warnings = cal.warnings;
+  if (!cal.rig_mismatch.empty()) r.warnings.push_back(cal.rig_mismatch);
   if (o.duration_s > 0.0)
     eo.max_frames =
         std::max<std::int64_t>(1, std::llround(o.duration_s * rig.sample_rate_hz / rig.frame_size));
 
   SessionRecordOptions ro;
   ro.raw = o.raw;
-  ro.calibration_json = calibration_json;
-  ro.metadata = o.metadata;
+  ro.calibration_json = cal.text;
+  ro.metadata = session_metadata(source, o.metadata);
   ro.writer.flush_interval =
       std::chrono::milliseconds(std::max<long long>(10, std::llround(1000.0 * o.flush_interval_s)));
   ro.writer.min_free_bytes = o.min_free_bytes;
@@ -146,7 +198,6 @@ RecordReport run_record(const RecordOptions& o, const RecordStatus& status) {
     }
   }
   engine.stop();
-  RecordReport r;
   r.path = o.out_path;
   r.stats = engine.stats();
   const EngineStatus es = engine.status();

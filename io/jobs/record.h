@@ -15,6 +15,7 @@
 #include <string>
 
 #include "core/rig.h"
+#include "io/calibration_json.h"
 #include "io/device/device.h"
 #include "io/engine/engine.h"
 #include "io/jobs/simulate.h"
@@ -42,21 +43,27 @@ struct Source {
   std::unique_ptr<Device> device;
   Rig rig;            // what the engine processes with
   std::string label;  // "sim (gait 1.0 m/s)", "portaudio:pulse", "replay:walk.h5"
+  std::string path;   // the replayed file (an input of the run); empty for live sources
   // A replayed session's calibration (its /calibration_json): applied unless
   // another is given, so that the replay computes what the recording did.
   std::string calibration_json;
+  // A replayed session's metadata: a re-recording keeps it.
+  std::optional<SessionMetadata> replayed_metadata;
 };
 
 // Throws metrack::Error naming the problem (unknown spec, missing rig, a file
-// that is no recording, a device that is not there).
+// that is no recording, a device that is not there, an option the source does
+// not use: --fast for a replay, --helmholtz-output for the simulator, ...).
 Source open_source(const SourceOptions& options);
 
 struct RecordOptions {
   SourceOptions source;
   double duration_s = 0.0;  // 0 = until the source ends or cancel
-  std::string out_path;     // session .h5, never overwritten
+  std::string out_path;     // session .h5, never overwritten, never an input
   bool raw = true;
   std::string calibration_path;
+  // Empty fields are filled from a replayed session's own metadata (a
+  // re-recording keeps its subject, task, operator, notes and start time).
   SessionMetadata metadata;
   double flush_interval_s = 0.5;
   std::uint64_t min_free_bytes = 64ull << 20;
@@ -64,6 +71,7 @@ struct RecordOptions {
 
 struct RecordReport {
   std::string path;
+  std::vector<std::string> warnings;  // calibration pairs missing, another rig's calibration
   std::string end_reason;
   bool failed = false;  // the device or the disk ended the session
   bool closed_cleanly = false;
@@ -78,11 +86,13 @@ using RecordStatus = std::function<bool(const EngineStats&, double seconds)>;
 RecordReport run_record(const RecordOptions& options, const RecordStatus& status = {});
 
 // The calibration a recording or replay applies: the file given, else the one
-// the replayed session stored (empty text: none). Returns the JSON text to
-// store in the new session; fills options.calibration.
-std::string apply_calibration(const Rig& rig, const std::string& rig_origin,
-                              const std::string& calibration_path, const Source& source,
-                              PipelineOptions& options,
-                              std::vector<std::string>* warnings = nullptr);
+// the replayed session stored, else none (see resolve_calibration).
+ResolvedCalibration source_calibration(const Source& source, const std::string& rig_origin,
+                                       const std::string& calibration_path);
+
+// The metadata a session recorded from `source` gets: `given`, with empty
+// fields (and the start time) taken from a replayed session, and `source` set
+// to the source's label.
+SessionMetadata session_metadata(const Source& source, const SessionMetadata& given);
 
 }  // namespace metrack::io

@@ -9,6 +9,7 @@
 #include "core/error.h"
 #include "core/sim/random.h"
 #include "io/audio_file.h"
+#include "io/output_file.h"
 #include "io/reference_tsv.h"
 #include "io/rig_json.h"
 
@@ -48,20 +49,26 @@ SimulateResult run_simulate(const SimulateOptions& o, const Progress& progress) 
   if (!(o.reference_rate_hz > 0.0)) throw Error("reference rate must be positive");
   sim::Simulator simulator(simulation_config(o));
   const Rig& rig = simulator.rig();
-  std::filesystem::create_directories(o.out_dir);
+  make_output_folder(o.out_dir);
   SimulateResult result;
   result.rig_path = (std::filesystem::path(o.out_dir) / "rig.json").string();
   result.audio_path = (std::filesystem::path(o.out_dir) / "raw.wav").string();
   result.reference_path = (std::filesystem::path(o.out_dir) / "reference.tsv").string();
-  write_rig_file(result.rig_path, rig);
+  // All three are checked before any is written, and put in place together
+  // once complete.
+  OutputFile rig_out(result.rig_path, {}, o.force, FileKind::kJson);
+  OutputFile audio_out(result.audio_path, {}, o.force, FileKind::kAudio);
+  OutputFile reference_out(result.reference_path, {}, o.force, FileKind::kTsv);
+  write_text(rig_out, rig_text(rig));
 
   std::vector<std::string> nodes;
   for (const auto& a : rig.actuators) nodes.push_back(a.name);
   for (const auto& s : rig.sensors) nodes.push_back(s.name);
-  ReferenceWriter reference(result.reference_path, nodes, true);
-  AudioWriter audio(result.audio_path, simulator.channel_count(), rig.sample_rate_hz);
+  ReferenceWriter reference(reference_out.temp_path(), nodes, true);
+  AudioWriter audio(audio_out.temp_path(), simulator.channel_count(), rig.sample_rate_hz);
 
-  const SampleIndex total = static_cast<SampleIndex>(std::llround(o.duration_s * rig.sample_rate_hz));
+  const SampleIndex total =
+      static_cast<SampleIndex>(std::llround(o.duration_s * rig.sample_rate_hz));
   const int chunk = 4800;  // 0.1 s
   std::vector<float> buffer(static_cast<std::size_t>(chunk) * simulator.channel_count());
   sim::Rng reference_rng = sim::Rng(o.seed).fork(0x0e7u);
@@ -97,10 +104,14 @@ SimulateResult run_simulate(const SimulateOptions& o, const Progress& progress) 
       reference.write(t, pos, quat);
       ++reference_row;
     }
-    if (!keep_going(progress, static_cast<double>(done) / total)) break;
+    if (!keep_going(progress, static_cast<double>(done) / total))
+      throw Error("simulate: cancelled; nothing written");
   }
   audio.close();
   reference.close();
+  rig_out.commit();
+  audio_out.commit();
+  reference_out.commit();
   result.frames = done;
   return result;
 }

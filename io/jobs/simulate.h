@@ -20,11 +20,12 @@ struct SimulateOptions {
   // Write the elements' true carrier_phase_deg into rig.json, as a
   // characterization would have measured them (absolute signs, pose).
   bool rig_phases = false;
-  bool resonator_phase = false;    // ideal magnitude with the resonator's phase
+  bool resonator_phase = false;  // ideal magnitude with the resonator's phase
   bool motion_artefacts = false;
-  bool reference_noise = false;    // 0.3 mm Gaussian on the optical positions
+  bool reference_noise = false;  // 0.3 mm Gaussian on the optical positions
   double reference_rate_hz = 200.0;
   std::string out_dir;
+  bool force = false;  // replace existing rig.json / raw.wav / reference.tsv in out_dir
 };
 
 struct SimulateResult {

@@ -7,6 +7,7 @@
 
 #include "core/error.h"
 #include "io/distances_tsv.h"
+#include "io/output_file.h"
 #include "io/rig_json.h"
 
 namespace metrack::io {
@@ -30,18 +31,15 @@ SessionRecordTarget::SessionRecordTarget(const std::string& path, const Rig& rig
       channels_hint_(input_channels_hint),
       options_(std::move(options)),
       raw_(options_.raw) {
-  namespace fs = std::filesystem;
-  std::error_code ec;
-  if (fs::exists(path, ec))
-    throw Error(path + ": exists; metrack never overwrites a recording (choose another name)");
-  const fs::path parent = fs::absolute(fs::path(path), ec).parent_path();
-  if (!fs::is_directory(parent, ec))
-    throw Error(path + ": folder " + parent.string() + " does not exist");
+  // A session is written in place and never replaces a file (output_file.h).
+  check_output_path(path, {}, /*force=*/false, FileKind::kSession, "session");
   pairs_ = rig.pair_count();
   distance_m_.resize(pairs_);
   field_.resize(9 * static_cast<std::size_t>(pairs_));
   residual_rad_.resize(pairs_);
   reference_m_.resize(pairs_);
+  pose_position_m_.resize(3 * static_cast<std::size_t>(pairs_));
+  pose_rotation_.resize(9 * static_cast<std::size_t>(pairs_));
   reason_.resize(pairs_);
 }
 
@@ -76,6 +74,15 @@ void SessionRecordTarget::write(const float* raw, int frames, int channels,
             result.window_full ? r.field.theta(i, j) : nan;
     residual_rad_[p] = result.window_full ? r.field.phase_residual_rms_rad : nan;
     reference_m_[p] = p < static_cast<int>(reference_m.size()) ? reference_m[p] : nan;
+    const bool pose = valid && r.pose_valid;
+    const Eigen::Vector3d position =
+        pose ? hemisphere_position(r.pose) : Eigen::Vector3d::Constant(nan);
+    for (int k = 0; k < 3; ++k) pose_position_m_[3 * static_cast<std::size_t>(p) + k] = position(k);
+    // The sensor's axes in the actuator frame: the transpose of the paper's R.
+    for (int i = 0; i < 3; ++i)
+      for (int j = 0; j < 3; ++j)
+        pose_rotation_[9 * static_cast<std::size_t>(p) + 3 * i + j] =
+            pose ? r.pose.rotation(j, i) : nan;
   }
   FrameRecord row;
   row.end_sample = result.end;
@@ -86,6 +93,8 @@ void SessionRecordTarget::write(const float* raw, int frames, int channels,
   row.phase_residual_rad = residual_rad_;
   row.coil_current_a = result.coil_current_a;
   row.reference_distance_m = reference_m_;
+  row.pose_position_m = pose_position_m_;
+  row.pose_rotation = pose_rotation_;
   writer_->append_frame(row);
 }
 

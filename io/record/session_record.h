@@ -72,7 +72,8 @@ class SessionRecordTarget final : public RecordTarget {
   bool raw_ = true;
   bool closed_ok_ = false;
   // Row scratch, sized once.
-  std::vector<double> distance_m_, field_, residual_rad_, reference_m_;
+  std::vector<double> distance_m_, field_, residual_rad_, reference_m_, pose_position_m_,
+      pose_rotation_;
   std::vector<std::uint8_t> reason_;
 };
 

@@ -3,18 +3,25 @@
 #include <cmath>
 
 #include "core/error.h"
+#include "io/distances_tsv.h"
 #include "io/rig_json.h"
 
 namespace metrack::io {
 
 void require_raw_samples(const SessionReader& reader, const std::string& purpose) {
   if (!reader.layout().raw || reader.raw_frame_count() == 0)
-    throw Error(reader.path() + ": the session holds no raw samples (recorded with --no-raw?): nothing to " +
+    throw Error(reader.path() +
+                ": the session holds no raw samples (recorded with --no-raw?): nothing to " +
                 purpose);
 }
 
 Rig session_rig(const SessionReader& reader) {
-  return parse_rig(reader.layout().rig_json, reader.path() + ":/rig_json");
+  Rig rig = parse_rig(reader.layout().rig_json, reader.path() + ":/rig_json");
+  // The pair names are stored twice (the root attribute and the rig): a
+  // difference means damage, and every per-pair column would be misnamed.
+  if (pair_names(rig) != reader.layout().pair_names)
+    throw Error(reader.path() + ": truncated or damaged (its pair_names do not match its rig)");
+  return rig;
 }
 
 namespace {
@@ -32,7 +39,7 @@ SessionReplayDevice::SessionReplayDevice(std::shared_ptr<SessionReader> reader,
                                          ReplayOptions options)
     : ReplayDevice(
           "replay:" + reader->path(), reader->layout().input_channels,
-          reader->layout().sample_rate_hz,
+          reader->layout().sample_rate_hz, reader->raw_frame_count(),
           [reader, next = std::int64_t{0}](float* b, SampleIndex n) mutable {
             const std::int64_t got = reader->read_raw(next, n, b);
             next += got;

@@ -11,7 +11,9 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include "core/rig.h"
 #include "io/calibration_json.h"
+#include "io/rig_json.h"
 #include "tests/support/cli_runner.h"
 #include "tests/support/temp_dir.h"
 
@@ -47,20 +49,24 @@ metrack::test::TempDir* CalibrateCli::dir_ = nullptr;
 TEST_F(CalibrateCli, TrainedWeightsLowerTheValidationErrorAndProcessAppliesThem) {
   for (const std::string method : {"lm", "paper-gd"}) {
     const std::string cal = path("cal-" + method + ".json");
-    const auto r = run("calibrate --rig " + rec(1) + "/rig.json --train " + spec(1) + " --train " +
-                       spec(2) + " --validate " + spec(3) + " --method " + method + " --out " + cal);
+    const auto r =
+        run("calibrate --rig " + rec(1) + "/rig.json --train " + spec(1) + " --train " + spec(2) +
+            " --validate " + spec(3) + " --method " + method + " --out " + cal);
     ASSERT_EQ(r.exit_code, 0) << r.output;
+    // It names the rig it was trained on (issue 9).
+    EXPECT_EQ(metrack::io::read_calibration_file(cal).rig_fingerprint,
+              metrack::rig_fingerprint(metrack::io::read_rig_file(rec(1) + "/rig.json")));
     // The validation table's line: before -> after.
     std::smatch m;
     const std::string validation = r.output.substr(r.output.find("validation recordings:"));
-    ASSERT_TRUE(std::regex_search(validation, m,
-                                  std::regex("mean MAE ([0-9.]+) cm -> ([0-9.]+) cm")))
+    ASSERT_TRUE(
+        std::regex_search(validation, m, std::regex("mean MAE ([0-9.]+) cm -> ([0-9.]+) cm")))
         << r.output;
     const double before = std::stod(m[1]), after = std::stod(m[2]);
     EXPECT_LT(after, 0.6 * before) << method;
     // process --calibration then evaluate gives the calibrate's figure.
     const auto p = run("process --rig " + rec(3) + "/rig.json --audio " + rec(3) +
-                       "/raw.wav --calibration " + cal + " --out " + path("d.tsv"));
+                       "/raw.wav --calibration " + cal + " --out " + path("d.tsv") + " --force");
     ASSERT_EQ(p.exit_code, 0) << p.output;
     const auto e = run("evaluate --rig " + rec(3) + "/rig.json --distances " + path("d.tsv") +
                        " --reference " + rec(3) + "/reference.tsv");
@@ -110,8 +116,8 @@ TEST_F(CalibrateCli, ReferenceThatDoesNotOverlapTheRecording) {
     out << t << line.substr(tab) << "\n";
   }
   out.close();
-  const auto r = run("calibrate --rig " + rec(1) + "/rig.json --train " + rec(2) + "/raw.wav:" +
-                     path("late.tsv") + " --out " + path("x.json"));
+  const auto r = run("calibrate --rig " + rec(1) + "/rig.json --train " + rec(2) +
+                     "/raw.wav:" + path("late.tsv") + " --out " + path("x.json"));
   EXPECT_NE(r.exit_code, 0);
   EXPECT_NE(r.output.find("does not overlap"), std::string::npos) << r.output;
 }
@@ -121,12 +127,15 @@ TEST_F(CalibrateCli, FewerValidSamplesThanWeights) {
                      " --max-distance 0.05 --out " + path("x.json"));
   EXPECT_NE(r.exit_code, 0);
   EXPECT_NE(r.output.find("at least 27"), std::string::npos) << r.output;
-  EXPECT_NE(r.output.find("A0-S0: 0 training samples within 0.05 m"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("A0-S0: 0 training samples within 0.05 m"), std::string::npos)
+      << r.output;
 }
 
 TEST_F(CalibrateCli, CalibrationWhosePairsDoNotMatchTheRig) {
-  ASSERT_EQ(run("calibrate --rig " + rec(1) + "/rig.json --train " + spec(1) + " --method lm --out " +
-                path("c.json")).exit_code, 0);
+  ASSERT_EQ(run("calibrate --rig " + rec(1) + "/rig.json --train " + spec(1) +
+                " --method lm --out " + path("c.json"))
+                .exit_code,
+            0);
   nlohmann::json doc = nlohmann::json::parse(std::ifstream(path("c.json")));
   doc["pairs"]["A7-S9"] = doc["pairs"]["A0-S0"];
   std::ofstream(path("c2.json")) << doc.dump();
@@ -142,15 +151,27 @@ TEST_F(CalibrateCli, NanInTheReference) {
   std::string line;
   int n = 0;
   while (std::getline(in, line)) {
-    if (++n == 50) line = std::regex_replace(line, std::regex("\t[-0-9.]+"), "\tNaN", std::regex_constants::format_first_only);
+    if (++n == 50)
+      line = std::regex_replace(line, std::regex("\t[-0-9.]+"), "\tNaN",
+                                std::regex_constants::format_first_only);
     out << line << "\n";
   }
   out.close();
-  const auto r = run("calibrate --rig " + rec(1) + "/rig.json --train " + rec(2) + "/raw.wav:" +
-                     path("nan.tsv") + " --out " + path("x.json"));
+  const auto r = run("calibrate --rig " + rec(1) + "/rig.json --train " + rec(2) +
+                     "/raw.wav:" + path("nan.tsv") + " --out " + path("x.json"));
   EXPECT_NE(r.exit_code, 0);
   EXPECT_NE(r.output.find("line 50"), std::string::npos) << r.output;
   EXPECT_NE(r.output.find("NaN"), std::string::npos) << r.output;
+}
+
+// Whether process `pid` has a handler for SIGINT installed.
+bool catches_sigint(pid_t pid) {
+  std::ifstream status("/proc/" + std::to_string(pid) + "/status");
+  std::string line;
+  while (std::getline(status, line))
+    if (line.rfind("SigCgt:", 0) == 0)
+      return (std::stoull(line.substr(7), nullptr, 16) >> (SIGINT - 1)) & 1;
+  return false;
 }
 
 TEST_F(CalibrateCli, CtrlCStopsCleanlyAndKeepsTheBestWeights) {
@@ -166,6 +187,10 @@ TEST_F(CalibrateCli, CtrlCStopsCleanlyAndKeepsTheBestWeights) {
     execl("/bin/sh", "sh", "-c", ("exec " + cmd).c_str(), nullptr);
     _exit(127);
   }
+  // SIGINT only once the child catches it (its SigCgt mask in /proc): on a
+  // loaded machine 150 ms after fork() may still be before main().
+  for (int k = 0; k < 500 && !catches_sigint(pid); ++k)
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
   std::this_thread::sleep_for(std::chrono::milliseconds(150));
   kill(pid, SIGINT);
   int status = 0;
@@ -190,10 +215,12 @@ TEST(StudyCli, Table1OnTheSimulatedRig) {
   std::printf("%s", r.output.c_str());
   auto row = [&](const std::string& label) {
     std::smatch m;
-    const std::regex re(label + " +([0-9.]+)(?: \\[[0-9.]+\\])? +([0-9.]+)(?: \\[[0-9.]+\\])? +"
-                                "([0-9.]+)(?: \\[[0-9.]+\\])? +([0-9.]+)");
+    const std::regex re(label +
+                        " +([0-9.]+)(?: \\[[0-9.]+\\])? +([0-9.]+)(?: \\[[0-9.]+\\])? +"
+                        "([0-9.]+)(?: \\[[0-9.]+\\])? +([0-9.]+)");
     EXPECT_TRUE(std::regex_search(r.output, m, re)) << label;
-    return std::array<double, 4>{std::stod(m[1]), std::stod(m[2]), std::stod(m[3]), std::stod(m[4])};
+    return std::array<double, 4>{std::stod(m[1]), std::stod(m[2]), std::stod(m[3]),
+                                 std::stod(m[4])};
   };
   const auto none = row("without training"), b = row("Scenario B"), ab = row("Scenarios A and B"),
              floor = row("noise only \\(ideal hardware\\)");

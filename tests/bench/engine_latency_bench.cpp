@@ -52,7 +52,7 @@ void BM_EngineLatency(benchmark::State& state) {
     ro.real_time = true;
     ro.block_frames = 512;
     metrack::io::ReplayDevice device(
-        "replay:memory", audio.channels, 48000.0,
+        "replay:memory", audio.channels, 48000.0, audio.frames,
         [&](float* out, metrack::SampleIndex n) {
           const std::int64_t take = std::min<std::int64_t>(n, audio.frames - next);
           std::copy_n(audio.samples.data() + next * audio.channels, take * audio.channels, out);

@@ -13,8 +13,8 @@ namespace {
 
 TEST(DistancesTsv, PairNamesInRigOrder) {
   EXPECT_EQ(pair_names(sim::default_rig()),
-            (std::vector<std::string>{"A0-S0", "A0-S1", "A0-S2", "A0-S3", "A1-S0", "A1-S1",
-                                      "A1-S2", "A1-S3"}));
+            (std::vector<std::string>{"A0-S0", "A0-S1", "A0-S2", "A0-S3", "A1-S0", "A1-S1", "A1-S2",
+                                      "A1-S3"}));
 }
 
 TEST(DistancesTsv, RoundTripWithNa) {
@@ -37,6 +37,34 @@ TEST(DistancesTsv, RoundTripWithNa) {
   EXPECT_DOUBLE_EQ(t.distance_m[0][0], 0.3123456);
   EXPECT_TRUE(std::isnan(t.distance_m[1][0]));
   EXPECT_DOUBLE_EQ(t.distance_m[1][1], 0.2);
+}
+
+// Issue 9: -1e308 was accepted (and broke evaluate's table); a shuffled table
+// would break the reference interpolation, which needs ascending times.
+TEST(DistancesTsv, NegativeNonFiniteAndUnorderedValuesAreRefusedByLineAndColumn) {
+  const struct {
+    const char* row;
+    const char* expected;
+  } cases[] = {
+      {"0.1\t-1e308\t0.2", "line 3, column A0-S0: -1e308 is negative, not a distance"},
+      {"0.1\t-0.001\t0.2", "line 3, column A0-S0: -0.001 is negative"},
+      {"0.1\t0.3\tinf", "line 3, column A0-S1: inf is not a finite number"},
+      {"0.1\t0.3\tnan", "line 3, column A0-S1: nan is not a finite number"},
+      {"0.1\t0.3\t1e400", "line 3, column A0-S1: \"1e400\" is not a number"},
+      {"0.0\t0.3\t0.2", "line 3: time_s 0.0 does not increase"},
+      {"n/a\t0.3\t0.2", "line 3: time_s is n/a"},
+  };
+  test::TempDir dir;
+  for (const auto& c : cases) {
+    std::ofstream(dir.file("d.tsv")) << "time_s\tA0-S0\tA0-S1\n0.05\t0.3\t0.2\n" << c.row << "\n";
+    const std::string msg = test::error_message([&] { read_distances_tsv(dir.file("d.tsv")); });
+    EXPECT_NE(msg.find(dir.file("d.tsv") + ": " + c.expected), std::string::npos)
+        << c.row << ": " << msg;
+  }
+  std::ofstream(dir.file("twice.tsv")) << "time_s\tA0-S0\tA0-S0\n";
+  EXPECT_NE(
+      test::error_message([&] { read_distances_tsv(dir.file("twice.tsv")); }).find("appears twice"),
+      std::string::npos);
 }
 
 }  // namespace

@@ -48,21 +48,58 @@ TEST(ReferenceTsv, MissingSamplesAndLongGapsAreNotBridged) {
 TEST(ReferenceTsv, BadFilesGiveClearMessages) {
   test::TempDir dir;
   std::ofstream(dir.file("nan.tsv")) << "time_s\tA0_x\tA0_y\tA0_z\n0\t0\t0\t0\n0.1\tnan\t0\t0\n";
-  EXPECT_NE(test::error_message([&] { read_reference_tsv(dir.file("nan.tsv")); })
-                .find("line 3, column A0_x: nan (write n/a"),
+  EXPECT_NE(test::error_message([&] {
+              read_reference_tsv(dir.file("nan.tsv"));
+            }).find("line 3, column A0_x: nan is not a finite number (write n/a"),
             std::string::npos);
   std::ofstream(dir.file("half.tsv")) << "time_s\tA0_x\tA0_y\n0\t0\t0\n1\t0\t0\n";
-  EXPECT_NE(test::error_message([&] { read_reference_tsv(dir.file("half.tsv")); })
-                .find("node A0 has no column A0_z"),
+  EXPECT_NE(test::error_message([&] {
+              read_reference_tsv(dir.file("half.tsv"));
+            }).find("node A0 has no column A0_z"),
             std::string::npos);
   std::ofstream(dir.file("time.tsv")) << "time_s\tA0_x\tA0_y\tA0_z\n1\t0\t0\t0\n0.5\t0\t0\t0\n";
-  EXPECT_NE(test::error_message([&] { read_reference_tsv(dir.file("time.tsv")); })
-                .find("does not increase"),
+  EXPECT_NE(test::error_message([&] {
+              read_reference_tsv(dir.file("time.tsv"));
+            }).find("does not increase"),
             std::string::npos);
   std::ofstream(dir.file("ok.tsv")) << "time_s\tA0_x\tA0_y\tA0_z\n0\t0\t0\t0\n1\t0\t0\t0\n";
   const ReferenceTrack t = read_reference_tsv(dir.file("ok.tsv"));
-  EXPECT_EQ(test::error_message([&] { require_reference_nodes(t, {"A0", "S2"}, "ok.tsv"); }),
+  EXPECT_EQ(test::error_message([&] {
+              require_reference_nodes(t, {"A0", "S2"}, "ok.tsv");
+            }),
             "ok.tsv: no columns S2_x S2_y S2_z for node S2, which the rig needs");
+}
+
+// Issue 9: junk in the quaternion columns was accepted while the same tokens
+// in the position columns were refused.
+TEST(ReferenceTsv, QuaternionColumnsAreReadAndCheckedLikePositions) {
+  test::TempDir dir;
+  const std::string header = "time_s\tA0_x\tA0_y\tA0_z\tA0_qw\tA0_qx\tA0_qy\tA0_qz\n";
+  const std::string good = "0\t0\t0\t0\t1\t0\t0\t0\n";
+  for (const char* junk : {"abc", "1,5", "nan", "inf", ""}) {
+    std::ofstream(dir.file("q.tsv")) << header << good << "0.1\t0\t0\t0\t" << junk << "\t0\t0\t0\n";
+    const std::string msg = test::error_message([&] { read_reference_tsv(dir.file("q.tsv")); });
+    EXPECT_NE(msg.find("line 3, column A0_qw"), std::string::npos) << junk << ": " << msg;
+  }
+  std::ofstream(dir.file("norm.tsv")) << header << good << "0.1\t0\t0\t0\t2\t0\t0\t0\n";
+  EXPECT_NE(test::error_message([&] {
+              read_reference_tsv(dir.file("norm.tsv"));
+            }).find("line 3: A0_qw.._qz have norm 2.000000, not a unit quaternion"),
+            std::string::npos);
+  std::ofstream(dir.file("part.tsv")) << "time_s\tA0_x\tA0_y\tA0_z\tA0_qw\tA0_qx\n"
+                                      << "0\t0\t0\t0\t1\t0\n";
+  EXPECT_NE(test::error_message([&] { read_reference_tsv(dir.file("part.tsv")); }).find("no A0_qy"),
+            std::string::npos);
+  // A valid file: orientations come back (w, x, y, z order), n/a as NaN.
+  const double h = std::sqrt(0.5);
+  std::ofstream(dir.file("ok.tsv")) << header << good << "0.1\t0\t0\t0\t" << h << "\t0\t0\t" << h
+                                    << "\n0.2\t0\t0\t0\tn/a\tn/a\tn/a\tn/a\n";
+  const ReferenceTrack t = read_reference_tsv(dir.file("ok.tsv"));
+  ASSERT_EQ(t.orientations.size(), 1u);
+  ASSERT_EQ(t.orientations[0].size(), 3u);
+  EXPECT_NEAR(t.orientations[0][1].w(), h, 1e-6);
+  EXPECT_NEAR(t.orientations[0][1].z(), h, 1e-6);
+  EXPECT_TRUE(std::isnan(t.orientations[0][2].w()));
 }
 
 }  // namespace

@@ -19,8 +19,8 @@ TEST(RigJson, RoundTripKeepsEveryFieldAndUnknownKeys) {
   rig.sensors[2].elements[1].carrier_phase_rad =
       std::vector<double>{-1.5, -1.55, -1.6, -1.57, -1.58, -1.59};
   json doc = rig_to_json(rig);
-  doc["lab"] = "gait lab 2";                                 // unknown top-level key
-  doc["sensors"][1]["elements"][0]["serial"] = "D4-0042";   // unknown nested key
+  doc["lab"] = "gait lab 2";                               // unknown top-level key
+  doc["sensors"][1]["elements"][0]["serial"] = "D4-0042";  // unknown nested key
   const Rig parsed = rig_from_json(doc, "test");
   write_rig_file(dir.file("rig.json"), parsed);
   const Rig again = read_rig_file(dir.file("rig.json"));
@@ -46,7 +46,8 @@ TEST(RigJson, RoundTripKeepsEveryFieldAndUnknownKeys) {
   for (std::size_t a = 0; a < 2; ++a)
     for (std::size_t j = 0; j < 3; ++j) {
       EXPECT_EQ(rig.actuators[a].coils[j].frequency_hz, again.actuators[a].coils[j].frequency_hz);
-      EXPECT_EQ(rig.actuators[a].coils[j].current_channel, again.actuators[a].coils[j].current_channel);
+      EXPECT_EQ(rig.actuators[a].coils[j].current_channel,
+                again.actuators[a].coils[j].current_channel);
       EXPECT_EQ(rig.actuators[a].coils[j].moment_per_ampere_m2,
                 again.actuators[a].coils[j].moment_per_ampere_m2);
     }
@@ -73,8 +74,9 @@ TEST(RigJson, ChannelUsedTwiceIsAnError) {
 TEST(RigJson, WrongTypesAndFormatAreNamed) {
   json doc = rig_to_json(sim::default_rig());
   doc["actuators"][0]["coils"][1]["frequency_hz"] = "7475";
-  EXPECT_NE(test::error_message([&] { rig_from_json(doc, "r"); })
-                .find("actuators[0].coils[1].frequency_hz: expected a number"),
+  EXPECT_NE(test::error_message([&] {
+              rig_from_json(doc, "r");
+            }).find("actuators[0].coils[1].frequency_hz: expected a number"),
             std::string::npos);
   json other = rig_to_json(sim::default_rig());
   other["format"] = "metrack-rig/9";
@@ -84,11 +86,14 @@ TEST(RigJson, WrongTypesAndFormatAreNamed) {
 
 TEST(RigJson, UnreadableFilesSayWhy) {
   test::TempDir dir;
-  EXPECT_NE(test::error_message([&] { read_rig_file(dir.file("none.json")); }).find("cannot open"),
+  EXPECT_NE(test::error_message([&] {
+              read_rig_file(dir.file("none.json"));
+            }).find("none.json: rig file: no such file"),
             std::string::npos);
   std::ofstream(dir.file("bad.json")) << "{ \"format\": ";
-  EXPECT_NE(test::error_message([&] { read_rig_file(dir.file("bad.json")); }).find("not valid JSON"),
-            std::string::npos);
+  EXPECT_NE(
+      test::error_message([&] { read_rig_file(dir.file("bad.json")); }).find("not valid JSON"),
+      std::string::npos);
 }
 
 }  // namespace

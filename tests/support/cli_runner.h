@@ -14,15 +14,20 @@ struct CommandResult {
   std::string output;  // stdout and stderr
 };
 
-inline CommandResult run(const std::string& args) {
+// Any command line, through the shell (e.g. python3 with h5py).
+inline CommandResult run_program(const std::string& command_line) {
   CommandResult r;
-  const std::string cmd = std::string(METRACK_CLI) + " " + args + " 2>&1";
+  const std::string cmd = command_line + " 2>&1";
   FILE* p = popen(cmd.c_str(), "r");
   std::array<char, 4096> buf{};
   while (std::fgets(buf.data(), buf.size(), p)) r.output += buf.data();
   const int status = pclose(p);
   r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
   return r;
+}
+
+inline CommandResult run(const std::string& args) {
+  return run_program(std::string(METRACK_CLI) + " " + args);
 }
 
 }  // namespace metrack::test

@@ -4,19 +4,6 @@ find_package(HDF5 REQUIRED COMPONENTS C)
 find_program(METRACK_H5DUMP h5dump)
 find_program(METRACK_H5CLEAR h5clear)
 
-# The Python that has h5py: Debian's python3-h5py lives in /usr/bin/python3,
-# which a pyenv or venv python3 earlier on PATH does not see.
-set(METRACK_H5PY_PYTHON "")
-find_program(METRACK_PATH_PYTHON3 python3)
-foreach(py /usr/bin/python3 ${METRACK_PATH_PYTHON3})
-  if(NOT METRACK_H5PY_PYTHON AND EXISTS "${py}")
-    execute_process(COMMAND "${py}" -c "import h5py" RESULT_VARIABLE rc OUTPUT_QUIET ERROR_QUIET)
-    if(rc EQUAL 0)
-      set(METRACK_H5PY_PYTHON "${py}")
-    endif()
-  endif()
-endforeach()
-
 # Helper process: the writer the kill test SIGKILLs, and an SWMR reader.
 add_executable(metrack_session_test_helper session_test_helper.cpp)
 target_link_libraries(metrack_session_test_helper PRIVATE metrack_session_h5)

@@ -1,0 +1,166 @@
+// Calibration JSON (io/calibration_json.h): strict reading, the rig
+// fingerprint, and what a run applies (resolve_calibration).
+#include "io/calibration_json.h"
+
+#include <fstream>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include "core/rig.h"
+#include "core/sim/hardware.h"
+#include "io/rig_json.h"
+#include "tests/support/temp_dir.h"
+
+namespace metrack::io {
+namespace {
+
+// A valid file of one pair, as calibrate writes it.
+nlohmann::json valid_calibration() {
+  CalibrationFile f;
+  f.method = "lm";
+  f.training = {"walk1.wav"};
+  PairCalibrationRecord r;
+  r.train_samples = 1000;
+  f.pairs["A0-S0"] = r;
+  return nlohmann::json::parse(calibration_text(f));
+}
+
+std::string parse_error(const nlohmann::json& doc) {
+  return test::error_message([&] { parse_calibration(doc.dump(), "cal.json"); });
+}
+
+TEST(CalibrationJson, RoundTripKeepsWeightsPhasesAndFingerprint) {
+  CalibrationFile f;
+  f.rig_fingerprint = rig_fingerprint(sim::default_rig());
+  PairCalibrationRecord r;
+  for (int k = 0; k < 27; ++k) r.calibration.weights[k] = 1.0 / (k + 3);
+  r.calibration.phase_rad(1, 2) = 0.123456789;
+  f.pairs["A1-S3"] = r;
+  const CalibrationFile back = parse_calibration(calibration_text(f), "x");
+  EXPECT_EQ(back.rig_fingerprint, f.rig_fingerprint);
+  ASSERT_EQ(back.pairs.count("A1-S3"), 1u);
+  EXPECT_EQ(back.pairs.at("A1-S3").calibration.weights, r.calibration.weights);
+  EXPECT_NEAR(back.pairs.at("A1-S3").calibration.phase_rad(1, 2), 0.123456789, 1e-15);
+}
+
+// Issue 9: an empty file was taken as "no calibration".
+TEST(CalibrationJson, EmptyOrBlankFilesAreErrorsNamingTheFile) {
+  for (const char* text : {"", "  \n", "{}", "[]", "null"}) {
+    const std::string msg = test::error_message([&] { parse_calibration(text, "cal.json"); });
+    EXPECT_EQ(msg.rfind("cal.json: ", 0), 0u) << "\"" << text << "\": " << msg;
+  }
+}
+
+// Issue 9: wrong types gave a bare "[json.exception.type_error.302]".
+TEST(CalibrationJson, AKnownKeyOfTheWrongTypeIsNamed) {
+  const struct {
+    const char* pointer;
+    nlohmann::json value;
+    const char* key;
+  } cases[] = {
+      {"/pairs/A0-S0/train_mae_m/before", "x", "pairs.A0-S0.train_mae_m.before"},
+      {"/pairs/A0-S0/train_mae_m", 3, "pairs.A0-S0.train_mae_m"},
+      {"/pairs/A0-S0/train_samples", -5, "pairs.A0-S0.train_samples"},
+      {"/pairs/A0-S0/train_samples", 1.5, "pairs.A0-S0.train_samples"},
+      {"/pairs/A0-S0/iterations", "many", "pairs.A0-S0.iterations"},
+      {"/pairs/A0-S0/stop_reason", 7, "pairs.A0-S0.stop_reason"},
+      {"/pairs/A0-S0/weights/4", "1", "pairs.A0-S0.weights[4]"},
+      {"/pairs/A0-S0/phase_deg/2/1", nullptr, "pairs.A0-S0.phase_deg[2][1]"},
+      {"/max_distance_m", "0.6", "max_distance_m"},
+      {"/max_distance_m", -1, "max_distance_m"},
+      {"/method", 1, "method"},
+      {"/training", "walk1.wav", "training"},
+      {"/rig_fingerprint", 12, "rig_fingerprint"},
+      {"/pairs", nlohmann::json::object(), "pairs"},
+      {"/pairs/A0-S0", 1, "pairs.A0-S0"},
+  };
+  for (const auto& c : cases) {
+    nlohmann::json doc = valid_calibration();
+    doc[nlohmann::json::json_pointer(c.pointer)] = c.value;
+    const std::string msg = parse_error(doc);
+    EXPECT_EQ(msg.rfind(std::string("cal.json: ") + c.key + ":", 0), 0u)
+        << c.pointer << ": " << msg;
+    EXPECT_EQ(msg.find("json.exception"), std::string::npos) << msg;
+  }
+  EXPECT_NO_THROW(parse_calibration(valid_calibration().dump(), "cal.json"));
+}
+
+TEST(CalibrationJson, NumbersJsonCannotHoldAreNamedWithTheirLine) {
+  const std::string text =
+      "{\n \"format\": \"metrack-calibration/1\",\n \"max_distance_m\": 1e400\n}";
+  const std::string msg = test::error_message([&] { parse_calibration(text, "cal.json"); });
+  EXPECT_NE(msg.find("cal.json: not valid JSON (number overflow parsing '1e400' at line 3)"),
+            std::string::npos)
+      << msg;
+}
+
+TEST(CalibrationJson, FingerprintIgnoresPlacementsButNotHardware) {
+  const Rig rig = sim::default_rig();
+  Rig moved = rig;
+  moved.sensors[0].placement = "right thigh";
+  moved.actuators[1].drive_rms_v *= 1.1;
+  EXPECT_EQ(rig_fingerprint(rig), rig_fingerprint(moved));
+  Rig recharacterized = rig;
+  recharacterized.sensors[2].elements[1].center_frequency_hz += 0.5;
+  EXPECT_NE(rig_fingerprint(rig), rig_fingerprint(recharacterized));
+  Rig rewired = rig;
+  std::swap(rewired.sensors[0].elements[0].input_channel,
+            rewired.sensors[0].elements[1].input_channel);
+  EXPECT_NE(rig_fingerprint(rig), rig_fingerprint(rewired));
+  // A rig read back from its own JSON is the same rig.
+  Rig phased = rig;
+  for (auto& s : phased.sensors)
+    for (auto& e : s.elements) e.carrier_phase_rad = std::vector<double>(6, -1.2345678901234);
+  EXPECT_EQ(rig_fingerprint(phased), rig_fingerprint(parse_rig(rig_text(phased), "r")));
+  EXPECT_EQ(rig_fingerprint(rig).rfind("fnv1a64:", 0), 0u);
+}
+
+TEST(CalibrationJson, ResolveWarnsAboutAnotherRigsCalibration) {
+  test::TempDir dir;
+  const Rig rig = sim::default_rig();
+  Rig other = rig;
+  other.sensors[0].elements[0].sensitivity_v_per_t *= 1.05;
+  CalibrationFile f;
+  f.rig_fingerprint = rig_fingerprint(other);
+  f.pairs["A0-S0"] = PairCalibrationRecord{};
+  std::ofstream(dir.file("cal.json")) << calibration_text(f);
+  const ResolvedCalibration r = resolve_calibration(dir.file("cal.json"), "", "", rig, "rig.json");
+  EXPECT_NE(r.rig_mismatch.find("was trained on another rig"), std::string::npos) << r.rig_mismatch;
+  EXPECT_NE(r.rig_mismatch.find(dir.file("cal.json")), std::string::npos);
+  ASSERT_TRUE(r.pairs[0].has_value());
+  f.rig_fingerprint = rig_fingerprint(rig);
+  std::ofstream(dir.file("same.json")) << calibration_text(f);
+  EXPECT_TRUE(
+      resolve_calibration(dir.file("same.json"), "", "", rig, "rig.json").rig_mismatch.empty());
+  // No fingerprint (metrack 0.1): applied, with a warning that it cannot be checked.
+  f.rig_fingerprint.clear();
+  std::ofstream(dir.file("old.json")) << calibration_text(f);
+  const ResolvedCalibration old =
+      resolve_calibration(dir.file("old.json"), "", "", rig, "rig.json");
+  EXPECT_TRUE(old.rig_mismatch.empty());
+  bool said = false;
+  for (const auto& w : old.warnings) said |= w.find("no rig fingerprint") != std::string::npos;
+  EXPECT_TRUE(said);
+}
+
+TEST(CalibrationJson, ResolveWithoutAFileAppliesNothingButAGivenEmptyFileIsAnError) {
+  const Rig rig = sim::default_rig();
+  const ResolvedCalibration none = resolve_calibration("", "", "", rig, "rig.json");
+  EXPECT_FALSE(none.applied());
+  ASSERT_EQ(none.pairs.size(), 8u);
+  for (const auto& p : none.pairs) EXPECT_FALSE(p.has_value());
+  test::TempDir dir;
+  std::ofstream(dir.file("empty.json")).flush();
+  EXPECT_NE(test::error_message([&] {
+              resolve_calibration(dir.file("empty.json"), "", "", rig, "r");
+            }).find("empty.json: empty file"),
+            std::string::npos);
+  EXPECT_NE(test::error_message([&] {
+              resolve_calibration(dir.path().string(), "", "", rig, "r");
+            }).find("is a folder"),
+            std::string::npos);
+}
+
+}  // namespace
+}  // namespace metrack::io
