@@ -246,6 +246,9 @@ int main(int argc, char** argv) {
       ->add_option("--imperfections", rec.source.simulation.imperfections,
                    "sim: default, noise-only or none")
       ->capture_default_str();
+  record->add_flag(
+      "--rig-phases", rec.source.simulation.rig_phases,
+      "sim: characterized sensors (rig carrier_phase_deg): absolute signs, a pose per pair");
   record->add_option("--subject", rec.metadata.subject, "Subject (metadata)");
   record->add_option("--task", rec.metadata.task, "Task (metadata)");
   record->add_option("--operator", rec.metadata.operator_name, "Operator (metadata)");
@@ -364,7 +367,7 @@ int main(int argc, char** argv) {
       // Simulator options with another source would be ignored: refuse them.
       if (rec.source.device != "sim")
         for (const char* name :
-             {"--scenario", "--speed", "--seed", "--rig-seed", "--imperfections"})
+             {"--scenario", "--speed", "--seed", "--rig-seed", "--imperfections", "--rig-phases"})
           if (record->count(name) > 0)
             throw metrack::Error(std::string("--device ") + rec.source.device + ": " + name +
                                  " applies to --device sim");

@@ -1,5 +1,6 @@
 #include "core/pose.h"
 
+#include <algorithm>
 #include <cmath>
 
 #include <Eigen/Eigenvalues>
@@ -39,6 +40,20 @@ RelativePose pose_from_field(const Eigen::Matrix3d& theta) {
 Eigen::Vector3d hemisphere_position(const RelativePose& pose, const Eigen::Vector3d& hemisphere) {
   const double sign = pose.direction.dot(hemisphere) < 0.0 ? -1.0 : 1.0;
   return sign * pose.distance_m * pose.direction;
+}
+
+Eigen::Vector3d azimuth_elevation_roll_deg(const Eigen::Matrix3d& m) {
+  // m = Rz(a) Ry(e) Rx(r): m(2,0) = -sin e, m(1,0)/m(0,0) = tan a, m(2,1)/m(2,2) = tan r.
+  const double e = std::asin(std::clamp(-m(2, 0), -1.0, 1.0));
+  double a = 0.0, r = 0.0;
+  if (std::abs(m(2, 0)) < 1.0 - 1e-12) {
+    a = std::atan2(m(1, 0), m(0, 0));
+    r = std::atan2(m(2, 1), m(2, 2));
+  } else {  // gimbal lock: only a - r (or a + r) is defined; put it all in the azimuth
+    a = std::atan2(-m(0, 1), m(1, 1));
+  }
+  constexpr double kDeg = 180.0 / 3.14159265358979323846;
+  return {a * kDeg, e * kDeg, r * kDeg};
 }
 
 Eigen::Matrix3d dipole_field_matrix(const Eigen::Vector3d& offset_m, const Eigen::Matrix3d& r_rel) {

@@ -41,3 +41,13 @@ Eigen::Vector3d hemisphere_position(const RelativePose& pose,
                                     const Eigen::Vector3d& hemisphere = Eigen::Vector3d::UnitX());
 
 }  // namespace metrack
+
+namespace metrack {
+
+// The sensor's orientation in the actuator frame as azimuth (about z), elevation
+// (about the new y) and roll (about the new x), degrees: the Z-Y-X angles that
+// magnetic trackers report. `sensor_axes` has the sensor's axes as columns, in
+// actuator coordinates (RelativePose::rotation transposed).
+Eigen::Vector3d azimuth_elevation_roll_deg(const Eigen::Matrix3d& sensor_axes);
+
+}  // namespace metrack

@@ -8,9 +8,11 @@
 #include <fstream>
 #include <iterator>
 #include <regex>
+#include <sstream>
 #include <string>
 
 #include <gtest/gtest.h>
+#include <Eigen/Geometry>
 #include <nlohmann/json.hpp>
 
 #include "core/rig.h"
@@ -544,6 +546,107 @@ TEST_F(FileSafety, ADamagedSessionFailsFastWithOneMessage) {
       EXPECT_EQ(std::count(r.output.begin(), r.output.end(), '\n'), 1) << r.output;
     }
   }
+}
+
+// ------------------------------------------------------------ the full pose ---
+
+// Splits a TSV into its header and rows (n/a as NaN).
+std::pair<std::vector<std::string>, std::vector<std::vector<double>>> read_table(
+    const std::string& path) {
+  std::ifstream in(path);
+  std::string line;
+  const auto split = [](const std::string& l) {
+    std::vector<std::string> out;
+    for (std::size_t at = 0;;) {
+      const auto tab = l.find('\t', at);
+      out.push_back(l.substr(at, tab - at));
+      if (tab == std::string::npos) break;
+      at = tab + 1;
+    }
+    return out;
+  };
+  std::getline(in, line);
+  const auto header = split(line);
+  std::vector<std::vector<double>> rows;
+  while (std::getline(in, line)) {
+    std::vector<double> v;
+    for (const auto& field : split(line)) v.push_back(field == "n/a" ? NAN : std::stod(field));
+    rows.push_back(v);
+  }
+  return {header, rows};
+}
+
+// Issue 9: "a full relative pose" had no output. Static ideal hardware with the
+// rig's phases: every pair's pose equals the simulator's truth.
+TEST_F(FileSafety, ProcessWritesEveryPairsPoseAsTheReferenceHasIt) {
+  ASSERT_EQ(run("simulate --scenario static --duration 2 --imperfections none --rig-phases --out " +
+                f("p"))
+                .exit_code,
+            0);
+  const CommandResult r = run("process --rig " + f("p/rig.json") + " --audio " + f("p/raw.wav") +
+                              " --out " + f("p/d.tsv") + " --pose-out " + f("p/pose.tsv"));
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const auto [ph, pose] = read_table(f("p/pose.tsv"));
+  const auto [rh, ref] = read_table(f("p/reference.tsv"));
+  const auto col = [](const std::vector<std::string>& h, const std::string& name) {
+    return static_cast<std::size_t>(std::find(h.begin(), h.end(), name) - h.begin());
+  };
+  ASSERT_GT(pose.size(), 150u);
+  const auto& last = pose.back();
+  const auto& truth = ref.front();  // static: every row holds the same pose
+  const auto q = [&, &rh = rh](const std::string& node) {
+    return Eigen::Quaterniond(truth[col(rh, node + "_qw")], truth[col(rh, node + "_qx")],
+                              truth[col(rh, node + "_qy")], truth[col(rh, node + "_qz")]);
+  };
+  const auto p = [&, &rh = rh](const std::string& node) {
+    return Eigen::Vector3d(truth[col(rh, node + "_x")], truth[col(rh, node + "_y")],
+                           truth[col(rh, node + "_z")]);
+  };
+  for (const std::string a : {"A0", "A1"})
+    for (const std::string s : {"S0", "S1", "S2", "S3"}) {
+      const std::string pair = a + "-" + s;
+      const Eigen::Matrix3d ra = q(a).toRotationMatrix();
+      Eigen::Vector3d rel = ra.transpose() * (p(s) - p(a));
+      if (rel.x() < 0) rel = -rel;  // hemisphere +x
+      const Eigen::Vector3d got(last[col(ph, pair + "_x")], last[col(ph, pair + "_y")],
+                                last[col(ph, pair + "_z")]);
+      EXPECT_LT((got - rel).norm(), 2e-4) << pair;  // 0.2 mm: the tables' 7 decimals
+      const Eigen::Quaterniond want(Eigen::Matrix3d(ra.transpose() * q(s).toRotationMatrix()));
+      const Eigen::Quaterniond shown(last[col(ph, pair + "_qw")], last[col(ph, pair + "_qx")],
+                                     last[col(ph, pair + "_qy")], last[col(ph, pair + "_qz")]);
+      EXPECT_LT(shown.angularDistance(want), 1e-3) << pair;  // radians
+    }
+}
+
+TEST_F(FileSafety, ASessionOfCharacterizedSensorsStoresTheirPose) {
+  ASSERT_EQ(
+      run("record --device sim --fast --duration 1 --rig-phases --out " + f("s.h5")).exit_code, 0);
+  const CommandResult p = metrack::test::run_program(
+      std::string(METRACK_H5PY_PYTHON) + " -c \"import h5py, numpy as np; f = h5py.File('" +
+      f("s.h5") +
+      "', 'r'); p = f['frames/pose_position_m'][:]; r = f['frames/pose_rotation'][:]; "
+      "ok = np.isfinite(p[:, :, 0]); d = f['frames/distance_m'][:]; "
+      "print(ok.sum(), np.nanmax(np.abs(np.linalg.norm(p, axis=2) - d)), "
+      "np.nanmax(np.abs(np.einsum('fpij,fpkj->fpik', r, r) - np.eye(3))))\"");
+  ASSERT_EQ(p.exit_code, 0) << p.output;
+  std::istringstream out(p.output);
+  long posed = 0;
+  double distance_gap = 1, orthogonality = 1;
+  out >> posed >> distance_gap >> orthogonality;
+  EXPECT_LT(distance_gap, 1e-9) << p.output;   // |position| is the distance
+  EXPECT_LT(orthogonality, 1e-9) << p.output;  // a proper rotation
+  // The session holds the poses the pipeline gave: re-processed, the same count.
+  const CommandResult r = run("process --session " + f("s.h5") + " --out " + f("d.tsv") +
+                              " --pose-out " + f("pose.tsv"));
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const auto [header, rows] = read_table(f("pose.tsv"));
+  long in_table = 0;
+  for (const auto& row : rows)
+    for (std::size_t c = 1; c < header.size(); ++c)
+      in_table += header[c].size() > 2 && header[c].substr(header[c].size() - 2) == "_x" &&
+                  std::isfinite(row[c]);
+  EXPECT_GT(posed, 300) << p.output;  // most pairs most of the time (8 x 94 estimates)
+  EXPECT_EQ(posed, in_table);
 }
 
 }  // namespace

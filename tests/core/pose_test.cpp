@@ -2,9 +2,10 @@
 
 #include <cmath>
 #include <random>
+#include <tuple>
 
-#include <Eigen/Geometry>
 #include <gtest/gtest.h>
+#include <Eigen/Geometry>
 
 #include "core/distance.h"
 
@@ -59,4 +60,34 @@ TEST(Pose, FlippedSignIsNotAValidRotation) {
 }
 
 }  // namespace
+TEST(Pose, AzimuthElevationRollComposeBackToTheRotation) {
+  for (const auto& [a, e, r] : {std::tuple{30.0, -20.0, 75.0}, std::tuple{-170.0, 60.0, -5.0},
+                                std::tuple{0.0, 0.0, 0.0}, std::tuple{90.0, 45.0, 180.0}}) {
+    const double k = 3.14159265358979323846 / 180.0;
+    const Eigen::Matrix3d m = (Eigen::AngleAxisd(a * k, Eigen::Vector3d::UnitZ()) *
+                               Eigen::AngleAxisd(e * k, Eigen::Vector3d::UnitY()) *
+                               Eigen::AngleAxisd(r * k, Eigen::Vector3d::UnitX()))
+                                  .toRotationMatrix();
+    const Eigen::Vector3d got = azimuth_elevation_roll_deg(m);
+    const Eigen::Matrix3d back = (Eigen::AngleAxisd(got(0) * k, Eigen::Vector3d::UnitZ()) *
+                                  Eigen::AngleAxisd(got(1) * k, Eigen::Vector3d::UnitY()) *
+                                  Eigen::AngleAxisd(got(2) * k, Eigen::Vector3d::UnitX()))
+                                     .toRotationMatrix();
+    EXPECT_LT((back - m).norm(), 1e-12) << a << " " << e << " " << r;
+    if (std::abs(e) < 89.0) {
+      EXPECT_NEAR(got(1), e, 1e-9);
+    }
+  }
+}
+
+TEST(Pose, HemispherePositionHasANonNegativeComponentAlongTheHemisphere) {
+  RelativePose p;
+  p.distance_m = 0.3;
+  p.direction = Eigen::Vector3d(-0.6, 0.8, 0.0);
+  EXPECT_LT((hemisphere_position(p) - Eigen::Vector3d(0.18, -0.24, 0.0)).norm(), 1e-15);
+  EXPECT_LT(
+      (hemisphere_position(p, Eigen::Vector3d::UnitY()) - Eigen::Vector3d(-0.18, 0.24, 0.0)).norm(),
+      1e-15);
+}
+
 }  // namespace metrack
