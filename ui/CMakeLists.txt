@@ -14,6 +14,8 @@ add_library(metrack_ui STATIC
   live/coil_panel.h
   live/health_panel.cpp
   live/health_panel.h
+  live/pose_panel.cpp
+  live/pose_panel.h
   rig_view.cpp
   rig_view.h
   record_dialog.cpp

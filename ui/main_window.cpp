@@ -33,7 +33,6 @@ constexpr int kStatusEvery = 15;       // ~2 Hz
 // Raw frames the engine keeps for the GUI: 32 frames = 0.34 s, enough for a
 // tick or two of GUI stall; beyond that the spectra skip frames, nothing else.
 constexpr int kRawTapFrames = 32;
-constexpr double kHealthSpectrumS = 2.0;
 
 QString format_bytes(double b) {
   if (b >= 1e9) return QString("%1 GB").arg(b / 1e9, 0, 'f', 1);
@@ -78,6 +77,7 @@ MainWindow::MainWindow(QWidget* parent) : QMainWindow(parent) {
   spectrum_view_ = new SpectrumView(rig, rig.required_input_channels(), this);
   health_ = std::make_unique<io::ChannelHealth>(rig, rig.required_input_channels());
   health_panel_ = new HealthPanel(*health_, rig, this);
+  pose_panel_ = new PosePanel(rig, this);
   rig_view_->setRig(rig, "the simulated rig (default; start to use it)");
 
   source_dock_ = addDock("Source", "sourceDock", source_panel_, Qt::LeftDockWidgetArea);
@@ -87,6 +87,7 @@ MainWindow::MainWindow(QWidget* parent) : QMainWindow(parent) {
   coil_dock_ = addDock("Coil currents", "coilDock", coil_panel_, Qt::RightDockWidgetArea);
   spectrum_dock_ = addDock("Spectra", "spectrumDock", spectrum_view_, Qt::RightDockWidgetArea);
   health_dock_ = addDock("Channel health", "healthDock", health_panel_, Qt::RightDockWidgetArea);
+  pose_dock_ = addDock("Pose", "poseDock", pose_panel_, Qt::RightDockWidgetArea);
   // Default layout: source and rig tabbed above the log on the left; the
   // distances on top, the other live views tabbed below them.
   splitDockWidget(source_dock_, log_dock_, Qt::Vertical);
@@ -95,6 +96,7 @@ MainWindow::MainWindow(QWidget* parent) : QMainWindow(parent) {
   splitDockWidget(distance_dock_, coil_dock_, Qt::Vertical);
   tabifyDockWidget(coil_dock_, spectrum_dock_);
   tabifyDockWidget(spectrum_dock_, health_dock_);
+  tabifyDockWidget(health_dock_, pose_dock_);
   coil_dock_->raise();
   resizeDocks({source_dock_, distance_dock_}, {330, 1270}, Qt::Horizontal);
   resizeDocks({distance_dock_, coil_dock_}, {560, 380}, Qt::Vertical);
@@ -143,8 +145,8 @@ MainWindow::MainWindow(QWidget* parent) : QMainWindow(parent) {
   acquisition->addAction(start_action_);
   acquisition->addAction(record_action_);
   auto* view = menuBar()->addMenu("&View");
-  for (QDockWidget* d : {distance_dock_, spectrum_dock_, coil_dock_, health_dock_, rig_dock_,
-                         source_dock_, log_dock_})
+  for (QDockWidget* d : {distance_dock_, spectrum_dock_, coil_dock_, health_dock_, pose_dock_,
+                         rig_dock_, source_dock_, log_dock_})
     view->addAction(d->toggleViewAction());
   view->addSeparator();
   view->addAction("Tile all live views", this, &MainWindow::tileViews);
@@ -232,13 +234,12 @@ void MainWindow::buildViews(const Rig& rig, int input_channels) {
   health_ = std::make_unique<io::ChannelHealth>(rig, channels);
   health_panel_ = new HealthPanel(*health_, rig, this);
   replaceDockWidget(health_dock_, health_panel_);
+  pose_panel_ = new PosePanel(rig, this);
+  replaceDockWidget(pose_dock_, pose_panel_);
 
   io::SpectrumConfig sc = io::spectrum_config_for(rig);
   spectrum_ = std::make_unique<io::SpectrumMonitor>(sc);
-  io::SpectrumConfig hc = sc;
-  hc.segment_length = 32768;  // 1.46 Hz bins: noise bins between carriers, clear of their lobes
-  hc.average_s = hc.max_average_s = kHealthSpectrumS;
-  health_spectrum_ = std::make_unique<io::SpectrumMonitor>(hc);
+  health_spectrum_ = std::make_unique<io::SpectrumMonitor>(io::health_spectrum_config(rig));
   health_spectrum_->set_channels(health_->monitored_channels());
 
   spectrum_view_ = new SpectrumView(rig, channels, this);
@@ -263,6 +264,7 @@ void MainWindow::clearViews() {
   coil_panel_->clear();
   std::fill(logged_coil_state_.begin(), logged_coil_state_.end(), io::CoilState::kLearning);
   if (health_) health_->clear();
+  if (pose_panel_) pose_panel_->clear();
   if (spectrum_) spectrum_->clear();
   if (health_spectrum_) health_spectrum_->clear();
 }
@@ -479,6 +481,8 @@ void MainWindow::tick() {
   });
   ++ticks_;
   if (got > 0 && grid_->isVisible()) grid_->refresh();
+  if (ticks_ % kCoilEvery == 0 && got > 0 && pose_panel_->isVisible() && last_.window_full)
+    pose_panel_->show(last_);
   if (ticks_ % kCoilEvery == 0 && coil_monitor_) {
     if (got > 0) coil_panel_->refresh(*coil_monitor_);
     for (int j = 0; j < coil_monitor_->coil_count(); ++j) {
@@ -601,6 +605,9 @@ void MainWindow::tileViews() {
   splitDockWidget(distance_dock_, spectrum_dock_, Qt::Horizontal);
   splitDockWidget(spectrum_dock_, coil_dock_, Qt::Vertical);
   splitDockWidget(coil_dock_, health_dock_, Qt::Vertical);
+  pose_dock_->setFloating(false);
+  tabifyDockWidget(health_dock_, pose_dock_);
+  health_dock_->raise();
   resizeDocks({distance_dock_, spectrum_dock_}, {width() * 48 / 100, width() * 52 / 100},
               Qt::Horizontal);
   resizeDocks({spectrum_dock_, coil_dock_, health_dock_}, {30, 35, 35}, Qt::Vertical);

@@ -4,7 +4,7 @@
 //   source (SourcePanel -> io::open_source) -> io::Engine (its own threads)
 //   GUI thread, QTimer every 33 ms: poll_results() -> distance grid, coil
 //   monitor, channel health; poll_raw() -> spectrum monitors; redraw what is
-//   visible (distances 30 Hz, coils 10 Hz, spectra 3 Hz, health 1 Hz).
+//   visible (distances 30 Hz, coils and pose 10 Hz, spectra 3 Hz, health 1 Hz).
 //   Nothing on the GUI thread can stall acquisition: the engine's rings drop
 //   results for the GUI (counted) rather than wait for it.
 //
@@ -41,6 +41,7 @@
 #include "ui/live/coil_panel.h"
 #include "ui/live/distance_grid.h"
 #include "ui/live/health_panel.h"
+#include "ui/live/pose_panel.h"
 #include "ui/live/spectrum_view.h"
 #include "ui/rig_view.h"
 #include "ui/source_panel.h"
@@ -76,6 +77,7 @@ class MainWindow : public QMainWindow {
   CoilPanel* coilPanel() const { return coil_panel_; }
   SpectrumView* spectrumView() const { return spectrum_view_; }
   HealthPanel* healthPanel() const { return health_panel_; }
+  PosePanel* posePanel() const { return pose_panel_; }
   SourcePanel* sourcePanel() const { return source_panel_; }
   RigView* rigView() const { return rig_view_; }
   QDockWidget* dock(const QString& object_name) const;
@@ -139,12 +141,13 @@ class MainWindow : public QMainWindow {
   CoilPanel* coil_panel_ = nullptr;
   SpectrumView* spectrum_view_ = nullptr;
   HealthPanel* health_panel_ = nullptr;
+  PosePanel* pose_panel_ = nullptr;
   SourcePanel* source_panel_ = nullptr;
   RigView* rig_view_ = nullptr;
   QPlainTextEdit* log_ = nullptr;
   QDockWidget *distance_dock_ = nullptr, *spectrum_dock_ = nullptr, *coil_dock_ = nullptr,
               *health_dock_ = nullptr, *rig_dock_ = nullptr, *source_dock_ = nullptr,
-              *log_dock_ = nullptr;
+              *log_dock_ = nullptr, *pose_dock_ = nullptr;
 
   QAction* start_action_ = nullptr;
   QAction* record_action_ = nullptr;

@@ -70,6 +70,12 @@ SourcePanel::SourcePanel(QWidget* parent) : QWidget(parent) {
   speed_->addItem("1.0 m/s", 1.0);
   speed_->addItem("0.5 m/s", 0.5);
   sf->addRow("Speed:", speed_);
+  characterized_ = new QCheckBox("characterized sensors (rig carrier phases: pose)", sim);
+  characterized_->setObjectName("simCharacterized");
+  characterized_->setToolTip(
+      "The simulated rig's rig.json carries every element's carrier_phase_deg, as a "
+      "characterization measures them: absolute signs, so every pair has a full relative pose.");
+  sf->addRow(characterized_);
   auto* note =
       new QLabel("Paced in real time; reference distances are the simulator's truth.", sim);
   note->setWordWrap(true);
@@ -154,6 +160,7 @@ io::SourceOptions SourcePanel::options() const {
       o.device = "sim";
       o.simulation.scenario = scenario_->currentData().toString().toStdString();
       o.simulation.speed_m_per_s = speed_->currentData().toDouble();
+      o.simulation.rig_phases = characterized_->isChecked();
       o.sim_fail_after_s = sim_fail_after_s_;
       break;
     case kAudio: {
@@ -175,6 +182,10 @@ io::SourceOptions SourcePanel::options() const {
       break;
   }
   return o;
+}
+
+void SourcePanel::setCharacterizedSensors(bool on) {
+  characterized_->setChecked(on);
 }
 
 void SourcePanel::setSimulation(const QString& scenario, double speed) {

@@ -34,7 +34,10 @@ class SourcePanel : public QWidget {
   Kind kind() const { return static_cast<Kind>(kind_->currentIndex()); }
   void setKind(Kind k) { kind_->setCurrentIndex(k); }
   void setSimulation(const QString& scenario, double speed_m_per_s);
-  void setReplay(const QString& file, bool real_time, const QString& rig = {}, const QString& reference = {});
+  // Simulated rig: its rig.json carries the carrier phases (pose).
+  void setCharacterizedSensors(bool on);
+  void setReplay(const QString& file, bool real_time, const QString& rig = {},
+                 const QString& reference = {});
   void setRigPath(const QString& path);
   QString rigPath() const { return rig_->text(); }
   // The calibration JSON the live pipeline applies (any source); empty = none
@@ -63,6 +66,7 @@ class SourcePanel : public QWidget {
   // simulated
   QComboBox* scenario_ = nullptr;
   QComboBox* speed_ = nullptr;
+  QCheckBox* characterized_ = nullptr;
   // audio
   QComboBox* host_api_ = nullptr;
   QComboBox* device_ = nullptr;

@@ -8,13 +8,14 @@
 #include <iterator>
 #include <map>
 
+#include <gtest/gtest.h>
 #include <QApplication>
 #include <QDockWidget>
 #include <QElapsedTimer>
 #include <QMessageBox>
 #include <QTest>
-#include <gtest/gtest.h>
 
+#include "core/pose.h"
 #include "io/calibration_json.h"
 #include "io/device/sim_device.h"
 #include "io/session_h5/session_reader.h"
@@ -66,7 +67,8 @@ double parse_cm(const QString& text) {
 }
 
 // Records `seconds` of the simulated rig; returns false on failure.
-bool record_sim(MainWindow& w, const std::string& path, double seconds, const std::string& subject) {
+bool record_sim(MainWindow& w, const std::string& path, double seconds,
+                const std::string& subject) {
   metrack::io::SessionMetadata m;
   m.subject = subject;
   m.task = "treadmill 1.0 m/s";
@@ -109,6 +111,9 @@ TEST(MainWindow, SimulatedRigFillsEveryPairPlotAndEveryViewWithTheEnginesValues)
   EXPECT_EQ(w.spectrumMonitor()->channels().size(), 3u);
   ASSERT_TRUE(wait_until([&] { return w.healthPanel()->cellText(0, 0).contains("dB"); }, 3000))
       << w.healthPanel()->cellText(0, 0).toStdString();
+  // The healthy rig looks healthy (issue 9): nothing coloured as suspect or a
+  // fault, although some entries have little SNR by geometry.
+  EXPECT_EQ(w.healthPanel()->flaggedCells(), 0);
   // Coil currents: every coil's value is its RMS in mA from the engine's phasor.
   for (int j = 0; j < 6; ++j) {
     const double rms_ma = 1e3 * std::abs(w.coilMonitor()->reading(j).rms_a);
@@ -118,7 +123,9 @@ TEST(MainWindow, SimulatedRigFillsEveryPairPlotAndEveryViewWithTheEnginesValues)
   const double engine_rms_ma = 1e3 * std::abs(seen.last.coil_current_a[0]) / std::sqrt(2.0);
   EXPECT_NEAR(w.coilMonitor()->reading(0).rms_a * 1e3, engine_rms_ma, 1e-9);
   // Status bar: frame rate near 93.75 Hz, no drops.
-  ASSERT_TRUE(wait_until([&] { return w.statusText().contains("frames/s") && !w.statusText().startsWith("■"); }, 1000));
+  ASSERT_TRUE(wait_until(
+      [&] { return w.statusText().contains("frames/s") && !w.statusText().startsWith("■"); },
+      1000));
   const QString status = w.statusText();
   EXPECT_TRUE(status.contains("dropped: 0 frames")) << status.toStdString();
   EXPECT_TRUE(status.contains("free: ")) << status.toStdString();
@@ -144,7 +151,8 @@ TEST(MainWindow, RecordsFiveSecondsIntoAValidSessionWithItsMetadataAndEvents) {
   EXPECT_TRUE(w.recording());
   QTest::qWait(2500);
   w.markEvent("speed change");
-  ASSERT_TRUE(wait_until([&] { return w.statusText().contains("REC 00:00:0"); }, 1000)) << w.statusText().toStdString();
+  ASSERT_TRUE(wait_until([&] { return w.statusText().contains("REC 00:00:0"); }, 1000))
+      << w.statusText().toStdString();
   QTest::qWait(2500);
   w.stopRecording();
   EXPECT_FALSE(w.recording());
@@ -152,7 +160,8 @@ TEST(MainWindow, RecordsFiveSecondsIntoAValidSessionWithItsMetadataAndEvents) {
 
   metrack::io::SessionReader reader(path);
   EXPECT_TRUE(reader.closed_cleanly()) << reader.end_reason();
-  EXPECT_NEAR(static_cast<double>(reader.frame_count()), 5.0 * kFrameRateHz, 0.1 * 5.0 * kFrameRateHz);
+  EXPECT_NEAR(static_cast<double>(reader.frame_count()), 5.0 * kFrameRateHz,
+              0.1 * 5.0 * kFrameRateHz);
   EXPECT_EQ(reader.raw_frame_count(), reader.frame_count() * 512);
   EXPECT_EQ(reader.metadata().subject, "P07");
   EXPECT_EQ(reader.metadata().task, "treadmill 1.0 m/s");
@@ -212,9 +221,11 @@ TEST(MainWindow, ASilentCoilInTheSimulatorRaisesThatCoilsAlarm) {
     if (j == kCoil) continue;
     EXPECT_FALSE(w.coilPanel()->alarmShown(j)) << j;
   }
-  EXPECT_TRUE(w.coilPanel()->bannerText().contains("A1.y open or silent")) << w.coilPanel()->bannerText().toStdString();
+  EXPECT_TRUE(w.coilPanel()->bannerText().contains("A1.y open or silent"))
+      << w.coilPanel()->bannerText().toStdString();
   EXPECT_LT(w.coilMonitor()->reading(kCoil).rms_a, 1e-3);
-  ASSERT_TRUE(wait_until([&] { return w.statusText().contains("COIL ALARM: A1.y"); }, 1000)) << w.statusText().toStdString();
+  ASSERT_TRUE(wait_until([&] { return w.statusText().contains("COIL ALARM: A1.y"); }, 1000))
+      << w.statusText().toStdString();
   EXPECT_TRUE(w.logText().contains("A1.y open or silent"));
   // Back on: the alarm clears.
   sim->set_coil_current_scale(kCoil, 1.0);
@@ -232,7 +243,8 @@ TEST(MainWindow, AnErrorFromStartingASourceAppearsInADialogAndTheLog) {
   EXPECT_TRUE(w.lastError().contains("no such file")) << w.lastError().toStdString();
   EXPECT_TRUE(w.logText().contains("ERROR: Cannot open the source")) << w.logText().toStdString();
   bool dialog = false;
-  for (auto* box : w.findChildren<QMessageBox*>()) dialog |= box->isVisible() && box->text().contains("no such file");
+  for (auto* box : w.findChildren<QMessageBox*>())
+    dialog |= box->isVisible() && box->text().contains("no such file");
   EXPECT_TRUE(dialog);
 }
 
@@ -273,6 +285,103 @@ TEST(MainWindow, ACalibrationFileIsAppliedLiveAndStoredInTheRecording) {
   EXPECT_TRUE(w.lastError().contains("A7-S9")) << w.lastError().toStdString();
 }
 
+// Issue 9: a calibration of another rig was applied silently; an empty file
+// showed its name while the log said "uncalibrated".
+TEST(MainWindow, AnotherRigsCalibrationIsAskedAboutAndAnEmptyOneRefused) {
+  metrack::test::TempDir dir;
+  metrack::io::CalibrationFile cal;
+  cal.pairs["A0-S0"].calibration.weights = metrack::identity_weights();
+  cal.rig_fingerprint = "fnv1a64:0000000000000000";  // not the simulated rig
+  const std::string other = dir.file("other.json");
+  metrack::io::write_calibration_file(other, cal);
+  MainWindow w;
+  w.show();
+  QStringList asked;
+  bool answer = false;
+  w.setQuestionHandler([&](const QString& title, const QString& text) {
+    asked << title + ": " + text;
+    return answer;
+  });
+  w.sourcePanel()->setCalibrationPath(QString::fromStdString(other));
+  EXPECT_FALSE(w.start());  // answered no
+  ASSERT_EQ(asked.size(), 1);
+  EXPECT_TRUE(asked[0].contains("was trained on another rig")) << asked[0].toStdString();
+  EXPECT_FALSE(w.running());
+  answer = true;
+  ASSERT_TRUE(w.start()) << w.lastError().toStdString();
+  EXPECT_EQ(asked.size(), 2);
+  EXPECT_TRUE(w.logText().contains("calibrated with " + QString::fromStdString(other)));
+  w.stop();
+  std::ofstream(dir.file("empty.json")).flush();
+  w.sourcePanel()->setCalibrationPath(QString::fromStdString(dir.file("empty.json")));
+  EXPECT_FALSE(w.start());
+  EXPECT_TRUE(w.lastError().contains("empty.json: empty file")) << w.lastError().toStdString();
+  EXPECT_EQ(asked.size(), 2);
+}
+
+// A replayed session that is damaged fails at once with one message (issue 9).
+TEST(MainWindow, ADamagedSessionIsRefusedWithItsReason) {
+  metrack::test::TempDir dir;
+  const std::string path = dir.file("flipped.h5");
+  {
+    MainWindow w;
+    w.show();
+    ASSERT_TRUE(record_sim(w, path, 0.5, "P01")) << w.lastError().toStdString();
+    w.stop();
+  }
+  std::fstream f(path, std::ios::in | std::ios::out | std::ios::binary);
+  f.seekg(31);
+  const char c = static_cast<char>(f.get() ^ 1);
+  f.seekp(31);
+  f.put(c);
+  f.close();
+  MainWindow w;
+  w.show();
+  w.sourcePanel()->setKind(metrack::ui::SourcePanel::kReplay);
+  w.sourcePanel()->setReplay(QString::fromStdString(path), false);
+  QElapsedTimer t;
+  t.start();
+  EXPECT_FALSE(w.start());
+  EXPECT_LT(t.elapsed(), 10000);  // a hang guard
+  EXPECT_TRUE(w.lastError().contains("truncated or damaged")) << w.lastError().toStdString();
+}
+
+// Characterized sensors give every pair a full relative pose, shown live.
+TEST(MainWindow, ThePoseViewShowsTheEnginesPoseWhereThePhasesAreAbsolute) {
+  MainWindow w;
+  w.show();
+  w.sourcePanel()->setCharacterizedSensors(true);
+  Observed o;
+  observe(w, o);
+  ASSERT_TRUE(w.start()) << w.lastError().toStdString();
+  w.findChild<QDockWidget*>("poseDock")->raise();
+  ASSERT_TRUE(wait_until([&] { return w.posePanel()->posedPairs() > 0; }, 5000));
+  const int posed = w.posePanel()->posedPairs();
+  EXPECT_GE(posed, 6);  // the far pairs may miss a frame's rotation test
+  w.stop();
+  // The view formats a result's pose: position in cm (the wiring is above).
+  w.posePanel()->show(o.last);
+  int checked = 0;
+  for (int p = 0; p < 8; ++p) {
+    const auto& r = o.last.pairs[static_cast<std::size_t>(p)];
+    EXPECT_EQ(r.phase_source, metrack::PhaseSource::kRig) << p;
+    if (!(r.valid && r.pose_valid)) continue;
+    const Eigen::Vector3d pos = metrack::hemisphere_position(r.pose);
+    EXPECT_NEAR(w.posePanel()->cellText(p, 2).toDouble(), 100.0 * pos(0), 0.051) << p;
+    EXPECT_NEAR(w.posePanel()->cellText(p, 4).toDouble(), 100.0 * pos(2), 0.051) << p;
+    ++checked;
+  }
+  EXPECT_GT(checked, 0);
+  // Without characterized sensors the view says why there is none.
+  w.sourcePanel()->setCharacterizedSensors(false);
+  ASSERT_TRUE(w.start());
+  ASSERT_TRUE(wait_until([&] { return o.count > 20 && o.last.window_full; }, 5000));
+  QTest::qWait(200);
+  w.stop();
+  EXPECT_EQ(w.posePanel()->posedPairs(), 0);
+  EXPECT_EQ(w.posePanel()->cellText(0, 0), "from the data: no pose");
+}
+
 TEST(MainWindow, ADeviceThatFailsWhileRunningIsReportedAndClosesTheRecording) {
   metrack::test::TempDir dir;
   const std::string path = dir.file("failing.h5");
@@ -286,7 +395,8 @@ TEST(MainWindow, ADeviceThatFailsWhileRunningIsReportedAndClosesTheRecording) {
   EXPECT_FALSE(w.recording());
   const metrack::io::SessionReader reader(path);
   EXPECT_FALSE(reader.end_reason().empty());
-  EXPECT_EQ(w.lastError().toStdString(), reader.end_reason());  // the engine's message, in the dialog
+  EXPECT_EQ(w.lastError().toStdString(),
+            reader.end_reason());  // the engine's message, in the dialog
 }
 
 // ---- replay ----------------------------------------------------------------
@@ -323,7 +433,8 @@ TEST(MainWindow, ReplayingARecordedSessionShowsTheDistancesItHolds) {
   // The session's own event is marked as the replay passes it.
   const auto recorded_events = metrack::io::SessionReader(path).read_events();
   ASSERT_EQ(recorded_events.size(), 1u);
-  EXPECT_TRUE(w.logText().contains(QString("Recorded event 'turn' at %1 s").arg(recorded_events[0].time_s, 0, 'f', 2)))
+  EXPECT_TRUE(w.logText().contains(
+      QString("Recorded event 'turn' at %1 s").arg(recorded_events[0].time_s, 0, 'f', 2)))
       << w.logText().toStdString();
 
   const auto data = metrack::io::SessionReader(path).read_all();

@@ -1,9 +1,11 @@
 #pragma once
 // Channel health: per sensor element (rows) and carrier (columns) the SNR of
-// the carrier phasor and the quadrature (phase) residual, then per input
+// the carrier phasor and the quadrature (phase) residual, then per element its
+// verdict (sees the carriers its node sees, noise floor), and per input
 // channel whether it clipped or carried NaN/Inf in the last 2 s; below, the
-// pairs' |z|²-weighted phase residual. Every figure comes from
-// io::ChannelHealth; this view formats and colours them.
+// pairs' |z|²-weighted phase residual. Every figure and every verdict comes
+// from io::ChannelHealth (judged against what the geometry allows); this view
+// formats them and colours by the verdicts.
 #include <QLabel>
 #include <QTableWidget>
 #include <QWidget>
@@ -15,20 +17,20 @@ namespace metrack::ui {
 class HealthPanel : public QWidget {
   Q_OBJECT
  public:
-  // Display thresholds (colours only; nothing is decided from them). An
-  // entry near a field null has little SNR by geometry, so only an SNR below
-  // 0 dB (carrier under the noise) is red. The phase residual of an entry
-  // below kResidualMinSnrDb is mostly noise (about 1/sqrt(2 SNR) rad) and is
-  // not coloured.
-  static constexpr double kSnrWarnDb = 10.0, kSnrBadDb = 0.0;
-  static constexpr double kResidualMinSnrDb = 20.0;
-  static constexpr double kResidualWarnDeg = 15.0, kResidualBadDeg = 30.0;
+  // Below this SNR an entry's text is grey: little signal there, which is
+  // geometry (the element's axis across that coil's field), not a fault.
+  static constexpr double kFaintSnrDb = 10.0;
+  static const QColor kGood, kWarn, kBad, kIdle;
 
   HealthPanel(const io::ChannelHealth& health, const Rig& rig, QWidget* parent = nullptr);
   void refresh(const io::ChannelHealth& health);
   QTableWidget* table() const { return table_; }
-  // Row: element (rig order) then shunt; column: carrier, then clip, NaN.
+  // Row: element (rig order) then shunt; column: carrier, then element
+  // status, clip, NaN.
   QString cellText(int row, int column) const;
+  QColor cellColour(int row, int column) const;
+  // Cells of either table coloured warn or bad.
+  int flaggedCells() const;
 
  private:
   QTableWidget* table_ = nullptr;
