@@ -1,6 +1,6 @@
 #pragma once
 // The HDF5 session file, "metrack-session/1" (DESIGN 5). Names shared by the
-// writer, the reader and the tests; FORMAT.md next to this file is the
+// writer, the reader and the tests; docs/session-format.md is the
 // description for other tools (h5py, MATLAB, HDFView) and must change with it.
 //
 // Layout (F frames, P pairs in rig order, C coils, N raw sample instants,
@@ -15,7 +15,7 @@
 //                           (with the characterized element parameters)
 //   /calibration_json       scalar string, only when a calibration was applied
 //   /metadata               group, string attrs: subject, task, operator, notes,
-//                           start_time_utc, software_version
+//                           start_time_utc, software_version, source (0.2)
 //   /raw/samples            f32 [N, K]  (only when raw samples were recorded)
 //   /frames/end_sample      i64 [F]     one past the frame window's last sample
 //   /frames/time_s          f64 [F]
@@ -23,6 +23,8 @@
 //   /frames/reason          u8  [F, P]  0 = valid, else core InvalidReason; attr codes
 //   /frames/field_matrix    f64 [F, P, 3, 3]  row-major per pair
 //   /frames/phase_residual_rad  f64 [F, P]
+//   /frames/pose_position_m f64 [F, P, 3]     (0.2) NaN where no pose
+//   /frames/pose_rotation   f64 [F, P, 3, 3]  (0.2) NaN where no pose
 //   /frames/coil_current_a  f64 [F, C, 2]  (re, im) of the coil current phasor
 //   /frames/reference_distance_m  f64 [F, P]  NaN when there is no reference
 //   /events/time_s          f64 [E]

@@ -154,7 +154,7 @@ class ForeignLayout : public Error {
   using Error::Error;
 };
 
-// The type every dataset of the layout is stored as (FORMAT.md). HDF5 would
+// The type every dataset of the layout is stored as (docs/session-format.md). HDF5 would
 // convert an int32 or bool dataset to float silently; a session whose
 // datasets have other types was not written by metrack and is refused.
 struct StoredType {
