@@ -9,6 +9,7 @@ add_library(metrack_io STATIC
   rig_json.cpp
   calibration_json.cpp
   pose_tsv.cpp
+  recording_source.cpp
   tsv.cpp
   audio_file.cpp
   reference_tsv.cpp

@@ -12,9 +12,8 @@
 #include "core/units.h"
 #include "io/audio_file.h"
 #include "io/output_file.h"
-#include "io/record/session_replay.h"
+#include "io/recording_source.h"
 #include "io/rig_json.h"
-#include "io/session_h5/session_reader.h"
 
 namespace metrack::io {
 
@@ -91,42 +90,6 @@ CharacterizationSimResult simulate_characterization(const CharacterizationSimOpt
 
 namespace {
 
-// A sweep recording read in blocks: an audio file or a session's raw samples.
-struct SweepSource {
-  std::unique_ptr<AudioReader> audio;
-  std::unique_ptr<SessionReader> session;
-  AudioInfo info;
-  double full_scale_v = 1.0;  // the session rig's input_full_scale_v
-  std::string origin;
-  std::int64_t next = 0;
-
-  explicit SweepSource(const CharacterizeOptions& o) {
-    if (o.audio_path.empty() == o.session_path.empty())
-      throw Error(
-          "characterize: give --audio (a sweep recording) or --session (an HDF5 session), "
-          "one of them");
-    if (!o.audio_path.empty()) {
-      audio = std::make_unique<AudioReader>(o.audio_path);
-      info = audio->info();
-      origin = o.audio_path;
-    } else {
-      session = std::make_unique<SessionReader>(o.session_path);
-      require_raw_samples(*session, "characterize");
-      info.channels = session->layout().input_channels;
-      info.sample_rate_hz = session->layout().sample_rate_hz;
-      info.frames = session->raw_frame_count();
-      full_scale_v = session_rig(*session).input_full_scale_v;
-      origin = o.session_path;
-    }
-  }
-  SampleIndex read(float* block, SampleIndex frames) {
-    if (audio) return audio->read(block, frames);
-    const std::int64_t got = session->read_raw(next, frames, block);
-    next += got;
-    return got;
-  }
-};
-
 // The sweep spans 6-9 kHz (paper 2.2) and the fit 7.3-7.9 kHz.
 constexpr double kMinSweepSampleRateHz = 2.0 * 9000.0;
 
@@ -141,8 +104,9 @@ CharacterizeReport run_characterize(const CharacterizeOptions& o, const Progress
   if (o.update && (o.rig_path.empty() || o.element.empty()))
     throw Error("--update needs --rig and --element");
   if (!o.rig_out_path.empty() && !o.update) throw Error("--rig-out needs --update");
-  SweepSource sweep(o);
-  const std::vector<std::string> inputs = {sweep.origin, o.rig_path};
+  RecordingSource sweep(o.audio_path, o.session_path, "characterize");
+  const double full_scale_v = sweep.is_session() ? sweep.session_rig().input_full_scale_v : 1.0;
+  const std::vector<std::string> inputs = {sweep.origin(), o.rig_path};
   // Outputs are checked before the work, so a bad name costs nothing.
   std::optional<OutputFile> json_out;
   if (!o.out_path.empty()) json_out.emplace(o.out_path, inputs, o.force, FileKind::kJson, "--out");
@@ -153,7 +117,7 @@ CharacterizeReport run_characterize(const CharacterizeOptions& o, const Progress
   }
   CharacterizeReport report;
   report.element = o.element;
-  report.origin = sweep.origin;
+  report.origin = sweep.origin();
   std::optional<Rig> rig;
   std::optional<Element> previous;
   if (!o.rig_path.empty()) {
@@ -169,30 +133,30 @@ CharacterizeReport run_characterize(const CharacterizeOptions& o, const Progress
   if (!report.carriers_hz.empty()) config.carriers_hz = report.carriers_hz;
   report.carriers_hz = config.carriers_hz;
   config.reference_sensitivity_v_per_t = o.reference_sensitivity_v_per_t;
-  config.sensor_full_scale_v = o.sensor_full_scale_v.value_or(sweep.full_scale_v);
-  config.reference_full_scale_v = o.reference_full_scale_v.value_or(sweep.full_scale_v);
+  config.sensor_full_scale_v = o.sensor_full_scale_v.value_or(full_scale_v);
+  config.reference_full_scale_v = o.reference_full_scale_v.value_or(full_scale_v);
 
-  const int ch = sweep.info.channels;
+  const int ch = sweep.info().channels;
   for (int c : {o.sensor_channel, o.reference_channel})
     if (c < 0 || c >= ch)
-      throw Error(sweep.origin + ": has " + std::to_string(ch) + " channels, channel " +
+      throw Error(sweep.origin() + ": has " + std::to_string(ch) + " channels, channel " +
                   std::to_string(c) + " was asked for");
   if (o.sensor_channel == o.reference_channel)
     throw Error("--sensor-channel and --reference-channel are both " +
                 std::to_string(o.sensor_channel));
-  if (sweep.info.sample_rate_hz < kMinSweepSampleRateHz) {
+  if (sweep.info().sample_rate_hz < kMinSweepSampleRateHz) {
     char v[160];
     std::snprintf(v, sizeof v,
                   ": sample rate %g Hz; the 6-9 kHz sweep needs at least %g Hz (the rig runs at "
                   "48000 Hz)",
-                  sweep.info.sample_rate_hz, kMinSweepSampleRateHz);
-    throw Error(sweep.origin + v);
+                  sweep.info().sample_rate_hz, kMinSweepSampleRateHz);
+    throw Error(sweep.origin() + v);
   }
-  config.welch.sample_rate_hz = sweep.info.sample_rate_hz;
+  config.welch.sample_rate_hz = sweep.info().sample_rate_hz;
   try {
     characterization::Characterizer characterizer(config);
     std::vector<float> block(static_cast<std::size_t>(ch) * 4800);
-    const double total = std::max<double>(1.0, static_cast<double>(sweep.info.frames));
+    const double total = std::max<double>(1.0, static_cast<double>(sweep.info().frames));
     SampleIndex done = 0;
     while (const SampleIndex n = sweep.read(block.data(), 4800)) {
       characterizer.push_interleaved(block.data(), static_cast<std::size_t>(n), ch,
@@ -204,8 +168,8 @@ CharacterizeReport run_characterize(const CharacterizeOptions& o, const Progress
     report.result = characterizer.finish();
   } catch (const Error& e) {
     const std::string msg = e.what();
-    if (msg.rfind(sweep.origin, 0) == 0) throw;
-    throw Error(sweep.origin + ": " + msg);
+    if (msg.rfind(sweep.origin(), 0) == 0) throw;
+    throw Error(sweep.origin() + ": " + msg);
   }
   if (rig && !o.element.empty())
     report.quality = characterization::assess_fit(report.result.fit, previous, o.element);
@@ -236,7 +200,7 @@ CharacterizeReport run_characterize(const CharacterizeOptions& o, const Progress
                   " is unchanged: " + err.what());
     }
     if (o.rig_out_path.empty()) {
-      OutputFile out(o.rig_path, {sweep.origin}, /*force=*/true, FileKind::kJson, "--rig");
+      OutputFile out(o.rig_path, {sweep.origin()}, /*force=*/true, FileKind::kJson, "--rig");
       write_text(out, text);
       report.rig_backup = out.commit_keeping_backup();
       report.rig_written = o.rig_path;

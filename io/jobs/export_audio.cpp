@@ -5,8 +5,7 @@
 #include "core/error.h"
 #include "io/audio_file.h"
 #include "io/output_file.h"
-#include "io/record/session_replay.h"
-#include "io/session_h5/session_reader.h"
+#include "io/recording_source.h"
 
 namespace metrack::io {
 
@@ -14,9 +13,8 @@ ExportAudioReport run_export_audio(const ExportAudioOptions& o, const Progress& 
   if (o.session_path.empty()) throw Error("export-audio: give --session (an HDF5 session)");
   OutputFile out(o.out_path, {o.session_path}, o.force, FileKind::kAudio, "--out");
   const AudioContainer container = audio_container_for(o.out_path);
-  SessionReader session(o.session_path);
-  require_raw_samples(session, "export");
-  const int K = session.layout().input_channels;
+  RecordingSource session("", o.session_path, "export");
+  const int K = session.info().channels;
   std::vector<int> channels = o.channels;
   if (channels.empty())
     for (int c = 0; c < K; ++c) channels.push_back(c);
@@ -33,14 +31,14 @@ ExportAudioReport run_export_audio(const ExportAudioOptions& o, const Progress& 
   ExportAudioReport report;
   report.path = o.out_path;
   report.channels = n_out;
-  report.sample_rate_hz = session.layout().sample_rate_hz;
+  report.sample_rate_hz = session.info().sample_rate_hz;
   AudioWriter writer(out.temp_path(), n_out, report.sample_rate_hz, container);
   constexpr std::int64_t kBlock = 12000;  // 0.25 s at 48 kHz
   std::vector<float> in(static_cast<std::size_t>(kBlock) * K),
       sel(static_cast<std::size_t>(kBlock) * n_out);
-  const double total = std::max<double>(1.0, static_cast<double>(session.raw_frame_count()));
+  const double total = std::max<double>(1.0, static_cast<double>(session.info().frames));
   std::int64_t next = 0;
-  while (const std::int64_t got = session.read_raw(next, kBlock, in.data())) {
+  while (const std::int64_t got = session.read(in.data(), kBlock)) {
     for (std::int64_t f = 0; f < got; ++f)
       for (int k = 0; k < n_out; ++k)
         sel[static_cast<std::size_t>(f) * n_out + k] =

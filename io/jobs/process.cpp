@@ -13,6 +13,7 @@
 #include "io/output_file.h"
 #include "io/pose_tsv.h"
 #include "io/record/session_replay.h"
+#include "io/recording_source.h"
 #include "io/rig_json.h"
 #include "io/session_h5/session_reader.h"
 
@@ -22,63 +23,11 @@ namespace {
 constexpr SampleIndex kChunkFrames = 48000 / 4;  // 0.25 s per read
 }
 
-// A recording read in chunks, any number of times: an audio file or a
-// session's raw samples.
-class Recording {
- public:
-  explicit Recording(const ProcessOptions& o) {
-    if (!o.session_path.empty() && !o.audio_path.empty())
-      throw Error("process: give --audio or --session, not both");
-    if (o.session_path.empty() && o.audio_path.empty())
-      throw Error("process: give --audio (a raw recording) or --session (an HDF5 session)");
-    if (!o.audio_path.empty()) {
-      audio_ = std::make_unique<AudioReader>(o.audio_path);
-      info_ = audio_->info();
-      origin_ = o.audio_path;
-    } else {
-      session_ = std::make_unique<SessionReader>(o.session_path);
-      require_raw_samples(*session_, "re-process");
-      const SessionLayout& l = session_->layout();
-      info_.channels = l.input_channels;
-      info_.sample_rate_hz = l.sample_rate_hz;
-      info_.frames = session_->raw_frame_count();
-      origin_ = o.session_path;
-    }
-  }
-  Rig rig(const ProcessOptions& o, std::vector<std::string>* warnings) const {
-    if (!o.rig_path.empty()) return read_rig_file(o.rig_path, warnings);
-    if (!session_) throw Error("process: --rig is required with --audio");
-    return session_rig(*session_);
-  }
-  const AudioInfo& info() const { return info_; }
-  std::string calibration_json() const {
-    return session_ ? session_->layout().calibration_json : "";
-  }
-  const std::string& origin() const { return origin_; }
-  void rewind() {
-    if (audio_) audio_->rewind();
-    next_ = 0;
-  }
-  SampleIndex read(float* buffer, SampleIndex frames) {
-    if (audio_) return audio_->read(buffer, frames);
-    const std::int64_t got = session_->read_raw(next_, frames, buffer);
-    next_ += got;
-    return got;
-  }
-
- private:
-  std::unique_ptr<AudioReader> audio_;
-  std::unique_ptr<SessionReader> session_;
-  AudioInfo info_;
-  std::string origin_;
-  std::int64_t next_ = 0;
-};
-
 ProcessReport run_process(const ProcessOptions& o, const Progress& progress) {
   ProcessReport report;
   if (o.phases != "offline" && o.phases != "live")
     throw Error("--phases " + o.phases + ": must be offline or live");
-  Recording audio(o);
+  RecordingSource audio(o.audio_path, o.session_path, "re-process");
   const std::vector<std::string> inputs = {o.rig_path, audio.origin(), o.calibration_path};
   // Refuse unusable outputs before any work.
   OutputFile out(o.out_path, inputs, o.force, FileKind::kTsv, "--out");
@@ -88,7 +37,10 @@ ProcessReport run_process(const ProcessOptions& o, const Progress& progress) {
       throw Error("--pose-out " + o.pose_out_path + ": the same file as --out");
     pose_out.emplace(o.pose_out_path, inputs, o.force, FileKind::kTsv, "--pose-out");
   }
-  const Rig rig = audio.rig(o, &report.warnings);
+  if (o.rig_path.empty() && !audio.is_session())
+    throw Error("process: --rig is required with --audio");
+  const Rig rig =
+      o.rig_path.empty() ? audio.session_rig() : read_rig_file(o.rig_path, &report.warnings);
   const std::string rig_origin = o.rig_path.empty() ? audio.origin() + ":/rig_json" : o.rig_path;
   check_audio_matches_rig(audio.info(), audio.origin(), rig, rig_origin);
   check_long_enough(audio.info(), audio.origin(), rig);
@@ -98,7 +50,7 @@ ProcessReport run_process(const ProcessOptions& o, const Progress& progress) {
   // A session recorded with a calibration is re-processed with it unless
   // another is given: it then gives the distances it recorded.
   ResolvedCalibration cal =
-      resolve_calibration(o.calibration_path, audio.calibration_json(),
+      resolve_calibration(o.calibration_path, audio.session_calibration_json(),
                           audio.origin() + ":/calibration_json", rig, rig_origin);
   options.calibration = cal.pairs;
   report.warnings.insert(report.warnings.end(), cal.warnings.begin(), cal.warnings.end());

@@ -19,6 +19,7 @@
 #include "io/calibration_json.h"
 #include "io/rig_json.h"
 #include "tests/support/cli_runner.h"
+#include "tests/support/files.h"
 #include "tests/support/temp_dir.h"
 
 namespace {
@@ -26,11 +27,6 @@ namespace {
 namespace fs = std::filesystem;
 using metrack::test::CommandResult;
 using metrack::test::run;
-
-std::string slurp(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
-}
 
 bool has(const CommandResult& r, const std::string& text) {
   return r.output.find(text) != std::string::npos;
@@ -64,7 +60,7 @@ class FileSafety : public ::testing::Test {
 // ------------------------------------------------ outputs never replace inputs ---
 
 TEST_F(FileSafety, ProcessNeverWritesOntoItsOwnRecordingUnderAnyName) {
-  const std::string before = slurp(f("raw.wav"));
+  const std::string before = metrack::test::file_bytes(f("raw.wav"));
   fs::create_symlink(f("raw.wav"), f("link.tsv"));
   fs::create_directory(f("sub"));
   for (const std::string& out :
@@ -75,33 +71,33 @@ TEST_F(FileSafety, ProcessNeverWritesOntoItsOwnRecordingUnderAnyName) {
       EXPECT_TRUE(has(r, "an output never replaces an input")) << r.output;
     }
   }
-  EXPECT_EQ(slurp(f("raw.wav")), before);  // 0.1 truncated it to 55 bytes
+  EXPECT_EQ(metrack::test::file_bytes(f("raw.wav")), before);  // 0.1 truncated it to 55 bytes
 }
 
 TEST_F(FileSafety, CalibrateNeverReplacesTheRigItTrainsOn) {
-  const std::string rig = slurp(f("rig.json"));
+  const std::string rig = metrack::test::file_bytes(f("rig.json"));
   for (const std::string& out : {f("rig.json"), f("reference.tsv"), f("raw.wav")}) {
     const CommandResult r = run("calibrate --rig " + f("rig.json") + " --train " + f("raw.wav") +
                                 ":" + f("reference.tsv") + " --method lm --force --out " + out);
     EXPECT_EQ(r.exit_code, 1) << r.output;
     EXPECT_TRUE(has(r, "an output never replaces an input")) << r.output;
   }
-  EXPECT_EQ(slurp(f("rig.json")), rig);
+  EXPECT_EQ(metrack::test::file_bytes(f("rig.json")), rig);
 }
 
 TEST_F(FileSafety, AnExistingOutputIsRefusedUnlessForced) {
-  const std::string reference = slurp(f("reference.tsv"));
+  const std::string reference = metrack::test::file_bytes(f("reference.tsv"));
   // process --out reference.tsv overwrote the optical reference in 0.1.
   CommandResult r = run(process(f("reference.tsv")));
   EXPECT_EQ(r.exit_code, 1);
   EXPECT_TRUE(has(r, "reference.tsv: exists; choose another name (--force replaces it)"))
       << r.output;
-  EXPECT_EQ(slurp(f("reference.tsv")), reference);
+  EXPECT_EQ(metrack::test::file_bytes(f("reference.tsv")), reference);
   // simulate into a folder that holds a recording.
   r = run("simulate --scenario static --duration 1 --out " + d_);
   EXPECT_EQ(r.exit_code, 1);
   EXPECT_TRUE(has(r, "exists")) << r.output;
-  EXPECT_EQ(slurp(f("reference.tsv")), reference);
+  EXPECT_EQ(metrack::test::file_bytes(f("reference.tsv")), reference);
   // characterize --out, calibrate --out, export-audio --out: the same rule.
   std::ofstream(f("taken.json")) << "mine\n";
   r = run("simulate --scenario characterization --element S0-X --duration 8 --out " + f("c"));
@@ -114,11 +110,11 @@ TEST_F(FileSafety, AnExistingOutputIsRefusedUnlessForced) {
   r = run("calibrate --rig " + f("rig.json") + " --train " + f("raw.wav") + ":" +
           f("reference.tsv") + " --method lm --out " + f("taken.json"));
   EXPECT_EQ(r.exit_code, 1);
-  EXPECT_EQ(slurp(f("taken.json")), "mine\n");
+  EXPECT_EQ(metrack::test::file_bytes(f("taken.json")), "mine\n");
   // --force replaces.
   r = run(process(f("reference.tsv"), "--force"));
   EXPECT_EQ(r.exit_code, 0) << r.output;
-  EXPECT_EQ(slurp(f("reference.tsv")).rfind("time_s\tA0-S0", 0), 0u);
+  EXPECT_EQ(metrack::test::file_bytes(f("reference.tsv")).rfind("time_s\tA0-S0", 0), 0u);
 }
 
 TEST_F(FileSafety, AFailedRunLeavesTheOldFileAndNoPartialOne) {
@@ -131,7 +127,7 @@ TEST_F(FileSafety, AFailedRunLeavesTheOldFileAndNoPartialOne) {
                               " --out " + f("d.tsv") + " --force");
   EXPECT_EQ(r.exit_code, 1);
   EXPECT_TRUE(has(r, "truncated")) << r.output;
-  EXPECT_EQ(slurp(f("d.tsv")), "earlier results\n");
+  EXPECT_EQ(metrack::test::file_bytes(f("d.tsv")), "earlier results\n");
   EXPECT_EQ(listing(d_), before);  // no temporary or partial file
 }
 
@@ -160,19 +156,19 @@ class CharacterizeUpdate : public FileSafety {
 
 // 0.1 wrote S1-Y's sweep into S3-Z (47 Hz away) without a word.
 TEST_F(CharacterizeUpdate, ASweepOfAnotherElementIsNotWrittenUnlessForced) {
-  const std::string rig = slurp(f("rig.json"));
+  const std::string rig = metrack::test::file_bytes(f("rig.json"));
   CommandResult r = run(characterize(f("c/characterization.wav"), "--element S3-Z --update"));
   EXPECT_EQ(r.exit_code, 1);
   EXPECT_TRUE(has(r, "Hz from S3-Z's 7712.9 Hz in the rig")) << r.output;
   EXPECT_TRUE(has(r, "fails the quality gates")) << r.output;
   EXPECT_TRUE(has(r, "element S3-Z")) << r.output;  // the fit is still shown
-  EXPECT_EQ(slurp(f("rig.json")), rig);
+  EXPECT_EQ(metrack::test::file_bytes(f("rig.json")), rig);
   EXPECT_TRUE(backups().empty());
   // Forced: written, and the old rig is kept beside it.
   r = run(characterize(f("c/characterization.wav"), "--element S3-Z --update --force"));
   EXPECT_EQ(r.exit_code, 0) << r.output;
   ASSERT_EQ(backups().size(), 1u);
-  EXPECT_EQ(slurp(f(backups()[0])), rig);
+  EXPECT_EQ(metrack::test::file_bytes(f(backups()[0])), rig);
   const metrack::Rig updated = metrack::io::read_rig_file(f("rig.json"));  // valid
   EXPECT_NEAR(updated.sensors[3].elements[2].center_frequency_hz, 7666.0, 0.5);
 }
@@ -189,39 +185,40 @@ TEST_F(CharacterizeUpdate, AFitThatDoesNotFollowTheFieldIsNotWritten) {
   {
     // Build the mixed file with the CLI's own library through the test's eyes:
     // channels of two float WAVs, same length and header.
-    const std::string a = slurp(f("c/characterization.wav")),
-                      b = slurp(f("c7/characterization.wav"));
+    const std::string a = metrack::test::file_bytes(f("c/characterization.wav")),
+                      b = metrack::test::file_bytes(f("c7/characterization.wav"));
     ASSERT_EQ(a.size(), b.size());
     std::string mixed = a;
     const std::size_t data = a.find("data") + 8;
     for (std::size_t i = data + 4; i + 4 <= mixed.size(); i += 8) mixed.replace(i, 4, b, i, 4);
     std::ofstream(f("mixed.wav"), std::ios::binary) << mixed;
   }
-  const std::string rig = slurp(f("rig.json"));
+  const std::string rig = metrack::test::file_bytes(f("rig.json"));
   const CommandResult r =
       run(characterize(f("mixed.wav"), "--element S1-Y --update --out " + f("p.json")));
   EXPECT_EQ(r.exit_code, 1) << r.output;
   EXPECT_TRUE(has(r, "quality: coherence")) << r.output;
-  EXPECT_EQ(slurp(f("rig.json")), rig);
-  const auto json = nlohmann::json::parse(slurp(f("p.json")));  // the fit is kept for inspection
+  EXPECT_EQ(metrack::test::file_bytes(f("rig.json")), rig);
+  const auto json = nlohmann::json::parse(
+      metrack::test::file_bytes(f("p.json")));  // the fit is kept for inspection
   EXPECT_FALSE(json["quality"]["passed"].get<bool>());
   EXPECT_LT(json["fit"]["mean_coherence"].get<double>(), 0.5);
 }
 
 TEST_F(CharacterizeUpdate, AGoodFitIsWrittenAndTheOldRigKept) {
-  const std::string rig = slurp(f("rig.json"));
+  const std::string rig = metrack::test::file_bytes(f("rig.json"));
   CommandResult r = run(characterize(f("c/characterization.wav"), "--element S1-Y --update"));
   EXPECT_EQ(r.exit_code, 0) << r.output;
   EXPECT_TRUE(has(r, "the previous rig is kept as")) << r.output;
   ASSERT_EQ(backups().size(), 1u);
-  EXPECT_EQ(slurp(f(backups()[0])), rig);
-  EXPECT_NE(slurp(f("rig.json")), rig);
+  EXPECT_EQ(metrack::test::file_bytes(f(backups()[0])), rig);
+  EXPECT_NE(metrack::test::file_bytes(f("rig.json")), rig);
   // --rig-out: a new file, the rig itself untouched.
-  const std::string updated = slurp(f("rig.json"));
+  const std::string updated = metrack::test::file_bytes(f("rig.json"));
   r = run(characterize(f("c/characterization.wav"),
                        "--element S1-Y --update --rig-out " + f("rig2.json")));
   EXPECT_EQ(r.exit_code, 0) << r.output;
-  EXPECT_EQ(slurp(f("rig.json")), updated);
+  EXPECT_EQ(metrack::test::file_bytes(f("rig.json")), updated);
   EXPECT_NO_THROW(metrack::io::read_rig_file(f("rig2.json")));
   r = run(characterize(f("c/characterization.wav"),
                        "--element S1-Y --update --rig-out " + f("c/characterization.wav")));
@@ -328,28 +325,8 @@ TEST_F(FileSafety, ASessionWhoseSamplesAreNotFloat32IsRefusedByName) {
 
 TEST_F(FileSafety, ARecordingShorterThanOneEstimateIsAnError) {
   // A float WAV of 100 frames, and one with an empty data chunk.
-  const auto wav = [&](const std::string& path, std::uint32_t frames) {
-    std::ofstream o(path, std::ios::binary);
-    const auto u32 = [&](std::uint32_t v) { o.write(reinterpret_cast<const char*>(&v), 4); };
-    const auto u16 = [&](std::uint16_t v) { o.write(reinterpret_cast<const char*>(&v), 2); };
-    const std::uint32_t bytes = frames * 18 * 4;
-    o.write("RIFF", 4);
-    u32(36 + bytes);
-    o.write("WAVE", 4);
-    o.write("fmt ", 4);
-    u32(16);
-    u16(3);
-    u16(18);
-    u32(48000);
-    u32(48000 * 72);
-    u16(72);
-    u16(32);
-    o.write("data", 4);
-    u32(bytes);
-    o << std::string(bytes, '\0');
-  };
-  wav(f("short.wav"), 100);
-  wav(f("empty.wav"), 0);
+  metrack::test::write_wav(f("short.wav"), 18, 48000, 100);
+  metrack::test::write_wav(f("empty.wav"), 18, 48000, 0);
   for (const auto& [file, why] :
        {std::pair{f("short.wav"), "100 samples"}, {f("empty.wav"), "holds no samples"}}) {
     CommandResult r =
@@ -365,7 +342,8 @@ TEST_F(FileSafety, ARecordingShorterThanOneEstimateIsAnError) {
 
 TEST_F(FileSafety, EvaluateRefusesWhatCannotBeComparedAndSaysWhatIsPartial) {
   ASSERT_EQ(run(process(f("d.tsv"))).exit_code, 0);
-  const std::string table = slurp(f("d.tsv")), reference = slurp(f("reference.tsv"));
+  const std::string table = metrack::test::file_bytes(f("d.tsv")),
+                    reference = metrack::test::file_bytes(f("reference.tsv"));
   const auto lines = [](const std::string& text, std::size_t n) {
     std::size_t at = 0;
     for (std::size_t k = 0; k < n && at != std::string::npos; ++k) at = text.find('\n', at + 1);
@@ -460,7 +438,7 @@ TEST_F(FileSafety, MessagesNameTheFileAndTheKey) {
     EXPECT_FALSE(has(r, "basic_filebuf")) << r.output;
   }
   // 1e400 in a rig.
-  std::string rig = slurp(f("rig.json"));
+  std::string rig = metrack::test::file_bytes(f("rig.json"));
   rig = std::regex_replace(rig, std::regex("\"shunt_ohm\": [0-9.e+-]+"), "\"shunt_ohm\": 1e400");
   std::ofstream(f("big.json")) << rig;
   CommandResult r =
@@ -471,25 +449,7 @@ TEST_F(FileSafety, MessagesNameTheFileAndTheKey) {
       std::regex("big.json: not valid JSON \\(number overflow parsing '1e400' at line [0-9]+\\)")))
       << r.output;
   // characterize at 1 Hz.
-  {
-    std::ofstream o(f("onehz.wav"), std::ios::binary);
-    const auto u32 = [&](std::uint32_t v) { o.write(reinterpret_cast<const char*>(&v), 4); };
-    const auto u16 = [&](std::uint16_t v) { o.write(reinterpret_cast<const char*>(&v), 2); };
-    o.write("RIFF", 4);
-    u32(36 + 400);
-    o.write("WAVE", 4);
-    o.write("fmt ", 4);
-    u32(16);
-    u16(1);
-    u16(2);
-    u32(1);
-    u32(4);
-    u16(4);
-    u16(16);
-    o.write("data", 4);
-    u32(400);
-    o << std::string(400, '\1');
-  }
+  metrack::test::write_wav(f("onehz.wav"), 2, 1, 100, 1, '\1');
   r = run("characterize --audio " + f("onehz.wav") +
           " --sensor-channel 0 --reference-channel 1 --reference-sensitivity 20000");
   EXPECT_EQ(r.exit_code, 1);
@@ -515,7 +475,7 @@ TEST_F(FileSafety, ASessionsRawSamplesExportToAudioAndCharacterizeAsTheAudioWoul
       run("process --rig " + f("rig.json") + " --audio " + f("s.wav") + " --out " + f("b.tsv"))
           .exit_code,
       0);
-  EXPECT_EQ(slurp(f("a.tsv")), slurp(f("b.tsv")));
+  EXPECT_EQ(metrack::test::file_bytes(f("a.tsv")), metrack::test::file_bytes(f("b.tsv")));
   // A subset of channels, in the order given; refusals.
   r = run("export-audio --session " + f("s.h5") + " --channels 3,0 --out " + f("two.flac"));
   EXPECT_EQ(r.exit_code, 0) << r.output;
@@ -531,7 +491,7 @@ TEST_F(FileSafety, ASessionsRawSamplesExportToAudioAndCharacterizeAsTheAudioWoul
 // "infinite loop closing library" after metrack's own message.
 TEST_F(FileSafety, ADamagedSessionFailsFastWithOneMessage) {
   ASSERT_EQ(run("record --device sim --fast --duration 0.5 --out " + f("s.h5")).exit_code, 0);
-  const std::string bytes = slurp(f("s.h5"));
+  const std::string bytes = metrack::test::file_bytes(f("s.h5"));
   for (const std::size_t offset : {31u, 53u, 60u, 300u}) {
     std::string flipped = bytes;
     flipped[offset] = static_cast<char>(flipped[offset] ^ 1);

@@ -11,17 +11,13 @@
 
 #include <gtest/gtest.h>
 
+#include "tests/support/files.h"
 #include "tests/support/temp_dir.h"
 
 namespace metrack::io {
 namespace {
 
 namespace fs = std::filesystem;
-
-std::string slurp(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
-}
 
 void put(const std::string& path, const std::string& text) {
   std::ofstream(path, std::ios::binary) << text;
@@ -56,7 +52,7 @@ TEST(OutputFile, NeverAnInputOfTheRunUnderAnyName) {
       EXPECT_NE(msg.find(out), std::string::npos) << msg;
     }
   }
-  EXPECT_EQ(slurp(input), "precious");
+  EXPECT_EQ(test::file_bytes(input), "precious");
   EXPECT_EQ(others(dir, {"raw.wav", "link.wav", "hard.wav"}), std::vector<std::string>{});
 }
 
@@ -77,9 +73,9 @@ TEST(OutputFile, AnExistingFileIsRefusedUnlessForced) {
               OutputFile f(path, {}, false, FileKind::kTsv);
             }).find("exists; choose another name (--force replaces it)"),
             std::string::npos);
-  EXPECT_EQ(slurp(path), "old");
+  EXPECT_EQ(test::file_bytes(path), "old");
   write_text_output(path, "new", {}, /*force=*/true, FileKind::kTsv);
-  EXPECT_EQ(slurp(path), "new");
+  EXPECT_EQ(test::file_bytes(path), "new");
   EXPECT_EQ(others(dir, {"d.tsv"}), std::vector<std::string>{});
 }
 
@@ -102,10 +98,10 @@ TEST(OutputFile, UntilCommittedTheOldFileIsUntouchedAndNothingIsLeftBehind) {
     put(out.temp_path(), "half of the new");
     EXPECT_EQ(fs::path(out.temp_path()).parent_path(),
               dir.path());  // same folder: rename is atomic
-    EXPECT_EQ(slurp(path), "old");
+    EXPECT_EQ(test::file_bytes(path), "old");
     // an error or a cancel: the OutputFile goes out of scope uncommitted
   }
-  EXPECT_EQ(slurp(path), "old");
+  EXPECT_EQ(test::file_bytes(path), "old");
   EXPECT_EQ(others(dir, {"d.tsv"}), std::vector<std::string>{});
   // The same for a new file: no partial one appears.
   {
@@ -125,7 +121,7 @@ TEST(OutputFile, CommitRefusesAFileThatAppearedMeanwhile) {
   EXPECT_NE(
       test::error_message([&] { out.commit(); }).find("appeared while metrack was writing it"),
       std::string::npos);
-  EXPECT_EQ(slurp(path), "someone else's");
+  EXPECT_EQ(test::file_bytes(path), "someone else's");
   EXPECT_EQ(others(dir, {"d.tsv"}), std::vector<std::string>{});
 }
 
@@ -135,7 +131,7 @@ TEST(OutputFile, ForcedOverASymlinkReplacesItsTargetAndKeepsTheLink) {
   fs::create_symlink(dir.file("real.tsv"), dir.file("link.tsv"));
   write_text_output(dir.file("link.tsv"), "new", {}, true, FileKind::kTsv);
   EXPECT_TRUE(fs::is_symlink(dir.file("link.tsv")));
-  EXPECT_EQ(slurp(dir.file("real.tsv")), "new");
+  EXPECT_EQ(test::file_bytes(dir.file("real.tsv")), "new");
 }
 
 TEST(OutputFile, CommitKeepingBackupKeepsTheOldBytes) {
@@ -148,11 +144,11 @@ TEST(OutputFile, CommitKeepingBackupKeepsTheOldBytes) {
     put(out.temp_path(), text);
     backups.push_back(out.commit_keeping_backup());
   }
-  EXPECT_EQ(slurp(rig), "version 3");
+  EXPECT_EQ(test::file_bytes(rig), "version 3");
   ASSERT_EQ(backups.size(), 2u);
   EXPECT_NE(backups[0], backups[1]);  // the same second: "-2" appended
-  EXPECT_EQ(slurp(backups[0]), "version 1");
-  EXPECT_EQ(slurp(backups[1]), "version 2");
+  EXPECT_EQ(test::file_bytes(backups[0]), "version 1");
+  EXPECT_EQ(test::file_bytes(backups[1]), "version 2");
   EXPECT_EQ(backups[0].rfind(rig + ".bak-", 0), 0u) << backups[0];
 }
 

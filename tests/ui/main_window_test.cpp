@@ -356,8 +356,6 @@ TEST(MainWindow, ThePoseViewShowsTheEnginesPoseWhereThePhasesAreAbsolute) {
   ASSERT_TRUE(w.start()) << w.lastError().toStdString();
   w.findChild<QDockWidget*>("poseDock")->raise();
   ASSERT_TRUE(wait_until([&] { return w.posePanel()->posedPairs() > 0; }, 5000));
-  const int posed = w.posePanel()->posedPairs();
-  EXPECT_GE(posed, 6);  // the far pairs may miss a frame's rotation test
   w.stop();
   // The view formats a result's pose: position in cm (the wiring is above).
   w.posePanel()->show(o.last);

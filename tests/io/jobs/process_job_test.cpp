@@ -10,17 +10,13 @@
 #include <gtest/gtest.h>
 
 #include "io/jobs/simulate.h"
+#include "tests/support/files.h"
 #include "tests/support/temp_dir.h"
 
 namespace metrack::io {
 namespace {
 
 namespace fs = std::filesystem;
-
-std::string slurp(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
-}
 
 class ProcessJob : public ::testing::Test {
  protected:
@@ -38,7 +34,8 @@ class ProcessJob : public ::testing::Test {
     return o;
   }
   std::size_t files_in(const std::string& folder) const {
-    return static_cast<std::size_t>(std::distance(fs::directory_iterator(folder), fs::directory_iterator{}));
+    return static_cast<std::size_t>(
+        std::distance(fs::directory_iterator(folder), fs::directory_iterator{}));
   }
   test::TempDir dir_;
 };
@@ -57,12 +54,12 @@ TEST_F(ProcessJob, AnInterruptedRunWritesNothingAndKeepsTheOldOutput) {
   o.force = true;
   calls = 0;
   EXPECT_TRUE(run_process(o, cancel_soon).cancelled);
-  EXPECT_EQ(slurp(out), "earlier results\n");
+  EXPECT_EQ(test::file_bytes(out), "earlier results\n");
   EXPECT_EQ(files_in(dir_.path().string()), 2u);
   // A complete run replaces it.
   const ProcessReport r = run_process(o);
   EXPECT_FALSE(r.cancelled);
-  EXPECT_EQ(slurp(out).rfind("time_s\tA0-S0", 0), 0u);
+  EXPECT_EQ(test::file_bytes(out).rfind("time_s\tA0-S0", 0), 0u);
 }
 
 TEST_F(ProcessJob, OutputsAreCheckedBeforeAnyWork) {
@@ -70,12 +67,14 @@ TEST_F(ProcessJob, OutputsAreCheckedBeforeAnyWork) {
   std::ofstream(out) << "keep\n";
   ProcessOptions o = options(out);
   int calls = 0;
-  const std::string msg = test::error_message([&] { run_process(o, [&](double) { return ++calls > 0; }); });
+  const std::string msg =
+      test::error_message([&] { run_process(o, [&](double) { return ++calls > 0; }); });
   EXPECT_NE(msg.find("exists"), std::string::npos) << msg;
   EXPECT_EQ(calls, 0);  // refused before reading a sample
   o.out_path = dir_.file("new.tsv");
   o.pose_out_path = dir_.file("./new.tsv");
-  EXPECT_NE(test::error_message([&] { run_process(o); }).find("the same file as --out"), std::string::npos);
+  EXPECT_NE(test::error_message([&] { run_process(o); }).find("the same file as --out"),
+            std::string::npos);
   EXPECT_FALSE(fs::exists(dir_.file("new.tsv")));
 }
 
@@ -87,7 +86,7 @@ TEST_F(ProcessJob, PhasesChangeNoOutput) {
   b.phases = "live";
   run_process(a);
   run_process(b);
-  EXPECT_EQ(slurp(a.out_path), slurp(b.out_path));
+  EXPECT_EQ(test::file_bytes(a.out_path), test::file_bytes(b.out_path));
 }
 
 TEST_F(ProcessJob, APoseNeedsTheRigsPhases) {

@@ -1,0 +1,53 @@
+#include "io/recording_source.h"
+
+#include "core/error.h"
+#include "io/record/session_replay.h"
+#include "io/session_h5/session_reader.h"
+
+namespace metrack::io {
+
+RecordingSource::RecordingSource(const std::string& audio_path, const std::string& session_path,
+                                 const std::string& purpose) {
+  if (!audio_path.empty() && !session_path.empty())
+    throw Error(purpose + ": give --audio or --session, not both");
+  if (audio_path.empty() && session_path.empty())
+    throw Error(purpose + ": give --audio (a recording) or --session (an HDF5 session)");
+  if (!audio_path.empty()) {
+    audio_ = std::make_unique<AudioReader>(audio_path);
+    info_ = audio_->info();
+    origin_ = audio_path;
+    return;
+  }
+  session_ = std::make_unique<SessionReader>(session_path);
+  require_raw_samples(*session_, purpose);
+  info_.channels = session_->layout().input_channels;
+  info_.sample_rate_hz = session_->layout().sample_rate_hz;
+  info_.frames = session_->raw_frame_count();
+  info_.format = "HDF5 session (float32)";
+  origin_ = session_path;
+}
+
+RecordingSource::~RecordingSource() = default;
+
+Rig RecordingSource::session_rig() const {
+  if (!session_) throw Error(origin_ + ": an audio file carries no rig (give --rig)");
+  return io::session_rig(*session_);
+}
+
+std::string RecordingSource::session_calibration_json() const {
+  return session_ ? session_->layout().calibration_json : std::string();
+}
+
+SampleIndex RecordingSource::read(float* interleaved, SampleIndex frames) {
+  if (audio_) return audio_->read(interleaved, frames);
+  const std::int64_t got = session_->read_raw(next_, frames, interleaved);
+  next_ += got;
+  return got;
+}
+
+void RecordingSource::rewind() {
+  if (audio_) audio_->rewind();
+  next_ = 0;
+}
+
+}  // namespace metrack::io
