@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cstring>
+#include <filesystem>
+#include <fstream>
 
 #include "core/error.h"
 
@@ -298,6 +300,25 @@ std::string read_string_dataset(hid_t loc, const char* name, const std::string& 
   const Handle type = own_type(H5Dget_type(ds.get()), file, what);
   const Handle space = own_space(H5Dget_space(ds.get()), file, what);
   if (element_count(space.get()) != 1) throw Error(file + ": " + what + " is not a single string");
+  // A variable-length string's length is stored beside its heap address in the
+  // dataset's data block, which has no checksum: HDF5 allocates (and zeroes)
+  // whatever length it finds before it looks for the heap object. A damaged
+  // length claimed 1.8 GB and took 16 s (found by fuzzing). A string cannot be
+  // longer than the file that holds it.
+  if (H5Tis_variable_str(type.get()) > 0) {
+    const haddr_t at = H5Dget_offset(ds.get());
+    std::ifstream in(file, std::ios::binary);
+    unsigned char b[4] = {};
+    if (at != HADDR_UNDEF && in.seekg(static_cast<std::streamoff>(at)) &&
+        in.read(reinterpret_cast<char*>(b), 4)) {
+      const std::uint64_t length = b[0] | (b[1] << 8) | (b[2] << 16) | (std::uint64_t{b[3]} << 24);
+      std::error_code ec;
+      const std::uint64_t size = std::filesystem::file_size(file, ec);
+      if (!ec && length > size)
+        throw Error(file + ": " + what + " claims " + std::to_string(length) +
+                    " bytes, more than the whole file");
+    }
+  }
   return read_strings(
              type.get(), space.get(), 1,
              [&](hid_t mem, void* buf) {

@@ -207,5 +207,34 @@ TEST(SessionDamage, EveryBitFlipInTheFirst4KbIsOpenedOrRefusedByName) {
   EXPECT_LT(std::chrono::steady_clock::now() - t0, std::chrono::seconds(120));  // hang guard
 }
 
+// Found by fuzzing: the length of /rig_json's variable-length string lives in
+// its data block, without checksum; a damaged one claimed 1.8 GB, which HDF5
+// allocated and zeroed (16 s, 1.8 GB of memory) before failing.
+TEST(SessionDamage, AStringClaimingMoreBytesThanTheFileIsRefusedAtOnce) {
+  TempDir dir;
+  const std::string path = dir.file("long.h5");
+  write_closed_session(path, 20);
+  haddr_t at = HADDR_UNDEF;
+  {
+    const hid_t f = H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+    ASSERT_GE(f, 0);
+    const hid_t ds = H5Dopen2(f, "/rig_json", H5P_DEFAULT);
+    at = H5Dget_offset(ds);
+    H5Dclose(ds);
+    H5Fclose(f);
+  }
+  ASSERT_NE(at, HADDR_UNDEF);
+  {
+    std::fstream file(path, std::ios::in | std::ios::out | std::ios::binary);
+    file.seekp(static_cast<std::streamoff>(at));
+    const std::uint32_t huge = 1797393610u;  // the fuzzer's value
+    file.write(reinterpret_cast<const char*>(&huge), 4);
+  }
+  const auto t0 = std::chrono::steady_clock::now();
+  expect_message(open_and_read_everything(path), path,
+                 "claims 1797393610 bytes, more than the whole file");
+  EXPECT_LT(std::chrono::steady_clock::now() - t0, std::chrono::seconds(5));  // a hang guard
+}
+
 }  // namespace
 }  // namespace metrack::io
