@@ -16,6 +16,7 @@
 #include <nlohmann/json.hpp>
 
 #include "core/rig.h"
+#include "io/audio_file.h"
 #include "io/calibration_json.h"
 #include "io/rig_json.h"
 #include "tests/support/cli_runner.h"
@@ -463,7 +464,7 @@ TEST_F(FileSafety, MessagesNameTheFileAndTheKey) {
 
 // ----------------------------------------- the real-hardware characterization ---
 
-TEST_F(FileSafety, ASessionsRawSamplesExportToAudioAndCharacterizeAsTheAudioWould) {
+TEST_F(FileSafety, ASessionsRawSamplesExportToAudioAndProcessAsTheSessionDoes) {
   // A session of the simulated rig, exported and re-processed: the same
   // distances as the session itself gives.
   ASSERT_EQ(run("record --device sim --fast --duration 2 --out " + f("s.h5")).exit_code, 0);
@@ -506,6 +507,50 @@ TEST_F(FileSafety, ADamagedSessionFailsFastWithOneMessage) {
       EXPECT_EQ(std::count(r.output.begin(), r.output.end(), '\n'), 1) << r.output;
     }
   }
+}
+
+// Issue 9: `record --helmholtz-output` wrote only sessions and `characterize`
+// read only audio files. A sweep recorded into a session characterizes exactly
+// as the same samples in an audio file.
+TEST_F(FileSafety, ASweepRecordedIntoASessionCharacterizesAsItsAudioDoes) {
+  ASSERT_EQ(run("simulate --scenario characterization --element S0-Z --duration 12 --out " + f("c"))
+                .exit_code,
+            0);
+  // The sweep on channels 0 and 1 of an 18-channel recording, as on a rig's interface.
+  {
+    metrack::io::AudioReader in(f("c/characterization.wav"));
+    metrack::io::AudioWriter out(f("sweep18.wav"), 18, 48000.0);
+    std::vector<float> two(2 * 4800), wide(18 * 4800, 0.0f);
+    while (const auto n = in.read(two.data(), 4800)) {
+      for (metrack::SampleIndex k = 0; k < n; ++k) {
+        wide[18 * k] = two[2 * k];
+        wide[18 * k + 1] = two[2 * k + 1];
+      }
+      out.write(wide.data(), n);
+    }
+    out.close();
+  }
+  CommandResult r = run("record --device replay:" + f("sweep18.wav") + " --rig " + f("rig.json") +
+                        " --out " + f("sweep.h5"));
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const std::string args =
+      " --sensor-channel 0 --reference-channel 1 --reference-sensitivity 20000";
+  r = run("characterize --session " + f("sweep.h5") + args + " --out " + f("from-session.json"));
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  r = run("characterize --audio " + f("sweep18.wav") + args + " --out " + f("from-audio.json"));
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  r = run("export-audio --session " + f("sweep.h5") + " --channels 0,1 --out " + f("exported.wav"));
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  r = run("characterize --audio " + f("exported.wav") + args + " --out " + f("from-export.json"));
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  auto a = nlohmann::json::parse(metrack::test::file_bytes(f("from-session.json")));
+  auto b = nlohmann::json::parse(metrack::test::file_bytes(f("from-audio.json")));
+  auto c = nlohmann::json::parse(metrack::test::file_bytes(f("from-export.json")));
+  for (auto* j : {&a, &b, &c}) j->erase("source");  // names its input
+  EXPECT_EQ(a, b);  // the same samples: the same fit, to the last digit
+  EXPECT_EQ(a, c);
+  EXPECT_TRUE(a["quality"].is_object());
+  EXPECT_NEAR(a["center_frequency_hz"].get<double>(), 7564.0, 1.0);
 }
 
 // ------------------------------------------------------------ the full pose ---
