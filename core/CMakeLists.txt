@@ -6,6 +6,7 @@ add_library(metrack_core STATIC
   dsp/sensor_model.cpp
   dsp/resonator.cpp
   dsp/matched_filter_bank.cpp
+  dsp/welch.cpp
   field.cpp
   distance.cpp
   pose.cpp
@@ -13,6 +14,9 @@ add_library(metrack_core STATIC
   pipeline.cpp
   stream.cpp
   reference.cpp
+  live/spectrum_monitor.cpp
+  live/coil_monitor.cpp
+  live/channel_health.cpp
   sim/random.cpp
   sim/motion.cpp
   sim/hardware.cpp

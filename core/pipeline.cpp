@@ -3,6 +3,7 @@
 #include <cmath>
 #include <limits>
 
+#include "core/frame_time.h"
 #include "core/dsp/resonator.h"
 #include "core/dsp/sensor_model.h"
 
@@ -326,7 +327,7 @@ void FramePipeline::process_frame(const double* interleaved, FrameResult& out) {
 void FramePipeline::evaluate(FrameResult& out) {
   const int L = rig_.matched_filter_length;
   out.end = next_start_;
-  out.time_s = (static_cast<double>(next_start_) - (L + 1) / 2.0) / rig_.sample_rate_hz;
+  out.time_s = window_time_s(next_start_, L, rig_.sample_rate_hz);
   out.window_full = bank_.window_full();
   if (!out.window_full) {
     for (auto& p : out.pairs) {

@@ -27,7 +27,6 @@ add_library(metrack_io STATIC
   device/sim_device.cpp
   device/replay_device.cpp
   engine/engine.cpp
-  live/spectrum_monitor.cpp live/channel_health.cpp live/coil_monitor.cpp
 )
 target_include_directories(metrack_io PUBLIC ${PROJECT_SOURCE_DIR})
 find_package(Threads REQUIRED)

@@ -29,13 +29,15 @@ metrack_add_test(metrack_core_tests
     core/rig_test.cpp
     core/dsp/peak_filter_test.cpp
     core/dsp/matched_filter_bank_test.cpp
+    core/dsp/welch_test.cpp
     core/field_test.cpp
     core/pose_test.cpp
+    core/frame_time_test.cpp
     core/pipeline_test.cpp
     core/sim/simulator_test.cpp
   LIBS metrack_core)
 
-foreach(sub core/characterization core/calibration)
+foreach(sub core/characterization core/calibration core/live)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${sub}/CMakeLists.txt)
     add_subdirectory(${sub})
   endif()
@@ -58,7 +60,6 @@ if(NOT METRACK_CORE_ONLY)
     LIBS metrack_io)
   add_subdirectory(io/session_h5)
   add_subdirectory(io/device)
-  add_subdirectory(io/live)
   add_subdirectory(app)
   if(METRACK_BUILD_GUI)
     add_subdirectory(ui)

@@ -75,7 +75,7 @@ MainWindow::MainWindow(QWidget* parent) : QMainWindow(parent) {
   grid_ = new DistanceGrid(rig, this);
   coil_panel_ = new CoilPanel(rig, this);
   spectrum_view_ = new SpectrumView(rig, rig.required_input_channels(), this);
-  health_ = std::make_unique<io::ChannelHealth>(rig, rig.required_input_channels());
+  health_ = std::make_unique<live::ChannelHealth>(rig, rig.required_input_channels());
   health_panel_ = new HealthPanel(*health_, rig, this);
   pose_panel_ = new PosePanel(rig, this);
   rig_view_->setRig(rig, "the simulated rig (default; start to use it)");
@@ -229,17 +229,17 @@ void MainWindow::buildViews(const Rig& rig, int input_channels) {
   replaceDockWidget(distance_dock_, grid_);
   coil_panel_ = new CoilPanel(rig, this);
   replaceDockWidget(coil_dock_, coil_panel_);
-  coil_monitor_ = std::make_unique<io::CoilMonitor>(rig);
-  logged_coil_state_.assign(static_cast<std::size_t>(rig.coil_count()), io::CoilState::kLearning);
-  health_ = std::make_unique<io::ChannelHealth>(rig, channels);
+  coil_monitor_ = std::make_unique<live::CoilMonitor>(rig);
+  logged_coil_state_.assign(static_cast<std::size_t>(rig.coil_count()), live::CoilState::kLearning);
+  health_ = std::make_unique<live::ChannelHealth>(rig, channels);
   health_panel_ = new HealthPanel(*health_, rig, this);
   replaceDockWidget(health_dock_, health_panel_);
   pose_panel_ = new PosePanel(rig, this);
   replaceDockWidget(pose_dock_, pose_panel_);
 
-  io::SpectrumConfig sc = io::spectrum_config_for(rig);
-  spectrum_ = std::make_unique<io::SpectrumMonitor>(sc);
-  health_spectrum_ = std::make_unique<io::SpectrumMonitor>(io::health_spectrum_config(rig));
+  live::SpectrumConfig sc = live::spectrum_config_for(rig);
+  spectrum_ = std::make_unique<live::SpectrumMonitor>(sc);
+  health_spectrum_ = std::make_unique<live::SpectrumMonitor>(live::health_spectrum_config(rig));
   health_spectrum_->set_channels(health_->monitored_channels());
 
   spectrum_view_ = new SpectrumView(rig, channels, this);
@@ -262,7 +262,7 @@ void MainWindow::clearViews() {
   grid_->clear();
   if (coil_monitor_) coil_monitor_->reset();
   coil_panel_->clear();
-  std::fill(logged_coil_state_.begin(), logged_coil_state_.end(), io::CoilState::kLearning);
+  std::fill(logged_coil_state_.begin(), logged_coil_state_.end(), live::CoilState::kLearning);
   if (health_) health_->clear();
   if (pose_panel_) pose_panel_->clear();
   if (spectrum_) spectrum_->clear();
@@ -486,11 +486,11 @@ void MainWindow::tick() {
   if (ticks_ % kCoilEvery == 0 && coil_monitor_) {
     if (got > 0) coil_panel_->refresh(*coil_monitor_);
     for (int j = 0; j < coil_monitor_->coil_count(); ++j) {
-      const io::CoilState s = coil_monitor_->reading(j).state;
+      const live::CoilState s = coil_monitor_->reading(j).state;
       auto& logged = logged_coil_state_[static_cast<std::size_t>(j)];
       if (s == logged) continue;
-      if (coil_monitor_->reading(j).alarm() || logged == io::CoilState::kSilent ||
-          logged == io::CoilState::kOffBand)
+      if (coil_monitor_->reading(j).alarm() || logged == live::CoilState::kSilent ||
+          logged == live::CoilState::kOffBand)
         log(QString::fromStdString(coil_monitor_->describe(j)));
       logged = s;
     }

@@ -34,9 +34,9 @@
 
 #include "io/engine/engine.h"
 #include "io/jobs/record.h"
-#include "io/live/channel_health.h"
-#include "io/live/coil_monitor.h"
-#include "io/live/spectrum_monitor.h"
+#include "core/live/channel_health.h"
+#include "core/live/coil_monitor.h"
+#include "core/live/spectrum_monitor.h"
 #include "io/record/session_record.h"
 #include "ui/live/coil_panel.h"
 #include "ui/live/distance_grid.h"
@@ -83,8 +83,8 @@ class MainWindow : public QMainWindow {
   QDockWidget* dock(const QString& object_name) const;
   io::Engine* engine() const { return engine_.get(); }
   io::Device* device() const { return source_.device.get(); }
-  const io::SpectrumMonitor* spectrumMonitor() const { return spectrum_.get(); }
-  const io::CoilMonitor* coilMonitor() const { return coil_monitor_.get(); }
+  const live::SpectrumMonitor* spectrumMonitor() const { return spectrum_.get(); }
+  const live::CoilMonitor* coilMonitor() const { return coil_monitor_.get(); }
   // The newest result the GUI took from the engine (what the tiles show).
   const FrameResult& lastResult() const { return last_; }
   // Called for every result the GUI takes, after the views got it.
@@ -132,10 +132,10 @@ class MainWindow : public QMainWindow {
   std::unique_ptr<io::Engine> engine_;
   bool engine_was_running_ = false;
 
-  std::unique_ptr<io::SpectrumMonitor> spectrum_, health_spectrum_;
-  std::unique_ptr<io::CoilMonitor> coil_monitor_;
-  std::unique_ptr<io::ChannelHealth> health_;
-  std::vector<io::CoilState> logged_coil_state_;
+  std::unique_ptr<live::SpectrumMonitor> spectrum_, health_spectrum_;
+  std::unique_ptr<live::CoilMonitor> coil_monitor_;
+  std::unique_ptr<live::ChannelHealth> health_;
+  std::vector<live::CoilState> logged_coil_state_;
 
   DistanceGrid* grid_ = nullptr;
   CoilPanel* coil_panel_ = nullptr;

@@ -2,7 +2,6 @@
 # sensor-model fit, and the characterization simulator.
 target_sources(metrack_core PRIVATE
   stimulus.cpp
-  welch.cpp
   sensor_fit.cpp
   characterize.cpp
   quality.cpp

@@ -10,7 +10,7 @@
 #include <vector>
 
 #include "core/characterization/sensor_fit.h"
-#include "core/characterization/welch.h"
+#include "core/dsp/welch.h"
 
 namespace metrack::characterization {
 

@@ -20,10 +20,17 @@
 #include <string>
 #include <vector>
 
-#include "core/characterization/welch.h"
+#include "core/dsp/welch.h"
 #include "core/dsp/sensor_model.h"
 
 namespace metrack::characterization {
+
+// The spectral estimates characterization is built on (core/dsp/welch.h, which
+// the live spectra use too).
+using dsp::TransferEstimate;
+using dsp::Welch;
+using dsp::WelchConfig;
+using dsp::WindowKind;
 
 // Which magnitude estimate the fit uses. The paper (eq. 1) and DESIGN 3 use the
 // ratio of amplitude spectral densities; the H1 estimator |S_yv|/S_vv is immune

@@ -5,6 +5,7 @@
 #include <cstring>
 #include <limits>
 
+#include "core/frame_time.h"
 #include "core/error.h"
 
 namespace metrack::io {
@@ -315,7 +316,7 @@ void Engine::write_gap(int frames, SampleIndex first_end) {
   std::vector<double> none(static_cast<std::size_t>(rig_.pair_count()), std::nan(""));
   for (int g = 0; g < frames; ++g) {
     gap_result_.end = first_end + static_cast<SampleIndex>(g) * frame_size_;
-    gap_result_.time_s = (static_cast<double>(gap_result_.end) - (L + 1) / 2.0) / rig_.sample_rate_hz;
+    gap_result_.time_s = window_time_s(gap_result_.end, L, rig_.sample_rate_hz);
     gap_result_.window_full = gap_result_.end >= L;
     record_->write(nan_frame_.data(), frame_size_, channels_, gap_result_, none);
   }

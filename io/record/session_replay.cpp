@@ -2,6 +2,7 @@
 
 #include <cmath>
 
+#include "core/frame_time.h"
 #include "core/error.h"
 #include "io/distances_tsv.h"
 #include "io/rig_json.h"
@@ -55,11 +56,8 @@ SessionReplayDevice::SessionReplayDevice(std::shared_ptr<SessionReader> reader,
 
 bool SessionReplayDevice::reference_distances_m(double t_s, std::vector<double>& out) const {
   if (!has_reference_) return false;
-  // The recording's frame k has time ((k + 1) F - (L + 1) / 2) / fs: the
-  // replayed frame at t is the recorded one at the same index.
-  const double F = rig_.frame_size;
-  const double k = (t_s * rig_.sample_rate_hz + 0.5 * (rig_.matched_filter_length + 1)) / F - 1.0;
-  const auto i = static_cast<std::int64_t>(std::llround(k));
+  // The replayed frame at t is the recorded one at the same index.
+  const std::int64_t i = frame_at_time(t_s, rig_);
   out.resize(reference_m_.size());
   for (std::size_t p = 0; p < reference_m_.size(); ++p)
     out[p] = i >= 0 && i < static_cast<std::int64_t>(reference_m_[p].size()) ? reference_m_[p][i]

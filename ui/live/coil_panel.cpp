@@ -78,35 +78,35 @@ void CoilPanel::setWindowSeconds(double seconds) {
   for (auto& t : tiles_) t.plot->setXWindow(seconds);
 }
 
-void CoilPanel::append(double time_s, const io::CoilMonitor& monitor) {
+void CoilPanel::append(double time_s, const live::CoilMonitor& monitor) {
   for (int j = 0; j < coilCount() && j < monitor.coil_count(); ++j)
     tiles_[static_cast<std::size_t>(j)].history->append(time_s, 1e3 * monitor.reading(j).rms_a);
 }
 
-void CoilPanel::refresh(const io::CoilMonitor& monitor) {
+void CoilPanel::refresh(const live::CoilMonitor& monitor) {
   QStringList alarms;
   bool learning = false;
   for (int j = 0; j < coilCount() && j < monitor.coil_count(); ++j) {
     Tile& t = tiles_[static_cast<std::size_t>(j)];
-    const io::CoilReading& r = monitor.reading(j);
+    const live::CoilReading& r = monitor.reading(j);
     t.value->setText(t.history->empty() ? QStringLiteral("—") : QString("%1 mA").arg(1e3 * r.rms_a, 0, 'f', 1));
     QString detail;
     switch (r.state) {
-      case io::CoilState::kLearning:
+      case live::CoilState::kLearning:
         detail = "<span style='color:gray'>learning nominal (median of the first 2 s)…</span>";
         learning = true;
         break;
-      case io::CoilState::kOk:
+      case live::CoilState::kOk:
         detail = QString("nominal %1 mA · %2 % · <span style='color:#008040'>ok</span>")
                      .arg(1e3 * r.nominal_rms_a, 0, 'f', 1)
                      .arg(QString::asprintf("%+.1f", 100.0 * r.deviation + 0.0).replace("-0.0", "±0.0").replace("+0.0", "±0.0"));
         break;
-      case io::CoilState::kOffBand:
+      case live::CoilState::kOffBand:
         detail = QString("nominal %1 mA · <b style='color:#c81e1e'>%2 % OFF BAND</b>")
                      .arg(1e3 * r.nominal_rms_a, 0, 'f', 1)
                      .arg(QString::asprintf("%+.1f", 100.0 * r.deviation));
         break;
-      case io::CoilState::kSilent:
+      case live::CoilState::kSilent:
         detail = "<b style='color:#c81e1e'>OPEN OR SILENT (&lt; 1 mA)</b>";
         break;
     }

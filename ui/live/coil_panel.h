@@ -1,7 +1,7 @@
 #pragma once
 // Coil currents: one tile per coil (actuators as rows, coils x y z as
 // columns) with the RMS current in mA, its nominal and deviation, the state
-// from io::CoilMonitor, and a history plot with the nominal band (±10 %).
+// from live::CoilMonitor, and a history plot with the nominal band (±10 %).
 // A coil that is off band, open or silent turns its tile red and names the
 // problem in the banner above the tiles.
 #include <memory>
@@ -10,7 +10,7 @@
 #include <QLabel>
 #include <QWidget>
 
-#include "io/live/coil_monitor.h"
+#include "core/live/coil_monitor.h"
 #include "ui/plots/plot_widget.h"
 #include "ui/plots/series_buffer.h"
 
@@ -22,8 +22,8 @@ class CoilPanel : public QWidget {
   explicit CoilPanel(const Rig& rig, QWidget* parent = nullptr);
 
   // After monitor.push(result): appends every coil's RMS to its history.
-  void append(double time_s, const io::CoilMonitor& monitor);
-  void refresh(const io::CoilMonitor& monitor);
+  void append(double time_s, const live::CoilMonitor& monitor);
+  void refresh(const live::CoilMonitor& monitor);
   void clear();
   void setWindowSeconds(double seconds);
 

@@ -13,15 +13,15 @@ const QColor HealthPanel::kBad(248, 215, 218);
 const QColor HealthPanel::kIdle(245, 245, 245);
 
 namespace {
-QColor colour_of(io::Verdict v) {
+QColor colour_of(live::Verdict v) {
   switch (v) {
-    case io::Verdict::kOk:
+    case live::Verdict::kOk:
       return HealthPanel::kGood;
-    case io::Verdict::kWarn:
+    case live::Verdict::kWarn:
       return HealthPanel::kWarn;
-    case io::Verdict::kBad:
+    case live::Verdict::kBad:
       return HealthPanel::kBad;
-    case io::Verdict::kUnknown:
+    case live::Verdict::kUnknown:
       break;
   }
   return HealthPanel::kIdle;
@@ -34,7 +34,7 @@ QString snr_text(double db) {
 }
 }  // namespace
 
-HealthPanel::HealthPanel(const io::ChannelHealth& health, const Rig& rig, QWidget* parent)
+HealthPanel::HealthPanel(const live::ChannelHealth& health, const Rig& rig, QWidget* parent)
     : QWidget(parent) {
   carriers_ = health.carrier_count();
   elements_ = health.element_count();
@@ -152,7 +152,7 @@ int HealthPanel::flaggedCells() const {
   return n;
 }
 
-void HealthPanel::refresh(const io::ChannelHealth& h) {
+void HealthPanel::refresh(const live::ChannelHealth& h) {
   const QColor faint(140, 140, 140), plain(0, 0, 0);
   for (int e = 0; e < elements_; ++e) {
     for (int k = 0; k < carriers_; ++k) {
@@ -163,12 +163,12 @@ void HealthPanel::refresh(const io::ChannelHealth& h) {
           snr_text(snr) + "  " +
           (std::isnan(phi) ? QStringLiteral("φ —") : QString("φ %1°").arg(phi, 0, 'f', 1)));
       item->setForeground(!(snr >= kFaintSnrDb) ? faint : plain);
-      const io::Verdict v = h.phase_verdict(e, k);
+      const live::Verdict v = h.phase_verdict(e, k);
       item->setBackground(std::isnan(snr) && std::isnan(phi) ? kIdle
-                          : v == io::Verdict::kUnknown       ? kGood
+                          : v == live::Verdict::kUnknown       ? kGood
                                                              : colour_of(v));
     }
-    const io::ElementStatus status = h.element_status(e);
+    const live::ElementStatus status = h.element_status(e);
     QTableWidgetItem* item = table_->item(e, carriers_);
     item->setText(QString::fromStdString(status.text));
     item->setToolTip(QString::fromStdString(status.text));
@@ -202,9 +202,9 @@ void HealthPanel::refresh(const io::ChannelHealth& h) {
     const double phi = h.pair_phase_residual_rms_deg(p);
     QTableWidgetItem* item = pairs_->item(p / sensors_, p % sensors_);
     item->setText(std::isnan(phi) ? QStringLiteral("—") : QString("%1°").arg(phi, 0, 'f', 1));
-    const io::Verdict v = h.pair_phase_verdict(p);
+    const live::Verdict v = h.pair_phase_verdict(p);
     item->setBackground(std::isnan(phi)              ? kIdle
-                        : v == io::Verdict::kUnknown ? kGood
+                        : v == live::Verdict::kUnknown ? kGood
                                                      : colour_of(v));
   }
 }

@@ -4,13 +4,13 @@
 // verdict (sees the carriers its node sees, noise floor), and per input
 // channel whether it clipped or carried NaN/Inf in the last 2 s; below, the
 // pairs' |z|²-weighted phase residual. Every figure and every verdict comes
-// from io::ChannelHealth (judged against what the geometry allows); this view
+// from live::ChannelHealth (judged against what the geometry allows); this view
 // formats them and colours by the verdicts.
 #include <QLabel>
 #include <QTableWidget>
 #include <QWidget>
 
-#include "io/live/channel_health.h"
+#include "core/live/channel_health.h"
 
 namespace metrack::ui {
 
@@ -22,8 +22,8 @@ class HealthPanel : public QWidget {
   static constexpr double kFaintSnrDb = 10.0;
   static const QColor kGood, kWarn, kBad, kIdle;
 
-  HealthPanel(const io::ChannelHealth& health, const Rig& rig, QWidget* parent = nullptr);
-  void refresh(const io::ChannelHealth& health);
+  HealthPanel(const live::ChannelHealth& health, const Rig& rig, QWidget* parent = nullptr);
+  void refresh(const live::ChannelHealth& health);
   QTableWidget* table() const { return table_; }
   // Row: element (rig order) then shunt; column: carrier, then element
   // status, clip, NaN.

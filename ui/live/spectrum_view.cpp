@@ -178,7 +178,7 @@ void SpectrumView::rebuildMarkers() {
   plot_->refresh();
 }
 
-void SpectrumView::showSpectra(const io::SpectrumMonitor& spectra) {
+void SpectrumView::showSpectra(const live::SpectrumMonitor& spectra) {
   const auto& f = spectra.frequency_hz();
   const auto& ch = spectra.channels();
   double lo = INFINITY, hi = 0.0;

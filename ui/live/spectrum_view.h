@@ -2,7 +2,7 @@
 // Live spectra: the amplitude spectral density of the chosen input channels
 // over 6-9 kHz (or the carrier band), log scale, with the carriers (grey) and
 // the chosen elements' resonances (rig center_frequency_hz, in the curve's
-// colour) marked. The ASDs come from io::SpectrumMonitor (Welch in core); this
+// colour) marked. The ASDs come from live::SpectrumMonitor (Welch in core); this
 // view only picks channels and the averaging span and plots the arrays.
 #include <vector>
 
@@ -13,7 +13,7 @@
 #include <QWidget>
 
 #include "core/rig.h"
-#include "io/live/spectrum_monitor.h"
+#include "core/live/spectrum_monitor.h"
 #include "ui/plots/plot_widget.h"
 
 namespace metrack::ui {
@@ -26,7 +26,7 @@ class SpectrumView : public QWidget {
   SpectrumView(const Rig& rig, int input_channels, QWidget* parent = nullptr);
 
   // Plots the monitor's latest spectra (its channels() in order).
-  void showSpectra(const io::SpectrumMonitor& spectra);
+  void showSpectra(const live::SpectrumMonitor& spectra);
   std::vector<int> selectedChannels() const;
   void setSelectedChannels(const std::vector<int>& channels);
   double averageSeconds() const;

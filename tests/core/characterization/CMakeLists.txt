@@ -1,6 +1,5 @@
 metrack_add_test(metrack_characterization_tests
   SOURCES
-    welch_test.cpp
     stimulus_test.cpp
     sensor_fit_test.cpp
     characterize_test.cpp

@@ -6,7 +6,7 @@
 #include <cmath>
 #include <vector>
 
-#include "core/characterization/welch.h"
+#include "core/dsp/welch.h"
 #include "core/error.h"
 
 namespace metrack::characterization {
@@ -31,9 +31,9 @@ TEST(Stimulus, RmsAsSet) {
 TEST(Stimulus, EnergyStaysInsideTheBand) {
   StimulusConfig c;
   c.rms = 1.0;
-  WelchConfig wc;
+  dsp::WelchConfig wc;
   wc.segment_s = 0.5;
-  Welch w(wc);
+  dsp::Welch w(wc);
   w.push(generate(c, 48000 * 20));
   const std::vector<double> asd = w.asd();
   auto level = [&](double lo, double hi) {  // RMS density over [lo, hi)

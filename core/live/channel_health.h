@@ -36,10 +36,10 @@
 #include <string>
 #include <vector>
 
+#include "core/live/spectrum_monitor.h"
 #include "core/pipeline.h"
-#include "io/live/spectrum_monitor.h"
 
-namespace metrack::io {
+namespace metrack::live {
 
 enum class Verdict : std::uint8_t { kUnknown, kOk, kWarn, kBad };
 
@@ -138,4 +138,4 @@ class ChannelHealth {
   std::int64_t pushed_ = 0;
 };
 
-}  // namespace metrack::io
+}  // namespace metrack::live

@@ -1,5 +1,5 @@
 // CoilMonitor: RMS from the peak phasor, nominal from the first seconds, alarms.
-#include "io/live/coil_monitor.h"
+#include "core/live/coil_monitor.h"
 
 #include <cmath>
 
@@ -7,7 +7,7 @@
 
 #include "core/sim/hardware.h"
 
-namespace metrack::io {
+namespace metrack::live {
 namespace {
 
 FrameResult frame_with(const Rig& rig, double peak_a) {
@@ -74,4 +74,4 @@ TEST(CoilMonitor, ACoilSilentFromTheStartLearnsItsNominalOnceItCarriesCurrent) {
 }
 
 }  // namespace
-}  // namespace metrack::io
+}  // namespace metrack::live

@@ -1,5 +1,5 @@
 // SpectrumMonitor: live ASDs from raw frames through core's Welch estimator.
-#include "io/live/spectrum_monitor.h"
+#include "core/live/spectrum_monitor.h"
 
 #include <cmath>
 #include <random>
@@ -9,7 +9,7 @@
 
 #include "core/units.h"
 
-namespace metrack::io {
+namespace metrack::live {
 namespace {
 
 constexpr double kFs = 48000.0;
@@ -102,4 +102,4 @@ TEST(SpectrumMonitor, AverageIsClampedToOneSegmentAndTheHistory) {
 }
 
 }  // namespace
-}  // namespace metrack::io
+}  // namespace metrack::live

@@ -3,4 +3,4 @@ metrack_add_test(metrack_live_tests
     spectrum_monitor_test.cpp
     channel_health_test.cpp
     coil_monitor_test.cpp
-  LIBS metrack_io)
+  LIBS metrack_core)

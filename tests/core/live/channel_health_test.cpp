@@ -1,5 +1,5 @@
 // ChannelHealth: SNR from spectra, phase residual and clipping over windows.
-#include "io/live/channel_health.h"
+#include "core/live/channel_health.h"
 
 #include <cmath>
 #include <functional>
@@ -10,9 +10,8 @@
 #include "core/sim/hardware.h"
 #include "core/sim/simulator.h"
 #include "core/units.h"
-#include "io/jobs/simulate.h"
 
-namespace metrack::io {
+namespace metrack::live {
 namespace {
 
 // ---- SNR -------------------------------------------------------------------
@@ -133,8 +132,8 @@ TEST(ChannelHealth, FramesNearAFieldNullCountLittleInTheResidual) {
 // `tamper` may change each block of raw samples before both see it.
 ChannelHealth run_simulated_rig(
     double seconds, const std::function<void(float*, int frames, int channels)>& tamper = {},
-    SimulateOptions so = {}, const std::function<void(Rig&)>& edit_rig = {}) {
-  sim::Simulator simulator(simulation_config(so));
+    sim::SimulationConfig config = {}, const std::function<void(Rig&)>& edit_rig = {}) {
+  sim::Simulator simulator(config);
   Rig rig = simulator.rig();
   if (edit_rig) edit_rig(rig);
   const int channels = simulator.channel_count();
@@ -164,10 +163,10 @@ ChannelHealth run_simulated_rig(
 class HealthyRig : public ::testing::TestWithParam<std::tuple<std::uint64_t, double>> {};
 
 TEST_P(HealthyRig, HasNoVerdictButOk) {
-  SimulateOptions so;
-  so.seed = so.rig_seed = std::get<0>(GetParam());
-  so.speed_m_per_s = std::get<1>(GetParam());
-  const ChannelHealth h = run_simulated_rig(12.0, {}, so);  // past the ~10 s of live phase learning
+  sim::SimulationConfig config;
+  config.motion.seed = config.rig_seed = std::get<0>(GetParam());
+  config.motion.speed_m_per_s = std::get<1>(GetParam());
+  const ChannelHealth h = run_simulated_rig(12.0, {}, config);  // past the ~10 s of live phase learning
   int low_snr_cells = 0;
   for (int e = 0; e < h.element_count(); ++e) {
     const ElementStatus s = h.element_status(e);
@@ -233,10 +232,10 @@ TEST(ChannelHealth, ANoisyElementIsFlaggedByItsNoiseFloor) {
 // A characterization that got an element's phases wrong (70 degrees): its
 // entries sit far off their axis, and so does every pair with its node.
 TEST(ChannelHealth, WrongCarrierPhasesInTheRigAreAFault) {
-  SimulateOptions so;
-  so.rig_phases = true;  // absolute phases from the rig, as after characterization
+  sim::SimulationConfig config;
+  config.rig_carrier_phases = true;  // absolute phases from the rig, as after characterization
   const int wrong = 0;   // S0.x
-  const ChannelHealth h = run_simulated_rig(3.0, {}, so, [&](Rig& rig) {
+  const ChannelHealth h = run_simulated_rig(3.0, {}, config, [&](Rig& rig) {
     for (double& p : *rig.sensors[0].elements[0].carrier_phase_rad) p += deg_to_rad(70.0);
   });
   int bad_entries = 0;
@@ -253,4 +252,4 @@ TEST(ChannelHealth, WrongCarrierPhasesInTheRigAreAFault) {
 }
 
 }  // namespace
-}  // namespace metrack::io
+}  // namespace metrack::live

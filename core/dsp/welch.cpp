@@ -1,4 +1,4 @@
-#include "core/characterization/welch.h"
+#include "core/dsp/welch.h"
 
 #include <fftw3.h>
 
@@ -9,7 +9,7 @@
 #include "core/error.h"
 #include "core/units.h"
 
-namespace metrack::characterization {
+namespace metrack::dsp {
 
 std::vector<double> make_window(WindowKind kind, std::size_t n) {
   std::vector<double> w(n, 1.0);
@@ -232,4 +232,4 @@ TransferEstimate transfer_function(const CrossSpectra& spectra,
   return t;
 }
 
-}  // namespace metrack::characterization
+}  // namespace metrack::dsp

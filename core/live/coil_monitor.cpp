@@ -1,30 +1,37 @@
-#include "io/live/coil_monitor.h"
+#include "core/live/coil_monitor.h"
 
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <limits>
 
-namespace metrack::io {
+namespace metrack::live {
 
 const char* to_string(CoilState s) {
   switch (s) {
-    case CoilState::kLearning: return "learning nominal";
-    case CoilState::kOk: return "ok";
-    case CoilState::kOffBand: return "off band";
-    case CoilState::kSilent: return "open or silent";
+    case CoilState::kLearning:
+      return "learning nominal";
+    case CoilState::kOk:
+      return "ok";
+    case CoilState::kOffBand:
+      return "off band";
+    case CoilState::kSilent:
+      return "open or silent";
   }
   return "?";
 }
 
-CoilMonitor::CoilMonitor(const Rig& rig, CoilMonitorOptions options) : rig_(rig), options_(options) {
-  learn_frames_ = std::max(1, static_cast<int>(std::lround(options_.learn_s * rig_.sample_rate_hz / rig_.frame_size)));
+CoilMonitor::CoilMonitor(const Rig& rig, CoilMonitorOptions options)
+    : rig_(rig), options_(options) {
+  learn_frames_ = std::max(
+      1, static_cast<int>(std::lround(options_.learn_s * rig_.sample_rate_hz / rig_.frame_size)));
   reset();
 }
 
 void CoilMonitor::reset() {
   readings_.assign(static_cast<std::size_t>(rig_.coil_count()), CoilReading{});
-  for (auto& r : readings_) r.nominal_rms_a = r.deviation = std::numeric_limits<double>::quiet_NaN();
+  for (auto& r : readings_)
+    r.nominal_rms_a = r.deviation = std::numeric_limits<double>::quiet_NaN();
   coils_.assign(readings_.size(), Coil{});
   for (auto& c : coils_) c.learning.reserve(static_cast<std::size_t>(learn_frames_));
 }
@@ -35,7 +42,9 @@ std::string CoilMonitor::coil_name(int coil) const {
 }
 
 double CoilMonitor::carrier_hz(int coil) const {
-  return rig_.actuators[static_cast<std::size_t>(coil / 3)].coils[static_cast<std::size_t>(coil % 3)].frequency_hz;
+  return rig_.actuators[static_cast<std::size_t>(coil / 3)]
+      .coils[static_cast<std::size_t>(coil % 3)]
+      .frequency_hz;
 }
 
 void CoilMonitor::push(const FrameResult& r) {
@@ -71,7 +80,8 @@ void CoilMonitor::push(const FrameResult& r) {
       c.pending = now;
       c.pending_frames = 1;
     }
-    if (c.pending_frames >= options_.debounce_frames || now == CoilState::kLearning) out.state = now;
+    if (c.pending_frames >= options_.debounce_frames || now == CoilState::kLearning)
+      out.state = now;
   }
 }
 
@@ -80,22 +90,25 @@ std::string CoilMonitor::describe(int coil) const {
   char buf[160];
   switch (r.state) {
     case CoilState::kSilent:
-      std::snprintf(buf, sizeof buf, "%s open or silent: %.1f mA (< %.0f mA)", coil_name(coil).c_str(),
-                    1e3 * r.rms_a, 1e3 * options_.min_current_a);
+      std::snprintf(buf, sizeof buf, "%s open or silent: %.1f mA (< %.0f mA)",
+                    coil_name(coil).c_str(), 1e3 * r.rms_a, 1e3 * options_.min_current_a);
       break;
     case CoilState::kOffBand:
-      std::snprintf(buf, sizeof buf, "%s off band: %.1f mA, nominal %.1f mA (%+.1f %%)", coil_name(coil).c_str(),
-                    1e3 * r.rms_a, 1e3 * r.nominal_rms_a, 100.0 * r.deviation);
+      std::snprintf(buf, sizeof buf, "%s off band: %.1f mA, nominal %.1f mA (%+.1f %%)",
+                    coil_name(coil).c_str(), 1e3 * r.rms_a, 1e3 * r.nominal_rms_a,
+                    100.0 * r.deviation);
       break;
     case CoilState::kLearning:
-      std::snprintf(buf, sizeof buf, "%s %.1f mA (learning nominal)", coil_name(coil).c_str(), 1e3 * r.rms_a);
+      std::snprintf(buf, sizeof buf, "%s %.1f mA (learning nominal)", coil_name(coil).c_str(),
+                    1e3 * r.rms_a);
       break;
     case CoilState::kOk:
-      std::snprintf(buf, sizeof buf, "%s ok: %.1f mA, nominal %.1f mA (%+.1f %%)", coil_name(coil).c_str(),
-                    1e3 * r.rms_a, 1e3 * r.nominal_rms_a, 100.0 * r.deviation);
+      std::snprintf(buf, sizeof buf, "%s ok: %.1f mA, nominal %.1f mA (%+.1f %%)",
+                    coil_name(coil).c_str(), 1e3 * r.rms_a, 1e3 * r.nominal_rms_a,
+                    100.0 * r.deviation);
       break;
   }
   return buf;
 }
 
-}  // namespace metrack::io
+}  // namespace metrack::live

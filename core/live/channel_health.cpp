@@ -1,4 +1,4 @@
-#include "io/live/channel_health.h"
+#include "core/live/channel_health.h"
 
 #include <algorithm>
 #include <cmath>
@@ -7,7 +7,7 @@
 
 #include "core/units.h"
 
-namespace metrack::io {
+namespace metrack::live {
 
 namespace {
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
@@ -304,4 +304,4 @@ int ChannelHealth::nonfinite_frames(int channel) const {
   return n;
 }
 
-}  // namespace metrack::io
+}  // namespace metrack::live

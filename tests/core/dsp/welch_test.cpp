@@ -1,5 +1,5 @@
 // Welch spectra against analytic densities and a known LTI system.
-#include "core/characterization/welch.h"
+#include "core/dsp/welch.h"
 
 #include <gtest/gtest.h>
 
@@ -12,7 +12,7 @@
 #include "core/sim/random.h"
 #include "core/units.h"
 
-namespace metrack::characterization {
+namespace metrack::dsp {
 namespace {
 
 constexpr double kFs = 48000.0;
@@ -178,4 +178,4 @@ TEST(Welch, BadConfigurationsThrow) {
 }
 
 }  // namespace
-}  // namespace metrack::characterization
+}  // namespace metrack::dsp

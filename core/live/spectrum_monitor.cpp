@@ -1,4 +1,4 @@
-#include "io/live/spectrum_monitor.h"
+#include "core/live/spectrum_monitor.h"
 
 #include <algorithm>
 #include <cmath>
@@ -6,7 +6,7 @@
 
 #include "core/error.h"
 
-namespace metrack::io {
+namespace metrack::live {
 
 SpectrumConfig spectrum_config_for(const Rig& rig) {
   SpectrumConfig c;
@@ -27,7 +27,8 @@ SpectrumMonitor::SpectrumMonitor(SpectrumConfig config) : config_(config) {
   first_bin_ = static_cast<std::size_t>(std::ceil(config_.band_lo_hz / bin));
   const std::size_t last = std::min(static_cast<std::size_t>(std::floor(config_.band_hi_hz / bin)),
                                     config_.segment_length / 2);
-  for (std::size_t k = first_bin_; k <= last; ++k) frequency_hz_.push_back(bin * static_cast<double>(k));
+  for (std::size_t k = first_bin_; k <= last; ++k)
+    frequency_hz_.push_back(bin * static_cast<double>(k));
 }
 
 double SpectrumMonitor::bin_hz() const {
@@ -44,8 +45,8 @@ void SpectrumMonitor::set_channels(std::vector<int> channels) {
 
 void SpectrumMonitor::set_average_s(double seconds) {
   const double segment_s = static_cast<double>(config_.segment_length) / config_.sample_rate_hz;
-  config_.average_s = std::clamp(std::isfinite(seconds) ? seconds : segment_s, segment_s,
-                                 config_.max_average_s);
+  config_.average_s =
+      std::clamp(std::isfinite(seconds) ? seconds : segment_s, segment_s, config_.max_average_s);
 }
 
 void SpectrumMonitor::clear() {
@@ -84,10 +85,11 @@ void SpectrumMonitor::push(const float* in, int frames, int channels) {
 }
 
 bool SpectrumMonitor::compute() {
-  const std::size_t want = static_cast<std::size_t>(std::llround(config_.average_s * config_.sample_rate_hz));
+  const std::size_t want =
+      static_cast<std::size_t>(std::llround(config_.average_s * config_.sample_rate_hz));
   const std::size_t n = std::min(filled_, std::max(want, config_.segment_length));
   if (channels_.empty() || n < config_.segment_length) return false;
-  characterization::WelchConfig wc;
+  dsp::WelchConfig wc;
   wc.sample_rate_hz = config_.sample_rate_hz;
   wc.segment_s = static_cast<double>(config_.segment_length) / config_.sample_rate_hz;
   wc.overlap = config_.overlap;
@@ -96,7 +98,7 @@ bool SpectrumMonitor::compute() {
   const std::size_t start = (write_ + capacity_ - n) % capacity_;
   const std::size_t first_run = std::min(n, capacity_ - start);
   for (std::size_t c = 0; c < channels_.size(); ++c) {
-    characterization::Welch welch(wc, 1);
+    dsp::Welch welch(wc, 1);
     const auto& ring = ring_[c];
     welch.push(std::span<const double>(ring.data() + start, first_run));
     if (first_run < n) welch.push(std::span<const double>(ring.data(), n - first_run));
@@ -110,4 +112,4 @@ bool SpectrumMonitor::compute() {
   return true;
 }
 
-}  // namespace metrack::io
+}  // namespace metrack::live

@@ -1,7 +1,7 @@
 #pragma once
 // SpectrumMonitor: live amplitude spectral densities of chosen input channels,
 // computed from raw frames (the engine's raw tap) with core's Welch estimator
-// (core/characterization/welch.h). Feeds the studio's spectra view and the
+// (core/dsp/welch.h). Feeds the studio's spectra view and the
 // channel-health SNR; the GUI only plots what comes out.
 //
 // Each compute() runs a fresh Welch estimate over the newest `average_s` of
@@ -16,10 +16,10 @@
 #include <cstddef>
 #include <vector>
 
-#include "core/characterization/welch.h"
+#include "core/dsp/welch.h"
 #include "core/rig.h"
 
-namespace metrack::io {
+namespace metrack::live {
 
 struct SpectrumConfig {
   double sample_rate_hz = 48000.0;
@@ -29,7 +29,7 @@ struct SpectrumConfig {
   std::size_t segment_length = 16384;
   // Blackman-Harris: -92 dB side lobes, so a strong carrier does not lift the
   // noise floor next to it (the SNR estimate reads that floor).
-  characterization::WindowKind window = characterization::WindowKind::kBlackmanHarris;
+  dsp::WindowKind window = dsp::WindowKind::kBlackmanHarris;
   double overlap = 0.5;
   double band_lo_hz = 6000.0;  // the bins reported (paper 2.2: 6-9 kHz)
   double band_hi_hz = 9000.0;
@@ -66,9 +66,13 @@ class SpectrumMonitor {
   std::size_t segments() const { return segments_; }  // averaged in the last compute()
   // Bins within [band_lo_hz, band_hi_hz], and each channel's ASD there in V/sqrt(Hz).
   const std::vector<double>& frequency_hz() const { return frequency_hz_; }
-  const std::vector<double>& asd_v_per_rthz(int index) const { return asd_[static_cast<std::size_t>(index)]; }
+  const std::vector<double>& asd_v_per_rthz(int index) const {
+    return asd_[static_cast<std::size_t>(index)];
+  }
   // PSD in V^2/Hz over the same bins (for figures that integrate power).
-  const std::vector<double>& psd_v2_per_hz(int index) const { return psd_[static_cast<std::size_t>(index)]; }
+  const std::vector<double>& psd_v2_per_hz(int index) const {
+    return psd_[static_cast<std::size_t>(index)];
+  }
   // Index of channel `input_channel` in channels(), or -1.
   int index_of(int input_channel) const;
   const SpectrumConfig& config() const { return config_; }
@@ -76,8 +80,8 @@ class SpectrumMonitor {
  private:
   SpectrumConfig config_;
   std::vector<int> channels_;
-  std::size_t capacity_ = 0;                // samples per channel ring
-  std::vector<std::vector<double>> ring_;   // per channel, volts
+  std::size_t capacity_ = 0;               // samples per channel ring
+  std::vector<std::vector<double>> ring_;  // per channel, volts
   std::size_t write_ = 0, filled_ = 0;
   std::vector<double> frequency_hz_;
   std::vector<std::vector<double>> asd_, psd_;
@@ -86,4 +90,4 @@ class SpectrumMonitor {
   std::vector<double> scratch_;
 };
 
-}  // namespace metrack::io
+}  // namespace metrack::live

@@ -16,7 +16,7 @@
 #include <span>
 #include <vector>
 
-namespace metrack::characterization {
+namespace metrack::dsp {
 
 enum class WindowKind { kHann, kRectangular, kBlackmanHarris };
 
@@ -127,4 +127,4 @@ struct TransferEstimate {
 TransferEstimate transfer_function(const CrossSpectra& spectra,
                                    double reference_sensitivity_v_per_t);
 
-}  // namespace metrack::characterization
+}  // namespace metrack::dsp

@@ -23,7 +23,7 @@
 
 #include "core/pipeline.h"
 
-namespace metrack::io {
+namespace metrack::live {
 
 struct CoilMonitorOptions {
   double learn_s = 2.0;
@@ -71,4 +71,4 @@ class CoilMonitor {
   std::vector<Coil> coils_;
 };
 
-}  // namespace metrack::io
+}  // namespace metrack::live
