@@ -200,8 +200,9 @@ int main(int argc, char** argv) {
   metrack::io::RecordOptions rec;
   auto* record = app.add_subcommand(
       "record", "Record a session (HDF5) from the simulated rig, an audio interface or a replay");
+  std::string device_spec = "sim";
   record
-      ->add_option("--device", rec.source.device,
+      ->add_option("--device", device_spec,
                    "sim, portaudio[:NAME] or replay:FILE (.h5 session or audio file)")
       ->capture_default_str();
   record->add_option("--host-api", rec.source.host_api, "portaudio: host API (ALSA, JACK, ...)");
@@ -364,12 +365,13 @@ int main(int argc, char** argv) {
       std::fputs(metrack::io::format_device_list(metrack::io::list_audio_devices(dq), dq).c_str(),
                  stdout);
     } else if (*record) {
+      metrack::io::parse_device_spec(device_spec, rec.source);
       // Simulator options with another source would be ignored: refuse them.
-      if (rec.source.device != "sim")
+      if (rec.source.kind != metrack::io::SourceKind::kSimulated)
         for (const char* name :
              {"--scenario", "--speed", "--seed", "--rig-seed", "--imperfections", "--rig-phases"})
           if (record->count(name) > 0)
-            throw metrack::Error(std::string("--device ") + rec.source.device + ": " + name +
+            throw metrack::Error("--device " + device_spec + ": " + name +
                                  " applies to --device sim");
       if (fail_after_s >= 0.0) rec.source.sim_fail_after_s = fail_after_s;
       if (helmholtz_channel >= 0) rec.source.helmholtz_output_channel = helmholtz_channel;

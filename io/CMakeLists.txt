@@ -20,6 +20,8 @@ add_library(metrack_io STATIC
   jobs/characterize.cpp
   jobs/calibrate.cpp
   jobs/study.cpp
+  acquisition/source.cpp
+  acquisition/acquisition.cpp
   jobs/record.cpp
   jobs/export_audio.cpp
   record/session_record.cpp

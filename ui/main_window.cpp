@@ -30,9 +30,6 @@ constexpr int kCoilEvery = 3;          // ticks: coil view at ~10 Hz
 constexpr int kSpectrumEvery = 10;     // ~3 Hz: a Welch run per shown channel each time
 constexpr int kHealthEvery = 30;       // ~1 Hz
 constexpr int kStatusEvery = 15;       // ~2 Hz
-// Raw frames the engine keeps for the GUI: 32 frames = 0.34 s, enough for a
-// tick or two of GUI stall; beyond that the spectra skip frames, nothing else.
-constexpr int kRawTapFrames = 32;
 
 QString format_bytes(double b) {
   if (b >= 1e9) return QString("%1 GB").arg(b / 1e9, 0, 'f', 1);
@@ -48,10 +45,6 @@ QString format_duration(double s) {
       .arg(t % 60, 2, 10, QChar('0'));
 }
 
-// Sim and audio interfaces go on after a recording; a replay is not restarted.
-bool live_source(const std::string& label) {
-  return label.rfind("replay:", 0) != 0;
-}
 }  // namespace
 
 MainWindow::MainWindow(QWidget* parent) : QMainWindow(parent) {
@@ -119,7 +112,8 @@ MainWindow::MainWindow(QWidget* parent) : QMainWindow(parent) {
   bar->setToolButtonStyle(Qt::ToolButtonTextOnly);
   start_action_ = bar->addAction("Start");
   start_action_->setObjectName("startAction");
-  connect(start_action_, &QAction::triggered, this, [this] { running() ? stop() : (void)start(); });
+  connect(start_action_, &QAction::triggered, this,
+          [this] { running() ? requestStop() : (void)start(); });
   record_action_ = bar->addAction("Record…");
   record_action_->setObjectName("recordAction");
   connect(record_action_, &QAction::triggered, this,
@@ -193,7 +187,7 @@ MainWindow::MainWindow(QWidget* parent) : QMainWindow(parent) {
 
 MainWindow::~MainWindow() {
   timer_.stop();
-  if (engine_) engine_->stop();  // closes a recording, if any
+  acquisition_.stop();  // closes a recording, if any
 }
 
 QDockWidget* MainWindow::addDock(const QString& title, const QString& name, QWidget* w,
@@ -276,85 +270,80 @@ bool MainWindow::ask(const QString& title, const QString& text) {
 }
 
 bool MainWindow::running() const {
-  return engine_ && engine_->running();
+  return acquisition_.running();
 }
 
 bool MainWindow::start() {
   if (running()) return true;
   stop();
   try {
-    io::Source s = io::open_source(source_panel_->options());
-    engine_.reset();  // lets go of the old device before it is destroyed
-    target_.reset();
-    source_ = std::move(s);
-    io::EngineOptions eo;
-    eo.raw_tap_frames = kRawTapFrames;
     // The chosen calibration; without one a replayed session's own is applied
     // again (as the CLI does), so the replay shows what was recorded.
-    replay_events_.clear();
-    next_replay_event_ = 0;
-    if (const auto* replay = dynamic_cast<const io::SessionReplayDevice*>(source_.device.get())) {
-      replay_events_ = replay->reader().read_events();
-      std::stable_sort(replay_events_.begin(), replay_events_.end(),
-                       [](const auto& a, const auto& b) { return a.time_s < b.time_s; });
-    }
-    const io::ResolvedCalibration cal = io::source_calibration(
-        source_, source_.label, source_panel_->calibrationPath().toStdString());
-    if (!cal.rig_mismatch.empty() &&
-        !ask("Calibration of another rig",
-             QString::fromStdString(cal.rig_mismatch) + ".\n\nApply it anyway?")) {
-      log("Not started: " + QString::fromStdString(cal.rig_mismatch));
-      return false;
-    }
-    for (const auto& w : cal.warnings) log("Warning: " + QString::fromStdString(w));
-    eo.pipeline.calibration = cal.pairs;
-    calibration_json_ = cal.text;
-    calibration_origin_ = QString::fromStdString(cal.origin);
-    engine_ = std::make_unique<io::Engine>(source_.rig, eo);
+    acquisition_.open(source_panel_->options(), source_panel_->calibrationPath().toStdString());
   } catch (const std::exception& e) {
     reportError("Cannot open the source", QString::fromUtf8(e.what()));
     return false;
   }
-  if (!startEngine(nullptr)) return false;
-  buildViews(source_.rig, source_.device->info().input_channels);
-  rig_view_->setRig(source_.rig, QString::fromStdString(source_.label));
-  setWindowTitle("metrack-studio — " + QString::fromStdString(source_.label));
-  log("Started " + QString::fromStdString(source_.label) +
-      (calibration_json_.empty() ? QString(", uncalibrated")
+  const io::ResolvedCalibration& cal = acquisition_.calibration();
+  if (!cal.rig_mismatch.empty() &&
+      !ask("Calibration of another rig",
+           QString::fromStdString(cal.rig_mismatch) + ".\n\nApply it anyway?")) {
+    log("Not started: " + QString::fromStdString(cal.rig_mismatch));
+    return false;
+  }
+  for (const auto& w : cal.warnings) log("Warning: " + QString::fromStdString(w));
+  next_replay_event_ = 0;
+  if (!startEngine()) return false;
+  const io::Source& source = acquisition_.source();
+  buildViews(source.rig, source.device->info().input_channels);
+  rig_view_->setRig(source.rig, QString::fromStdString(source.label));
+  setWindowTitle("metrack-studio — " + QString::fromStdString(source.label));
+  log("Started " + QString::fromStdString(source.label) +
+      (!cal.applied() ? QString(", uncalibrated")
        : source_panel_->calibrationPath().isEmpty()
            ? QString(", with the session's own calibration")
-           : ", calibrated with " + calibration_origin_));
+           : ", calibrated with " + QString::fromStdString(cal.origin)));
   updateActions();
   updateStatus();
   return true;
 }
 
-bool MainWindow::startEngine(io::RecordTarget* target) {
+bool MainWindow::startEngine() {
   try {
-    engine_->start(*source_.device, target);
+    acquisition_.start();
   } catch (const std::exception& e) {
     reportError("Cannot start the source", QString::fromUtf8(e.what()));
-    engine_was_running_ = false;
     updateActions();
     return false;
   }
-  engine_was_running_ = true;
-  rate_since_ = std::chrono::steady_clock::now();
-  rate_frames_ = 0;
-  frame_rate_hz_ = 0.0;
+  resetRate();
   return true;
 }
 
+void MainWindow::resetRate() {
+  rate_since_ = std::chrono::steady_clock::now();
+  rate_frames_ = 0;
+  frame_rate_hz_ = 0.0;
+}
+
 void MainWindow::stop() {
-  if (!engine_) return;
-  const bool was = engine_was_running_;
-  engine_->stop();
-  engine_was_running_ = false;
-  tick();  // what the engine published before it stopped
-  if (recording()) finalizeRecording();
+  if (!acquisition_.engine()) return;
+  const bool was = running() || acquisition_.stopping();
+  const bool had_recording = recording();
+  tick();  // what the engine published before it stops
+  acquisition_.stop();
+  tick();
+  if (had_recording && acquisition_.last_recording()) logRecording(*acquisition_.last_recording());
   if (was) log("Stopped.");
   updateActions();
   updateStatus();
+}
+
+void MainWindow::requestStop() {
+  if (!running()) return;
+  acquisition_.request_stop();  // fade-out and the session's close run off the GUI thread
+  log("Stopping…");
+  updateActions();
 }
 
 bool MainWindow::startRecording(const QString& path, const io::SessionMetadata& metadata,
@@ -364,28 +353,21 @@ bool MainWindow::startRecording(const QString& path, const io::SessionMetadata& 
     return false;
   }
   if (!running() && !start()) return false;
-  engine_->stop();
-  engine_was_running_ = false;
+  tick();
+  io::RecordingRequest request;
+  request.path = path.toStdString();
+  request.metadata = metadata;
+  request.raw = raw;
   try {
-    io::SessionRecordOptions ro;
-    ro.calibration_json = calibration_json_;
-    ro.raw = raw;
-    ro.metadata = io::session_metadata(source_, metadata);
-    const int hint =
-        std::max(source_.device->info().input_channels, source_.rig.required_input_channels());
-    target_ = std::make_unique<io::SessionRecordTarget>(path.toStdString(), source_.rig, hint, ro);
+    acquisition_.start_recording(request);
   } catch (const std::exception& e) {
     reportError("Cannot record", QString::fromUtf8(e.what()));
-    if (live_source(source_.label) && startEngine(nullptr)) clearViews();
+    if (running()) clearViews();  // a live source runs on, from sample 0 again
     updateActions();
     return false;
   }
   clearViews();
-  if (!startEngine(target_.get())) {
-    target_.reset();
-    return false;
-  }
-  record_started_ = std::chrono::steady_clock::now();
+  resetRate();
   record_folder_ = QFileInfo(path).absolutePath();
   log(QString("Recording to %1 (subject '%2', task '%3')")
           .arg(path, QString::fromStdString(metadata.subject),
@@ -397,66 +379,71 @@ bool MainWindow::startRecording(const QString& path, const io::SessionMetadata& 
 
 void MainWindow::stopRecording() {
   if (!recording()) return;
-  engine_->stop();  // returns once the writer closed the session
-  engine_was_running_ = false;
   tick();
-  finalizeRecording();
-  if (live_source(source_.label) && startEngine(nullptr)) clearViews();
+  const io::RecordingSummary summary = acquisition_.stop_recording();  // closed when it returns
+  logRecording(summary);
+  if (running()) clearViews();  // a live source runs on, from sample 0 again
+  resetRate();
   updateActions();
   updateStatus();
 }
 
-void MainWindow::finalizeRecording() {
-  if (!target_) return;
-  const QString path = QString::fromStdString(target_->path());
-  const std::int64_t frames = target_->frames_written();
-  const bool clean = target_->closed_cleanly();
-  const QString why = QString::fromStdString(target_->end_reason());
-  const QString error = QString::fromStdString(target_->close_error());
-  target_.reset();
-  std::error_code ec;
-  const auto bytes = std::filesystem::file_size(path.toStdString(), ec);
-  const double seconds =
-      static_cast<double>(frames) * source_.rig.frame_size / source_.rig.sample_rate_hz;
+void MainWindow::logRecording(const io::RecordingSummary& r) {
   log(QString("Recording closed: %1 — %2 frames (%3 s), %4, end reason '%5'%6")
-          .arg(path)
-          .arg(frames)
-          .arg(seconds, 0, 'f', 1)
-          .arg(format_bytes(ec ? 0.0 : static_cast<double>(bytes)))
-          .arg(why)
-          .arg(clean ? "" : " — NOT closed cleanly"));
-  if (!clean)
-    reportError("Recording",
-                QString("%1 was not closed cleanly: %2").arg(path, error.isEmpty() ? why : error));
+          .arg(QString::fromStdString(r.path))
+          .arg(r.frames)
+          .arg(r.duration_s, 0, 'f', 1)
+          .arg(format_bytes(static_cast<double>(r.bytes)))
+          .arg(QString::fromStdString(r.end_reason))
+          .arg(r.closed_cleanly ? "" : " — NOT closed cleanly"));
+  if (!r.closed_cleanly)
+    reportError(
+        "Recording",
+        QString("%1 was not closed cleanly: %2")
+            .arg(QString::fromStdString(r.path),
+                 QString::fromStdString(r.close_error.empty() ? r.end_reason : r.close_error)));
 }
 
-void MainWindow::onEngineStopped() {
-  engine_was_running_ = false;
-  tick();  // drain
-  const io::EngineStatus st = engine_->status();
-  if (recording()) finalizeRecording();
-  if (st.state == io::EngineState::kFailed)
-    reportError("Acquisition stopped", QString::fromStdString(st.message));
-  else
-    log("Source ended: " + QString::fromStdString(st.message.empty() ? "stopped" : st.message));
+void MainWindow::onAcquisitionEvent(const io::AcquisitionEvent& ev) {
+  if (ev.recording) logRecording(*ev.recording);
+  switch (ev.kind) {
+    case io::AcquisitionEvent::Kind::kStopped:
+      log("Stopped.");
+      break;
+    case io::AcquisitionEvent::Kind::kFailed:
+      reportError("Acquisition stopped", QString::fromStdString(ev.message));
+      break;
+    case io::AcquisitionEvent::Kind::kEnded:
+      log("Source ended: " + QString::fromStdString(ev.message.empty() ? "stopped" : ev.message));
+      break;
+    case io::AcquisitionEvent::Kind::kNone:
+      break;
+  }
   updateActions();
   updateStatus();
 }
 
 void MainWindow::markEvent(const QString& label) {
-  if (!recording() || !engine_) {
+  if (!recording() || !acquisition_.engine()) {
     log("Events go into a recording: start one first.");
     return;
   }
-  engine_->add_event(label.toStdString());
+  acquisition_.engine()->add_event(label.toStdString());
   grid_->addEventMarker(last_.time_s, label);
   log(QString("Event '%1' at %2 s").arg(label).arg(last_.time_s, 0, 'f', 2));
 }
 
 void MainWindow::tick() {
-  if (!engine_ || !grid_) return;
+  io::Engine* engine = acquisition_.engine();
+  if (!engine || !grid_) return;
+  // An asynchronous stop owns the engine until it is done: poll() says when.
+  if (acquisition_.stopping()) {
+    const io::AcquisitionEvent ev = acquisition_.poll();
+    if (ev.kind != io::AcquisitionEvent::Kind::kNone) onAcquisitionEvent(ev);
+    return;
+  }
   const int got =
-      engine_->poll_results([this](const FrameResult& r, const std::vector<double>& reference) {
+      engine->poll_results([this](const FrameResult& r, const std::vector<double>& reference) {
         grid_->append(r, reference);
         if (coil_monitor_) {
           coil_monitor_->push(r);
@@ -467,15 +454,16 @@ void MainWindow::tick() {
         if (observer_) observer_(r, reference);
       });
   // A replayed session's own events, marked as the replay passes them.
-  while (next_replay_event_ < replay_events_.size() &&
-         replay_events_[next_replay_event_].time_s <= last_.time_s) {
-    const auto& e = replay_events_[next_replay_event_++];
+  const auto& replay_events = acquisition_.source().replayed_events;
+  while (next_replay_event_ < replay_events.size() &&
+         replay_events[next_replay_event_].time_s <= last_.time_s) {
+    const auto& e = replay_events[next_replay_event_++];
     grid_->addEventMarker(e.time_s, QString::fromStdString(e.label));
     log(QString("Recorded event '%1' at %2 s")
             .arg(QString::fromStdString(e.label))
             .arg(e.time_s, 0, 'f', 2));
   }
-  engine_->poll_raw([this](const float* raw, int frames, int channels) {
+  engine->poll_raw([this](const float* raw, int frames, int channels) {
     if (spectrum_) spectrum_->push(raw, frames, channels);
     if (health_spectrum_) health_spectrum_->push(raw, frames, channels);
   });
@@ -503,7 +491,11 @@ void MainWindow::tick() {
     health_panel_->refresh(*health_);
   }
   if (ticks_ % kStatusEvery == 0) updateStatus();
-  if (engine_was_running_ && !engine_->running()) onEngineStopped();
+  const io::AcquisitionEvent ev = acquisition_.poll();
+  if (ev.kind != io::AcquisitionEvent::Kind::kNone) {
+    tick();  // what it published before it stopped
+    onAcquisitionEvent(ev);
+  }
 }
 
 QString MainWindow::statusText() const {
@@ -517,7 +509,8 @@ QString MainWindow::statusText() const {
 void MainWindow::updateStatus() {
   const auto now = std::chrono::steady_clock::now();
   io::EngineStats st;
-  if (engine_) st = engine_->stats();
+  if (acquisition_.engine()) st = acquisition_.engine()->stats();
+  const io::Source& source = acquisition_.source();
   const bool run = running();
   if (run) {
     const double dt = std::chrono::duration<double>(now - rate_since_).count();
@@ -530,7 +523,7 @@ void MainWindow::updateStatus() {
     frame_rate_hz_ = 0.0;
   }
   state_label_->setText(run ? (recording() ? "● recording: " : "▶ running: ") +
-                                  QString::fromStdString(source_.label)
+                                  QString::fromStdString(source.label)
                             : QStringLiteral("■ stopped"));
   rate_label_->setText(QString("%1 frames/s").arg(frame_rate_hz_, 0, 'f', 1));
   drop_label_->setText(QString("dropped: %1 frames · %2 results not drawn")
@@ -538,10 +531,10 @@ void MainWindow::updateStatus() {
                            .arg(st.results_dropped));
   drop_label_->setStyleSheet(st.overruns > 0 ? "color: #c81e1e" : "");
   if (recording()) {
-    const double rec_s = static_cast<double>(st.frames_recorded) * source_.rig.frame_size /
-                         source_.rig.sample_rate_hz;
+    const double rec_s =
+        static_cast<double>(st.frames_recorded) * source.rig.frame_size / source.rig.sample_rate_hz;
     std::error_code ec;
-    const auto bytes = std::filesystem::file_size(target_->path(), ec);
+    const auto bytes = std::filesystem::file_size(acquisition_.target()->path(), ec);
     record_label_->setText(
         QString("REC %1 · %2")
             .arg(format_duration(rec_s), format_bytes(ec ? 0.0 : static_cast<double>(bytes))));
@@ -566,12 +559,14 @@ void MainWindow::updateStatus() {
 }
 
 void MainWindow::updateActions() {
-  const bool run = running();
-  start_action_->setText(run ? "Stop" : "Start");
+  const bool run = running(), busy = stopping();
+  start_action_->setText(busy ? "Stopping…" : run ? "Stop" : "Start");
+  start_action_->setEnabled(!busy);
   record_action_->setText(recording() ? "Stop recording" : "Record…");
-  event_button_->setEnabled(recording());
-  event_label_->setEnabled(recording());
-  source_panel_->setLocked(run);
+  record_action_->setEnabled(!busy);
+  event_button_->setEnabled(recording() && !busy);
+  event_label_->setEnabled(recording() && !busy);
+  source_panel_->setLocked(run || busy);
 }
 
 void MainWindow::showRecordDialog() {

@@ -32,11 +32,11 @@
 #include <QPushButton>
 #include <QTimer>
 
-#include "io/engine/engine.h"
-#include "io/jobs/record.h"
 #include "core/live/channel_health.h"
 #include "core/live/coil_monitor.h"
 #include "core/live/spectrum_monitor.h"
+#include "io/acquisition/acquisition.h"
+#include "io/engine/engine.h"
 #include "io/record/session_record.h"
 #include "ui/live/coil_panel.h"
 #include "ui/live/distance_grid.h"
@@ -66,7 +66,11 @@ class MainWindow : public QMainWindow {
   // needed). False (error shown) if the file exists or cannot be created.
   bool startRecording(const QString& path, const io::SessionMetadata& metadata, bool raw = true);
   void stopRecording();
-  bool recording() const { return target_ != nullptr; }
+  bool recording() const { return acquisition_.recording(); }
+  // The Stop button: the engine stops (carriers fade out, a session is
+  // closed and fsynced) off the GUI thread; the timer notices when it is done.
+  void requestStop();
+  bool stopping() const { return acquisition_.stopping(); }
   // Marks an event in the recording and on the distance plots.
   void markEvent(const QString& label);
   // Splits the live views so that all of them are visible at once.
@@ -81,8 +85,9 @@ class MainWindow : public QMainWindow {
   SourcePanel* sourcePanel() const { return source_panel_; }
   RigView* rigView() const { return rig_view_; }
   QDockWidget* dock(const QString& object_name) const;
-  io::Engine* engine() const { return engine_.get(); }
-  io::Device* device() const { return source_.device.get(); }
+  io::Engine* engine() { return acquisition_.engine(); }
+  io::Device* device() { return acquisition_.source().device.get(); }
+  const io::Acquisition& acquisition() const { return acquisition_; }
   const live::SpectrumMonitor* spectrumMonitor() const { return spectrum_.get(); }
   const live::CoilMonitor* coilMonitor() const { return coil_monitor_.get(); }
   // The newest result the GUI took from the engine (what the tiles show).
@@ -108,9 +113,10 @@ class MainWindow : public QMainWindow {
 
  private:
   void buildViews(const Rig& rig, int input_channels);
-  bool startEngine(io::RecordTarget* target);
-  void finalizeRecording();
-  void onEngineStopped();
+  bool startEngine();
+  void resetRate();
+  void logRecording(const io::RecordingSummary& summary);
+  void onAcquisitionEvent(const io::AcquisitionEvent& event);
   void updateStatus();
   void updateActions();
   void clearViews();
@@ -121,16 +127,13 @@ class MainWindow : public QMainWindow {
                        Qt::DockWidgetArea area);
   void replaceDockWidget(QDockWidget* dock, QWidget* w);
 
-  // Order matters: the engine stops (and lets go of device and target)
-  // before either is destroyed.
-  io::Source source_;
-  std::unique_ptr<io::SessionRecordTarget> target_;
-  std::string calibration_json_;                 // the calibration in effect (stored in recordings)
-  QString calibration_origin_;                   // its file (or the replayed session's dataset)
-  std::vector<io::SessionEvent> replay_events_;  // a replayed session's events, by time
-  std::size_t next_replay_event_ = 0;
-  std::unique_ptr<io::Engine> engine_;
-  bool engine_was_running_ = false;
+  // Raw frames the engine keeps for the GUI: 32 frames = 0.34 s, enough for a
+  // tick or two of GUI stall; beyond that the spectra skip frames, nothing else.
+  static constexpr int kRawTapFrames = 32;
+  // The source, engine and recording: the acquisition path `metrack record`
+  // uses too.
+  io::Acquisition acquisition_{io::Acquisition::Options{kRawTapFrames}};
+  std::size_t next_replay_event_ = 0;  // the replayed session's next event to mark
 
   std::unique_ptr<live::SpectrumMonitor> spectrum_, health_spectrum_;
   std::unique_ptr<live::CoilMonitor> coil_monitor_;
@@ -170,7 +173,7 @@ class MainWindow : public QMainWindow {
   std::function<bool()> confirm_close_;
   std::function<bool(const QString&, const QString&)> ask_;
   bool ask(const QString& title, const QString& text);
-  std::chrono::steady_clock::time_point record_started_{}, rate_since_{};
+  std::chrono::steady_clock::time_point rate_since_{};
   std::int64_t rate_frames_ = 0;
   double frame_rate_hz_ = 0.0;
 };

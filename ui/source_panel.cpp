@@ -157,24 +157,25 @@ io::SourceOptions SourcePanel::options() const {
   io::SourceOptions o;
   switch (kind()) {
     case kSimulated:
-      o.device = "sim";
+      o.kind = io::SourceKind::kSimulated;
       o.simulation.scenario = scenario_->currentData().toString().toStdString();
       o.simulation.speed_m_per_s = speed_->currentData().toDouble();
       o.simulation.rig_phases = characterized_->isChecked();
       o.sim_fail_after_s = sim_fail_after_s_;
       break;
     case kAudio: {
-      const QString name = device_->currentData().toString();
-      o.device = name.isEmpty() ? "portaudio" : "portaudio:" + name.toStdString();
+      o.kind = io::SourceKind::kAudioInterface;
+      o.device_name = device_->currentData().toString().toStdString();
       o.host_api = host_api_->currentData().toString().toStdString();
       o.rig_path = rig_->text().trimmed().toStdString();
       break;
     }
     case kReplay:
-      o.device = "replay:" + replay_file_->text().trimmed().toStdString();
+      o.kind = io::SourceKind::kReplay;
+      o.replay_path = replay_file_->text().trimmed().toStdString();
       o.rig_path = replay_rig_->text().trimmed().toStdString();
       o.reference_path = reference_->text().trimmed().toStdString();
-      if (QString::fromStdString(o.device).endsWith(".h5")) {
+      if (QString::fromStdString(o.replay_path).endsWith(".h5")) {
         o.rig_path.clear();  // the session's own rig and reference
         o.reference_path.clear();
       }

@@ -19,7 +19,7 @@
 
 #include "core/rig.h"
 #include "io/device/device_list.h"
-#include "io/jobs/record.h"
+#include "io/acquisition/source.h"
 
 namespace metrack::ui {
 

@@ -397,6 +397,24 @@ TEST(MainWindow, ADeviceThatFailsWhileRunningIsReportedAndClosesTheRecording) {
             reader.end_reason());  // the engine's message, in the dialog
 }
 
+// The Stop button stops off the GUI thread (carriers fade out, the session is
+// closed and fsynced): the GUI goes on, and the timer notices the end.
+TEST(MainWindow, TheStopButtonDoesNotBlockAndClosesTheRecording) {
+  metrack::test::TempDir dir;
+  const std::string path = dir.file("stop-button.h5");
+  MainWindow w;
+  w.show();
+  ASSERT_TRUE(w.startRecording(QString::fromStdString(path), {}));
+  QTest::qWait(500);
+  w.requestStop();
+  EXPECT_TRUE(w.stopping() || !w.recording());
+  ASSERT_TRUE(wait_until([&] { return !w.stopping() && !w.recording(); }, 5000));
+  EXPECT_FALSE(w.running());
+  EXPECT_TRUE(w.logText().contains("Recording closed: " + QString::fromStdString(path)))
+      << w.logText().toStdString();
+  EXPECT_TRUE(metrack::io::SessionReader(path).closed_cleanly());
+}
+
 // ---- replay ----------------------------------------------------------------
 
 TEST(MainWindow, ReplayingARecordedSessionShowsTheDistancesItHolds) {

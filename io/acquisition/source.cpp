@@ -1,0 +1,197 @@
+#include "io/acquisition/source.h"
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+
+#include "core/error.h"
+#include "io/audio_file.h"
+#include "io/device/portaudio_device.h"
+#include "io/device/replay_device.h"
+#include "io/device/sim_device.h"
+#include "io/input_file.h"
+#include "io/record/session_replay.h"
+#include "io/reference_tsv.h"
+#include "io/rig_json.h"
+
+namespace metrack::io {
+
+namespace {
+
+bool ends_with(const std::string& s, const std::string& tail) {
+  return s.size() >= tail.size() && s.compare(s.size() - tail.size(), tail.size(), tail) == 0;
+}
+
+// An option that the chosen source would ignore is an error: a user who gives
+// it expects it to do something.
+void refuse_unused(const SourceOptions& o, bool portaudio, bool replay, bool audio_replay) {
+  const std::string dev = "--device " + o.spec();
+  if (o.fast && o.kind != SourceKind::kSimulated)
+    throw Error(dev +
+                ": --fast applies to --device sim (a replay runs as fast as possible already)");
+  if (o.real_time && !replay) throw Error(dev + ": --real-time applies to a replay");
+  if (o.helmholtz_output_channel && !portaudio)
+    throw Error(dev + ": --helmholtz-output applies to an audio interface (--device portaudio)");
+  if (o.helmholtz_noise_rms_v != 0.0 && !o.helmholtz_output_channel)
+    throw Error("--helmholtz-noise-rms needs --helmholtz-output");
+  if (!o.host_api.empty() && !portaudio)
+    throw Error(dev + ": --host-api applies to an audio interface (--device portaudio)");
+  if (!o.reference_path.empty() && !audio_replay)
+    throw Error(dev + ": --reference applies to the replay of an audio file" +
+                (replay ? std::string(" (a session replays the reference it recorded)") : ""));
+}
+
+Source open_sim(const SourceOptions& o) {
+  refuse_unused(o, false, false, false);
+  SimDeviceOptions d;
+  d.simulation = simulation_config(o.simulation);
+  d.real_time = !o.fast;
+  if (o.sim_fail_after_s)
+    d.fail_after = std::llround(*o.sim_fail_after_s * d.simulation.rig.sample_rate_hz);
+  auto device = std::make_unique<SimDevice>(d);
+  Source s;
+  s.rig = o.rig_path.empty() ? device->rig() : read_rig_file(o.rig_path);
+  std::ostringstream label;
+  label << "sim (" << o.simulation.scenario;
+  if (o.simulation.scenario == "gait") label << " " << o.simulation.speed_m_per_s << " m/s";
+  label << ", seed " << o.simulation.seed << ", rig seed " << o.simulation.rig_seed << ")";
+  s.label = label.str();
+  s.device = std::move(device);
+  return s;
+}
+
+Source open_portaudio(const SourceOptions& o) {
+  const std::string& name = o.device_name;
+  if (o.rig_path.empty())
+    throw Error("--device " + o.spec() +
+                ": an audio interface needs --rig (which channel is which coil and element)");
+  refuse_unused(o, true, false, false);
+  PortAudioOptions p;
+  p.host_api = o.host_api;
+  p.device_name = name;
+  p.suggested_latency_s = o.latency_s;
+  p.helmholtz_output_channel = o.helmholtz_output_channel;
+  p.helmholtz_noise_rms_v = o.helmholtz_noise_rms_v;
+  Source s;
+  s.rig = read_rig_file(o.rig_path);
+  s.device = std::make_unique<PortAudioDevice>(p);
+  s.label = "portaudio" + (name.empty() ? std::string() : ":" + name);
+  return s;
+}
+
+Source open_replay(const SourceOptions& o) {
+  const std::string& path = o.replay_path;
+  if (path.empty())
+    throw Error("--device replay: give the file, e.g. replay:session.h5 or replay:raw.wav");
+  const bool session = ends_with(path, ".h5") || ends_with(path, ".hdf5");
+  refuse_unused(o, false, true, !session);
+  check_input_file(path, session ? "session" : "recording");
+  ReplayOptions r;
+  r.real_time = o.real_time;
+  Source s;
+  s.label = "replay:" + path;
+  s.path = path;
+  if (session) {
+    auto device = std::make_unique<SessionReplayDevice>(path, r);
+    s.rig = o.rig_path.empty() ? device->rig() : read_rig_file(o.rig_path);
+    s.calibration_json = device->reader().layout().calibration_json;
+    s.replayed_metadata = device->reader().metadata();
+    s.replayed_events = device->reader().read_events();
+    std::stable_sort(s.replayed_events.begin(), s.replayed_events.end(),
+                     [](const auto& a, const auto& b) { return a.time_s < b.time_s; });
+    check_long_enough(device->recording_info(), path, s.rig);
+    s.device = std::move(device);
+    return s;
+  }
+  if (o.rig_path.empty())
+    throw Error("--device " + o.spec() + ": replaying an audio file needs --rig");
+  s.rig = read_rig_file(o.rig_path);
+  auto device = std::make_unique<ReplayDevice>(path, r);
+  check_long_enough(device->recording_info(), path, s.rig);
+  if (!o.reference_path.empty()) {
+    ReferenceTrack track = read_reference_tsv(o.reference_path);
+    device->set_reference(std::move(track), s.rig);
+  }
+  s.device = std::move(device);
+  return s;
+}
+
+}  // namespace
+
+const char* to_string(SourceKind kind) {
+  switch (kind) {
+    case SourceKind::kSimulated:
+      return "simulated rig";
+    case SourceKind::kAudioInterface:
+      return "audio interface";
+    case SourceKind::kReplay:
+      return "replay";
+  }
+  return "?";
+}
+
+std::string SourceOptions::spec() const {
+  switch (kind) {
+    case SourceKind::kSimulated:
+      return "sim";
+    case SourceKind::kAudioInterface:
+      return device_name.empty() ? "portaudio" : "portaudio:" + device_name;
+    case SourceKind::kReplay:
+      return "replay:" + replay_path;
+  }
+  return "?";
+}
+
+void parse_device_spec(const std::string& spec, SourceOptions& o) {
+  if (spec == "sim") {
+    o.kind = SourceKind::kSimulated;
+  } else if (spec == "portaudio" || spec.rfind("portaudio:", 0) == 0) {
+    o.kind = SourceKind::kAudioInterface;
+    o.device_name = spec.size() > 10 ? spec.substr(10) : std::string();
+  } else if (spec.rfind("replay:", 0) == 0) {
+    o.kind = SourceKind::kReplay;
+    o.replay_path = spec.substr(7);
+  } else {
+    throw Error("--device " + spec + ": unknown source (sim, portaudio[:NAME] or replay:FILE)");
+  }
+}
+
+Source open_source(const SourceOptions& o) {
+  Source s;
+  switch (o.kind) {
+    case SourceKind::kSimulated:
+      s = open_sim(o);
+      break;
+    case SourceKind::kAudioInterface:
+      s = open_portaudio(o);
+      break;
+    case SourceKind::kReplay:
+      s = open_replay(o);
+      break;
+  }
+  s.kind = o.kind;
+  return s;
+}
+
+ResolvedCalibration source_calibration(const Source& source, const std::string& rig_origin,
+                                       const std::string& calibration_path) {
+  return resolve_calibration(calibration_path, source.calibration_json,
+                             source.label + ":/calibration_json", source.rig, rig_origin);
+}
+
+SessionMetadata session_metadata(const Source& source, const SessionMetadata& given) {
+  SessionMetadata m = given;
+  if (source.replayed_metadata) {
+    const SessionMetadata& old = *source.replayed_metadata;
+    for (auto [field, from] : {std::pair{&m.subject, &old.subject},
+                               {&m.task, &old.task},
+                               {&m.operator_name, &old.operator_name},
+                               {&m.notes, &old.notes},
+                               {&m.start_time_utc, &old.start_time_utc}})
+      if (field->empty()) *field = *from;
+  }
+  m.source = source.label;
+  return m;
+}
+
+}  // namespace metrack::io
