@@ -6,6 +6,9 @@
 #include <csignal>
 #include <cstdio>
 #include <iostream>
+#include <memory>
+#include <stop_token>
+#include <thread>
 
 #include <CLI/CLI.hpp>
 
@@ -27,18 +30,29 @@ extern "C" void on_sigint(int) {
   g_interrupted = true;
 }
 
-// Progress on stderr about twice a second; Ctrl-C cancels cleanly.
-metrack::io::Progress stderr_progress(const std::string& what) {
+// Ctrl-C: the signal handler only sets a flag; this thread turns it into the
+// stop request every job honours (io/jobs/job.h).
+std::stop_source g_stop;
+std::jthread watch_interrupt() {
+  return std::jthread([](std::stop_token done) {
+    while (!done.stop_requested()) {
+      if (g_interrupted.load()) g_stop.request_stop();
+      std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    }
+  });
+}
+
+// A job's context: the Ctrl-C stop, and progress on stderr about twice a second.
+metrack::io::JobContext cli_job(const std::string& what) {
   auto last =
       std::make_shared<std::chrono::steady_clock::time_point>(std::chrono::steady_clock::now());
-  return [what, last](double fraction) {
-    const auto now = std::chrono::steady_clock::now();
-    if (now - *last > std::chrono::milliseconds(500) || fraction >= 1.0) {
-      *last = now;
-      std::fprintf(stderr, "%s: %3.0f%%\n", what.c_str(), 100.0 * fraction);
-    }
-    return !g_interrupted.load();
-  };
+  return {g_stop.get_token(), [what, last](double fraction) {
+            const auto now = std::chrono::steady_clock::now();
+            if (now - *last > std::chrono::milliseconds(500) || fraction >= 1.0) {
+              *last = now;
+              std::fprintf(stderr, "%s: %3.0f%%\n", what.c_str(), 100.0 * fraction);
+            }
+          }};
 }
 
 }  // namespace
@@ -292,6 +306,7 @@ int main(int argc, char** argv) {
   } catch (const CLI::ParseError& e) {
     return app.exit(e);
   }
+  const std::jthread interrupt_watch = watch_interrupt();
 
   try {
     if (*simulate && sim.scenario == "characterization") {
@@ -302,11 +317,19 @@ int main(int argc, char** argv) {
       if (*fb_opt) csim.bandwidth_hz = fb;
       if (*g_opt) csim.gain_db = gain;
       if (*s_opt) csim.sensitivity_v_per_t = sens;
-      const auto r = metrack::io::simulate_characterization(csim, stderr_progress("simulate"));
+      const auto r = metrack::io::simulate_characterization(csim, cli_job("simulate"));
+      if (r.cancelled) {
+        std::fprintf(stderr, "metrack: interrupted: nothing written\n");
+        return 130;
+      }
       std::printf("wrote %s (channel 0: ME element, 1: reference at %.0f V/T), %s\n",
                   r.audio_path.c_str(), r.reference_sensitivity_v_per_t, r.truth_path.c_str());
     } else if (*simulate) {
-      const auto r = metrack::io::run_simulate(sim, stderr_progress("simulate"));
+      const auto r = metrack::io::run_simulate(sim, cli_job("simulate"));
+      if (r.cancelled) {
+        std::fprintf(stderr, "metrack: interrupted: nothing written\n");
+        return 130;
+      }
       std::printf("wrote %s, %s (%lld frames), %s\n", r.rig_path.c_str(), r.audio_path.c_str(),
                   static_cast<long long>(r.frames), r.reference_path.c_str());
     } else if (*process) {
@@ -314,7 +337,7 @@ int main(int argc, char** argv) {
         std::fprintf(stderr,
                      "note: --phases changes no output of process (distances are sign-free "
                      "unless calibrated, and a calibration applies its own phases)\n");
-      const auto r = metrack::io::run_process(proc, stderr_progress("process"));
+      const auto r = metrack::io::run_process(proc, cli_job("process"));
       for (const auto& w : r.warnings) std::fprintf(stderr, "warning: %s\n", w.c_str());
       if (r.cancelled) {
         std::fprintf(stderr, "metrack: interrupted: nothing written (%s is as it was)\n",
@@ -331,7 +354,11 @@ int main(int argc, char** argv) {
     } else if (*characterize) {
       if (*sensor_fs_opt) chr.sensor_full_scale_v = sensor_fs;
       if (*reference_fs_opt) chr.reference_full_scale_v = reference_fs;
-      const auto r = metrack::io::run_characterize(chr, stderr_progress("characterize"));
+      const auto r = metrack::io::run_characterize(chr, cli_job("characterize"));
+      if (r.cancelled) {
+        std::fprintf(stderr, "metrack: interrupted: nothing written\n");
+        return 130;
+      }
       std::fputs(metrack::io::format_characterization(r).c_str(), stdout);
       if (!chr.out_path.empty()) std::printf("wrote %s\n", chr.out_path.c_str());
       if (r.update_refused) {
@@ -346,20 +373,18 @@ int main(int argc, char** argv) {
                     r.rig_backup.empty() ? "" : "; the previous rig is kept as ",
                     r.rig_backup.c_str());
     } else if (*calibrate) {
-      // Ctrl-C stops the descents; each pair keeps its best weights so far and
-      // the file is still written.
-      cal.train_options.cancel = &g_interrupted;
-      auto progress = stderr_progress("calibrate");
-      const auto r = metrack::io::run_calibrate(cal, [&](double f) {
-        progress(f);
-        return true;  // reading the recordings is not interrupted half-way
-      });
+      // Ctrl-C stops the descents (the recordings are read whole); each pair
+      // keeps its best weights so far and the file is still written.
+      const auto r = metrack::io::run_calibrate(cal, cli_job("calibrate"));
       std::fputs(metrack::io::format_calibrate_report(r).c_str(), stdout);
       std::printf("wrote %s\n", cal.out_path.c_str());
       if (r.cancelled) return 130;
     } else if (*table1) {
-      study_opt.cancel = &g_interrupted;
-      const auto r = metrack::io::run_study_table1(study_opt, stderr_progress("study"));
+      const auto r = metrack::io::run_study_table1(study_opt, cli_job("study"));
+      if (r.cancelled) {
+        std::fprintf(stderr, "metrack: interrupted\n");
+        return 130;
+      }
       std::fputs(metrack::io::format_table1(r).c_str(), stdout);
     } else if (*devices) {
       std::fputs(metrack::io::format_device_list(metrack::io::list_audio_devices(dq), dq).c_str(),
@@ -400,7 +425,7 @@ int main(int argc, char** argv) {
       }
       if (g_interrupted.load()) return 130;
     } else if (*export_audio) {
-      const auto r = metrack::io::run_export_audio(exp, stderr_progress("export-audio"));
+      const auto r = metrack::io::run_export_audio(exp, cli_job("export-audio"));
       if (r.cancelled) {
         std::fprintf(stderr, "metrack: interrupted: nothing written\n");
         return 130;

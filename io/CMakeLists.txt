@@ -24,6 +24,7 @@ add_library(metrack_io STATIC
   acquisition/acquisition.cpp
   jobs/record.cpp
   jobs/export_audio.cpp
+  jobs/job_runner.cpp
   record/session_record.cpp
   record/session_replay.cpp
   device/sim_device.cpp

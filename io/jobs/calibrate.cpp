@@ -29,8 +29,7 @@ const PairSeries* RecordingFields::find(const std::string& pair) const {
 
 RecordingFields collect_fields(const Rig& rig, int channels, const SampleSource& source,
                                const std::string& label, double expected_frames,
-                               const Progress& progress,
-                               const std::vector<std::string>& keep_pairs) {
+                               const JobContext& job, const std::vector<std::string>& keep_pairs) {
   RecordingFields rec;
   rec.label = label;
   PipelineOptions options;
@@ -65,8 +64,7 @@ RecordingFields collect_fields(const Rig& rig, int channels, const SampleSource&
   while (const SampleIndex n = source(buffer.data(), 12000)) {
     stream.push(std::span<const float>(buffer.data(), static_cast<std::size_t>(n) * channels));
     done += static_cast<double>(n);
-    if (expected_frames > 0 && !keep_going(progress, done / expected_frames))
-      throw Error(label + ": cancelled");
+    if (expected_frames > 0) job.progress(done / expected_frames);
   }
   const auto& est = pipeline.phase_estimators();
   for (std::size_t k = 0; k < rec.pairs.size(); ++k) rec.pairs[k].phases = est[index[k]];
@@ -74,7 +72,7 @@ RecordingFields collect_fields(const Rig& rig, int channels, const SampleSource&
 }
 
 RecordingFields read_recording(const std::string& rig_path, const std::string& audio_path,
-                               const std::string& reference_path, const Progress& progress) {
+                               const std::string& reference_path, const JobContext& job) {
   const Rig rig = read_rig_file(rig_path);
   AudioReader audio(audio_path);
   check_audio_matches_rig(audio.info(), audio_path, rig, rig_path);
@@ -90,7 +88,7 @@ RecordingFields read_recording(const std::string& rig_path, const std::string& a
                 " (0 to " + std::to_string(audio_end_s) + " s)");
   RecordingFields rec = collect_fields(
       rig, audio.info().channels, [&](float* b, SampleIndex n) { return audio.read(b, n); },
-      audio_path, static_cast<double>(audio.info().frames), progress);
+      audio_path, static_cast<double>(audio.info().frames), job);
   for (std::size_t a = 0, k = 0; a < rig.actuators.size(); ++a)
     for (std::size_t s = 0; s < rig.sensors.size(); ++s, ++k) {
       PairSeries& p = rec.pairs[k];
@@ -116,8 +114,8 @@ std::map<std::string, Eigen::Matrix3d> pooled_phases(
 
 namespace {
 calibration::FitResult fit(const calibration::CalibrationProblem& problem,
-                           const std::string& method, std::atomic<bool>* cancel) {
-  const auto keep_on = [cancel](int, double) { return !(cancel && cancel->load()); };
+                           const std::string& method, const std::stop_token& stop) {
+  const auto keep_on = [&stop](int, double) { return !stop.stop_requested(); };
   if (method == "lm") return calibration::levenberg_marquardt(problem, {}, keep_on);
   return calibration::paper_gradient_descent(problem, {}, keep_on);
 }
@@ -191,7 +189,7 @@ CalibrationFile train_calibration(const std::vector<const RecordingFields*>& tra
       Job& job = jobs[k];
       try {
         const calibration::CalibrationProblem problem(job.samples, o.max_distance_m);
-        const calibration::FitResult result = fit(problem, o.method, o.cancel);
+        const calibration::FitResult result = fit(problem, o.method, o.stop);
         PairCalibrationRecord rec;
         rec.calibration.weights = result.weights;
         rec.calibration.phase_rad = phases.at(job.name);
@@ -298,7 +296,7 @@ Spec parse_spec(const std::string& spec, const std::string& default_rig) {
 }
 }  // namespace
 
-CalibrateReport run_calibrate(const CalibrateOptions& o, const Progress& progress) {
+CalibrateReport run_calibrate(const CalibrateOptions& o, const JobContext& job) {
   if (o.train.empty()) throw Error("calibrate: give at least one --train AUDIO:REFERENCE");
   if (!(o.train_options.max_distance_m > 0.0)) throw Error("--max-distance must be positive");
   CalibrateReport report;
@@ -314,13 +312,14 @@ CalibrateReport run_calibrate(const CalibrateOptions& o, const Progress& progres
   std::vector<RecordingFields> train, validate;
   const std::size_t total = o.train.size() + o.validate.size();
   std::size_t index = 0;
+  // The recordings are read whole (a stop request is honoured by the
+  // descents, which then keep their best weights so far).
   auto load = [&](const std::string& spec, std::vector<RecordingFields>& into) {
     const Spec s = parse_spec(spec, o.rig_path);
     if (s.rig.empty()) throw Error("calibrate: --rig is needed for " + spec);
     const double base = static_cast<double>(index) / (total + 1);
-    into.push_back(read_recording(s.rig, s.audio, s.reference, [&](double f) {
-      return keep_going(progress, base + f / (total + 1));
-    }));
+    into.push_back(read_recording(s.rig, s.audio, s.reference,
+                                  job.unstoppable().part(base, base + 1.0 / (total + 1))));
     ++index;
   };
   for (const auto& spec : o.train) load(spec, train);
@@ -340,13 +339,13 @@ CalibrateReport run_calibrate(const CalibrateOptions& o, const Progress& progres
   for (const auto& r : train) tr.push_back(&r);
   for (const auto& r : validate) va.push_back(&r);
   TrainOptions topt = o.train_options;
+  topt.stop = job.stop_token();
   topt.on_pair_done = [&](int done, int all) {
-    keep_going(progress,
-               (static_cast<double>(total) + static_cast<double>(done) / all) / (total + 1));
+    job.progress((static_cast<double>(total) + static_cast<double>(done) / all) / (total + 1));
   };
   report.calibration = train_calibration(tr, topt, &report.warnings);
   report.calibration.rig_fingerprint = fingerprint;
-  report.cancelled = topt.cancel && topt.cancel->load();
+  report.cancelled = job.stop_requested();
   report.training = evaluate_recordings(tr, &report.calibration, topt.max_distance_m);
   report.validation = evaluate_recordings(va, &report.calibration, topt.max_distance_m);
   if (out) {

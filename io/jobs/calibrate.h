@@ -8,9 +8,9 @@
 // pooled element phases, the signed field matrices, the training samples, and
 // the distances under any calibration, without reading the audio again and
 // bit-identical to what `process --calibration` computes.
-#include <atomic>
 #include <functional>
 #include <map>
+#include <stop_token>
 #include <string>
 #include <vector>
 
@@ -22,7 +22,7 @@
 #include "core/reference.h"
 #include "core/rig.h"
 #include "io/calibration_json.h"
-#include "io/jobs/progress.h"
+#include "io/jobs/job.h"
 
 namespace metrack::io {
 
@@ -47,14 +47,15 @@ struct RecordingFields {
 using SampleSource = std::function<SampleIndex(float* interleaved, SampleIndex frames)>;
 
 // keep_pairs: the pairs whose series are kept (empty = all), to bound memory.
+// A recording is read whole: `job` gets progress only (expected_frames > 0).
 RecordingFields collect_fields(const Rig& rig, int channels, const SampleSource& source,
                                const std::string& label, double expected_frames = 0,
-                               const Progress& progress = {},
+                               const JobContext& job = {},
                                const std::vector<std::string>& keep_pairs = {});
 // A recording on disk (rig, audio, reference), with the checks of `process`
 // and `evaluate`: the reference must overlap the recording.
 RecordingFields read_recording(const std::string& rig_path, const std::string& audio_path,
-                               const std::string& reference_path, const Progress& progress = {});
+                               const std::string& reference_path, const JobContext& job = {});
 
 // Element phases pooled over recordings, per pair name (DESIGN 2 step 3).
 std::map<std::string, Eigen::Matrix3d> pooled_phases(
@@ -64,7 +65,7 @@ struct TrainOptions {
   std::string method = "paper-gd";  // paper-gd | lm
   double max_distance_m = 0.6;
   int threads = 2;
-  std::atomic<bool>* cancel = nullptr;  // set -> descents stop, best weights kept
+  std::stop_token stop;  // requested -> the descents stop, each pair keeps its best weights
   // Called after each finished pair with (pairs done, pairs total).
   std::function<void(int, int)> on_pair_done;
 };
@@ -113,7 +114,7 @@ struct CalibrateReport {
   bool cancelled = false;
 };
 
-CalibrateReport run_calibrate(const CalibrateOptions& options, const Progress& progress = {});
+CalibrateReport run_calibrate(const CalibrateOptions& options, const JobContext& job = {});
 std::string format_calibrate_report(const CalibrateReport& report);
 
 }  // namespace metrack::io

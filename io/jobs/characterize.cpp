@@ -34,7 +34,7 @@ std::pair<int, int> find_element(const Rig& rig, const std::string& name,
 }
 
 CharacterizationSimResult simulate_characterization(const CharacterizationSimOptions& o,
-                                                    const Progress& progress) {
+                                                    const JobContext& job) {
   if (o.out_dir.empty()) throw Error("--out: no output directory given");
   if (!(o.duration_s > 0.0)) throw Error("--duration must be positive");
   const Rig table = sim::default_rig();
@@ -63,8 +63,11 @@ CharacterizationSimResult simulate_characterization(const CharacterizationSimOpt
     simulator.render(block.data(), n);
     audio.write(block.data(), static_cast<SampleIndex>(n));
     done += n;
-    if (!keep_going(progress, static_cast<double>(done) / total))
-      throw Error("simulate: cancelled; nothing written");
+    job.progress(static_cast<double>(done) / total);
+    if (job.stop_requested()) {
+      r.cancelled = true;  // the OutputFiles remove their temporary files
+      return r;
+    }
   }
   audio.close();
 
@@ -95,7 +98,7 @@ constexpr double kMinSweepSampleRateHz = 2.0 * 9000.0;
 
 }  // namespace
 
-CharacterizeReport run_characterize(const CharacterizeOptions& o, const Progress& progress) {
+CharacterizeReport run_characterize(const CharacterizeOptions& o, const JobContext& job) {
   if (!(o.reference_sensitivity_v_per_t > 0.0)) {
     char v[64];
     std::snprintf(v, sizeof v, "%g", o.reference_sensitivity_v_per_t);
@@ -162,8 +165,11 @@ CharacterizeReport run_characterize(const CharacterizeOptions& o, const Progress
       characterizer.push_interleaved(block.data(), static_cast<std::size_t>(n), ch,
                                      o.sensor_channel, o.reference_channel);
       done += n;
-      if (!keep_going(progress, done / total))
-        throw Error("characterization cancelled; nothing written");
+      job.progress(done / total);
+      if (job.stop_requested()) {
+        report.cancelled = true;  // nothing fitted, nothing written
+        return report;
+      }
     }
     report.result = characterizer.finish();
   } catch (const Error& e) {

@@ -17,7 +17,7 @@
 
 #include "core/characterization/characterize.h"
 #include "core/characterization/quality.h"
-#include "io/jobs/progress.h"
+#include "io/jobs/job.h"
 
 namespace metrack::io {
 
@@ -35,10 +35,11 @@ struct CharacterizationSimOptions {
 struct CharacterizationSimResult {
   std::string audio_path, truth_path;
   double reference_sensitivity_v_per_t = 0.0;
+  bool cancelled = false;  // nothing written
 };
 
 CharacterizationSimResult simulate_characterization(const CharacterizationSimOptions& options,
-                                                    const Progress& progress = {});
+                                                    const JobContext& job = {});
 
 struct CharacterizeOptions {
   std::string audio_path;    // a sweep recording, or
@@ -72,10 +73,10 @@ struct CharacterizeReport {
   // --update without --force, and the fit failed the quality gates: the rig
   // was not written (quality.problems says why).
   bool update_refused = false;
+  bool cancelled = false;  // stopped while reading the sweep: nothing fitted or written
 };
 
-CharacterizeReport run_characterize(const CharacterizeOptions& options,
-                                    const Progress& progress = {});
+CharacterizeReport run_characterize(const CharacterizeOptions& options, const JobContext& job = {});
 
 nlohmann::json characterization_to_json(const CharacterizeReport& report);
 std::string format_characterization(const CharacterizeReport& report);

@@ -9,7 +9,7 @@
 
 namespace metrack::io {
 
-ExportAudioReport run_export_audio(const ExportAudioOptions& o, const Progress& progress) {
+ExportAudioReport run_export_audio(const ExportAudioOptions& o, const JobContext& job) {
   if (o.session_path.empty()) throw Error("export-audio: give --session (an HDF5 session)");
   OutputFile out(o.out_path, {o.session_path}, o.force, FileKind::kAudio, "--out");
   const AudioContainer container = audio_container_for(o.out_path);
@@ -45,7 +45,8 @@ ExportAudioReport run_export_audio(const ExportAudioOptions& o, const Progress& 
             in[static_cast<std::size_t>(f) * K + channels[k]];
     writer.write(sel.data(), got);
     next += got;
-    if (!keep_going(progress, next / total)) {
+    job.progress(next / total);
+    if (job.stop_requested()) {
       report.cancelled = true;
       return report;  // `out` removes the temporary file
     }

@@ -8,7 +8,7 @@
 #include <string>
 #include <vector>
 
-#include "io/jobs/progress.h"
+#include "io/jobs/job.h"
 
 namespace metrack::io {
 
@@ -27,7 +27,6 @@ struct ExportAudioReport {
   bool cancelled = false;  // nothing written
 };
 
-ExportAudioReport run_export_audio(const ExportAudioOptions& options,
-                                   const Progress& progress = {});
+ExportAudioReport run_export_audio(const ExportAudioOptions& options, const JobContext& job = {});
 
 }  // namespace metrack::io

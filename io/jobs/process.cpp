@@ -23,7 +23,7 @@ namespace {
 constexpr SampleIndex kChunkFrames = 48000 / 4;  // 0.25 s per read
 }
 
-ProcessReport run_process(const ProcessOptions& o, const Progress& progress) {
+ProcessReport run_process(const ProcessOptions& o, const JobContext& job) {
   ProcessReport report;
   if (o.phases != "offline" && o.phases != "live")
     throw Error("--phases " + o.phases + ": must be offline or live");
@@ -107,7 +107,8 @@ ProcessReport run_process(const ProcessOptions& o, const Progress& progress) {
     stream.push(std::span<const float>(buffer.data(),
                                        static_cast<std::size_t>(got) * audio.info().channels));
     done += got;
-    if (!keep_going(progress, static_cast<double>(done) / total)) {
+    job.progress(static_cast<double>(done) / total);
+    if (job.stop_requested()) {
       report.cancelled = true;  // `out` and `pose_out` remove their temporary files
       return report;
     }

@@ -17,7 +17,7 @@
 #include <vector>
 
 #include "core/pipeline.h"
-#include "io/jobs/progress.h"
+#include "io/jobs/job.h"
 
 namespace metrack::io {
 
@@ -54,7 +54,7 @@ struct ProcessReport {
   bool cancelled = false;        // nothing was written
 };
 
-ProcessReport run_process(const ProcessOptions& options, const Progress& progress = {});
+ProcessReport run_process(const ProcessOptions& options, const JobContext& job = {});
 
 // Human-readable lines about what went wrong in the data (clipping, NaN,
 // silent coils); empty when the recording was clean.

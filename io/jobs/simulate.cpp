@@ -43,7 +43,7 @@ sim::SimulationConfig simulation_config(const SimulateOptions& o) {
   return c;
 }
 
-SimulateResult run_simulate(const SimulateOptions& o, const Progress& progress) {
+SimulateResult run_simulate(const SimulateOptions& o, const JobContext& job) {
   if (!(o.duration_s > 0.0)) throw Error("--duration must be positive");
   if (o.out_dir.empty()) throw Error("--out: no output directory given");
   if (!(o.reference_rate_hz > 0.0)) throw Error("reference rate must be positive");
@@ -104,8 +104,11 @@ SimulateResult run_simulate(const SimulateOptions& o, const Progress& progress) 
       reference.write(t, pos, quat);
       ++reference_row;
     }
-    if (!keep_going(progress, static_cast<double>(done) / total))
-      throw Error("simulate: cancelled; nothing written");
+    job.progress(static_cast<double>(done) / total);
+    if (job.stop_requested()) {
+      result.cancelled = true;  // the OutputFiles remove their temporary files
+      return result;
+    }
   }
   audio.close();
   reference.close();

@@ -5,7 +5,7 @@
 #include <string>
 
 #include "core/sim/simulator.h"
-#include "io/jobs/progress.h"
+#include "io/jobs/job.h"
 
 namespace metrack::io {
 
@@ -31,12 +31,13 @@ struct SimulateOptions {
 struct SimulateResult {
   std::string rig_path, audio_path, reference_path;
   std::int64_t frames = 0;
+  bool cancelled = false;  // nothing written
 };
 
 // Builds the simulator configuration the options describe (throws on a bad
 // scenario, imperfection set or pair name).
 sim::SimulationConfig simulation_config(const SimulateOptions& options);
 
-SimulateResult run_simulate(const SimulateOptions& options, const Progress& progress = {});
+SimulateResult run_simulate(const SimulateOptions& options, const JobContext& job = {});
 
 }  // namespace metrack::io

@@ -55,7 +55,7 @@ RecordingFields simulate_fields(const RecordingSpec& spec) {
 
 }  // namespace
 
-StudyReport run_study_table1(const StudyOptions& o, const Progress& progress) {
+StudyReport run_study_table1(const StudyOptions& o, const JobContext& job) {
   const auto started = std::chrono::steady_clock::now();
   if (!(o.duration_scale > 0.0)) throw Error("--duration-scale must be positive");
   std::vector<RecordingSpec> specs;
@@ -129,7 +129,8 @@ StudyReport run_study_table1(const StudyOptions& o, const Progress& progress) {
         std::lock_guard lock(mutex);
         recs[k] = std::move(r);
         ++finished;
-        if (!keep_going(progress, 0.9 * static_cast<double>(finished) / specs.size())) cancelled = true;
+        job.progress(0.9 * static_cast<double>(finished) / specs.size());
+        if (job.stop_requested()) cancelled = true;
       } catch (const std::exception& e) {
         std::lock_guard lock(mutex);
         failure = specs[k].label + ": " + e.what();
@@ -140,20 +141,34 @@ StudyReport run_study_table1(const StudyOptions& o, const Progress& progress) {
   for (int t = 0; t < std::max(1, o.threads); ++t) threads.emplace_back(worker);
   for (auto& t : threads) t.join();
   if (!failure.empty()) throw Error(failure);
-  if (cancelled) throw Error("study cancelled");
-
   StudyReport report;
+  if (cancelled || job.stop_requested()) {
+    report.cancelled = true;
+    return report;
+  }
   std::vector<const RecordingFields*> train_a, train_b, val_a, val_b, floor_a, floor_b;
   std::vector<std::string> a_pairs;
   for (std::size_t k = 0; k < specs.size(); ++k) {
     report.simulated_audio_s += specs[k].duration_s;
     switch (specs[k].group) {
-      case RecordingSpec::kTrainA: train_a.push_back(&recs[k]); break;
-      case RecordingSpec::kValA: val_a.push_back(&recs[k]); break;
-      case RecordingSpec::kTrainB: train_b.push_back(&recs[k]); break;
-      case RecordingSpec::kValB: val_b.push_back(&recs[k]); break;
-      case RecordingSpec::kFloorA: floor_a.push_back(&recs[k]); break;
-      case RecordingSpec::kFloorB: floor_b.push_back(&recs[k]); break;
+      case RecordingSpec::kTrainA:
+        train_a.push_back(&recs[k]);
+        break;
+      case RecordingSpec::kValA:
+        val_a.push_back(&recs[k]);
+        break;
+      case RecordingSpec::kTrainB:
+        train_b.push_back(&recs[k]);
+        break;
+      case RecordingSpec::kValB:
+        val_b.push_back(&recs[k]);
+        break;
+      case RecordingSpec::kFloorA:
+        floor_a.push_back(&recs[k]);
+        break;
+      case RecordingSpec::kFloorB:
+        floor_b.push_back(&recs[k]);
+        break;
     }
   }
   const double range = 0.6;
@@ -171,28 +186,34 @@ StudyReport run_study_table1(const StudyOptions& o, const Progress& progress) {
   topt.method = o.method;
   topt.max_distance_m = range;
   topt.threads = o.threads;
-  topt.cancel = o.cancel;
+  topt.stop = job.stop_token();
   std::vector<std::string> warnings;
   StudyRow none = row("without training", nullptr, val_a, val_b);
-  none.paper_a_mean_cm = 1.4, none.paper_a_max_cm = 2.4, none.paper_b_mean_cm = 1.0, none.paper_b_max_cm = 1.8;
+  none.paper_a_mean_cm = 1.4, none.paper_a_max_cm = 2.4, none.paper_b_mean_cm = 1.0,
+  none.paper_b_max_cm = 1.8;
   const CalibrationFile cal_a = train_calibration(train_a, topt, &warnings);
-  keep_going(progress, 0.93);
+  job.progress(0.93);
   const CalibrationFile cal_b = train_calibration(train_b, topt, &warnings);
-  keep_going(progress, 0.96);
+  job.progress(0.96);
   std::vector<const RecordingFields*> train_ab = train_a;
   train_ab.insert(train_ab.end(), train_b.begin(), train_b.end());
   const CalibrationFile cal_ab = train_calibration(train_ab, topt, &warnings);
   StudyRow ra = row("Scenario A", &cal_a, val_a, val_b);
-  ra.paper_a_mean_cm = 1.2, ra.paper_a_max_cm = 1.9, ra.paper_b_mean_cm = 1.0, ra.paper_b_max_cm = 2.9;
+  ra.paper_a_mean_cm = 1.2, ra.paper_a_max_cm = 1.9, ra.paper_b_mean_cm = 1.0,
+  ra.paper_b_max_cm = 2.9;
   StudyRow rb = row("Scenario B", &cal_b, val_a, val_b);
-  rb.paper_a_mean_cm = 1.5, rb.paper_a_max_cm = 2.5, rb.paper_b_mean_cm = 0.4, rb.paper_b_max_cm = 1.2;
+  rb.paper_a_mean_cm = 1.5, rb.paper_a_max_cm = 2.5, rb.paper_b_mean_cm = 0.4,
+  rb.paper_b_max_cm = 1.2;
   StudyRow rab = row("Scenarios A and B", &cal_ab, val_a, val_b);
-  rab.paper_a_mean_cm = 1.1, rab.paper_a_max_cm = 1.4, rab.paper_b_mean_cm = 0.4, rab.paper_b_max_cm = 1.0;
+  rab.paper_a_mean_cm = 1.1, rab.paper_a_max_cm = 1.4, rab.paper_b_mean_cm = 0.4,
+  rab.paper_b_max_cm = 1.0;
   for (auto* r : {&none, &ra, &rb, &rab}) r->has_paper = true;
   StudyRow floor = row("noise only (ideal hardware)", nullptr, floor_a, floor_b);
   report.rows = {none, ra, rb, rab, floor};
-  keep_going(progress, 1.0);
-  report.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+  job.progress(1.0);
+  report.cancelled = job.stop_requested();
+  report.seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
   return report;
 }
 

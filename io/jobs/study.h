@@ -14,7 +14,7 @@
 #include <vector>
 
 #include "io/jobs/calibrate.h"
-#include "io/jobs/progress.h"
+#include "io/jobs/job.h"
 
 namespace metrack::io {
 
@@ -23,7 +23,6 @@ struct StudyOptions {
   double duration_scale = 1.0;  // < 1 for quick runs (tests)
   std::string method = "paper-gd";
   int threads = 2;
-  std::atomic<bool>* cancel = nullptr;
 };
 
 struct StudyRow {
@@ -37,9 +36,10 @@ struct StudyReport {
   std::vector<StudyRow> rows;  // no training, A, B, A and B, noise only
   double simulated_audio_s = 0.0;
   double seconds = 0.0;
+  bool cancelled = false;  // stopped: no rows
 };
 
-StudyReport run_study_table1(const StudyOptions& options, const Progress& progress = {});
+StudyReport run_study_table1(const StudyOptions& options, const JobContext& job = {});
 std::string format_table1(const StudyReport& report);
 
 }  // namespace metrack::io

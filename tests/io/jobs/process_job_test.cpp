@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iterator>
+#include <stop_token>
 
 #include <gtest/gtest.h>
 
@@ -44,16 +45,24 @@ TEST_F(ProcessJob, AnInterruptedRunWritesNothingAndKeepsTheOldOutput) {
   const std::string out = dir_.file("d.tsv");
   ProcessOptions o = options(out);
   // No earlier file: none appears.
+  // A stop requested after the job's third progress report, as Ctrl-C or the
+  // studio's Cancel would.
   int calls = 0;
-  const auto cancel_soon = [&](double) { return ++calls < 3; };
-  EXPECT_TRUE(run_process(o, cancel_soon).cancelled);
+  std::stop_source stop;
+  const auto cancel_soon = [&] {
+    stop = std::stop_source();
+    calls = 0;
+    return JobContext(stop.get_token(), [&](double) {
+      if (++calls == 3) stop.request_stop();
+    });
+  };
+  EXPECT_TRUE(run_process(o, cancel_soon()).cancelled);
   EXPECT_FALSE(fs::exists(out));
   EXPECT_EQ(files_in(dir_.path().string()), 1u);  // rec/ only: no temporary file left
   // An earlier file, replaced with --force: an interrupted run keeps it.
   std::ofstream(out) << "earlier results\n";
   o.force = true;
-  calls = 0;
-  EXPECT_TRUE(run_process(o, cancel_soon).cancelled);
+  EXPECT_TRUE(run_process(o, cancel_soon()).cancelled);
   EXPECT_EQ(test::file_bytes(out), "earlier results\n");
   EXPECT_EQ(files_in(dir_.path().string()), 2u);
   // A complete run replaces it.
@@ -68,7 +77,7 @@ TEST_F(ProcessJob, OutputsAreCheckedBeforeAnyWork) {
   ProcessOptions o = options(out);
   int calls = 0;
   const std::string msg =
-      test::error_message([&] { run_process(o, [&](double) { return ++calls > 0; }); });
+      test::error_message([&] { run_process(o, JobContext({}, [&](double) { ++calls; })); });
   EXPECT_NE(msg.find("exists"), std::string::npos) << msg;
   EXPECT_EQ(calls, 0);  // refused before reading a sample
   o.out_path = dir_.file("new.tsv");
