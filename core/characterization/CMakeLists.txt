@@ -5,5 +5,6 @@ target_sources(metrack_core PRIVATE
   sensor_fit.cpp
   characterize.cpp
   quality.cpp
+  averaging.cpp
   ../sim/characterization_sim.cpp
 )

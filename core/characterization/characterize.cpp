@@ -80,31 +80,45 @@ TransferEstimate Characterizer::transfer() const {
   return transfer_function(welch_.spectra(), config_.reference_sensitivity_v_per_t);
 }
 
-CharacterizationResult Characterizer::finish() const {
+CharacterizationSnapshot Characterizer::snapshot() const {
+  CharacterizationSnapshot s;
+  s.transfer = transfer();
+  s.frames = frames_;
+  s.clipped_sensor_samples = clipped_sensor_;
+  s.clipped_reference_samples = clipped_reference_;
   const double n = static_cast<double>(std::max<std::size_t>(frames_, 1));
-  const double rms_sensor = std::sqrt(sum_sq_sensor_ / n);
-  const double rms_reference = std::sqrt(sum_sq_reference_ / n);
-  if (frames_ == 0) throw Error("characterization: no samples");
-  if (rms_reference < config_.silent_rms)
-    throw Error("characterization: the reference channel is silent (RMS " + dbfs(rms_reference) +
+  s.sensor_rms = std::sqrt(sum_sq_sensor_ / n);
+  s.reference_rms = std::sqrt(sum_sq_reference_ / n);
+  return s;
+}
+
+CharacterizationResult Characterizer::finish() const {
+  return characterize(snapshot(), config_);
+}
+
+CharacterizationResult characterize(const CharacterizationSnapshot& s,
+                                    const CharacterizerConfig& config) {
+  if (s.frames == 0) throw Error("characterization: no samples");
+  if (s.reference_rms < config.silent_rms)
+    throw Error("characterization: the reference channel is silent (RMS " + dbfs(s.reference_rms) +
                 "): no stimulus, or the wrong channel");
-  if (rms_sensor < config_.silent_rms)
-    throw Error("characterization: the ME sensor channel is silent (RMS " + dbfs(rms_sensor) +
+  if (s.sensor_rms < config.silent_rms)
+    throw Error("characterization: the ME sensor channel is silent (RMS " + dbfs(s.sensor_rms) +
                 "): sensor not connected, or the wrong channel");
-  if (clipped_reference_ > 0)
+  if (s.clipped_reference_samples > 0)
     throw Error("characterization: the reference channel is clipped (" +
-                std::to_string(clipped_reference_) +
+                std::to_string(s.clipped_reference_samples) +
                 " samples at full scale): lower the stimulus or the reference input gain");
-  if (clipped_sensor_ > 0)
+  if (s.clipped_sensor_samples > 0)
     throw Error("characterization: the ME sensor channel is clipped (" +
-                std::to_string(clipped_sensor_) +
+                std::to_string(s.clipped_sensor_samples) +
                 " samples at full scale): lower the stimulus or the sensor input gain");
   CharacterizationResult r;
-  r.frames = frames_;
-  r.sensor_rms_v = rms_sensor * config_.sensor_full_scale_v;
-  r.reference_rms_v = rms_reference * config_.reference_full_scale_v;
-  r.transfer = transfer();
-  r.fit = fit_sensor(r.transfer, config_.fit, config_.carriers_hz);
+  r.frames = s.frames;
+  r.sensor_rms_v = s.sensor_rms * config.sensor_full_scale_v;
+  r.reference_rms_v = s.reference_rms * config.reference_full_scale_v;
+  r.transfer = s.transfer;
+  r.fit = fit_sensor(r.transfer, config.fit, config.carriers_hz);
   return r;
 }
 

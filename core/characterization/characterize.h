@@ -34,6 +34,21 @@ struct CharacterizationResult {
   double sensor_rms_v = 0.0, reference_rms_v = 0.0;
 };
 
+// What a sweep has accumulated so far, as a value: the workbench shows it
+// while the noise runs and fits it on another thread while averaging goes on.
+struct CharacterizationSnapshot {
+  TransferEstimate transfer;
+  std::size_t frames = 0;
+  std::size_t clipped_sensor_samples = 0, clipped_reference_samples = 0;
+  double sensor_rms = 0.0, reference_rms = 0.0;  // full-scale units
+};
+
+// Checks the input and fits (Characterizer::finish on a snapshot). Throws
+// metrack::Error naming the problem: a silent or clipped channel, a sweep too
+// short for the resolution, no resonance in the resonance range.
+CharacterizationResult characterize(const CharacterizationSnapshot& snapshot,
+                                    const CharacterizerConfig& config);
+
 class Characterizer {
  public:
   // Throws metrack::Error for a non-positive reference sensitivity or full scale.
@@ -49,10 +64,10 @@ class Characterizer {
   std::size_t clipped_sensor_samples() const { return clipped_sensor_; }
   std::size_t clipped_reference_samples() const { return clipped_reference_; }
   TransferEstimate transfer() const;
+  CharacterizationSnapshot snapshot() const;
+  const CharacterizerConfig& config() const { return config_; }
 
-  // Checks the input and fits. Throws metrack::Error naming the problem: a
-  // silent or clipped channel, a sweep too short for the resolution, no
-  // resonance in the resonance range.
+  // characterize(snapshot(), config()).
   CharacterizationResult finish() const;
 
  private:

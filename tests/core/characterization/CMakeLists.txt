@@ -4,4 +4,5 @@ metrack_add_test(metrack_characterization_tests
     sensor_fit_test.cpp
     characterize_test.cpp
     end_to_end_test.cpp
+    averaging_test.cpp
   LIBS metrack_core)
