@@ -6,5 +6,6 @@ target_sources(metrack_core PRIVATE
   characterize.cpp
   quality.cpp
   averaging.cpp
+  workbench_view.cpp
   ../sim/characterization_sim.cpp
 )

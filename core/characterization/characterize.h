@@ -61,6 +61,7 @@ class Characterizer {
                         int sensor_channel, int reference_channel);
 
   std::size_t frames() const { return frames_; }
+  std::size_t segments() const { return welch_.segments(); }  // averaged so far
   std::size_t clipped_sensor_samples() const { return clipped_sensor_; }
   std::size_t clipped_reference_samples() const { return clipped_reference_; }
   TransferEstimate transfer() const;

@@ -1,11 +1,13 @@
 #include "core/sim/characterization_sim.h"
 
 #include <algorithm>
+#include <cctype>
 #include <cmath>
 
 #include "core/characterization/stimulus.h"
 #include "core/dsp/resonator.h"
 #include "core/error.h"
+#include "core/sim/hardware.h"
 #include "core/units.h"
 
 namespace metrack::sim {
@@ -128,6 +130,31 @@ void CharacterizationSim::render(float* interleaved, std::size_t frames) {
     interleaved[2 * i] = adc(me_v, sc.sensor_full_scale_v, 0);
     interleaved[2 * i + 1] = adc(ref_v, sc.reference_full_scale_v, 1);
   }
+}
+
+CharacterizationScenario table_a1_scenario(const std::string& element) {
+  const Rig table = default_rig();
+  for (const auto& node : table.sensors)
+    for (const auto& e : node.elements) {
+      const std::string name = node.name + "-" + static_cast<char>(std::toupper(e.axis));
+      if (name != element) continue;
+      CharacterizationScenario sc;
+      sc.sample_rate_hz = table.sample_rate_hz;
+      sc.element = {e.center_frequency_hz, e.bandwidth_hz, e.gain_db, table.sample_rate_hz};
+      sc.sensitivity_v_per_t = e.sensitivity_v_per_t;
+      return sc;
+    }
+  throw Error("element \"" + element + "\": not in Table A1 (S0-X ... S3-Z)");
+}
+
+CharacterizationScenario new_sensor_scenario(std::uint64_t seed) {
+  Rng rng(seed);
+  CharacterizationScenario sc;
+  sc.element = {rng.uniform(7485.0, 7713.0), rng.uniform(8.2, 19.0), rng.uniform(-53.0, -39.0),
+                sc.sample_rate_hz};
+  sc.sensitivity_v_per_t = std::exp(rng.uniform(std::log(15.7e3), std::log(192.8e3)));
+  sc.seed = seed;
+  return sc;
 }
 
 }  // namespace metrack::sim

@@ -17,6 +17,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <memory>
+#include <string>
 
 #include "core/dsp/biquad.h"
 #include "core/dsp/sensor_model.h"
@@ -52,11 +53,11 @@ struct CharacterizationScenario {
 };
 
 struct CharacterizationTruth {
-  dsp::SensorResponse response;                 // the physical resonator's parameters
-  dsp::SectionPair normalized_response;  // mechanical_resonator(response)
-  double sensitivity_v_per_t = 0.0;             // S (scales the normalized response)
-  double peak_frequency_hz = 0.0;               // argmax |normalized_response|
-  double peak_sensitivity_v_per_t = 0.0;        // S * max |normalized_response|
+  dsp::SensorResponse response;           // the physical resonator's parameters
+  dsp::SectionPair normalized_response;   // mechanical_resonator(response)
+  double sensitivity_v_per_t = 0.0;       // S (scales the normalized response)
+  double peak_frequency_hz = 0.0;         // argmax |normalized_response|
+  double peak_sensitivity_v_per_t = 0.0;  // S * max |normalized_response|
   double reference_sensitivity_v_per_t = 0.0;
   double coil_t_per_v = 0.0;
   double field_rms_t = 0.0;  // stimulus field in the coil
@@ -70,6 +71,14 @@ struct CharacterizationTruth {
   double equalized_level_db(const dsp::SensorResponse& fitted, double s_fitted_v_per_t,
                             double frequency_hz) const;
 };
+
+// The bench scenario of a Table A1 element, "S0-X" ... "S3-Z" (the nominal
+// rig's elements, sim::default_rig()). Throws metrack::Error naming the element.
+CharacterizationScenario table_a1_scenario(const std::string& element);
+// A newly fabricated sensor: fc, fb and G uniform, S log-uniform over the
+// ranges Table A1's twelve elements span (fc 7485-7713 Hz, fb 8.2-19 Hz,
+// G -53..-39 dB, S 15.7-192.8 kV/T), drawn from `seed`.
+CharacterizationScenario new_sensor_scenario(std::uint64_t seed);
 
 class CharacterizationSim {
  public:
