@@ -22,6 +22,7 @@
 #include "io/jobs/record.h"
 #include "io/jobs/simulate.h"
 #include "io/jobs/study.h"
+#include "io/session_h5/characterization_session.h"
 
 namespace {
 
@@ -129,19 +130,21 @@ int main(int argc, char** argv) {
                                              "Sweep recording (ME and reference channels)");
   auto* chr_session =
       characterize->add_option("--session", chr.session_path,
-                               "Or an HDF5 session holding the sweep (record --helmholtz-output)");
+                               "Or an HDF5 session holding the sweep: an acquisition session "
+                               "(record --helmholtz-output), or a characterization session "
+                               "(--session-out, the studio), refitted with its stored setup");
   chr_audio->excludes(chr_session);
-  characterize
-      ->add_option("--sensor-channel", chr.sensor_channel, "Channel of the ME element (0-based)")
-      ->required();
-  characterize
-      ->add_option("--reference-channel", chr.reference_channel,
-                   "Channel of the reference magnetometer")
-      ->required();
-  characterize
-      ->add_option("--reference-sensitivity", chr.reference_sensitivity_v_per_t,
-                   "Reference magnetometer sensitivity (V/T)")
-      ->required();
+  // Required, except for a characterization session (checked below), which
+  // brings its channels (0 = ME, 1 = reference) and its setup.
+  auto* sensor_ch_opt = characterize->add_option("--sensor-channel", chr.sensor_channel,
+                                                 "Channel of the ME element (0-based)");
+  auto* reference_ch_opt = characterize->add_option("--reference-channel", chr.reference_channel,
+                                                    "Channel of the reference magnetometer");
+  double reference_sensitivity = 0.0;
+  auto* reference_sens_opt = characterize->add_option(
+      "--reference-sensitivity", reference_sensitivity,
+      "Reference magnetometer sensitivity (V/T; default for a characterization session: its "
+      "setup's)");
   double sensor_fs = 1.0, reference_fs = 1.0;
   auto* sensor_fs_opt = characterize->add_option("--sensor-full-scale", sensor_fs,
                                                  "Volts of the ME channel at full scale (default: "
@@ -157,6 +160,14 @@ int main(int argc, char** argv) {
                          "quality gates (the old rig is kept as RIG.bak-<time>)");
   characterize->add_option("--rig-out", chr.rig_out_path,
                            "With --update: write the updated rig here instead of in place");
+  characterize->add_option("--session-out", chr.session_out_path,
+                           "Write a characterization session (.h5): the two channels' raw "
+                           "samples, the setup, the spectra and the fit (never replaces a file)");
+  std::string chr_operator, chr_notes;
+  auto* chr_operator_opt =
+      characterize->add_option("--operator", chr_operator, "Operator, stored in --session-out");
+  auto* chr_notes_opt =
+      characterize->add_option("--notes", chr_notes, "Notes, stored in --session-out");
   characterize->add_flag("--force", chr.force,
                          "Replace existing --out/--rig-out files; update the rig although the fit "
                          "fails the quality gates");
@@ -354,6 +365,15 @@ int main(int argc, char** argv) {
     } else if (*characterize) {
       if (*sensor_fs_opt) chr.sensor_full_scale_v = sensor_fs;
       if (*reference_fs_opt) chr.reference_full_scale_v = reference_fs;
+      if (*reference_sens_opt) chr.reference_sensitivity_v_per_t = reference_sensitivity;
+      if (*chr_operator_opt) chr.operator_name = chr_operator;
+      if (*chr_notes_opt) chr.notes = chr_notes;
+      if (!(*sensor_ch_opt && *reference_ch_opt) &&
+          !(!chr.session_path.empty() &&
+            metrack::io::is_characterization_session(chr.session_path)))
+        throw metrack::Error(
+            std::string(*sensor_ch_opt ? "--reference-channel" : "--sensor-channel") +
+            " is required (only a characterization session names its channels)");
       const auto r = metrack::io::run_characterize(chr, cli_job("characterize"));
       if (r.cancelled) {
         std::fprintf(stderr, "metrack: interrupted: nothing written\n");
@@ -361,6 +381,9 @@ int main(int argc, char** argv) {
       }
       std::fputs(metrack::io::format_characterization(r).c_str(), stdout);
       if (!chr.out_path.empty()) std::printf("wrote %s\n", chr.out_path.c_str());
+      if (!r.session_written.empty())
+        std::printf("wrote %s: characterization session, %zu samples of 2 channels\n",
+                    r.session_written.c_str(), r.result.frames);
       if (r.update_refused) {
         std::fprintf(stderr,
                      "metrack: error: the fit of %s fails the quality gates above; %s is unchanged "

@@ -2,6 +2,7 @@
 
 #include "core/error.h"
 #include "io/record/session_replay.h"
+#include "io/session_h5/characterization_session.h"
 #include "io/session_h5/session_reader.h"
 
 namespace metrack::io {
@@ -18,6 +19,18 @@ RecordingSource::RecordingSource(const std::string& audio_path, const std::strin
     origin_ = audio_path;
     return;
   }
+  origin_ = session_path;
+  if (io::is_characterization_session(session_path)) {
+    characterization_ = std::make_unique<CharacterizationSessionReader>(session_path);
+    if (characterization_->frames() == 0)
+      throw Error(session_path + ": the characterization session holds no samples, nothing to " +
+                  purpose);
+    info_.channels = 2;
+    info_.sample_rate_hz = characterization_->setup().sample_rate_hz;
+    info_.frames = characterization_->frames();
+    info_.format = "HDF5 characterization session (float32)";
+    return;
+  }
   session_ = std::make_unique<SessionReader>(session_path);
   require_raw_samples(*session_, purpose);
   info_.channels = session_->layout().input_channels;
@@ -30,6 +43,8 @@ RecordingSource::RecordingSource(const std::string& audio_path, const std::strin
 RecordingSource::~RecordingSource() = default;
 
 Rig RecordingSource::session_rig() const {
+  if (characterization_)
+    throw Error(origin_ + ": a characterization session carries no rig (give --rig)");
   if (!session_) throw Error(origin_ + ": an audio file carries no rig (give --rig)");
   return io::session_rig(*session_);
 }
@@ -38,9 +53,16 @@ std::string RecordingSource::session_calibration_json() const {
   return session_ ? session_->layout().calibration_json : std::string();
 }
 
+const CharacterizationSetup& RecordingSource::characterization_setup() const {
+  if (!characterization_) throw Error(origin_ + ": not a characterization session");
+  return characterization_->setup();
+}
+
 SampleIndex RecordingSource::read(float* interleaved, SampleIndex frames) {
   if (audio_) return audio_->read(interleaved, frames);
-  const std::int64_t got = session_->read_raw(next_, frames, interleaved);
+  const std::int64_t got = characterization_
+                               ? characterization_->read_raw(next_, frames, interleaved)
+                               : session_->read_raw(next_, frames, interleaved);
   next_ += got;
   return got;
 }

@@ -1,8 +1,10 @@
 #pragma once
 // A recording's raw samples, read in blocks any number of times: an audio file
-// (libsndfile) or an HDF5 session's /raw/samples. What `process`,
-// `characterize` and `export-audio` read, so a session recorded on hardware is
-// as good an input as a WAV file.
+// (libsndfile), an HDF5 acquisition session's /raw/samples, or a
+// characterization session's (2 channels: 0 = ME element, 1 = reference;
+// recognized by its format attribute). What `process`, `characterize` and
+// `export-audio` read, so a session recorded on hardware is as good an input
+// as a WAV file.
 //
 // Lifecycle: construct (opens and checks the file; throws metrack::Error naming
 // it) -> read() blocks in order -> rewind() to read again -> destructor closes.
@@ -15,6 +17,8 @@
 namespace metrack::io {
 
 class SessionReader;
+class CharacterizationSessionReader;
+struct CharacterizationSetup;
 
 class RecordingSource {
  public:
@@ -28,10 +32,14 @@ class RecordingSource {
 
   const AudioInfo& info() const { return info_; }
   const std::string& origin() const { return origin_; }  // the file's path
+  // An acquisition session (metrack-session/1).
   bool is_session() const { return session_ != nullptr; }
-  // The session's own rig (its /rig_json) and calibration text; throws / empty
-  // for an audio file.
+  bool is_characterization_session() const { return characterization_ != nullptr; }
+  // The acquisition session's own rig (its /rig_json) and calibration text;
+  // throws / empty for an audio file or a characterization session.
   Rig session_rig() const;
+  // A characterization session's setup; throws for other inputs.
+  const CharacterizationSetup& characterization_setup() const;
   std::string session_calibration_json() const;
 
   // Up to `frames` interleaved frames; 0 at the end.
@@ -41,6 +49,7 @@ class RecordingSource {
  private:
   std::unique_ptr<AudioReader> audio_;
   std::unique_ptr<SessionReader> session_;
+  std::unique_ptr<CharacterizationSessionReader> characterization_;
   AudioInfo info_;
   std::string origin_;
   std::int64_t next_ = 0;

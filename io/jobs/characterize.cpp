@@ -1,5 +1,7 @@
 #include "io/jobs/characterize.h"
 
+#include <unistd.h>
+
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -14,6 +16,8 @@
 #include "io/output_file.h"
 #include "io/recording_source.h"
 #include "io/rig_json.h"
+#include "io/session_h5/characterization_session.h"
+#include "io/session_h5/session_time.h"
 
 namespace metrack::io {
 
@@ -37,14 +41,11 @@ CharacterizationSimResult simulate_characterization(const CharacterizationSimOpt
                                                     const JobContext& job) {
   if (o.out_dir.empty()) throw Error("--out: no output directory given");
   if (!(o.duration_s > 0.0)) throw Error("--duration must be positive");
-  const Rig table = sim::default_rig();
-  const auto [s, i] = find_element(table, o.element, "Table A1 (S0-X ... S3-Z)");
-  const Element& e = table.sensors[s].elements[i];
-  sim::CharacterizationScenario sc;
-  sc.element = {o.center_frequency_hz.value_or(e.center_frequency_hz),
-                o.bandwidth_hz.value_or(e.bandwidth_hz), o.gain_db.value_or(e.gain_db),
-                table.sample_rate_hz};
-  sc.sensitivity_v_per_t = o.sensitivity_v_per_t.value_or(e.sensitivity_v_per_t);
+  sim::CharacterizationScenario sc = sim::table_a1_scenario(o.element);
+  if (o.center_frequency_hz) sc.element.center_frequency_hz = *o.center_frequency_hz;
+  if (o.bandwidth_hz) sc.element.bandwidth_hz = *o.bandwidth_hz;
+  if (o.gain_db) sc.element.gain_db = *o.gain_db;
+  if (o.sensitivity_v_per_t) sc.sensitivity_v_per_t = *o.sensitivity_v_per_t;
   sc.seed = o.seed;
   sim::CharacterizationSim simulator(sc);
 
@@ -99,15 +100,24 @@ constexpr double kMinSweepSampleRateHz = 2.0 * 9000.0;
 }  // namespace
 
 CharacterizeReport run_characterize(const CharacterizeOptions& o, const JobContext& job) {
-  if (!(o.reference_sensitivity_v_per_t > 0.0)) {
+  if (o.reference_sensitivity_v_per_t && !(*o.reference_sensitivity_v_per_t > 0.0)) {
     char v[64];
-    std::snprintf(v, sizeof v, "%g", o.reference_sensitivity_v_per_t);
+    std::snprintf(v, sizeof v, "%g", *o.reference_sensitivity_v_per_t);
     throw Error(std::string("--reference-sensitivity ") + v + ": must be a positive number of V/T");
   }
-  if (o.update && (o.rig_path.empty() || o.element.empty()))
-    throw Error("--update needs --rig and --element");
   if (!o.rig_out_path.empty() && !o.update) throw Error("--rig-out needs --update");
   RecordingSource sweep(o.audio_path, o.session_path, "characterize");
+  // A characterization session brings its setup: the defaults of what the
+  // command line does not give, so that a refit reproduces the run that wrote it.
+  const bool stored = sweep.is_characterization_session();
+  const CharacterizationSetup setup_in =
+      stored ? sweep.characterization_setup() : CharacterizationSetup{};
+  if (!o.reference_sensitivity_v_per_t && !stored)
+    throw Error(
+        "--reference-sensitivity: not given (the reference magnetometer's sensitivity, V/T)");
+  const std::string element = !o.element.empty() ? o.element : stored ? setup_in.element : "";
+  if (o.update && (o.rig_path.empty() || element.empty()))
+    throw Error("--update needs --rig and --element");
   const double full_scale_v = sweep.is_session() ? sweep.session_rig().input_full_scale_v : 1.0;
   const std::vector<std::string> inputs = {sweep.origin(), o.rig_path};
   // Outputs are checked before the work, so a bad name costs nothing.
@@ -118,26 +128,47 @@ CharacterizeReport run_characterize(const CharacterizeOptions& o, const JobConte
       throw Error("--rig-out " + o.rig_out_path + ": the same file as --out");
     check_output_path(o.rig_out_path, inputs, o.force, FileKind::kJson, "--rig-out");
   }
+  // A session is never replaced, forced or not: it may be a recording's only copy.
+  std::optional<OutputFile> session_out;
+  if (!o.session_out_path.empty())
+    session_out.emplace(o.session_out_path, inputs, /*force=*/false, FileKind::kSession,
+                        "--session-out");
   CharacterizeReport report;
-  report.element = o.element;
+  report.element = element;
   report.origin = sweep.origin();
   std::optional<Rig> rig;
   std::optional<Element> previous;
   if (!o.rig_path.empty()) {
     rig = read_rig_file(o.rig_path);
-    if (!o.element.empty()) {
-      const auto [s, i] = find_element(*rig, o.element, o.rig_path);  // fail early
-      previous = rig->sensors[s].elements[i];
+    if (!element.empty()) {
+      try {
+        const auto [s, i] = find_element(*rig, element, o.rig_path);  // fail early
+        previous = rig->sensors[s].elements[i];
+      } catch (const Error&) {
+        // A stored element name that is not the rig's ("new sensor 7") only
+        // matters when it is to be written.
+        if (!o.element.empty() || o.update) throw;
+      }
     }
     for (const auto& a : rig->actuators)
       for (const auto& c : a.coils) report.carriers_hz.push_back(c.frequency_hz);
   }
   characterization::CharacterizerConfig config;
-  if (!report.carriers_hz.empty()) config.carriers_hz = report.carriers_hz;
+  if (!report.carriers_hz.empty())
+    config.carriers_hz = report.carriers_hz;
+  else if (stored && !setup_in.carriers_hz.empty())
+    config.carriers_hz = setup_in.carriers_hz;
   report.carriers_hz = config.carriers_hz;
-  config.reference_sensitivity_v_per_t = o.reference_sensitivity_v_per_t;
-  config.sensor_full_scale_v = o.sensor_full_scale_v.value_or(full_scale_v);
-  config.reference_full_scale_v = o.reference_full_scale_v.value_or(full_scale_v);
+  config.reference_sensitivity_v_per_t =
+      o.reference_sensitivity_v_per_t.value_or(setup_in.reference_sensitivity_v_per_t);
+  if (!(config.reference_sensitivity_v_per_t > 0.0))
+    throw Error(sweep.origin() +
+                ": the setup's reference_sensitivity_v_per_t is not positive (give "
+                "--reference-sensitivity)");
+  config.sensor_full_scale_v =
+      o.sensor_full_scale_v.value_or(stored ? setup_in.sensor_full_scale_v : full_scale_v);
+  config.reference_full_scale_v =
+      o.reference_full_scale_v.value_or(stored ? setup_in.reference_full_scale_v : full_scale_v);
 
   const int ch = sweep.info().channels;
   for (int c : {o.sensor_channel, o.reference_channel})
@@ -156,64 +187,180 @@ CharacterizeReport run_characterize(const CharacterizeOptions& o, const JobConte
     throw Error(sweep.origin() + v);
   }
   config.welch.sample_rate_hz = sweep.info().sample_rate_hz;
+
+  // The session written: the setup of this run (what a refit needs to give
+  // the same numbers) and the two analyzed channels, as read.
+  std::optional<CharacterizationSessionWriter> session_writer;
+  if (session_out) {
+    CharacterizationSetup setup = setup_in;
+    setup.element = element;
+    if (!stored) {
+      setup.source = sweep.origin();
+      setup.start_utc.clear();  // the writer's "now"
+    }
+    setup.sample_rate_hz = sweep.info().sample_rate_hz;
+    setup.reference_sensitivity_v_per_t = config.reference_sensitivity_v_per_t;
+    setup.sensor_full_scale_v = config.sensor_full_scale_v;
+    setup.reference_full_scale_v = config.reference_full_scale_v;
+    setup.carriers_hz = config.carriers_hz;
+    if (o.operator_name) setup.operator_name = *o.operator_name;
+    if (o.notes) setup.notes = *o.notes;
+    // The writer creates its file itself (and refuses an existing one): it
+    // takes the name OutputFile reserved, which stays ours.
+    ::unlink(session_out->temp_path().c_str());
+    session_writer.emplace(session_out->temp_path(), setup);
+  }
+  std::string writer_error;
   try {
     characterization::Characterizer characterizer(config);
-    std::vector<float> block(static_cast<std::size_t>(ch) * 4800);
+    constexpr SampleIndex kBlock = 4800;
+    std::vector<float> block(static_cast<std::size_t>(ch) * kBlock), pair(2 * kBlock);
     const double total = std::max<double>(1.0, static_cast<double>(sweep.info().frames));
     SampleIndex done = 0;
-    while (const SampleIndex n = sweep.read(block.data(), 4800)) {
+    while (const SampleIndex n = sweep.read(block.data(), kBlock)) {
       characterizer.push_interleaved(block.data(), static_cast<std::size_t>(n), ch,
                                      o.sensor_channel, o.reference_channel);
+      if (session_writer) {
+        for (SampleIndex f = 0; f < n; ++f) {
+          pair[2 * f] = block[static_cast<std::size_t>(f * ch + o.sensor_channel)];
+          pair[2 * f + 1] = block[static_cast<std::size_t>(f * ch + o.reference_channel)];
+        }
+        try {
+          session_writer->append(pair.data(), static_cast<std::size_t>(n));
+        } catch (const Error& e) {
+          writer_error = e.what();
+          throw;
+        }
+      }
       done += n;
       job.progress(done / total);
       if (job.stop_requested()) {
         report.cancelled = true;  // nothing fitted, nothing written
-        return report;
+        return report;            // (session_out removes the partial session)
       }
     }
     report.result = characterizer.finish();
   } catch (const Error& e) {
     const std::string msg = e.what();
-    if (msg.rfind(sweep.origin(), 0) == 0) throw;
+    if (!writer_error.empty() || msg.rfind(sweep.origin(), 0) == 0) throw;
     throw Error(sweep.origin() + ": " + msg);
   }
-  if (rig && !o.element.empty())
-    report.quality = characterization::assess_fit(report.result.fit, previous, o.element);
+  if (rig && !element.empty())
+    report.quality = characterization::assess_fit(report.result.fit, previous, element);
+  report.characterized_utc =
+      stored && !setup_in.start_utc.empty() ? setup_in.start_utc : session::utc_now_iso8601();
+  const auto absolute = [](const std::string& p) {
+    return std::filesystem::absolute(p).lexically_normal().string();
+  };
+  if (session_out)
+    report.characterization_session = absolute(o.session_out_path);
+  else if (stored || sweep.is_session())
+    report.characterization_session = absolute(sweep.origin());
 
+  const std::string json_text = characterization_to_json(report).dump(2) + "\n";
+  // Both complete before either is put in place.
+  if (session_out) session_writer->finish(report.result.transfer, json_text, "characterized");
   if (json_out) {
-    write_text(*json_out, characterization_to_json(report).dump(2) + "\n");
+    write_text(*json_out, json_text);
     json_out->commit();
+  }
+  if (session_out) {
+    session_writer.reset();
+    session_out->commit();
+    report.session_written = o.session_out_path;
   }
   if (o.update) {
     if (!report.quality.passed() && !o.force) {
       report.update_refused = true;  // the rig stays as it is
       return report;
     }
-    const auto [s, i] = find_element(*rig, o.element, o.rig_path);
-    Element& e = rig->sensors[s].elements[i];
-    const auto& fit = report.result.fit;
-    e.center_frequency_hz = std::round(fit.response.center_frequency_hz * 1000.0) / 1000.0;
-    e.bandwidth_hz = std::round(fit.response.bandwidth_hz * 1000.0) / 1000.0;
-    e.gain_db = std::round(fit.response.gain_db * 1000.0) / 1000.0;
-    e.sensitivity_v_per_t = std::round(fit.sensitivity_v_per_t);
-    e.carrier_phase_rad = fit.carrier_phase_rad;
-    // What is written must read back as a valid rig.
-    const std::string text = rig_text(*rig);
-    try {
-      parse_rig(text, o.rig_path);
-    } catch (const Error& err) {
-      throw Error(std::string("the updated rig would not be valid; ") + o.rig_path +
-                  " is unchanged: " + err.what());
-    }
-    if (o.rig_out_path.empty()) {
-      OutputFile out(o.rig_path, {sweep.origin()}, /*force=*/true, FileKind::kJson, "--rig");
-      write_text(out, text);
-      report.rig_backup = out.commit_keeping_backup();
-      report.rig_written = o.rig_path;
-    } else {
-      write_text_output(o.rig_out_path, text, inputs, o.force, FileKind::kJson, "--rig-out");
-      report.rig_written = o.rig_out_path;
-    }
+    ElementUpdate u = element_update(element, report.result.fit);
+    u.characterized_utc = report.characterized_utc;
+    u.session_path = report.characterization_session;
+    u.origin = sweep.origin();
+    const RigUpdateReport w = write_elements_into_rig(o.rig_path, {u}, o.rig_out_path, o.force);
+    report.rig_written = w.rig_written;
+    report.rig_backup = w.rig_backup;
+  }
+  return report;
+}
+
+ElementUpdate element_update(const std::string& element, const characterization::SensorFit& fit) {
+  ElementUpdate u;
+  u.element = element;
+  u.response = fit.response;
+  u.sensitivity_v_per_t = fit.sensitivity_v_per_t;
+  u.carrier_phase_rad = fit.carrier_phase_rad;
+  u.carriers_hz = fit.carrier_hz;
+  return u;
+}
+
+RigUpdateReport write_elements_into_rig(const std::string& rig_path,
+                                        const std::vector<ElementUpdate>& updates,
+                                        const std::string& out_path, bool force) {
+  if (updates.empty()) throw Error(rig_path + ": no element to write");
+  Rig rig = read_rig_file(rig_path);
+  std::vector<double> rig_carriers;
+  for (const auto& a : rig.actuators)
+    for (const auto& c : a.coils) rig_carriers.push_back(c.frequency_hz);
+  std::vector<std::string> inputs = {rig_path};
+  std::vector<std::pair<int, int>> where;
+  RigUpdateReport report;
+  for (const ElementUpdate& u : updates) {
+    const auto at = find_element(rig, u.element, rig_path);
+    for (std::size_t k = 0; k < where.size(); ++k)
+      if (where[k] == at)
+        throw Error(rig_path + ": " + u.element + " is written twice (also as " +
+                    updates[k].element + ")");
+    where.push_back(at);
+    bool same = u.carriers_hz.size() == rig_carriers.size() &&
+                u.carrier_phase_rad.size() == rig_carriers.size();
+    for (std::size_t k = 0; same && k < rig_carriers.size(); ++k)
+      same = std::abs(u.carriers_hz[k] - rig_carriers[k]) <= 1e-6;
+    if (!same)
+      throw Error(
+          u.element + ": its carrier phases (" + std::to_string(u.carrier_phase_rad.size()) +
+          ") are not for the carriers of " + rig_path + " (" + std::to_string(rig_carriers.size()) +
+          " coils); characterize it with that rig's carriers; " + rig_path + " is unchanged");
+    if (!u.origin.empty()) inputs.push_back(u.origin);
+    Element& e = rig.sensors[at.first].elements[at.second];
+    e.center_frequency_hz = std::round(u.response.center_frequency_hz * 1000.0) / 1000.0;
+    e.bandwidth_hz = std::round(u.response.bandwidth_hz * 1000.0) / 1000.0;
+    e.gain_db = std::round(u.response.gain_db * 1000.0) / 1000.0;
+    e.sensitivity_v_per_t = std::round(u.sensitivity_v_per_t);
+    e.carrier_phase_rad = u.carrier_phase_rad;
+    report.elements.push_back(u.element);
+  }
+  // The two keys metrack does not model (docs/formats.md): written into the
+  // element objects of the document, which keeps every other key.
+  nlohmann::json doc = rig_to_json(rig);
+  for (std::size_t k = 0; k < updates.size(); ++k) {
+    auto& je = doc["sensors"][static_cast<std::size_t>(where[k].first)]["elements"]
+                  [static_cast<std::size_t>(where[k].second)];
+    je["characterized_utc"] = updates[k].characterized_utc.empty() ? session::utc_now_iso8601()
+                                                                   : updates[k].characterized_utc;
+    if (updates[k].session_path.empty())
+      je.erase("characterization_session");
+    else
+      je["characterization_session"] = updates[k].session_path;
+  }
+  const std::string text = doc.dump(2) + "\n";
+  // What is written must read back as a valid rig.
+  try {
+    parse_rig(text, rig_path);
+  } catch (const Error& err) {
+    throw Error(std::string("the updated rig would not be valid; ") + rig_path +
+                " is unchanged: " + err.what());
+  }
+  if (out_path.empty()) {
+    std::vector<std::string> origins(inputs.begin() + 1, inputs.end());
+    OutputFile out(rig_path, origins, /*force=*/true, FileKind::kJson, "--rig");
+    write_text(out, text);
+    report.rig_backup = out.commit_keeping_backup();
+    report.rig_written = rig_path;
+  } else {
+    write_text_output(out_path, text, inputs, force, FileKind::kJson, "--rig-out");
+    report.rig_written = out_path;
   }
   return report;
 }

@@ -8,7 +8,12 @@
 //    element's equalizer parameters, sensitivity, carrier phases and fit
 //    quality; optionally written into a rig (rig.json keeps its unknown keys)
 //    once the fit passes the quality gates (core/characterization/quality.h),
-//    keeping the previous rig as a backup.
+//    keeping the previous rig as a backup; optionally written as a
+//    characterization session (io/session_h5/characterization_session.h: the
+//    two channels' raw samples, the setup, the spectra and the fit), which
+//    `characterize --session` refits to the same numbers;
+//  - write_elements_into_rig: fitted elements into a rig (the one path
+//    run_characterize and the studio's workbench write a rig through).
 #include <optional>
 #include <string>
 #include <vector>
@@ -42,21 +47,33 @@ CharacterizationSimResult simulate_characterization(const CharacterizationSimOpt
                                                     const JobContext& job = {});
 
 struct CharacterizeOptions {
-  std::string audio_path;    // a sweep recording, or
-  std::string session_path;  // an HDF5 session with raw samples
-  int sensor_channel = 0;
+  std::string audio_path;  // a sweep recording, or
+  // an HDF5 session: an acquisition session with raw samples, or a
+  // characterization session (recognized by its format attribute; refitted
+  // from its raw samples with its stored setup)
+  std::string session_path;
+  int sensor_channel = 0;  // a characterization session: 0 = ME, 1 = reference
   int reference_channel = 1;
-  double reference_sensitivity_v_per_t = 0.0;
-  // Volts per full-scale unit of each channel; default: the session rig's
-  // input_full_scale_v, else 1.
+  // V/T; required, except for a characterization session (default: its setup's).
+  std::optional<double> reference_sensitivity_v_per_t;
+  // Volts per full-scale unit of each channel; default: a characterization
+  // session's setup, the acquisition session rig's input_full_scale_v, else 1.
   std::optional<double> sensor_full_scale_v, reference_full_scale_v;
   std::string out_path;  // JSON (optional)
   std::string rig_path;  // with element + update: write the result into the rig
-  std::string element;   // "S0-X"
+  // "S0-X"; default for a characterization session: its setup's element.
+  std::string element;
   bool update = false;
   // With update: write the updated rig here instead of in place (in place
   // keeps the old rig as RIG.bak-<UTC time>).
   std::string rig_out_path;
+  // Write a characterization session (.h5) of the analyzed channels (ME,
+  // reference), the setup, the averaged spectra and the fit: complete or not
+  // at all (a temporary name, renamed at the end); an existing file is never
+  // replaced, --force or not (a session may be the only copy of a recording).
+  std::string session_out_path;
+  // Stored in --session-out's setup (default: a characterization session's own).
+  std::optional<std::string> operator_name, notes;
   // Replace an existing --out / --rig-out, and write into the rig although the
   // fit fails the quality gates.
   bool force = false;
@@ -70,6 +87,13 @@ struct CharacterizeReport {
   characterization::QualityVerdict quality;  // against the rig's element, if one was named
   std::string rig_written;                   // the rig file written (update), empty otherwise
   std::string rig_backup;                    // the previous rig kept (in-place update)
+  std::string session_written;               // --session-out, once complete
+  // What --update records in the element (characterized_utc,
+  // characterization_session): the sweep's start time for a characterization
+  // session input, else the time of the run; the session holding the sweep
+  // (absolute path; --session-out, else an input session), or empty.
+  std::string characterized_utc;
+  std::string characterization_session;
   // --update without --force, and the fit failed the quality gates: the rig
   // was not written (quality.problems says why).
   bool update_refused = false;
@@ -77,6 +101,45 @@ struct CharacterizeReport {
 };
 
 CharacterizeReport run_characterize(const CharacterizeOptions& options, const JobContext& job = {});
+
+// One fitted element to write into a rig. The caller has checked the quality
+// gates (characterization::assess_fit); this only writes.
+struct ElementUpdate {
+  std::string element;  // "S1-Y", a rig element
+  // What is written: fc, fb, G (rounded to 0.001 Hz / dB), the peak
+  // sensitivity (rounded to 1 V/T) and the carrier phases.
+  dsp::SensorResponse response;
+  double sensitivity_v_per_t = 0.0;
+  std::vector<double> carrier_phase_rad;
+  // The carriers the phases were measured at: must be the rig's coils' in rig
+  // order (phases at other carriers would be written to the wrong coils).
+  std::vector<double> carriers_hz;
+  std::string characterized_utc;  // ISO 8601; "" = now
+  // The session holding the sweep (written as given; "" = none: a
+  // characterization_session key left by an earlier characterization is removed).
+  std::string session_path;
+  // The recording characterized: the rig write never replaces it.
+  std::string origin;
+};
+// The pieces of a fit that write_elements_into_rig writes.
+ElementUpdate element_update(const std::string& element, const characterization::SensorFit& fit);
+
+struct RigUpdateReport {
+  std::string rig_written;  // the file written
+  std::string rig_backup;   // the previous rig kept (in place), "" otherwise
+  std::vector<std::string> elements;
+};
+
+// Writes every update into the rig at rig_path: in place (out_path "";
+// keeping the old rig as RIG.bak-<UTC>) or into out_path (an existing one
+// only with force). Each element gets its parameters and the extra keys
+// characterized_utc and characterization_session (docs/formats.md); every
+// other key of the rig is kept. The new rig must read back valid, else
+// nothing is written. Throws metrack::Error (an unknown or repeated element,
+// carriers that are not the rig's, an invalid result), the rig then unchanged.
+RigUpdateReport write_elements_into_rig(const std::string& rig_path,
+                                        const std::vector<ElementUpdate>& updates,
+                                        const std::string& out_path, bool force);
 
 nlohmann::json characterization_to_json(const CharacterizeReport& report);
 std::string format_characterization(const CharacterizeReport& report);

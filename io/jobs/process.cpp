@@ -28,6 +28,10 @@ ProcessReport run_process(const ProcessOptions& o, const JobContext& job) {
   if (o.phases != "offline" && o.phases != "live")
     throw Error("--phases " + o.phases + ": must be offline or live");
   RecordingSource audio(o.audio_path, o.session_path, "re-process");
+  if (audio.is_characterization_session())
+    throw Error(audio.origin() +
+                ": a characterization session (one element's Helmholtz-coil sweep), not a "
+                "tracking recording; `characterize --session` refits it");
   const std::vector<std::string> inputs = {o.rig_path, audio.origin(), o.calibration_path};
   // Refuse unusable outputs before any work.
   OutputFile out(o.out_path, inputs, o.force, FileKind::kTsv, "--out");

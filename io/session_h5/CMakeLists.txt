@@ -8,10 +8,13 @@ add_library(metrack_session_h5 STATIC
   session_time.cpp
   session_writer.cpp
   session_reader.cpp
+  characterization_session.cpp
 )
 target_include_directories(metrack_session_h5 PUBLIC ${PROJECT_SOURCE_DIR})
 target_include_directories(metrack_session_h5 PRIVATE ${HDF5_INCLUDE_DIRS})
 target_compile_definitions(metrack_session_h5 PRIVATE
   METRACK_VERSION="${PROJECT_VERSION}" ${HDF5_C_DEFINITIONS})
 # metrack_core: core/error.h, and the InvalidReason names written into the file.
-target_link_libraries(metrack_session_h5 PUBLIC metrack_core PRIVATE ${HDF5_C_LIBRARIES})
+# nlohmann_json: the characterization session's /setup_json.
+target_link_libraries(metrack_session_h5 PUBLIC metrack_core
+                      PRIVATE ${HDF5_C_LIBRARIES} nlohmann_json::nlohmann_json)

@@ -4,6 +4,7 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <system_error>
 
 #include "core/error.h"
 
@@ -346,6 +347,377 @@ bool link_exists(hid_t loc, const char* path) {
     rest.erase(0, slash + 1);
   }
   return true;
+}
+
+// ---- writing ----------------------------------------------------------
+
+Handle create_new_file(const std::string& path, const std::string& what,
+                       const std::string& the_file) {
+  std::error_code ec;
+  const auto exists = [&] {
+    if (std::filesystem::exists(std::filesystem::symlink_status(path, ec)))
+      throw Error(path + ": file exists; " + what + " is never overwritten (choose a new name)");
+  };
+  exists();
+  const Handle fapl = own_plist(H5Pcreate(H5P_FILE_ACCESS), path, "file access");
+  // SWMR needs the latest file format (superblock v3, checksummed metadata).
+  check_status(H5Pset_libver_bounds(fapl.get(), H5F_LIBVER_LATEST, H5F_LIBVER_LATEST), path,
+               "file access");
+  // Lock where the file system can (never two writers), but record anyway on
+  // one that cannot (NFS without flock), where HDF5 would otherwise refuse.
+  check_status(H5Pset_file_locking(fapl.get(), true, true), path, "file access");
+  // H5F_ACC_EXCL (O_EXCL) closes the race between the check above and here.
+  const hid_t id = H5Fcreate(path.c_str(), H5F_ACC_EXCL, H5P_DEFAULT, fapl.get());
+  if (id < 0) {
+    const auto stack = take_error_stack();
+    exists();
+    throw Error(path + ": cannot create " + the_file + " (HDF5: " + stack.message + ")");
+  }
+  return Handle(id, H5Fclose);
+}
+
+int file_descriptor(hid_t file) {
+  int* fd = nullptr;
+  if (H5Fget_vfd_handle(file, H5P_DEFAULT, reinterpret_cast<void**>(&fd)) >= 0 && fd != nullptr)
+    return *fd;
+  return -1;
+}
+
+namespace {
+// Chunk cache per dataset: several chunks, so that a chunk completed by two
+// writes is compressed once, on eviction or flush.
+constexpr std::size_t kCacheChunks = 4;
+constexpr std::size_t kCacheSlots = 521;  // a prime, as the HDF5 guide advises
+}  // namespace
+
+Column::Column(hid_t file, const char* name, hid_t file_type, hid_t mem_type, std::size_t row_bytes,
+               std::vector<hsize_t> row_dims, hsize_t chunk_rows, int deflate_level,
+               const void* fill_value, const std::string& path)
+    : name_(name),
+      mem_type_(mem_type),
+      row_bytes_(row_bytes),
+      row_dims_(std::move(row_dims)),
+      chunk_rows_(chunk_rows) {
+  std::vector<hsize_t> dims{0}, max_dims{H5S_UNLIMITED}, chunk{chunk_rows};
+  for (const hsize_t d : row_dims_) {
+    dims.push_back(d);
+    max_dims.push_back(d);
+    chunk.push_back(d);
+  }
+  const int rank = static_cast<int>(dims.size());
+  const std::string what = std::string("creating ") + name;
+  const Handle space = own_space(H5Screate_simple(rank, dims.data(), max_dims.data()), path, what);
+  const Handle dcpl = own_plist(H5Pcreate(H5P_DATASET_CREATE), path, what);
+  check_status(H5Pset_chunk(dcpl.get(), rank, chunk.data()), path, what);
+  // Shuffle groups the bytes of each value, which is what lets deflate
+  // compress floats; fletcher32 makes a damaged chunk an error, not data.
+  check_status(H5Pset_shuffle(dcpl.get()), path, what);
+  check_status(H5Pset_deflate(dcpl.get(), static_cast<unsigned>(deflate_level)), path, what);
+  check_status(H5Pset_fletcher32(dcpl.get()), path, what);
+  if (fill_value != nullptr) {
+    check_status(H5Pset_fill_value(dcpl.get(), mem_type, fill_value), path, what);
+  }
+  const Handle dapl = own_plist(H5Pcreate(H5P_DATASET_ACCESS), path, what);
+  const std::size_t chunk_bytes = chunk_rows * row_bytes;
+  check_status(H5Pset_chunk_cache(dapl.get(), kCacheSlots,
+                                  std::max<std::size_t>(kCacheChunks * chunk_bytes, 1 << 20), 1.0),
+               path, what);
+  ds_ = own_dataset(
+      H5Dcreate2(file, name, file_type, space.get(), H5P_DEFAULT, dcpl.get(), dapl.get()), path,
+      what);
+}
+
+void Column::stage(const void* rows, std::size_t count) {
+  const auto* p = static_cast<const unsigned char*>(rows);
+  staged_.insert(staged_.end(), p, p + count * row_bytes_);
+}
+
+void Column::write_staged(const std::string& path, bool whole_chunks_only) {
+  hsize_t n = staged_rows();
+  if (whole_chunks_only) {
+    const hsize_t boundary = (rows_on_disk_ + n) / chunk_rows_ * chunk_rows_;
+    n = boundary > rows_on_disk_ ? boundary - rows_on_disk_ : 0;
+  }
+  if (n == 0) return;
+  const std::string what = std::string("writing ") + name_;
+  std::vector<hsize_t> dims{rows_on_disk_ + n}, offset{rows_on_disk_}, count{n};
+  for (const hsize_t d : row_dims_) {
+    dims.push_back(d);
+    offset.push_back(0);
+    count.push_back(d);
+  }
+  check_status(H5Dset_extent(ds_.get(), dims.data()), path, what);
+  const Handle file_space = own_space(H5Dget_space(ds_.get()), path, what);
+  check_status(H5Sselect_hyperslab(file_space.get(), H5S_SELECT_SET, offset.data(), nullptr,
+                                   count.data(), nullptr),
+               path, what);
+  const Handle mem_space = own_space(
+      H5Screate_simple(static_cast<int>(count.size()), count.data(), nullptr), path, what);
+  check_status(H5Dwrite(ds_.get(), mem_type_, mem_space.get(), file_space.get(), H5P_DEFAULT,
+                        staged_.data()),
+               path, what);
+  rows_on_disk_ += n;
+  staged_.erase(staged_.begin(), staged_.begin() + static_cast<std::ptrdiff_t>(n * row_bytes_));
+}
+
+void Column::flush(const std::string& path) {
+  check_status(H5Dflush(ds_.get()), path, std::string("flushing ") + name_);
+}
+
+bool Column::roll_back() {
+  if (!ds_ || rows_on_disk_ == durable_rows_) return true;
+  std::vector<hsize_t> dims{durable_rows_};
+  dims.insert(dims.end(), row_dims_.begin(), row_dims_.end());
+  staged_.clear();
+  rows_on_disk_ = durable_rows_;
+  return H5Dset_extent(ds_.get(), dims.data()) >= 0;
+}
+
+std::string utf8_prefix(const std::string& s, std::size_t max_bytes) {
+  if (s.size() <= max_bytes) return s;
+  std::size_t n = max_bytes;
+  while (n > 0 && (static_cast<unsigned char>(s[n]) & 0xC0) == 0x80) --n;
+  return s.substr(0, n);
+}
+
+void create_fixed_string_attr(hid_t obj, const char* name, hid_t type, std::size_t bytes,
+                              const std::string& file) {
+  const Handle space = own_space(H5Screate(H5S_SCALAR), file, "dataspace");
+  const std::vector<char> zeros(bytes, '\0');
+  const Handle attr = own_attr(H5Acreate2(obj, name, type, space.get(), H5P_DEFAULT, H5P_DEFAULT),
+                               file, std::string("attribute ") + name);
+  check_status(H5Awrite(attr.get(), type, zeros.data()), file, std::string("attribute ") + name);
+}
+
+void rewrite_fixed_string_attr(hid_t obj, const char* name, hid_t type, std::size_t bytes,
+                               const std::string& value, const std::string& file) {
+  std::vector<char> buf(bytes, '\0');
+  const std::string v = utf8_prefix(value, bytes - 1);  // NUL-terminated
+  std::copy(v.begin(), v.end(), buf.begin());
+  const Handle attr =
+      own_attr(H5Aopen(obj, name, H5P_DEFAULT), file, std::string("attribute ") + name);
+  check_status(H5Awrite(attr.get(), type, buf.data()), file,
+               std::string("writing attribute ") + name);
+}
+
+// ---- reading ----------------------------------------------------------
+
+namespace {
+
+// Attempts at reading a piece of metadata whose checksum fails, in SWMR read
+// mode (HDF5's default there is 100, to ride out a writer's concurrent
+// update). A damaged file must fail fast: a flipped bit once kept H5Fopen
+// busy for over two minutes.
+constexpr unsigned kSwmrReadAttempts = 10;
+
+std::uint64_t le(const unsigned char* p, int bytes) {
+  std::uint64_t v = 0;
+  for (int k = bytes - 1; k >= 0; --k) v = (v << 8) | p[k];
+  return v;
+}
+
+// HDF5's global heap (where variable-length strings live) has no checksum
+// and libhdf5 1.10 copies a heap object by the size the heap states. Every
+// metrack writer creates its strings when the file is created, before any
+// sample, so the heap collections sit near the start of the file: they are
+// checked here, before HDF5 reads them. A collection (format: "GCOL", version
+// 1, 3 zero bytes, 8-byte size, then objects of 2-byte index, 2-byte
+// reference count, 4 reserved bytes, 8-byte size and the data padded to 8
+// bytes; index 0 is the free space, whose size covers the rest) must be
+// tiled exactly by its objects.
+constexpr std::size_t kGlobalHeapScanBytes = std::size_t{4} << 20;
+constexpr std::uint64_t kGlobalHeapMinSize = 4096;  // HDF5's H5HG_MINSIZE
+
+}  // namespace
+
+// HDF5's own metadata checksum (Jenkins lookup3), exported by libhdf5 since
+// 1.8.7 though declared only in its private headers.
+extern "C" std::uint32_t H5_checksum_metadata(const void* data, std::size_t len,
+                                              std::uint32_t initval);
+
+void check_superblock(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  unsigned char b[48] = {};
+  if (!in.read(reinterpret_cast<char*>(b), sizeof b)) return;  // HDF5 will say what is wrong
+  static const unsigned char kSignature[8] = {0x89, 'H', 'D', 'F', '\r', '\n', 0x1a, '\n'};
+  if (std::memcmp(b, kSignature, 8) != 0) return;
+  const unsigned version = b[8];
+  if (version < 2) return;
+  if (version > 3 || b[9] != 8 || b[10] != 8)
+    throw Error(path + ": truncated or damaged (superblock version " + std::to_string(version) +
+                " with " + std::to_string(b[9]) + "-byte addresses: not a file HDF5 1.10 writes)");
+  std::uint32_t stored = 0;
+  for (int k = 0; k < 4; ++k) stored |= static_cast<std::uint32_t>(b[44 + k]) << (8 * k);
+  if (H5_checksum_metadata(b, 44, 0) != stored)
+    throw Error(path + ": truncated or damaged (the HDF5 superblock's checksum does not match)");
+}
+
+void check_global_heaps(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::vector<unsigned char> b(kGlobalHeapScanBytes);
+  in.read(reinterpret_cast<char*>(b.data()), static_cast<std::streamsize>(b.size()));
+  b.resize(static_cast<std::size_t>(in.gcount()));
+  std::error_code ec;
+  const std::uint64_t file_size = std::filesystem::file_size(path, ec);
+  if (ec) return;
+  for (std::size_t at = 0; at + 16 <= b.size(); ++at) {
+    if (b[at] != 'G' || std::memcmp(&b[at], "GCOL", 4) != 0) continue;
+    if (b[at + 4] != 1 || b[at + 5] != 0 || b[at + 6] != 0 || b[at + 7] != 0) continue;
+    const std::uint64_t size = le(&b[at + 8], 8);
+    const auto bad = [&](const std::string& why) {
+      throw Error(path + ": truncated or damaged (the global heap collection at byte " +
+                  std::to_string(at) + " " + why + ")");
+    };
+    if (size < kGlobalHeapMinSize || size > file_size - at) bad("has an impossible size");
+    if (at + size > b.size()) continue;  // beyond the part read: left to HDF5
+    std::uint64_t p = 16;
+    std::vector<bool> seen;
+    while (size - p >= 16) {
+      const unsigned char* o = &b[at + p];
+      const std::uint64_t index = le(o, 2), bytes = le(o + 8, 8);
+      if (index == 0) {
+        if (bytes != size - p) bad("has a free space that does not end it");
+        p = size;
+        break;
+      }
+      if (index >= seen.size()) seen.resize(index + 1, false);
+      if (seen[index]) bad("names object " + std::to_string(index) + " twice");
+      seen[index] = true;
+      const std::uint64_t need = 16 + (bytes + 7) / 8 * 8;
+      if (bytes > size || need > size - p) bad("has an object larger than the collection");
+      p += need;
+    }
+  }
+}
+
+Handle open_for_reading(const std::string& path, const std::string& noun, bool* recovered) {
+  *recovered = false;
+  std::error_code ec;
+  if (!std::filesystem::exists(path, ec)) throw Error(path + ": no such file");
+  if (!std::filesystem::is_regular_file(path, ec)) throw Error(path + ": not a regular file");
+
+  check_superblock(path);
+  check_global_heaps(path);
+  const QuietErrors quiet;
+  const htri_t is_hdf5 = H5Fis_hdf5(path.c_str());
+  if (is_hdf5 == 0) throw Error(path + ": not an HDF5 file, so not " + noun);
+  if (is_hdf5 < 0) {
+    throw Error(path + ": cannot read the file (HDF5: " + take_error_stack().message + ")");
+  }
+
+  // As the writers: lock where possible, read anyway where locks are unsupported.
+  const Handle fapl = own_plist(H5Pcreate(H5P_FILE_ACCESS), path, "file access");
+  check_status(H5Pset_file_locking(fapl.get(), true, true), path, "file access");
+  hid_t id = H5Fopen(path.c_str(), H5F_ACC_RDONLY, fapl.get());
+  if (id < 0) {
+    const ErrorStack first = take_error_stack();
+    // A plain open checks the end of file against the stored end of
+    // allocation; an SWMR open skips that check, so a truncated file must be
+    // recognized here, before falling back.
+    if (first.has(H5E_TRUNCATED)) {
+      damaged(path, "the file is shorter than HDF5 recorded: " + first.message);
+    }
+    // The status flag of a file whose writer never closed it: SWMR read
+    // ignores it (and writes nothing), and only needs the latest format.
+    check_status(H5Pset_metadata_read_attempts(fapl.get(), kSwmrReadAttempts), path, "file access");
+    id = H5Fopen(path.c_str(), H5F_ACC_RDONLY | H5F_ACC_SWMR_READ, fapl.get());
+    if (id < 0) {
+      const ErrorStack second = take_error_stack();
+      damaged(path, "cannot open it: " + first.message + "; in SWMR read mode: " + second.message);
+    }
+    *recovered = true;
+  }
+  return Handle(id, H5Fclose);
+}
+
+void damaged(const std::string& path, const std::string& detail) {
+  throw Error(path + ": truncated or damaged (" + detail + ")");
+}
+
+std::string detail_of(const std::string& path, const std::exception& e) {
+  std::string msg = e.what();
+  const std::string prefix = path + ": ";
+  if (msg.rfind(prefix, 0) == 0) msg.erase(0, prefix.size());
+  return msg;
+}
+
+std::vector<hsize_t> dims_of(hid_t ds, const std::string& path, const char* name) {
+  const Handle space = own_space(H5Dget_space(ds), path, std::string("reading ") + name);
+  const int rank = H5Sget_simple_extent_ndims(space.get());
+  if (rank < 0) damaged(path, std::string("cannot read the shape of ") + name);
+  std::vector<hsize_t> dims(static_cast<std::size_t>(rank));
+  H5Sget_simple_extent_dims(space.get(), dims.data(), nullptr);
+  return dims;
+}
+
+std::string shape_text(const std::vector<hsize_t>& dims) {
+  std::string s = "[";
+  for (std::size_t i = 0; i < dims.size(); ++i) {
+    if (i > 0) s += ", ";
+    s += std::to_string(dims[i]);
+  }
+  return s + "]";
+}
+
+std::string describe_type(hid_t type) {
+  const H5T_class_t cls = H5Tget_class(type);
+  const std::size_t bytes = H5Tget_size(type);
+  switch (cls) {
+    case H5T_INTEGER:
+      return (H5Tget_sign(type) == H5T_SGN_NONE ? "uint" : "int") + std::to_string(8 * bytes);
+    case H5T_FLOAT:
+      return "float" + std::to_string(8 * bytes);
+    case H5T_STRING:
+      return "a " + std::to_string(bytes) + "-byte string";
+    case H5T_ENUM:
+      return "an enum (e.g. bool)";
+    case H5T_COMPOUND:
+      return "a compound type";
+    default:
+      return "type class " + std::to_string(static_cast<int>(cls));
+  }
+}
+
+Handle open_rows(hid_t file, const char* name, const std::vector<hsize_t>& row_dims,
+                 const StoredType& want, const std::string& writer, const std::string& path,
+                 hsize_t* rows) {
+  Handle ds = own_dataset(H5Dopen2(file, name, H5P_DEFAULT), path, std::string("opening ") + name);
+  {
+    const Handle type = own_type(H5Dget_type(ds.get()), path, std::string("reading ") + name);
+    if (H5Tget_class(type.get()) != want.cls || H5Tget_size(type.get()) != want.bytes)
+      throw ForeignLayout(path + ": " + name + " is stored as " + describe_type(type.get()) + ", " +
+                          writer + " stores " + want.text + " (a file not written by metrack?)");
+  }
+  const auto dims = dims_of(ds.get(), path, name);
+  std::vector<hsize_t> expected{0};
+  expected.insert(expected.end(), row_dims.begin(), row_dims.end());
+  if (dims.size() != expected.size() ||
+      !std::equal(dims.begin() + 1, dims.end(), expected.begin() + 1)) {
+    expected[0] = dims.empty() ? 0 : dims[0];
+    throw Error(path + ": " + name + " has shape " + shape_text(dims) + ", the layout needs " +
+                shape_text(expected));
+  }
+  *rows = dims[0];
+  return ds;
+}
+
+void read_rows(hid_t ds, hsize_t first, hsize_t count, const std::vector<hsize_t>& row_dims,
+               hid_t mem_type, void* out, const std::string& path, const char* name) {
+  if (count == 0) return;
+  const std::string what = std::string("reading ") + name;
+  std::vector<hsize_t> offset{first}, cnt{count};
+  for (const hsize_t d : row_dims) {
+    offset.push_back(0);
+    cnt.push_back(d);
+  }
+  const Handle file_space = own_space(H5Dget_space(ds), path, what);
+  check_status(H5Sselect_hyperslab(file_space.get(), H5S_SELECT_SET, offset.data(), nullptr,
+                                   cnt.data(), nullptr),
+               path, what);
+  const Handle mem_space =
+      own_space(H5Screate_simple(static_cast<int>(cnt.size()), cnt.data(), nullptr), path, what);
+  check_status(H5Dread(ds, mem_type, mem_space.get(), file_space.get(), H5P_DEFAULT, out), path,
+               what);
 }
 
 }  // namespace metrack::io::h5

@@ -13,6 +13,8 @@
 #include <string>
 #include <vector>
 
+#include "core/error.h"
+
 namespace metrack::io::h5 {
 
 // Owns one hid_t; closes it with the matching H5?close.
@@ -102,5 +104,122 @@ void write_string_dataset(hid_t loc, const char* name, const std::string& value,
 std::string read_string_dataset(hid_t loc, const char* name, const std::string& file);
 
 bool link_exists(hid_t loc, const char* path);
+
+// ---- writing ----------------------------------------------------------
+
+// Creates a new file for SWMR writing (latest file format, locked where the
+// file system can lock); never replaces one: "<path>: file exists; <what> is
+// never overwritten (choose a new name)", "<path>: cannot create <the_file>
+// (HDF5: ...)". The caller holds a QuietErrors.
+Handle create_new_file(const std::string& path, const std::string& what,
+                       const std::string& the_file);
+// The file's descriptor under HDF5's sec2 driver (for fsync), or -1.
+int file_descriptor(hid_t file);
+
+// Extensible datasets.
+
+// One chunked dataset (shuffle + deflate + fletcher32), extended along its
+// first (unlimited) dimension. Rows are staged in memory and written in
+// blocks: one H5Dset_extent + H5Dwrite per block instead of per row. Created
+// before SWMR writing starts (SWMR allows no new objects); extended and
+// written while it runs.
+class Column {
+ public:
+  Column() = default;
+  // `row_dims`: the dimensions after the first; `fill_value` (memory type)
+  // or nullptr for HDF5's zero fill.
+  Column(hid_t file, const char* name, hid_t file_type, hid_t mem_type, std::size_t row_bytes,
+         std::vector<hsize_t> row_dims, hsize_t chunk_rows, int deflate_level,
+         const void* fill_value, const std::string& path);
+
+  void stage(const void* rows, std::size_t count);
+  std::size_t staged_rows() const { return staged_.size() / row_bytes_; }
+  std::size_t staged_bytes() const { return staged_.size(); }
+  bool chunk_ready() const { return staged_rows() >= chunk_rows_; }
+  hsize_t rows_on_disk() const { return rows_on_disk_; }
+
+  // Writes the staged rows; with whole_chunks_only, only those up to the
+  // last chunk boundary (the rest stays staged).
+  void write_staged(const std::string& path, bool whole_chunks_only = false);
+  void flush(const std::string& path);
+  // After a complete flush: these rows are on disk.
+  void mark_durable() { durable_rows_ = rows_on_disk_; }
+  // After a write error: shrink back to the rows of the last complete flush.
+  // Shrinking drops the cached chunks past that point unwritten, so closing
+  // the file cannot record an extent whose chunks never reached the disk
+  // (seen with ENOSPC: the extent survived, the chunk read back as zeros).
+  bool roll_back();
+  herr_t close() { return ds_.close(); }
+
+ private:
+  Handle ds_;
+  const char* name_ = "";
+  hid_t mem_type_ = H5I_INVALID_HID;
+  std::size_t row_bytes_ = 1;
+  std::vector<hsize_t> row_dims_;
+  hsize_t chunk_rows_ = 1;
+  hsize_t rows_on_disk_ = 0;
+  hsize_t durable_rows_ = 0;
+  std::vector<unsigned char> staged_;
+};
+
+// Rewrites the value of a fixed-length string attribute created before SWMR
+// started (allowed while SWMR writing: same size, no new object). The value
+// is cut at a UTF-8 character boundary to fit `bytes` - 1 bytes.
+void create_fixed_string_attr(hid_t obj, const char* name, hid_t type, std::size_t bytes,
+                              const std::string& file);
+void rewrite_fixed_string_attr(hid_t obj, const char* name, hid_t type, std::size_t bytes,
+                               const std::string& value, const std::string& file);
+// Cuts `s` to at most max_bytes without splitting a UTF-8 sequence.
+std::string utf8_prefix(const std::string& s, std::size_t max_bytes);
+
+// ---- reading: checks before HDF5, and typed rows ------------------------
+
+// Checks the superblock (signature, version, sizes, lookup3 checksum) and
+// every global-heap collection near the start of the file before HDF5 reads
+// them (HDF5 checks neither; a flipped size in the heap crashed libhdf5
+// 1.10). Throws "<path>: truncated or damaged (...)".
+void check_superblock(const std::string& path);
+void check_global_heaps(const std::string& path);
+
+// Opens `path` read-only after the checks above: plainly, or, for a file
+// whose writer never closed it (HDF5's status flag), in SWMR read mode, which
+// writes nothing; *recovered tells which. `noun` completes "not an HDF5
+// file, so not a <noun>". Throws metrack::Error naming the file.
+Handle open_for_reading(const std::string& path, const std::string& noun, bool* recovered);
+
+// "<path>: truncated or damaged (<detail>)".
+[[noreturn]] void damaged(const std::string& path, const std::string& detail);
+// Strips "path: " from an Error raised by these helpers, to reword it.
+std::string detail_of(const std::string& path, const std::exception& e);
+
+// A file whose layout metrack did not write: said as it is, not as "damaged".
+class ForeignLayout : public Error {
+ public:
+  using Error::Error;
+};
+
+// The type a dataset of a layout is stored as. HDF5 would convert an int32
+// or bool dataset to float silently; a file whose datasets have other types
+// was not written by metrack and is refused.
+struct StoredType {
+  H5T_class_t cls;
+  std::size_t bytes;
+  const char* text;  // "float64", "a 128-byte string"
+};
+std::string describe_type(hid_t type);
+std::vector<hsize_t> dims_of(hid_t ds, const std::string& path, const char* name);
+std::string shape_text(const std::vector<hsize_t>& dims);
+
+// Opens `name`, checks its stored type against `want` (ForeignLayout: "<path>:
+// <name> is stored as int32, <writer> stores float64 (a file not written by
+// metrack?)") and that its dims after the first are `row_dims`; *rows = the
+// first dim.
+Handle open_rows(hid_t file, const char* name, const std::vector<hsize_t>& row_dims,
+                 const StoredType& want, const std::string& writer, const std::string& path,
+                 hsize_t* rows);
+// Reads rows [first, first + count) of a dataset opened by open_rows.
+void read_rows(hid_t ds, hsize_t first, hsize_t count, const std::vector<hsize_t>& row_dims,
+               hid_t mem_type, void* out, const std::string& path, const char* name);
 
 }  // namespace metrack::io::h5

@@ -22,146 +22,17 @@ struct SessionReader::File {
 
 namespace {
 
-// Attempts at reading a piece of metadata whose checksum fails, in SWMR read
-// mode (HDF5's default there is 100, to ride out a writer's concurrent
-// update). A damaged file must fail fast: a flipped bit once kept H5Fopen
-// busy for over two minutes.
-constexpr unsigned kSwmrReadAttempts = 10;
-
-// HDF5's own metadata checksum (Jenkins lookup3), exported by libhdf5 since
-// 1.8.7 though declared only in its private headers.
-extern "C" std::uint32_t H5_checksum_metadata(const void* data, std::size_t len,
-                                              std::uint32_t initval);
-
-// Checks the superblock (HDF5 file format, version 2 and 3: signature,
-// version, sizes, addresses, lookup3 checksum over the first 44 bytes) before
-// HDF5 sees the file, so a damaged one is refused at once with a clear reason.
-// Files with a user block or an older superblock are left to HDF5.
-void check_superblock(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  unsigned char b[48] = {};
-  if (!in.read(reinterpret_cast<char*>(b), sizeof b)) return;  // HDF5 will say what is wrong
-  static const unsigned char kSignature[8] = {0x89, 'H', 'D', 'F', '\r', '\n', 0x1a, '\n'};
-  if (std::memcmp(b, kSignature, 8) != 0) return;
-  const unsigned version = b[8];
-  if (version < 2) return;
-  if (version > 3 || b[9] != 8 || b[10] != 8)
-    throw Error(path + ": truncated or damaged (superblock version " + std::to_string(version) +
-                " with " + std::to_string(b[9]) + "-byte addresses: not a file HDF5 1.10 writes)");
-  std::uint32_t stored = 0;
-  for (int k = 0; k < 4; ++k) stored |= static_cast<std::uint32_t>(b[44 + k]) << (8 * k);
-  if (H5_checksum_metadata(b, 44, 0) != stored)
-    throw Error(path + ": truncated or damaged (the HDF5 superblock's checksum does not match)");
-}
-
-// HDF5's global heap (where variable-length strings live: the format, pair
-// names, metadata, rig and calibration JSON) has no checksum, and libhdf5
-// 1.10 copies a heap object by the size the heap states: one flipped bit in a
-// size crashed the reader (memcpy in H5HG_read). Every metrack writer creates
-// its strings when the file is created, before any sample, so the heap
-// collections sit near the start of the file: they are checked here, before
-// HDF5 reads them. A collection (format: "GCOL", version 1, 3 zero bytes,
-// 8-byte size, then objects of 2-byte index, 2-byte reference count, 4
-// reserved bytes, 8-byte size and the data padded to 8 bytes; index 0 is the
-// free space, whose size covers the rest) must be tiled exactly by its objects.
-constexpr std::size_t kGlobalHeapScanBytes = std::size_t{4} << 20;
-constexpr std::uint64_t kGlobalHeapMinSize = 4096;  // HDF5's H5HG_MINSIZE
-
-std::uint64_t le(const unsigned char* p, int bytes) {
-  std::uint64_t v = 0;
-  for (int k = bytes - 1; k >= 0; --k) v = (v << 8) | p[k];
-  return v;
-}
-
-void check_global_heaps(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::vector<unsigned char> b(kGlobalHeapScanBytes);
-  in.read(reinterpret_cast<char*>(b.data()), static_cast<std::streamsize>(b.size()));
-  b.resize(static_cast<std::size_t>(in.gcount()));
-  std::error_code ec;
-  const std::uint64_t file_size = std::filesystem::file_size(path, ec);
-  if (ec) return;
-  for (std::size_t at = 0; at + 16 <= b.size(); ++at) {
-    if (b[at] != 'G' || std::memcmp(&b[at], "GCOL", 4) != 0) continue;
-    if (b[at + 4] != 1 || b[at + 5] != 0 || b[at + 6] != 0 || b[at + 7] != 0) continue;
-    const std::uint64_t size = le(&b[at + 8], 8);
-    const auto bad = [&](const std::string& why) {
-      throw Error(path + ": truncated or damaged (the global heap collection at byte " +
-                  std::to_string(at) + " " + why + ")");
-    };
-    if (size < kGlobalHeapMinSize || size > file_size - at) bad("has an impossible size");
-    if (at + size > b.size()) continue;  // beyond the part read: left to HDF5
-    std::uint64_t p = 16;
-    std::vector<bool> seen;
-    while (size - p >= 16) {
-      const unsigned char* o = &b[at + p];
-      const std::uint64_t index = le(o, 2), bytes = le(o + 8, 8);
-      if (index == 0) {
-        if (bytes != size - p) bad("has a free space that does not end it");
-        p = size;
-        break;
-      }
-      if (index >= seen.size()) seen.resize(index + 1, false);
-      if (seen[index]) bad("names object " + std::to_string(index) + " twice");
-      seen[index] = true;
-      const std::uint64_t need = 16 + (bytes + 7) / 8 * 8;
-      if (bytes > size || need > size - p) bad("has an object larger than the collection");
-      p += need;
-    }
-  }
-}
-
 // Rows are read in blocks so that read_all() needs little memory beyond its
 // result, even for an hour-long session.
 constexpr hsize_t kReadBlockRows = 4096;
 
-// "truncated or damaged" wraps every HDF5 failure after the file opened: in a
-// session that passed the format check, a failed read means damage.
-[[noreturn]] void damaged(const std::string& path, const std::string& detail) {
-  throw Error(path + ": truncated or damaged (" + detail + ")");
-}
+using h5::damaged;
+using h5::detail_of;
+using h5::ForeignLayout;
+using h5::read_rows;
+using h5::StoredType;
 
-// Strips "path: " from an Error raised by the h5 helpers, to reword it.
-std::string detail_of(const std::string& path, const std::exception& e) {
-  std::string msg = e.what();
-  const std::string prefix = path + ": ";
-  if (msg.rfind(prefix, 0) == 0) msg.erase(0, prefix.size());
-  return msg;
-}
-
-// Shape of a dataset: dims; throws "damaged" if it cannot be read.
-std::vector<hsize_t> dims_of(hid_t ds, const std::string& path, const char* name) {
-  const Handle space = h5::own_space(H5Dget_space(ds), path, std::string("reading ") + name);
-  const int rank = H5Sget_simple_extent_ndims(space.get());
-  if (rank < 0) damaged(path, std::string("cannot read the shape of ") + name);
-  std::vector<hsize_t> dims(static_cast<std::size_t>(rank));
-  H5Sget_simple_extent_dims(space.get(), dims.data(), nullptr);
-  return dims;
-}
-
-std::string shape_text(const std::vector<hsize_t>& dims) {
-  std::string s = "[";
-  for (std::size_t i = 0; i < dims.size(); ++i) {
-    if (i > 0) s += ", ";
-    s += std::to_string(dims[i]);
-  }
-  return s + "]";
-}
-
-// A file whose layout metrack did not write: said as it is, not as "damaged".
-class ForeignLayout : public Error {
- public:
-  using Error::Error;
-};
-
-// The type every dataset of the layout is stored as (docs/session-format.md). HDF5 would
-// convert an int32 or bool dataset to float silently; a session whose
-// datasets have other types was not written by metrack and is refused.
-struct StoredType {
-  H5T_class_t cls;
-  std::size_t bytes;
-  const char* text;
-};
+// The type every dataset of the layout is stored as (docs/session-format.md).
 StoredType stored_type_of(const char* name) {
   const std::string n = name;
   if (n == session::kEndSample) return {H5T_INTEGER, 8, "int64"};
@@ -172,69 +43,11 @@ StoredType stored_type_of(const char* name) {
   return {H5T_FLOAT, 8, "float64"};
 }
 
-std::string describe_type(hid_t type) {
-  const H5T_class_t cls = H5Tget_class(type);
-  const std::size_t bytes = H5Tget_size(type);
-  switch (cls) {
-    case H5T_INTEGER:
-      return (H5Tget_sign(type) == H5T_SGN_NONE ? "uint" : "int") + std::to_string(8 * bytes);
-    case H5T_FLOAT:
-      return "float" + std::to_string(8 * bytes);
-    case H5T_STRING:
-      return "a " + std::to_string(bytes) + "-byte string";
-    case H5T_ENUM:
-      return "an enum (e.g. bool)";
-    case H5T_COMPOUND:
-      return "a compound type";
-    default:
-      return "type class " + std::to_string(static_cast<int>(cls));
-  }
-}
-
 // Opens `name`, checks its stored type and that its dims after the first are
 // `row_dims`.
 Handle open_rows(hid_t file, const char* name, const std::vector<hsize_t>& row_dims,
                  const std::string& path, hsize_t* rows) {
-  Handle ds =
-      h5::own_dataset(H5Dopen2(file, name, H5P_DEFAULT), path, std::string("opening ") + name);
-  {
-    const Handle type = h5::own_type(H5Dget_type(ds.get()), path, std::string("reading ") + name);
-    const StoredType want = stored_type_of(name);
-    if (H5Tget_class(type.get()) != want.cls || H5Tget_size(type.get()) != want.bytes)
-      throw ForeignLayout(path + ": " + name + " is stored as " + describe_type(type.get()) +
-                          ", a metrack session stores " + want.text +
-                          " (a file not written by metrack?)");
-  }
-  const auto dims = dims_of(ds.get(), path, name);
-  std::vector<hsize_t> want{0};
-  want.insert(want.end(), row_dims.begin(), row_dims.end());
-  if (dims.size() != want.size() || !std::equal(dims.begin() + 1, dims.end(), want.begin() + 1)) {
-    want[0] = dims.empty() ? 0 : dims[0];
-    throw Error(path + ": " + name + " has shape " + shape_text(dims) + ", the layout needs " +
-                shape_text(want));
-  }
-  *rows = dims[0];
-  return ds;
-}
-
-// Reads rows [first, first + count) of a dataset opened by open_rows.
-void read_rows(hid_t ds, hsize_t first, hsize_t count, const std::vector<hsize_t>& row_dims,
-               hid_t mem_type, void* out, const std::string& path, const char* name) {
-  if (count == 0) return;
-  const std::string what = std::string("reading ") + name;
-  std::vector<hsize_t> offset{first}, cnt{count};
-  for (const hsize_t d : row_dims) {
-    offset.push_back(0);
-    cnt.push_back(d);
-  }
-  const Handle file_space = h5::own_space(H5Dget_space(ds), path, what);
-  h5::check_status(H5Sselect_hyperslab(file_space.get(), H5S_SELECT_SET, offset.data(), nullptr,
-                                       cnt.data(), nullptr),
-                   path, what);
-  const Handle mem_space = h5::own_space(
-      H5Screate_simple(static_cast<int>(cnt.size()), cnt.data(), nullptr), path, what);
-  h5::check_status(H5Dread(ds, mem_type, mem_space.get(), file_space.get(), H5P_DEFAULT, out), path,
-                   what);
+  return h5::open_rows(file, name, row_dims, stored_type_of(name), "a metrack session", path, rows);
 }
 
 // Reads `rows` frame-major rows of `width` values in blocks; `sink(frame,
@@ -273,44 +86,9 @@ SessionReader::~SessionReader() = default;
 
 SessionReader::SessionReader(const std::string& path)
     : path_(path), file_(std::make_unique<File>()) {
-  std::error_code ec;
-  if (!std::filesystem::exists(path, ec)) throw Error(path + ": no such file");
-  if (!std::filesystem::is_regular_file(path, ec)) throw Error(path + ": not a regular file");
-
-  check_superblock(path);
-  check_global_heaps(path);
+  file_->file = h5::open_for_reading(path, "a metrack session", &recovered_);
   const h5::QuietErrors quiet;
-  const htri_t is_hdf5 = H5Fis_hdf5(path.c_str());
-  if (is_hdf5 == 0) throw Error(path + ": not an HDF5 file, so not a metrack session");
-  if (is_hdf5 < 0) {
-    throw Error(path + ": cannot read the file (HDF5: " + h5::take_error_stack().message + ")");
-  }
-
-  // As the writer: lock where possible, read anyway where locks are unsupported.
-  const Handle fapl = h5::own_plist(H5Pcreate(H5P_FILE_ACCESS), path, "file access");
-  h5::check_status(H5Pset_file_locking(fapl.get(), true, true), path, "file access");
-  hid_t id = H5Fopen(path.c_str(), H5F_ACC_RDONLY, fapl.get());
-  if (id < 0) {
-    const h5::ErrorStack first = h5::take_error_stack();
-    // A plain open checks the end of file against the stored end of
-    // allocation; an SWMR open skips that check, so a truncated file must be
-    // recognized here, before falling back.
-    if (first.has(H5E_TRUNCATED)) {
-      damaged(path, "the file is shorter than HDF5 recorded: " + first.message);
-    }
-    // The status flag of a file whose writer never closed it: SWMR read
-    // ignores it (and writes nothing), and only needs the latest format.
-    h5::check_status(H5Pset_metadata_read_attempts(fapl.get(), kSwmrReadAttempts), path,
-                     "file access");
-    id = H5Fopen(path.c_str(), H5F_ACC_RDONLY | H5F_ACC_SWMR_READ, fapl.get());
-    if (id < 0) {
-      const h5::ErrorStack second = h5::take_error_stack();
-      damaged(path, "cannot open it: " + first.message + "; in SWMR read mode: " + second.message);
-    }
-    recovered_ = true;
-  }
-  file_->file = Handle(id, H5Fclose);
-  const hid_t f = id;
+  const hid_t f = file_->file.get();
 
   // Identity first: a foreign HDF5 file is "not a metrack session", not damaged.
   std::optional<std::string> format;

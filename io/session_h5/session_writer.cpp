@@ -26,6 +26,7 @@
 
 namespace metrack::io {
 
+using h5::Column;
 using h5::Handle;
 
 namespace {
@@ -36,139 +37,11 @@ constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 // does not cover; attributes themselves must exist before SWMR starts.
 constexpr std::size_t kEndReasonBytes = 512;
 constexpr std::size_t kUtcBytes = 40;
-// Chunk cache per dataset: several chunks, so that a chunk completed by two
-// writes is compressed once, on eviction or flush.
-constexpr std::size_t kCacheChunks = 4;
-constexpr std::size_t kCacheSlots = 521;  // a prime, as the HDF5 guide advises
-
 std::string format_bytes(std::uint64_t bytes) {
   char buf[64];
   std::snprintf(buf, sizeof buf, "%.2f MB", static_cast<double>(bytes) / 1e6);
   return buf;
 }
-
-// Cuts `s` to at most max_bytes without splitting a UTF-8 sequence.
-std::string utf8_prefix(const std::string& s, std::size_t max_bytes) {
-  if (s.size() <= max_bytes) return s;
-  std::size_t n = max_bytes;
-  while (n > 0 && (static_cast<unsigned char>(s[n]) & 0xC0) == 0x80) --n;
-  return s.substr(0, n);
-}
-
-// One chunked dataset, extended along its first dimension. Rows are staged
-// in memory and written in blocks: one H5Dset_extent + H5Dwrite per block
-// instead of per frame.
-class Column {
- public:
-  Column() = default;
-  Column(hid_t file, const char* name, hid_t file_type, hid_t mem_type, std::size_t row_bytes,
-         std::vector<hsize_t> row_dims, hsize_t chunk_rows, int deflate_level,
-         const void* fill_value, const std::string& path)
-      : name_(name),
-        mem_type_(mem_type),
-        row_bytes_(row_bytes),
-        row_dims_(std::move(row_dims)),
-        chunk_rows_(chunk_rows) {
-    std::vector<hsize_t> dims{0}, max_dims{H5S_UNLIMITED}, chunk{chunk_rows};
-    for (const hsize_t d : row_dims_) {
-      dims.push_back(d);
-      max_dims.push_back(d);
-      chunk.push_back(d);
-    }
-    const int rank = static_cast<int>(dims.size());
-    const std::string what = std::string("creating ") + name;
-    const Handle space =
-        h5::own_space(H5Screate_simple(rank, dims.data(), max_dims.data()), path, what);
-    const Handle dcpl = h5::own_plist(H5Pcreate(H5P_DATASET_CREATE), path, what);
-    h5::check_status(H5Pset_chunk(dcpl.get(), rank, chunk.data()), path, what);
-    // Shuffle groups the bytes of each value, which is what lets deflate
-    // compress floats; fletcher32 makes a damaged chunk an error, not data.
-    h5::check_status(H5Pset_shuffle(dcpl.get()), path, what);
-    h5::check_status(H5Pset_deflate(dcpl.get(), static_cast<unsigned>(deflate_level)), path, what);
-    h5::check_status(H5Pset_fletcher32(dcpl.get()), path, what);
-    if (fill_value != nullptr) {
-      h5::check_status(H5Pset_fill_value(dcpl.get(), mem_type, fill_value), path, what);
-    }
-    const Handle dapl = h5::own_plist(H5Pcreate(H5P_DATASET_ACCESS), path, what);
-    const std::size_t chunk_bytes = chunk_rows * row_bytes;
-    h5::check_status(
-        H5Pset_chunk_cache(dapl.get(), kCacheSlots,
-                           std::max<std::size_t>(kCacheChunks * chunk_bytes, 1 << 20), 1.0),
-        path, what);
-    ds_ = h5::own_dataset(
-        H5Dcreate2(file, name, file_type, space.get(), H5P_DEFAULT, dcpl.get(), dapl.get()), path,
-        what);
-  }
-
-  void stage(const void* rows, std::size_t count) {
-    const auto* p = static_cast<const unsigned char*>(rows);
-    staged_.insert(staged_.end(), p, p + count * row_bytes_);
-  }
-  std::size_t staged_rows() const { return staged_.size() / row_bytes_; }
-  std::size_t staged_bytes() const { return staged_.size(); }
-  bool chunk_ready() const { return staged_rows() >= chunk_rows_; }
-  hsize_t rows_on_disk() const { return rows_on_disk_; }
-
-  // Writes the staged rows; with whole_chunks_only, only those up to the
-  // last chunk boundary (the rest stays staged).
-  void write_staged(const std::string& path, bool whole_chunks_only = false) {
-    hsize_t n = staged_rows();
-    if (whole_chunks_only) {
-      const hsize_t boundary = (rows_on_disk_ + n) / chunk_rows_ * chunk_rows_;
-      n = boundary > rows_on_disk_ ? boundary - rows_on_disk_ : 0;
-    }
-    if (n == 0) return;
-    const std::string what = std::string("writing ") + name_;
-    std::vector<hsize_t> dims{rows_on_disk_ + n}, offset{rows_on_disk_}, count{n};
-    for (const hsize_t d : row_dims_) {
-      dims.push_back(d);
-      offset.push_back(0);
-      count.push_back(d);
-    }
-    h5::check_status(H5Dset_extent(ds_.get(), dims.data()), path, what);
-    const Handle file_space = h5::own_space(H5Dget_space(ds_.get()), path, what);
-    h5::check_status(H5Sselect_hyperslab(file_space.get(), H5S_SELECT_SET, offset.data(), nullptr,
-                                         count.data(), nullptr),
-                     path, what);
-    const Handle mem_space = h5::own_space(
-        H5Screate_simple(static_cast<int>(count.size()), count.data(), nullptr), path, what);
-    h5::check_status(H5Dwrite(ds_.get(), mem_type_, mem_space.get(), file_space.get(), H5P_DEFAULT,
-                              staged_.data()),
-                     path, what);
-    rows_on_disk_ += n;
-    staged_.erase(staged_.begin(), staged_.begin() + static_cast<std::ptrdiff_t>(n * row_bytes_));
-  }
-
-  void flush(const std::string& path) {
-    h5::check_status(H5Dflush(ds_.get()), path, std::string("flushing ") + name_);
-  }
-  // After a complete flush: these rows are on disk.
-  void mark_durable() { durable_rows_ = rows_on_disk_; }
-  // After a write error: shrink back to the rows of the last complete flush.
-  // Shrinking drops the cached chunks past that point unwritten, so closing
-  // the file cannot record an extent whose chunks never reached the disk
-  // (seen with ENOSPC: the extent survived, the chunk read back as zeros).
-  bool roll_back() {
-    if (!ds_ || rows_on_disk_ == durable_rows_) return true;
-    std::vector<hsize_t> dims{durable_rows_};
-    dims.insert(dims.end(), row_dims_.begin(), row_dims_.end());
-    staged_.clear();
-    rows_on_disk_ = durable_rows_;
-    return H5Dset_extent(ds_.get(), dims.data()) >= 0;
-  }
-  herr_t close() { return ds_.close(); }
-
- private:
-  Handle ds_;
-  const char* name_ = "";
-  hid_t mem_type_ = H5I_INVALID_HID;
-  std::size_t row_bytes_ = 1;
-  std::vector<hsize_t> row_dims_;
-  hsize_t chunk_rows_ = 1;
-  hsize_t rows_on_disk_ = 0;
-  hsize_t durable_rows_ = 0;
-  std::vector<unsigned char> staged_;
-};
 
 void validate(const std::string& path, const SessionLayout& layout) {
   const auto bad = [&](const std::string& what) {
@@ -285,23 +158,11 @@ struct SessionWriter::State {
 
   void write_fixed_root_attr(const char* name, hid_t type, std::size_t bytes,
                              const std::string& value) {
-    std::vector<char> buf(bytes, '\0');
-    const std::string v = utf8_prefix(value, bytes - 1);  // NUL-terminated
-    std::copy(v.begin(), v.end(), buf.begin());
-    const Handle attr = h5::own_attr(H5Aopen(file.get(), name, H5P_DEFAULT), path,
-                                     std::string("attribute ") + name);
-    h5::check_status(H5Awrite(attr.get(), type, buf.data()), path,
-                     std::string("writing attribute ") + name);
+    h5::rewrite_fixed_string_attr(file.get(), name, type, bytes, value, path);
   }
 
   void create_fixed_root_attr(const char* name, hid_t type, std::size_t bytes) {
-    const Handle space = h5::own_space(H5Screate(H5S_SCALAR), path, "dataspace");
-    const std::vector<char> zeros(bytes, '\0');
-    const Handle attr =
-        h5::own_attr(H5Acreate2(file.get(), name, type, space.get(), H5P_DEFAULT, H5P_DEFAULT),
-                     path, std::string("attribute ") + name);
-    h5::check_status(H5Awrite(attr.get(), type, zeros.data()), path,
-                     std::string("attribute ") + name);
+    h5::create_fixed_string_attr(file.get(), name, type, bytes, path);
   }
 
   void create_contents(const SessionMetadata& metadata_in) {
@@ -427,42 +288,18 @@ SessionWriter::SessionWriter(const std::string& path, const SessionLayout& layou
   s_->layout = layout;
   s_->options = options;
 
-  std::error_code ec;
-  if (std::filesystem::exists(std::filesystem::symlink_status(path, ec))) {
-    throw Error(path + ": file exists; a session file is never overwritten (choose a new name)");
-  }
-
   const h5::QuietErrors quiet;
-  const Handle fapl = h5::own_plist(H5Pcreate(H5P_FILE_ACCESS), path, "file access");
-  // SWMR needs the latest file format (superblock v3, checksummed metadata).
-  h5::check_status(H5Pset_libver_bounds(fapl.get(), H5F_LIBVER_LATEST, H5F_LIBVER_LATEST), path,
-                   "file access");
-  // Lock where the file system can (never two writers), but record anyway on
-  // one that cannot (NFS without flock), where HDF5 would otherwise refuse.
-  h5::check_status(H5Pset_file_locking(fapl.get(), true, true), path, "file access");
-  // H5F_ACC_EXCL (O_EXCL) closes the race between the check above and here.
-  const hid_t id = H5Fcreate(path.c_str(), H5F_ACC_EXCL, H5P_DEFAULT, fapl.get());
-  if (id < 0) {
-    const auto stack = h5::take_error_stack();
-    if (std::filesystem::exists(std::filesystem::symlink_status(path, ec))) {
-      throw Error(path + ": file exists; a session file is never overwritten (choose a new name)");
-    }
-    throw Error(path + ": cannot create the session file (HDF5: " + stack.message + ")");
-  }
-  s_->file = Handle(id, H5Fclose);
+  s_->file = h5::create_new_file(path, "a session file", "the session file");
 
   try {
     s_->create_contents(metadata);
     // Everything exists now: SWMR forbids creating objects from here on.
     h5::check_status(H5Fstart_swmr_write(s_->file.get()), path, "starting SWMR writing");
-    int* fd = nullptr;
-    if (H5Fget_vfd_handle(s_->file.get(), fapl.get(), reinterpret_cast<void**>(&fd)) >= 0 &&
-        fd != nullptr) {
-      s_->fd = *fd;
-    }
+    s_->fd = h5::file_descriptor(s_->file.get());
   } catch (...) {
     // We created the file (O_EXCL), so removing the half-made one is safe.
     s_->close_handles();
+    std::error_code ec;
     std::filesystem::remove(path, ec);
     throw;
   }
@@ -535,7 +372,7 @@ void SessionWriter::add_event(double time_s, const std::string& label) {
   State& s = *s_;
   s.require_writable();
   const h5::QuietErrors quiet;
-  const std::string cut = utf8_prefix(label, session::kEventLabelBytes - 1);
+  const std::string cut = h5::utf8_prefix(label, session::kEventLabelBytes - 1);
   std::fill(s.label_buf.begin(), s.label_buf.end(), '\0');
   std::copy(cut.begin(), cut.end(), s.label_buf.begin());
   s.guarded([&] {

@@ -1,5 +1,6 @@
 # io/session_h5 tests: round trip, other readers (h5dump, h5py), refusal to
-# overwrite, damaged files, kill -9, disk full, flush cadence.
+# overwrite, damaged files, kill -9, disk full, flush cadence; the same for the
+# characterization session.
 find_package(HDF5 REQUIRED COMPONENTS C)
 find_program(METRACK_H5DUMP h5dump)
 find_program(METRACK_H5CLEAR h5clear)
@@ -16,6 +17,7 @@ metrack_add_test(metrack_session_tests
     session_damage_test.cpp
     session_crash_test.cpp
     session_disk_full_test.cpp
+    characterization_session_test.cpp
   LIBS metrack_session_h5)
 # The damage tests make a foreign HDF5 file with the C API.
 target_include_directories(metrack_session_tests PRIVATE ${HDF5_INCLUDE_DIRS})
