@@ -22,12 +22,14 @@ add_library(metrack_io STATIC
   jobs/study.cpp
   acquisition/source.cpp
   acquisition/acquisition.cpp
+  acquisition/bench.cpp
   jobs/record.cpp
   jobs/export_audio.cpp
   jobs/job_runner.cpp
   record/session_record.cpp
   record/session_replay.cpp
   device/sim_device.cpp
+  device/bench_device.cpp
   device/replay_device.cpp
   engine/engine.cpp
 )

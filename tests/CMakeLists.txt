@@ -58,6 +58,7 @@ if(NOT METRACK_CORE_ONLY)
     LIBS metrack_io)
   metrack_add_test(metrack_engine_tests
     SOURCES io/engine/engine_test.cpp io/acquisition/acquisition_test.cpp
+      io/acquisition/bench_test.cpp
     LIBS metrack_io)
   add_subdirectory(io/session_h5)
   add_subdirectory(io/device)

@@ -198,6 +198,8 @@ void PortAudioDevice::open(const Rig& rig, DeviceSink& sink) {
     HelmholtzNoiseConfig n;
     n.output_channel = *options_.helmholtz_output_channel;
     n.rms_v = options_.helmholtz_noise_rms_v;
+    n.low_hz = options_.helmholtz_noise_low_hz;
+    n.high_hz = options_.helmholtz_noise_high_hz;
     n.seed = options_.noise_seed;
     noise = n;
   }

@@ -58,7 +58,8 @@ struct PortAudioOptions {
   // PortAudio's buffer size in frames; 0 = let the host choose.
   int frames_per_buffer = 0;
   std::optional<int> helmholtz_output_channel;
-  double helmholtz_noise_rms_v = 0.0;  // band-limited 6-9 kHz noise on that channel
+  double helmholtz_noise_rms_v = 0.0;  // band-limited noise on that channel
+  double helmholtz_noise_low_hz = 6000.0, helmholtz_noise_high_hz = 9000.0;
   std::uint64_t noise_seed = 1;
   double fade_s = 0.05;  // raised-cosine fade-in at start, fade-out at stop
   // The monitor reports a failure when no input arrived for this long.
