@@ -24,6 +24,13 @@ add_library(metrack_ui STATIC
   source_panel.h
   main_window.cpp
   main_window.h
+  shell/workspace.h
+  shell/shell_window.cpp
+  shell/shell_window.h
+  characterize/bench_setup_panel.cpp
+  characterize/bench_setup_panel.h
+  characterize/characterize_workspace.cpp
+  characterize/characterize_workspace.h
 )
 target_include_directories(metrack_ui PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(metrack_ui PUBLIC metrack_io Qt6::Widgets Qt6::PrintSupport

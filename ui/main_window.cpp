@@ -104,7 +104,8 @@ MainWindow::MainWindow(QWidget* parent) : QMainWindow(parent) {
     if (!f.isEmpty()) openRigFile(f);
   });
   file->addSeparator();
-  file->addAction("Quit", QKeySequence::Quit, this, &QWidget::close);
+  // The top-level window: the shell when embedded in it.
+  file->addAction("Quit", QKeySequence::Quit, this, [this] { window()->close(); });
 
   auto* bar = addToolBar("Acquisition");
   bar->setObjectName("acquisitionToolBar");
@@ -144,6 +145,7 @@ MainWindow::MainWindow(QWidget* parent) : QMainWindow(parent) {
     view->addAction(d->toggleViewAction());
   view->addSeparator();
   view->addAction("Tile all live views", this, &MainWindow::tileViews);
+  menus_ = {file, acquisition, view};
 
   state_label_ = new QLabel(this);
   rate_label_ = new QLabel(this);

@@ -44,11 +44,12 @@
 #include "ui/live/pose_panel.h"
 #include "ui/live/spectrum_view.h"
 #include "ui/rig_view.h"
+#include "ui/shell/workspace.h"
 #include "ui/source_panel.h"
 
 namespace metrack::ui {
 
-class MainWindow : public QMainWindow {
+class MainWindow : public QMainWindow, public Workspace {
   Q_OBJECT
  public:
   using ResultObserver =
@@ -75,6 +76,13 @@ class MainWindow : public QMainWindow {
   void markEvent(const QString& label);
   // Splits the live views so that all of them are visible at once.
   void tileViews();
+
+  // Workspace (ui/shell/workspace.h): the shell's Live workspace.
+  QString workspaceTitle() const override { return "Live"; }
+  bool acquiring() const override { return running(); }
+  bool recordingData() const override { return recording(); }
+  void stopAcquisition() override { stop(); }
+  QList<QMenu*> workspaceMenus() const override { return menus_; }
 
   // For tests and tools.
   DistanceGrid* distanceGrid() const { return grid_; }
@@ -152,6 +160,7 @@ class MainWindow : public QMainWindow {
               *health_dock_ = nullptr, *rig_dock_ = nullptr, *source_dock_ = nullptr,
               *log_dock_ = nullptr, *pose_dock_ = nullptr;
 
+  QList<QMenu*> menus_;
   QAction* start_action_ = nullptr;
   QAction* record_action_ = nullptr;
   QLineEdit* event_label_ = nullptr;

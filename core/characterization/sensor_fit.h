@@ -20,8 +20,8 @@
 #include <string>
 #include <vector>
 
-#include "core/dsp/welch.h"
 #include "core/dsp/sensor_model.h"
+#include "core/dsp/welch.h"
 
 namespace metrack::characterization {
 

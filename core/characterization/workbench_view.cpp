@@ -8,7 +8,7 @@
 namespace metrack::characterization {
 
 TransferCurves transfer_curves(const dsp::TransferEstimate& t, double low_hz, double high_hz,
-                               std::size_t max_points) {
+                               std::size_t max_points, double reference_sensitivity_v_per_t) {
   TransferCurves c;
   std::size_t first = t.frequency_hz.size(), last = 0;
   for (std::size_t k = 0; k < t.frequency_hz.size(); ++k)
@@ -25,6 +25,9 @@ TransferCurves transfer_curves(const dsp::TransferEstimate& t, double low_hz, do
     c.me_asd_v_per_rthz.push_back(k < t.asd_y_v_per_rthz.size() ? t.asd_y_v_per_rthz[k] : 0.0);
     c.reference_asd_t_per_rthz.push_back(k < t.asd_v_t_per_rthz.size() ? t.asd_v_t_per_rthz[k]
                                                                        : 0.0);
+    if (reference_sensitivity_v_per_t > 0.0)
+      c.reference_asd_v_per_rthz.push_back(reference_sensitivity_v_per_t *
+                                           c.reference_asd_t_per_rthz.back());
     const std::complex<double> h = k < t.h_v_per_t.size() ? t.h_v_per_t[k] : 0.0;
     c.magnitude_db.push_back(20.0 * std::log10(std::max(std::abs(h), 1e-300)));
     c.phase_deg.push_back(rad_to_deg(std::arg(h)));
@@ -43,6 +46,13 @@ std::vector<double> element_level_db(const Element& e, double sample_rate_hz,
     out.push_back(20.0 * std::log10(std::max(
                              e.sensitivity_v_per_t * dsp::sensor_model_magnitude(s, f), 1e-300)));
   return out;
+}
+
+std::vector<double> fit_residual_db(const SensorFit& fit) {
+  const std::size_t n = std::min(fit.refined_db.size(), fit.measured.level_db.size());
+  std::vector<double> r(n);
+  for (std::size_t k = 0; k < n; ++k) r[k] = fit.refined_db[k] - fit.measured.level_db[k];
+  return r;
 }
 
 std::optional<ElementChange> element_change(const Element& previous, double center_frequency_hz,

@@ -1,6 +1,6 @@
 find_package(Qt6 REQUIRED COMPONENTS Test)
 metrack_add_test(metrack_ui_tests
-  SOURCES main_window_test.cpp
+  SOURCES main_window_test.cpp characterize_workspace_test.cpp
   LIBS metrack_ui Qt6::Test)
 
 # The README's screenshots (a tool, not a test): studio_screenshots OUT_DIR.

@@ -10,8 +10,12 @@
 #include <QTest>
 
 #include "io/device/sim_device.h"
+#include "io/jobs/simulate.h"
+#include "ui/characterize/bench_setup_panel.h"
+#include "ui/characterize/characterize_workspace.h"
 #include "ui/main_window.h"
 #include "ui/record_dialog.h"
+#include "ui/shell/shell_window.h"
 
 namespace {
 
@@ -29,6 +33,56 @@ void show_only(metrack::ui::MainWindow& w, const QString& name) {
 bool save(QWidget& widget, const QString& path) {
   const bool ok = widget.grab().save(path);
   qInfo("%s %s", ok ? "wrote" : "FAILED", qPrintable(path));
+  return ok;
+}
+
+// Waits (processing events) until f() holds or `seconds` pass.
+template <typename F>
+bool wait_until(F f, double seconds) {
+  for (int k = 0; k < static_cast<int>(seconds * 20) && !f(); ++k) QTest::qWait(50);
+  return f();
+}
+
+// The shell and the Characterize workspace: averaging, the fit with its
+// Figure-3 overlay, and the queue of a whole sensor.
+bool characterize_shots(const QString& out, const QString& work) {
+  using metrack::ui::CharacterizeWorkspace;
+  metrack::ui::ShellWindow shell;
+  shell.resize(1600, 1000);
+  shell.show();
+  shell.switchTo(metrack::ui::ShellWindow::kLive);
+  if (!shell.live()->start()) return false;
+  QTest::qWait(3000);
+  bool ok = save(shell, out + "/shell-live.png");
+  shell.switchTo(metrack::ui::ShellWindow::kCharacterize);
+  CharacterizeWorkspace* ws = shell.characterize();
+  ws->setRecordFolder(work + "/sessions");
+  // A rig to compare with: the simulated rig's Table A1 values.
+  metrack::io::SimulateOptions sim;
+  sim.duration_s = 1.0;
+  sim.out_dir = (work + "/rig").toStdString();
+  metrack::io::run_simulate(sim);
+  ws->openRig(work + "/rig/rig.json");
+  ws->queueElements({"S1-X", "S1-Y", "S1-Z"});
+  ws->setupPanel()->setSimulated("S1-X", 1, false);  // real time, as on a bench
+  if (!ws->start()) return false;
+  QTest::qWait(11000);
+  ok &= save(shell, out + "/characterize-averaging.png");
+  ws->stopAndFit();
+  if (!wait_until([&] { return !ws->fitting(); }, 30)) return false;
+  QTest::qWait(300);
+  ok &= save(shell, out + "/characterize-fit.png");
+  // The rest of the sensor as fast as the averaging goes.
+  for (const char* element : {"S1-Y", "S1-Z"}) {
+    ws->setupPanel()->setSimulated(element, 1, true);
+    if (!ws->start()) return false;
+    wait_until([&] { return ws->lastStatus() && ws->lastStatus()->seconds >= 30.0; }, 60);
+    ws->stopAndFit();
+    wait_until([&] { return !ws->fitting(); }, 30);
+  }
+  QTest::qWait(300);
+  ws->dock("queueDock")->raise();
+  ok &= save(shell, out + "/characterize-queue.png");
   return ok;
 }
 
@@ -71,10 +125,12 @@ int main(int argc, char** argv) {
   ok &= save(w, out + "/all-views.png");
   // An alarm: coil A1.y silenced in the simulator.
   show_only(w, "coilDock");
-  if (auto* sim = dynamic_cast<metrack::io::SimDevice*>(w.device())) sim->set_coil_current_scale(4, 0.0);
+  if (auto* sim = dynamic_cast<metrack::io::SimDevice*>(w.device()))
+    sim->set_coil_current_scale(4, 0.0);
   QTest::qWait(1500);
   ok &= save(w, out + "/coil-alarm.png");
-  if (auto* sim = dynamic_cast<metrack::io::SimDevice*>(w.device())) sim->set_coil_current_scale(4, 1.0);
+  if (auto* sim = dynamic_cast<metrack::io::SimDevice*>(w.device()))
+    sim->set_coil_current_scale(4, 1.0);
   // The record dialog, filled in.
   metrack::ui::RecordDialog dialog(QDir::homePath(), &w);
   dialog.setSubject("P07");
@@ -83,5 +139,7 @@ int main(int argc, char** argv) {
   ok &= save(dialog, out + "/record-dialog.png");
   dialog.hide();
   w.stop();
+  w.hide();
+  ok &= characterize_shots(out, config.path());
   return ok ? 0 : 1;
 }

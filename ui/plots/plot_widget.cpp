@@ -5,8 +5,8 @@
 #include <limits>
 #include <vector>
 
-#include <QVBoxLayout>
 #include <qcustomplot.h>
+#include <QVBoxLayout>
 
 #include "ui/plots/series_buffer.h"
 
@@ -39,13 +39,13 @@ struct PlotWidget::Impl {
   std::vector<Curve> curves;
   std::vector<QCPAbstractItem*> markers;
   double window_s = 10.0;
-  bool strip = true;      // scrolling time axis
+  bool strip = true;  // scrolling time axis
   bool y_auto = false;
   double y_min_span = 0.0;
   double y_lo = 0.0, y_hi = 1.0;  // the configured fixed range
   bool log_y = false;
   bool frozen = false;
-  bool user_y = false;  // the user zoomed or dragged: keep their y range
+  bool user_y = false;   // the user zoomed or dragged: keep their y range
   QVector<double> t, v;  // scratch, reused
 };
 
@@ -102,7 +102,8 @@ int PlotWidget::addStaticCurve(const QColor& color, const QString& name) {
   return i;
 }
 
-void PlotWidget::setCurveData(int curve, const std::vector<double>& x, const std::vector<double>& y) {
+void PlotWidget::setCurveData(int curve, const std::vector<double>& x,
+                              const std::vector<double>& y) {
   const std::size_t n = std::min(x.size(), y.size());
   d_->t.resize(static_cast<int>(n));
   d_->v.resize(static_cast<int>(n));
@@ -127,10 +128,16 @@ void PlotWidget::setCurveName(int curve, const QString& name) {
   d_->curves.at(static_cast<std::size_t>(curve)).graph->setName(name);
 }
 
-int PlotWidget::curveCount() const { return static_cast<int>(d_->curves.size()); }
+int PlotWidget::curveCount() const {
+  return static_cast<int>(d_->curves.size());
+}
 
-void PlotWidget::setXLabel(const QString& label) { d_->plot->xAxis->setLabel(label); }
-void PlotWidget::setYLabel(const QString& label) { d_->plot->yAxis->setLabel(label); }
+void PlotWidget::setXLabel(const QString& label) {
+  d_->plot->xAxis->setLabel(label);
+}
+void PlotWidget::setYLabel(const QString& label) {
+  d_->plot->yAxis->setLabel(label);
+}
 
 void PlotWidget::setLogY(bool log) {
   d_->log_y = log;
@@ -149,7 +156,9 @@ void PlotWidget::setLogY(bool log) {
   }
 }
 
-void PlotWidget::setYTickCount(int count) { d_->plot->yAxis->ticker()->setTickCount(count); }
+void PlotWidget::setYTickCount(int count) {
+  d_->plot->yAxis->ticker()->setTickCount(count);
+}
 
 void PlotWidget::setXWindow(double seconds) {
   d_->strip = true;
@@ -172,7 +181,9 @@ void PlotWidget::setYAuto(bool on, double min_span) {
   d_->y_min_span = min_span;
 }
 
-void PlotWidget::setLegendVisible(bool visible) { d_->plot->legend->setVisible(visible); }
+void PlotWidget::setLegendVisible(bool visible) {
+  d_->plot->legend->setVisible(visible);
+}
 
 void PlotWidget::setBackground(const QColor& color) {
   d_->plot->axisRect()->setBackground(QBrush(color));
@@ -230,12 +241,15 @@ void PlotWidget::setInteractive(bool on) {
 
 void PlotWidget::setFrozen(bool frozen) {
   d_->frozen = frozen;
-  const Qt::Orientations o = (frozen || !d_->strip) ? (Qt::Horizontal | Qt::Vertical) : Qt::Vertical;
+  const Qt::Orientations o =
+      (frozen || !d_->strip) ? (Qt::Horizontal | Qt::Vertical) : Qt::Vertical;
   d_->plot->axisRect()->setRangeZoom(o);
   d_->plot->axisRect()->setRangeDrag(o);
 }
 
-bool PlotWidget::frozen() const { return d_->frozen; }
+bool PlotWidget::frozen() const {
+  return d_->frozen;
+}
 
 void PlotWidget::resetView() {
   d_->user_y = false;
@@ -272,10 +286,26 @@ void PlotWidget::refresh() {
   }
   if (!d_->frozen) {
     if (d_->strip) d_->plot->xAxis->setRange(std::max(0.0, x_lo), x_hi);
+    // Static curves count with what the fixed x range shows of them.
+    for (const auto& c : d_->curves) {
+      if (c.series || !c.graph->visible()) continue;
+      bool found = false;
+      const QCPRange r = c.graph->getValueRange(found, d_->log_y ? QCP::sdPositive : QCP::sdBoth,
+                                                d_->plot->xAxis->range());
+      if (found) {
+        y_min = std::min(y_min, r.lower);
+        y_max = std::max(y_max, r.upper);
+      }
+    }
     if (d_->y_auto && !d_->user_y && y_min <= y_max) {
-      const double mid = 0.5 * (y_min + y_max);
-      const double span = std::max(y_max - y_min, d_->y_min_span);
-      d_->plot->yAxis->setRange(mid - (0.5 + kYMargin) * span, mid + (0.5 + kYMargin) * span);
+      if (d_->log_y && y_min > 0.0) {
+        // A log axis: the margin as a factor.
+        d_->plot->yAxis->setRange(y_min / 1.5, y_max * 1.5);
+      } else {
+        const double mid = 0.5 * (y_min + y_max);
+        const double span = std::max(y_max - y_min, d_->y_min_span);
+        d_->plot->yAxis->setRange(mid - (0.5 + kYMargin) * span, mid + (0.5 + kYMargin) * span);
+      }
     }
   }
   d_->plot->replot(QCustomPlot::rpQueuedReplot);

@@ -40,6 +40,9 @@ TEST(TransferCurves, DbAndDegreesOfTheBandOnly) {
   EXPECT_DOUBLE_EQ(c.coherence[7], 0.5);
   EXPECT_DOUBLE_EQ(c.me_asd_v_per_rthz[7], 2.0);
   EXPECT_DOUBLE_EQ(c.reference_asd_t_per_rthz[7], 3.0);
+  EXPECT_TRUE(c.reference_asd_v_per_rthz.empty());
+  EXPECT_DOUBLE_EQ(transfer_curves(t, 7000.0, 7100.0, 100000, 2e4).reference_asd_v_per_rthz[7],
+                   6e4);  // 3 T/sqrt(Hz) x 20000 V/T
   EXPECT_TRUE(transfer_curves(t, 20000.0, 21000.0).frequency_hz.empty());
 }
 
