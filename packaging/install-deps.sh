@@ -12,6 +12,7 @@ packages=(
   nlohmann-json3-dev libcli11-dev libsndfile1-dev libreaderwriterqueue-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   xvfb xauth imagemagick clang-format
+  clang-14 libclang-rt-14-dev
 )
 
 missing=()

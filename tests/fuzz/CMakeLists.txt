@@ -1,0 +1,43 @@
+# Fuzz targets of the file readers (tests/fuzz/README.md).
+#
+# Always: fuzz_replay_<name>, the target's LLVMFuzzerTestOneInput behind a
+# plain main() (replay_main.cpp) that runs the seed corpus and the saved
+# regression inputs once; ctest runs it as Fuzz.<name>.CorpusAndRegressions.
+# pending/ (findings not fixed yet) is not replayed.
+#
+# With clang and -DMETRACK_FUZZERS=ON (packaging/fuzz.sh): fuzz_<name>, real
+# libFuzzer binaries. The libraries they link need the sanitizers and the
+# coverage instrumentation too, so fuzz.sh configures the whole build with
+# -fsanitize=address,undefined,fuzzer-no-link; the targets add libFuzzer.
+option(METRACK_FUZZERS "Build the libFuzzer binaries fuzz_<name> (clang only)" OFF)
+if(METRACK_FUZZERS AND NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+  message(FATAL_ERROR "METRACK_FUZZERS needs clang (libFuzzer); "
+                      "CMAKE_CXX_COMPILER is ${CMAKE_CXX_COMPILER_ID}")
+endif()
+
+find_package(HDF5 REQUIRED COMPONENTS C)
+
+set(METRACK_FUZZ_TARGETS rig calibration reference distances audio session)
+
+foreach(name IN LISTS METRACK_FUZZ_TARGETS)
+  set(libs metrack_io)
+  if(name STREQUAL "session")
+    set(libs metrack_session_h5 ${HDF5_C_LIBRARIES})
+  endif()
+
+  add_executable(fuzz_replay_${name} fuzz_${name}.cpp replay_main.cpp)
+  target_include_directories(fuzz_replay_${name} PRIVATE ${PROJECT_SOURCE_DIR} ${HDF5_INCLUDE_DIRS})
+  target_link_libraries(fuzz_replay_${name} PRIVATE ${libs})
+  add_test(NAME Fuzz.${name}.CorpusAndRegressions
+           COMMAND fuzz_replay_${name} ${CMAKE_CURRENT_SOURCE_DIR}/corpus/${name}
+                   ${CMAKE_CURRENT_SOURCE_DIR}/regressions/${name})
+  set_tests_properties(Fuzz.${name}.CorpusAndRegressions PROPERTIES TIMEOUT 120 LABELS fuzz)
+
+  if(METRACK_FUZZERS)
+    add_executable(fuzz_${name} fuzz_${name}.cpp)
+    target_include_directories(fuzz_${name} PRIVATE ${PROJECT_SOURCE_DIR} ${HDF5_INCLUDE_DIRS})
+    target_link_libraries(fuzz_${name} PRIVATE ${libs})
+    target_compile_options(fuzz_${name} PRIVATE -fsanitize=fuzzer,address,undefined)
+    target_link_options(fuzz_${name} PRIVATE -fsanitize=fuzzer,address,undefined)
+  endif()
+endforeach()
