@@ -60,6 +60,13 @@ if(NOT METRACK_CORE_ONLY)
     SOURCES io/engine/engine_test.cpp io/acquisition/acquisition_test.cpp
       io/acquisition/bench_test.cpp
     LIBS metrack_io)
+  # The bench through PortAudio and a private PulseAudio server (skips
+  # without pulseaudio, as tests/io/device's loopback tests).
+  metrack_add_test(metrack_bench_loopback_tests
+    SOURCES io/acquisition/bench_loopback_test.cpp
+    LIBS metrack_io)
+  target_compile_definitions(metrack_bench_loopback_tests PRIVATE
+    METRACK_PULSE_LOOPBACK_SCRIPT="${PROJECT_SOURCE_DIR}/tests/support/pulse_loopback.sh")
   add_subdirectory(io/session_h5)
   add_subdirectory(io/device)
   add_subdirectory(app)

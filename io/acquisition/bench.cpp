@@ -124,6 +124,7 @@ void Bench::open(const BenchSourceOptions& source, const BenchSetup& setup) {
       o.device_name = source.device_name;
       o.host_api = source.host_api;
       o.suggested_latency_s = source.latency_s;
+      o.input_channels = source.input_channels;
       o.helmholtz_output_channel = source.noise_output_channel;
       o.helmholtz_noise_rms_v = setup.noise_rms_v;
       o.helmholtz_noise_low_hz = setup.noise_low_hz;

@@ -65,6 +65,7 @@ struct BenchSourceOptions {
   std::string device_name, host_api;
   int noise_output_channel = 0;
   double latency_s = 0.1;
+  int input_channels = 0;  // channels to open; 0 = every channel the device has
   // Audio interface and replay: the inputs of the ME element and the reference.
   int sensor_input_channel = 0;
   int reference_input_channel = 1;

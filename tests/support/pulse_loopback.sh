@@ -14,7 +14,12 @@
 #          default source
 #   lab2 - 2 channels, for "too few channels" tests
 # and DIR/alsa/asoundrc defines an ALSA device "lab2" that exposes exactly the
-# two channels of sink lab2 (ALSA's "pulse" device always claims 32).
+# two channels of sink lab2 (ALSA's "pulse" device always claims 32), and
+# "benchloop": plays into sink lab and captures source benchloop_src, channel 0
+# of lab.monitor on both of its two channels (module-remap-source; ALSA's
+# route plugin under multi was refused at 48 kHz): a Helmholtz drive looped
+# to the ME and the reference inputs at once, for the bench's tests. Open its
+# input with 2 channels (the pulse device claims 32 and would upmix).
 # Waits until `pactl info` answers (10 s at most); exit 0 when ready, 77 when
 # pulseaudio is not installed, 1 otherwise (with the server's log).
 # With OWNER_PID a watcher stops the server when that process ends, so a
@@ -60,6 +65,7 @@ start() {
 load-module module-native-protocol-unix auth-anonymous=1
 load-module module-null-sink sink_name=lab rate=48000 format=float32le channels=$channels channel_map=$(channel_map "$channels")
 load-module module-null-sink sink_name=lab2 rate=48000 format=float32le channels=2 channel_map=front-left,front-right
+load-module module-remap-source source_name=benchloop_src master=lab.monitor master_channel_map=front-left,front-left channel_map=front-left,front-right remix=no
 set-default-sink lab
 set-default-source lab.monitor
 EOF
@@ -72,6 +78,12 @@ pcm.lab2 {
   bindings.0 { slave a channel 0 }
   bindings.1 { slave a channel 1 }
   hint { show on description "2-channel PulseAudio null sink lab2 (metrack tests)" }
+}
+pcm.benchloop {
+  type asym
+  playback.pcm "pulse"
+  capture.pcm { type pulse device benchloop_src }
+  hint { show on description "sink lab out; its channel 0 back on inputs 0 and 1 (metrack tests)" }
 }
 EOF
   export XDG_RUNTIME_DIR=$dir XDG_CONFIG_HOME=$dir
