@@ -37,14 +37,17 @@ TransferCurves transfer_curves(const dsp::TransferEstimate& t, double low_hz, do
 }
 
 std::vector<double> element_level_db(const Element& e, double sample_rate_hz,
-                                     std::span<const double> frequency_hz) {
+                                     std::span<const double> frequency_hz,
+                                     double relative_to_v_per_t) {
   const dsp::SensorResponse s = dsp::SensorResponse::of(e, sample_rate_hz);
   std::vector<double> out;
   out.reserve(frequency_hz.size());
+  const double scale = relative_to_v_per_t > 0.0 ? 1.0 / relative_to_v_per_t : 1.0;
   // sensor_model_magnitude is 1 at fc (the peak): S is the level there.
   for (const double f : frequency_hz)
     out.push_back(20.0 * std::log10(std::max(
-                             e.sensitivity_v_per_t * dsp::sensor_model_magnitude(s, f), 1e-300)));
+                             scale * e.sensitivity_v_per_t * dsp::sensor_model_magnitude(s, f),
+                             1e-300)));
   return out;
 }
 

@@ -36,8 +36,11 @@ TransferCurves transfer_curves(const dsp::TransferEstimate& transfer, double low
 
 // 20 log10 of the peak model at each frequency with S applied (dB re 1 V/T):
 // the element as a rig file describes it, to overlay on a measured |H|.
+// With relative_to_v_per_t > 0, in dB re that level instead (e.g. a new fit's
+// peak, to overlay on Figure 3's curves, which are dB re the measured peak).
 std::vector<double> element_level_db(const Element& element, double sample_rate_hz,
-                                     std::span<const double> frequency_hz);
+                                     std::span<const double> frequency_hz,
+                                     double relative_to_v_per_t = 0.0);
 
 // Figure 3's residual: the refined model minus the measured level over the
 // fit band, dB (the fit's measured curve and refined_db, bin by bin).

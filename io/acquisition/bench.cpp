@@ -141,10 +141,33 @@ void Bench::open(const BenchSourceOptions& source, const BenchSetup& setup) {
       if (source.replay_path.empty()) throw Error("replay: no file given");
       ReplayOptions o;
       o.real_time = !source.fast;
-      device = std::make_unique<ReplayDevice>(source.replay_path, o);
       label_ = "replay:" + std::filesystem::path(source.replay_path).filename().string();
-      sensor_channel_ = source.sensor_input_channel;
-      reference_channel_ = source.reference_input_channel;
+      if (is_characterization_session(source.replay_path)) {
+        // A characterization session: its two channels, and the setup it was
+        // recorded with (the scaling of its samples) in place of the panel's.
+        auto reader = std::make_shared<const CharacterizationSessionReader>(source.replay_path);
+        const CharacterizationSetup& stored = reader->setup();
+        setup_.element = stored.element;
+        setup_.reference_sensitivity_v_per_t = stored.reference_sensitivity_v_per_t;
+        setup_.sensor_full_scale_v = stored.sensor_full_scale_v;
+        setup_.reference_full_scale_v = stored.reference_full_scale_v;
+        auto next = std::make_shared<std::int64_t>(0);
+        device = std::make_unique<ReplayDevice>(
+            label_, 2, stored.sample_rate_hz, reader->frames(),
+            [reader, next](float* out, SampleIndex frames) {
+              const std::int64_t n = reader->read_raw(*next, frames, out);
+              *next += n;
+              return static_cast<SampleIndex>(n);
+            },
+            o);
+        rig = bench_rig(0, 1, stored.sample_rate_hz);
+        sensor_channel_ = 0;
+        reference_channel_ = 1;
+      } else {
+        device = std::make_unique<ReplayDevice>(source.replay_path, o);
+        sensor_channel_ = source.sensor_input_channel;
+        reference_channel_ = source.reference_input_channel;
+      }
       break;
     }
   }

@@ -50,7 +50,8 @@ namespace metrack::io {
 enum class BenchSourceKind {
   kSimulated,       // the simulated bench (core/sim/characterization_sim), the default
   kAudioInterface,  // PortAudio: noise out on one channel, ME and reference in
-  kReplay,          // an audio file with the ME and reference channels
+  kReplay,          // an audio file with the ME and reference channels, or a
+                    // characterization session (its channels and stored setup)
 };
 const char* to_string(BenchSourceKind kind);
 
@@ -131,6 +132,7 @@ class Bench : private DeviceSink {
   BenchEvent poll();
 
   bool running() const { return running_.load(); }
+  // The setup in use: the one given to open(), or a replayed session's.
   const BenchSetup& setup() const { return setup_; }
   const BenchSourceOptions& source() const { return source_; }
   const std::string& source_label() const { return label_; }

@@ -248,18 +248,8 @@ CharacterizationSessionWriter::CharacterizationSessionWriter(const std::string& 
   const h5::QuietErrors quiet;
   s_->file =
       h5::create_new_file(path, "a characterization session", "the characterization session");
-  try {
-    s_->create_contents();
-    // Everything exists now: SWMR forbids creating objects from here on.
-    h5::check_status(H5Fstart_swmr_write(s_->file.get()), path, "starting SWMR writing");
-    s_->fd = h5::file_descriptor(s_->file.get());
-  } catch (...) {
-    // We created the file (O_EXCL), so removing the half-made one is safe.
-    s_->close_handles();
-    std::error_code ec;
-    std::filesystem::remove(path, ec);
-    throw;
-  }
+  s_->fd = h5::start_swmr_writing(
+      s_->file.get(), path, [&] { s_->create_contents(); }, [&] { s_->close_handles(); });
 }
 
 CharacterizationSessionWriter::~CharacterizationSessionWriter() {

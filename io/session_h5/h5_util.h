@@ -9,6 +9,7 @@
 #include <hdf5.h>
 
 #include <cstdint>
+#include <filesystem>
 #include <optional>
 #include <string>
 #include <vector>
@@ -115,6 +116,25 @@ Handle create_new_file(const std::string& path, const std::string& what,
                        const std::string& the_file);
 // The file's descriptor under HDF5's sec2 driver (for fsync), or -1.
 int file_descriptor(hid_t file);
+
+// The end of creating a SWMR file: make_contents() creates every object (SWMR
+// forbids creating any later), then SWMR writing starts; returns the file's
+// descriptor (for fsync). On any failure close_handles() runs and the file,
+// which the caller created (O_EXCL), is removed before the error propagates.
+template <typename MakeContents, typename CloseHandles>
+int start_swmr_writing(hid_t file, const std::string& path, MakeContents make_contents,
+                       CloseHandles close_handles) {
+  try {
+    make_contents();
+    check_status(H5Fstart_swmr_write(file), path, "starting SWMR writing");
+    return file_descriptor(file);
+  } catch (...) {
+    close_handles();
+    std::error_code ec;
+    std::filesystem::remove(path, ec);
+    throw;
+  }
+}
 
 // Extensible datasets.
 

@@ -6,10 +6,14 @@
 #include <benchmark/benchmark.h>
 
 #include <cmath>
+#include <memory>
 #include <thread>
 #include <vector>
 
+#include "core/characterization/averaging.h"
+#include "core/characterization/characterize.h"
 #include "core/characterization/sensor_fit.h"
+#include "core/characterization/workbench_view.h"
 #include "core/sim/characterization_sim.h"
 #include "core/sim/hardware.h"
 #include "core/sim/random.h"
@@ -87,6 +91,54 @@ void BM_FitAllTwelveTwoThreads(benchmark::State& state) {
   }
 }
 BENCHMARK(BM_FitAllTwelveTwoThreads)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+// The workbench's live update (issue 10): after 30 s of a simulated sweep
+// (all 14 averaged 4 s segments), one snapshot of the averages (the transfer
+// function of 96,001 bins), its averaging progress and the curves of the two
+// plotted bands - what the bench's worker and the GUI do about 3 times a
+// second. The sweep is simulated once, outside the timing.
+class LiveSweep : public benchmark::Fixture {
+ public:
+  void SetUp(const benchmark::State&) override {
+    if (characterizer_) return;
+    sim::CharacterizationSim bench{sim::table_a1_scenario("S1-Y")};
+    CharacterizerConfig config;
+    config.reference_sensitivity_v_per_t = bench.scenario().reference_sensitivity_v_per_t;
+    characterizer_ = std::make_unique<Characterizer>(config);
+    std::vector<float> block(2 * 4800);
+    for (int i = 0; i < 300; ++i) {
+      bench.render(block.data(), 4800);
+      characterizer_->push_interleaved(block.data(), 4800, 2, 0, 1);
+    }
+  }
+  static std::unique_ptr<Characterizer> characterizer_;
+};
+std::unique_ptr<Characterizer> LiveSweep::characterizer_;
+
+BENCHMARK_DEFINE_F(LiveSweep, BM_LiveTransferUpdate)(benchmark::State& state) {
+  for (auto _ : state) {
+    const CharacterizationSnapshot snap = characterizer_->snapshot();
+    const AveragingProgress p = averaging_progress(snap.transfer);
+    const TransferCurves asd = transfer_curves(snap.transfer, 6500.0, 8500.0, 3000, 2e4);
+    const TransferCurves h = transfer_curves(snap.transfer, 7300.0, 7900.0);
+    benchmark::DoNotOptimize(p);
+    benchmark::DoNotOptimize(asd);
+    benchmark::DoNotOptimize(h);
+  }
+  state.counters["segments"] = static_cast<double>(characterizer_->segments());
+}
+BENCHMARK_REGISTER_F(LiveSweep, BM_LiveTransferUpdate)
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+
+// Stop & fit of that sweep: the checks and the whole fit of one element.
+BENCHMARK_DEFINE_F(LiveSweep, BM_StopAndFitOneElement)(benchmark::State& state) {
+  const CharacterizationSnapshot snap = characterizer_->snapshot();
+  for (auto _ : state) benchmark::DoNotOptimize(characterize(snap, characterizer_->config()));
+}
+BENCHMARK_REGISTER_F(LiveSweep, BM_StopAndFitOneElement)
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
 
 }  // namespace
 

@@ -2,6 +2,7 @@ find_package(Qt6 REQUIRED COMPONENTS Test)
 metrack_add_test(metrack_ui_tests
   SOURCES main_window_test.cpp characterize_workspace_test.cpp
   LIBS metrack_ui Qt6::Test)
+target_compile_definitions(metrack_ui_tests PRIVATE METRACK_H5PY_PYTHON="${METRACK_H5PY_PYTHON}")
 
 # The README's screenshots (a tool, not a test): studio_screenshots OUT_DIR.
 add_executable(studio_screenshots studio_screenshots.cpp)

@@ -5,6 +5,10 @@
 // equals the fit, and the characterization session holds the fit. The shell
 // lets one workspace acquire at a time and asks before leaving a recording.
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <fstream>
+#include <sstream>
 
 #include <gtest/gtest.h>
 #include <QApplication>
@@ -17,6 +21,7 @@
 #include "io/jobs/simulate.h"
 #include "io/rig_json.h"
 #include "io/session_h5/characterization_session.h"
+#include "tests/support/qt_wait.h"
 #include "tests/support/temp_dir.h"
 #include "ui/characterize/bench_setup_panel.h"
 #include "ui/characterize/characterize_workspace.h"
@@ -27,16 +32,7 @@ namespace {
 
 using metrack::ui::CharacterizeWorkspace;
 
-template <typename Pred>
-bool wait_until(Pred pred, int timeout_ms) {
-  QElapsedTimer t;
-  t.start();
-  while (!pred()) {
-    if (t.elapsed() > timeout_ms) return false;
-    QTest::qWait(20);
-  }
-  return true;
-}
+using metrack::test::wait_until;
 
 std::string simulated_rig(const metrack::test::TempDir& dir) {
   metrack::io::SimulateOptions sim;
@@ -113,6 +109,26 @@ TEST(CharacterizeWorkspace, TwoTableA1ElementsFitAsTheTruthSaysAndGoIntoTheRig) 
     EXPECT_EQ(data.setup.element, item.element.toStdString());
     EXPECT_EQ(data.transfer.segments, item.report->result.transfer.segments);
     EXPECT_NE(data.fit_json.find("center_frequency_hz"), std::string::npos);
+    // ... and h5py reads it with the documented layout.
+    const std::string python = METRACK_H5PY_PYTHON;
+    ASSERT_FALSE(python.empty()) << "no python3 with h5py (install python3-h5py)";
+    const std::string out = dir.file("h5py.txt");
+    const std::string cmd =
+        python +
+        " -c \"import sys, json, h5py; f = h5py.File(sys.argv[1], 'r'); "
+        "fit = json.loads(bytes(f['results/fit_json'][()]).decode()); "
+        "print(f.attrs['format'], f.attrs['element'], f.attrs['end_reason'].decode(), "
+        "f['raw/samples'].shape[0], f['raw/samples'].shape[1], f.attrs['frames'], "
+        "'%.6f' % fit['center_frequency_hz'])\" '" +
+        item.session_path.toStdString() + "' > '" + out + "' 2>&1";
+    ASSERT_EQ(std::system(cmd.c_str()), 0) << std::ifstream(out).rdbuf();
+    std::stringstream text;
+    text << std::ifstream(out).rdbuf();
+    char fc[32];
+    std::snprintf(fc, sizeof fc, "%.6f", fit.response.center_frequency_hz);
+    EXPECT_EQ(text.str(), "metrack-characterization-session/1 " + item.element.toStdString() +
+                              " fitted " + std::to_string(session.frames()) + " 2 " +
+                              std::to_string(session.frames()) + " " + fc + "\n");
   }
   // The other elements and the input rig are as they were.
   EXPECT_EQ(written.sensors[0].elements[0].center_frequency_hz,

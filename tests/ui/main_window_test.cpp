@@ -19,6 +19,7 @@
 #include "io/calibration_json.h"
 #include "io/device/sim_device.h"
 #include "io/session_h5/session_reader.h"
+#include "tests/support/qt_wait.h"
 #include "tests/support/temp_dir.h"
 #include "ui/main_window.h"
 #include "ui/record_dialog.h"
@@ -31,17 +32,7 @@ using metrack::ui::MainWindow;
 constexpr double kShownToleranceM = 1e-3;  // the brief: the tile matches the engine within 1 mm
 constexpr double kFrameRateHz = 48000.0 / 512.0;
 
-// Processes events until pred() holds or timeout_ms passes.
-template <typename Pred>
-bool wait_until(Pred pred, int timeout_ms) {
-  QElapsedTimer t;
-  t.start();
-  while (!pred()) {
-    if (t.elapsed() > timeout_ms) return false;
-    QTest::qWait(20);
-  }
-  return true;
-}
+using metrack::test::wait_until;
 
 // The last result (and reference) the GUI took from the engine, as the
 // engine handed it over: the observer sees the engine's values, the grid

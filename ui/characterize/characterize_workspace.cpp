@@ -332,10 +332,18 @@ bool CharacterizeWorkspace::start() {
   const io::BenchSetup setup = setup_->setup();
   try {
     bench_.open(source, setup);
+    if (bench_.setup().element != setup.element) {
+      // A replayed characterization session brings the setup it was recorded with.
+      setup_->setElement(QString::fromStdString(bench_.setup().element));
+      log(QString("replaying a characterization session: its setup is used (element %1, "
+                  "reference %2 V/T)")
+              .arg(QString::fromStdString(bench_.setup().element))
+              .arg(bench_.setup().reference_sensitivity_v_per_t));
+    }
     QString path;
     if (record_sessions_) {
       QDir().mkpath(record_folder_);
-      QString name = QString::fromStdString(setup.element);
+      QString name = QString::fromStdString(bench_.setup().element);
       name.replace(QRegularExpression("[^A-Za-z0-9_.-]"), "_");
       path = QDir(record_folder_)
                  .filePath(name + "-" +
@@ -349,7 +357,7 @@ bool CharacterizeWorkspace::start() {
     item.message.clear();
     log(QString("noise on: %1, %2 in the coil, %3 V rms%4")
             .arg(QString::fromStdString(bench_.source_label()), item.element)
-            .arg(setup.noise_rms_v)
+            .arg(bench_.setup().noise_rms_v)
             .arg(path.isEmpty() ? QString() : ", recording " + path));
     message({});
   } catch (const std::exception& e) {
@@ -622,10 +630,9 @@ void CharacterizeWorkspace::showFit(const io::CharacterizeReport& r) {
   fit_plot_->setCurveVisible(fit_prev_, previous.has_value());
   if (previous) {
     // Relative to the new fit's peak, as the other curves.
-    std::vector<double> level = characterization::element_level_db(*previous, 48000.0, x);
-    const double peak_db = 20.0 * std::log10(f.sensitivity_v_per_t);
-    for (double& v : level) v -= peak_db;
-    fit_plot_->setCurveData(fit_prev_, x, level);
+    fit_plot_->setCurveData(
+        fit_prev_, x,
+        characterization::element_level_db(*previous, 48000.0, x, f.sensitivity_v_per_t));
   }
   fit_plot_->setCurveName(fit_bandpass_,
                           QString("band-pass fit (%1 dB)").arg(f.bandpass.error_db, 0, 'f', 2));

@@ -65,6 +65,10 @@ TEST(ElementLevel, PeaksAtSensitivityAndFallsToG) {
   EXPECT_NEAR(db[0], 100.0, 1e-6);        // 20 log10 1e5
   EXPECT_NEAR(db[1], 100.0 - 40.0, 0.5);  // far below: G
   EXPECT_NEAR(db[2], 100.0 - 40.0, 0.5);
+  // Relative to a new fit's peak of 2e5 V/T: dB re 2e5 V/T (-6.02 dB at fc).
+  const std::vector<double> rel = element_level_db(e, 48000.0, f, 2e5);
+  for (std::size_t k = 0; k < f.size(); ++k)
+    EXPECT_NEAR(rel[k], db[k] - 20.0 * std::log10(2e5), 1e-9);
   const auto change = element_change(e, 7503.0, 1.1e5);
   ASSERT_TRUE(change.has_value());
   EXPECT_DOUBLE_EQ(change->fc_shift_hz, 3.0);

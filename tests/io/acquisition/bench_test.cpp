@@ -81,6 +81,31 @@ TEST_P(BenchElements, FitsWhatItAveragedAsTheTruthSays) {
   EXPECT_TRUE(data.has_results);
   EXPECT_EQ(data.fit_json, "{\"fc\": 1}");
   EXPECT_EQ(data.transfer.segments, r.transfer.segments);
+
+  // Replayed through the bench, the session averages and fits to the same
+  // numbers, with its stored setup (the panel's reference sensitivity is not used).
+  Bench replay;
+  BenchSourceOptions o;
+  o.kind = BenchSourceKind::kReplay;
+  o.replay_path = path;
+  o.fast = true;
+  BenchSetup other;
+  other.reference_sensitivity_v_per_t = 1.0;
+  replay.open(o, other);
+  EXPECT_EQ(replay.setup().element, GetParam());
+  replay.start();
+  BenchEvent ev;
+  for (int k = 0; k < 3000 && ev.kind == BenchEvent::Kind::kNone; ++k) {
+    std::this_thread::sleep_for(10ms);
+    ev = replay.poll();
+  }
+  ASSERT_EQ(ev.kind, BenchEvent::Kind::kEnded) << ev.message;
+  const auto again =
+      characterization::characterize(replay.stop(), characterizer_config(replay.setup()));
+  EXPECT_EQ(again.frames, snap.frames);
+  EXPECT_EQ(again.fit.response.center_frequency_hz, r.fit.response.center_frequency_hz);
+  EXPECT_EQ(again.fit.sensitivity_v_per_t, r.fit.sensitivity_v_per_t);
+  EXPECT_EQ(again.fit.carrier_phase_rad, r.fit.carrier_phase_rad);
 }
 
 INSTANTIATE_TEST_SUITE_P(TableA1, BenchElements, ::testing::Values("S1-Y", "S3-Z"));
