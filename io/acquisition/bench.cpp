@@ -321,6 +321,10 @@ BenchEvent Bench::poll() {
 }
 
 void Bench::on_input(const float* interleaved, int frames) {
+  // After a stop request the measurement is over: what the device still
+  // delivers (a fast replay released from wait_for_space into a full ring) is
+  // not part of it, and not a loss.
+  if (device_stopping_.load()) return;
   const auto stride = static_cast<std::size_t>(channels_);
   for (int i = 0; i < frames; ++i) {
     const float* f = interleaved + static_cast<std::size_t>(i) * stride;

@@ -285,6 +285,34 @@ CharacterizeReport run_characterize(const CharacterizeOptions& o, const JobConte
   return report;
 }
 
+EarlierCharacterization read_earlier_characterization(const std::string& path) {
+  const CharacterizationSessionReader reader(path);
+  const CharacterizationSessionData data = reader.read_all();
+  if (!data.has_results || data.fit_json.empty())
+    throw Error(path + ": this characterization session holds no fit (" +
+                (data.end_reason.empty() ? std::string("never closed") : data.end_reason) + ")");
+  nlohmann::json fit;
+  try {
+    fit = nlohmann::json::parse(data.fit_json);
+  } catch (const nlohmann::json::exception& e) {
+    throw Error(path + ": /results/fit_json is not valid JSON (" + e.what() + ")");
+  }
+  const auto number = [&](const char* key) {
+    if (!fit.contains(key) || !fit[key].is_number())
+      throw Error(path + ": /results/fit_json has no number \"" + key + "\"");
+    return fit[key].get<double>();
+  };
+  EarlierCharacterization e;
+  e.element = data.setup.element;
+  e.values.center_frequency_hz = number("center_frequency_hz");
+  e.values.bandwidth_hz = number("bandwidth_hz");
+  e.values.gain_db = number("gain_db");
+  e.values.sensitivity_v_per_t = number("sensitivity_v_per_t");
+  e.session_path = path;
+  e.start_utc = data.setup.start_utc;
+  return e;
+}
+
 ElementUpdate element_update(const std::string& element, const characterization::SensorFit& fit) {
   ElementUpdate u;
   u.element = element;

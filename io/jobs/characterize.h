@@ -142,6 +142,17 @@ RigUpdateReport write_elements_into_rig(const std::string& rig_path,
                                         const std::string& out_path, bool force);
 
 nlohmann::json characterization_to_json(const CharacterizeReport& report);
+
+// An earlier characterization of an element, as a characterization session
+// holds it (its fit_json): name and the element's fc, fb, G and S, to compare
+// a new fit with. Throws metrack::Error naming the file when the session has
+// no fit or its fit_json lacks a value.
+struct EarlierCharacterization {
+  std::string element;
+  Element values;
+  std::string session_path, start_utc;
+};
+EarlierCharacterization read_earlier_characterization(const std::string& session_path);
 std::string format_characterization(const CharacterizeReport& report);
 
 // "S0-X" -> (sensor index, element index) in the rig; throws naming the rig.

@@ -130,6 +130,11 @@ TEST(CharacterizeWorkspace, TwoTableA1ElementsFitAsTheTruthSaysAndGoIntoTheRig) 
                               " fitted " + std::to_string(session.frames()) + " 2 " +
                               std::to_string(session.frames()) + " " + fc + "\n");
   }
+  // Compared with its own session, an element has moved by nothing.
+  ASSERT_TRUE(ws.compareWithSession(ws.queue()[0].session_path)) << ws.lastMessage().toStdString();
+  EXPECT_EQ(ws.queueTable()->item(0, 6)->text(), "+0.00");
+  EXPECT_EQ(ws.queueTable()->item(0, 7)->text(), "+0.0");
+  EXPECT_FALSE(ws.compareWithSession(QString::fromStdString(rig_path)));  // not a session
   // The other elements and the input rig are as they were.
   EXPECT_EQ(written.sensors[0].elements[0].center_frequency_hz,
             before.sensors[0].elements[0].center_frequency_hz);

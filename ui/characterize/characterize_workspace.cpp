@@ -81,7 +81,7 @@ CharacterizeWorkspace::CharacterizeWorkspace(QWidget* parent) : QMainWindow(pare
   magnitude_plot_->setXRange(kTransferLow_hz, kTransferHigh_hz);
   magnitude_plot_->setYAuto(true, 10.0);
   mag_ = magnitude_plot_->addStaticCurve(kMe, "measured");
-  mag_prev_ = magnitude_plot_->addStaticCurve(kPrevious, "previous (rig)");
+  mag_prev_ = magnitude_plot_->addStaticCurve(kPrevious, "previous characterization");
   phase_plot_ = make_plot("phase of H₁ (°)", central);
   phase_plot_->setXRange(kTransferLow_hz, kTransferHigh_hz);
   phase_plot_->setYRange(-180.0, 180.0);
@@ -113,7 +113,7 @@ CharacterizeWorkspace::CharacterizeWorkspace(QWidget* parent) : QMainWindow(pare
   fit_bandpass_ = fit_plot_->addStaticCurve(kBandpass, "band-pass fit");
   fit_sweep_ = fit_plot_->addStaticCurve(kSweep, "sweep fit");
   fit_refined_ = fit_plot_->addStaticCurve(kRefined, "refined");
-  fit_prev_ = fit_plot_->addStaticCurve(kPrevious, "previous (rig)");
+  fit_prev_ = fit_plot_->addStaticCurve(kPrevious, "previous characterization");
   for (const double f : kCarriers_hz) fit_plot_->addVerticalMarker(f, kCarrier, {}, Qt::DotLine);
   residual_plot_ = make_plot("residual (dB)", fit);
   residual_plot_->setXRange(7400.0, 7700.0);
@@ -201,6 +201,11 @@ CharacterizeWorkspace::CharacterizeWorkspace(QWidget* parent) : QMainWindow(pare
   file->addAction("Open rig…", this, [this] {
     const QString f = QFileDialog::getOpenFileName(this, "Open rig", rig_path_, "Rig (*.json)");
     if (!f.isEmpty()) openRig(f);
+  });
+  file->addAction("Compare with a characterization session…", this, [this] {
+    const QString f = QFileDialog::getOpenFileName(this, "Earlier characterization", record_folder_,
+                                                   "Characterization sessions (*.h5)");
+    if (!f.isEmpty()) compareWithSession(f);
   });
   file->addAction("Session folder…", this, [this] {
     const QString d =
@@ -299,7 +304,25 @@ bool CharacterizeWorkspace::openRig(const QString& path) {
   }
 }
 
+bool CharacterizeWorkspace::compareWithSession(const QString& path) {
+  try {
+    const io::EarlierCharacterization e = io::read_earlier_characterization(path.toStdString());
+    const QString element = QString::fromStdString(e.element);
+    earlier_[element] = e.values;
+    log(QString("%1 is compared with %2 (%3): fc %4 Hz, S %5 kV/T")
+            .arg(element, path, QString::fromStdString(e.start_utc))
+            .arg(e.values.center_frequency_hz, 0, 'f', 2)
+            .arg(e.values.sensitivity_v_per_t / 1e3, 0, 'f', 2));
+    refreshTable();
+    return true;
+  } catch (const std::exception& e) {
+    message(QString::fromUtf8(e.what()), true);
+    return false;
+  }
+}
+
 std::optional<Element> CharacterizeWorkspace::previousElement(const QString& name) const {
+  if (const auto it = earlier_.find(name); it != earlier_.end()) return it->second;
   if (!rig_) return std::nullopt;
   try {
     const auto [s, i] = io::find_element(*rig_, name.toStdString(), rig_path_.toStdString());
@@ -509,7 +532,11 @@ bool CharacterizeWorkspace::writeIntoRig(const QString& out_path, bool include_f
     const QueueItem& q = queue_[k];
     if (q.state != QueueItem::State::kFitted || !q.report) continue;
     if (!q.report->quality.passed() && !include_failed_gates) continue;
-    if (!previousElement(q.element)) continue;  // not an element of this rig
+    try {
+      (void)io::find_element(*rig_, q.element.toStdString(), rig_path_.toStdString());
+    } catch (const Error&) {
+      continue;  // not an element of this rig (a new sensor)
+    }
     // A later measurement of the same element replaces an earlier one.
     for (std::size_t u = 0; u < updates.size(); ++u)
       if (updates[u].element == q.element.toStdString()) {

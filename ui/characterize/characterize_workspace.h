@@ -23,6 +23,7 @@
 // (the job's outcome on a later tick) -> start() for the next element ...
 // -> close (stops, closes a session without a fit, saves the layout).
 #include <functional>
+#include <map>
 #include <memory>
 #include <optional>
 #include <vector>
@@ -81,6 +82,10 @@ class CharacterizeWorkspace : public QMainWindow, public Workspace {
   // the rig: out_path "" = in place (a backup is kept). False + message on error.
   bool writeIntoRig(const QString& out_path, bool include_failed_gates = false);
   bool openRig(const QString& path);
+  // An earlier characterization session of an element: its fit becomes the
+  // "previous" curve and the reference of the changes for that element
+  // (instead of the rig's values).
+  bool compareWithSession(const QString& path);
   void setRecordFolder(const QString& folder) { record_folder_ = folder; }
   void setRecordSessions(bool on) { record_sessions_ = on; }
 
@@ -131,6 +136,7 @@ class CharacterizeWorkspace : public QMainWindow, public Workspace {
   std::vector<QueueItem> queue_;
   int current_ = -1;  // the queue row being measured or fitted
   std::optional<Rig> rig_;
+  std::map<QString, Element> earlier_;  // element -> an earlier session's fit
   QString rig_path_;
   QString record_folder_;
   bool record_sessions_ = true;
