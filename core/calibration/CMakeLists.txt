@@ -4,4 +4,5 @@ target_sources(metrack_core PRIVATE
   paper_gd.cpp
   levenberg_marquardt.cpp
   metrics.cpp
+  time_alignment.cpp
 )

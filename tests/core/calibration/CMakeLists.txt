@@ -4,4 +4,5 @@ metrack_add_test(metrack_calibration_tests
     paper_gd_test.cpp
     recovery_test.cpp
     metrics_test.cpp
+    time_alignment_test.cpp
   LIBS metrack_core)
