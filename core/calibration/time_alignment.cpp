@@ -13,17 +13,16 @@ namespace metrack::calibration {
 namespace {
 
 // Linear interpolation of s at t; NaN outside its span or next to a NaN.
-double interpolate(const TimeSeries& s, double t) {
+// `hint` is the index the previous (earlier) t found: for increasing t the
+// search walks forward from it, so a whole series costs one pass.
+double interpolate(const TimeSeries& s, double t, std::size_t& hint) {
   const auto& ts = s.time_s;
-  if (ts.empty() || t < ts.front() || t > ts.back())
-    return std::numeric_limits<double>::quiet_NaN();
-  const auto it = std::upper_bound(ts.begin(), ts.end(), t);
-  const std::size_t hi =
-      std::min<std::size_t>(static_cast<std::size_t>(it - ts.begin()), ts.size() - 1);
-  const std::size_t lo = hi == 0 ? 0 : hi - 1;
-  if (hi == lo) return s.value[lo];
-  const double w = (t - ts[lo]) / (ts[hi] - ts[lo]);
-  return s.value[lo] + w * (s.value[hi] - s.value[lo]);
+  if (ts.empty() || t < ts.front() || t > ts.back()) return std::numeric_limits<double>::quiet_NaN();
+  if (hint >= ts.size() || ts[hint] > t) hint = 0;
+  while (hint + 1 < ts.size() && ts[hint + 1] <= t) ++hint;
+  if (hint + 1 == ts.size()) return s.value[hint];
+  const double w = (t - ts[hint]) / (ts[hint + 1] - ts[hint]);
+  return s.value[hint] + w * (s.value[hint + 1] - s.value[hint]);
 }
 
 struct Sums {
@@ -49,10 +48,11 @@ double pooled(const std::vector<TimeSeries>& me, const std::vector<TimeSeries>& 
   double cov = 0.0, var_me = 0.0, var_ref = 0.0, d2 = 0.0, n_all = 0.0;
   for (std::size_t p = 0; p < me.size(); ++p) {
     Sums s;
+    std::size_t hint = 0;
     for (std::size_t k = 0; k < me[p].time_s.size(); ++k) {
       const double a = me[p].value[k];
       if (!std::isfinite(a)) continue;
-      const double b = interpolate(reference[p], me[p].time_s[k] - offset_s);
+      const double b = interpolate(reference[p], me[p].time_s[k] - offset_s, hint);
       if (!std::isfinite(b)) continue;
       s.add(a, b);
     }

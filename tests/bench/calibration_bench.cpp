@@ -11,10 +11,12 @@
 //         case for its time.
 #include <benchmark/benchmark.h>
 
+#include <cmath>
 #include <vector>
 
 #include "core/calibration/levenberg_marquardt.h"
 #include "core/calibration/paper_gd.h"
+#include "core/calibration/time_alignment.h"
 #include "tests/core/calibration/synthetic_data.h"
 
 namespace {
@@ -146,8 +148,32 @@ void BM_NormalEquations(benchmark::State& state) {
   state.SetItemsProcessed(state.iterations() * static_cast<long>(problem.sample_count()));
 }
 
+// The calibration wizard's time alignment (issue 11: alignment and loading of
+// 10 minutes of recordings <= 2 s): 8 pairs, 56,250 ME frames each against a
+// 200 Hz reference, the whole +-2 s search.
+void BM_AlignTenMinutes(benchmark::State& state) {
+  using metrack::calibration::TimeSeries;
+  std::vector<TimeSeries> me(8), reference(8);
+  for (int p = 0; p < 8; ++p) {
+    const auto truth = [p](double t) {
+      return 0.3 + 0.05 * std::sin(2.1 * t + p) + 0.03 * std::sin(5.3 * t + 2.0 * p);
+    };
+    for (int k = 0; k < 56250; ++k) {
+      me[p].time_s.push_back(k / 93.75);
+      me[p].value.push_back(0.8 * truth(k / 93.75) + 0.05);
+    }
+    for (int i = 0; i < 120000; ++i) {
+      reference[p].time_s.push_back(i / 200.0);
+      reference[p].value.push_back(truth(i / 200.0 + 0.137));
+    }
+  }
+  for (auto _ : state)
+    benchmark::DoNotOptimize(metrack::calibration::align_reference(me, reference));
+}
+
 }  // namespace
 
+BENCHMARK(BM_AlignTenMinutes)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_CostAndGradient)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_LineCostTrial)->Arg(10)->Arg(1000)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_PrepareDescent)->Unit(benchmark::kMicrosecond);
