@@ -191,6 +191,12 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   calibrate->add_option("--threads", cal.train_options.threads, "Pairs trained in parallel")
       ->capture_default_str();
+  std::string align = "none";
+  calibrate
+      ->add_option("--align", align,
+                   "Align each reference in time with its audio: none (default), auto, or an "
+                   "offset in seconds (a reference sample stamped t is at audio time t + offset)")
+      ->capture_default_str();
   calibrate->add_option("--out", cal.out_path, "Calibration JSON to write")->required();
   calibrate->add_flag("--force", cal.force, "Replace an existing --out");
 
@@ -398,6 +404,7 @@ int main(int argc, char** argv) {
     } else if (*calibrate) {
       // Ctrl-C stops the descents (the recordings are read whole); each pair
       // keeps its best weights so far and the file is still written.
+      cal.align = metrack::io::parse_alignment(align);
       const auto r = metrack::io::run_calibrate(cal, cli_job("calibrate"));
       std::fputs(metrack::io::format_calibrate_report(r).c_str(), stdout);
       std::printf("wrote %s\n", cal.out_path.c_str());

@@ -17,7 +17,8 @@ namespace {
 // search walks forward from it, so a whole series costs one pass.
 double interpolate(const TimeSeries& s, double t, std::size_t& hint) {
   const auto& ts = s.time_s;
-  if (ts.empty() || t < ts.front() || t > ts.back()) return std::numeric_limits<double>::quiet_NaN();
+  if (ts.empty() || t < ts.front() || t > ts.back())
+    return std::numeric_limits<double>::quiet_NaN();
   if (hint >= ts.size() || ts[hint] > t) hint = 0;
   while (hint + 1 < ts.size() && ts[hint + 1] <= t) ++hint;
   if (hint + 1 == ts.size()) return s.value[hint];

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <limits>
 #include <mutex>
 #include <optional>
 #include <thread>
@@ -71,8 +72,24 @@ RecordingFields collect_fields(const Rig& rig, int channels, const SampleSource&
   return rec;
 }
 
+ReferenceAlignment parse_alignment(const std::string& text) {
+  if (text == "none" || text.empty()) return {};
+  if (text == "auto") return {ReferenceAlignment::Mode::kAuto, 0.0};
+  std::size_t used = 0;
+  double v = 0.0;
+  try {
+    v = std::stod(text, &used);
+  } catch (const std::exception&) {
+    used = 0;
+  }
+  if (used != text.size() || !std::isfinite(v) || std::abs(v) > 3600.0)
+    throw Error("--align " + text + ": expected auto, none or an offset in seconds (e.g. 0.137)");
+  return {ReferenceAlignment::Mode::kFixed, v};
+}
+
 RecordingFields read_recording(const std::string& rig_path, const std::string& audio_path,
-                               const std::string& reference_path, const JobContext& job) {
+                               const std::string& reference_path, const JobContext& job,
+                               const ReferenceAlignment& align) {
   const Rig rig = read_rig_file(rig_path);
   AudioReader audio(audio_path);
   check_audio_matches_rig(audio.info(), audio_path, rig, rig_path);
@@ -89,11 +106,43 @@ RecordingFields read_recording(const std::string& rig_path, const std::string& a
   RecordingFields rec = collect_fields(
       rig, audio.info().channels, [&](float* b, SampleIndex n) { return audio.read(b, n); },
       audio_path, static_cast<double>(audio.info().frames), job);
+  const auto nodes_of = [&](std::size_t a, std::size_t s) {
+    return std::pair{track.node_index(rig.actuators[a].name),
+                     track.node_index(rig.sensors[s].name)};
+  };
+  if (align.mode == ReferenceAlignment::Mode::kFixed) rec.reference_offset_s = align.offset_s;
+  if (align.mode == ReferenceAlignment::Mode::kAuto) {
+    // The uncalibrated ME distances on the audio clock against the reference
+    // distances on the reference's own clock, pair by pair.
+    std::vector<calibration::TimeSeries> me, reference;
+    for (std::size_t a = 0, k = 0; a < rig.actuators.size(); ++a)
+      for (std::size_t s = 0; s < rig.sensors.size(); ++s, ++k) {
+        const PairSeries& p = rec.pairs[k];
+        calibration::TimeSeries m;
+        m.time_s = p.time_s;
+        for (std::size_t n = 0; n < p.time_s.size(); ++n)
+          m.value.push_back(p.valid[n]
+                                ? distance_from_norm(field_norm_unsigned(p.ratio[n], p.scale))
+                                : std::numeric_limits<double>::quiet_NaN());
+        me.push_back(std::move(m));
+        const auto [na, nb] = nodes_of(a, s);
+        reference.push_back({track.time_s, reference_distances(track, na, nb, track.time_s)});
+      }
+    try {
+      rec.alignment = calibration::align_reference(me, reference);
+    } catch (const Error& e) {
+      throw Error(reference_path + ": cannot be aligned with " + audio_path + ": " + e.what());
+    }
+    rec.reference_offset_s = rec.alignment->offset_s;
+  }
   for (std::size_t a = 0, k = 0; a < rig.actuators.size(); ++a)
     for (std::size_t s = 0; s < rig.sensors.size(); ++s, ++k) {
       PairSeries& p = rec.pairs[k];
-      p.truth_m = reference_distances(track, track.node_index(rig.actuators[a].name),
-                                      track.node_index(rig.sensors[s].name), p.time_s);
+      // A reference sample stamped t happened at audio time t + offset.
+      std::vector<double> at = p.time_s;
+      for (double& t : at) t -= rec.reference_offset_s;
+      const auto [na, nb] = nodes_of(a, s);
+      p.truth_m = reference_distances(track, na, nb, at);
     }
   return rec;
 }
@@ -319,11 +368,23 @@ CalibrateReport run_calibrate(const CalibrateOptions& o, const JobContext& job) 
     if (s.rig.empty()) throw Error("calibrate: --rig is needed for " + spec);
     const double base = static_cast<double>(index) / (total + 1);
     into.push_back(read_recording(s.rig, s.audio, s.reference,
-                                  job.unstoppable().part(base, base + 1.0 / (total + 1))));
+                                  job.unstoppable().part(base, base + 1.0 / (total + 1)), o.align));
     ++index;
   };
   for (const auto& spec : o.train) load(spec, train);
   for (const auto& spec : o.validate) load(spec, validate);
+  for (const auto* list : {&train, &validate})
+    for (const RecordingFields& r : *list) {
+      if (o.align.mode == ReferenceAlignment::Mode::kNone) break;
+      report.alignments.push_back({r.label, r.reference_offset_s, r.alignment});
+      // Periodic motion (gait) has near-equal peaks one stride apart.
+      if (r.alignment && r.alignment->correlation - r.alignment->next_best_correlation < 0.002)
+        report.warnings.push_back(r.label +
+                                  ": the reference's time offset is ambiguous (correlation " +
+                                  std::to_string(r.alignment->correlation) + ", another offset " +
+                                  std::to_string(r.alignment->next_best_correlation) +
+                                  "); check it, or give --align SECONDS");
+    }
   // Pairs of the main rig (the calibration must match it).
   std::string fingerprint;
   if (!o.rig_path.empty()) {
@@ -369,6 +430,17 @@ std::string format_calibrate_report(const CalibrateReport& r) {
     std::snprintf(line, sizeof line, "%-8s %9zu %6d %-18s %12.3f %12.3f\n", name.c_str(),
                   p.train_samples, p.iterations, p.stop_reason.c_str(), 100 * p.train_mae_before_m,
                   100 * p.train_mae_after_m);
+    out += line;
+  }
+  for (const auto& a : r.alignments) {
+    if (a.alignment)
+      std::snprintf(line, sizeof line,
+                    "reference offset %+.4f s (auto: correlation %.4f, next best %.4f): %s\n",
+                    a.offset_s, a.alignment->correlation, a.alignment->next_best_correlation,
+                    a.recording.c_str());
+    else
+      std::snprintf(line, sizeof line, "reference offset %+.4f s (given): %s\n", a.offset_s,
+                    a.recording.c_str());
     out += line;
   }
   auto table = [&](const char* title, const std::vector<PairEvaluation>& evals) {

@@ -10,6 +10,7 @@
 // bit-identical to what `process --calibration` computes.
 #include <functional>
 #include <map>
+#include <optional>
 #include <stop_token>
 #include <string>
 #include <vector>
@@ -17,6 +18,7 @@
 #include <Eigen/Core>
 
 #include "core/calibration/metrics.h"
+#include "core/calibration/time_alignment.h"
 #include "core/field.h"
 #include "core/phase_estimator.h"
 #include "core/reference.h"
@@ -40,6 +42,10 @@ struct PairSeries {
 struct RecordingFields {
   std::string label;
   std::vector<PairSeries> pairs;  // the recording rig's pairs
+  // The reference's time offset applied (a reference sample stamped t is
+  // taken as ME time t + offset), and how it was found.
+  double reference_offset_s = 0.0;
+  std::optional<calibration::AlignmentResult> alignment;  // --align auto
   const PairSeries* find(const std::string& pair) const;
 };
 
@@ -52,10 +58,24 @@ RecordingFields collect_fields(const Rig& rig, int channels, const SampleSource&
                                const std::string& label, double expected_frames = 0,
                                const JobContext& job = {},
                                const std::vector<std::string>& keep_pairs = {});
+// How each recording's optical reference is aligned in time with the audio
+// (the motion-capture system's clock is not the audio interface's):
+// "none" (its time stamps are taken as they are; the default, as before),
+// "auto" (core/calibration/time_alignment.h, per recording) or a number of
+// seconds applied to every recording.
+struct ReferenceAlignment {
+  enum class Mode { kNone, kAuto, kFixed } mode = Mode::kNone;
+  double offset_s = 0.0;
+};
+// "none", "auto" or seconds ("0.137", "-0.64"); throws naming the value.
+ReferenceAlignment parse_alignment(const std::string& text);
+
 // A recording on disk (rig, audio, reference), with the checks of `process`
-// and `evaluate`: the reference must overlap the recording.
+// and `evaluate`: the reference must overlap the recording. Its reference is
+// aligned in time as `align` says.
 RecordingFields read_recording(const std::string& rig_path, const std::string& audio_path,
-                               const std::string& reference_path, const JobContext& job = {});
+                               const std::string& reference_path, const JobContext& job = {},
+                               const ReferenceAlignment& align = {});
 
 // Element phases pooled over recordings, per pair name (DESIGN 2 step 3).
 std::map<std::string, Eigen::Matrix3d> pooled_phases(
@@ -100,6 +120,7 @@ MaeSummary summarize(const std::vector<PairEvaluation>& evals, bool after);
 
 struct CalibrateOptions {
   std::string rig_path;
+  ReferenceAlignment align;
   // "AUDIO:REF" or "RIG:AUDIO:REF" (a recording with a rig of its own).
   std::vector<std::string> train, validate;
   TrainOptions train_options;
@@ -107,8 +128,15 @@ struct CalibrateOptions {
   bool force = false;  // replace an existing --out
 };
 
+struct RecordingAlignment {
+  std::string recording;
+  double offset_s = 0.0;
+  std::optional<calibration::AlignmentResult> alignment;  // auto only
+};
+
 struct CalibrateReport {
   CalibrationFile calibration;
+  std::vector<RecordingAlignment> alignments;  // --align auto or SECONDS: one per recording
   std::vector<PairEvaluation> training, validation;
   std::vector<std::string> warnings;
   bool cancelled = false;

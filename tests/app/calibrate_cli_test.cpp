@@ -46,6 +46,63 @@ class CalibrateCli : public ::testing::Test {
 };
 metrack::test::TempDir* CalibrateCli::dir_ = nullptr;
 
+// Issue 11: a reference whose clock is off. The validation recording's
+// reference with every time stamp 137 ms early (its clock behind the audio):
+// --align auto finds +0.137 s within 2 ms, and the calibration validates as
+// with the true time base; --align none on it validates worse.
+TEST_F(CalibrateCli, AlignAutoFindsTheOffsetOfAShiftedReference) {
+  const std::string shifted = path("shifted-reference.tsv");
+  {
+    std::ifstream in(rec(3) + "/reference.tsv");
+    std::ofstream out(shifted);
+    std::string line;
+    bool header = true;
+    while (std::getline(in, line)) {
+      if (header || line.empty() || line[0] == '#') {
+        out << line << "\n";
+        header = header && !(line.rfind("time_s", 0) == 0);
+        continue;
+      }
+      const std::size_t tab = line.find('\t');
+      char t[32];
+      std::snprintf(t, sizeof t, "%.6f", std::stod(line.substr(0, tab)) - 0.137);
+      out << t << line.substr(tab) << "\n";
+    }
+  }
+  const std::string base = "calibrate --rig " + rec(1) + "/rig.json --method lm --train " +
+                           spec(1) + " --train " + spec(2) + " --force --out " + path("a.json");
+  const auto validation_after = [](const std::string& out) {
+    std::smatch m;
+    const std::string v = out.substr(out.find("validation recordings:"));
+    return std::regex_search(v, m, std::regex("mean MAE [0-9.]+ cm -> ([0-9.]+) cm"))
+               ? std::stod(m[1])
+               : NAN;
+  };
+  const auto true_time = run(base + " --validate " + spec(3));
+  ASSERT_EQ(true_time.exit_code, 0) << true_time.output;
+  const auto found = run(base + " --validate " + rec(3) + "/raw.wav:" + shifted + " --align auto");
+  ASSERT_EQ(found.exit_code, 0) << found.output;
+  std::smatch m;
+  ASSERT_TRUE(std::regex_search(found.output, m,
+                                std::regex("reference offset ([-+0-9.]+) s \\(auto[^\n]*g3/raw.wav")))
+      << found.output;
+  EXPECT_NEAR(std::stod(m[1]), 0.137, 0.002) << found.output;
+  EXPECT_NEAR(validation_after(found.output), validation_after(true_time.output), 0.05)
+      << found.output;
+  const auto ignored = run(base + " --validate " + rec(3) + "/raw.wav:" + shifted);
+  ASSERT_EQ(ignored.exit_code, 0) << ignored.output;
+  EXPECT_GT(validation_after(ignored.output), validation_after(found.output) + 0.2)
+      << ignored.output;
+  // A given offset is applied as given; nonsense is refused by name.
+  const auto given = run(base + " --validate " + rec(3) + "/raw.wav:" + shifted + " --align 0.137");
+  ASSERT_EQ(given.exit_code, 0) << given.output;
+  EXPECT_NE(given.output.find("reference offset +0.1370 s (given)"), std::string::npos)
+      << given.output;
+  const auto bad = run(base + " --validate " + spec(3) + " --align soon");
+  EXPECT_NE(bad.exit_code, 0);
+  EXPECT_NE(bad.output.find("--align soon"), std::string::npos) << bad.output;
+}
+
 TEST_F(CalibrateCli, TrainedWeightsLowerTheValidationErrorAndProcessAppliesThem) {
   for (const std::string method : {"lm", "paper-gd"}) {
     const std::string cal = path("cal-" + method + ".json");
