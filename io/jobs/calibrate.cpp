@@ -17,8 +17,10 @@
 #include "io/audio_file.h"
 #include "io/distances_tsv.h"
 #include "io/output_file.h"
+#include "io/recording_source.h"
 #include "io/reference_tsv.h"
 #include "io/rig_json.h"
+#include "io/session_h5/session_reader.h"
 
 namespace metrack::io {
 
@@ -144,6 +146,46 @@ RecordingFields read_recording(const std::string& rig_path, const std::string& a
       const auto [na, nb] = nodes_of(a, s);
       p.truth_m = reference_distances(track, na, nb, at);
     }
+  return rec;
+}
+
+RecordingFields read_session_recording(const std::string& session_path, const JobContext& job) {
+  RecordingSource source({}, session_path, "calibrate");
+  if (!source.is_session())
+    throw Error(session_path +
+                ": not an acquisition session (calibrate trains on metrack-session "
+                "files or AUDIO:REFERENCE pairs)");
+  const Rig rig = source.session_rig();
+  const SessionData stored = SessionReader(session_path).read_all();
+  bool any = false;
+  for (const auto& series : stored.reference_distance_m)
+    for (const double d : series) any = any || std::isfinite(d);
+  if (!any)
+    throw Error(session_path +
+                ": stores no reference distances (a recording on hardware has none: calibrate "
+                "from its raw samples and the optical reference, exported with `metrack "
+                "export-audio`, as AUDIO:REFERENCE)");
+  RecordingFields rec = collect_fields(
+      rig, source.info().channels, [&](float* b, SampleIndex n) { return source.read(b, n); },
+      session_path, static_cast<double>(source.info().frames), job);
+  if (stored.reference_distance_m.size() != rec.pairs.size())
+    throw Error(session_path + ": its reference has " +
+                std::to_string(stored.reference_distance_m.size()) + " pairs, its rig " +
+                std::to_string(rec.pairs.size()));
+  rec.reference_stored = true;
+  // The session's rows and the frames re-processed here come from the same
+  // time-base formula (core/frame_time.h): matched by time.
+  for (std::size_t k = 0; k < rec.pairs.size(); ++k) {
+    PairSeries& p = rec.pairs[k];
+    p.truth_m.assign(p.time_s.size(), std::numeric_limits<double>::quiet_NaN());
+    for (std::size_t n = 0; n < p.time_s.size(); ++n) {
+      const auto it =
+          std::lower_bound(stored.time_s.begin(), stored.time_s.end(), p.time_s[n] - 1e-6);
+      if (it != stored.time_s.end() && std::abs(*it - p.time_s[n]) < 1e-6)
+        p.truth_m[n] =
+            stored.reference_distance_m[k][static_cast<std::size_t>(it - stored.time_s.begin())];
+    }
+  }
   return rec;
 }
 
@@ -329,6 +371,11 @@ namespace {
 struct Spec {
   std::string rig, audio, reference;
 };
+// A session (its own rig, raw samples and stored reference): one path, .h5.
+bool is_session_spec(const std::string& spec) {
+  return spec.find(':') == std::string::npos && spec.size() > 3 &&
+         spec.compare(spec.size() - 3, 3, ".h5") == 0;
+}
 Spec parse_spec(const std::string& spec, const std::string& default_rig) {
   std::vector<std::string> parts;
   std::size_t start = 0;
@@ -341,7 +388,8 @@ Spec parse_spec(const std::string& spec, const std::string& default_rig) {
   }
   if (parts.size() == 2) return {default_rig, parts[0], parts[1]};
   if (parts.size() == 3) return {parts[0], parts[1], parts[2]};
-  throw Error("recording \"" + spec + "\": expected AUDIO:REFERENCE or RIG:AUDIO:REFERENCE");
+  throw Error("recording \"" + spec +
+              "\": expected SESSION.h5, AUDIO:REFERENCE or RIG:AUDIO:REFERENCE");
 }
 }  // namespace
 
@@ -353,6 +401,10 @@ CalibrateReport run_calibrate(const CalibrateOptions& o, const JobContext& job) 
   std::vector<std::string> inputs = {o.rig_path};
   for (const auto* list : {&o.train, &o.validate})
     for (const auto& spec : *list) {
+      if (is_session_spec(spec)) {
+        inputs.push_back(spec);
+        continue;
+      }
       const Spec s = parse_spec(spec, o.rig_path);
       inputs.insert(inputs.end(), {s.rig, s.audio, s.reference});
     }
@@ -364,9 +416,15 @@ CalibrateReport run_calibrate(const CalibrateOptions& o, const JobContext& job) 
   // The recordings are read whole (a stop request is honoured by the
   // descents, which then keep their best weights so far).
   auto load = [&](const std::string& spec, std::vector<RecordingFields>& into) {
+    const double base = static_cast<double>(index) / (total + 1);
+    if (is_session_spec(spec)) {
+      into.push_back(
+          read_session_recording(spec, job.unstoppable().part(base, base + 1.0 / (total + 1))));
+      ++index;
+      return;
+    }
     const Spec s = parse_spec(spec, o.rig_path);
     if (s.rig.empty()) throw Error("calibrate: --rig is needed for " + spec);
-    const double base = static_cast<double>(index) / (total + 1);
     into.push_back(read_recording(s.rig, s.audio, s.reference,
                                   job.unstoppable().part(base, base + 1.0 / (total + 1)), o.align));
     ++index;
@@ -376,6 +434,7 @@ CalibrateReport run_calibrate(const CalibrateOptions& o, const JobContext& job) 
   for (const auto* list : {&train, &validate})
     for (const RecordingFields& r : *list) {
       if (o.align.mode == ReferenceAlignment::Mode::kNone) break;
+      if (r.reference_stored) continue;  // recorded on the same clock
       report.alignments.push_back({r.label, r.reference_offset_s, r.alignment});
       // Periodic motion (gait) has near-equal peaks one stride apart.
       if (r.alignment && r.alignment->correlation - r.alignment->next_best_correlation < 0.002)

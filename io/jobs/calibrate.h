@@ -46,6 +46,7 @@ struct RecordingFields {
   // taken as ME time t + offset), and how it was found.
   double reference_offset_s = 0.0;
   std::optional<calibration::AlignmentResult> alignment;  // --align auto
+  bool reference_stored = false;  // a session's own per-frame reference: no alignment
   const PairSeries* find(const std::string& pair) const;
 };
 
@@ -76,6 +77,11 @@ ReferenceAlignment parse_alignment(const std::string& text);
 RecordingFields read_recording(const std::string& rig_path, const std::string& audio_path,
                                const std::string& reference_path, const JobContext& job = {},
                                const ReferenceAlignment& align = {});
+
+// An acquisition session (metrack record) with its stored reference distances
+// (a replay or the simulated rig's truth): its own rig, its raw samples
+// re-processed, each frame's reference matched by time.
+RecordingFields read_session_recording(const std::string& session_path, const JobContext& job = {});
 
 // Element phases pooled over recordings, per pair name (DESIGN 2 step 3).
 std::map<std::string, Eigen::Matrix3d> pooled_phases(
@@ -121,7 +127,8 @@ MaeSummary summarize(const std::vector<PairEvaluation>& evals, bool after);
 struct CalibrateOptions {
   std::string rig_path;
   ReferenceAlignment align;
-  // "AUDIO:REF" or "RIG:AUDIO:REF" (a recording with a rig of its own).
+  // "AUDIO:REF", "RIG:AUDIO:REF" (a recording with a rig of its own) or
+  // "SESSION.h5" (an acquisition session with its stored reference).
   std::vector<std::string> train, validate;
   TrainOptions train_options;
   std::string out_path;

@@ -83,8 +83,8 @@ TEST_F(CalibrateCli, AlignAutoFindsTheOffsetOfAShiftedReference) {
   const auto found = run(base + " --validate " + rec(3) + "/raw.wav:" + shifted + " --align auto");
   ASSERT_EQ(found.exit_code, 0) << found.output;
   std::smatch m;
-  ASSERT_TRUE(std::regex_search(found.output, m,
-                                std::regex("reference offset ([-+0-9.]+) s \\(auto[^\n]*g3/raw.wav")))
+  ASSERT_TRUE(std::regex_search(
+      found.output, m, std::regex("reference offset ([-+0-9.]+) s \\(auto[^\n]*g3/raw.wav")))
       << found.output;
   EXPECT_NEAR(std::stod(m[1]), 0.137, 0.002) << found.output;
   EXPECT_NEAR(validation_after(found.output), validation_after(true_time.output), 0.05)
@@ -101,6 +101,38 @@ TEST_F(CalibrateCli, AlignAutoFindsTheOffsetOfAShiftedReference) {
   const auto bad = run(base + " --validate " + spec(3) + " --align soon");
   EXPECT_NE(bad.exit_code, 0);
   EXPECT_NE(bad.output.find("--align soon"), std::string::npos) << bad.output;
+}
+
+// Issue 11: sessions recorded with `metrack record` (their own rig, raw
+// samples and the simulator's truth as stored reference) train and validate
+// like audio + reference pairs; the calibration they give validates better
+// than none; a session without raw samples or without a reference is refused.
+TEST_F(CalibrateCli, TrainsOnRecordedSessionsWithTheirStoredReference) {
+  for (int s = 1; s <= 3; ++s) {
+    const auto r = run("record --device sim --fast --duration 20 --scenario gait --seed " +
+                       std::to_string(s) + " --out " + path("s" + std::to_string(s) + ".h5"));
+    ASSERT_EQ(r.exit_code, 0) << r.output;
+  }
+  const auto r = run("calibrate --rig " + rec(1) + "/rig.json --method lm --train " +
+                     path("s1.h5") + " --train " + path("s2.h5") + " --validate " + path("s3.h5") +
+                     " --align auto --force --out " + path("sessions.json"));
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_EQ(r.output.find("reference offset"), std::string::npos)  // stored: nothing to align
+      << r.output;
+  std::smatch m;
+  const std::string validation = r.output.substr(r.output.find("validation recordings:"));
+  ASSERT_TRUE(std::regex_search(validation, m, std::regex("mean MAE ([0-9.]+) cm -> ([0-9.]+) cm")))
+      << r.output;
+  EXPECT_LT(std::stod(m[2]), 0.6 * std::stod(m[1])) << r.output;
+  EXPECT_EQ(metrack::io::read_calibration_file(path("sessions.json")).pairs.size(), 8u);
+
+  ASSERT_EQ(
+      run("record --device sim --fast --duration 2 --no-raw --out " + path("noraw.h5")).exit_code,
+      0);
+  const auto no_raw = run("calibrate --rig " + rec(1) + "/rig.json --train " + path("noraw.h5") +
+                          " --force --out " + path("x.json"));
+  EXPECT_NE(no_raw.exit_code, 0);
+  EXPECT_NE(no_raw.output.find("noraw.h5"), std::string::npos) << no_raw.output;
 }
 
 TEST_F(CalibrateCli, TrainedWeightsLowerTheValidationErrorAndProcessAppliesThem) {
