@@ -13,17 +13,20 @@ namespace metrack::calibration {
 namespace {
 
 // Linear interpolation of s at t; NaN outside its span or next to a NaN.
-// `hint` is the index the previous (earlier) t found: for increasing t the
-// search walks forward from it, so a whole series costs one pass.
-double interpolate(const TimeSeries& s, double t, std::size_t& hint) {
+// The search starts where a uniformly sampled series would have t (a
+// motion-capture export is), so it costs a step or two per look-up.
+double interpolate(const TimeSeries& s, double t) {
   const auto& ts = s.time_s;
-  if (ts.empty() || t < ts.front() || t > ts.back())
-    return std::numeric_limits<double>::quiet_NaN();
-  if (hint >= ts.size() || ts[hint] > t) hint = 0;
-  while (hint + 1 < ts.size() && ts[hint + 1] <= t) ++hint;
-  if (hint + 1 == ts.size()) return s.value[hint];
-  const double w = (t - ts[hint]) / (ts[hint + 1] - ts[hint]);
-  return s.value[hint] + w * (s.value[hint + 1] - s.value[hint]);
+  const std::size_t n = ts.size();
+  if (n == 0 || t < ts.front() || t > ts.back()) return std::numeric_limits<double>::quiet_NaN();
+  if (n == 1) return s.value[0];
+  const double span = ts.back() - ts.front();
+  std::size_t i = span > 0.0 ? static_cast<std::size_t>((t - ts.front()) / span * (n - 1)) : 0;
+  i = std::min(i, n - 2);
+  while (i > 0 && ts[i] > t) --i;
+  while (i + 2 < n && ts[i + 1] <= t) ++i;
+  const double w = (t - ts[i]) / (ts[i + 1] - ts[i]);
+  return s.value[i] + w * (s.value[i + 1] - s.value[i]);
 }
 
 struct Sums {
@@ -44,16 +47,17 @@ struct Sums {
 
 // Pooled correlation: each pair's covariance and variances, summed, so that a
 // pair with much motion weighs more than one that barely moves.
+// stride > 1 uses every stride-th ME sample (the coarse search: its 10 ms
+// steps need nothing like 93.75 samples a second).
 double pooled(const std::vector<TimeSeries>& me, const std::vector<TimeSeries>& reference,
-              double offset_s, std::size_t* samples, double* rms) {
+              double offset_s, std::size_t* samples, double* rms, std::size_t stride = 1) {
   double cov = 0.0, var_me = 0.0, var_ref = 0.0, d2 = 0.0, n_all = 0.0;
   for (std::size_t p = 0; p < me.size(); ++p) {
     Sums s;
-    std::size_t hint = 0;
-    for (std::size_t k = 0; k < me[p].time_s.size(); ++k) {
+    for (std::size_t k = 0; k < me[p].time_s.size(); k += stride) {
       const double a = me[p].value[k];
       if (!std::isfinite(a)) continue;
-      const double b = interpolate(reference[p], me[p].time_s[k] - offset_s, hint);
+      const double b = interpolate(reference[p], me[p].time_s[k] - offset_s);
       if (!std::isfinite(b)) continue;
       s.add(a, b);
     }
@@ -69,6 +73,8 @@ double pooled(const std::vector<TimeSeries>& me, const std::vector<TimeSeries>& 
   if (!(var_me > 0.0) || !(var_ref > 0.0)) return -1.0;
   return cov / std::sqrt(var_me * var_ref);
 }
+
+constexpr std::size_t kCoarseStride = 4;
 
 std::string mm(double m) {
   char b[32];
@@ -108,8 +114,9 @@ AlignmentResult align_reference(const std::vector<TimeSeries>& me,
   int best = -1;
   for (int i = -coarse; i <= coarse; ++i) {
     std::size_t n = 0;
-    const double v = pooled(me, reference, i * o.coarse_step_s, &n, nullptr);
-    c[static_cast<std::size_t>(i + coarse)] = n / me.size() >= o.min_overlap ? v : -1.0;
+    const double v = pooled(me, reference, i * o.coarse_step_s, &n, nullptr, kCoarseStride);
+    c[static_cast<std::size_t>(i + coarse)] =
+        kCoarseStride * n / me.size() >= o.min_overlap ? v : -1.0;
     if (best < 0 || c[static_cast<std::size_t>(i + coarse)] > c[static_cast<std::size_t>(best)])
       best = i + coarse;
   }
