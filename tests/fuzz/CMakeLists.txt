@@ -17,11 +17,12 @@ endif()
 
 find_package(HDF5 REQUIRED COMPONENTS C)
 
-set(METRACK_FUZZ_TARGETS rig calibration reference distances audio session)
+set(METRACK_FUZZ_TARGETS rig calibration reference distances audio session
+    characterization_session)
 
 foreach(name IN LISTS METRACK_FUZZ_TARGETS)
   set(libs metrack_io)
-  if(name STREQUAL "session")
+  if(name STREQUAL "session" OR name STREQUAL "characterization_session")
     set(libs metrack_session_h5 ${HDF5_C_LIBRARIES})
   endif()
 
@@ -41,3 +42,7 @@ foreach(name IN LISTS METRACK_FUZZ_TARGETS)
     target_link_options(fuzz_${name} PRIVATE -fsanitize=fuzzer,address,undefined)
   endif()
 endforeach()
+
+# The seed writer of fuzz_characterization_session (tests/fuzz/make_seeds.sh).
+add_executable(fuzz_seed_characterization_session seed_characterization_session.cpp)
+target_link_libraries(fuzz_seed_characterization_session PRIVATE metrack_session_h5)

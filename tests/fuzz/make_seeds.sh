@@ -17,7 +17,7 @@ cd "$(dirname "$0")/../.."
 cli=$(realpath "${1:-build-helper/app/metrack}")
 [ -x "$cli" ] || { echo "make_seeds: $cli: no metrack CLI (build it first)" >&2; exit 1; }
 out=$PWD/tests/fuzz/corpus
-for n in rig calibration reference distances audio session; do mkdir -p "$out/$n"; done
+for n in rig calibration reference distances audio session characterization_session; do mkdir -p "$out/$n"; done
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
 
@@ -265,5 +265,33 @@ def reshape(f):
 variant("distance-shape.h5", reshape)
 variant("input-channels-int32.h5",
         lambda f: f.attrs.modify("input_channels", np.int32(18)))
+EOF
+# --- characterization_session: as the writer makes them, and variants -------
+seed_tool=$(dirname "$cli")/../tests/fuzz/fuzz_seed_characterization_session
+[ -x "$seed_tool" ] || { echo "make_seeds: $seed_tool: not built" >&2; exit 1; }
+"$seed_tool" "$work" >/dev/null
+cp "$work/finished.h5" "$work/no-results.h5" "$out/characterization_session/"
+cp "$out/session/no-raw.h5" "$out/characterization_session/acquisition-session.h5"
+/usr/bin/python3 - "$work" "$out/characterization_session" <<'EOF'
+import shutil, sys
+import h5py, numpy as np
+work, d = sys.argv[1], sys.argv[2]
+src = f"{work}/finished.h5"
+data = open(src, "rb").read()
+open(f"{d}/truncated-half.h5", "wb").write(data[: len(data) // 2])
+open(f"{d}/empty.h5", "wb").write(b"")
+def variant(name, edit):
+    p = f"{work}/{name}"
+    shutil.copy(src, p)
+    with h5py.File(p, "r+") as f:
+        edit(f)
+    shutil.copy(p, f"{d}/{name}")
+variant("format-v2.h5", lambda f: f.attrs.modify("format", "metrack-characterization-session/2"))
+variant("frames-wrong.h5", lambda f: f.attrs.modify("frames", np.int64(99999)))
+def raw_float64(f):
+    del f["raw/samples"]
+    f.create_dataset("raw/samples", data=np.zeros((10, 2)))
+variant("raw-float64.h5", raw_float64)
+variant("no-setup.h5", lambda f: f.__delitem__("setup_json"))
 EOF
 echo "make_seeds: $(find "$out" -type f ! -name README.md | wc -l) files, $(du -sh "$out" | cut -f1)"
