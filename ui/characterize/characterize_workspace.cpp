@@ -619,10 +619,11 @@ void CharacterizeWorkspace::redrawLive(const io::BenchStatus& s) {
   readiness_->setFormat(
       QString("ε %1 %  (%2)").arg(100.0 * eps, 0, 'f', 2).arg(p.ready ? "ready" : "averaging"));
   readiness_->setStyleSheet(p.ready ? "QProgressBar::chunk { background: #2e9d44; }" : "");
-  averages_label_->setText(QString("  n = %1 · γ² at %2 Hz: %3%4")
+  averages_label_->setText(QString("  n = %1 · at %2 Hz: γ² %3, ε %4 %%5")
                                .arg(p.averages)
                                .arg(p.resonance_hz, 0, 'f', 1)
                                .arg(p.coherence_at_resonance, 0, 'f', 4)
+                               .arg(100.0 * p.error_at_resonance, 0, 'f', 2)
                                .arg(s.dropped_frames > 0
                                         ? QString(" · %1 frames LOST").arg(s.dropped_frames)
                                         : QString()));
