@@ -28,7 +28,9 @@ san="-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=
 # the ALSA plugin leaks; the DWARF unwinder costs ~25% in the GUI tests.
 export ASAN_OPTIONS="halt_on_error=1:detect_leaks=1:check_initialization_order=1:fast_unwind_on_malloc=0"
 export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1"
-export LSAN_OPTIONS="suppressions=$PWD/packaging/lsan.supp:print_suppressions=1"
+# print_suppressions=0: the table LSan prints at exit would be in every
+# CLI test's output (tests that count its lines would fail for it).
+export LSAN_OPTIONS="suppressions=$PWD/packaging/lsan.supp:print_suppressions=0"
 export QT_QPA_PLATFORM=offscreen
 
 cmake -S . -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DMETRACK_NATIVE_ARCH=ON \

@@ -94,8 +94,10 @@ void MatchedFilterBank::push_frame(const Eigen::Ref<const RowMatrix>& elements,
   const bool fast = 2 * k == 12 && nch == 12 && elements.innerStride() == 1 &&
                     elements.outerStride() == 12;
   for (int b = 0; b < frame_size_ / block_; ++b) {
-    auto* ring_e = &element_ring_[static_cast<std::size_t>(ring_head_) * k * nch];
-    auto* ring_s = &shunt_ring_[static_cast<std::size_t>(ring_head_) * n_shunts];
+    // data() + offset, not &v[offset]: a bank without shunts (or elements)
+    // has an empty ring, and v[0] of an empty vector is undefined (UBSan).
+    auto* ring_e = element_ring_.data() + static_cast<std::size_t>(ring_head_) * k * nch;
+    auto* ring_s = shunt_ring_.data() + static_cast<std::size_t>(ring_head_) * n_shunts;
     if (nch > 0) {
       if (fast)
         block_product<12, 12>(table_.data(),
@@ -140,9 +142,9 @@ void MatchedFilterBank::sum_window() {
   std::fill(element_window_.begin(), element_window_.end(), std::complex<double>{});
   std::fill(shunt_window_.begin(), shunt_window_.end(), std::complex<double>{});
   for (int b = 0; b < ring_blocks_; ++b) {
-    const auto* re = &element_ring_[b * ne];
+    const auto* re = element_ring_.data() + b * ne;  // data(): a ring may be empty
     for (std::size_t i = 0; i < ne; ++i) element_window_[i] += re[i];
-    const auto* rs = &shunt_ring_[b * ns];
+    const auto* rs = shunt_ring_.data() + b * ns;
     for (std::size_t i = 0; i < ns; ++i) shunt_window_[i] += rs[i];
   }
   for (auto& v : element_window_) v *= scale;
