@@ -299,6 +299,11 @@ BenchStatus Bench::status() const {
   return s;
 }
 
+std::uint64_t Bench::generation() const {
+  std::lock_guard lock(mutex_);
+  return status_.generation;
+}
+
 BenchEvent Bench::poll() {
   if (!running_) return {};
   if (ended_.exchange(false)) {

@@ -128,7 +128,8 @@ class Bench : private DeviceSink {
   // returns its path. Without a fit (cancelled, failed): close().
   std::string finish(const dsp::TransferEstimate& transfer, const std::string& fit_json);
   std::string close_recording(const std::string& end_reason);
-  BenchStatus status() const;
+  BenchStatus status() const;  // a copy of the snapshot (megabytes): call when generation() moved
+  std::uint64_t generation() const;
   BenchEvent poll();
 
   bool running() const { return running_.load(); }

@@ -590,11 +590,12 @@ void CharacterizeWorkspace::tick() {
     updateActions();
     refreshTable();
   }
-  const io::BenchStatus s = bench_.status();
-  if (s.generation != drawn_generation_) {
-    drawn_generation_ = s.generation;
-    status_ = s;
-    redrawLive(s);
+  // The snapshot is copied only when the bench published a new one (~3 Hz),
+  // not on every 100 ms tick.
+  if (bench_.generation() != drawn_generation_) {
+    status_ = bench_.status();
+    drawn_generation_ = status_->generation;
+    redrawLive(*status_);
   }
   if (!jobs_.running()) {
     if (auto outcome = jobs_.take_outcome()) onFitDone(*outcome);
