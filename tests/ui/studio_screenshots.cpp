@@ -11,6 +11,7 @@
 
 #include "io/device/sim_device.h"
 #include "io/jobs/simulate.h"
+#include "tests/support/qt_wait.h"
 #include "ui/characterize/bench_setup_panel.h"
 #include "ui/characterize/characterize_workspace.h"
 #include "ui/main_window.h"
@@ -36,12 +37,7 @@ bool save(QWidget& widget, const QString& path) {
   return ok;
 }
 
-// Waits (processing events) until f() holds or `seconds` pass.
-template <typename F>
-bool wait_until(F f, double seconds) {
-  for (int k = 0; k < static_cast<int>(seconds * 20) && !f(); ++k) QTest::qWait(50);
-  return f();
-}
+using metrack::test::wait_until;  // (predicate, timeout in ms)
 
 // The shell and the Characterize workspace: averaging, the fit with its
 // Figure-3 overlay, and the queue of a whole sensor.
@@ -69,16 +65,16 @@ bool characterize_shots(const QString& out, const QString& work) {
   QTest::qWait(11000);
   ok &= save(shell, out + "/characterize-averaging.png");
   ws->stopAndFit();
-  if (!wait_until([&] { return !ws->fitting(); }, 30)) return false;
+  if (!wait_until([&] { return !ws->fitting(); }, 30000)) return false;
   QTest::qWait(300);
   ok &= save(shell, out + "/characterize-fit.png");
   // The rest of the sensor as fast as the averaging goes.
   for (const char* element : {"S1-Y", "S1-Z"}) {
     ws->setupPanel()->setSimulated(element, 1, true);
     if (!ws->start()) return false;
-    wait_until([&] { return ws->lastStatus() && ws->lastStatus()->seconds >= 30.0; }, 60);
+    wait_until([&] { return ws->lastStatus() && ws->lastStatus()->seconds >= 30.0; }, 60000);
     ws->stopAndFit();
-    wait_until([&] { return !ws->fitting(); }, 30);
+    wait_until([&] { return !ws->fitting(); }, 30000);
   }
   QTest::qWait(300);
   ws->dock("queueDock")->raise();
