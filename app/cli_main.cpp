@@ -175,12 +175,16 @@ int main(int argc, char** argv) {
   metrack::io::CalibrateOptions cal;
   auto* calibrate = app.add_subcommand(
       "calibrate", "Train the 27-weight spatial calibration against the optical reference");
-  calibrate->add_option("--rig", cal.rig_path, "rig.json")->required();
-  calibrate
-      ->add_option("--train", cal.train,
-                   "Training recording AUDIO:REFERENCE or RIG:AUDIO:REFERENCE (repeat)")
-      ->required();
+  calibrate->add_option("--rig", cal.rig_path,
+                        "rig.json (needed for AUDIO:REFERENCE recordings; with --set, checked "
+                        "against the set's rig)");
+  calibrate->add_option("--train", cal.train,
+                        "Training recording SESSION.h5, AUDIO:REFERENCE or RIG:AUDIO:REFERENCE "
+                        "(repeat)");
   calibrate->add_option("--validate", cal.validate, "Validation recording, same forms (repeat)");
+  calibrate->add_option("--set", cal.set_path,
+                        "Retrain a calibration set (--set-out of an earlier run) instead of "
+                        "recordings: its training and validation data and element phases");
   calibrate
       ->add_option("--method", cal.train_options.method,
                    "paper-gd (the paper's gradient descent) or lm (Levenberg-Marquardt)")
@@ -198,7 +202,11 @@ int main(int argc, char** argv) {
                    "offset in seconds (a reference sample stamped t is at audio time t + offset)")
       ->capture_default_str();
   calibrate->add_option("--out", cal.out_path, "Calibration JSON to write")->required();
-  calibrate->add_flag("--force", cal.force, "Replace an existing --out");
+  calibrate->add_option("--set-out", cal.set_out_path,
+                        "Calibration set (HDF5, metrack-calibration-set/1) to write: the "
+                        "calibration, each recording's id and per-frame training data, the tables");
+  calibrate->add_option("--operator", cal.operator_name, "Operator, stored in --set-out");
+  calibrate->add_flag("--force", cal.force, "Replace an existing --out or --set-out");
 
   metrack::io::StudyOptions study_opt;
   auto* study = app.add_subcommand("study", "Reproduce a study of the paper on the simulated rig");

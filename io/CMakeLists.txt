@@ -14,6 +14,7 @@ add_library(metrack_io STATIC
   audio_file.cpp
   reference_tsv.cpp
   distances_tsv.cpp
+  file_digest.cpp
   jobs/simulate.cpp
   jobs/process.cpp
   jobs/evaluate.cpp
@@ -35,5 +36,8 @@ add_library(metrack_io STATIC
 )
 target_include_directories(metrack_io PUBLIC ${PROJECT_SOURCE_DIR})
 find_package(Threads REQUIRED)
+# OpenSSL's libcrypto: SHA-256 of the recordings a calibration set names.
+find_package(OpenSSL REQUIRED COMPONENTS Crypto)
 target_link_libraries(metrack_io PUBLIC metrack_core metrack_session_h5 metrack_portaudio
-                      nlohmann_json::nlohmann_json PkgConfig::SNDFILE Threads::Threads)
+                      nlohmann_json::nlohmann_json PkgConfig::SNDFILE Threads::Threads
+                      PRIVATE OpenSSL::Crypto)

@@ -9,7 +9,7 @@ packages=(
   libeigen3-dev libfftw3-dev
   portaudio19-dev libasound2-plugins pulseaudio pulseaudio-utils
   libhdf5-dev hdf5-tools python3-h5py
-  nlohmann-json3-dev libcli11-dev libsndfile1-dev libreaderwriterqueue-dev
+  libssl-dev nlohmann-json3-dev libcli11-dev libsndfile1-dev libreaderwriterqueue-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   xvfb xauth imagemagick clang-format
   clang-14 libclang-rt-14-dev

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <limits>
 #include <mutex>
 #include <optional>
@@ -16,6 +17,7 @@
 #include "core/stream.h"
 #include "io/audio_file.h"
 #include "io/distances_tsv.h"
+#include "io/file_digest.h"
 #include "io/output_file.h"
 #include "io/recording_source.h"
 #include "io/reference_tsv.h"
@@ -108,10 +110,18 @@ RecordingFields read_recording(const std::string& rig_path, const std::string& a
   RecordingFields rec = collect_fields(
       rig, audio.info().channels, [&](float* b, SampleIndex n) { return audio.read(b, n); },
       audio_path, static_cast<double>(audio.info().frames), job);
+  rec.audio_path = audio_path;
+  rec.reference_path = reference_path;
+  rec.rig_json = rig_text(rig);
+  rec.rig_fingerprint = rig_fingerprint(rig);
+  rec.duration_s = audio_end_s;
   const auto nodes_of = [&](std::size_t a, std::size_t s) {
     return std::pair{track.node_index(rig.actuators[a].name),
                      track.node_index(rig.sensors[s].name)};
   };
+  for (std::size_t a = 0; a < rig.actuators.size(); ++a)
+    for (std::size_t s = 0; s < rig.sensors.size(); ++s)
+      rec.reference_nodes.push_back(nodes_of(a, s));
   if (align.mode == ReferenceAlignment::Mode::kFixed) rec.reference_offset_s = align.offset_s;
   if (align.mode == ReferenceAlignment::Mode::kAuto) {
     // The uncalibrated ME distances on the audio clock against the reference
@@ -137,16 +147,53 @@ RecordingFields read_recording(const std::string& rig_path, const std::string& a
     }
     rec.reference_offset_s = rec.alignment->offset_s;
   }
-  for (std::size_t a = 0, k = 0; a < rig.actuators.size(); ++a)
-    for (std::size_t s = 0; s < rig.sensors.size(); ++s, ++k) {
-      PairSeries& p = rec.pairs[k];
-      // A reference sample stamped t happened at audio time t + offset.
-      std::vector<double> at = p.time_s;
-      for (double& t : at) t -= rec.reference_offset_s;
-      const auto [na, nb] = nodes_of(a, s);
-      p.truth_m = reference_distances(track, na, nb, at);
-    }
+  rec.reference = std::make_shared<const ReferenceTrack>(track);
+  set_reference_offset(rec, rec.reference_offset_s);
   return rec;
+}
+
+std::string alignment_name(const RecordingFields& rec) {
+  if (rec.reference_stored) return "stored";
+  if (rec.alignment) return "auto";
+  return rec.reference_offset_s != 0.0 ? "given" : "none";
+}
+
+void set_reference_offset(RecordingFields& rec, double offset_s) {
+  if (!rec.reference || rec.reference_nodes.size() != rec.pairs.size())
+    throw Error(rec.label + ": its reference is stored per frame (no time offset to change)");
+  if (!std::isfinite(offset_s)) throw Error(rec.label + ": the reference offset is not finite");
+  rec.reference_offset_s = offset_s;
+  for (std::size_t k = 0; k < rec.pairs.size(); ++k) {
+    PairSeries& p = rec.pairs[k];
+    // A reference sample stamped t happened at audio time t + offset.
+    std::vector<double> at = p.time_s;
+    for (double& t : at) t -= offset_s;
+    const auto [na, nb] = rec.reference_nodes[k];
+    p.truth_m = reference_distances(*rec.reference, na, nb, at);
+  }
+}
+
+std::string most_moving_pair(const RecordingFields& rec) {
+  std::string best;
+  double best_std = -1.0;
+  for (const auto& p : rec.pairs) {
+    double sum = 0.0, sum2 = 0.0;
+    std::size_t n = 0;
+    for (const double d : p.truth_m)
+      if (std::isfinite(d)) {
+        sum += d;
+        sum2 += d * d;
+        ++n;
+      }
+    if (n < 2) continue;
+    const double mean = sum / static_cast<double>(n);
+    const double sd = std::sqrt(std::max(0.0, sum2 / static_cast<double>(n) - mean * mean));
+    if (sd > best_std) {
+      best_std = sd;
+      best = p.name;
+    }
+  }
+  return best;
 }
 
 RecordingFields read_session_recording(const std::string& session_path, const JobContext& job) {
@@ -173,6 +220,12 @@ RecordingFields read_session_recording(const std::string& session_path, const Jo
                 std::to_string(stored.reference_distance_m.size()) + " pairs, its rig " +
                 std::to_string(rec.pairs.size()));
   rec.reference_stored = true;
+  rec.audio_path = session_path;
+  rec.rig_json = rig_text(rig);
+  rec.rig_fingerprint = rig_fingerprint(rig);
+  rec.duration_s = static_cast<double>(source.info().frames) / source.info().sample_rate_hz;
+  rec.subject = stored.metadata.subject;
+  rec.task = stored.metadata.task;
   // The session's rows and the frames re-processed here come from the same
   // time-base formula (core/frame_time.h): matched by time.
   for (std::size_t k = 0; k < rec.pairs.size(); ++k) {
@@ -204,16 +257,21 @@ std::map<std::string, Eigen::Matrix3d> pooled_phases(
 }
 
 namespace {
-calibration::FitResult fit(const calibration::CalibrationProblem& problem,
-                           const std::string& method, const std::stop_token& stop) {
-  const auto keep_on = [&stop](int, double) { return !stop.stop_requested(); };
+calibration::FitResult fit(const calibration::CalibrationProblem& problem, const TrainOptions& o,
+                           const std::string& pair) {
+  const auto keep_on = [&](int iteration, double cost_m2) {
+    if (o.on_iteration) o.on_iteration(pair, iteration, cost_m2);
+    return !o.stop.stop_requested();
+  };
+  const std::string& method = o.method;
   if (method == "lm") return calibration::levenberg_marquardt(problem, {}, keep_on);
   return calibration::paper_gradient_descent(problem, {}, keep_on);
 }
 }  // namespace
 
 CalibrationFile train_calibration(const std::vector<const RecordingFields*>& training,
-                                  const TrainOptions& o, std::vector<std::string>* warnings) {
+                                  const TrainOptions& o, std::vector<std::string>* warnings,
+                                  TrainingTrace* trace) {
   if (o.method != "paper-gd" && o.method != "lm")
     throw Error("--method " + o.method + ": expected paper-gd or lm");
   if (training.empty()) throw Error("no training recording given (--train)");
@@ -221,7 +279,8 @@ CalibrationFile train_calibration(const std::vector<const RecordingFields*>& tra
   file.method = o.method;
   file.max_distance_m = o.max_distance_m;
   for (const auto* r : training) file.training.push_back(r->label);
-  const auto phases = pooled_phases(training);
+  const auto phases = o.phases.empty() ? pooled_phases(training) : o.phases;
+  if (trace) trace->phases = phases;
 
   struct Job {
     std::string name;
@@ -280,7 +339,7 @@ CalibrationFile train_calibration(const std::vector<const RecordingFields*>& tra
       Job& job = jobs[k];
       try {
         const calibration::CalibrationProblem problem(job.samples, o.max_distance_m);
-        const calibration::FitResult result = fit(problem, o.method, o.stop);
+        const calibration::FitResult result = fit(problem, o, job.name);
         PairCalibrationRecord rec;
         rec.calibration.weights = result.weights;
         rec.calibration.phase_rad = phases.at(job.name);
@@ -296,6 +355,11 @@ CalibrationFile train_calibration(const std::vector<const RecordingFields*>& tra
             calibration::pair_error_stats(after, job.truth, o.max_distance_m).mae_m;
         std::lock_guard lock(mutex);
         file.pairs[job.name] = rec;
+        if (trace) {
+          auto& curve = trace->cost_curves_m2[job.name];
+          curve.assign(1, result.cost_before_m2);
+          curve.insert(curve.end(), result.costs_m2.begin(), result.costs_m2.end());
+        }
         ++done;
         if (o.on_pair_done) o.on_pair_done(done, static_cast<int>(jobs.size()));
       } catch (const std::exception& e) {
@@ -371,11 +435,6 @@ namespace {
 struct Spec {
   std::string rig, audio, reference;
 };
-// A session (its own rig, raw samples and stored reference): one path, .h5.
-bool is_session_spec(const std::string& spec) {
-  return spec.find(':') == std::string::npos && spec.size() > 3 &&
-         spec.compare(spec.size() - 3, 3, ".h5") == 0;
-}
 Spec parse_spec(const std::string& spec, const std::string& default_rig) {
   std::vector<std::string> parts;
   std::size_t start = 0;
@@ -393,85 +452,257 @@ Spec parse_spec(const std::string& spec, const std::string& default_rig) {
 }
 }  // namespace
 
-CalibrateReport run_calibrate(const CalibrateOptions& o, const JobContext& job) {
-  if (o.train.empty()) throw Error("calibrate: give at least one --train AUDIO:REFERENCE");
-  if (!(o.train_options.max_distance_m > 0.0)) throw Error("--max-distance must be positive");
+// A session (its own rig, raw samples and stored reference): one path, .h5.
+bool is_session_spec(const std::string& spec) {
+  return spec.find(':') == std::string::npos && spec.size() > 3 &&
+         spec.compare(spec.size() - 3, 3, ".h5") == 0;
+}
+
+std::vector<std::string> spec_files(const std::string& spec, const std::string& rig_path) {
+  if (is_session_spec(spec)) return {spec};
+  const Spec s = parse_spec(spec, rig_path);
+  return {s.rig, s.audio, s.reference};
+}
+
+RecordingFields load_recording(const std::string& spec, const std::string& rig_path,
+                               const ReferenceAlignment& align, const JobContext& job) {
+  if (is_session_spec(spec)) return read_session_recording(spec, job);
+  const Spec s = parse_spec(spec, rig_path);
+  if (s.rig.empty()) throw Error("calibrate: --rig is needed for " + spec);
+  return read_recording(s.rig, s.audio, s.reference, job, align);
+}
+
+CalibrateReport calibrate_recordings(const std::vector<const RecordingFields*>& tr,
+                                     const std::vector<const RecordingFields*>& va,
+                                     const TrainOptions& options, const std::string& fingerprint,
+                                     const JobContext& job) {
   CalibrateReport report;
+  for (const auto* list : {&tr, &va})
+    for (const RecordingFields* r : *list) {
+      if (r->reference_stored || (!r->alignment && r->reference_offset_s == 0.0)) continue;
+      report.alignments.push_back({r->label, r->reference_offset_s, r->alignment});
+      // Periodic motion (gait) has near-equal peaks one stride apart.
+      if (r->alignment && r->alignment->correlation - r->alignment->next_best_correlation < 0.002)
+        report.warnings.push_back(r->label +
+                                  ": the reference's time offset is ambiguous (correlation " +
+                                  std::to_string(r->alignment->correlation) + ", another offset " +
+                                  std::to_string(r->alignment->next_best_correlation) +
+                                  "); check it, or give --align SECONDS");
+    }
+  TrainOptions topt = options;
+  if (!topt.stop.stop_possible()) topt.stop = job.stop_token();
+  const auto user_done = options.on_pair_done;
+  topt.on_pair_done = [&](int done, int all) {
+    job.progress(static_cast<double>(done) / all);
+    if (user_done) user_done(done, all);
+  };
+  report.calibration = train_calibration(tr, topt, &report.warnings, &report.trace);
+  report.calibration.rig_fingerprint = fingerprint;
+  report.cancelled = topt.stop.stop_requested();
+  report.training = evaluate_recordings(tr, &report.calibration, topt.max_distance_m);
+  report.validation = evaluate_recordings(va, &report.calibration, topt.max_distance_m);
+  return report;
+}
+
+CalibrationSet make_calibration_set(const CalibrateReport& report,
+                                    const std::vector<const RecordingFields*>& train,
+                                    const std::vector<const RecordingFields*>& validate,
+                                    const TrainOptions& options, const std::string& rig_json,
+                                    const std::string& operator_name) {
+  CalibrationSet set;
+  set.calibration_json = calibration_text(report.calibration);
+  set.rig_json = rig_json;
+  set.rig_fingerprint = report.calibration.rig_fingerprint;
+  set.method = report.calibration.method;
+  set.max_distance_m = report.calibration.max_distance_m;
+  set.threads = options.threads;
+  set.operator_name = operator_name;
+  set.phases_rad = report.trace.phases;
+  set.cost_curves_m2 = report.trace.cost_curves_m2;
+  const auto file_name = [](const std::string& path) {
+    return std::filesystem::path(path).filename().string();
+  };
+  for (const auto& [role, list] :
+       {std::pair{"training", &train}, std::pair{"validation", &validate}})
+    for (const RecordingFields* r : *list) {
+      CalibrationSetRecording rec;
+      rec.role = role;
+      rec.label = r->label;
+      if (!r->audio_path.empty()) {
+        rec.file_name = file_name(r->audio_path);
+        rec.sha256 = sha256_of_file(r->audio_path);
+      }
+      if (!r->reference_path.empty()) {
+        rec.reference_file = file_name(r->reference_path);
+        rec.reference_sha256 = sha256_of_file(r->reference_path);
+      }
+      rec.duration_s = r->duration_s;
+      rec.subject = r->subject;
+      rec.task = r->task;
+      rec.reference_offset_s = r->reference_offset_s;
+      rec.alignment = alignment_name(*r);
+      if (r->alignment) {
+        rec.correlation = r->alignment->correlation;
+        rec.next_best_correlation = r->alignment->next_best_correlation;
+      }
+      for (const PairSeries& p : r->pairs) {
+        CalibrationSetPair out;
+        out.name = p.name;
+        out.scale = p.scale;
+        out.prior = p.prior;
+        out.time_s = p.time_s;
+        out.ratio = p.ratio;
+        out.valid = p.valid;
+        out.reference_m = p.truth_m;
+        if (out.reference_m.size() != out.time_s.size())
+          out.reference_m.assign(out.time_s.size(), std::numeric_limits<double>::quiet_NaN());
+        rec.pairs.push_back(std::move(out));
+      }
+      set.recordings.push_back(std::move(rec));
+    }
+  for (const auto& [role, list] :
+       {std::pair{"training", &report.training}, std::pair{"validation", &report.validation}})
+    for (const PairEvaluation& e : *list) {
+      CalibrationSetResult row;
+      row.role = role;
+      row.recording = e.recording;
+      row.pair = e.pair;
+      row.count = static_cast<std::int64_t>(e.before.count);
+      row.mae_before_m = e.before.mae_m;
+      row.mae_after_m = e.after.mae_m;
+      row.rmse_before_m = e.before.rmse_m;
+      row.rmse_after_m = e.after.rmse_m;
+      row.bias_before_m = e.before.mean_error_m;
+      row.bias_after_m = e.after.mean_error_m;
+      set.results.push_back(row);
+    }
+  return set;
+}
+
+void write_calibration_set_file(const std::string& path, const CalibrationSet& set,
+                                const std::vector<std::string>& inputs, bool force) {
+  OutputFile out(path, inputs, force, FileKind::kSession, "the calibration set");
+  write_calibration_set(out.temp_path(), set);
+  out.commit();
+}
+
+std::vector<RecordingFields> recordings_of_set(const CalibrationSet& set,
+                                               std::vector<bool>* is_validation) {
+  std::vector<RecordingFields> out;
+  if (is_validation) is_validation->clear();
+  for (const auto& rec : set.recordings) {
+    RecordingFields r;
+    r.label = rec.label;
+    r.reference_offset_s = rec.reference_offset_s;
+    r.reference_stored = rec.alignment == "stored";
+    r.duration_s = rec.duration_s;
+    r.subject = rec.subject;
+    r.task = rec.task;
+    r.rig_json = set.rig_json;
+    r.rig_fingerprint = set.rig_fingerprint;
+    for (const auto& p : rec.pairs) {
+      PairSeries s;
+      s.name = p.name;
+      s.scale = p.scale;
+      s.prior = p.prior;
+      s.time_s = p.time_s;
+      s.ratio = p.ratio;
+      s.valid = p.valid;
+      s.truth_m = p.reference_m;
+      r.pairs.push_back(std::move(s));
+    }
+    if (is_validation) is_validation->push_back(rec.role == "validation");
+    out.push_back(std::move(r));
+  }
+  return out;
+}
+
+CalibrateReport run_calibrate(const CalibrateOptions& o, const JobContext& job) {
+  const bool from_set = !o.set_path.empty();
+  if (from_set && (!o.train.empty() || !o.validate.empty()))
+    throw Error(
+        "calibrate: --set retrains a calibration set on its own recordings; give "
+        "either --set or --train/--validate");
+  if (!from_set && o.train.empty())
+    throw Error("calibrate: give at least one --train AUDIO:REFERENCE (or SESSION.h5, or --set)");
+  if (!(o.train_options.max_distance_m > 0.0)) throw Error("--max-distance must be positive");
   // Every file of the run is an input the calibration must not replace.
-  std::vector<std::string> inputs = {o.rig_path};
+  std::vector<std::string> inputs;
+  if (!o.rig_path.empty()) inputs.push_back(o.rig_path);
+  if (from_set) inputs.push_back(o.set_path);
   for (const auto* list : {&o.train, &o.validate})
     for (const auto& spec : *list) {
-      if (is_session_spec(spec)) {
-        inputs.push_back(spec);
-        continue;
-      }
-      const Spec s = parse_spec(spec, o.rig_path);
-      inputs.insert(inputs.end(), {s.rig, s.audio, s.reference});
+      const auto files = spec_files(spec, o.rig_path);
+      inputs.insert(inputs.end(), files.begin(), files.end());
     }
   std::optional<OutputFile> out;
   if (!o.out_path.empty()) out.emplace(o.out_path, inputs, o.force, FileKind::kJson, "--out");
+  std::optional<OutputFile> set_out;
+  if (!o.set_out_path.empty()) {
+    if (!o.out_path.empty() && same_path(o.set_out_path, o.out_path))
+      throw Error("--set-out and --out name the same file");
+    set_out.emplace(o.set_out_path, inputs, o.force, FileKind::kSession, "--set-out");
+  }
   std::vector<RecordingFields> train, validate;
-  const std::size_t total = o.train.size() + o.validate.size();
-  std::size_t index = 0;
-  // The recordings are read whole (a stop request is honoured by the
-  // descents, which then keep their best weights so far).
-  auto load = [&](const std::string& spec, std::vector<RecordingFields>& into) {
-    const double base = static_cast<double>(index) / (total + 1);
-    if (is_session_spec(spec)) {
-      into.push_back(
-          read_session_recording(spec, job.unstoppable().part(base, base + 1.0 / (total + 1))));
+  std::string fingerprint, rig_json;
+  TrainOptions topt = o.train_options;
+  if (from_set) {
+    const CalibrationSet set = read_calibration_set(o.set_path);
+    std::vector<bool> is_validation;
+    auto recs = recordings_of_set(set, &is_validation);
+    for (std::size_t i = 0; i < recs.size(); ++i)
+      (is_validation[i] ? validate : train).push_back(std::move(recs[i]));
+    if (train.empty()) throw Error(o.set_path + ": holds no training recording");
+    fingerprint = set.rig_fingerprint;
+    rig_json = set.rig_json;
+    topt.phases = set.phases_rad;
+    if (!o.rig_path.empty()) {
+      const Rig rig = read_rig_file(o.rig_path);
+      if (rig_fingerprint(rig) != set.rig_fingerprint)
+        throw Error(o.set_path + ": was recorded with another rig than " + o.rig_path +
+                    " (fingerprints " + set.rig_fingerprint + " and " + rig_fingerprint(rig) + ")");
+    }
+  } else {
+    const std::size_t total = o.train.size() + o.validate.size();
+    std::size_t index = 0;
+    // The recordings are read whole (a stop request is honoured by the
+    // descents, which then keep their best weights so far).
+    auto load = [&](const std::string& spec, std::vector<RecordingFields>& into) {
+      const double base = static_cast<double>(index) / (total + 1);
+      into.push_back(load_recording(spec, o.rig_path, o.align,
+                                    job.unstoppable().part(base, base + 1.0 / (total + 1))));
       ++index;
-      return;
+    };
+    for (const auto& spec : o.train) load(spec, train);
+    for (const auto& spec : o.validate) load(spec, validate);
+    // Pairs of the main rig (the calibration must match it).
+    if (!o.rig_path.empty()) {
+      const Rig rig = read_rig_file(o.rig_path);
+      fingerprint = rig_fingerprint(rig);
+      rig_json = rig_text(rig);
+      const auto names = pair_names(rig);
+      for (const auto& r : train)
+        for (const auto& p : r.pairs)
+          if (std::find(names.begin(), names.end(), p.name) == names.end())
+            throw Error(r.label + ": pair " + p.name + " is not a pair of " + o.rig_path);
     }
-    const Spec s = parse_spec(spec, o.rig_path);
-    if (s.rig.empty()) throw Error("calibrate: --rig is needed for " + spec);
-    into.push_back(read_recording(s.rig, s.audio, s.reference,
-                                  job.unstoppable().part(base, base + 1.0 / (total + 1)), o.align));
-    ++index;
-  };
-  for (const auto& spec : o.train) load(spec, train);
-  for (const auto& spec : o.validate) load(spec, validate);
-  for (const auto* list : {&train, &validate})
-    for (const RecordingFields& r : *list) {
-      if (o.align.mode == ReferenceAlignment::Mode::kNone) break;
-      if (r.reference_stored) continue;  // recorded on the same clock
-      report.alignments.push_back({r.label, r.reference_offset_s, r.alignment});
-      // Periodic motion (gait) has near-equal peaks one stride apart.
-      if (r.alignment && r.alignment->correlation - r.alignment->next_best_correlation < 0.002)
-        report.warnings.push_back(r.label +
-                                  ": the reference's time offset is ambiguous (correlation " +
-                                  std::to_string(r.alignment->correlation) + ", another offset " +
-                                  std::to_string(r.alignment->next_best_correlation) +
-                                  "); check it, or give --align SECONDS");
-    }
-  // Pairs of the main rig (the calibration must match it).
-  std::string fingerprint;
-  if (!o.rig_path.empty()) {
-    const Rig rig = read_rig_file(o.rig_path);
-    fingerprint = rig_fingerprint(rig);
-    const auto names = pair_names(rig);
-    for (const auto& r : train)
-      for (const auto& p : r.pairs)
-        if (std::find(names.begin(), names.end(), p.name) == names.end())
-          throw Error(r.label + ": pair " + p.name + " is not a pair of " + o.rig_path);
   }
   std::vector<const RecordingFields*> tr, va;
   for (const auto& r : train) tr.push_back(&r);
   for (const auto& r : validate) va.push_back(&r);
-  TrainOptions topt = o.train_options;
-  topt.stop = job.stop_token();
-  topt.on_pair_done = [&](int done, int all) {
-    job.progress((static_cast<double>(total) + static_cast<double>(done) / all) / (total + 1));
-  };
-  report.calibration = train_calibration(tr, topt, &report.warnings);
-  report.calibration.rig_fingerprint = fingerprint;
-  report.cancelled = job.stop_requested();
-  report.training = evaluate_recordings(tr, &report.calibration, topt.max_distance_m);
-  report.validation = evaluate_recordings(va, &report.calibration, topt.max_distance_m);
+  const double loaded = from_set ? 0.0
+                                 : static_cast<double>(o.train.size() + o.validate.size()) /
+                                       (o.train.size() + o.validate.size() + 1);
+  CalibrateReport report = calibrate_recordings(tr, va, topt, fingerprint, job.part(loaded, 1.0));
+  // Both files complete under their temporary names before either is renamed.
+  if (set_out)
+    write_calibration_set(set_out->temp_path(),
+                          make_calibration_set(report, tr, va, topt, rig_json, o.operator_name));
   if (out) {
     write_text(*out, calibration_text(report.calibration));
     out->commit();
   }
+  if (set_out) set_out->commit();
   return report;
 }
 

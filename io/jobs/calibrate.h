@@ -10,6 +10,7 @@
 // bit-identical to what `process --calibration` computes.
 #include <functional>
 #include <map>
+#include <memory>
 #include <optional>
 #include <stop_token>
 #include <string>
@@ -25,6 +26,7 @@
 #include "core/rig.h"
 #include "io/calibration_json.h"
 #include "io/jobs/job.h"
+#include "io/session_h5/calibration_set.h"
 
 namespace metrack::io {
 
@@ -47,8 +49,31 @@ struct RecordingFields {
   double reference_offset_s = 0.0;
   std::optional<calibration::AlignmentResult> alignment;  // --align auto
   bool reference_stored = false;  // a session's own per-frame reference: no alignment
+  // Where it came from (a calibration set names it).
+  std::string audio_path;      // the session or audio file
+  std::string reference_path;  // empty for a session's stored reference
+  std::string rig_json, rig_fingerprint;
+  double duration_s = 0.0;
+  std::string subject, task;  // a session's metadata
+  // The optical reference as read, so that its time offset can be changed
+  // (set_reference_offset); null for a session's stored reference or a set.
+  std::shared_ptr<const ReferenceTrack> reference;
+  std::vector<std::pair<int, int>> reference_nodes;  // per pair: its nodes in `reference`
   const PairSeries* find(const std::string& pair) const;
 };
+
+// "stored", "auto", "given" or "none": how the recording's reference was put
+// on the audio clock.
+std::string alignment_name(const RecordingFields& rec);
+
+// Re-samples every pair's reference distances with a reference sample stamped
+// t taken as ME time t + offset_s (an alignment overridden by hand). Throws for
+// a recording without its reference track (a session, a calibration set).
+void set_reference_offset(RecordingFields& rec, double offset_s);
+
+// The pair whose reference distance varies most (the one to show on an
+// alignment plot); empty when no pair has a reference.
+std::string most_moving_pair(const RecordingFields& rec);
 
 // Delivers up to `frames` interleaved frames; returns how many (0 at the end).
 using SampleSource = std::function<SampleIndex(float* interleaved, SampleIndex frames)>;
@@ -94,13 +119,29 @@ struct TrainOptions {
   std::stop_token stop;  // requested -> the descents stop, each pair keeps its best weights
   // Called after each finished pair with (pairs done, pairs total).
   std::function<void(int, int)> on_pair_done;
+  // Called after every accepted iteration of a pair's descent with (pair,
+  // iteration, cost in m^2), from the training threads (concurrently for
+  // different pairs): the wizard's cost curves.
+  std::function<void(const std::string&, int, double)> on_iteration;
+  // The element phases to train with, per pair; empty = pooled from the
+  // training recordings' phase statistics (a calibration set gives the ones
+  // it was trained with, so that retraining it is exact).
+  std::map<std::string, Eigen::Matrix3d> phases;
+};
+
+// What a training did besides its result: the phases used and every pair's
+// cost after each iteration (a calibration set stores both).
+struct TrainingTrace {
+  std::map<std::string, Eigen::Matrix3d> phases;
+  std::map<std::string, std::vector<double>> cost_curves_m2;
 };
 
 // Trains every pair that has at least 27 samples within range over all the
 // training recordings; pairs with fewer are left out with a warning. Throws
 // when no pair can be trained.
 CalibrationFile train_calibration(const std::vector<const RecordingFields*>& training,
-                                  const TrainOptions& options, std::vector<std::string>* warnings);
+                                  const TrainOptions& options, std::vector<std::string>* warnings,
+                                  TrainingTrace* trace = nullptr);
 
 // Distances of one pair of a recording, uncalibrated (cal = nullptr) or under a
 // calibration (pairs the calibration lacks stay uncalibrated). NaN for invalid frames.
@@ -130,10 +171,23 @@ struct CalibrateOptions {
   // "AUDIO:REF", "RIG:AUDIO:REF" (a recording with a rig of its own) or
   // "SESSION.h5" (an acquisition session with its stored reference).
   std::vector<std::string> train, validate;
+  // A calibration set (--set) to retrain instead of recordings: its training
+  // and validation data, its phases; the rig is the set's.
+  std::string set_path;
   TrainOptions train_options;
   std::string out_path;
-  bool force = false;  // replace an existing --out
+  std::string set_out_path;  // --set-out: the calibration set to write
+  std::string operator_name;
+  bool force = false;  // replace an existing --out / --set-out
 };
+
+// One recording of a run from its spec (see CalibrateOptions::train), with
+// the recording checks of `process`; `rig_path` is the default rig.
+bool is_session_spec(const std::string& spec);
+RecordingFields load_recording(const std::string& spec, const std::string& rig_path,
+                               const ReferenceAlignment& align, const JobContext& job = {});
+// The files a spec names (inputs that an output must never replace).
+std::vector<std::string> spec_files(const std::string& spec, const std::string& rig_path);
 
 struct RecordingAlignment {
   std::string recording;
@@ -143,11 +197,35 @@ struct RecordingAlignment {
 
 struct CalibrateReport {
   CalibrationFile calibration;
+  TrainingTrace trace;
   std::vector<RecordingAlignment> alignments;  // --align auto or SECONDS: one per recording
   std::vector<PairEvaluation> training, validation;
   std::vector<std::string> warnings;
   bool cancelled = false;
 };
+
+// Trains on `train`, evaluates both lists (the steps of run_calibrate after
+// loading; the wizard calls it on the recordings it holds). `fingerprint` is
+// the rig's, stored in the calibration.
+CalibrateReport calibrate_recordings(const std::vector<const RecordingFields*>& train,
+                                     const std::vector<const RecordingFields*>& validate,
+                                     const TrainOptions& options, const std::string& fingerprint,
+                                     const JobContext& job = {});
+
+// The calibration set of a finished training (SHA-256 of every file named).
+CalibrationSet make_calibration_set(const CalibrateReport& report,
+                                    const std::vector<const RecordingFields*>& train,
+                                    const std::vector<const RecordingFields*>& validate,
+                                    const TrainOptions& options, const std::string& rig_json,
+                                    const std::string& operator_name);
+// Writes it through io/output_file.h (temporary name, rename; never over an
+// input; an existing file only when forced).
+void write_calibration_set_file(const std::string& path, const CalibrationSet& set,
+                                const std::vector<std::string>& inputs, bool force);
+// A set's recordings as the training code holds them (without reference
+// tracks: their alignment is fixed), training first.
+std::vector<RecordingFields> recordings_of_set(const CalibrationSet& set,
+                                               std::vector<bool>* is_validation);
 
 CalibrateReport run_calibrate(const CalibrateOptions& options, const JobContext& job = {});
 std::string format_calibrate_report(const CalibrateReport& report);

@@ -9,6 +9,7 @@ add_library(metrack_session_h5 STATIC
   session_writer.cpp
   session_reader.cpp
   characterization_session.cpp
+  calibration_set.cpp
 )
 target_include_directories(metrack_session_h5 PUBLIC ${PROJECT_SOURCE_DIR})
 target_include_directories(metrack_session_h5 PRIVATE ${HDF5_INCLUDE_DIRS})

@@ -7,4 +7,5 @@ target_compile_definitions(metrack_cli_tests PRIVATE METRACK_CLI="$<TARGET_FILE:
 add_dependencies(metrack_cli_tests metrack)
 target_compile_definitions(metrack_cli_tests PRIVATE
   METRACK_PULSE_LOOPBACK_SCRIPT="${PROJECT_SOURCE_DIR}/tests/support/pulse_loopback.sh")
-target_compile_definitions(metrack_cli_tests PRIVATE METRACK_H5PY_PYTHON="${METRACK_H5PY_PYTHON}")
+target_compile_definitions(metrack_cli_tests PRIVATE METRACK_H5PY_PYTHON="${METRACK_H5PY_PYTHON}"
+  METRACK_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

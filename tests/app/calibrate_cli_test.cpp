@@ -1,9 +1,12 @@
 // Spatial calibration through the command line (issue 4): calibrate, apply
 // with process --calibration, the simulated Table 1, and bad input.
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <csignal>
+#include <filesystem>
 #include <fstream>
+#include <map>
 #include <regex>
 #include <string>
 #include <thread>
@@ -14,7 +17,9 @@
 #include "core/rig.h"
 #include "io/calibration_json.h"
 #include "io/rig_json.h"
+#include "io/session_h5/calibration_set.h"
 #include "tests/support/cli_runner.h"
+#include "tests/support/files.h"
 #include "tests/support/temp_dir.h"
 
 namespace {
@@ -133,6 +138,100 @@ TEST_F(CalibrateCli, TrainsOnRecordedSessionsWithTheirStoredReference) {
                           " --force --out " + path("x.json"));
   EXPECT_NE(no_raw.exit_code, 0);
   EXPECT_NE(no_raw.output.find("noraw.h5"), std::string::npos) << no_raw.output;
+}
+
+// Issue 11: --set-out stores what a calibration was trained on (each
+// recording's id and per-frame field ratios and reference distances, the
+// phases, the tables); h5py reads it with the documented layout; --set
+// retrains it without the audio and gives the weights that training from the
+// recordings gives, for both methods.
+TEST_F(CalibrateCli, CalibrationSetStoresTheTrainingAndRetrainsItExactly) {
+  ASSERT_EQ(run("record --device sim --fast --duration 10 --scenario gait --seed 4 --subject P04 "
+                "--task walk --out " +
+                path("set-s4.h5"))
+                .exit_code,
+            0);
+  const std::string rig = rec(1) + "/rig.json";
+  const std::string inputs =
+      " --train " + spec(1) + " --train " + path("set-s4.h5") + " --validate " + spec(3);
+  const auto weights_of = [](const std::string& file) {
+    std::map<std::string, std::array<double, 27>> out;
+    for (const auto& [name, p] : metrack::io::read_calibration_file(file).pairs)
+      std::copy(p.calibration.weights.begin(), p.calibration.weights.end(), out[name].begin());
+    return out;
+  };
+  const auto expect_same = [&](const std::string& a, const std::string& b) {
+    const auto wa = weights_of(a), wb = weights_of(b);
+    ASSERT_EQ(wa.size(), 8u);
+    ASSERT_EQ(wb.size(), wa.size());
+    for (const auto& [name, w] : wa)
+      for (int k = 0; k < 27; ++k)
+        EXPECT_NEAR(wb.at(name)[k], w[k], 1e-12 * std::max(1.0, std::abs(w[k]))) << name << k;
+  };
+  for (const std::string method : {"lm", "paper-gd"}) {
+    const std::string cal = path("set-" + method + ".json"), set = path("set-" + method + ".h5");
+    const auto r = run("calibrate --rig " + rig + " --method " + method + inputs + " --out " + cal +
+                       " --set-out " + set + " --operator JD --force");
+    ASSERT_EQ(r.exit_code, 0) << r.output;
+    const auto again = run("calibrate --set " + set + " --method " + method + " --out " +
+                           path("again-" + method + ".json") + " --force");
+    ASSERT_EQ(again.exit_code, 0) << again.output;
+    expect_same(cal, path("again-" + method + ".json"));
+    // The same validation table, from the set's own validation data.
+    const auto table = [](const std::string& out) {
+      const auto from = out.find("validation recordings:");
+      return out.substr(from, out.find("wrote ", from) - from);
+    };
+    EXPECT_EQ(table(again.output), table(r.output));
+  }
+  // Another method on the stored data.
+  const auto lm = run("calibrate --set " + path("set-paper-gd.h5") + " --method lm --out " +
+                      path("gd-then-lm.json") + " --force");
+  ASSERT_EQ(lm.exit_code, 0) << lm.output;
+  expect_same(path("set-lm.json"), path("gd-then-lm.json"));
+
+  // h5py: the documented layout, the calibration JSON byte for byte, and the
+  // SHA-256 of every file it names.
+  ASSERT_FALSE(std::string(METRACK_H5PY_PYTHON).empty()) << "python3-h5py";
+  const auto check =
+      metrack::test::run_program(std::string(METRACK_H5PY_PYTHON) + " " + METRACK_SOURCE_DIR +
+                                 "/tests/support/check_calibration_set.py " + path("set-lm.h5") +
+                                 " " + path("set-lm.json") + " " + rec(1) + "/raw.wav " + rec(1) +
+                                 "/reference.tsv " + path("set-s4.h5") + " " + rec(3) + "/raw.wav");
+  EXPECT_EQ(check.exit_code, 0) << check.output;
+  // 3 recordings x 8 pairs; 30 + 10 + 30 s at 93.75 frames/s, less the first
+  // 40 ms window of each.
+  EXPECT_NE(check.output.find("ok 3 24 "), std::string::npos) << check.output;
+  const auto set = metrack::io::read_calibration_set(path("set-lm.h5"));
+  ASSERT_EQ(set.recordings.size(), 3u);
+  EXPECT_EQ(set.operator_name, "JD");
+  EXPECT_EQ(set.recordings[1].subject, "P04");
+  EXPECT_EQ(set.recordings[1].task, "walk");
+  EXPECT_EQ(set.recordings[1].alignment, "stored");
+  EXPECT_EQ(set.recordings[2].role, "validation");
+  EXPECT_NEAR(set.recordings[0].duration_s, 30.0, 1e-9);
+
+  // Files stay sacred: an existing set is refused without --force, named,
+  // and left as it was; --set with recordings is refused; a damaged set is
+  // refused by name.
+  const std::string before = metrack::test::file_bytes(path("set-lm.h5"));
+  const auto refused = run("calibrate --rig " + rig + " --method lm" + inputs + " --out " +
+                           path("new.json") + " --set-out " + path("set-lm.h5"));
+  EXPECT_NE(refused.exit_code, 0);
+  EXPECT_NE(refused.output.find("set-lm.h5"), std::string::npos) << refused.output;
+  EXPECT_EQ(metrack::test::file_bytes(path("set-lm.h5")), before);
+  const auto both = run("calibrate --set " + path("set-lm.h5") + " --train " + spec(1) + " --out " +
+                        path("x.json"));
+  EXPECT_NE(both.exit_code, 0);
+  EXPECT_NE(both.output.find("either --set or --train"), std::string::npos) << both.output;
+  {
+    std::ofstream cut(path("cut.h5"), std::ios::binary);
+    cut << before.substr(0, before.size() / 2);
+  }
+  const auto damaged = run("calibrate --set " + path("cut.h5") + " --out " + path("x.json"));
+  EXPECT_NE(damaged.exit_code, 0);
+  EXPECT_NE(damaged.output.find("cut.h5"), std::string::npos) << damaged.output;
+  EXPECT_FALSE(std::filesystem::exists(path("x.json")));
 }
 
 TEST_F(CalibrateCli, TrainedWeightsLowerTheValidationErrorAndProcessAppliesThem) {
