@@ -5,4 +5,5 @@ target_sources(metrack_core PRIVATE
   levenberg_marquardt.cpp
   metrics.cpp
   time_alignment.cpp
+  coverage.cpp
 )

@@ -5,4 +5,5 @@ metrack_add_test(metrack_calibration_tests
     recovery_test.cpp
     metrics_test.cpp
     time_alignment_test.cpp
+    coverage_test.cpp
   LIBS metrack_core)
