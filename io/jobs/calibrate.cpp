@@ -94,62 +94,71 @@ ReferenceAlignment parse_alignment(const std::string& text) {
 RecordingFields read_recording(const std::string& rig_path, const std::string& audio_path,
                                const std::string& reference_path, const JobContext& job,
                                const ReferenceAlignment& align) {
-  const Rig rig = read_rig_file(rig_path);
-  AudioReader audio(audio_path);
-  check_audio_matches_rig(audio.info(), audio_path, rig, rig_path);
+  // The audio: an audio file with the given rig, or an acquisition session's
+  // raw samples with its own rig (recorded on hardware, whose optical
+  // reference comes as a file).
+  RecordingSource source(is_session_spec(audio_path) ? std::string() : audio_path,
+                         is_session_spec(audio_path) ? audio_path : std::string(), "calibrate");
+  const Rig rig = source.is_session() ? source.session_rig() : read_rig_file(rig_path);
+  if (!source.is_session()) check_audio_matches_rig(source.info(), audio_path, rig, rig_path);
   const ReferenceTrack track = read_reference_tsv(reference_path);
   std::vector<std::string> nodes;
   for (const auto& a : rig.actuators) nodes.push_back(a.name);
   for (const auto& s : rig.sensors) nodes.push_back(s.name);
   require_reference_nodes(track, nodes, reference_path);
-  const double audio_end_s = static_cast<double>(audio.info().frames) / audio.info().sample_rate_hz;
+  const double audio_end_s =
+      static_cast<double>(source.info().frames) / source.info().sample_rate_hz;
   if (track.time_s.back() < 0.0 || track.time_s.front() > audio_end_s)
     throw Error(reference_path + ": covers " + std::to_string(track.time_s.front()) + " to " +
                 std::to_string(track.time_s.back()) + " s, which does not overlap " + audio_path +
                 " (0 to " + std::to_string(audio_end_s) + " s)");
   RecordingFields rec = collect_fields(
-      rig, audio.info().channels, [&](float* b, SampleIndex n) { return audio.read(b, n); },
-      audio_path, static_cast<double>(audio.info().frames), job);
+      rig, source.info().channels, [&](float* b, SampleIndex n) { return source.read(b, n); },
+      audio_path, static_cast<double>(source.info().frames), job);
   rec.audio_path = audio_path;
   rec.reference_path = reference_path;
   rec.rig_json = rig_text(rig);
   rec.rig_fingerprint = rig_fingerprint(rig);
   rec.duration_s = audio_end_s;
-  const auto nodes_of = [&](std::size_t a, std::size_t s) {
-    return std::pair{track.node_index(rig.actuators[a].name),
-                     track.node_index(rig.sensors[s].name)};
-  };
+  if (source.is_session()) {
+    const SessionData meta = SessionReader(audio_path).read_all();
+    rec.subject = meta.metadata.subject;
+    rec.task = meta.metadata.task;
+  }
   for (std::size_t a = 0; a < rig.actuators.size(); ++a)
     for (std::size_t s = 0; s < rig.sensors.size(); ++s)
-      rec.reference_nodes.push_back(nodes_of(a, s));
-  if (align.mode == ReferenceAlignment::Mode::kFixed) rec.reference_offset_s = align.offset_s;
+      rec.reference_nodes.push_back(
+          {track.node_index(rig.actuators[a].name), track.node_index(rig.sensors[s].name)});
+  rec.reference = std::make_shared<const ReferenceTrack>(track);
   if (align.mode == ReferenceAlignment::Mode::kAuto) {
-    // The uncalibrated ME distances on the audio clock against the reference
-    // distances on the reference's own clock, pair by pair.
-    std::vector<calibration::TimeSeries> me, reference;
-    for (std::size_t a = 0, k = 0; a < rig.actuators.size(); ++a)
-      for (std::size_t s = 0; s < rig.sensors.size(); ++s, ++k) {
-        const PairSeries& p = rec.pairs[k];
-        calibration::TimeSeries m;
-        m.time_s = p.time_s;
-        for (std::size_t n = 0; n < p.time_s.size(); ++n)
-          m.value.push_back(p.valid[n]
-                                ? distance_from_norm(field_norm_unsigned(p.ratio[n], p.scale))
-                                : std::numeric_limits<double>::quiet_NaN());
-        me.push_back(std::move(m));
-        const auto [na, nb] = nodes_of(a, s);
-        reference.push_back({track.time_s, reference_distances(track, na, nb, track.time_s)});
-      }
     try {
-      rec.alignment = calibration::align_reference(me, reference);
+      align_recording(rec);
     } catch (const Error& e) {
       throw Error(reference_path + ": cannot be aligned with " + audio_path + ": " + e.what());
     }
-    rec.reference_offset_s = rec.alignment->offset_s;
+  } else {
+    set_reference_offset(rec,
+                         align.mode == ReferenceAlignment::Mode::kFixed ? align.offset_s : 0.0);
   }
-  rec.reference = std::make_shared<const ReferenceTrack>(track);
-  set_reference_offset(rec, rec.reference_offset_s);
   return rec;
+}
+
+void align_recording(RecordingFields& rec) {
+  if (!rec.reference || rec.reference_nodes.size() != rec.pairs.size())
+    throw Error(rec.label + ": its reference is stored per frame (nothing to align)");
+  // The uncalibrated ME distances on the audio clock against the reference
+  // distances on the reference's own clock, pair by pair.
+  std::vector<calibration::TimeSeries> me, reference;
+  for (std::size_t k = 0; k < rec.pairs.size(); ++k) {
+    const PairSeries& p = rec.pairs[k];
+    me.push_back({p.time_s, pair_distances(p, nullptr)});
+    const auto [na, nb] = rec.reference_nodes[k];
+    reference.push_back({rec.reference->time_s,
+                         reference_distances(*rec.reference, na, nb, rec.reference->time_s)});
+  }
+  const calibration::AlignmentResult found = calibration::align_reference(me, reference);
+  set_reference_offset(rec, found.offset_s);
+  rec.alignment = found;
 }
 
 std::string alignment_name(const RecordingFields& rec) {

@@ -66,6 +66,12 @@ struct RecordingFields {
 // on the audio clock.
 std::string alignment_name(const RecordingFields& rec);
 
+// Estimates the reference's time offset (core/calibration/time_alignment.h:
+// uncalibrated ME distances against reference distances) and applies it.
+// Throws naming the problem (too little motion, overlap) or for a recording
+// without its reference track; the recording is then unchanged.
+void align_recording(RecordingFields& rec);
+
 // Re-samples every pair's reference distances with a reference sample stamped
 // t taken as ME time t + offset_s (an alignment overridden by hand). Throws for
 // a recording without its reference track (a session, a calibration set).
@@ -98,7 +104,9 @@ ReferenceAlignment parse_alignment(const std::string& text);
 
 // A recording on disk (rig, audio, reference), with the checks of `process`
 // and `evaluate`: the reference must overlap the recording. Its reference is
-// aligned in time as `align` says.
+// aligned in time as `align` says. `audio_path` may be an acquisition session
+// (a recording on hardware: its raw samples and own rig, the rig_path unused)
+// with the optical reference its motion-capture system wrote.
 RecordingFields read_recording(const std::string& rig_path, const std::string& audio_path,
                                const std::string& reference_path, const JobContext& job = {},
                                const ReferenceAlignment& align = {});
@@ -168,8 +176,9 @@ MaeSummary summarize(const std::vector<PairEvaluation>& evals, bool after);
 struct CalibrateOptions {
   std::string rig_path;
   ReferenceAlignment align;
-  // "AUDIO:REF", "RIG:AUDIO:REF" (a recording with a rig of its own) or
-  // "SESSION.h5" (an acquisition session with its stored reference).
+  // "AUDIO:REF", "RIG:AUDIO:REF" (a recording with a rig of its own),
+  // "SESSION.h5" (an acquisition session with its stored reference) or
+  // "SESSION.h5:REF" (a session recorded on hardware, its optical reference).
   std::vector<std::string> train, validate;
   // A calibration set (--set) to retrain instead of recordings: its training
   // and validation data, its phases; the rig is the set's.

@@ -32,6 +32,25 @@ double mean_mae_cm(const std::string& text) {
   return std::stod(m[1]);
 }
 
+// A copy of a reference TSV with every time stamp moved by dt_s.
+void shift_reference(const std::string& from, const std::string& to, double dt_s) {
+  std::ifstream in(from);
+  std::ofstream out(to);
+  std::string line;
+  bool header = true;
+  while (std::getline(in, line)) {
+    if (header || line.empty() || line[0] == '#') {
+      out << line << "\n";
+      header = header && !(line.rfind("time_s", 0) == 0);
+      continue;
+    }
+    const std::size_t tab = line.find('\t');
+    char t[32];
+    std::snprintf(t, sizeof t, "%.6f", std::stod(line.substr(0, tab)) + dt_s);
+    out << t << line.substr(tab) << "\n";
+  }
+}
+
 // Three 30 s gait recordings of one rig: two subjects to train, one to validate.
 class CalibrateCli : public ::testing::Test {
  protected:
@@ -57,23 +76,7 @@ metrack::test::TempDir* CalibrateCli::dir_ = nullptr;
 // with the true time base; --align none on it validates worse.
 TEST_F(CalibrateCli, AlignAutoFindsTheOffsetOfAShiftedReference) {
   const std::string shifted = path("shifted-reference.tsv");
-  {
-    std::ifstream in(rec(3) + "/reference.tsv");
-    std::ofstream out(shifted);
-    std::string line;
-    bool header = true;
-    while (std::getline(in, line)) {
-      if (header || line.empty() || line[0] == '#') {
-        out << line << "\n";
-        header = header && !(line.rfind("time_s", 0) == 0);
-        continue;
-      }
-      const std::size_t tab = line.find('\t');
-      char t[32];
-      std::snprintf(t, sizeof t, "%.6f", std::stod(line.substr(0, tab)) - 0.137);
-      out << t << line.substr(tab) << "\n";
-    }
-  }
+  shift_reference(rec(3) + "/reference.tsv", shifted, -0.137);
   const std::string base = "calibrate --rig " + rec(1) + "/rig.json --method lm --train " +
                            spec(1) + " --train " + spec(2) + " --force --out " + path("a.json");
   const auto validation_after = [](const std::string& out) {
@@ -138,6 +141,31 @@ TEST_F(CalibrateCli, TrainsOnRecordedSessionsWithTheirStoredReference) {
                           " --force --out " + path("x.json"));
   EXPECT_NE(no_raw.exit_code, 0);
   EXPECT_NE(no_raw.output.find("noraw.h5"), std::string::npos) << no_raw.output;
+}
+
+// Issue 11: a session recorded on hardware stores no reference; the optical
+// system's TSV comes beside it (SESSION.h5:REFERENCE), on its own clock.
+TEST_F(CalibrateCli, ASessionWithItsOpticalReferenceFileIsAlignedAndTrainedOn) {
+  // A session of the audio alone (as the audio interface would record it).
+  ASSERT_EQ(run("record --device replay:" + rec(2) + "/raw.wav --rig " + rec(2) +
+                "/rig.json --out " + path("hw.h5"))
+                .exit_code,
+            0);
+  shift_reference(rec(2) + "/reference.tsv", path("hw-reference.tsv"), 0.640);
+  const auto r = run("calibrate --rig " + rec(1) + "/rig.json --method lm --train " + spec(1) +
+                     " --train " + path("hw.h5") + ":" + path("hw-reference.tsv") +
+                     " --align auto --force --out " + path("hw.json"));
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  std::smatch m;
+  ASSERT_TRUE(std::regex_search(r.output, m,
+                                std::regex("reference offset ([-+0-9.]+) s \\(auto[^\n]*hw.h5")))
+      << r.output;
+  EXPECT_NEAR(std::stod(m[1]), -0.640, 0.002) << r.output;
+  // Without its reference the session cannot train.
+  const auto alone = run("calibrate --rig " + rec(1) + "/rig.json --train " + path("hw.h5") +
+                         " --force --out " + path("hw2.json"));
+  EXPECT_NE(alone.exit_code, 0);
+  EXPECT_NE(alone.output.find("stores no reference"), std::string::npos) << alone.output;
 }
 
 // Issue 11: --set-out stores what a calibration was trained on (each
