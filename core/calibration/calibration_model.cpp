@@ -519,6 +519,9 @@ void LineCost::finish(const CalibrationProblem& problem, const PairWeights& weig
   const double* const tz2 = problem.theta_row(8);
   double* beta = beta_.data();
   double* gamma = gamma_.data();  // in: 1/s, out: gamma
+  const double* rhat0 = rhat0_m_.data();
+  const double* truth = truth_m_;
+  ray_ = {};
   for (std::size_t start = 0, block = 0; start < n; start += kLineBlock, ++block) {
     const std::size_t end = std::min(n, start + kLineBlock);
     double beta_max = 0.0;
@@ -541,8 +544,106 @@ void LineCost::finish(const CalibrationProblem& problem, const PairWeights& weig
       beta_max = beta_max > abs_b ? beta_max : abs_b;
       gamma_max = gamma_max > g ? gamma_max : g;
     }
+    // The sums for compare(), in a loop of their own: fused into the one above, the
+    // accumulators spill.
+    double gamma_abs_max = 0.0;
+    double abs_e_max = 0.0;
+    double r_min = std::numeric_limits<double>::infinity();
+    double e2 = 0.0, a_b = 0.0, a_g = 0.0, a_bb = 0.0, a_bg = 0.0, a_gg = 0.0, q_bb = 0.0,
+           q_bg = 0.0, q_abs_bg = 0.0, q_gg = 0.0, abs_a = 0.0, q_sum = 0.0;
+#pragma omp simd reduction(max : gamma_abs_max, abs_e_max) reduction(min : r_min) reduction(+ : e2, a_b, a_g, a_bb, a_bg, a_gg, q_bb, q_bg, q_abs_bg, q_gg, abs_a, q_sum)
+    for (std::size_t i = start; i < end; ++i) {
+      const double b = beta[i];
+      const double g = gamma[i];
+      const double abs_g = std::abs(g);
+      gamma_abs_max = gamma_abs_max > abs_g ? gamma_abs_max : abs_g;
+      const double r = rhat0[i];
+      const double e = r - truth[i];
+      const double a = e * r;
+      const double q = r * r;
+      const double bb = b * b, bg = b * g, gg = g * g;
+      e2 += e * e;
+      a_b += a * b;
+      a_g += a * g;
+      a_bb += a * bb;
+      a_bg += a * bg;
+      a_gg += a * gg;
+      q_bb += q * bb;
+      q_bg += q * bg;
+      q_abs_bg += q * std::abs(bg);
+      q_gg += q * gg;
+      abs_a += std::abs(a);
+      q_sum += q;
+      const double abs_e = std::abs(e);
+      abs_e_max = abs_e_max > abs_e ? abs_e_max : abs_e;
+      r_min = r_min < r ? r_min : r;
+    }
     block_bounds_[block] = {beta_max, gamma_max};
+    RaySums& t = ray_;
+    t.e2 += e2;
+    t.a_b += a_b;
+    t.a_g += a_g;
+    t.a_bb += a_bb;
+    t.a_bg += a_bg;
+    t.a_gg += a_gg;
+    t.q_bb += q_bb;
+    t.q_bg += q_bg;
+    t.q_gg += q_gg;
+    t.abs_a += abs_a;
+    t.q += q_sum;
+    t.q_abs_bg += q_abs_bg;
+    t.abs_e_max = std::max(t.abs_e_max, abs_e_max);
+    t.r_min = std::min(t.r_min, r_min);
+    t.beta_abs_max = std::max(t.beta_abs_max, beta_max);
+    t.gamma_abs_max = std::max(t.gamma_abs_max, gamma_abs_max);
   }
+}
+
+LineCost::Verdict LineCost::compare(double alpha, double bound_m2) const {
+  // Binomial coefficients of (1 + h)^(-1/6); |c_k| decreases with k, so the tails are
+  //   |sum_{k>=2} c_k h^k| <= |c2| |h|^2 / (1 - H),  |sum_{k>=3} c_k h^k| <= |c3| |h|^3 / (1 - H)
+  // for |h| <= H < 1.
+  constexpr double c1 = -1.0 / 6.0;
+  constexpr double c2 = 7.0 / 72.0;
+  constexpr double c3 = -91.0 / 1296.0;
+  constexpr double kMaxH = 0.5;
+  constexpr double kEps = std::numeric_limits<double>::epsilon();
+  const RaySums& t = ray_;
+  const double n = static_cast<double>(beta_.size());
+  const double x = std::abs(alpha);
+  // |h_n| = |alpha beta_n + alpha^2 gamma_n| <= x |beta_n| + x^2 |gamma_n| <= H.
+  const double big_h = x * (t.beta_abs_max + x * t.gamma_abs_max);
+  if (!(big_h <= kMaxH) || !std::isfinite(bound_m2)) return Verdict::unknown;
+  // With e(alpha) = e + r^(0) ((1 + h)^(-1/6) - 1):
+  //   e(alpha)^2 = e^2 + 2 a (c1 h + c2 h^2 + T3) + q (c1 h + T2)^2,
+  // |T3| <= |c3| |h|^3 / (1 - H), |T2| <= |c2| h^2 / (1 - H); h^2 expanded in alpha.
+  const double a2 = alpha * alpha;
+  const double a3 = a2 * alpha;
+  const double a4 = a2 * a2;
+  const double poly = t.e2 + 2.0 * c1 * (alpha * t.a_b + a2 * t.a_g) +
+                      2.0 * c2 * (a2 * t.a_bb + 2.0 * a3 * t.a_bg + a4 * t.a_gg) +
+                      c1 * c1 * (a2 * t.q_bb + 2.0 * a3 * t.q_bg + a4 * t.q_gg);
+  // sum q |h|^3 <= H sum q (x |beta| + x^2 |gamma|)^2, and |a| = |e| r <= (|e|max / r_min) q.
+  const double h_q = big_h * a2 * (t.q_bb + x * (2.0 * t.q_abs_bg + x * t.q_gg));  // >= sum q |h|^3
+  const double h_a = (t.abs_e_max / t.r_min) * h_q;  // >= sum |a| |h|^3
+  const double inv = 1.0 / (1.0 - big_h);
+  // 2 a T3, and q (2 c1 h T2 + T2^2) with |T2|^2 <= c2^2 H |h|^3 / (1 - H)^2.
+  const double tail = 2.0 * std::abs(c3) * h_a * inv +
+                      (2.0 * std::abs(c1) * c2 * inv + c2 * c2 * big_h * inv * inv) * h_q;
+  // Round-off: each sum above is off by at most ~N eps times the sum of its terms'
+  // magnitudes, and every term with a power alpha^k is bounded by |a| H or q H^2;
+  // cost_m2's own per-sample error (a few ulp of r^(0) in e(alpha)) is within
+  // 64 eps (sum |a| + H sum q). 64 is a wide margin over the worst case.
+  const double magnitude = t.e2 + std::abs(poly) +
+                           t.abs_a * (4.0 * std::abs(c1) * big_h + 8.0 * c2 * big_h * big_h) +
+                           4.0 * c1 * c1 * t.q * big_h * big_h;
+  const double rounding = 64.0 * kEps * (n * magnitude + t.abs_a + big_h * t.q);
+  const double err = tail + rounding;
+  const double bound_sum = bound_m2 * n;
+  if (!std::isfinite(poly) || !std::isfinite(err)) return Verdict::unknown;
+  if (poly - err > bound_sum) return Verdict::above;
+  if (poly + err < bound_sum) return Verdict::below;
+  return Verdict::unknown;
 }
 
 double LineCost::cost_m2(double alpha, double stop_above_m2) const {

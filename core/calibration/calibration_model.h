@@ -117,6 +117,20 @@ class LineCost {
   double cost_m2(double alpha,
                  double stop_above_m2 = std::numeric_limits<double>::infinity()) const;
 
+  // Where c(w - alpha d) lies against `bound_m2` when a bound settles it without a pass
+  // over the data (O(1)): below (cost_m2(alpha) <= bound_m2 for certain), above
+  // (cost_m2(alpha) > bound_m2 for certain), or unknown (then only cost_m2 can tell).
+  // From sums that prepare() collects per sample, with e = r^(0) - r and
+  // (1 + h)^(-1/6) = 1 + c1 h + c2 h^2 + R(h):
+  //   N c(alpha) = sum e^2 + 2 sum e r^(0) (c1 h + c2 h^2) + c1^2 sum r^(0)^2 h^2 + rest,
+  // a polynomial of degree 4 in alpha, and a rigorous bound on the rest (the series' tail
+  // for |h| <= H <= 1/2, from sum r^(0)^2 |h|^3 <= H sum r^(0)^2 h^2 bounds) plus the round-off of
+  // these sums and of cost_m2 itself (64 eps N times every term's magnitude). "Certain"
+  // means the margin exceeds that bound, so the verdict is the one cost_m2(alpha) would
+  // give: a line search that asks this first takes the same decisions, bit for bit.
+  enum class Verdict { below, above, unknown };
+  Verdict compare(double alpha, double bound_m2) const;
+
  private:
   void resize(std::size_t n);
   void finish(const CalibrationProblem& problem, const PairWeights& w,
@@ -129,6 +143,18 @@ class LineCost {
   std::vector<double> gamma_;
   std::vector<double> rhat0_m_;  // r^ at alpha = 0
   std::vector<BlockBounds> block_bounds_;
+  // Sums over all samples for compare(), with e = r^(0) - r, a = e r^(0), q = r^(0)^2:
+  struct RaySums {
+    double e2 = 0.0;                            // sum e^2
+    double a_b = 0.0, a_g = 0.0;                // sum a beta, a gamma
+    double a_bb = 0.0, a_bg = 0.0, a_gg = 0.0;  // sum a beta^2, beta gamma, gamma^2
+    double q_bb = 0.0, q_bg = 0.0, q_gg = 0.0;  // sum q beta^2, ...
+    double abs_a = 0.0, q = 0.0;                // sum |a|, sum q
+    double q_abs_bg = 0.0;                      // sum q |beta gamma|
+    double abs_e_max = 0.0, r_min = std::numeric_limits<double>::infinity();
+    double beta_abs_max = 0.0, gamma_abs_max = 0.0;
+  };
+  RaySums ray_{};
   const double* truth_m_ = nullptr;  // the problem's, see prepare()
 };
 

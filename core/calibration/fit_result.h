@@ -38,7 +38,7 @@ struct FitResult {
   // alpha(0), ... up to the accepted one, so m + 1 for alpha = alpha(0) rho^m: proof that
   // every line search restarted at alpha(0). LM: damping values tried.
   std::vector<int> trials;
-  long long cost_evaluations = 0;  // full or line-search evaluations of c (effort figure)
+  long long cost_evaluations = 0;  // passes over the data evaluating c (effort figure)
 };
 
 }  // namespace metrack::calibration

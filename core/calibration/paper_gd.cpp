@@ -68,8 +68,14 @@ FitResult paper_gradient_descent(const CalibrationProblem& problem, const PaperG
     for (; alpha > options.min_step; alpha *= options.step_shrink) {
       const double bound = cost - options.armijo_sigma * alpha * gtg;
       ++trials;
-      ++result.cost_evaluations;
-      if (!(line.cost_m2(alpha, bound) <= bound)) continue;
+      // Most trials are settled by the O(1) bound; only those it leaves open take a pass
+      // over the data, with the same decision either way (LineCost::compare).
+      const LineCost::Verdict verdict = line.compare(alpha, bound);
+      if (verdict == LineCost::Verdict::above) continue;
+      if (verdict == LineCost::Verdict::unknown) {
+        ++result.cost_evaluations;
+        if (!(line.cost_m2(alpha, bound) <= bound)) continue;
+      }
       // Confirm with the full cost; this also yields g(k+1) and prepares the next
       // iteration's line (so the confirmation costs nothing extra when it succeeds).
       for (int j = 0; j < kWeightCount; ++j) w_next[j] = w[j] - alpha * g[j];

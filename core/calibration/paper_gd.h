@@ -8,8 +8,11 @@
 //     sigma = 1e-4                                                        (eq. 17, Armijo)
 //   stop when c(k) - c(k+1) < 1e-15 m^2 or after 2000 iterations; an iteration whose
 //   line search finds no Armijo step with alpha > 1e-20 ends the descent.
-// Line-search trials are evaluated with LineCost (the same cost, a few ulp apart, but a
-// polynomial per sample instead of a root); an accepted step is confirmed with a full
+// Line-search trials are first compared with the Armijo bound by LineCost::compare, an
+// O(1) polynomial in alpha with a rigorous error bound that settles a trial only when an
+// evaluation would decide it the same way (most trials: on the bench's gait data 69 of
+// ~17,400 need a pass); the rest are evaluated with LineCost (the same cost, a few ulp
+// apart, but a polynomial per sample instead of a root). An accepted step is confirmed with a full
 // pass over the data, which also yields the next gradient, and if the confirmation fails
 // at round-off level the search just continues with rho alpha. So every accepted step
 // satisfies Armijo for the full cost (equal to CalibrationProblem::cost_m2 to ~1e-15

@@ -1,6 +1,8 @@
 // Spatial calibration speed (DESIGN 4): the paper's GD and LM on realistic training sets:
 // 45,000 frames per pair (8 min at 93.75 Hz), one pair and all 8 pairs of the 2 x 4 rig,
-// one core. Targets: all 8 pairs with paper GD <= 10 s, with LM <= 0.5 s.
+// on one core and in parallel on every core (one pair per task, as `metrack calibrate`
+// trains them: io/jobs/calibrate.cpp). Targets (issue 11, on the reference Xeon): all 8
+// pairs with paper GD <= 10 s, with LM <= 0.3 s.
 // Data: ideal dipole matrices distorted per coil column (5 % gain spread, 4 deg axis
 // tilt), plus a fixed noise floor of 0.01 1/m^3 per entry (~0.2 % of the field at 0.6 m,
 // as the simulator's sensor noise), in two geometries:
@@ -11,7 +13,10 @@
 //         case for its time.
 #include <benchmark/benchmark.h>
 
+#include <algorithm>
+#include <atomic>
 #include <cmath>
+#include <thread>
 #include <vector>
 
 #include "core/calibration/levenberg_marquardt.h"
@@ -75,6 +80,45 @@ void run_pairs(benchmark::State& state, Geometry geometry, int pairs, Fit fit) {
   state.SetItemsProcessed(state.iterations() * pairs);
 }
 
+// All pairs on every core: std::thread::hardware_concurrency() workers take the next
+// pair from a shared counter, as io/jobs/calibrate.cpp's train_calibration does (core/
+// has no threads). Wall time is what counts (UseRealTime).
+template <typename Fit>
+void run_pairs_parallel(benchmark::State& state, Geometry geometry, Fit fit) {
+  const auto& data = pair_data(geometry);
+  const int threads = std::clamp(static_cast<int>(std::thread::hardware_concurrency()), 1, kPairs);
+  std::vector<FitResult> results(kPairs);
+  for (auto _ : state) {
+    std::atomic<int> next{0};
+    const auto worker = [&] {
+      for (int p = next++; p < kPairs; p = next++) {
+        const CalibrationProblem problem(data[p]);
+        results[p] = fit(problem);
+      }
+    };
+    std::vector<std::thread> pool;
+    for (int t = 0; t < threads; ++t) pool.emplace_back(worker);
+    for (auto& t : pool) t.join();
+    benchmark::DoNotOptimize(results.data());
+  }
+  double iterations = 0.0;
+  double evaluations = 0.0;
+  double rmse_before = 0.0;
+  double rmse_after = 0.0;
+  for (const FitResult& r : results) {
+    iterations += r.iterations;
+    evaluations += static_cast<double>(r.cost_evaluations);
+    rmse_before += std::sqrt(r.cost_before_m2) / kPairs;
+    rmse_after += std::sqrt(r.cost_after_m2) / kPairs;
+  }
+  state.counters["threads"] = threads;
+  state.counters["iterations"] = iterations;
+  state.counters["cost_evals"] = evaluations;
+  state.counters["rmse_before_mm"] = 1e3 * rmse_before;
+  state.counters["rmse_after_mm"] = 1e3 * rmse_after;
+  state.SetItemsProcessed(state.iterations() * kPairs);
+}
+
 FitResult paper_gd(const CalibrationProblem& p) {
   return metrack::calibration::paper_gradient_descent(p);
 }
@@ -105,6 +149,18 @@ void BM_Lm_Gait_OnePair(benchmark::State& s) {
 }
 void BM_Lm_Gait_AllPairs(benchmark::State& s) {
   run_pairs(s, Geometry::gait, kPairs, lm);
+}
+void BM_PaperGd_Wand_AllPairsAllCores(benchmark::State& s) {
+  run_pairs_parallel(s, Geometry::wand, paper_gd);
+}
+void BM_PaperGd_Gait_AllPairsAllCores(benchmark::State& s) {
+  run_pairs_parallel(s, Geometry::gait, paper_gd);
+}
+void BM_Lm_Wand_AllPairsAllCores(benchmark::State& s) {
+  run_pairs_parallel(s, Geometry::wand, lm);
+}
+void BM_Lm_Gait_AllPairsAllCores(benchmark::State& s) {
+  run_pairs_parallel(s, Geometry::gait, lm);
 }
 
 // The inner loops on their own, per 45,000-sample pair.
@@ -186,5 +242,15 @@ BENCHMARK(BM_Lm_Wand_OnePair)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_Lm_Wand_AllPairs)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_Lm_Gait_OnePair)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_Lm_Gait_AllPairs)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_PaperGd_Wand_AllPairsAllCores)
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(1)
+    ->UseRealTime();
+BENCHMARK(BM_PaperGd_Gait_AllPairsAllCores)
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(1)
+    ->UseRealTime();
+BENCHMARK(BM_Lm_Wand_AllPairsAllCores)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_Lm_Gait_AllPairsAllCores)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 BENCHMARK_MAIN();

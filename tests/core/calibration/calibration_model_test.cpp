@@ -155,6 +155,94 @@ TEST_F(CalibrationModel, LineCostMatchesFullCostAlongTheRay) {
   }
 }
 
+// LineCost::compare settles a trial only when cost_m2 would decide it the same way: for
+// random weights and directions, over step sizes from the polynomial path to far beyond
+// the bound's range, and bounds on both sides of the cost at every distance from it
+// (down to round-off, where the verdict must be "unknown").
+void expect_compare_never_contradicts_cost(const CalibrationProblem& problem, sim::Rng& rng,
+                                           int* settled, int* tried) {
+  for (int draw = 0; draw < 6; ++draw) {
+    const PairWeights w = random_weights(rng, 0.05);
+    PairWeights g{};
+    problem.cost_and_gradient(w, g);
+    PairWeights d = g;  // the descent's direction, and random ones
+    if (draw % 2 == 1)
+      for (double& x : d) x = 1e-3 * rng.normal();
+    LineCost line;
+    line.prepare(problem, w, d);
+    for (double alpha = 1000.0; alpha > 1e-12; alpha *= 0.8) {
+      const double c = line.cost_m2(alpha);
+      for (const double rel :
+           {-0.5, -1e-2, -1e-4, -1e-6, -1e-9, -1e-13, 0.0, 1e-13, 1e-9, 1e-6, 1e-4, 1e-2, 0.5}) {
+        const double bound = c * (1.0 + rel);
+        const LineCost::Verdict v = line.compare(alpha, bound);
+        ++*tried;
+        if (v == LineCost::Verdict::unknown) continue;
+        ++*settled;
+        const bool below = line.cost_m2(alpha, bound) <= bound;
+        ASSERT_EQ(v == LineCost::Verdict::below, below)
+            << "alpha " << alpha << " rel " << rel << " cost " << c;
+        // And against the direct formula of eq. 14 (std::pow, no LineCost).
+        PairWeights moved = w;
+        for (int j = 0; j < kWeightCount; ++j) moved[j] -= alpha * d[j];
+        if (std::abs(rel) >= 1e-9) {
+          EXPECT_EQ(v == LineCost::Verdict::below, problem.cost_m2(moved) <= bound) << alpha;
+        }
+      }
+      // Within round-off of the cost the bound must not pretend to know.
+      EXPECT_EQ(line.compare(alpha, c), LineCost::Verdict::unknown) << alpha;
+    }
+  }
+}
+
+TEST_F(CalibrationModel, LineCostCompareNeverContradictsTheCost) {
+  const CalibrationProblem problem(samples_);
+  sim::Rng rng(23);
+  int settled = 0;
+  int tried = 0;
+  expect_compare_never_contradicts_cost(problem, rng, &settled, &tried);
+  // It must also be useful: most bounds that are not within 1e-9 of the cost are settled.
+  EXPECT_GT(settled, tried / 3) << settled << " of " << tried;
+}
+
+TEST(CalibrationModelRange, LineCostCompareOnSamplesOfTheSlowRootPath) {
+  // Distances from 0.1 um to 1 km: s beyond the fast root's range takes std::pow in
+  // prepare(); the bound is built from the same r^(0) and must stay consistent.
+  std::vector<TrainingSample> samples;
+  sim::Rng rng(29);
+  for (const double r : {1e-7, 1e-6, 1e-3, 0.01, 0.3, 10.0, 1e3}) {
+    for (int i = 0; i < 6; ++i) {
+      TrainingSample s;
+      s.theta =
+          dipole_field_matrix(r * testing::random_unit_vector(rng), testing::random_rotation(rng));
+      s.true_distance_m = r * (1.0 + 0.01 * rng.normal());
+      samples.push_back(s);
+    }
+  }
+  const CalibrationProblem problem(samples);
+  int settled = 0;
+  int tried = 0;
+  expect_compare_never_contradicts_cost(problem, rng, &settled, &tried);
+  EXPECT_GT(settled, 0);
+}
+
+TEST(CalibrationModelRange, LineCostCompareIsUnknownForNonFiniteBoundsAndLargeSteps) {
+  sim::Rng rng(31);
+  const std::vector<TrainingSample> samples = make_samples(random_distortions(rng), 100, rng);
+  const CalibrationProblem problem(samples);
+  const PairWeights w = identity_weights();
+  PairWeights g{};
+  problem.cost_and_gradient(w, g);
+  LineCost line;
+  line.prepare(problem, w, g);
+  const double c = line.cost_m2(1.0);
+  EXPECT_EQ(line.compare(1.0, std::numeric_limits<double>::infinity()), LineCost::Verdict::unknown);
+  EXPECT_EQ(line.compare(1.0, std::numeric_limits<double>::quiet_NaN()),
+            LineCost::Verdict::unknown);
+  // A step so large that |h| may exceed 1/2: the series bound does not hold there.
+  EXPECT_EQ(line.compare(1e12, c), LineCost::Verdict::unknown);
+}
+
 TEST(CalibrationModelRange, SixthRootExactOverExtremeDistances) {
   // 1 mm to 1 km, and beyond the fast root's range (s > 1e36 at r = 1e-6 m) where the
   // slow std::pow path must take over.

@@ -7,6 +7,7 @@
 
 #include <gtest/gtest.h>
 
+#include "core/calibration/calibration_model.h"
 #include "core/error.h"
 #include "tests/core/calibration/synthetic_data.h"
 
@@ -154,6 +155,59 @@ TEST(CalibrationPaperGdBudget, StopsAfter2000Iterations) {
   }
   EXPECT_EQ(run.cost_after_m2, run.costs_m2.back());
   EXPECT_NEAR(problem.cost_m2(run.weights), run.cost_after_m2, kSameCost * run.cost_after_m2);
+}
+
+// The descent's line search asks LineCost::compare before a pass over the data; that
+// must change no decision. Reference: the same recursion with a LineCost::cost_m2 pass
+// for every trial (the search before the bound existed), written out here.
+TEST(CalibrationPaperGdBound, TheBoundChangesNoDecisionOfTheDescent) {
+  sim::Rng rng(777);
+  const CalibrationProblem problem(
+      testing::make_gait_like_samples(random_distortions(rng, 0.05, 4.0), 500, rng, 5.0, 0.01));
+  PaperGdOptions o;
+  o.max_iterations = 600;
+  const FitResult run = paper_gradient_descent(problem, o);
+
+  LineCost line;
+  PairWeights w = o.start;
+  PairWeights g{};
+  double cost = line.prepare_descent(problem, w, g);
+  std::vector<double> alphas;
+  std::vector<int> trials;
+  for (int k = 0; k < o.max_iterations; ++k) {
+    double gtg = 0.0;
+    for (const double x : g) gtg += x * x;
+    double alpha = kAlpha0;
+    int m = 0;
+    PairWeights w_next{};
+    PairWeights g_next{};
+    double cost_next = cost;
+    for (;; alpha *= kRho) {
+      const double bound = cost - kSigma * alpha * gtg;
+      ++m;
+      if (!(line.cost_m2(alpha, bound) <= bound)) continue;
+      w_next = step(w, alpha, g);
+      cost_next = line.prepare_descent(problem, w_next, g_next);
+      if (cost_next <= bound) break;
+      line.prepare(problem, w, g);
+    }
+    alphas.push_back(alpha);
+    trials.push_back(m);
+    const double improvement = cost - cost_next;
+    w = w_next;
+    g = g_next;
+    cost = cost_next;
+    if (improvement < o.min_improvement_m2) break;
+  }
+  ASSERT_EQ(run.step_sizes, alphas);
+  EXPECT_EQ(run.trials, trials);
+  EXPECT_EQ(run.weights, w);  // bit for bit: the same passes in the same order
+  EXPECT_EQ(run.cost_after_m2, cost);
+  // And the bound did the work: far fewer passes than trials.
+  long long trial_count = 0;
+  for (const int t : run.trials) trial_count += t;
+  EXPECT_LT(run.cost_evaluations, trial_count / 2)
+      << run.cost_evaluations << " passes for " << trial_count << " trials";
 }
 
 TEST_F(CalibrationPaperGd, ConvergesWhenTheImprovementFallsBelowTheTolerance) {
