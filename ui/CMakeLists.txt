@@ -31,6 +31,10 @@ add_library(metrack_ui STATIC
   characterize/bench_setup_panel.h
   characterize/characterize_workspace.cpp
   characterize/characterize_workspace.h
+  calibrate/gated_page.h
+  calibrate/calibrate_workspace.cpp
+  calibrate/calibrate_workspace.h
+  calibrate/calibrate_pages.cpp
 )
 target_include_directories(metrack_ui PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(metrack_ui PUBLIC metrack_io Qt6::Widgets Qt6::PrintSupport

@@ -1,17 +1,24 @@
 // Writes the README's screenshots of metrack-studio (not a test): runs the
 // simulated rig for a while, then grabs each main view at 1600 x 1000.
-//   DISPLAY=:99 studio_screenshots OUT_DIR   (or QT_QPA_PLATFORM=offscreen)
+//   DISPLAY=:99 studio_screenshots OUT_DIR [calibrate]   (or QT_QPA_PLATFORM=offscreen)
+// "calibrate": only the calibration wizard's pages.
 #include <QApplication>
 #include <QComboBox>
 #include <QDir>
 #include <QDockWidget>
 #include <QPixmap>
+#include <QTableWidget>
 #include <QTemporaryDir>
 #include <QTest>
+#include <QWizard>
+
+#include <fstream>
+#include <string>
 
 #include "io/device/sim_device.h"
 #include "io/jobs/simulate.h"
 #include "tests/support/qt_wait.h"
+#include "ui/calibrate/calibrate_workspace.h"
 #include "ui/characterize/bench_setup_panel.h"
 #include "ui/characterize/characterize_workspace.h"
 #include "ui/main_window.h"
@@ -82,6 +89,83 @@ bool characterize_shots(const QString& out, const QString& work) {
   return ok;
 }
 
+// A copy of a reference TSV with every time stamp moved by dt_s (a motion
+// capture clock that runs apart from the audio's).
+void shift_reference(const std::string& from, const std::string& to, double dt_s) {
+  std::ifstream in(from);
+  std::ofstream o(to);
+  std::string line;
+  bool header = true;
+  while (std::getline(in, line)) {
+    if (header || line.empty() || line[0] == '#') {
+      o << line << "\n";
+      header = header && line.rfind("time_s", 0) != 0;
+      continue;
+    }
+    const std::size_t tab = line.find('\t');
+    char t[32];
+    std::snprintf(t, sizeof t, "%.6f", std::stod(line.substr(0, tab)) + dt_s);
+    o << t << line.substr(tab) << "\n";
+  }
+}
+
+// The Calibrate workspace: every page of the wizard on the simulated rig.
+bool calibrate_shots(const QString& out, const QString& work) {
+  using metrack::ui::CalibrateWorkspace;
+  metrack::ui::ShellWindow shell;
+  shell.resize(1600, 1000);
+  shell.show();
+  shell.switchTo(metrack::ui::ShellWindow::kCalibrate);
+  CalibrateWorkspace* ws = shell.calibrate();
+  ws->setRecordFolder(work + "/calibration");
+  ws->useSimulatedRig("default", 1, false);
+  QTest::qWait(300);
+  bool ok = save(shell, out + "/calibrate-1-rig.png");
+  ws->wizard()->next();
+  const auto settled = [&] { return wait_until([&] { return !ws->busy(); }, 120000); };
+  // A wand recording in real time, its coverage growing.
+  ws->recordNow("wand", false, 12.0, "A0-S1");
+  QTest::qWait(8000);
+  ok &= save(shell, out + "/calibrate-2-collect-recording.png");
+  settled();
+  ws->useSimulatedRig("default", 1, true);  // the rest faster than real time
+  for (const bool validation : {false, false, true}) {
+    ws->recordNow("gait", validation, 30.0);
+    settled();
+  }
+  // An audio recording whose optical reference runs 137 ms late.
+  metrack::io::SimulateOptions sim;
+  sim.duration_s = 30.0;
+  sim.seed = 9;
+  sim.out_dir = (work + "/mocap").toStdString();
+  metrack::io::run_simulate(sim);
+  shift_reference(sim.out_dir + "/reference.tsv", sim.out_dir + "/reference-late.tsv", -0.137);
+  ws->addRecording(QString::fromStdString(sim.out_dir + "/rig.json:" + sim.out_dir +
+                                          "/raw.wav:" + sim.out_dir + "/reference-late.tsv"),
+                   true);
+  settled();
+  QTest::qWait(300);
+  ok &= save(shell, out + "/calibrate-2-collect.png");
+  ws->wizard()->next();
+  settled();
+  if (auto* table = ws->findChild<QTableWidget*>("calibrationAlignment")) table->selectRow(4);
+  QTest::qWait(300);
+  ok &= save(shell, out + "/calibrate-3-align.png");
+  ws->wizard()->next();
+  ws->startTraining("paper-gd", 2);
+  settled();
+  QTest::qWait(300);
+  ok &= save(shell, out + "/calibrate-4-train.png");
+  ws->wizard()->next();
+  QTest::qWait(300);
+  ok &= save(shell, out + "/calibrate-5-results.png");
+  ws->wizard()->next();
+  ws->save(work + "/calibration/calibration.json", work + "/calibration/calibration-set.h5", "JD");
+  QTest::qWait(300);
+  ok &= save(shell, out + "/calibrate-6-save.png");
+  return ok;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -91,6 +175,9 @@ int main(int argc, char** argv) {
   QApplication::setOrganizationName("metrack-screenshots");
   const QString out = argc > 1 ? argv[1] : "resources/screenshots";
   QDir().mkpath(out);
+  // "calibrate": only the calibration wizard's pages.
+  if (argc > 2 && QString(argv[2]) == "calibrate")
+    return calibrate_shots(out, config.path()) ? 0 : 1;
   metrack::ui::MainWindow w;
   w.resize(1600, 1000);
   w.show();
@@ -137,5 +224,6 @@ int main(int argc, char** argv) {
   w.stop();
   w.hide();
   ok &= characterize_shots(out, config.path());
+  ok &= calibrate_shots(out, config.path());
   return ok ? 0 : 1;
 }

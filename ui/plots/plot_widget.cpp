@@ -35,6 +35,7 @@ struct PlotWidget::Impl {
   struct Curve {
     const SeriesBuffer* series = nullptr;  // null: static curve
     QCPGraph* graph = nullptr;
+    bool sorted = true;  // its x ascends (false for dots)
   };
   std::vector<Curve> curves;
   std::vector<QCPAbstractItem*> markers;
@@ -112,7 +113,34 @@ void PlotWidget::setCurveData(int curve, const std::vector<double>& x,
     // Zero has no place on a log axis: show it as a gap.
     d_->v[static_cast<int>(i)] = (d_->log_y && !(y[i] > 0.0)) ? std::nan("") : y[i];
   }
-  d_->curves.at(static_cast<std::size_t>(curve)).graph->setData(d_->t, d_->v, true);
+  const auto& c = d_->curves.at(static_cast<std::size_t>(curve));
+  c.graph->setData(d_->t, d_->v, c.sorted);
+}
+
+void PlotWidget::setCurveStyle(int curve, CurveStyle style) {
+  auto& c = d_->curves.at(static_cast<std::size_t>(curve));
+  QCPGraph* g = c.graph;
+  const QColor color = g->pen().color();
+  c.sorted = style != CurveStyle::kDots;
+  switch (style) {
+    case CurveStyle::kLine:
+      g->setLineStyle(QCPGraph::lsLine);
+      g->setScatterStyle(QCPScatterStyle::ssNone);
+      g->setBrush(Qt::NoBrush);
+      break;
+    case CurveStyle::kDots:
+      g->setLineStyle(QCPGraph::lsNone);
+      g->setScatterStyle(QCPScatterStyle(QCPScatterStyle::ssDisc, color, color, 3));
+      g->setAdaptiveSampling(false);
+      break;
+    case CurveStyle::kBars: {
+      g->setLineStyle(QCPGraph::lsStepCenter);
+      QColor fill = color;
+      fill.setAlpha(90);
+      g->setBrush(fill);
+      break;
+    }
+  }
 }
 
 void PlotWidget::setCurveVisible(int curve, bool visible) {

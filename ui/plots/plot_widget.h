@@ -28,6 +28,11 @@ class PlotWidget : public QWidget {
   int addStaticCurve(const QColor& color, const QString& name);
   void setCurveData(int curve, const std::vector<double>& x, const std::vector<double>& y);
   void setCurveVisible(int curve, bool visible);
+  // How a static curve is drawn: a line (default), dots without a line (a
+  // scatter: its x need not be sorted), or filled steps centred on each x (a
+  // histogram).
+  enum class CurveStyle { kLine, kDots, kBars };
+  void setCurveStyle(int curve, CurveStyle style);
   void setCurveName(int curve, const QString& name);
   int curveCount() const;
 

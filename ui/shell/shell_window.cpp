@@ -5,8 +5,10 @@
 #include <QMessageBox>
 #include <QSettings>
 
+#include "ui/calibrate/calibrate_workspace.h"
 #include "ui/characterize/characterize_workspace.h"
 #include "ui/main_window.h"
+#include "ui/source_panel.h"
 
 namespace metrack::ui {
 
@@ -16,8 +18,9 @@ ShellWindow::ShellWindow(QWidget* parent) : QMainWindow(parent) {
   setCentralWidget(stack_);
   live_ = new MainWindow;
   characterize_ = new CharacterizeWorkspace;
-  for (QMainWindow* w :
-       {static_cast<QMainWindow*>(live_), static_cast<QMainWindow*>(characterize_)}) {
+  calibrate_ = new CalibrateWorkspace;
+  for (QMainWindow* w : {static_cast<QMainWindow*>(live_), static_cast<QMainWindow*>(characterize_),
+                         static_cast<QMainWindow*>(calibrate_)}) {
     w->setWindowFlags(Qt::Widget);  // embedded, not a window of its own
     w->menuBar()->hide();           // its menus appear in the shell's bar
     stack_->addWidget(w);
@@ -40,14 +43,17 @@ ShellWindow::ShellWindow(QWidget* parent) : QMainWindow(parent) {
   // The workspace menu sits after the current workspace's File menu.
   workspace_menu_ = new QMenu("&Workspace", this);
   QMenu* ws = workspace_menu_;
-  const QStringList names = {"Live", "Characterize"};
+  const QStringList names = {"Live", "Characterize", "Calibrate"};
+  const QStringList tips = {
+      "Operate an experiment live: distances, coils, spectra, recording",
+      "Characterize a new sensor on the Helmholtz-coil bench",
+      "Calibrate the rig against the optical reference: record, align, train, save"};
   for (int i = 0; i < names.size(); ++i) {
     QAction* a = mode_bar_->addAction(names[i]);
     a->setObjectName("mode" + names[i]);
     a->setCheckable(true);
     a->setShortcut(QKeySequence(Qt::CTRL | static_cast<Qt::Key>(Qt::Key_1 + i)));
-    a->setToolTip(i == kLive ? "Operate an experiment live: distances, coils, spectra, recording"
-                             : "Characterize a new sensor on the Helmholtz-coil bench");
+    a->setToolTip(tips[i]);
     modes_->addAction(a);
     ws->addAction(a);
     connect(a, &QAction::triggered, this, [this, i] {
@@ -58,7 +64,12 @@ ShellWindow::ShellWindow(QWidget* parent) : QMainWindow(parent) {
   QSettings settings;
   restoreGeometry(settings.value("shell/geometry").toByteArray());
   const int last = settings.value("shell/workspace", kLive).toInt();
-  stack_->setCurrentIndex(last == kCharacterize ? kCharacterize : kLive);
+  stack_->setCurrentIndex(last == kCharacterize || last == kCalibrate ? last : kLive);
+  // Apply: the Live workspace takes the new calibration and runs with it.
+  connect(calibrate_, &CalibrateWorkspace::calibrationApplied, this, [this](const QString& path) {
+    live_->sourcePanel()->setCalibrationPath(path);
+    if (switchTo(kLive)) live_->start();
+  });
   modes_->actions().at(currentIndex())->setChecked(true);
   showMenusOf(currentIndex());
 }
@@ -68,6 +79,7 @@ ShellWindow::~ShellWindow() = default;
 Workspace* ShellWindow::workspace(int index) const {
   if (index == kLive) return live_;
   if (index == kCharacterize) return characterize_;
+  if (index == kCalibrate) return calibrate_;
   return nullptr;
 }
 

@@ -1,11 +1,11 @@
 #pragma once
-// metrack-studio's window: a mode bar on the left (Live, Characterize), the
-// current workspace in the middle, the shell's menus (File, Workspace, then
-// the current workspace's own) at the top. The workspaces are QMainWindows
+// metrack-studio's window: a mode bar on the left (Live, Characterize,
+// Calibrate), the current workspace in the middle, the shell's menus (File,
+// Workspace, then the current workspace's own) at the top. The workspaces are QMainWindows
 // embedded as widgets, so each keeps its docks, toolbar and status bar, and
 // its own saved layout (QSettings, one key per workspace).
 //
-// Lifecycle: construct (both workspaces built, the last one used shown) ->
+// Lifecycle: construct (every workspace built, the last one used shown) ->
 // switchTo(i) [asks first when the current workspace records; stops it] ->
 // close (each workspace's close: it may refuse, e.g. a recording the user
 // keeps; saves the layouts).
@@ -23,11 +23,12 @@ namespace metrack::ui {
 
 class MainWindow;
 class CharacterizeWorkspace;
+class CalibrateWorkspace;
 
 class ShellWindow : public QMainWindow {
   Q_OBJECT
  public:
-  enum Index { kLive = 0, kCharacterize = 1 };
+  enum Index { kLive = 0, kCharacterize = 1, kCalibrate = 2 };
   explicit ShellWindow(QWidget* parent = nullptr);
   ~ShellWindow() override;
 
@@ -36,6 +37,7 @@ class ShellWindow : public QMainWindow {
   int currentIndex() const { return stack_->currentIndex(); }
   MainWindow* live() const { return live_; }
   CharacterizeWorkspace* characterize() const { return characterize_; }
+  CalibrateWorkspace* calibrate() const { return calibrate_; }
   Workspace* workspace(int index) const;
   QToolBar* modeBar() const { return mode_bar_; }
   // Replaces the "stop the recording and switch?" question (tests).
@@ -49,6 +51,7 @@ class ShellWindow : public QMainWindow {
 
   MainWindow* live_ = nullptr;
   CharacterizeWorkspace* characterize_ = nullptr;
+  CalibrateWorkspace* calibrate_ = nullptr;
   std::vector<QMainWindow*> windows_;
   QStackedWidget* stack_ = nullptr;
   QToolBar* mode_bar_ = nullptr;
