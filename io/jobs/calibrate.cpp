@@ -1,6 +1,7 @@
 #include "io/jobs/calibrate.h"
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -481,6 +482,43 @@ RecordingFields load_recording(const std::string& spec, const std::string& rig_p
   return read_recording(s.rig, s.audio, s.reference, job, align);
 }
 
+std::vector<LoadedRecording> load_recordings(const std::vector<std::string>& specs,
+                                             const std::string& rig_path,
+                                             const ReferenceAlignment& align, int threads,
+                                             const JobContext& job) {
+  std::vector<LoadedRecording> out(specs.size());
+  std::vector<std::atomic<double>> done(specs.size());
+  std::atomic<std::size_t> next{0};
+  std::mutex progress_mutex;
+  const auto report = [&] {
+    double sum = 0.0;
+    for (const auto& d : done) sum += d.load();
+    const std::lock_guard lock(progress_mutex);  // the sink is not thread-safe
+    job.progress(sum / static_cast<double>(std::max<std::size_t>(1, specs.size())));
+  };
+  const auto worker = [&] {
+    for (std::size_t k = next++; k < specs.size(); k = next++) {
+      const JobContext part(job.stop_token(), [&, k](double f) {
+        done[k] = f;
+        report();
+      });
+      try {
+        out[k].fields = load_recording(specs[k], rig_path, align, part);
+      } catch (const std::exception& e) {
+        out[k].error = e.what();
+      }
+      done[k] = 1.0;
+    }
+  };
+  std::vector<std::thread> pool;
+  const int n = std::clamp(threads, 1, static_cast<int>(std::max<std::size_t>(1, specs.size())));
+  for (int t = 1; t < n; ++t) pool.emplace_back(worker);
+  worker();
+  for (auto& t : pool) t.join();
+  report();
+  return out;
+}
+
 CalibrateReport calibrate_recordings(const std::vector<const RecordingFields*>& tr,
                                      const std::vector<const RecordingFields*>& va,
                                      const TrainOptions& options, const std::string& fingerprint,
@@ -673,17 +711,18 @@ CalibrateReport run_calibrate(const CalibrateOptions& o, const JobContext& job) 
     }
   } else {
     const std::size_t total = o.train.size() + o.validate.size();
-    std::size_t index = 0;
+    std::vector<std::string> specs = o.train;
+    specs.insert(specs.end(), o.validate.begin(), o.validate.end());
     // The recordings are read whole (a stop request is honoured by the
-    // descents, which then keep their best weights so far).
-    auto load = [&](const std::string& spec, std::vector<RecordingFields>& into) {
-      const double base = static_cast<double>(index) / (total + 1);
-      into.push_back(load_recording(spec, o.rig_path, o.align,
-                                    job.unstoppable().part(base, base + 1.0 / (total + 1))));
-      ++index;
-    };
-    for (const auto& spec : o.train) load(spec, train);
-    for (const auto& spec : o.validate) load(spec, validate);
+    // descents, which then keep their best weights so far), as many at once
+    // as training threads; the first failure (in the order given) is reported.
+    auto loaded = load_recordings(specs, o.rig_path, o.align, o.train_options.threads,
+                                  job.unstoppable().part(0.0, static_cast<double>(total) /
+                                                                  static_cast<double>(total + 1)));
+    for (std::size_t k = 0; k < loaded.size(); ++k) {
+      if (!loaded[k].fields) throw Error(loaded[k].error);
+      (k < o.train.size() ? train : validate).push_back(std::move(*loaded[k].fields));
+    }
     // Pairs of the main rig (the calibration must match it).
     if (!o.rig_path.empty()) {
       const Rig rig = read_rig_file(o.rig_path);

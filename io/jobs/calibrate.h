@@ -195,6 +195,17 @@ struct CalibrateOptions {
 bool is_session_spec(const std::string& spec);
 RecordingFields load_recording(const std::string& spec, const std::string& rig_path,
                                const ReferenceAlignment& align, const JobContext& job = {});
+// Several recordings at once, `threads` at a time (each recording's DSP is
+// sequential; recordings are independent): the wizard's and run_calibrate's
+// loading. One result per spec, in order: its fields, or why it failed.
+struct LoadedRecording {
+  std::optional<RecordingFields> fields;
+  std::string error;
+};
+std::vector<LoadedRecording> load_recordings(const std::vector<std::string>& specs,
+                                             const std::string& rig_path,
+                                             const ReferenceAlignment& align, int threads,
+                                             const JobContext& job = {});
 // The files a spec names (inputs that an output must never replace).
 std::vector<std::string> spec_files(const std::string& spec, const std::string& rig_path);
 

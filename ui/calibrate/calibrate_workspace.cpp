@@ -26,6 +26,7 @@
 #include <QSplitter>
 #include <QStatusBar>
 #include <QTableWidget>
+#include <QThread>
 #include <QVBoxLayout>
 #include <QWizard>
 
@@ -643,10 +644,14 @@ void CalibrateWorkspace::removeRecording(int index) {
     return;
   }
   entries_.erase(entries_.begin() + index);
+  // Indices into entries_ held elsewhere follow the removal.
   std::deque<int> queue;
   for (const int q : load_queue_)
     if (q != index) queue.push_back(q > index ? q - 1 : q);
   load_queue_ = queue;
+  for (int& j : job_entries_)
+    if (j > index) --j;
+  if (recording_entry_ > index) --recording_entry_;
   report_.reset();
   refreshCollect();
 }
@@ -660,18 +665,22 @@ void CalibrateWorkspace::setValidation(int index, bool validation) {
 
 void CalibrateWorkspace::startNextLoad() {
   if (jobs_.busy() || load_queue_.empty()) return;
-  const int index = load_queue_.front();
-  load_queue_.pop_front();
-  Entry& e = entries_[static_cast<std::size_t>(index)];
-  e.state = Entry::State::kLoading;
+  // Everything queued at once, a recording per core (io::load_recordings).
+  job_entries_.assign(load_queue_.begin(), load_queue_.end());
+  load_queue_.clear();
+  std::vector<std::string> specs;
+  for (const int index : job_entries_) {
+    Entry& e = entries_[static_cast<std::size_t>(index)];
+    e.state = Entry::State::kLoading;
+    specs.push_back(e.spec.toStdString());
+  }
   job_kind_ = JobKind::kLoad;
-  job_entry_ = index;
-  job_fields_ = std::make_shared<io::RecordingFields>();
-  auto out = job_fields_;
-  const std::string spec = e.spec.toStdString();
+  job_loaded_ = std::make_shared<std::vector<io::LoadedRecording>>();
+  auto out = job_loaded_;
   const std::string rig = simulated_ ? std::string() : source_options_.rig_path;
-  jobs_.start("load " + e.title.toStdString(), [out, spec, rig](const io::JobContext& job) {
-    *out = io::load_recording(spec, rig, {}, job);
+  const int threads = std::max(1, QThread::idealThreadCount());
+  jobs_.start("load", [out, specs, rig, threads](const io::JobContext& job) {
+    *out = io::load_recordings(specs, rig, {}, threads, job);
   });
   refreshCollect();
 }
@@ -680,28 +689,33 @@ void CalibrateWorkspace::onJobDone(const io::JobOutcome& outcome) {
   const JobKind kind = job_kind_;
   job_kind_ = JobKind::kNone;
   if (kind == JobKind::kLoad) {
-    if (job_entry_ < 0 || job_entry_ >= static_cast<int>(entries_.size())) return;
-    Entry& e = entries_[static_cast<std::size_t>(job_entry_)];
-    e.fields.reset();
-    if (!outcome.ok) {
-      e.state = Entry::State::kFailed;
-      e.message = QString::fromStdString(outcome.error);
-    } else if (rig_ && job_fields_->rig_fingerprint != rig_fingerprint(*rig_)) {
-      e.state = Entry::State::kFailed;
-      e.message = QString(
-                      "recorded with another rig than the one being calibrated (its "
-                      "fingerprint %1, this rig's %2)")
-                      .arg(QString::fromStdString(job_fields_->rig_fingerprint).left(12),
-                           QString::fromStdString(rig_fingerprint(*rig_)).left(12));
-    } else {
-      e.state = Entry::State::kLoaded;
-      e.message.clear();
-      e.fields = job_fields_;
-      e.offset_accepted = e.fields->reference == nullptr;  // stored per frame: same clock
-      e.alignment_message.clear();
+    for (std::size_t k = 0; k < job_entries_.size(); ++k) {
+      const int index = job_entries_[k];
+      if (index < 0 || index >= static_cast<int>(entries_.size())) continue;
+      Entry& e = entries_[static_cast<std::size_t>(index)];
+      e.fields.reset();
+      io::LoadedRecording* got =
+          job_loaded_ && k < job_loaded_->size() ? &(*job_loaded_)[k] : nullptr;
+      if (!outcome.ok || !got || !got->fields) {
+        e.state = Entry::State::kFailed;
+        e.message = QString::fromStdString(got && !got->error.empty() ? got->error : outcome.error);
+      } else if (rig_ && got->fields->rig_fingerprint != rig_fingerprint(*rig_)) {
+        e.state = Entry::State::kFailed;
+        e.message = QString("recorded with another rig than the one being calibrated (its "
+                            "fingerprint %1, this rig's %2)")
+                        .arg(QString::fromStdString(got->fields->rig_fingerprint).left(12),
+                             QString::fromStdString(rig_fingerprint(*rig_)).left(12));
+      } else {
+        e.state = Entry::State::kLoaded;
+        e.message.clear();
+        e.fields = std::make_shared<io::RecordingFields>(std::move(*got->fields));
+        e.offset_accepted = e.fields->reference == nullptr;  // stored per frame: same clock
+        e.alignment_message.clear();
+      }
+      if (e.state == Entry::State::kFailed) message(e.title + ": " + e.message, true);
     }
-    if (e.state == Entry::State::kFailed) message(e.title + ": " + e.message, true);
-    job_fields_.reset();
+    job_entries_.clear();
+    job_loaded_.reset();
     refreshCollect();
     refreshAlign();
   } else if (kind == JobKind::kAlign) {

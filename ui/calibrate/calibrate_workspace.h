@@ -198,8 +198,8 @@ class CalibrateWorkspace : public QMainWindow, public Workspace {
   io::JobRunner jobs_;
   // What the running job returns (read after its outcome).
   enum class JobKind { kNone, kLoad, kAlign, kTrain } job_kind_ = JobKind::kNone;
-  int job_entry_ = -1;
-  std::shared_ptr<io::RecordingFields> job_fields_;
+  std::vector<int> job_entries_;  // the entries a load job loads
+  std::shared_ptr<std::vector<io::LoadedRecording>> job_loaded_;
   std::shared_ptr<std::vector<std::pair<int, std::string>>> job_align_errors_;
   std::shared_ptr<std::optional<io::CalibrateReport>> job_report_;
   struct CostLog {
