@@ -6,6 +6,7 @@
 // from its calibration set, and compared with `metrack calibrate` on the same
 // sessions. Then bad input: each shows a message on its page and keeps Next
 // disabled.
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <filesystem>
@@ -18,6 +19,8 @@
 #include <gtest/gtest.h>
 #include <QAbstractButton>
 #include <QLabel>
+#include <QMenuBar>
+#include <QToolBar>
 #include <QTableWidget>
 #include <QWizard>
 
@@ -29,6 +32,9 @@
 #include "tests/support/qt_wait.h"
 #include "tests/support/temp_dir.h"
 #include "ui/calibrate/calibrate_workspace.h"
+#include "ui/main_window.h"
+#include "ui/shell/shell_window.h"
+#include "ui/source_panel.h"
 
 namespace {
 
@@ -335,6 +341,57 @@ TEST(CalibrateWorkspace, ReferencesAreAlignedAndBadInputKeepsNextDisabled) {
   if (std::filesystem::exists(dir.file("cal")))
     for (const auto& entry : std::filesystem::directory_iterator(dir.file("cal")))
       ADD_FAILURE() << "a file after a cancelled training: " << entry.path();
+}
+
+// The shell: Calibrate is the third workspace; leaving it while it records
+// asks first; Apply hands the calibration to Live, which runs with it.
+TEST(CalibrateWorkspace, InTheShellItRecordsAloneAndAppliesToLive) {
+  const metrack::test::TempDir dir;
+  metrack::ui::ShellWindow shell;
+  shell.show();
+  ASSERT_TRUE(shell.switchTo(metrack::ui::ShellWindow::kCalibrate));
+  QStringList modes;
+  for (QAction* a : shell.modeBar()->actions()) modes << a->text();
+  EXPECT_EQ(modes, QStringList({"Live", "Characterize", "Calibrate"}));
+  QStringList menus;
+  for (QAction* a : shell.menuBar()->actions()) menus << a->text();
+  EXPECT_TRUE(menus.contains("&Calibration")) << menus.join(",").toStdString();
+  CalibrateWorkspace& ws = *shell.calibrate();
+  ws.setRecordFolder(QString::fromStdString(dir.file("cal")));
+  ASSERT_TRUE(ws.useSimulatedRig("default", 1, false));  // real time: still recording below
+  ws.wizard()->next();
+  ASSERT_TRUE(ws.recordNow("gait", false, 30.0));
+  QTest::qWait(2000);  // ~180 frames: enough for every pair's 27 weights
+  int asked = 0;
+  shell.setSwitchConfirmation([&](const QString& text) {
+    EXPECT_TRUE(text.contains("Calibrate is recording")) << text.toStdString();
+    return ++asked > 1;
+  });
+  EXPECT_FALSE(shell.switchTo(metrack::ui::ShellWindow::kLive));
+  EXPECT_TRUE(ws.recordingData());
+  EXPECT_TRUE(shell.switchTo(metrack::ui::ShellWindow::kLive));
+  EXPECT_FALSE(ws.acquiring());
+  // The stopped recording is kept and loaded like any other.
+  ASSERT_TRUE(wait_until([&] { return loaded_all(ws); }, 60000));
+  ASSERT_EQ(ws.entries().size(), 1u);
+  EXPECT_EQ(ws.entries()[0].state, Entry::State::kLoaded) << ws.entries()[0].message.toStdString();
+
+  // Apply: a saved calibration goes to Live's source panel and Live runs it.
+  ASSERT_TRUE(shell.switchTo(metrack::ui::ShellWindow::kCalibrate));
+  ASSERT_TRUE(ws.startTraining("lm", 2));
+  ASSERT_TRUE(wait_until([&] { return ws.report() && !ws.busy(); }, 60000));
+  const QString json = QString::fromStdString(dir.file("cal/c.json"));
+  ASSERT_TRUE(ws.save(json, {}, "JD")) << ws.lastMessage().toStdString();
+  ASSERT_TRUE(ws.applyCalibration());
+  EXPECT_EQ(shell.currentIndex(), metrack::ui::ShellWindow::kLive);
+  EXPECT_EQ(shell.live()->sourcePanel()->calibrationPath(), json);
+  EXPECT_TRUE(shell.live()->running());
+  const auto& applied = shell.live()->acquisition().calibration();
+  EXPECT_TRUE(applied.applied());
+  EXPECT_EQ(std::count_if(applied.pairs.begin(), applied.pairs.end(),
+                          [](const auto& p) { return p.has_value(); }),
+            8);
+  shell.live()->stop();
 }
 
 }  // namespace
