@@ -3,7 +3,7 @@
 #
 #   packaging/fuzz.sh [SECONDS_PER_TARGET (default 60)] [TARGET...]
 #   targets: rig calibration reference distances audio session
-#            characterization_session (default: all)
+#            characterization_session calibration_set (default: all)
 #
 # Builds ./build-fuzz with clang: everything with -fsanitize=address,undefined
 # and coverage instrumentation (fuzzer-no-link), the fuzz_<name> binaries with
@@ -28,7 +28,7 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 root=$PWD
 
-all=(rig calibration reference distances audio session characterization_session)
+all=(rig calibration reference distances audio session characterization_session calibration_set)
 seconds=${1:-60}
 [ $# -gt 0 ] && shift
 if ! [[ $seconds =~ ^[0-9]+$ ]] || [ "$seconds" -lt 1 ]; then
@@ -120,13 +120,13 @@ for name in "${targets[@]}"; do
   find "$root/tests/fuzz/corpus/$name" "$regressions" -type f ! -name README.md ! -name '.*' \
     -exec cp -n -t "$corpus" {} +
   case $name in
-    audio | session | characterization_session) max_len=262144 ;;
+    audio | session | characterization_session | calibration_set) max_len=262144 ;;
     *) max_len=65536 ;;
   esac
   # LeakSanitizer on, except where noted.
   asan="detect_leaks=1:allocator_may_return_null=0"
   case $name in
-    session | characterization_session)
+    session | characterization_session | calibration_set)
       # HDF5 1.10.8 leaks on damaged files: with leaks on, libFuzzer stopped
       # within the first 100 inputs on 424 bytes that HDF5 allocated inside
       # H5Dopen2 (H5O_protect <- H5O_obj_type <- H5D__open_name) and never

@@ -18,11 +18,12 @@ endif()
 find_package(HDF5 REQUIRED COMPONENTS C)
 
 set(METRACK_FUZZ_TARGETS rig calibration reference distances audio session
-    characterization_session)
+    characterization_session calibration_set)
 
 foreach(name IN LISTS METRACK_FUZZ_TARGETS)
   set(libs metrack_io)
-  if(name STREQUAL "session" OR name STREQUAL "characterization_session")
+  if(name STREQUAL "session" OR name STREQUAL "characterization_session" OR
+     name STREQUAL "calibration_set")
     set(libs metrack_session_h5 ${HDF5_C_LIBRARIES})
   endif()
 

@@ -17,7 +17,7 @@ cd "$(dirname "$0")/../.."
 cli=$(realpath "${1:-build-helper/app/metrack}")
 [ -x "$cli" ] || { echo "make_seeds: $cli: no metrack CLI (build it first)" >&2; exit 1; }
 out=$PWD/tests/fuzz/corpus
-for n in rig calibration reference distances audio session characterization_session; do mkdir -p "$out/$n"; done
+for n in rig calibration reference distances audio session characterization_session calibration_set; do mkdir -p "$out/$n"; done
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
 
@@ -295,3 +295,51 @@ variant("raw-float64.h5", raw_float64)
 variant("no-setup.h5", lambda f: f.__delitem__("setup_json"))
 EOF
 echo "make_seeds: $(find "$out" -type f ! -name README.md | wc -l) files, $(du -sh "$out" | cut -f1)"
+
+# --- calibration_set: a real set (calibrate --set-out) and h5py variants ----
+# (about 100 KB each: few variants; the fuzzer mutates the rest)
+"$cli" simulate --scenario gait --duration 0.35 --out "$work/cs" >/dev/null 2>&1
+"$cli" calibrate --rig "$work/cs/rig.json" --train "$work/cs/raw.wav:$work/cs/reference.tsv" \
+  --method lm --out "$work/cs.json" --set-out "$out/calibration_set/valid.h5" --force >/dev/null 2>&1
+/usr/bin/python3 - "$out/calibration_set" <<'EOF'
+import json, shutil, sys
+import h5py
+import numpy as np
+d = sys.argv[1]
+def variant(name, edit):
+    shutil.copy(f"{d}/valid.h5", f"{d}/{name}")
+    with h5py.File(f"{d}/{name}", "r+") as f:
+        edit(f)
+def set_json(f, edit):
+    doc = json.loads(f["set_json"][()])
+    edit(doc)
+    del f["set_json"]
+    f["set_json"] = json.dumps(doc)
+variant("format-v2.h5", lambda f: f.attrs.modify("format", "metrack-calibration-set/2"))
+def not_json(f):
+    del f["set_json"]
+    f["set_json"] = "{not json"
+variant("set-json-broken.h5", not_json)
+variant("frames-wrong.h5", lambda f: set_json(f, lambda doc: doc["recordings"][0]["pairs"][0].update(frames=7)))
+def z_shape(f):
+    g = f["recordings/000/pairs/A0-S0"]
+    z = g["z"][()]
+    del g["z"]
+    g["z"] = z.reshape(z.shape[0], 9, 2)
+variant("z-shape.h5", z_shape)
+def z_int(f):
+    g = f["recordings/000/pairs/A0-S1"]
+    z = g["z"][()]
+    del g["z"]
+    g["z"] = (z * 1000).astype(np.int32)
+variant("z-int32.h5", z_int)
+def phase_nan(f):
+    p = f["phases_rad/A0-S0"]
+    v = p[()]
+    v[1, 1] = np.nan
+    p[...] = v
+variant("phase-nan.h5", phase_nan)
+data = open(f"{d}/valid.h5", "rb").read()
+open(f"{d}/truncated-half.h5", "wb").write(data[: len(data) // 2])
+open(f"{d}/empty.h5", "wb").write(b"")
+EOF
