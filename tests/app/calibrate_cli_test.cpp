@@ -20,9 +20,12 @@
 #include "io/session_h5/calibration_set.h"
 #include "tests/support/cli_runner.h"
 #include "tests/support/files.h"
+#include "tests/support/reference_shift.h"
 #include "tests/support/temp_dir.h"
 
 namespace {
+
+using metrack::test::shift_reference;
 
 using metrack::test::run;
 
@@ -30,25 +33,6 @@ double mean_mae_cm(const std::string& text) {
   std::smatch m;
   if (!std::regex_search(text, m, std::regex("mean MAE ([0-9.]+) cm"))) return NAN;
   return std::stod(m[1]);
-}
-
-// A copy of a reference TSV with every time stamp moved by dt_s.
-void shift_reference(const std::string& from, const std::string& to, double dt_s) {
-  std::ifstream in(from);
-  std::ofstream out(to);
-  std::string line;
-  bool header = true;
-  while (std::getline(in, line)) {
-    if (header || line.empty() || line[0] == '#') {
-      out << line << "\n";
-      header = header && !(line.rfind("time_s", 0) == 0);
-      continue;
-    }
-    const std::size_t tab = line.find('\t');
-    char t[32];
-    std::snprintf(t, sizeof t, "%.6f", std::stod(line.substr(0, tab)) + dt_s);
-    out << t << line.substr(tab) << "\n";
-  }
 }
 
 // Three 30 s gait recordings of one rig: two subjects to train, one to validate.

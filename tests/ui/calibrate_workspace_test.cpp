@@ -20,8 +20,8 @@
 #include <QAbstractButton>
 #include <QLabel>
 #include <QMenuBar>
-#include <QToolBar>
 #include <QTableWidget>
+#include <QToolBar>
 #include <QWizard>
 
 #include "io/calibration_json.h"
@@ -30,6 +30,7 @@
 #include "io/jobs/simulate.h"
 #include "io/session_h5/calibration_set.h"
 #include "tests/support/qt_wait.h"
+#include "tests/support/reference_shift.h"
 #include "tests/support/temp_dir.h"
 #include "ui/calibrate/calibrate_workspace.h"
 #include "ui/main_window.h"
@@ -37,6 +38,8 @@
 #include "ui/source_panel.h"
 
 namespace {
+
+using metrack::test::shift_reference;
 
 using metrack::test::wait_until;
 using metrack::ui::CalibrateWorkspace;
@@ -189,25 +192,6 @@ TEST(CalibrateWorkspace, TheWholeWizardOnTheSimulatedRig) {
   cli.validate = {session_paths[2]};
   cli.train_options.method = "lm";
   expect_same_weights(saved, metrack::io::run_calibrate(cli).calibration, "the CLI");
-}
-
-// A copy of a reference TSV with every time stamp moved by dt_s.
-void shift_reference(const std::string& from, const std::string& to, double dt_s) {
-  std::ifstream in(from);
-  std::ofstream o(to);
-  std::string line;
-  bool header = true;
-  while (std::getline(in, line)) {
-    if (header || line.empty() || line[0] == '#') {
-      o << line << "\n";
-      header = header && line.rfind("time_s", 0) != 0;
-      continue;
-    }
-    const std::size_t tab = line.find('\t');
-    char t[32];
-    std::snprintf(t, sizeof t, "%.6f", std::stod(line.substr(0, tab)) + dt_s);
-    o << t << line.substr(tab) << "\n";
-  }
 }
 
 std::string simulate(const metrack::test::TempDir& dir, const std::string& name,

@@ -18,6 +18,7 @@
 #include "io/device/sim_device.h"
 #include "io/jobs/simulate.h"
 #include "tests/support/qt_wait.h"
+#include "tests/support/reference_shift.h"
 #include "ui/calibrate/calibrate_workspace.h"
 #include "ui/characterize/bench_setup_panel.h"
 #include "ui/characterize/characterize_workspace.h"
@@ -26,6 +27,8 @@
 #include "ui/shell/shell_window.h"
 
 namespace {
+
+using metrack::test::shift_reference;
 
 void show_only(metrack::ui::MainWindow& w, const QString& name) {
   for (const char* d : {"distanceDock", "spectrumDock", "coilDock", "healthDock", "rigDock"}) {
@@ -87,26 +90,6 @@ bool characterize_shots(const QString& out, const QString& work) {
   ws->dock("queueDock")->raise();
   ok &= save(shell, out + "/characterize-queue.png");
   return ok;
-}
-
-// A copy of a reference TSV with every time stamp moved by dt_s (a motion
-// capture clock that runs apart from the audio's).
-void shift_reference(const std::string& from, const std::string& to, double dt_s) {
-  std::ifstream in(from);
-  std::ofstream o(to);
-  std::string line;
-  bool header = true;
-  while (std::getline(in, line)) {
-    if (header || line.empty() || line[0] == '#') {
-      o << line << "\n";
-      header = header && line.rfind("time_s", 0) != 0;
-      continue;
-    }
-    const std::size_t tab = line.find('\t');
-    char t[32];
-    std::snprintf(t, sizeof t, "%.6f", std::stod(line.substr(0, tab)) + dt_s);
-    o << t << line.substr(tab) << "\n";
-  }
 }
 
 // The Calibrate workspace: every page of the wizard on the simulated rig.

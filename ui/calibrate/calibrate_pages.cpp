@@ -33,45 +33,16 @@
 #include "io/rig_json.h"
 #include "ui/calibrate/calibrate_workspace.h"
 #include "ui/calibrate/gated_page.h"
+#include "ui/calibrate/wizard_widgets.h"
 #include "ui/plots/plot_widget.h"
 
 namespace metrack::ui {
 
 namespace {
 
-QTableWidgetItem* item(const QString& text, bool right = false) {
-  auto* it = new QTableWidgetItem(text);
-  it->setFlags(it->flags() & ~Qt::ItemIsEditable);
-  it->setTextAlignment((right ? Qt::AlignRight : Qt::AlignLeft) | Qt::AlignVCenter);
-  return it;
-}
-
-QTableWidget* table(const QStringList& headers, QWidget* parent) {
-  auto* t = new QTableWidget(0, static_cast<int>(headers.size()), parent);
-  t->setHorizontalHeaderLabels(headers);
-  t->verticalHeader()->setVisible(false);
-  t->setSelectionBehavior(QAbstractItemView::SelectRows);
-  t->setSelectionMode(QAbstractItemView::SingleSelection);
-  t->horizontalHeader()->setStretchLastSection(true);
-  t->setAlternatingRowColors(true);
-  return t;
-}
-
-QLabel* note(QWidget* parent) {
-  auto* l = new QLabel(parent);
-  l->setWordWrap(true);
-  l->setTextInteractionFlags(Qt::TextSelectableByMouse);
-  return l;
-}
-
-void say(QLabel* label, const QString& text, bool error) {
-  label->setText(text);
-  label->setStyleSheet(error ? "color: #b00020;" : "color: #335;");
-}
-
-QString cm(double m, int decimals = 3) {
-  return std::isfinite(m) ? QString::number(100.0 * m, 'f', decimals) : QString("—");
-}
+using wizard::cm;
+using wizard::message_label;
+using wizard::show_message;
 
 // A pair's MAE pooled over recordings (the MAE is a mean: weighted by count).
 struct Pooled {
@@ -107,8 +78,8 @@ QWizardPage* CalibrateWorkspace::buildAlignPage() {
       "Recordings with a stored reference (the simulator's truth) need none.");
   auto* layout = new QVBoxLayout(page);
   auto* split = new QSplitter(Qt::Vertical, page);
-  align_table_ =
-      table({"recording", "reference", "offset (ms)", "correlation", "next best", "state"}, split);
+  align_table_ = wizard::make_table(
+      {"recording", "reference", "offset (ms)", "correlation", "next best", "state"}, split);
   align_table_->setObjectName("calibrationAlignment");
   align_plot_ = new PlotWidget(split);
   align_plot_->setXLabel("time (s)");
@@ -135,7 +106,7 @@ QWizardPage* CalibrateWorkspace::buildAlignPage() {
   row->addWidget(new QLabel("offset of the selected recording", page));
   row->addWidget(offset_ms_);
   row->addWidget(use);
-  align_message_ = note(page);
+  align_message_ = message_label(page);
   layout->addWidget(split, 1);
   layout->addLayout(row);
   layout->addWidget(align_message_);
@@ -191,7 +162,7 @@ void CalibrateWorkspace::estimateOffsets() {
       }
     }
   });
-  say(align_message_, "Estimating the offsets…", false);
+  show_message(align_message_, "Estimating the offsets…", false);
   refreshAlign();
 }
 
@@ -233,19 +204,22 @@ void CalibrateWorkspace::refreshAlign() {
     const Entry& e = entries_[static_cast<std::size_t>(i)];
     if (!e.fields) continue;
     align_table_->insertRow(rows);
-    align_table_->setItem(rows, 0, item(e.title));
+    align_table_->setItem(rows, 0, wizard::cell(e.title));
     align_table_->item(rows, 0)->setData(Qt::UserRole, i);
     const bool stored = e.fields->reference == nullptr;
     align_table_->setItem(
         rows, 1,
-        item(stored ? QString("stored (same clock)")
-                    : QFileInfo(QString::fromStdString(e.fields->reference_path)).fileName()));
+        wizard::cell(stored
+                         ? QString("stored (same clock)")
+                         : QFileInfo(QString::fromStdString(e.fields->reference_path)).fileName()));
     align_table_->setItem(
-        rows, 2, item(QString::number(1000.0 * e.fields->reference_offset_s, 'f', 1), true));
+        rows, 2,
+        wizard::cell(QString::number(1000.0 * e.fields->reference_offset_s, 'f', 1), true));
     const auto& a = e.fields->alignment;
-    align_table_->setItem(rows, 3, item(a ? QString::number(a->correlation, 'f', 4) : "", true));
-    align_table_->setItem(rows, 4,
-                          item(a ? QString::number(a->next_best_correlation, 'f', 4) : "", true));
+    align_table_->setItem(rows, 3,
+                          wizard::cell(a ? QString::number(a->correlation, 'f', 4) : "", true));
+    align_table_->setItem(
+        rows, 4, wizard::cell(a ? QString::number(a->next_best_correlation, 'f', 4) : "", true));
     QString state = stored                           ? "no alignment needed"
                     : !e.alignment_message.isEmpty() ? "refused: " + e.alignment_message
                     : !e.offset_accepted             ? "not aligned yet"
@@ -253,7 +227,7 @@ void CalibrateWorkspace::refreshAlign() {
                                                      : "given";
     if (a && a->correlation - a->next_best_correlation < 0.002)
       state += " — ambiguous (another offset fits almost as well: check the plot)";
-    align_table_->setItem(rows, 5, item(state));
+    align_table_->setItem(rows, 5, wizard::cell(state));
     if (!e.alignment_message.isEmpty()) {
       align_table_->item(rows, 5)->setForeground(QColor(176, 0, 32));
       problems << e.title + ": " + e.alignment_message +
@@ -264,9 +238,9 @@ void CalibrateWorkspace::refreshAlign() {
   align_table_->resizeColumnsToContents();
   if (align_table_->currentRow() < 0 && rows > 0) align_table_->selectRow(0);
   if (!problems.isEmpty())
-    say(align_message_, problems.join("\n"), true);
+    show_message(align_message_, problems.join("\n"), true);
   else if (alignPageComplete())
-    say(align_message_, "Every reference is on the audio clock.", false);
+    show_message(align_message_, "Every reference is on the audio clock.", false);
   refreshAlignPlot();
   if (!pages_.empty()) pages_[kAlignPage]->changed();
 }
@@ -339,7 +313,7 @@ QWizardPage* CalibrateWorkspace::buildTrainPage() {
   train_progress_ = new QProgressBar(page);
   train_progress_->setRange(0, 100);
   auto* split = new QSplitter(Qt::Horizontal, page);
-  train_table_ = table({"pair", "iterations", "RMS error (mm)", "state"}, split);
+  train_table_ = wizard::make_table({"pair", "iterations", "RMS error (mm)", "state"}, split);
   cost_plot_ = new PlotWidget(split);
   cost_plot_->setXLabel("iteration");
   cost_plot_->setYLabel("RMS error on the training data (mm)");
@@ -349,7 +323,7 @@ QWizardPage* CalibrateWorkspace::buildTrainPage() {
   split->addWidget(train_table_);
   split->addWidget(cost_plot_);
   split->setSizes({480, 1000});
-  train_message_ = note(page);
+  train_message_ = message_label(page);
   layout->addLayout(form_row);
   layout->addWidget(train_progress_);
   layout->addWidget(split, 1);
@@ -444,12 +418,13 @@ void CalibrateWorkspace::refreshTrain() {
       state = p == report_->calibration.pairs.end() ? "left uncalibrated (too few samples)"
                                                     : QString::fromStdString(p->second.stop_reason);
     }
-    train_table_->setItem(i, 0, item(QString::fromStdString(name)));
-    train_table_->setItem(i, 1, item(c ? QString::number(c->size()) : "", true));
+    train_table_->setItem(i, 0, wizard::cell(QString::fromStdString(name)));
+    train_table_->setItem(i, 1, wizard::cell(c ? QString::number(c->size()) : "", true));
     train_table_->setItem(
         i, 2,
-        item(c && !c->empty() ? QString::number(1000.0 * std::sqrt(c->back()), 'f', 3) : "", true));
-    train_table_->setItem(i, 3, item(state));
+        wizard::cell(c && !c->empty() ? QString::number(1000.0 * std::sqrt(c->back()), 'f', 3) : "",
+                     true));
+    train_table_->setItem(i, 3, wizard::cell(state));
     if (!cost_curves_.count(name)) {
       cost_curves_[name] = cost_plot_->addStaticCurve(kColors[i % 8], QString::fromStdString(name));
     }
@@ -479,7 +454,7 @@ void CalibrateWorkspace::refreshTrain() {
                                        .arg(report_->calibration.pairs.size())
                                        .arg(names.size()));
     for (const auto& w : report_->warnings) lines << QString::fromStdString(w);
-    say(train_message_, lines.join("\n"), false);
+    show_message(train_message_, lines.join("\n"), false);
   }
   if (!pages_.empty()) pages_[kTrainPage]->changed();
 }
@@ -495,7 +470,8 @@ QWizardPage* CalibrateWorkspace::buildResultsPage() {
       "recording).");
   auto* layout = new QVBoxLayout(page);
   auto* split = new QSplitter(Qt::Vertical, page);
-  results_table_ = table({"pair", "training samples", "training before (cm)", "training after (cm)",
+  results_table_ =
+      wizard::make_table({"pair", "training samples", "training before (cm)", "training after (cm)",
                           "validation before (cm)", "validation after (cm)"},
                          split);
   results_table_->setObjectName("calibrationResults");
@@ -523,7 +499,7 @@ QWizardPage* CalibrateWorkspace::buildResultsPage() {
   scatter_layout->addWidget(scatter_, 1);
   split->addWidget(results_table_);
   split->addWidget(scatter_box);
-  results_message_ = note(page);
+  results_message_ = message_label(page);
   layout->addWidget(split, 1);
   layout->addWidget(results_message_);
   connect(scatter_pair_, &QComboBox::currentIndexChanged, this, [this] { refreshScatter(); });
@@ -548,12 +524,12 @@ void CalibrateWorkspace::refreshResults() {
     const Pooled none;
     const Pooled& tp = t == train.end() ? none : t->second;
     const Pooled& vp = v == valid.end() ? none : v->second;
-    results_table_->setItem(row, 0, item(QString::fromStdString(name)));
-    results_table_->setItem(row, 1, item(QString::number(tp.count), true));
-    results_table_->setItem(row, 2, item(cm(tp.before()), true));
-    results_table_->setItem(row, 3, item(cm(tp.after()), true));
-    results_table_->setItem(row, 4, item(cm(vp.before()), true));
-    results_table_->setItem(row, 5, item(cm(vp.after()), true));
+    results_table_->setItem(row, 0, wizard::cell(QString::fromStdString(name)));
+    results_table_->setItem(row, 1, wizard::cell(QString::number(tp.count), true));
+    results_table_->setItem(row, 2, wizard::cell(cm(tp.before()), true));
+    results_table_->setItem(row, 3, wizard::cell(cm(tp.after()), true));
+    results_table_->setItem(row, 4, wizard::cell(cm(vp.before()), true));
+    results_table_->setItem(row, 5, wizard::cell(cm(vp.after()), true));
     // Overfitting or extrapolation: validation much worse than training.
     if (vp.count && tp.count && vp.after() > 2.0 * tp.after() && vp.after() - tp.after() > 0.001) {
       results_table_->item(row, 5)->setForeground(QColor(176, 0, 32));
@@ -574,12 +550,12 @@ void CalibrateWorkspace::refreshResults() {
                          vb = io::summarize(report_->validation, false),
                          va = io::summarize(report_->validation, true);
     auto f = [max](const io::MaeSummary& s) { return s.pairs ? (max ? s.max_m : s.mean_m) : NAN; };
-    results_table_->setItem(row, 0, item(label));
-    results_table_->setItem(row, 1, item("", true));
-    results_table_->setItem(row, 2, item(cm(f(tb)), true));
-    results_table_->setItem(row, 3, item(cm(f(ta)), true));
-    results_table_->setItem(row, 4, item(cm(f(vb)), true));
-    results_table_->setItem(row, 5, item(cm(f(va)), true));
+    results_table_->setItem(row, 0, wizard::cell(label));
+    results_table_->setItem(row, 1, wizard::cell("", true));
+    results_table_->setItem(row, 2, wizard::cell(cm(f(tb)), true));
+    results_table_->setItem(row, 3, wizard::cell(cm(f(ta)), true));
+    results_table_->setItem(row, 4, wizard::cell(cm(f(vb)), true));
+    results_table_->setItem(row, 5, wizard::cell(cm(f(va)), true));
     for (int c = 0; c < 6; ++c) {
       QFont font = results_table_->item(row, c)->font();
       font.setBold(true);
@@ -592,8 +568,8 @@ void CalibrateWorkspace::refreshResults() {
   for (const auto& w : report_->warnings) warnings << QString::fromStdString(w);
   if (report_->validation.empty())
     warnings << "No validation recording: the training error alone overstates the accuracy";
-  say(results_message_, warnings.isEmpty() ? "No warnings." : warnings.join("\n"),
-      !warnings.isEmpty());
+  show_message(results_message_, warnings.isEmpty() ? "No warnings." : warnings.join("\n"),
+               !warnings.isEmpty());
   if (scatter_pair_->count() != static_cast<int>(names.size())) {
     scatter_pair_->clear();
     for (const auto& n : names) scatter_pair_->addItem(QString::fromStdString(n));
@@ -678,7 +654,7 @@ QWizardPage* CalibrateWorkspace::buildSavePage() {
   row->addWidget(save_button);
   row->addWidget(apply_button_);
   row->addStretch(1);
-  save_message_ = note(page);
+  save_message_ = message_label(page);
   auto* summary = new QPlainTextEdit(page);
   summary->setObjectName("calibrationSummary");
   summary->setReadOnly(true);

@@ -34,49 +34,21 @@
 #include "io/distances_tsv.h"
 #include "io/rig_json.h"
 #include "ui/calibrate/gated_page.h"
+#include "ui/calibrate/wizard_widgets.h"
 #include "ui/plots/plot_widget.h"
 
 namespace metrack::ui {
 
 namespace {
 
-QTableWidgetItem* cell(const QString& text,
-                       Qt::Alignment align = Qt::AlignLeft | Qt::AlignVCenter) {
-  auto* item = new QTableWidgetItem(text);
-  item->setFlags(item->flags() & ~Qt::ItemIsEditable);
-  item->setTextAlignment(align);
-  return item;
-}
+using wizard::cell;
+using wizard::cm;
+using wizard::make_table;
+using wizard::message_label;
+using wizard::show_message;
 
 QTableWidgetItem* number_cell(const QString& text) {
-  return cell(text, Qt::AlignRight | Qt::AlignVCenter);
-}
-
-QTableWidget* make_table(const QStringList& headers, QWidget* parent) {
-  auto* t = new QTableWidget(0, static_cast<int>(headers.size()), parent);
-  t->setHorizontalHeaderLabels(headers);
-  t->verticalHeader()->setVisible(false);
-  t->setSelectionBehavior(QAbstractItemView::SelectRows);
-  t->setSelectionMode(QAbstractItemView::SingleSelection);
-  t->horizontalHeader()->setStretchLastSection(true);
-  t->setAlternatingRowColors(true);
-  return t;
-}
-
-QLabel* message_label(QWidget* parent) {
-  auto* l = new QLabel(parent);
-  l->setWordWrap(true);
-  l->setTextInteractionFlags(Qt::TextSelectableByMouse);
-  return l;
-}
-
-void show_message(QLabel* label, const QString& text, bool error) {
-  label->setText(text);
-  label->setStyleSheet(error ? "color: #b00020;" : "color: #335;");
-}
-
-QString cm(double m, int decimals = 2) {
-  return std::isfinite(m) ? QString::number(100.0 * m, 'f', decimals) : QString("n/a");
+  return cell(text, true);
 }
 
 QString state_text(CalibrateWorkspace::Entry::State s) {
@@ -701,8 +673,9 @@ void CalibrateWorkspace::onJobDone(const io::JobOutcome& outcome) {
         e.message = QString::fromStdString(got && !got->error.empty() ? got->error : outcome.error);
       } else if (rig_ && got->fields->rig_fingerprint != rig_fingerprint(*rig_)) {
         e.state = Entry::State::kFailed;
-        e.message = QString("recorded with another rig than the one being calibrated (its "
-                            "fingerprint %1, this rig's %2)")
+        e.message = QString(
+                        "recorded with another rig than the one being calibrated (its "
+                        "fingerprint %1, this rig's %2)")
                         .arg(QString::fromStdString(got->fields->rig_fingerprint).left(12),
                              QString::fromStdString(rig_fingerprint(*rig_)).left(12));
       } else {

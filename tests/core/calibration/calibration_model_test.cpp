@@ -205,13 +205,12 @@ TEST_F(CalibrationModel, LineCostCompareNeverContradictsTheCost) {
   EXPECT_GT(settled, tried / 3) << settled << " of " << tried;
 }
 
-TEST(CalibrationModelRange, LineCostCompareOnSamplesOfTheSlowRootPath) {
-  // Distances from 0.1 um to 1 km: s beyond the fast root's range takes std::pow in
-  // prepare(); the bound is built from the same r^(0) and must stay consistent.
+// Ideal dipole samples at 0.1 um to 1 km (beyond the fast root's range at both ends,
+// where prepare() and the cost passes take std::pow), `per_distance` at each.
+std::vector<TrainingSample> extreme_distance_samples(sim::Rng& rng, int per_distance) {
   std::vector<TrainingSample> samples;
-  sim::Rng rng(29);
   for (const double r : {1e-7, 1e-6, 1e-3, 0.01, 0.3, 10.0, 1e3}) {
-    for (int i = 0; i < 6; ++i) {
+    for (int i = 0; i < per_distance; ++i) {
       TrainingSample s;
       s.theta =
           dipole_field_matrix(r * testing::random_unit_vector(rng), testing::random_rotation(rng));
@@ -219,6 +218,14 @@ TEST(CalibrationModelRange, LineCostCompareOnSamplesOfTheSlowRootPath) {
       samples.push_back(s);
     }
   }
+  return samples;
+}
+
+TEST(CalibrationModelRange, LineCostCompareOnSamplesOfTheSlowRootPath) {
+  // Distances from 0.1 um to 1 km: s beyond the fast root's range takes std::pow in
+  // prepare(); the bound is built from the same r^(0) and must stay consistent.
+  sim::Rng rng(29);
+  const std::vector<TrainingSample> samples = extreme_distance_samples(rng, 6);
   const CalibrationProblem problem(samples);
   int settled = 0;
   int tried = 0;
@@ -246,17 +253,8 @@ TEST(CalibrationModelRange, LineCostCompareIsUnknownForNonFiniteBoundsAndLargeSt
 TEST(CalibrationModelRange, SixthRootExactOverExtremeDistances) {
   // 1 mm to 1 km, and beyond the fast root's range (s > 1e36 at r = 1e-6 m) where the
   // slow std::pow path must take over.
-  std::vector<TrainingSample> samples;
   sim::Rng rng(19);
-  for (const double r : {1e-7, 1e-6, 1e-3, 0.01, 0.3, 10.0, 1e3}) {
-    for (int i = 0; i < 5; ++i) {
-      TrainingSample s;
-      s.theta =
-          dipole_field_matrix(r * testing::random_unit_vector(rng), testing::random_rotation(rng));
-      s.true_distance_m = r * (1.0 + 0.01 * rng.normal());
-      samples.push_back(s);
-    }
-  }
+  const std::vector<TrainingSample> samples = extreme_distance_samples(rng, 5);
   const CalibrationProblem problem(samples);
   const PairWeights w = random_weights(rng, 0.02);
   const double expected = reference_cost_m2(samples, w);
