@@ -17,6 +17,7 @@ add_library(metrack_core STATIC
   live/spectrum_monitor.cpp
   live/coil_monitor.cpp
   live/channel_health.cpp
+  review/envelope_pyramid.cpp
   sim/random.cpp
   sim/motion.cpp
   sim/hardware.cpp

@@ -33,6 +33,7 @@ add_library(metrack_io STATIC
   device/bench_device.cpp
   device/replay_device.cpp
   engine/engine.cpp
+  review/session_overview.cpp
 )
 target_include_directories(metrack_io PUBLIC ${PROJECT_SOURCE_DIR})
 find_package(Threads REQUIRED)

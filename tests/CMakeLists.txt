@@ -35,6 +35,7 @@ metrack_add_test(metrack_core_tests
     core/frame_time_test.cpp
     core/pipeline_test.cpp
     core/sim/simulator_test.cpp
+    core/review/envelope_pyramid_test.cpp
   LIBS metrack_core)
 
 foreach(sub core/characterization core/calibration core/live)
@@ -53,6 +54,7 @@ if(NOT METRACK_CORE_ONLY)
       io/calibration_json_test.cpp
       io/output_file_test.cpp
       io/input_file_test.cpp
+      io/review/session_overview_test.cpp
       io/jobs/process_job_test.cpp
       io/jobs/job_runner_test.cpp
     LIBS metrack_io)

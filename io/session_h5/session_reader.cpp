@@ -50,11 +50,12 @@ Handle open_rows(hid_t file, const char* name, const std::vector<hsize_t>& row_d
   return h5::open_rows(file, name, row_dims, stored_type_of(name), "a metrack session", path, rows);
 }
 
-// Reads `rows` frame-major rows of `width` values in blocks; `sink(frame,
-// row)` receives each row.
+// Reads `rows` frame-major rows of `width` values from row `first_row` on,
+// in blocks; `sink(i, row)` receives each row (i counted from first_row).
 template <typename T, typename Sink>
 void read_frame_major(hid_t file, const char* name, const std::vector<hsize_t>& row_dims,
-                      hid_t mem_type, hsize_t rows, const std::string& path, Sink&& sink) {
+                      hid_t mem_type, hsize_t rows, const std::string& path, Sink&& sink,
+                      hsize_t first_row = 0) {
   hsize_t available = 0;
   const Handle ds = open_rows(file, name, row_dims, path, &available);
   hsize_t width = 1;
@@ -62,7 +63,7 @@ void read_frame_major(hid_t file, const char* name, const std::vector<hsize_t>& 
   std::vector<T> block(static_cast<std::size_t>(std::min(rows, kReadBlockRows) * width));
   for (hsize_t first = 0; first < rows; first += kReadBlockRows) {
     const hsize_t n = std::min(kReadBlockRows, rows - first);
-    read_rows(ds.get(), first, n, row_dims, mem_type, block.data(), path, name);
+    read_rows(ds.get(), first_row + first, n, row_dims, mem_type, block.data(), path, name);
     for (hsize_t r = 0; r < n; ++r) sink(first + r, block.data() + r * width);
   }
 }
@@ -258,6 +259,47 @@ SessionData SessionReader::read_all() const {
   }
   d.events = read_events();
   return d;
+}
+
+SessionWindow SessionReader::read_frames(std::int64_t first_frame, std::int64_t frames) const {
+  const h5::QuietErrors quiet;
+  const hid_t f = file_->file.get();
+  const auto P = static_cast<std::size_t>(layout_.pairs());
+  const std::int64_t first = std::clamp<std::int64_t>(first_frame, 0, frame_count_);
+  const std::int64_t count = std::clamp<std::int64_t>(frames, 0, frame_count_ - first);
+  const auto n = static_cast<std::size_t>(count);
+  const auto h_first = static_cast<hsize_t>(first), h_count = static_cast<hsize_t>(count);
+  SessionWindow w;
+  w.first_frame = first;
+  w.time_s.resize(n);
+  w.distance_m.assign(P, std::vector<double>(n));
+  w.reference_distance_m.assign(P, std::vector<double>(n));
+  w.reason.assign(P, std::vector<std::uint8_t>(n));
+  if (n == 0) return w;
+  try {
+    read_frame_major<double>(
+        f, session::kTime, {}, H5T_NATIVE_DOUBLE, h_count, path_,
+        [&](hsize_t i, const double* row) { w.time_s[i] = *row; }, h_first);
+    const auto per_pair = [&](const char* name, std::vector<std::vector<double>>& out) {
+      read_frame_major<double>(
+          f, name, {static_cast<hsize_t>(P)}, H5T_NATIVE_DOUBLE, h_count, path_,
+          [&](hsize_t i, const double* row) {
+            for (std::size_t p = 0; p < P; ++p) out[p][i] = row[p];
+          },
+          h_first);
+    };
+    per_pair(session::kDistance, w.distance_m);
+    per_pair(session::kReferenceDistance, w.reference_distance_m);
+    read_frame_major<std::uint8_t>(
+        f, session::kReason, {static_cast<hsize_t>(P)}, H5T_NATIVE_UINT8, h_count, path_,
+        [&](hsize_t i, const std::uint8_t* row) {
+          for (std::size_t p = 0; p < P; ++p) w.reason[p][i] = row[p];
+        },
+        h_first);
+  } catch (const Error& e) {
+    damaged(path_, detail_of(path_, e));
+  }
+  return w;
 }
 
 std::vector<SessionEvent> SessionReader::read_events() const {

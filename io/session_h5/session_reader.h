@@ -58,6 +58,10 @@ class SessionReader {
   // /frames/reference_distance_m alone, [pair][frame] (what a replay needs,
   // without reading every field matrix).
   std::vector<std::vector<double>> read_reference_distances() const;
+  // A window of frames [first_frame, first_frame + frames), clamped to the
+  // file: time, distances, reasons and reference distances only (what the
+  // review's views draw), so that a long session is never read whole.
+  SessionWindow read_frames(std::int64_t first_frame, std::int64_t frames) const;
   // Streaming replay: up to `frames` sample instants from `first_frame` into
   // `interleaved` (frames * input_channels floats). Returns how many were
   // read: fewer at the end of the recording, 0 past it.

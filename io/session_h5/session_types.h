@@ -80,4 +80,13 @@ struct SessionData {
   std::int64_t frame_count() const { return static_cast<std::int64_t>(time_s.size()); }
 };
 
+// A window of frames (SessionReader::read_frames), pair-major like SessionData.
+struct SessionWindow {
+  std::int64_t first_frame = 0;
+  std::vector<double> time_s;                             // [frame]
+  std::vector<std::vector<double>> distance_m;            // [pair][frame]
+  std::vector<std::vector<double>> reference_distance_m;  // [pair][frame]
+  std::vector<std::vector<std::uint8_t>> reason;          // [pair][frame]
+};
+
 }  // namespace metrack::io
