@@ -1,12 +1,16 @@
 // metrack: the command line (DESIGN 6). Thin: parses arguments, calls the jobs
 // in io/jobs that the GUI uses too, prints results; any error becomes one
 // message on stderr and a non-zero exit.
+#include <algorithm>
 #include <atomic>
 #include <chrono>
+#include <cmath>
 #include <csignal>
 #include <cstdio>
+#include <filesystem>
 #include <iostream>
 #include <memory>
+#include <optional>
 #include <stop_token>
 #include <thread>
 
@@ -14,14 +18,18 @@
 
 #include "core/error.h"
 #include "io/device/device_list.h"
+#include "io/export/bids_export.h"
+#include "io/export/csv_export.h"
 #include "io/jobs/calibrate.h"
 #include "io/jobs/characterize.h"
 #include "io/jobs/evaluate.h"
 #include "io/jobs/export_audio.h"
+#include "io/jobs/gait.h"
 #include "io/jobs/process.h"
 #include "io/jobs/record.h"
 #include "io/jobs/simulate.h"
 #include "io/jobs/study.h"
+#include "io/output_file.h"
 #include "io/session_h5/characterization_session.h"
 
 namespace {
@@ -318,6 +326,47 @@ int main(int argc, char** argv) {
       ->delimiter(',');
   export_audio->add_flag("--force", exp.force, "Replace an existing --out");
 
+  metrack::io::GaitOptions gait;
+  std::string gait_json;
+  bool gait_force = false;
+  double gait_from = std::nan(""), gait_to = std::nan("");
+  auto* gait_cmd = app.add_subcommand(
+      "gait", "Gait parameters of a session: strides, cadence, step time, ranges, symmetry");
+  gait_cmd->add_option("--session", gait.session_path, "HDF5 session of walking")->required();
+  gait_cmd->add_option("--left", gait.left_pair,
+                       "Left knee pair (thigh-shank), e.g. A1-S0 (default: from the rig's "
+                       "placements)");
+  gait_cmd->add_option("--right", gait.right_pair, "Right knee pair (default: from the rig)");
+  gait_cmd->add_option("--from", gait_from, "Start of the part analysed, session seconds");
+  gait_cmd->add_option("--to", gait_to, "End of the part analysed, session seconds");
+  gait_cmd->add_flag("--reference", gait.reference,
+                     "Analyse the stored reference distances instead of the measured ones");
+  gait_cmd->add_option("--json", gait_json, "Write everything (per stride, curves) as JSON");
+  gait_cmd->add_flag("--force", gait_force, "Replace an existing --json");
+
+  std::vector<std::string> export_sessions, export_authors;
+  std::string export_csv_path, export_gait_csv, export_bids_dir, export_name;
+  std::vector<std::string> export_pairs;
+  double export_from = std::nan(""), export_to = std::nan("");
+  bool export_force = false;
+  auto* export_cmd = app.add_subcommand(
+      "export", "Sessions for other tools: distances CSV, gait parameters CSV, Motion-BIDS");
+  export_cmd
+      ->add_option("--session", export_sessions,
+                   "HDF5 session, or a folder of sessions (--bids; repeat for several)")
+      ->required();
+  export_cmd->add_option("--csv", export_csv_path, "Distances CSV to write (docs/exports.md)");
+  export_cmd->add_option("--gait-csv", export_gait_csv, "Gait parameters CSV to write");
+  export_cmd->add_option("--bids", export_bids_dir,
+                         "Motion-BIDS dataset folder to write (every session into one dataset)");
+  export_cmd->add_option("--pairs", export_pairs, "Pairs of the CSV, in this order (default: all)")
+      ->delimiter(',');
+  export_cmd->add_option("--from", export_from, "CSV: from this session time, s");
+  export_cmd->add_option("--to", export_to, "CSV: to this session time, s");
+  export_cmd->add_option("--name", export_name, "BIDS: the dataset's name");
+  export_cmd->add_option("--author", export_authors, "BIDS: an author of the dataset (repeat)");
+  export_cmd->add_flag("--force", export_force, "Replace existing output files");
+
   auto* evaluate = app.add_subcommand(
       "evaluate", "Distances against the optical reference: per-pair MAE, mean and max");
   evaluate->add_option("--rig", eval.rig_path, "rig.json")->required();
@@ -416,6 +465,9 @@ int main(int argc, char** argv) {
       const auto r = metrack::io::run_calibrate(cal, cli_job("calibrate"));
       std::fputs(metrack::io::format_calibrate_report(r).c_str(), stdout);
       std::printf("wrote %s\n", cal.out_path.c_str());
+      if (!cal.set_out_path.empty())
+        std::printf("wrote %s: the calibration set (what it was trained on)\n",
+                    cal.set_out_path.c_str());
       if (r.cancelled) return 130;
     } else if (*table1) {
       const auto r = metrack::io::run_study_table1(study_opt, cli_job("study"));
@@ -471,6 +523,92 @@ int main(int argc, char** argv) {
       std::printf("wrote %s: %d channels, %lld samples (%.1f s) at %.0f Hz\n", r.path.c_str(),
                   r.channels, static_cast<long long>(r.frames), r.frames / r.sample_rate_hz,
                   r.sample_rate_hz);
+    } else if (*gait_cmd) {
+      if (std::isfinite(gait_from)) gait.from_s = gait_from;
+      if (std::isfinite(gait_to)) gait.to_s = gait_to;
+      // A bad --json is refused before the session is read.
+      std::optional<metrack::io::OutputFile> json_out;
+      if (!gait_json.empty())
+        json_out.emplace(gait_json, std::vector<std::string>{gait.session_path}, gait_force,
+                         metrack::io::FileKind::kJson, "--json");
+      const auto r = metrack::io::run_gait(gait);
+      std::fputs(metrack::io::format_gait_report(r).c_str(), stdout);
+      if (json_out) {
+        metrack::io::write_text(*json_out, metrack::io::gait_report_json(r));
+        json_out->commit();
+        std::printf("wrote %s\n", gait_json.c_str());
+      }
+    } else if (*export_cmd) {
+      if (export_csv_path.empty() && export_gait_csv.empty() && export_bids_dir.empty())
+        throw metrack::Error("export: give --csv, --gait-csv or --bids");
+      // A folder stands for the sessions in it (.h5, in name order).
+      std::vector<std::string> sessions;
+      for (const auto& s : export_sessions) {
+        if (!std::filesystem::is_directory(s)) {
+          sessions.push_back(s);
+          continue;
+        }
+        std::vector<std::string> found;
+        for (const auto& e : std::filesystem::directory_iterator(s))
+          if (e.path().extension() == ".h5") found.push_back(e.path().string());
+        if (found.empty()) throw metrack::Error(s + ": no session (.h5) in this folder");
+        std::sort(found.begin(), found.end());
+        sessions.insert(sessions.end(), found.begin(), found.end());
+      }
+      if ((!export_csv_path.empty() || !export_gait_csv.empty()) && sessions.size() != 1)
+        throw metrack::Error("export: --csv and --gait-csv take one session (" +
+                             std::to_string(sessions.size()) + " given); --bids takes several");
+      if (!export_csv_path.empty()) {
+        metrack::io::CsvExportOptions o;
+        o.session_path = sessions.front();
+        o.out_path = export_csv_path;
+        o.force = export_force;
+        o.pairs = export_pairs;
+        if (std::isfinite(export_from)) o.from_s = export_from;
+        if (std::isfinite(export_to)) o.to_s = export_to;
+        const auto r = metrack::io::export_csv(o);
+        for (const auto& w : r.warnings) std::fprintf(stderr, "warning: %s\n", w.c_str());
+        std::printf("wrote %s: %lld frames of %zu pairs%s\n", r.path.c_str(),
+                    static_cast<long long>(r.rows), r.pairs.size(),
+                    r.reference ? ", with the reference and the error" : "");
+      }
+      if (!export_gait_csv.empty()) {
+        metrack::io::GaitOptions g;
+        g.session_path = sessions.front();
+        if (std::isfinite(export_from)) g.from_s = export_from;
+        if (std::isfinite(export_to)) g.to_s = export_to;
+        const auto r = metrack::io::run_gait(g);
+        const auto table = metrack::io::gait_parameter_table(r);
+        metrack::io::write_csv_table(export_gait_csv, table.header, table.rows,
+                                     {{g.session_path}, export_force});
+        std::printf("wrote %s: %zu gait parameters\n", export_gait_csv.c_str(), table.rows.size());
+      }
+      if (!export_bids_dir.empty()) {
+        metrack::io::BidsExportOptions o;
+        o.out_dir = export_bids_dir;
+        o.force = export_force;
+        o.dataset_name = export_name;
+        o.authors = export_authors;
+        for (const auto& path : sessions) {
+          metrack::io::BidsSessionInput in;
+          in.session_path = path;
+          // The stride events of a walking session; a session without gait
+          // (standing, too short) simply has none.
+          try {
+            metrack::io::GaitOptions g;
+            g.session_path = path;
+            for (const auto& [t, label] : metrack::io::gait_stride_events(metrack::io::run_gait(g)))
+              in.extra_events.push_back({t, 0.0, label});
+          } catch (const metrack::Error& e) {
+            std::fprintf(stderr, "warning: %s: no stride events (%s)\n", path.c_str(), e.what());
+          }
+          o.sessions.push_back(std::move(in));
+        }
+        const auto r = metrack::io::export_bids(o);
+        for (const auto& w : r.warnings) std::fprintf(stderr, "warning: %s\n", w.c_str());
+        std::printf("wrote %s: Motion-BIDS dataset of %zu sessions, %zu files\n", r.out_dir.c_str(),
+                    r.sessions.size(), r.files.size());
+      }
     } else if (*evaluate) {
       const auto r = metrack::io::run_evaluate(eval);
       for (const auto& w : r.warnings) std::fprintf(stderr, "warning: %s\n", w.c_str());

@@ -30,7 +30,7 @@ target_link_libraries(metrack_core PUBLIC Eigen3::Eigen PkgConfig::FFTW)
 target_compile_options(metrack_core PRIVATE -O3 -fopenmp-simd)
 
 # Feature folders add their sources to metrack_core.
-foreach(sub characterization calibration)
+foreach(sub characterization calibration gait)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${sub}/CMakeLists.txt)
     add_subdirectory(${sub})
   endif()

@@ -26,6 +26,8 @@ add_library(metrack_io STATIC
   acquisition/bench.cpp
   jobs/record.cpp
   jobs/export_audio.cpp
+  export/csv_export.cpp export/bids_export.cpp
+  jobs/gait.cpp
   jobs/job_runner.cpp
   record/session_record.cpp
   record/session_replay.cpp
@@ -36,6 +38,8 @@ add_library(metrack_io STATIC
   review/session_overview.cpp
 )
 target_include_directories(metrack_io PUBLIC ${PROJECT_SOURCE_DIR})
+# The version written into exports (BIDS GeneratedBy, ...).
+target_compile_definitions(metrack_io PRIVATE METRACK_VERSION="${PROJECT_VERSION}")
 find_package(Threads REQUIRED)
 # OpenSSL's libcrypto: SHA-256 of the recordings a calibration set names.
 find_package(OpenSSL REQUIRED COMPONENTS Crypto)

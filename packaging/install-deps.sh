@@ -13,7 +13,30 @@ packages=(
   libgtest-dev libgmock-dev libbenchmark-dev
   xvfb xauth imagemagick clang-format
   clang-14 libclang-rt-14-dev
+  nodejs
 )
+
+# The BIDS validator the Motion-BIDS export test runs, pinned by
+# packaging/bids-validator/package-lock.json; npm ci only when it is missing or
+# not the pinned version (a reinstall takes minutes).
+install_bids_validator() {
+  local dir want have
+  dir="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)/bids-validator"
+  want="$(node -p "require('$dir/package.json').dependencies['bids-validator']")"
+  have="$(node -p "require('$dir/node_modules/bids-validator/package.json').version" 2>/dev/null || true)"
+  if [ "$have" = "$want" ]; then
+    echo "install-deps: bids-validator $have present"
+    return
+  fi
+  if ! command -v npm >/dev/null; then
+    # Debian's npm; a nodejs from NodeSource ships its own (and conflicts with it).
+    local sudo=""
+    [ "$(id -u)" -eq 0 ] || sudo="sudo"
+    DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -qq --no-install-recommends npm >/dev/null
+  fi
+  echo "install-deps: npm ci --prefix $dir (bids-validator $want)"
+  npm ci --prefix "$dir" --no-audit --no-fund --loglevel=error >/dev/null
+}
 
 missing=()
 for p in "${packages[@]}"; do
@@ -21,6 +44,7 @@ for p in "${packages[@]}"; do
 done
 if [ ${#missing[@]} -eq 0 ]; then
   echo "install-deps: all ${#packages[@]} packages present"
+  install_bids_validator
   exit 0
 fi
 SUDO=""
@@ -29,4 +53,5 @@ export DEBIAN_FRONTEND=noninteractive
 echo "install-deps: installing ${missing[*]}"
 $SUDO apt-get update -qq
 $SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}" >/dev/null
+install_bids_validator
 echo "install-deps: done"

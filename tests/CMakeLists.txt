@@ -38,7 +38,7 @@ metrack_add_test(metrack_core_tests
     core/review/envelope_pyramid_test.cpp
   LIBS metrack_core)
 
-foreach(sub core/characterization core/calibration core/live)
+foreach(sub core/characterization core/calibration core/live core/gait)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${sub}/CMakeLists.txt)
     add_subdirectory(${sub})
   endif()
@@ -57,6 +57,7 @@ if(NOT METRACK_CORE_ONLY)
       io/review/session_overview_test.cpp
       io/jobs/process_job_test.cpp
       io/jobs/job_runner_test.cpp
+      io/jobs/gait_job_test.cpp
     LIBS metrack_io)
   metrack_add_test(metrack_engine_tests
     SOURCES io/engine/engine_test.cpp io/acquisition/acquisition_test.cpp
@@ -70,6 +71,7 @@ if(NOT METRACK_CORE_ONLY)
   target_compile_definitions(metrack_bench_loopback_tests PRIVATE
     METRACK_PULSE_LOOPBACK_SCRIPT="${PROJECT_SOURCE_DIR}/tests/support/pulse_loopback.sh")
   add_subdirectory(io/session_h5)
+  add_subdirectory(io/export)
   add_subdirectory(io/device)
   add_subdirectory(app)
   add_subdirectory(fuzz)

@@ -1,0 +1,76 @@
+#pragma once
+// Motion-BIDS export (BIDS 1.9, motion modality; issue 12, docs/exports.md):
+// several sessions -> one raw BIDS dataset that the BIDS validator accepts.
+//
+//   DIR/dataset_description.json, README, participants.tsv, participants.json
+//   DIR/sub-<s>/ses-<n>/sub-<s>_ses-<n>_scans.tsv
+//   DIR/sub-<s>/ses-<n>/motion/sub-<s>_ses-<n>_task-<t>_tracksys-me_motion.tsv/.json,
+//                              ..._tracksys-me_channels.tsv
+//                              ..._tracksys-optical_* (where the session has a reference)
+//                              sub-<s>_ses-<n>_task-<t>_events.tsv/.json
+//
+// Time zero of every BIDS file of a session is its first frame (the first row
+// of _motion.tsv); metrack's time base (seconds after the first audio sample)
+// is that plus the first frame's time_s, which the acq_time in _scans.tsv
+// includes.
+//
+// Files: every session is read and checked, and every file rendered, before
+// the folder is touched; then each file goes through an OutputFile
+// (io/output_file.h) and all are renamed into place together at the end. A
+// damaged session therefore leaves no dataset, not even its folders.
+#include <string>
+#include <vector>
+
+namespace metrack::io {
+
+// An event to add to a session's _events.tsv (the gait code's strides, ...).
+struct BidsEvent {
+  double onset_s = 0.0;     // seconds after the session's first sample (SessionEvent::time_s)
+  double duration_s = 0.0;  // 0 = an instant
+  std::string trial_type;   // free text; tabs and line breaks become spaces
+};
+
+struct BidsSessionInput {
+  std::string session_path;
+  // BIDS labels (letters and digits only). Empty = derived: subject and task
+  // from the session's metadata (bids_label()), session numbered 1, 2, ... per
+  // subject in the order of the sessions' start times.
+  std::string subject_label;
+  std::string session_label;
+  std::string task_label;
+  std::vector<BidsEvent> extra_events;
+};
+
+struct BidsExportOptions {
+  std::vector<BidsSessionInput> sessions;
+  std::string out_dir;
+  // Without force the folder must be new or empty. With force the files of
+  // the dataset replace those of the same names; other files stay untouched.
+  bool force = false;
+  std::string dataset_name;          // dataset_description.json "Name"; empty = "metrack export"
+  std::vector<std::string> authors;  // dataset_description.json "Authors" (omitted when empty)
+};
+
+struct BidsSessionFiles {
+  std::string session_path;
+  std::string subject, session, task;  // the labels used
+  std::vector<std::string> files;      // written for this session, relative to out_dir
+};
+
+struct BidsExportResult {
+  std::string out_dir;
+  std::vector<BidsSessionFiles> sessions;  // in the order given
+  std::vector<std::string> files;          // every file written, relative to out_dir
+  std::vector<std::string> warnings;       // sessions not closed cleanly, no start time, ...
+};
+
+// Throws metrack::Error naming the file or the label for a damaged or foreign
+// session, a label that is not alphanumeric or empty after sanitizing, two
+// sessions that would get the same files, a non-empty folder without force.
+BidsExportResult export_bids(const BidsExportOptions& options);
+
+// A BIDS label from free text: its ASCII letters and digits, in order
+// ("P 01/b" -> "P01b"); empty when there are none.
+std::string bids_label(const std::string& text);
+
+}  // namespace metrack::io

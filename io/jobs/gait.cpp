@@ -1,0 +1,325 @@
+#include "io/jobs/gait.h"
+
+#include "io/export/csv_export.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+
+#include <nlohmann/json.hpp>
+
+#include "core/error.h"
+#include "io/distances_tsv.h"
+#include "io/rig_json.h"
+#include "io/session_h5/session_reader.h"
+
+namespace metrack::io {
+
+namespace {
+
+using gait::Leg;
+
+// "12.345" or "n/a", right-aligned in `width`.
+std::string num(double v, int decimals, int width = 10) {
+  char buf[64];
+  if (std::isnan(v))
+    std::snprintf(buf, sizeof buf, "%*s", width, "n/a");
+  else
+    std::snprintf(buf, sizeof buf, "%*.*f", width, decimals, v);
+  return buf;
+}
+
+std::string signed_num(double v, int decimals, int width = 10) {
+  char buf[64];
+  if (std::isnan(v))
+    std::snprintf(buf, sizeof buf, "%*s", width, "n/a");
+  else
+    std::snprintf(buf, sizeof buf, "%+*.*f", width, decimals, v);
+  return buf;
+}
+
+std::string row(const std::string& label, const std::string& l, const std::string& r,
+                const std::string& si) {
+  char buf[256];
+  std::snprintf(buf, sizeof buf, "%-30s %s %s %s\n", label.c_str(), l.c_str(), r.c_str(),
+                si.c_str());
+  return buf;
+}
+
+double mean_or_nan(const gait::Stats& s) {
+  return s.count > 0 ? s.mean : NAN;
+}
+
+nlohmann::json stats_json(const gait::Stats& s) {
+  return {{"count", s.count}, {"mean", s.mean}, {"sd", s.sd}, {"cv_percent", s.cv_percent}};
+}
+
+}  // namespace
+
+GaitJobResult run_gait(const GaitOptions& options) {
+  if (options.from_s && options.to_s && !(*options.from_s < *options.to_s))
+    throw Error("gait: --from must be before --to");
+  const SessionReader reader(options.session_path);
+  const Rig rig = parse_rig(reader.layout().rig_json, options.session_path + ": /rig_json");
+  GaitJobResult out;
+  out.session_path = options.session_path;
+  out.metadata = reader.metadata();
+  out.distances = options.reference ? "reference" : "measured";
+  try {
+    out.knee_pairs = gait::choose_knee_pairs(rig, options.left_pair, options.right_pair);
+  } catch (const Error& e) {
+    throw Error(options.session_path + ": " + e.what());
+  }
+
+  // Distances, references and reasons only (not the field matrices or the
+  // coil currents): an hour of frames stays small.
+  const SessionWindow data = reader.read_frames(0, reader.frame_count());
+  const std::vector<std::string>& names = reader.layout().pair_names;
+  out.calibrated = !reader.layout().calibration_json.empty();
+  if (names != pair_names(rig))
+    throw Error(options.session_path +
+                ": truncated or damaged (its pair_names do not match its rig)");
+  const auto& series = options.reference ? data.reference_distance_m : data.distance_m;
+  if (options.reference) {
+    bool any = false;
+    for (const auto& p : series)
+      for (double v : p) any = any || !std::isnan(v);
+    if (series.size() != names.size() || !any)
+      throw Error(options.session_path + ": the session stores no reference distances");
+  }
+
+  // The frames within [from_s, to_s].
+  const std::vector<double>& t = data.time_s;
+  std::size_t a = 0, b = t.size();
+  if (options.from_s)
+    a = static_cast<std::size_t>(std::lower_bound(t.begin(), t.end(), *options.from_s) - t.begin());
+  if (options.to_s)
+    b = static_cast<std::size_t>(std::upper_bound(t.begin(), t.end(), *options.to_s) - t.begin());
+  if (b <= a + 2)
+    throw Error(options.session_path + ": no frames to analyse between " +
+                (options.from_s ? std::to_string(*options.from_s) : "the start") + " and " +
+                (options.to_s ? std::to_string(*options.to_s) : "the end") + " s");
+  const auto sub = [&](const std::vector<double>& v) {
+    return std::vector<double>(v.begin() + static_cast<std::ptrdiff_t>(a),
+                               v.begin() + static_cast<std::ptrdiff_t>(b));
+  };
+  gait::GaitInput input;
+  input.time_s = sub(t);
+  for (std::size_t p = 0; p < names.size(); ++p) input.pairs.push_back({names[p], sub(series[p])});
+  input.knee_pair = out.knee_pairs.indices;
+  out.frames = static_cast<std::int64_t>(b - a);
+  out.from_s = input.time_s.front();
+  out.to_s = input.time_s.back();
+  out.report = gait::analyze_gait(input, options.analysis);
+  return out;
+}
+
+std::string format_gait_report(const GaitJobResult& r) {
+  const gait::GaitReport& g = r.report;
+  const gait::LegReport& L = g.leg(Leg::kLeft);
+  const gait::LegReport& R = g.leg(Leg::kRight);
+  std::string out;
+  char buf[512];
+  const SessionMetadata& m = r.metadata;
+  std::snprintf(buf, sizeof buf, "session %s%s%s%s%s\n", r.session_path.c_str(),
+                m.subject.empty() ? "" : (", subject " + m.subject).c_str(),
+                m.task.empty() ? "" : (", task \"" + m.task + "\"").c_str(),
+                m.source.empty() ? "" : ", source ", m.source.c_str());
+  out += buf;
+  std::snprintf(
+      buf, sizeof buf,
+      "%s distances, %.2f s to %.2f s (%lld frames); knee pairs: left %s, right %s (%s)\n",
+      r.distances.c_str(), r.from_s, r.to_s, static_cast<long long>(r.frames),
+      r.knee_pairs.names[0].c_str(), r.knee_pairs.names[1].c_str(),
+      r.knee_pairs.chosen ? "chosen" : "from placements");
+  out += buf;
+  out +=
+      "stride events: the knee-pair distance's minimum (swing-phase knee flexion), not heel "
+      "strike\n";
+  if (!r.calibrated && r.distances == "measured")
+    out +=
+        "note: the distances are uncalibrated: each pair's own bias enters the ranges, so a "
+        "left-right SI of a range reflects the two pairs' errors as much as the gait (calibrate "
+        "the rig, or --reference)\n";
+  out += "\n";
+
+  out += row("parameter", "      left", "     right", "     SI_%");
+  const auto counts = [](const gait::LegReport& leg) {
+    return std::to_string(leg.strides_cut) + " / " + std::to_string(leg.strides_gap);
+  };
+  out += row("strides used", num(static_cast<double>(L.strides.size()), 0),
+             num(static_cast<double>(R.strides.size()), 0), "");
+  char lc[32], rc[32];
+  std::snprintf(lc, sizeof lc, "%10s", counts(L).c_str());
+  std::snprintf(rc, sizeof rc, "%10s", counts(R).c_str());
+  out += row("strides left out (cut / gap)", lc, rc, "");
+  for (const gait::Symmetry& s : g.symmetry) {
+    const bool metres = s.unit == "m";
+    const double k = metres ? 100.0 : 1.0;  // distances in cm
+    const int dec = metres ? 2 : (s.unit == "s" ? 3 : (s.unit == "%" ? 2 : 1));
+    const std::string label = s.parameter + " (" + (metres ? "cm" : s.unit) + ")";
+    out += row(label, num(k * s.left, dec), num(k * s.right, dec), signed_num(s.si_percent, 2, 9));
+    if (s.parameter == "stride time")
+      out += row("stride time SD (s)", num(L.stride_time_s.sd, 3), num(R.stride_time_s.sd, 3), "");
+  }
+  out += row("step time SD (s)", num(g.step_time_right_to_left_s.sd, 3),
+             num(g.step_time_left_to_right_s.sd, 3), "");
+  std::snprintf(buf, sizeof buf,
+                "\ncadence, both legs: %s steps/min (= 120 / mean stride time)\n"
+                "step time: right = left event -> right event, left = right -> left\n"
+                "SI = (R - L) / (0.5 (R + L)) x 100; positive: the right value is larger\n",
+                num(g.cadence_steps_per_min, 1, 0).c_str());
+  out += buf;
+
+  out += "\nrange of motion per pair over each leg's strides (cm, mean +- SD)\n";
+  std::snprintf(buf, sizeof buf, "%-8s %-6s %7s %16s %16s %16s\n", "pair", "leg", "strides",
+                "min_cm", "max_cm", "range_cm");
+  out += buf;
+  const auto pm = [](const gait::Stats& s) {
+    return num(100 * mean_or_nan(s), 2, 7) + " +-" + num(100 * s.sd, 2, 5);
+  };
+  for (const gait::LegReport& leg : g.legs)
+    for (const gait::PairStrides& p : leg.pairs) {
+      std::snprintf(buf, sizeof buf, "%-8s %-6s %7d %s %s %s%s\n", p.pair.c_str(),
+                    gait::to_string(leg.leg), p.range.count, pm(p.min).c_str(), pm(p.max).c_str(),
+                    pm(p.range).c_str(), p.pair == leg.knee_pair ? "  (knee pair)" : "");
+      out += buf;
+    }
+
+  if (g.trends.size() > 1) {
+    out += "\nper-minute trends (left / right)\n";
+    std::snprintf(buf, sizeof buf, "%8s %8s %9s %19s %21s %17s\n", "start_s", "end_s", "strides",
+                  "stride_time_s", "cadence_steps/min", "knee_range_cm");
+    out += buf;
+    for (const gait::TrendInterval& ti : g.trends) {
+      std::snprintf(buf, sizeof buf, "%8.1f %8.1f %4d/%-4d %s/%s %s/%s %s/%s\n", ti.start_s,
+                    ti.end_s, ti.strides[0], ti.strides[1], num(ti.stride_time_s[0], 3, 9).c_str(),
+                    num(ti.stride_time_s[1], 3, -9).c_str(),
+                    num(ti.cadence_steps_per_min[0], 1, 10).c_str(),
+                    num(ti.cadence_steps_per_min[1], 1, -10).c_str(),
+                    num(100 * ti.knee_range_m[0], 2, 8).c_str(),
+                    num(100 * ti.knee_range_m[1], 2, -8).c_str());
+      out += buf;
+    }
+  }
+  for (const std::string& w : g.warnings) out += "warning: " + w + "\n";
+  return out;
+}
+
+std::string gait_report_json(const GaitJobResult& r) {
+  using nlohmann::json;
+  const gait::GaitReport& g = r.report;
+  json legs = json::object();
+  for (const gait::LegReport& leg : g.legs) {
+    json strides = json::array();
+    for (const gait::Stride& s : leg.strides) strides.push_back({s.start_s, s.end_s});
+    json pairs = json::array();
+    for (const gait::PairStrides& p : leg.pairs)
+      pairs.push_back({{"pair", p.pair},
+                       {"knee_pair", p.pair == leg.knee_pair},
+                       {"strides_with_gaps", p.strides_with_gaps},
+                       {"min_m", stats_json(p.min)},
+                       {"max_m", stats_json(p.max)},
+                       {"range_m", stats_json(p.range)},
+                       {"per_stride_min_m", p.min_m},
+                       {"per_stride_max_m", p.max_m},
+                       {"per_stride_range_m", p.range_m},
+                       {"curve_mean_m", p.curve_mean_m},
+                       {"curve_sd_m", p.curve_sd_m}});
+    legs[gait::to_string(leg.leg)] = {{"knee_pair", leg.knee_pair},
+                                      {"event_times_s", leg.event_times_s},
+                                      {"strides_s", strides},
+                                      {"strides_used", leg.strides.size()},
+                                      {"strides_cut", leg.strides_cut},
+                                      {"strides_gap", leg.strides_gap},
+                                      {"period_estimate_s", leg.period_estimate_s},
+                                      {"stride_time_s", stats_json(leg.stride_time_s)},
+                                      {"cadence_steps_per_min", leg.cadence_steps_per_min},
+                                      {"pairs", pairs}};
+  }
+  json symmetry = json::array();
+  for (const gait::Symmetry& s : g.symmetry)
+    symmetry.push_back({{"parameter", s.parameter},
+                        {"unit", s.unit},
+                        {"left", s.left},
+                        {"right", s.right},
+                        {"si_percent", s.si_percent}});
+  json trends = json::array();
+  for (const gait::TrendInterval& ti : g.trends)
+    trends.push_back(
+        {{"start_s", ti.start_s},
+         {"end_s", ti.end_s},
+         {"strides", {{"left", ti.strides[0]}, {"right", ti.strides[1]}}},
+         {"stride_time_s", {{"left", ti.stride_time_s[0]}, {"right", ti.stride_time_s[1]}}},
+         {"cadence_steps_per_min",
+          {{"left", ti.cadence_steps_per_min[0]}, {"right", ti.cadence_steps_per_min[1]}}},
+         {"knee_range_m", {{"left", ti.knee_range_m[0]}, {"right", ti.knee_range_m[1]}}}});
+  const SessionMetadata& m = r.metadata;
+  const json doc = {
+      {"format", "metrack-gait/1"},
+      {"session", r.session_path},
+      {"metadata",
+       {{"subject", m.subject},
+        {"task", m.task},
+        {"operator", m.operator_name},
+        {"notes", m.notes},
+        {"start_time_utc", m.start_time_utc},
+        {"software_version", m.software_version},
+        {"source", m.source}}},
+      {"distances", r.distances},
+      {"calibrated", r.calibrated},
+      {"from_s", r.from_s},
+      {"to_s", r.to_s},
+      {"frames", r.frames},
+      {"knee_pairs",
+       {{"left", r.knee_pairs.names[0]},
+        {"right", r.knee_pairs.names[1]},
+        {"chosen", r.knee_pairs.chosen}}},
+      {"stride_event", "minimum of the knee-pair distance (swing-phase knee flexion)"},
+      {"curve_points", gait::kCurvePoints},
+      {"cadence_steps_per_min", g.cadence_steps_per_min},
+      {"step_time_left_to_right_s", stats_json(g.step_time_left_to_right_s)},
+      {"step_time_right_to_left_s", stats_json(g.step_time_right_to_left_s)},
+      {"legs", legs},
+      {"symmetry", symmetry},
+      {"symmetry_definition", "(R - L) / (0.5 (R + L)) x 100"},
+      {"trends", trends},
+      {"warnings", g.warnings}};
+  return doc.dump(2) + "\n";
+}
+
+GaitTable gait_parameter_table(const GaitJobResult& r) {
+  const gait::GaitReport& g = r.report;
+  const gait::LegReport& L = g.leg(Leg::kLeft);
+  const gait::LegReport& R = g.leg(Leg::kRight);
+  const auto text = [](double v) { return format_number(v); };
+  GaitTable t;
+  t.header = {"parameter", "unit", "left", "right", "symmetry_index_percent"};
+  const auto add = [&](const std::string& name, const std::string& unit, double left, double right,
+                       double si) {
+    t.rows.push_back({name, unit, text(left), text(right), text(si)});
+  };
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  add("strides used", "", static_cast<double>(L.strides.size()),
+      static_cast<double>(R.strides.size()), nan);
+  add("strides cut by the recording's start or end", "", L.strides_cut, R.strides_cut, nan);
+  add("strides left out at gaps", "", L.strides_gap, R.strides_gap, nan);
+  for (const gait::Symmetry& s : g.symmetry)
+    add(s.parameter, s.unit, s.left, s.right, s.si_percent);
+  add("stride time SD", "s", L.stride_time_s.sd, R.stride_time_s.sd, nan);
+  add("step time SD", "s", g.step_time_right_to_left_s.sd, g.step_time_left_to_right_s.sd, nan);
+  t.rows.push_back({"cadence, both legs", "steps/min", text(g.cadence_steps_per_min),
+                    text(g.cadence_steps_per_min), "n/a"});
+  return t;
+}
+
+std::vector<std::pair<double, std::string>> gait_stride_events(const GaitJobResult& r) {
+  std::vector<std::pair<double, std::string>> out;
+  for (const gait::LegReport& leg : r.report.legs)
+    for (const double t : leg.event_times_s)
+      out.push_back({t, std::string("stride ") + gait::to_string(leg.leg)});
+  std::sort(out.begin(), out.end());
+  return out;
+}
+
+}  // namespace metrack::io

@@ -1,0 +1,68 @@
+#pragma once
+// `metrack gait` (issue 12): a gait session -> stride events, stride and step
+// times, cadence, per-stride ranges of every pair, left-right symmetry and
+// per-minute trends (core/gait/gait_analysis.h), as a text table and as JSON.
+// Reads the session whole (its per-frame results; no raw samples).
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "core/gait/gait_analysis.h"
+#include "core/gait/knee_pairs.h"
+#include "io/session_h5/session_types.h"
+
+namespace metrack::io {
+
+struct GaitOptions {
+  std::string session_path;
+  // Knee pairs (thigh-shank of each leg) by name, e.g. "A1-S0"; empty = found
+  // from the rig's placements (core/gait/knee_pairs.h).
+  std::string left_pair, right_pair;
+  // The part of the session analysed, in session time (s); unset = all.
+  std::optional<double> from_s, to_s;
+  // Analyse the session's stored reference distances (the simulator's truth,
+  // or an imported optical reference) instead of the measured ones.
+  bool reference = false;
+  gait::GaitOptions analysis;
+};
+
+struct GaitJobResult {
+  std::string session_path;
+  SessionMetadata metadata;
+  gait::KneePairs knee_pairs;
+  gait::GaitReport report;
+  std::string distances;            // "measured" or "reference"
+  bool calibrated = false;          // the session's distances were calibrated when recorded
+  double from_s = 0.0, to_s = 0.0;  // first and last frame time analysed
+  std::int64_t frames = 0;
+};
+
+// Throws metrack::Error naming the session, the pair or the option: a file
+// that is no session, a knee pair it lacks, no frames in [from_s, to_s], a
+// reference asked of a session without one.
+GaitJobResult run_gait(const GaitOptions& options);
+
+// The table `metrack gait` prints: left vs right with symmetry indices, then
+// every pair's range of motion and the per-minute trends; units stated.
+std::string format_gait_report(const GaitJobResult& result);
+
+// Everything in the report, curves and per-stride values included, as JSON
+// text (`metrack gait --json`); n/a values are null.
+std::string gait_report_json(const GaitJobResult& result);
+
+// The gait parameters as a table (the export's second CSV, `metrack export
+// --gait-csv`): one row per parameter with its unit, left, right and SI, the
+// same numbers as format_gait_report (unrounded).
+struct GaitTable {
+  std::vector<std::string> header;
+  std::vector<std::vector<std::string>> rows;
+};
+GaitTable gait_parameter_table(const GaitJobResult& result);
+
+// Every stride event of both legs as (time in session seconds, label), in
+// time order: "stride left" / "stride right" (the knee pair's swing-phase
+// minimum), for the BIDS events file.
+std::vector<std::pair<double, std::string>> gait_stride_events(const GaitJobResult& result);
+
+}  // namespace metrack::io

@@ -1,0 +1,91 @@
+// `metrack gait` and `metrack export` as a user runs them (issue 12): the
+// printed cadence, the JSON and the gait CSV carry the same numbers; the
+// distances CSV and a Motion-BIDS folder are written, and refused over
+// existing files.
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <regex>
+#include <sstream>
+#include <string>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include "tests/support/cli_runner.h"
+#include "tests/support/files.h"
+#include "tests/support/temp_dir.h"
+
+namespace {
+
+using metrack::test::run;
+
+TEST(GaitExportCli, GaitPrintsJsonAndCsvWithTheSameNumbers) {
+  const metrack::test::TempDir dir;
+  const std::string s = dir.file("walk.h5");
+  ASSERT_EQ(run("record --device sim --fast --duration 40 --subject P01 --task walk --out " + s)
+                .exit_code,
+            0);
+  const auto g = run("gait --session " + s + " --json " + dir.file("g.json"));
+  ASSERT_EQ(g.exit_code, 0) << g.output;
+  std::smatch m;
+  ASSERT_TRUE(std::regex_search(g.output, m,
+                                std::regex("cadence, both legs: ([0-9.]+) steps/min")))
+      << g.output;
+  const double printed = std::stod(m[1]);
+  const auto doc = nlohmann::json::parse(std::ifstream(dir.file("g.json")));
+  EXPECT_EQ(doc["format"], "metrack-gait/1");
+  const double cadence = doc["cadence_steps_per_min"].get<double>();
+  EXPECT_NEAR(cadence, printed, 0.05);
+  // The simulator walks at 1 m/s: a stride of about 1.05 s, ~114 steps/min.
+  EXPECT_NEAR(cadence, 114.7, 2.0);
+  // The gait CSV: the same cadence, unrounded.
+  const auto e = run("export --session " + s + " --gait-csv " + dir.file("g.csv"));
+  ASSERT_EQ(e.exit_code, 0) << e.output;
+  std::ifstream csv(dir.file("g.csv"));
+  std::string line;
+  bool found = false;
+  while (std::getline(csv, line))
+    if (line.rfind("\"cadence, both legs\",steps/min,", 0) == 0) {
+      const std::string value = line.substr(std::string("\"cadence, both legs\",steps/min,").size());
+      EXPECT_DOUBLE_EQ(std::stod(value.substr(0, value.find(','))), cadence) << line;
+      found = true;
+    }
+  EXPECT_TRUE(found);
+  // Files stay sacred: the existing --json and CSV are refused without --force.
+  const auto again = run("gait --session " + s + " --json " + dir.file("g.json"));
+  EXPECT_NE(again.exit_code, 0);
+  EXPECT_NE(again.output.find("g.json"), std::string::npos) << again.output;
+  EXPECT_NE(run("export --session " + s + " --gait-csv " + dir.file("g.csv")).exit_code, 0);
+  // --csv needs one session; --json never replaces the session itself.
+  EXPECT_NE(run("export --session " + s + " --session " + s + " --csv " + dir.file("x.csv"))
+                .exit_code,
+            0);
+  EXPECT_NE(run("gait --session " + s + " --json " + s + " --force").exit_code, 0);
+  EXPECT_TRUE(std::filesystem::exists(s));
+}
+
+TEST(GaitExportCli, AFolderOfSessionsBecomesOneBidsDatasetWithStrideEvents) {
+  const metrack::test::TempDir dir;
+  std::filesystem::create_directories(dir.file("sessions"));
+  for (int k = 1; k <= 2; ++k)
+    ASSERT_EQ(run("record --device sim --fast --duration 15 --seed " + std::to_string(k) +
+                  " --subject P0" + std::to_string(k) + " --task walk --out " +
+                  dir.file("sessions/s" + std::to_string(k) + ".h5"))
+                  .exit_code,
+              0);
+  const auto r = run("export --session " + dir.file("sessions") + " --bids " + dir.file("bids"));
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("2 sessions"), std::string::npos) << r.output;
+  const std::string events =
+      metrack::test::file_bytes(dir.file("bids/sub-P01/ses-1/motion/"
+                                         "sub-P01_ses-1_task-walk_events.tsv"));
+  EXPECT_NE(events.find("stride left"), std::string::npos) << events;
+  EXPECT_NE(events.find("stride right"), std::string::npos) << events;
+  // A non-empty folder is refused without --force.
+  EXPECT_NE(run("export --session " + dir.file("sessions") + " --bids " + dir.file("bids"))
+                .exit_code,
+            0);
+}
+
+}  // namespace
