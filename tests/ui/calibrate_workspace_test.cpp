@@ -336,7 +336,7 @@ TEST(CalibrateWorkspace, InTheShellItRecordsAloneAndAppliesToLive) {
   ASSERT_TRUE(shell.switchTo(metrack::ui::ShellWindow::kCalibrate));
   QStringList modes;
   for (QAction* a : shell.modeBar()->actions()) modes << a->text();
-  EXPECT_EQ(modes, QStringList({"Live", "Characterize", "Calibrate"}));
+  EXPECT_EQ(modes, QStringList({"Live", "Characterize", "Calibrate", "Review"}));
   QStringList menus;
   for (QAction* a : shell.menuBar()->actions()) menus << a->text();
   EXPECT_TRUE(menus.contains("&Calibration")) << menus.join(",").toStdString();

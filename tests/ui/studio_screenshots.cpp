@@ -1,7 +1,7 @@
 // Writes the README's screenshots of metrack-studio (not a test): runs the
 // simulated rig for a while, then grabs each main view at 1600 x 1000.
 //   DISPLAY=:99 studio_screenshots OUT_DIR [calibrate]   (or QT_QPA_PLATFORM=offscreen)
-// "calibrate": only the calibration wizard's pages.
+// "calibrate" / "review": only those workspaces.
 #include <QApplication>
 #include <QComboBox>
 #include <QDir>
@@ -16,6 +16,7 @@
 #include <string>
 
 #include "io/device/sim_device.h"
+#include "io/jobs/record.h"
 #include "io/jobs/simulate.h"
 #include "tests/support/qt_wait.h"
 #include "tests/support/reference_shift.h"
@@ -24,6 +25,7 @@
 #include "ui/characterize/characterize_workspace.h"
 #include "ui/main_window.h"
 #include "ui/record_dialog.h"
+#include "ui/review/review_workspace.h"
 #include "ui/shell/shell_window.h"
 
 namespace {
@@ -149,6 +151,31 @@ bool calibrate_shots(const QString& out, const QString& work) {
   return ok;
 }
 
+// The Review workspace on a 60 s simulated walking session.
+bool review_shots(const QString& out, const QString& work) {
+  metrack::io::RecordOptions o;
+  o.source.kind = metrack::io::SourceKind::kSimulated;
+  o.source.fast = true;
+  o.source.simulation.duration_s = 3600;
+  o.duration_s = 60;
+  o.raw = false;
+  o.metadata.subject = "P01";
+  o.metadata.task = "treadmill walk 1 m/s";
+  o.metadata.operator_name = "JD";
+  o.out_path = (work + "/review-walk.h5").toStdString();
+  metrack::io::run_record(o);
+  metrack::ui::ShellWindow shell;
+  shell.resize(1600, 1000);
+  shell.show();
+  shell.switchTo(metrack::ui::ShellWindow::kReview);
+  metrack::ui::ReviewWorkspace* ws = shell.review();
+  if (!ws->openSession(QString::fromStdString(o.out_path))) return false;
+  ws->setRange(20.0, 30.0);
+  ws->computeGait();
+  QTest::qWait(500);
+  return save(shell, out + "/review.png");
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -158,9 +185,10 @@ int main(int argc, char** argv) {
   QApplication::setOrganizationName("metrack-screenshots");
   const QString out = argc > 1 ? argv[1] : "resources/screenshots";
   QDir().mkpath(out);
-  // "calibrate": only the calibration wizard's pages.
+  // "calibrate" / "review": only those workspaces.
   if (argc > 2 && QString(argv[2]) == "calibrate")
     return calibrate_shots(out, config.path()) ? 0 : 1;
+  if (argc > 2 && QString(argv[2]) == "review") return review_shots(out, config.path()) ? 0 : 1;
   metrack::ui::MainWindow w;
   w.resize(1600, 1000);
   w.show();
@@ -208,5 +236,6 @@ int main(int argc, char** argv) {
   w.hide();
   ok &= characterize_shots(out, config.path());
   ok &= calibrate_shots(out, config.path());
+  ok &= review_shots(out, config.path());
   return ok ? 0 : 1;
 }

@@ -8,6 +8,7 @@
 #include "ui/calibrate/calibrate_workspace.h"
 #include "ui/characterize/characterize_workspace.h"
 #include "ui/main_window.h"
+#include "ui/review/review_workspace.h"
 #include "ui/source_panel.h"
 
 namespace metrack::ui {
@@ -19,8 +20,10 @@ ShellWindow::ShellWindow(QWidget* parent) : QMainWindow(parent) {
   live_ = new MainWindow;
   characterize_ = new CharacterizeWorkspace;
   calibrate_ = new CalibrateWorkspace;
-  for (QMainWindow* w : {static_cast<QMainWindow*>(live_), static_cast<QMainWindow*>(characterize_),
-                         static_cast<QMainWindow*>(calibrate_)}) {
+  review_ = new ReviewWorkspace;
+  for (QMainWindow* w :
+       {static_cast<QMainWindow*>(live_), static_cast<QMainWindow*>(characterize_),
+        static_cast<QMainWindow*>(calibrate_), static_cast<QMainWindow*>(review_)}) {
     w->setWindowFlags(Qt::Widget);  // embedded, not a window of its own
     w->menuBar()->hide();           // its menus appear in the shell's bar
     stack_->addWidget(w);
@@ -43,11 +46,12 @@ ShellWindow::ShellWindow(QWidget* parent) : QMainWindow(parent) {
   // The workspace menu sits after the current workspace's File menu.
   workspace_menu_ = new QMenu("&Workspace", this);
   QMenu* ws = workspace_menu_;
-  const QStringList names = {"Live", "Characterize", "Calibrate"};
+  const QStringList names = {"Live", "Characterize", "Calibrate", "Review"};
   const QStringList tips = {
       "Operate an experiment live: distances, coils, spectra, recording",
       "Characterize a new sensor on the Helmholtz-coil bench",
-      "Calibrate the rig against the optical reference: record, align, train, save"};
+      "Calibrate the rig against the optical reference: record, align, train, save",
+      "Review a recorded session: overview, statistics, gait, exports"};
   for (int i = 0; i < names.size(); ++i) {
     QAction* a = mode_bar_->addAction(names[i]);
     a->setObjectName("mode" + names[i]);
@@ -64,7 +68,8 @@ ShellWindow::ShellWindow(QWidget* parent) : QMainWindow(parent) {
   QSettings settings;
   restoreGeometry(settings.value("shell/geometry").toByteArray());
   const int last = settings.value("shell/workspace", kLive).toInt();
-  stack_->setCurrentIndex(last == kCharacterize || last == kCalibrate ? last : kLive);
+  stack_->setCurrentIndex(last == kCharacterize || last == kCalibrate || last == kReview ? last
+                                                                                         : kLive);
   // Apply: the Live workspace takes the new calibration and runs with it.
   connect(calibrate_, &CalibrateWorkspace::calibrationApplied, this, [this](const QString& path) {
     live_->sourcePanel()->setCalibrationPath(path);
@@ -80,6 +85,7 @@ Workspace* ShellWindow::workspace(int index) const {
   if (index == kLive) return live_;
   if (index == kCharacterize) return characterize_;
   if (index == kCalibrate) return calibrate_;
+  if (index == kReview) return review_;
   return nullptr;
 }
 

@@ -1,6 +1,6 @@
 #pragma once
 // metrack-studio's window: a mode bar on the left (Live, Characterize,
-// Calibrate), the current workspace in the middle, the shell's menus (File,
+// Calibrate, Review), the current workspace in the middle, the shell's menus (File,
 // Workspace, then the current workspace's own) at the top. The workspaces are QMainWindows
 // embedded as widgets, so each keeps its docks, toolbar and status bar, and
 // its own saved layout (QSettings, one key per workspace).
@@ -24,11 +24,12 @@ namespace metrack::ui {
 class MainWindow;
 class CharacterizeWorkspace;
 class CalibrateWorkspace;
+class ReviewWorkspace;
 
 class ShellWindow : public QMainWindow {
   Q_OBJECT
  public:
-  enum Index { kLive = 0, kCharacterize = 1, kCalibrate = 2 };
+  enum Index { kLive = 0, kCharacterize = 1, kCalibrate = 2, kReview = 3 };
   explicit ShellWindow(QWidget* parent = nullptr);
   ~ShellWindow() override;
 
@@ -38,6 +39,7 @@ class ShellWindow : public QMainWindow {
   MainWindow* live() const { return live_; }
   CharacterizeWorkspace* characterize() const { return characterize_; }
   CalibrateWorkspace* calibrate() const { return calibrate_; }
+  ReviewWorkspace* review() const { return review_; }
   Workspace* workspace(int index) const;
   QToolBar* modeBar() const { return mode_bar_; }
   // Replaces the "stop the recording and switch?" question (tests).
@@ -52,6 +54,7 @@ class ShellWindow : public QMainWindow {
   MainWindow* live_ = nullptr;
   CharacterizeWorkspace* characterize_ = nullptr;
   CalibrateWorkspace* calibrate_ = nullptr;
+  ReviewWorkspace* review_ = nullptr;
   std::vector<QMainWindow*> windows_;
   QStackedWidget* stack_ = nullptr;
   QToolBar* mode_bar_ = nullptr;

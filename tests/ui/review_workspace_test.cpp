@@ -1,0 +1,271 @@
+// The Review workspace, offscreen (issue 12): a recorded simulated gait
+// session opened, a range selected, and what the workspace shows checked
+// against an independent computation from SessionReader::read_all(): the
+// statistics (core/calibration/metrics.h rules), the grid's and the
+// overview's curves, the CSV export of the range. Then bad files: refused
+// by name, the open session kept. And the shell's fourth mode.
+#include <algorithm>
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include <gtest/gtest.h>
+#include <QAction>
+#include <QApplication>
+#include <QDragEnterEvent>
+#include <QDropEvent>
+#include <QFileInfo>
+#include <QLabel>
+#include <QListWidget>
+#include <QMenuBar>
+#include <QMimeData>
+#include <QPlainTextEdit>
+#include <QTableWidget>
+#include <QToolBar>
+#include <QUrl>
+
+#include "core/calibration/metrics.h"
+#include "io/jobs/record.h"
+#include "io/session_h5/session_reader.h"
+#include "tests/support/files.h"
+#include "tests/support/qt_wait.h"
+#include "tests/support/temp_dir.h"
+#include "ui/plots/plot_widget.h"
+#include "ui/review/review_workspace.h"
+#include "ui/shell/shell_window.h"
+
+namespace {
+
+using metrack::ui::ReviewWorkspace;
+
+std::string record_gait(const metrack::test::TempDir& dir, double seconds) {
+  metrack::io::RecordOptions o;
+  o.source.kind = metrack::io::SourceKind::kSimulated;
+  o.source.fast = true;
+  o.source.simulation.duration_s = 3600;
+  o.duration_s = seconds;
+  o.raw = false;
+  o.metadata.subject = "P01";
+  o.metadata.task = "walk";
+  o.out_path = dir.file("walk.h5");
+  const auto r = metrack::io::run_record(o);
+  EXPECT_TRUE(r.closed_cleanly) << r.end_reason;
+  return o.out_path;
+}
+
+bool same(double a, double b) {
+  return a == b || (std::isnan(a) && std::isnan(b));
+}
+
+TEST(ReviewWorkspace, StatisticsGridOverviewAndCsvOfARange) {
+  const metrack::test::TempDir dir;
+  const std::string path = record_gait(dir, 30.0);
+  ReviewWorkspace ws;
+  ws.show();
+  EXPECT_FALSE(ws.acquiring());
+  EXPECT_FALSE(ws.recordingData());
+  ASSERT_TRUE(ws.openSession(QString::fromStdString(path))) << ws.lastMessage().toStdString();
+  EXPECT_EQ(ws.metadataLabel("Subject")->text(), "P01");
+  EXPECT_EQ(ws.metadataLabel("Task")->text(), "walk");
+  EXPECT_TRUE(
+      ws.recentFiles().contains(QFileInfo(QString::fromStdString(path)).absoluteFilePath()));
+  // The default range: the first 10 s.
+  EXPECT_DOUBLE_EQ(ws.rangeFrom(), 0.0);
+  EXPECT_DOUBLE_EQ(ws.rangeTo(), 10.0);
+
+  ws.setRange(5.0, 15.0);
+  EXPECT_DOUBLE_EQ(ws.rangeFrom(), 5.0);
+  EXPECT_DOUBLE_EQ(ws.rangeTo(), 15.0);
+
+  // Independently: every frame of the session, those with 5 <= t <= 15.
+  const metrack::io::SessionData all = metrack::io::SessionReader(path).read_all();
+  const std::size_t pairs = all.distance_m.size();
+  ASSERT_EQ(pairs, 8u);
+  std::vector<std::size_t> in_range;
+  for (std::size_t f = 0; f < all.time_s.size(); ++f)
+    if (all.time_s[f] >= 5.0 && all.time_s[f] <= 15.0) in_range.push_back(f);
+  ASSERT_GT(in_range.size(), 900u);  // ~10 s x 93.75 frames/s
+  EXPECT_EQ(ws.rangeFrames(), static_cast<std::int64_t>(in_range.size()));
+
+  const auto stats = ws.rangeStatistics();
+  const auto max_abs = ws.rangeMaxAbsError();
+  const auto valid = ws.rangeValidFrames();
+  ASSERT_EQ(stats.size(), pairs);
+  ASSERT_EQ(max_abs.size(), pairs);
+  QTableWidget* table = ws.statisticsTable();
+  ASSERT_EQ(table->rowCount(), static_cast<int>(pairs));
+  int mae_column = -1, frames_column = -1;
+  for (int c = 0; c < table->columnCount(); ++c) {
+    if (table->horizontalHeaderItem(c)->text() == "MAE cm") mae_column = c;
+    if (table->horizontalHeaderItem(c)->text() == "Frames") frames_column = c;
+  }
+  ASSERT_GE(mae_column, 0);
+  ASSERT_GE(frames_column, 0);
+  for (std::size_t p = 0; p < pairs; ++p) {
+    std::vector<double> est, truth;
+    std::int64_t n_valid = 0;
+    double m = 0.0;
+    for (std::size_t f : in_range) {
+      est.push_back(all.distance_m[p][f]);
+      truth.push_back(all.reference_distance_m[p][f]);
+      if (all.reason[p][f] == 0) ++n_valid;
+      const double e = all.distance_m[p][f], t = all.reference_distance_m[p][f];
+      if (std::isfinite(e) && std::isfinite(t) && t <= 0.6) m = std::max(m, std::abs(e - t));
+    }
+    const auto expected = metrack::calibration::pair_error_stats(est, truth, 0.6);
+    EXPECT_GT(expected.count, 0u) << p;
+    EXPECT_EQ(stats[p].count, expected.count) << p;
+    EXPECT_TRUE(same(stats[p].mae_m, expected.mae_m)) << p;
+    EXPECT_TRUE(same(stats[p].rmse_m, expected.rmse_m)) << p;
+    EXPECT_TRUE(same(stats[p].mean_error_m, expected.mean_error_m)) << p;
+    EXPECT_EQ(max_abs[p], m) << p;
+    EXPECT_EQ(valid[p], n_valid) << p;
+    EXPECT_EQ(table->item(static_cast<int>(p), frames_column)->text().toLongLong(),
+              static_cast<long long>(in_range.size()));
+    EXPECT_EQ(table->item(static_cast<int>(p), mae_column)->text(),
+              QString::number(expected.mae_m * 100.0, 'f', 2));
+
+    // The grid: distance and reference over the range.
+    metrack::ui::PlotWidget* plot = ws.pairPlot(static_cast<int>(p));
+    ASSERT_NE(plot, nullptr);
+    EXPECT_EQ(plot->pointCount(ws.distanceCurve()), static_cast<int>(in_range.size()));
+    EXPECT_EQ(plot->pointCount(ws.referenceCurve()), static_cast<int>(in_range.size()));
+    EXPECT_DOUBLE_EQ(plot->xRange().first, 5.0);
+    EXPECT_DOUBLE_EQ(plot->xRange().second, 15.0);
+  }
+  // The overview: the envelope of the whole session.
+  EXPECT_GT(ws.overviewColumns(), 100);
+  EXPECT_EQ(ws.overviewPlot()->pointCount(ws.overviewMinCurve()), ws.overviewColumns());
+
+  // CSV of the range: one data row per frame in range, same times.
+  const std::string csv = dir.file("range.csv");
+  ASSERT_TRUE(ws.exportCsv(QString::fromStdString(csv))) << ws.lastMessage().toStdString();
+  {
+    std::ifstream in(csv);
+    std::string line;
+    ASSERT_TRUE(std::getline(in, line));
+    EXPECT_EQ(line.rfind("time_s,", 0), 0u) << line;
+    std::size_t rows = 0;
+    while (std::getline(in, line)) {
+      if (line.empty()) continue;
+      ASSERT_LT(rows, in_range.size());
+      const double t = std::strtod(line.substr(0, line.find(',')).c_str(), nullptr);
+      EXPECT_EQ(t, all.time_s[in_range[rows]]) << rows;
+      ++rows;
+    }
+    EXPECT_EQ(rows, in_range.size());
+  }
+  // An existing file is refused unless forced.
+  EXPECT_FALSE(ws.exportCsv(QString::fromStdString(csv)));
+  EXPECT_TRUE(ws.lastMessage().contains("CSV export")) << ws.lastMessage().toStdString();
+  EXPECT_TRUE(ws.exportCsv(QString::fromStdString(csv), true)) << ws.lastMessage().toStdString();
+
+  // The gait parameters of a range with strides (the whole session).
+  ws.setRange(0.0, 30.0);
+  EXPECT_TRUE(ws.computeGait()) << ws.gaitText()->toPlainText().toStdString();
+  EXPECT_FALSE(ws.gaitText()->toPlainText().isEmpty());
+  EXPECT_TRUE(ws.gaitText()->toPlainText().contains("cadence", Qt::CaseInsensitive))
+      << ws.gaitText()->toPlainText().toStdString();
+  // Too short for a stride: an error or a report, as text; nothing throws.
+  ws.setRange(5.0, 5.2);
+  ws.computeGait();
+  EXPECT_FALSE(ws.gaitText()->toPlainText().isEmpty());
+
+  // BIDS of the session.
+  EXPECT_TRUE(ws.exportBids(QString::fromStdString(dir.file("bids"))))
+      << ws.lastMessage().toStdString();
+  EXPECT_TRUE(std::filesystem::exists(dir.file("bids") + "/dataset_description.json"));
+  EXPECT_FALSE(ws.exportBids(QString::fromStdString(dir.file("bids"))));  // not empty
+
+  // Bad files: refused by name; the session stays open.
+  const std::string bytes = metrack::test::file_bytes(path);
+  {
+    std::ofstream cut(dir.file("cut.h5"), std::ios::binary);
+    cut << bytes.substr(0, bytes.size() / 2);
+  }
+  std::ofstream(dir.file("notes.h5")) << "not a session\n";
+  for (const std::string& bad : {dir.file("cut.h5"), dir.file("notes.h5"), dir.file("none.h5")}) {
+    EXPECT_FALSE(ws.openSession(QString::fromStdString(bad))) << bad;
+    EXPECT_TRUE(ws.lastMessage().contains(QString::fromStdString(bad)))
+        << ws.lastMessage().toStdString();
+    EXPECT_TRUE(ws.hasSession());
+    EXPECT_EQ(ws.sessionPath(), QString::fromStdString(path));
+  }
+  // A jump to an event, when the session has any.
+  if (ws.eventsList()->count() > 0) {
+    QListWidgetItem* item = ws.eventsList()->item(0);
+    const double t = item->data(Qt::UserRole).toDouble();
+    emit ws.eventsList()->itemClicked(item);
+    EXPECT_NEAR(ws.rangeTo() - ws.rangeFrom(), 10.0, 10.0);
+    EXPECT_LE(ws.rangeFrom(), t);
+    EXPECT_GE(ws.rangeTo(), t);
+  }
+}
+
+// A range longer than 4000 frames is drawn min/max-decimated; the overview of
+// a longer session comes from the envelope pyramid.
+TEST(ReviewWorkspace, ALongRangeIsDecimatedForDrawing) {
+  const metrack::test::TempDir dir;
+  const std::string path = record_gait(dir, 90.0);
+  ReviewWorkspace ws;
+  ASSERT_TRUE(ws.openSession(QString::fromStdString(path))) << ws.lastMessage().toStdString();
+  ws.setRange(0.0, 90.0);
+  EXPECT_GT(ws.rangeFrames(), 8000);
+  for (int p = 0; p < 8; ++p) {
+    const int n = ws.pairPlot(p)->pointCount(ws.distanceCurve());
+    EXPECT_GT(n, 1000) << p;
+    EXPECT_LE(n, 4000) << p;
+    EXPECT_LE(ws.pairPlot(p)->pointCount(ws.referenceCurve()), 4000) << p;
+  }
+  EXPECT_GT(ws.overviewColumns(), 100);
+  EXPECT_LE(ws.overviewColumns(), 1000);
+  // Shifted past the end: clamped to the session.
+  ws.setRange(80.0, 200.0);
+  EXPECT_DOUBLE_EQ(ws.rangeFrom(), 80.0);
+  EXPECT_LE(ws.rangeTo(), 90.1);
+}
+
+// A .h5 dropped onto the window opens; the recent list keeps it first.
+TEST(ReviewWorkspace, ADroppedSessionOpens) {
+  const metrack::test::TempDir dir;
+  const std::string path = record_gait(dir, 5.0);
+  ReviewWorkspace ws;
+  QMimeData mime;
+  mime.setUrls({QUrl::fromLocalFile(QString::fromStdString(path))});
+  QDragEnterEvent enter(QPoint(10, 10), Qt::CopyAction, &mime, Qt::LeftButton, Qt::NoModifier);
+  QApplication::sendEvent(&ws, &enter);
+  EXPECT_TRUE(enter.isAccepted());
+  QDropEvent drop(QPointF(10, 10), Qt::CopyAction, &mime, Qt::LeftButton, Qt::NoModifier);
+  QApplication::sendEvent(&ws, &drop);
+  EXPECT_TRUE(ws.hasSession()) << ws.lastMessage().toStdString();
+  EXPECT_EQ(ws.sessionPath(), QString::fromStdString(path));
+  ASSERT_FALSE(ws.recentFiles().isEmpty());
+  EXPECT_EQ(ws.recentFiles().front(), QFileInfo(QString::fromStdString(path)).absoluteFilePath());
+  EXPECT_LE(ws.recentFiles().size(), 8);
+  // A 5 s session: the default range is all of it.
+  EXPECT_LE(ws.rangeTo(), 5.1);
+  EXPECT_GT(ws.rangeFrames(), 400);
+}
+
+TEST(ReviewWorkspace, IsTheShellsFourthMode) {
+  metrack::ui::ShellWindow shell;
+  shell.show();
+  QStringList modes;
+  for (QAction* a : shell.modeBar()->actions()) modes << a->text();
+  EXPECT_EQ(modes, QStringList({"Live", "Characterize", "Calibrate", "Review"}));
+  EXPECT_EQ(shell.modeBar()->actions().at(3)->toolTip(),
+            "Review a recorded session: overview, statistics, gait, exports");
+  ASSERT_TRUE(shell.switchTo(metrack::ui::ShellWindow::kReview));
+  EXPECT_EQ(shell.workspace(metrack::ui::ShellWindow::kReview), shell.review());
+  EXPECT_EQ(shell.review()->workspaceTitle(), "Review");
+  QStringList menus;
+  for (QAction* a : shell.menuBar()->actions()) menus << a->text();
+  EXPECT_EQ(menus, QStringList({"&File", "&Workspace"}));
+  EXPECT_TRUE(shell.switchTo(metrack::ui::ShellWindow::kLive));  // never asks: it never records
+}
+
+}  // namespace

@@ -1,0 +1,699 @@
+#include "ui/review/review_workspace.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <span>
+
+#include <QCloseEvent>
+#include <QComboBox>
+#include <QDir>
+#include <QDockWidget>
+#include <QDoubleSpinBox>
+#include <QDragEnterEvent>
+#include <QDropEvent>
+#include <QFileDialog>
+#include <QFileInfo>
+#include <QFormLayout>
+#include <QGridLayout>
+#include <QGroupBox>
+#include <QHBoxLayout>
+#include <QHeaderView>
+#include <QLabel>
+#include <QListWidget>
+#include <QMenu>
+#include <QMenuBar>
+#include <QMimeData>
+#include <QPlainTextEdit>
+#include <QPushButton>
+#include <QScrollArea>
+#include <QSettings>
+#include <QSplitter>
+#include <QStatusBar>
+#include <QTabWidget>
+#include <QTableWidget>
+#include <QUrl>
+#include <QVBoxLayout>
+
+#include "io/export/bids_export.h"
+#include "io/export/csv_export.h"
+#include "io/jobs/gait.h"
+#include "io/review/session_overview.h"
+#include "ui/plots/plot_widget.h"
+#include "ui/plots/series_buffer.h"
+
+namespace metrack::ui {
+
+namespace {
+
+constexpr int kOverviewColumns = 1000;
+constexpr std::size_t kMaxPointsPerCurve = 4000;
+constexpr int kRecentCount = 8;
+constexpr std::uint8_t kReasonCodes = 6;  // 0 valid, 1..5 (core/pipeline.h InvalidReason)
+
+const QColor kDistanceColor(0x1f, 0x77, 0xb4);
+const QColor kReferenceColor(0xd6, 0x27, 0x28);
+
+// Min and max per bucket, in the order they occur, so that a long range keeps
+// its extremes in at most kMaxPointsPerCurve points (drawing only: no DSP).
+void decimate(const std::vector<double>& t, const std::vector<double>& y, std::size_t first,
+              std::size_t last, std::vector<double>& xo, std::vector<double>& yo) {
+  xo.clear();
+  yo.clear();
+  const std::size_t n = last - first;
+  if (n <= kMaxPointsPerCurve) {
+    xo.assign(t.begin() + static_cast<std::ptrdiff_t>(first),
+              t.begin() + static_cast<std::ptrdiff_t>(last));
+    yo.assign(y.begin() + static_cast<std::ptrdiff_t>(first),
+              y.begin() + static_cast<std::ptrdiff_t>(last));
+    return;
+  }
+  const std::size_t buckets = kMaxPointsPerCurve / 2;
+  for (std::size_t b = 0; b < buckets; ++b) {
+    const std::size_t lo = first + n * b / buckets, hi = first + n * (b + 1) / buckets;
+    std::size_t imin = lo, imax = lo;
+    bool any = false;
+    for (std::size_t i = lo; i < hi; ++i) {
+      if (!std::isfinite(y[i])) continue;
+      if (!any || y[i] < y[imin]) imin = i;
+      if (!any || y[i] > y[imax]) imax = i;
+      any = true;
+    }
+    if (!any) {
+      xo.push_back(t[lo]);
+      yo.push_back(std::numeric_limits<double>::quiet_NaN());
+      continue;
+    }
+    const std::size_t a = std::min(imin, imax), c = std::max(imin, imax);
+    xo.push_back(t[a]);
+    yo.push_back(y[a]);
+    if (c != a) {
+      xo.push_back(t[c]);
+      yo.push_back(y[c]);
+    }
+  }
+}
+
+QString cm(double m) {
+  return std::isfinite(m) ? QString::number(m * 100.0, 'f', 2) : "n/a";
+}
+
+QString duration_text(double s) {
+  if (!std::isfinite(s)) return "n/a";
+  const int total = static_cast<int>(s);
+  return QString("%1 s (%2:%3)")
+      .arg(s, 0, 'f', 2)
+      .arg(total / 60)
+      .arg(total % 60, 2, 10, QChar('0'));
+}
+
+}  // namespace
+
+ReviewWorkspace::ReviewWorkspace(QWidget* parent) : QMainWindow(parent) {
+  setObjectName("reviewWorkspace");
+  setWindowTitle("Review");
+  setAcceptDrops(true);
+  buildUi();
+  QSettings settings;
+  restoreState(settings.value("review/state").toByteArray());
+  refreshRecentMenu();
+  message("Open a session (File ▸ Open session…, or drop a .h5 here).");
+}
+
+ReviewWorkspace::~ReviewWorkspace() {
+  // The plots draw from ref_series_: gone before it.
+  for (PlotWidget* p : pair_plots_) delete p;
+}
+
+void ReviewWorkspace::buildUi() {
+  // Menus.
+  QMenu* file = new QMenu("&File", this);
+  QAction* open = file->addAction("&Open session…");
+  open->setShortcut(QKeySequence::Open);
+  connect(open, &QAction::triggered, this, [this] {
+    const QString p = QFileDialog::getOpenFileName(this, "Open session", {},
+                                                   "metrack sessions (*.h5);;All files (*)");
+    if (!p.isEmpty()) openSession(p);
+  });
+  recent_menu_ = file->addMenu("Open &recent");
+  file->addSeparator();
+  QAction* csv = file->addAction("Export the range as &CSV…");
+  QAction* bids = file->addAction("Export the session as &BIDS…");
+  menus_ = {file};
+  menuBar()->addMenu(file);
+
+  // Metadata and events (a dock).
+  auto* meta_widget = new QWidget;
+  auto* meta_layout = new QVBoxLayout(meta_widget);
+  auto* meta_box = new QGroupBox("Session");
+  meta_form_ = new QFormLayout(meta_box);
+  for (const char* field : {"File", "Subject", "Task", "Operator", "Notes", "Start", "Duration",
+                            "Frames", "Pairs", "Calibration", "End", "Closed"}) {
+    const QString f = QString::fromLatin1(field);
+    auto* l = new QLabel("—");
+    l->setWordWrap(true);
+    l->setTextInteractionFlags(Qt::TextSelectableByMouse);
+    l->setObjectName("meta" + f);
+    meta_form_->addRow(f + ":", l);
+    meta_.emplace_back(f, l);
+  }
+  meta_layout->addWidget(meta_box);
+  meta_layout->addWidget(new QLabel("Events (click: the 10 s around it):"));
+  events_ = new QListWidget;
+  events_->setObjectName("events");
+  meta_layout->addWidget(events_, 1);
+  connect(events_, &QListWidget::itemClicked, this, [this](QListWidgetItem* item) {
+    const double t = item->data(Qt::UserRole).toDouble();
+    setRange(t - 5.0, t + 5.0);
+  });
+  auto* dock = new QDockWidget("Session", this);
+  dock->setObjectName("reviewSessionDock");
+  dock->setWidget(meta_widget);
+  addDockWidget(Qt::LeftDockWidgetArea, dock);
+
+  // Centre: overview strip + range, then tabs (grid, statistics, gait).
+  auto* central = new QWidget;
+  auto* v = new QVBoxLayout(central);
+  auto* top = new QHBoxLayout;
+  top->addWidget(new QLabel("Overview of pair:"));
+  pair_combo_ = new QComboBox;
+  pair_combo_->setObjectName("overviewPair");
+  top->addWidget(pair_combo_);
+  top->addSpacing(16);
+  top->addWidget(new QLabel("Range from"));
+  from_box_ = new QDoubleSpinBox;
+  from_box_->setObjectName("rangeFrom");
+  to_box_ = new QDoubleSpinBox;
+  to_box_->setObjectName("rangeTo");
+  for (QDoubleSpinBox* b : {from_box_, to_box_}) {
+    b->setDecimals(2);
+    b->setSuffix(" s");
+    b->setRange(0.0, 1e7);
+    b->setKeyboardTracking(false);
+  }
+  top->addWidget(from_box_);
+  top->addWidget(new QLabel("to"));
+  top->addWidget(to_box_);
+  top->addStretch(1);
+  gait_button_ = new QPushButton("Gait parameters of the range");
+  csv_button_ = new QPushButton("Export range CSV…");
+  bids_button_ = new QPushButton("Export BIDS…");
+  top->addWidget(gait_button_);
+  top->addWidget(csv_button_);
+  top->addWidget(bids_button_);
+  v->addLayout(top);
+
+  overview_plot_ = new PlotWidget;
+  overview_plot_->setObjectName("overviewPlot");
+  overview_plot_->setMinimumHeight(110);
+  overview_plot_->setMaximumHeight(160);
+  overview_plot_->setYLabel("m");
+  overview_plot_->setYAuto(true, 0.02);
+  overview_min_ = overview_plot_->addStaticCurve(kDistanceColor, "min");
+  overview_max_ = overview_plot_->addStaticCurve(kDistanceColor.darker(140), "max");
+  v->addWidget(overview_plot_);
+
+  auto* tabs = new QTabWidget;
+  tabs_ = tabs;
+  grid_host_ = new QWidget;
+  grid_ = new QGridLayout(grid_host_);
+  tabs->addTab(grid_host_, "Distances");
+  stats_table_ = new QTableWidget;
+  stats_table_->setObjectName("statisticsTable");
+  stats_table_->setEditTriggers(QAbstractItemView::NoEditTriggers);
+  stats_table_->verticalHeader()->setVisible(false);
+  tabs->addTab(stats_table_, "Statistics");
+  gait_text_ = new QPlainTextEdit;
+  gait_text_->setObjectName("gaitText");
+  gait_text_->setReadOnly(true);
+  gait_text_->setLineWrapMode(QPlainTextEdit::NoWrap);
+  QFont mono("monospace");
+  mono.setStyleHint(QFont::Monospace);
+  gait_text_->setFont(mono);
+  tabs->addTab(gait_text_, "Gait");
+  v->addWidget(tabs, 1);
+  setCentralWidget(central);
+
+  status_ = new QLabel;
+  statusBar()->addWidget(status_, 1);
+
+  connect(pair_combo_, &QComboBox::currentIndexChanged, this, [this](int) {
+    if (!updating_) refreshOverview();
+  });
+  auto range_changed = [this] {
+    if (!updating_) setRange(from_box_->value(), to_box_->value());
+  };
+  connect(from_box_, &QDoubleSpinBox::valueChanged, this, range_changed);
+  connect(to_box_, &QDoubleSpinBox::valueChanged, this, range_changed);
+  connect(gait_button_, &QPushButton::clicked, this, [this] {
+    computeGait();
+    tabs_->setCurrentWidget(gait_text_);
+  });
+  auto ask_csv = [this] {
+    if (!hasSession()) return;
+    const QFileInfo fi(path_);
+    const QString suggestion =
+        fi.dir().filePath(fi.completeBaseName() +
+                          QString("_%1-%2s.csv").arg(from_s_, 0, 'f', 0).arg(to_s_, 0, 'f', 0));
+    const QString p =
+        QFileDialog::getSaveFileName(this, "Export the range as CSV", suggestion, "CSV (*.csv)");
+    // The dialog asked about replacing an existing file already.
+    if (!p.isEmpty()) exportCsv(p, QFileInfo::exists(p));
+  };
+  auto ask_bids = [this] {
+    if (!hasSession()) return;
+    const QString d = QFileDialog::getExistingDirectory(this, "BIDS dataset folder (new or empty)");
+    if (!d.isEmpty()) exportBids(d);
+  };
+  connect(csv_button_, &QPushButton::clicked, this, ask_csv);
+  connect(csv, &QAction::triggered, this, ask_csv);
+  connect(bids_button_, &QPushButton::clicked, this, ask_bids);
+  connect(bids, &QAction::triggered, this, ask_bids);
+  for (QPushButton* b : {gait_button_, csv_button_, bids_button_}) b->setEnabled(false);
+}
+
+QLabel* ReviewWorkspace::metadataLabel(const QString& field) const {
+  for (const auto& [name, label] : meta_)
+    if (name == field) return label;
+  return nullptr;
+}
+
+PlotWidget* ReviewWorkspace::pairPlot(int pair) const {
+  if (pair < 0 || pair >= static_cast<int>(pair_plots_.size())) return nullptr;
+  return pair_plots_[static_cast<std::size_t>(pair)];
+}
+
+bool ReviewWorkspace::openSession(const QString& path) {
+  std::unique_ptr<io::SessionOverview> o;
+  try {
+    o = std::make_unique<io::SessionOverview>(path.toStdString());
+  } catch (const std::exception& e) {
+    QString text = QString::fromStdString(e.what());
+    if (!text.contains(path)) text = path + ": " + text;
+    message("Cannot open " + text, true);
+    return false;
+  }
+  overview_ = std::move(o);
+  path_ = path;
+  addRecent(path);
+  fillMetadata();
+  rebuildGrid();
+  updating_ = true;
+  pair_combo_->clear();
+  for (const auto& n : overview_->reader().layout().pair_names)
+    pair_combo_->addItem(QString::fromStdString(n));
+  const double t0 = overview_->first_time_s();
+  const double t1 = t0 + overview_->duration_s();
+  for (QDoubleSpinBox* b : {from_box_, to_box_}) b->setRange(std::floor(t0), std::ceil(t1));
+  updating_ = false;
+  for (QPushButton* b : {gait_button_, csv_button_, bids_button_}) b->setEnabled(true);
+  gait_text_->clear();
+  refreshOverview();
+  setRange(0.0, 10.0);
+  QString note;
+  if (overview_->reader().recovered())
+    note = " (not closed by its writer: read-only, the rows flushed so far)";
+  message(QString("Opened %1: %2 frames, %3%4")
+              .arg(path)
+              .arg(overview_->frame_count())
+              .arg(duration_text(overview_->duration_s()))
+              .arg(note));
+  return true;
+}
+
+void ReviewWorkspace::fillMetadata() {
+  const auto& r = overview_->reader();
+  const auto& m = r.metadata();
+  const auto& l = r.layout();
+  auto set = [this](const QString& f, const QString& text) {
+    if (QLabel* lab = metadataLabel(f)) lab->setText(text.isEmpty() ? "—" : text);
+  };
+  set("File", QFileInfo(path_).fileName());
+  metadataLabel("File")->setToolTip(path_);
+  set("Subject", QString::fromStdString(m.subject));
+  set("Task", QString::fromStdString(m.task));
+  set("Operator", QString::fromStdString(m.operator_name));
+  set("Notes", QString::fromStdString(m.notes));
+  set("Start", QString::fromStdString(m.start_time_utc));
+  set("Duration", duration_text(overview_->duration_s()));
+  set("Frames", QString("%1 (%2 frames/s)")
+                    .arg(overview_->frame_count())
+                    .arg(overview_->frame_period_s() > 0 ? 1.0 / overview_->frame_period_s() : 0.0,
+                         0, 'f', 2));
+  QStringList names;
+  for (const auto& n : l.pair_names) names << QString::fromStdString(n);
+  set("Pairs", QString("%1: %2").arg(l.pairs()).arg(names.join(", ")));
+  set("Calibration", l.calibration_json.empty() ? "none (raw distances)" : "applied");
+  set("End", r.end_reason().empty() ? "not closed" : QString::fromStdString(r.end_reason()));
+  set("Closed", r.closed_cleanly() ? "cleanly"
+                : r.recovered()    ? "recovered (writer did not close it)"
+                                   : "no");
+  events_->clear();
+  for (const auto& e : overview_->events()) {
+    auto* item = new QListWidgetItem(
+        QString("%1 s  %2").arg(e.time_s, 8, 'f', 2).arg(QString::fromStdString(e.label)));
+    item->setData(Qt::UserRole, e.time_s);
+    events_->addItem(item);
+  }
+}
+
+void ReviewWorkspace::rebuildGrid() {
+  for (PlotWidget* p : pair_plots_) delete p;
+  for (QLabel* l : pair_titles_) delete l;
+  pair_plots_.clear();
+  pair_titles_.clear();
+  ref_series_.clear();
+  const auto& names = overview_->reader().layout().pair_names;
+  const int cols = 4;
+  for (std::size_t p = 0; p < names.size(); ++p) {
+    const int row = static_cast<int>(p) / cols, col = static_cast<int>(p) % cols;
+    auto* title = new QLabel(QString::fromStdString(names[p]));
+    title->setAlignment(Qt::AlignCenter);
+    QFont f = title->font();
+    f.setBold(true);
+    title->setFont(f);
+    auto* plot = new PlotWidget;
+    plot->setObjectName("pairPlot" + QString::fromStdString(names[p]));
+    plot->addStaticCurve(kDistanceColor, "distance");
+    // The reference dashed: a series curve (PlotWidget dashes only those),
+    // drawn whole (an unbounded window) over the fixed x range.
+    ref_series_.push_back(std::make_unique<SeriesBuffer>(2 * kMaxPointsPerCurve));
+    plot->addCurve(ref_series_.back().get(), kReferenceColor, "reference", true);
+    plot->setXWindow(1e12);
+    plot->setYAuto(true, 0.02);
+    plot->setYTickCount(4);
+    plot->setYLabel("m");
+    plot->setMinimumHeight(120);
+    grid_->addWidget(title, 2 * row, col);
+    grid_->addWidget(plot, 2 * row + 1, col);
+    grid_->setRowStretch(2 * row + 1, 1);
+    pair_plots_.push_back(plot);
+    pair_titles_.push_back(title);
+  }
+}
+
+void ReviewWorkspace::setOverviewPair(int pair) {
+  if (pair >= 0 && pair < pair_combo_->count()) pair_combo_->setCurrentIndex(pair);
+  refreshOverview();
+}
+
+void ReviewWorkspace::refreshOverview() {
+  if (!overview_) return;
+  const int pair = std::max(0, pair_combo_->currentIndex());
+  const std::int64_t n = overview_->frame_count();
+  const double t0 = overview_->first_time_s(), period = overview_->frame_period_s();
+  std::vector<double> x, lo, hi;
+  const auto e =
+      overview_->distance_envelope(static_cast<std::size_t>(pair), 0, n, kOverviewColumns);
+  if (!e.min.empty()) {
+    const std::size_t cols = e.min.size();
+    for (std::size_t c = 0; c < cols; ++c)
+      x.push_back(t0 + (static_cast<double>(c) + 0.5) * static_cast<double>(n) /
+                           static_cast<double>(cols) * period);
+    lo = e.min;
+    hi = e.max;
+  } else {
+    // Fewer than a pyramid block per column: the frames themselves, at
+    // most kOverviewColumns columns of their min and max (drawing only).
+    const auto w = overview_->reader().read_frames(0, n);
+    const auto& d = w.distance_m.at(static_cast<std::size_t>(pair));
+    const std::size_t frames = w.time_s.size();
+    const std::size_t cols = std::min<std::size_t>(frames, kOverviewColumns);
+    const double nan = std::numeric_limits<double>::quiet_NaN();
+    for (std::size_t c = 0; c < cols; ++c) {
+      const std::size_t a = frames * c / cols, b = frames * (c + 1) / cols;
+      double mn = nan, mx = nan;
+      for (std::size_t i = a; i < b; ++i) {
+        if (!std::isfinite(d[i])) continue;
+        mn = std::isnan(mn) ? d[i] : std::min(mn, d[i]);
+        mx = std::isnan(mx) ? d[i] : std::max(mx, d[i]);
+      }
+      x.push_back(0.5 * (w.time_s[a] + w.time_s[b - 1]));
+      lo.push_back(mn);
+      hi.push_back(mx);
+    }
+  }
+  overview_columns_ = static_cast<int>(x.size());
+  overview_plot_->setCurveData(overview_min_, x, lo);
+  overview_plot_->setCurveData(overview_max_, x, hi);
+  overview_plot_->setXRange(t0, t0 + std::max(overview_->duration_s(), 1e-3));
+  refreshMarkers();
+}
+
+void ReviewWorkspace::refreshMarkers() {
+  overview_plot_->clearMarkers();
+  overview_plot_->addVerticalMarker(from_s_, QColor(0x2c, 0xa0, 0x2c), "from", Qt::SolidLine);
+  overview_plot_->addVerticalMarker(to_s_, QColor(0x2c, 0xa0, 0x2c), "to", Qt::SolidLine);
+  overview_plot_->refresh();
+}
+
+void ReviewWorkspace::setRange(double from_s, double to_s) {
+  if (!overview_) {
+    from_s_ = from_s;
+    to_s_ = to_s;
+    return;
+  }
+  const double lo = std::min(0.0, overview_->first_time_s());
+  const double hi = overview_->first_time_s() + overview_->duration_s();
+  if (!std::isfinite(from_s)) from_s = lo;
+  if (!std::isfinite(to_s)) to_s = hi;
+  if (to_s < from_s) std::swap(from_s, to_s);
+  from_s = std::clamp(from_s, lo, hi);
+  to_s = std::clamp(to_s, lo, hi);
+  from_s_ = from_s;
+  to_s_ = to_s;
+  updating_ = true;
+  from_box_->setValue(from_s_);
+  to_box_->setValue(to_s_);
+  updating_ = false;
+  refreshRange();
+  refreshMarkers();
+}
+
+void ReviewWorkspace::refreshRange() {
+  const auto& layout = overview_->reader().layout();
+  const std::size_t pairs = layout.pair_names.size();
+  // Frames with from <= time_s <= to (as the CSV export and the gait job
+  // select them); one frame of margin either side, then filtered by time.
+  const std::int64_t first = std::max<std::int64_t>(0, overview_->frame_at(from_s_) - 1);
+  const std::int64_t last = std::min(overview_->frame_count(), overview_->frame_at(to_s_) + 2);
+  const io::SessionWindow w =
+      overview_->reader().read_frames(first, std::max<std::int64_t>(0, last - first));
+  const auto& t = w.time_s;
+  const std::size_t a =
+      static_cast<std::size_t>(std::lower_bound(t.begin(), t.end(), from_s_) - t.begin());
+  const std::size_t b =
+      static_cast<std::size_t>(std::upper_bound(t.begin(), t.end(), to_s_) - t.begin());
+  const std::size_t n = b > a ? b - a : 0;
+  range_frames_ = static_cast<std::int64_t>(n);
+
+  stats_.assign(pairs, {});
+  max_abs_error_.assign(pairs, std::numeric_limits<double>::quiet_NaN());
+  valid_frames_.assign(pairs, 0);
+  std::vector<std::vector<std::int64_t>> by_reason(pairs,
+                                                   std::vector<std::int64_t>(kReasonCodes + 1, 0));
+  const bool reference = overview_->has_reference();
+  std::vector<double> x, y;
+  for (std::size_t p = 0; p < pairs; ++p) {
+    const auto& d = w.distance_m[p];
+    const auto& r = w.reason[p];
+    for (std::size_t i = a; i < b; ++i) {
+      const std::uint8_t code = r[i];
+      by_reason[p][code < kReasonCodes ? code : kReasonCodes] += 1;
+      if (code == 0) ++valid_frames_[p];
+    }
+    if (reference && p < w.reference_distance_m.size() && !w.reference_distance_m[p].empty()) {
+      const auto& ref = w.reference_distance_m[p];
+      const std::span<const double> est(d.data() + a, n), truth(ref.data() + a, n);
+      stats_[p] = calibration::pair_error_stats(est, truth, calibration::kDefaultMaxDistance_m);
+      // max |error| over the samples pair_error_stats counts.
+      double m = -1.0;
+      for (std::size_t i = 0; i < n; ++i)
+        if (std::isfinite(est[i]) && std::isfinite(truth[i]) &&
+            truth[i] <= calibration::kDefaultMaxDistance_m)
+          m = std::max(m, std::abs(est[i] - truth[i]));
+      if (m >= 0.0) max_abs_error_[p] = m;
+    }
+    // The grid.
+    if (p < pair_plots_.size()) {
+      PlotWidget* plot = pair_plots_[p];
+      decimate(t, d, a, b, x, y);
+      plot->setCurveData(distanceCurve(), x, y);
+      if (reference && p < w.reference_distance_m.size() && !w.reference_distance_m[p].empty()) {
+        decimate(t, w.reference_distance_m[p], a, b, x, y);
+      } else {
+        x.clear();
+        y.clear();
+      }
+      SeriesBuffer& ref_series = *ref_series_[p];
+      ref_series.clear();
+      for (std::size_t i = 0; i < x.size(); ++i) ref_series.append(x[i], y[i]);
+      plot->setXRange(from_s_, to_s_ > from_s_ ? to_s_ : from_s_ + 1e-3);
+      plot->refresh();
+    }
+  }
+
+  // The table.
+  QStringList header = {"Pair", "Frames", "Valid %"};
+  for (std::uint8_t c = 1; c < kReasonCodes; ++c)
+    header << QString("n/a: %1").arg(QString::fromStdString(io::reason_text(c)));
+  header << "n/a: other";
+  if (reference)
+    header << "Samples"
+           << "MAE cm"
+           << "Bias cm"
+           << "RMSE cm"
+           << "Max |error| cm";
+  stats_table_->clear();
+  stats_table_->setColumnCount(static_cast<int>(header.size()));
+  stats_table_->setHorizontalHeaderLabels(header);
+  stats_table_->setRowCount(static_cast<int>(pairs));
+  for (std::size_t p = 0; p < pairs; ++p) {
+    int col = 0;
+    auto put = [&](const QString& text) {
+      auto* item = new QTableWidgetItem(text);
+      if (col > 0) item->setTextAlignment(Qt::AlignRight | Qt::AlignVCenter);
+      stats_table_->setItem(static_cast<int>(p), col++, item);
+    };
+    put(QString::fromStdString(layout.pair_names[p]));
+    put(QString::number(n));
+    put(n ? QString::number(100.0 * static_cast<double>(valid_frames_[p]) / static_cast<double>(n),
+                            'f', 1)
+          : "n/a");
+    for (std::uint8_t c = 1; c <= kReasonCodes; ++c) put(QString::number(by_reason[p][c]));
+    if (reference) {
+      const auto& s = stats_[p];
+      put(QString::number(s.count));
+      put(cm(s.mae_m));
+      put(cm(s.mean_error_m));
+      put(cm(s.rmse_m));
+      put(cm(max_abs_error_[p]));
+    }
+  }
+  stats_table_->resizeColumnsToContents();
+  status_->setText(
+      QString("Range %1 – %2 s: %3 frames").arg(from_s_, 0, 'f', 2).arg(to_s_, 0, 'f', 2).arg(n));
+}
+
+bool ReviewWorkspace::computeGait() {
+  if (!overview_) {
+    message("No session open.", true);
+    return false;
+  }
+  try {
+    io::GaitOptions o;
+    o.session_path = path_.toStdString();
+    o.from_s = from_s_;
+    o.to_s = to_s_;
+    const auto result = io::run_gait(o);
+    gait_text_->setPlainText(QString::fromStdString(io::format_gait_report(result)));
+    message(QString("Gait parameters of %1 – %2 s").arg(from_s_, 0, 'f', 2).arg(to_s_, 0, 'f', 2));
+    return true;
+  } catch (const std::exception& e) {
+    gait_text_->setPlainText("Gait parameters: " + QString::fromStdString(e.what()));
+    message(QString::fromStdString(e.what()), true);
+    return false;
+  }
+}
+
+bool ReviewWorkspace::exportCsv(const QString& path, bool force) {
+  if (!overview_) {
+    message("No session open.", true);
+    return false;
+  }
+  try {
+    io::CsvExportOptions o;
+    o.session_path = path_.toStdString();
+    o.out_path = path.toStdString();
+    o.force = force;
+    o.from_s = from_s_;
+    o.to_s = to_s_;
+    const auto r = io::export_csv(o);
+    QString text = QString("Wrote %1 (%2 rows)").arg(path).arg(r.rows);
+    for (const auto& w : r.warnings) text += "; " + QString::fromStdString(w);
+    message(text);
+    return true;
+  } catch (const std::exception& e) {
+    message("CSV export: " + QString::fromStdString(e.what()), true);
+    return false;
+  }
+}
+
+bool ReviewWorkspace::exportBids(const QString& dir, bool force) {
+  if (!overview_) {
+    message("No session open.", true);
+    return false;
+  }
+  try {
+    io::BidsExportOptions o;
+    io::BidsSessionInput in;
+    in.session_path = path_.toStdString();
+    o.sessions.push_back(in);
+    o.out_dir = dir.toStdString();
+    o.force = force;
+    const auto r = io::export_bids(o);
+    QString text = QString("Wrote the BIDS dataset %1 (%2 files)").arg(dir).arg(r.files.size());
+    for (const auto& w : r.warnings) text += "; " + QString::fromStdString(w);
+    message(text);
+    return true;
+  } catch (const std::exception& e) {
+    message("BIDS export: " + QString::fromStdString(e.what()), true);
+    return false;
+  }
+}
+
+QStringList ReviewWorkspace::recentFiles() const {
+  return QSettings().value("review/recent").toStringList();
+}
+
+void ReviewWorkspace::addRecent(const QString& path) {
+  QStringList list = recentFiles();
+  const QString abs = QFileInfo(path).absoluteFilePath();
+  list.removeAll(abs);
+  list.prepend(abs);
+  while (list.size() > kRecentCount) list.removeLast();
+  QSettings().setValue("review/recent", list);
+  refreshRecentMenu();
+}
+
+void ReviewWorkspace::refreshRecentMenu() {
+  recent_menu_->clear();
+  const QStringList list = recentFiles();
+  for (const QString& p : list) {
+    QAction* a = recent_menu_->addAction(QFileInfo(p).fileName());
+    a->setToolTip(p);
+    a->setStatusTip(p);
+    connect(a, &QAction::triggered, this, [this, p] { openSession(p); });
+  }
+  recent_menu_->setEnabled(!list.isEmpty());
+}
+
+void ReviewWorkspace::message(const QString& text, bool error) {
+  message_ = text;
+  statusBar()->showMessage(text, error ? 0 : 8000);
+}
+
+void ReviewWorkspace::dragEnterEvent(QDragEnterEvent* event) {
+  if (event->mimeData()->hasUrls())
+    for (const QUrl& u : event->mimeData()->urls())
+      if (u.isLocalFile() && u.toLocalFile().endsWith(".h5", Qt::CaseInsensitive)) {
+        event->acceptProposedAction();
+        return;
+      }
+}
+
+void ReviewWorkspace::dropEvent(QDropEvent* event) {
+  for (const QUrl& u : event->mimeData()->urls())
+    if (u.isLocalFile() && u.toLocalFile().endsWith(".h5", Qt::CaseInsensitive)) {
+      event->acceptProposedAction();
+      openSession(u.toLocalFile());
+      return;
+    }
+}
+
+void ReviewWorkspace::closeEvent(QCloseEvent* event) {
+  QSettings().setValue("review/state", saveState());
+  event->accept();
+}
+
+}  // namespace metrack::ui

@@ -1,0 +1,160 @@
+#pragma once
+// The Review workspace: a recorded session, read back (issue 12). Never
+// acquires. Over io::SessionOverview (metadata, events, min/max envelopes of
+// every pair, without raw samples) and the reader's windows of frames:
+//
+//   - File ▸ Open session…, the recent sessions (QSettings "review/recent"),
+//     or a .h5 dropped onto the window
+//   - a metadata panel (subject, task, operator, notes, start, duration,
+//     frames, pairs, calibration, end reason) and the events (click: the
+//     10 s around the event become the range)
+//   - an overview strip of the whole session for one pair: the min and max
+//     envelope, the selected range between two markers; "from"/"to" spin
+//     boxes select the range (default: the first 10 s)
+//   - the distance grid of the range: one plot per pair, distance and
+//     reference (dashed)
+//   - statistics of the range per pair: frames, valid %, n/a by reason, and
+//     where the session has a reference MAE, bias, RMSE, max |error|
+//     (core/calibration/metrics.h: truth <= 0.6 m, both finite)
+//   - the gait parameters of the range (io::run_gait), exports: CSV of the
+//     range (io::export_csv), BIDS of the session (io::export_bids)
+//
+// The UI does no DSP: statistics come from core, envelopes from io.
+//
+// Lifecycle: construct -> openSession (any number of times; a failed open
+// keeps the previous session) -> setRange ... -> close.
+#include <cstdint>
+#include <memory>
+#include <optional>
+#include <vector>
+
+#include <QMainWindow>
+#include <QStringList>
+
+#include "core/calibration/metrics.h"
+#include "ui/shell/workspace.h"
+
+class QComboBox;
+class QDoubleSpinBox;
+class QLabel;
+class QListWidget;
+class QPlainTextEdit;
+class QPushButton;
+class QTableWidget;
+class QTabWidget;
+class QFormLayout;
+class QGridLayout;
+
+namespace metrack::io {
+class SessionOverview;
+}
+
+namespace metrack::ui {
+
+class PlotWidget;
+class SeriesBuffer;
+
+class ReviewWorkspace : public QMainWindow, public Workspace {
+  Q_OBJECT
+ public:
+  explicit ReviewWorkspace(QWidget* parent = nullptr);
+  ~ReviewWorkspace() override;
+
+  QString workspaceTitle() const override { return "Review"; }
+  bool acquiring() const override { return false; }
+  bool recordingData() const override { return false; }
+  void stopAcquisition() override {}
+  QList<QMenu*> workspaceMenus() const override { return menus_; }
+
+  // False (and a message naming the file) for a file that is no session, a
+  // truncated one, ...; the previous session stays open then.
+  bool openSession(const QString& path);
+  bool hasSession() const { return overview_ != nullptr; }
+  QString sessionPath() const { return path_; }
+
+  // The range the grid, the statistics, the gait and the CSV use (session
+  // seconds, clamped to the session).
+  void setRange(double from_s, double to_s);
+  double rangeFrom() const { return from_s_; }
+  double rangeTo() const { return to_s_; }
+  // The pair the overview strip shows.
+  void setOverviewPair(int pair);
+
+  // The gait parameters of the range into the gait panel; false on an error
+  // (shown as text).
+  bool computeGait();
+  // False + message on errors (an existing file without force, ...).
+  bool exportCsv(const QString& path, bool force = false);
+  bool exportBids(const QString& dir, bool force = false);
+
+  // For tests and tools.
+  QString lastMessage() const { return message_; }
+  QStringList recentFiles() const;
+  QTableWidget* statisticsTable() const { return stats_table_; }
+  // Per pair over the range (count 0 / NaN without a reference).
+  std::vector<calibration::PairErrorStats> rangeStatistics() const { return stats_; }
+  std::vector<double> rangeMaxAbsError() const { return max_abs_error_; }
+  std::vector<std::int64_t> rangeValidFrames() const { return valid_frames_; }
+  std::int64_t rangeFrames() const { return range_frames_; }
+  PlotWidget* overviewPlot() const { return overview_plot_; }
+  int overviewColumns() const { return overview_columns_; }
+  int overviewMinCurve() const { return overview_min_; }
+  PlotWidget* pairPlot(int pair) const;
+  int distanceCurve() const { return 0; }
+  int referenceCurve() const { return 1; }
+  QListWidget* eventsList() const { return events_; }
+  QPlainTextEdit* gaitText() const { return gait_text_; }
+  QLabel* metadataLabel(const QString& field) const;
+
+ protected:
+  void dragEnterEvent(QDragEnterEvent* event) override;
+  void dropEvent(QDropEvent* event) override;
+  void closeEvent(QCloseEvent* event) override;
+
+ private:
+  void buildUi();
+  void fillMetadata();
+  void rebuildGrid();
+  void refreshOverview();
+  void refreshMarkers();  // the range on the overview
+  void refreshRange();
+  void addRecent(const QString& path);
+  void refreshRecentMenu();
+  void message(const QString& text, bool error = false);
+
+  std::unique_ptr<io::SessionOverview> overview_;
+  QString path_;
+  double from_s_ = 0.0, to_s_ = 10.0;
+  std::vector<calibration::PairErrorStats> stats_;
+  std::vector<double> max_abs_error_;
+  std::vector<std::int64_t> valid_frames_;
+  std::int64_t range_frames_ = 0;
+  int overview_columns_ = 0;
+  QString message_;
+  bool updating_ = false;
+
+  QList<QMenu*> menus_;
+  QMenu* recent_menu_ = nullptr;
+  QLabel* status_ = nullptr;
+  QFormLayout* meta_form_ = nullptr;
+  std::vector<std::pair<QString, QLabel*>> meta_;
+  QListWidget* events_ = nullptr;
+  QComboBox* pair_combo_ = nullptr;
+  PlotWidget* overview_plot_ = nullptr;
+  int overview_min_ = -1, overview_max_ = -1;
+  QDoubleSpinBox* from_box_ = nullptr;
+  QDoubleSpinBox* to_box_ = nullptr;
+  QTabWidget* tabs_ = nullptr;
+  QWidget* grid_host_ = nullptr;
+  QGridLayout* grid_ = nullptr;
+  std::vector<PlotWidget*> pair_plots_;
+  std::vector<std::unique_ptr<SeriesBuffer>> ref_series_;  // the dashed reference curves
+  std::vector<QLabel*> pair_titles_;
+  QTableWidget* stats_table_ = nullptr;
+  QPlainTextEdit* gait_text_ = nullptr;
+  QPushButton* gait_button_ = nullptr;
+  QPushButton* csv_button_ = nullptr;
+  QPushButton* bids_button_ = nullptr;
+};
+
+}  // namespace metrack::ui
