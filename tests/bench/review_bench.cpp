@@ -13,8 +13,8 @@
 
 #include <unistd.h>
 
-#include "io/jobs/record.h"
 #include "io/review/session_overview.h"
+#include "tests/support/sim_session.h"
 
 namespace {
 
@@ -25,15 +25,9 @@ const std::string& hour_session() {
     std::filesystem::create_directories(dir);
     static const std::filesystem::path keep = dir;
     std::atexit([] { std::filesystem::remove_all(keep); });
-    metrack::io::RecordOptions o;
-    o.source.kind = metrack::io::SourceKind::kSimulated;
-    o.source.fast = true;
-    o.source.simulation.duration_s = 4000;
-    o.duration_s = 3600;
-    o.raw = false;
-    o.out_path = (dir / "hour.h5").string();
-    metrack::io::run_record(o);
-    return o.out_path;
+    const std::string out = (dir / "hour.h5").string();
+    metrack::test::record_sim_session({.path = out, .seconds = 3600});
+    return out;
   }();
   return path;
 }

@@ -31,6 +31,7 @@
 #include "io/session_h5/calibration_set.h"
 #include "tests/support/qt_wait.h"
 #include "tests/support/reference_shift.h"
+#include "tests/support/sim_session.h"
 #include "tests/support/temp_dir.h"
 #include "ui/calibrate/calibrate_workspace.h"
 #include "ui/main_window.h"
@@ -127,16 +128,15 @@ TEST(CalibrateWorkspace, TheWholeWizardOnTheSimulatedRig) {
   ASSERT_FALSE(report.validation.empty());
   const double before = metrack::io::summarize(report.validation, false).mean_m;
   const double after = metrack::io::summarize(report.validation, true).mean_m;
-  metrack::io::RecordOptions floor;
-  floor.source.kind = metrack::io::SourceKind::kSimulated;
-  floor.source.fast = true;
-  floor.source.simulation.imperfections = "noise-only";
-  floor.source.simulation.seed = 3;  // the validation recording's motion (the third made)
-  floor.source.simulation.duration_s = 3600;
-  floor.duration_s = kSeconds;
-  floor.out_path = dir.file("noise-only.h5");
-  ASSERT_TRUE(metrack::io::run_record(floor).closed_cleanly);
-  const auto noise = metrack::io::read_session_recording(floor.out_path);
+  // The validation recording's motion (the third made: seed 3) on ideal hardware.
+  const std::string floor_path = dir.file("noise-only.h5");
+  ASSERT_TRUE(metrack::test::record_sim_session({.path = floor_path,
+                                                 .seconds = kSeconds,
+                                                 .raw = true,  // calibrate re-processes them
+                                                 .seed = 3,
+                                                 .imperfections = "noise-only"})
+                  .closed_cleanly);
+  const auto noise = metrack::io::read_session_recording(floor_path);
   const double noise_floor =
       metrack::io::summarize(metrack::io::evaluate_recordings({&noise}, nullptr, 0.6), false)
           .mean_m;

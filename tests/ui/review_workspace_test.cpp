@@ -33,6 +33,7 @@
 #include "io/session_h5/session_reader.h"
 #include "tests/support/files.h"
 #include "tests/support/qt_wait.h"
+#include "tests/support/sim_session.h"
 #include "tests/support/temp_dir.h"
 #include "ui/plots/plot_widget.h"
 #include "ui/review/review_workspace.h"
@@ -43,18 +44,11 @@ namespace {
 using metrack::ui::ReviewWorkspace;
 
 std::string record_gait(const metrack::test::TempDir& dir, double seconds) {
-  metrack::io::RecordOptions o;
-  o.source.kind = metrack::io::SourceKind::kSimulated;
-  o.source.fast = true;
-  o.source.simulation.duration_s = 3600;
-  o.duration_s = seconds;
-  o.raw = false;
-  o.metadata.subject = "P01";
-  o.metadata.task = "walk";
-  o.out_path = dir.file("walk.h5");
-  const auto r = metrack::io::run_record(o);
+  const std::string path = dir.file("walk.h5");
+  const auto r = metrack::test::record_sim_session(
+      {.path = path, .seconds = seconds, .subject = "P01", .task = "walk"});
   EXPECT_TRUE(r.closed_cleanly) << r.end_reason;
-  return o.out_path;
+  return path;
 }
 
 bool same(double a, double b) {

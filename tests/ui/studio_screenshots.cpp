@@ -16,10 +16,10 @@
 #include <string>
 
 #include "io/device/sim_device.h"
-#include "io/jobs/record.h"
 #include "io/jobs/simulate.h"
 #include "tests/support/qt_wait.h"
 #include "tests/support/reference_shift.h"
+#include "tests/support/sim_session.h"
 #include "ui/calibrate/calibrate_workspace.h"
 #include "ui/characterize/bench_setup_panel.h"
 #include "ui/characterize/characterize_workspace.h"
@@ -153,23 +153,18 @@ bool calibrate_shots(const QString& out, const QString& work) {
 
 // The Review workspace on a 60 s simulated walking session.
 bool review_shots(const QString& out, const QString& work) {
-  metrack::io::RecordOptions o;
-  o.source.kind = metrack::io::SourceKind::kSimulated;
-  o.source.fast = true;
-  o.source.simulation.duration_s = 3600;
-  o.duration_s = 60;
-  o.raw = false;
-  o.metadata.subject = "P01";
-  o.metadata.task = "treadmill walk 1 m/s";
-  o.metadata.operator_name = "JD";
-  o.out_path = (work + "/review-walk.h5").toStdString();
-  metrack::io::run_record(o);
+  const std::string session = (work + "/review-walk.h5").toStdString();
+  metrack::test::record_sim_session({.path = session,
+                                     .seconds = 60,
+                                     .subject = "P01",
+                                     .task = "treadmill walk 1 m/s",
+                                     .operator_name = "JD"});
   metrack::ui::ShellWindow shell;
   shell.resize(1600, 1000);
   shell.show();
   shell.switchTo(metrack::ui::ShellWindow::kReview);
   metrack::ui::ReviewWorkspace* ws = shell.review();
-  if (!ws->openSession(QString::fromStdString(o.out_path))) return false;
+  if (!ws->openSession(QString::fromStdString(session))) return false;
   ws->setRange(20.0, 30.0);
   ws->computeGait();
   QTest::qWait(500);

@@ -11,23 +11,17 @@
 #include <fstream>
 
 #include "core/error.h"
-#include "io/jobs/record.h"
 #include "tests/support/files.h"
+#include "tests/support/sim_session.h"
 #include "tests/support/temp_dir.h"
 
 namespace {
 
 std::string record_session(const metrack::test::TempDir& dir, double seconds) {
-  metrack::io::RecordOptions o;
-  o.source.kind = metrack::io::SourceKind::kSimulated;
-  o.source.fast = true;
-  o.source.simulation.duration_s = 3600;
-  o.duration_s = seconds;
-  o.raw = false;
-  o.out_path = dir.file("s.h5");
-  const auto r = metrack::io::run_record(o);
+  const std::string path = dir.file("s.h5");
+  const auto r = metrack::test::record_sim_session({.path = path, .seconds = seconds});
   EXPECT_TRUE(r.closed_cleanly) << r.end_reason;
-  return o.out_path;
+  return path;
 }
 
 TEST(SessionOverview, WindowsAndEnvelopesAgreeWithTheWholeSession) {
