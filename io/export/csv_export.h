@@ -68,7 +68,9 @@ void write_csv_table(const std::string& path, const std::vector<std::string>& he
                      const std::vector<std::vector<std::string>>& rows,
                      const CsvWriteOptions& options = {});
 
-// A session read for an export, with the checks every exporter needs: times
+// A session read for an export (its per-frame results, events and metadata;
+// the field matrices, coil currents and poses stay empty), with the checks
+// every exporter needs: times
 // finite and increasing, a valid estimate finite and non-negative, a
 // reference distance NaN or finite and non-negative. Throws metrack::Error
 // naming the file, the frame and the pair otherwise.
