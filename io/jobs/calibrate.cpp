@@ -122,9 +122,9 @@ RecordingFields read_recording(const std::string& rig_path, const std::string& a
   rec.rig_fingerprint = rig_fingerprint(rig);
   rec.duration_s = audio_end_s;
   if (source.is_session()) {
-    const SessionData meta = SessionReader(audio_path).read_all();
-    rec.subject = meta.metadata.subject;
-    rec.task = meta.metadata.task;
+    const SessionMetadata meta = SessionReader(audio_path).metadata();
+    rec.subject = meta.subject;
+    rec.task = meta.task;
   }
   for (std::size_t a = 0; a < rig.actuators.size(); ++a)
     for (std::size_t s = 0; s < rig.sensors.size(); ++s)
@@ -213,7 +213,10 @@ RecordingFields read_session_recording(const std::string& session_path, const Jo
                 ": not an acquisition session (calibrate trains on metrack-session "
                 "files or AUDIO:REFERENCE pairs)");
   const Rig rig = source.session_rig();
-  const SessionData stored = SessionReader(session_path).read_all();
+  // Its stored per-frame reference (not the field matrices or coil currents:
+  // the frames are re-processed from the raw samples below).
+  const SessionReader reader(session_path);
+  const SessionWindow stored = reader.read_frames(0, reader.frame_count());
   bool any = false;
   for (const auto& series : stored.reference_distance_m)
     for (const double d : series) any = any || std::isfinite(d);
@@ -234,8 +237,8 @@ RecordingFields read_session_recording(const std::string& session_path, const Jo
   rec.rig_json = rig_text(rig);
   rec.rig_fingerprint = rig_fingerprint(rig);
   rec.duration_s = static_cast<double>(source.info().frames) / source.info().sample_rate_hz;
-  rec.subject = stored.metadata.subject;
-  rec.task = stored.metadata.task;
+  rec.subject = reader.metadata().subject;
+  rec.task = reader.metadata().task;
   // The session's rows and the frames re-processed here come from the same
   // time-base formula (core/frame_time.h): matched by time.
   for (std::size_t k = 0; k < rec.pairs.size(); ++k) {
@@ -693,6 +696,9 @@ CalibrateReport run_calibrate(const CalibrateOptions& o, const JobContext& job) 
   std::vector<RecordingFields> train, validate;
   std::string fingerprint, rig_json;
   TrainOptions topt = o.train_options;
+  // Progress: loading takes a recording's share each, training one more.
+  const double recordings = static_cast<double>(o.train.size() + o.validate.size());
+  const double loading_share = from_set ? 0.0 : recordings / (recordings + 1.0);
   if (from_set) {
     const CalibrationSet set = read_calibration_set(o.set_path);
     std::vector<bool> is_validation;
@@ -710,15 +716,13 @@ CalibrateReport run_calibrate(const CalibrateOptions& o, const JobContext& job) 
                     " (fingerprints " + set.rig_fingerprint + " and " + rig_fingerprint(rig) + ")");
     }
   } else {
-    const std::size_t total = o.train.size() + o.validate.size();
     std::vector<std::string> specs = o.train;
     specs.insert(specs.end(), o.validate.begin(), o.validate.end());
     // The recordings are read whole (a stop request is honoured by the
     // descents, which then keep their best weights so far), as many at once
     // as training threads; the first failure (in the order given) is reported.
     auto loaded = load_recordings(specs, o.rig_path, o.align, o.train_options.threads,
-                                  job.unstoppable().part(0.0, static_cast<double>(total) /
-                                                                  static_cast<double>(total + 1)));
+                                  job.unstoppable().part(0.0, loading_share));
     for (std::size_t k = 0; k < loaded.size(); ++k) {
       if (!loaded[k].fields) throw Error(loaded[k].error);
       (k < o.train.size() ? train : validate).push_back(std::move(*loaded[k].fields));
@@ -738,10 +742,8 @@ CalibrateReport run_calibrate(const CalibrateOptions& o, const JobContext& job) 
   std::vector<const RecordingFields*> tr, va;
   for (const auto& r : train) tr.push_back(&r);
   for (const auto& r : validate) va.push_back(&r);
-  const double loaded = from_set ? 0.0
-                                 : static_cast<double>(o.train.size() + o.validate.size()) /
-                                       (o.train.size() + o.validate.size() + 1);
-  CalibrateReport report = calibrate_recordings(tr, va, topt, fingerprint, job.part(loaded, 1.0));
+  CalibrateReport report =
+      calibrate_recordings(tr, va, topt, fingerprint, job.part(loading_share, 1.0));
   // Both files complete under their temporary names before either is renamed.
   if (set_out)
     write_calibration_set(set_out->temp_path(),
