@@ -95,12 +95,8 @@ int PlotWidget::addCurve(const SeriesBuffer* series, const QColor& color, const 
   return static_cast<int>(d_->curves.size()) - 1;
 }
 
-int PlotWidget::addStaticCurve(const QColor& color, const QString& name) {
-  const int i = addCurve(nullptr, color, name);
-  QPen pen(color);
-  pen.setWidthF(1.0);
-  d_->curves[static_cast<std::size_t>(i)].graph->setPen(pen);
-  return i;
+int PlotWidget::addStaticCurve(const QColor& color, const QString& name, bool dashed) {
+  return addCurve(nullptr, color, name, dashed);
 }
 
 void PlotWidget::setCurveData(int curve, const std::vector<double>& x,

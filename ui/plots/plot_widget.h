@@ -25,7 +25,7 @@ class PlotWidget : public QWidget {
   int addCurve(const SeriesBuffer* series, const QColor& color, const QString& name,
                bool dashed = false);
   // A curve whose points are given by setCurveData().
-  int addStaticCurve(const QColor& color, const QString& name);
+  int addStaticCurve(const QColor& color, const QString& name, bool dashed = false);
   void setCurveData(int curve, const std::vector<double>& x, const std::vector<double>& y);
   void setCurveVisible(int curve, bool visible);
   // How a static curve is drawn: a line (default), dots without a line (a

@@ -40,7 +40,6 @@
 #include "io/jobs/gait.h"
 #include "io/review/session_overview.h"
 #include "ui/plots/plot_widget.h"
-#include "ui/plots/series_buffer.h"
 
 namespace metrack::ui {
 
@@ -120,10 +119,7 @@ ReviewWorkspace::ReviewWorkspace(QWidget* parent) : QMainWindow(parent) {
   message("Open a session (File ▸ Open session…, or drop a .h5 here).");
 }
 
-ReviewWorkspace::~ReviewWorkspace() {
-  // The plots draw from ref_series_: gone before it.
-  for (PlotWidget* p : pair_plots_) delete p;
-}
+ReviewWorkspace::~ReviewWorkspace() = default;
 
 void ReviewWorkspace::buildUi() {
   // Menus.
@@ -362,7 +358,6 @@ void ReviewWorkspace::rebuildGrid() {
   for (QLabel* l : pair_titles_) delete l;
   pair_plots_.clear();
   pair_titles_.clear();
-  ref_series_.clear();
   const auto& names = overview_->reader().layout().pair_names;
   const int cols = 4;
   for (std::size_t p = 0; p < names.size(); ++p) {
@@ -375,11 +370,7 @@ void ReviewWorkspace::rebuildGrid() {
     auto* plot = new PlotWidget;
     plot->setObjectName("pairPlot" + QString::fromStdString(names[p]));
     plot->addStaticCurve(kDistanceColor, "distance");
-    // The reference dashed: a series curve (PlotWidget dashes only those),
-    // drawn whole (an unbounded window) over the fixed x range.
-    ref_series_.push_back(std::make_unique<SeriesBuffer>(2 * kMaxPointsPerCurve));
-    plot->addCurve(ref_series_.back().get(), kReferenceColor, "reference", true);
-    plot->setXWindow(1e12);
+    plot->addStaticCurve(kReferenceColor, "reference", true);
     plot->setYAuto(true, 0.02);
     plot->setYTickCount(4);
     plot->setYLabel("m");
@@ -525,9 +516,7 @@ void ReviewWorkspace::refreshRange() {
         x.clear();
         y.clear();
       }
-      SeriesBuffer& ref_series = *ref_series_[p];
-      ref_series.clear();
-      for (std::size_t i = 0; i < x.size(); ++i) ref_series.append(x[i], y[i]);
+      plot->setCurveData(referenceCurve(), x, y);
       plot->setXRange(from_s_, to_s_ > from_s_ ? to_s_ : from_s_ + 1e-3);
       plot->refresh();
     }

@@ -52,7 +52,6 @@ class SessionOverview;
 namespace metrack::ui {
 
 class PlotWidget;
-class SeriesBuffer;
 
 class ReviewWorkspace : public QMainWindow, public Workspace {
   Q_OBJECT
@@ -148,7 +147,6 @@ class ReviewWorkspace : public QMainWindow, public Workspace {
   QWidget* grid_host_ = nullptr;
   QGridLayout* grid_ = nullptr;
   std::vector<PlotWidget*> pair_plots_;
-  std::vector<std::unique_ptr<SeriesBuffer>> ref_series_;  // the dashed reference curves
   std::vector<QLabel*> pair_titles_;
   QTableWidget* stats_table_ = nullptr;
   QPlainTextEdit* gait_text_ = nullptr;
