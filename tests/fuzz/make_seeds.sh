@@ -239,23 +239,18 @@ EOF
 cp "$work/s.h5" "$out/session/no-raw.h5"
 cp "$work/s-raw.h5" "$out/session/raw-one-frame.h5"
 cp "$work/killed.h5" "$out/session/killed-while-recording.h5"
-/usr/bin/python3 - "$work" "$out/session" <<'EOF'
-import shutil, sys
+/usr/bin/python3 - "$work" "$out/session" "$PWD/tests/fuzz" <<'EOF'
+import sys
 import h5py, numpy as np
 work, d = sys.argv[1], sys.argv[2]
+sys.path.insert(0, sys.argv[3])
+import h5_variants
 src = f"{work}/s.h5"
-data = open(src, "rb").read()
-open(f"{d}/truncated-half.h5", "wb").write(data[: len(data) // 2])
-open(f"{d}/signature-only.h5", "wb").write(data[:8])
-open(f"{d}/empty.h5", "wb").write(b"")
+h5_variants.cut_copies(src, d, signature_only=True)
 with h5py.File(f"{d}/foreign.h5", "w") as f:
     f.create_dataset("x", data=np.arange(4.0))
 def variant(name, edit):
-    p = f"{work}/{name}"
-    shutil.copy(src, p)
-    with h5py.File(p, "r+") as f:
-        edit(f)
-    shutil.copy(p, f"{d}/{name}")
+    h5_variants.variant(src, work, d, name, edit)
 variant("format-v2.h5", lambda f: f.attrs.modify("format", "metrack-session/2"))
 variant("no-format.h5", lambda f: f.attrs.__delitem__("format"))
 variant("missing-time.h5", lambda f: f.__delitem__("frames/time_s"))
@@ -272,20 +267,16 @@ seed_tool=$(dirname "$cli")/../tests/fuzz/fuzz_seed_characterization_session
 "$seed_tool" "$work" >/dev/null
 cp "$work/finished.h5" "$work/no-results.h5" "$out/characterization_session/"
 cp "$out/session/no-raw.h5" "$out/characterization_session/acquisition-session.h5"
-/usr/bin/python3 - "$work" "$out/characterization_session" <<'EOF'
-import shutil, sys
-import h5py, numpy as np
+/usr/bin/python3 - "$work" "$out/characterization_session" "$PWD/tests/fuzz" <<'EOF'
+import sys
+import numpy as np
 work, d = sys.argv[1], sys.argv[2]
+sys.path.insert(0, sys.argv[3])
+import h5_variants
 src = f"{work}/finished.h5"
-data = open(src, "rb").read()
-open(f"{d}/truncated-half.h5", "wb").write(data[: len(data) // 2])
-open(f"{d}/empty.h5", "wb").write(b"")
+h5_variants.cut_copies(src, d)
 def variant(name, edit):
-    p = f"{work}/{name}"
-    shutil.copy(src, p)
-    with h5py.File(p, "r+") as f:
-        edit(f)
-    shutil.copy(p, f"{d}/{name}")
+    h5_variants.variant(src, work, d, name, edit)
 variant("format-v2.h5", lambda f: f.attrs.modify("format", "metrack-characterization-session/2"))
 variant("frames-wrong.h5", lambda f: f.attrs.modify("frames", np.int64(99999)))
 def raw_float64(f):
@@ -294,22 +285,22 @@ def raw_float64(f):
 variant("raw-float64.h5", raw_float64)
 variant("no-setup.h5", lambda f: f.__delitem__("setup_json"))
 EOF
-echo "make_seeds: $(find "$out" -type f ! -name README.md | wc -l) files, $(du -sh "$out" | cut -f1)"
 
 # --- calibration_set: a real set (calibrate --set-out) and h5py variants ----
 # (about 100 KB each: few variants; the fuzzer mutates the rest)
 "$cli" simulate --scenario gait --duration 0.35 --out "$work/cs" >/dev/null 2>&1
 "$cli" calibrate --rig "$work/cs/rig.json" --train "$work/cs/raw.wav:$work/cs/reference.tsv" \
   --method lm --out "$work/cs.json" --set-out "$out/calibration_set/valid.h5" --force >/dev/null 2>&1
-/usr/bin/python3 - "$out/calibration_set" <<'EOF'
-import json, shutil, sys
-import h5py
+/usr/bin/python3 - "$work" "$out/calibration_set" "$PWD/tests/fuzz" <<'EOF'
+import json, sys
 import numpy as np
-d = sys.argv[1]
+work, d = sys.argv[1], sys.argv[2]
+sys.path.insert(0, sys.argv[3])
+import h5_variants
+src = f"{d}/valid.h5"
+h5_variants.cut_copies(src, d)
 def variant(name, edit):
-    shutil.copy(f"{d}/valid.h5", f"{d}/{name}")
-    with h5py.File(f"{d}/{name}", "r+") as f:
-        edit(f)
+    h5_variants.variant(src, work, d, name, edit)
 def set_json(f, edit):
     doc = json.loads(f["set_json"][()])
     edit(doc)
@@ -339,7 +330,5 @@ def phase_nan(f):
     v[1, 1] = np.nan
     p[...] = v
 variant("phase-nan.h5", phase_nan)
-data = open(f"{d}/valid.h5", "rb").read()
-open(f"{d}/truncated-half.h5", "wb").write(data[: len(data) // 2])
-open(f"{d}/empty.h5", "wb").write(b"")
 EOF
+echo "make_seeds: $(find "$out" -type f ! -name README.md | wc -l) files, $(du -sh "$out" | cut -f1)"
