@@ -27,4 +27,21 @@ inline std::int64_t frame_at_time(double time_s, const Rig& rig) {
   return static_cast<std::int64_t>(std::llround(k));
 }
 
+// Seeking (a replay from part-way into a recording, `process --from`): the
+// sample to start reading at so that the frames from `time_s` on equal those
+// of a run from sample 0. It lies on the frame grid (frame ends stay
+// (k + 1) x frame_size) and at least kSeekPrerollS before the first window
+// that ends after `time_s` begins: the 40 ms window has filled by then and the
+// equalizer's start-up transient has decayed (its poles are the sensor
+// model's zeros, hundreds of hertz wide: they die out within milliseconds,
+// and the pipeline trusts 10 ms after a bad sample; 0.25 s is a wide margin).
+inline constexpr double kSeekPrerollS = 0.25;
+inline SampleIndex seek_start_sample(double time_s, const Rig& rig) {
+  if (!(time_s > 0.0)) return 0;
+  const double window_start_s = time_s - 0.5 * rig.matched_filter_length / rig.sample_rate_hz;
+  const double start = (window_start_s - kSeekPrerollS) * rig.sample_rate_hz;
+  if (start <= 0.0) return 0;
+  return static_cast<SampleIndex>(std::floor(start / rig.frame_size)) * rig.frame_size;
+}
+
 }  // namespace metrack

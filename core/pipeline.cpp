@@ -3,9 +3,10 @@
 #include <cmath>
 #include <limits>
 
-#include "core/frame_time.h"
 #include "core/dsp/resonator.h"
 #include "core/dsp/sensor_model.h"
+#include "core/error.h"
+#include "core/frame_time.h"
 
 namespace metrack {
 
@@ -22,9 +23,9 @@ constexpr SampleIndex kNever = std::numeric_limits<SampleIndex>::min() / 2;
 // Returns the largest |input| seen (NaN if any input was NaN or Inf): the
 // check rides along in a loop that is latency-bound anyway.
 template <int NE, typename T>
-double equalize_fixed(const T* src, std::size_t stride, double scale, int frame,
-                      const double* b0, const double* b1, const double* b2, const double* a1,
-                      const double* a2, double* s1_io, double* s2_io, double* out) {
+double equalize_fixed(const T* src, std::size_t stride, double scale, int frame, const double* b0,
+                      const double* b1, const double* b2, const double* a1, const double* a2,
+                      double* s1_io, double* s2_io, double* out) {
   double s1[NE], s2[NE], c0[NE], c1[NE], c2[NE], d1[NE], d2[NE], peak[NE], bad[NE];
   for (int e = 0; e < NE; ++e) {
     s1[e] = s1_io[e];
@@ -66,21 +67,30 @@ double equalize_fixed(const T* src, std::size_t stride, double scale, int frame,
 
 const char* to_string(PhaseSource s) {
   switch (s) {
-    case PhaseSource::kCalibration: return "calibration";
-    case PhaseSource::kRig: return "rig";
-    case PhaseSource::kData: return "data";
+    case PhaseSource::kCalibration:
+      return "calibration";
+    case PhaseSource::kRig:
+      return "rig";
+    case PhaseSource::kData:
+      return "data";
   }
   return "?";
 }
 
 const char* to_string(InvalidReason r) {
   switch (r) {
-    case InvalidReason::kNone: return "valid";
-    case InvalidReason::kWindowFilling: return "window filling";
-    case InvalidReason::kNonFinite: return "NaN or Inf input";
-    case InvalidReason::kClipping: return "clipping";
-    case InvalidReason::kCoilSilent: return "coil silent";
-    case InvalidReason::kNoSignal: return "no signal";
+    case InvalidReason::kNone:
+      return "valid";
+    case InvalidReason::kWindowFilling:
+      return "window filling";
+    case InvalidReason::kNonFinite:
+      return "NaN or Inf input";
+    case InvalidReason::kClipping:
+      return "clipping";
+    case InvalidReason::kCoilSilent:
+      return "coil silent";
+    case InvalidReason::kNoSignal:
+      return "no signal";
   }
   return "?";
 }
@@ -129,9 +139,11 @@ FramePipeline::FramePipeline(const Rig& rig, PipelineOptions options)
         for (const auto& s : rig.sensors) elements += static_cast<int>(s.elements.size());
         std::vector<int> shunt_carrier(carriers.size());
         for (std::size_t k = 0; k < carriers.size(); ++k) shunt_carrier[k] = static_cast<int>(k);
-        return dsp::MatchedFilterBank(rig.matched_filter_length, rig.frame_size,
-                                      rig.sample_rate_hz, carriers, elements, shunt_carrier);
+        return dsp::MatchedFilterBank(rig.matched_filter_length, rig.frame_size, rig.sample_rate_hz,
+                                      carriers, elements, shunt_carrier);
       }()) {
+  if (options_.first_sample < 0) throw Error("pipeline: first_sample must not be negative");
+  next_start_ = options_.first_sample;
   const int n_in = options_.input_channel_count;
   for (const auto& a : rig_.actuators)
     for (const auto& c : a.coils) {
@@ -290,7 +302,8 @@ void FramePipeline::ingest(const Sample* in, FrameResult& out) {
   for (int n = 0; n < frame; ++n) {
     double* row = raw_elements_.row(n).data();
     for (int e = 0; e < ne; ++e) row[e] = take(n, element_channel_[e]) * fs_v;
-    for (int c = 0; c < coil_count_; ++c) currents_(n, c) = take(n, shunt_channel_[c]) * amps_per_unit;
+    for (int c = 0; c < coil_count_; ++c)
+      currents_(n, c) = take(n, shunt_channel_[c]) * amps_per_unit;
   }
   if (ne == 12) {
     equalize_fixed<12>(raw_elements_.data(), 12, 1.0, frame, b0, b1, b2, a1, a2, s1_.data(),

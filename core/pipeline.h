@@ -73,25 +73,31 @@ struct PipelineOptions {
   double strong_signal_range_m = 0.6;
   // |sample| at or above this fraction of full scale counts as clipped.
   double clip_level = 0.9999;
+  // The sample index of the first sample given (a replay that starts part-way
+  // into a recording): the carriers' phasors are evaluated at the recording's
+  // own sample index, and every result's end and time_s are the recording's.
+  // The window fills again from this sample (core/frame_time.h,
+  // seek_start_sample, says how early to start).
+  SampleIndex first_sample = 0;
 };
 
 struct PairResult {
   bool valid = false;
   InvalidReason reason = InvalidReason::kWindowFilling;
-  int reason_channel = -1;          // input channel (or coil index for kCoilSilent)
-  double distance_m = 0.0;          // calibrated where a calibration applies
+  int reason_channel = -1;  // input channel (or coil index for kCoilSilent)
+  double distance_m = 0.0;  // calibrated where a calibration applies
   double distance_uncalibrated_m = 0.0;
-  PairRatios ratio{};               // z = X/I in V/A
-  SignedField field;                // theta (before weights), phase health
+  PairRatios ratio{};  // z = X/I in V/A
+  SignedField field;   // theta (before weights), phase health
   PhaseSource phase_source = PhaseSource::kData;
-  bool phase_settled = false;       // false while phi is still being learned
-  bool pose_valid = false;          // only with absolute phases (rig)
+  bool phase_settled = false;  // false while phi is still being learned
+  bool pose_valid = false;     // only with absolute phases (rig)
   RelativePose pose;
 };
 
 struct FrameResult {
-  SampleIndex end = 0;         // one past the window's last sample
-  double time_s = 0.0;         // (end - (L+1)/2) / fs: mean sample time of the window
+  SampleIndex end = 0;  // one past the window's last sample
+  double time_s = 0.0;  // (end - (L+1)/2) / fs: mean sample time of the window
   bool window_full = false;
   std::vector<PairResult> pairs;                       // actuator-major
   std::vector<std::complex<double>> coil_current_a;    // phasor (peak amplitude) per coil
@@ -128,16 +134,16 @@ class FramePipeline {
  private:
   struct PairSetup {
     int actuator = 0, sensor = 0;
-    int element_slot[3] = {0, 0, 0};   // into the element channel group
-    int coil_slot[3] = {0, 0, 0};      // global coil index
-    int carrier_slot[3] = {0, 0, 0};   // carrier index of each coil
+    int element_slot[3] = {0, 0, 0};       // into the element channel group
+    int coil_slot[3] = {0, 0, 0};          // global coil index
+    int carrier_slot[3] = {0, 0, 0};       // carrier index of each coil
     int channels[6] = {0, 0, 0, 0, 0, 0};  // input channels used: 3 elements, 3 shunts
-    Eigen::Matrix3d scale;             // 2 pi / (mu0 K_j S_i)
-    Eigen::Matrix3d phase_rad;         // current phi
-    PairRatios rotation{};             // exp(-j phi), kept with phase_rad
-    Eigen::Matrix3d prior_rad;         // mechanical prior, for data estimates
+    Eigen::Matrix3d scale;                 // 2 pi / (mu0 K_j S_i)
+    Eigen::Matrix3d phase_rad;             // current phi
+    PairRatios rotation{};                 // exp(-j phi), kept with phase_rad
+    Eigen::Matrix3d prior_rad;             // mechanical prior, for data estimates
     PhaseSource source = PhaseSource::kData;
-    bool learning = false;             // phi from the data and not yet held
+    bool learning = false;  // phi from the data and not yet held
     std::optional<PairWeights> weights;
   };
 
@@ -156,8 +162,7 @@ class FramePipeline {
   // Equalizer state and coefficients as structure of arrays: the sample loop
   // runs across elements so the compiler vectorizes it.
   std::vector<double> b0_, b1_, b2_, a1_, a2_, s1_, s2_, s1_saved_, s2_saved_;
-  Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> raw_elements_,
-      equalized_;
+  Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> raw_elements_, equalized_;
   Eigen::MatrixXd currents_;  // channel-major: each coil's samples contiguous
   dsp::MatchedFilterBank bank_;
   std::vector<PairSetup> pairs_;

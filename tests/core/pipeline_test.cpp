@@ -5,6 +5,7 @@
 
 #include <gtest/gtest.h>
 
+#include "core/frame_time.h"
 #include "core/stream.h"
 #include "tests/support/sim_fixture.h"
 
@@ -131,8 +132,8 @@ TEST(Pipeline, ClippingIsFlaggedAndMarksEstimatesInvalid) {
     pipeline.process_frame(buf.data(), r);
     if (f == 6) {
       flagged = r.channel_clipped[13] == 1;
-      invalid = !r.pairs[0].valid && r.pairs[0].reason == InvalidReason::kClipping &&
-                r.pairs[4].valid;
+      invalid =
+          !r.pairs[0].valid && r.pairs[0].reason == InvalidReason::kClipping && r.pairs[4].valid;
     }
   }
   EXPECT_TRUE(flagged);
@@ -154,6 +155,83 @@ TEST(Pipeline, SilentCoilMarksItsPairs) {
       EXPECT_TRUE(last.pairs[p].valid);
     }
   }
+}
+
+// Seeking (a replay from part-way, `process --from`): a pipeline that starts
+// at seek_start_sample(t) with first_sample set, fed the recording from
+// there, gives every frame from t on as the run from sample 0 does. The
+// carriers' phasors are evaluated at the recording's sample index (a run
+// that starts its own count at 0 would see every carrier rotated), and the
+// pre-roll lets the window fill and the equalizer settle.
+TEST(Pipeline, ASeekedStartGivesTheFramesOfTheWholeRun) {
+  sim::Simulator simulator(test::sim_config(Scenario::kGait, "default"));
+  const Rig& rig = simulator.rig();
+  const int n = rig.frame_size, channels = simulator.channel_count();
+  const int frames = 6 * 94;  // 6 s
+  std::vector<float> samples(static_cast<std::size_t>(frames) * n * channels);
+  simulator.render(samples.data(), frames * n);
+
+  auto run = [&](SampleIndex first) {
+    PipelineOptions o = test::options_for(simulator);
+    o.first_sample = first;
+    FramePipeline pipeline(rig, o);
+    std::vector<FrameResult> out;
+    FrameResult r = pipeline.make_result();
+    for (SampleIndex s = first; s + n <= static_cast<SampleIndex>(frames) * n; s += n) {
+      pipeline.process_frame(samples.data() + s * channels, r);
+      out.push_back(r);
+    }
+    return out;
+  };
+  const auto whole = run(0);
+  const double seek_s = 3.3;
+  const SampleIndex first = seek_start_sample(seek_s, rig);
+  ASSERT_GT(first, 0);
+  EXPECT_EQ(first % n, 0);
+  // The first frame at or after seek_s starts its window at least the
+  // pre-roll after the first sample read.
+  EXPECT_LE(static_cast<double>(first) / rig.sample_rate_hz,
+            seek_s - 0.5 * rig.matched_filter_length / rig.sample_rate_hz - kSeekPrerollS);
+  const auto seeked = run(first);
+  const std::size_t offset = static_cast<std::size_t>(first / n);
+  ASSERT_EQ(seeked.size() + offset, whole.size());
+  EXPECT_FALSE(seeked.front().window_full);  // the window fills again
+  int compared = 0;
+  for (std::size_t k = 0; k < seeked.size(); ++k) {
+    const FrameResult& a = whole[k + offset];
+    const FrameResult& b = seeked[k];
+    ASSERT_EQ(a.end, b.end);
+    ASSERT_DOUBLE_EQ(a.time_s, b.time_s);
+    if (b.time_s < seek_s) continue;
+    ++compared;
+    for (std::size_t p = 0; p < a.pairs.size(); ++p) {
+      ASSERT_EQ(a.pairs[p].valid, b.pairs[p].valid) << p << " at " << b.time_s;
+      if (!a.pairs[p].valid) continue;
+      // Equal to float rounding: the only difference is the equalizer's
+      // start-up state, decayed by ~1e-13 over the pre-roll.
+      EXPECT_NEAR(a.pairs[p].distance_m, b.pairs[p].distance_m, 1e-9) << p << " at " << b.time_s;
+    }
+  }
+  EXPECT_GT(compared, 200);
+  // The coil current phasors (absolute, unlike the X/I ratios a distance is
+  // made of) are the whole run's too; a pipeline that counted the same
+  // samples from 0 would see each carrier rotated by 2 pi f first / fs.
+  const FrameResult& a = whole.back();
+  const FrameResult& b = seeked.back();
+  for (std::size_t c = 0; c < a.coil_current_a.size(); ++c)
+    EXPECT_LT(std::abs(a.coil_current_a[c] - b.coil_current_a[c]),
+              1e-9 * std::abs(a.coil_current_a[c]))
+        << "coil " << c;
+  PipelineOptions o = test::options_for(simulator);
+  FramePipeline unaware(rig, o);
+  FrameResult r = unaware.make_result();
+  for (SampleIndex s = first; s + n <= static_cast<SampleIndex>(frames) * n; s += n)
+    unaware.process_frame(samples.data() + s * channels, r);
+  double rotated = 0.0;
+  for (std::size_t c = 0; c < a.coil_current_a.size(); ++c)
+    rotated = std::max(rotated, std::abs(a.coil_current_a[c] - r.coil_current_a[c]) /
+                                    std::abs(a.coil_current_a[c]));
+  EXPECT_GT(rotated, 1e-3);
 }
 
 TEST(StreamProcessor, AnyPushSizesGiveTheSameEstimatesAsWholeFrames) {
