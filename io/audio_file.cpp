@@ -79,6 +79,15 @@ SampleIndex AudioReader::read(float* interleaved, SampleIndex frames) {
   return got;
 }
 
+void AudioReader::seek(SampleIndex frame) {
+  if (frame < 0 || frame > info_.frames)
+    throw Error(path_ + ": cannot seek to frame " + std::to_string(frame) + " of " +
+                std::to_string(info_.frames));
+  if (sf_seek(h_->file, static_cast<sf_count_t>(frame), SEEK_SET) < 0)
+    throw Error(path_ + ": cannot seek to frame " + std::to_string(frame));
+  position_ = frame;
+}
+
 void AudioReader::rewind() {
   if (sf_seek(h_->file, 0, SEEK_SET) < 0) throw Error(path_ + ": cannot seek to the start");
   position_ = 0;

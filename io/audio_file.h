@@ -36,6 +36,9 @@ class AudioReader {
   // Throws if the file ends before the length its header promised.
   SampleIndex read(float* interleaved, SampleIndex frames);
   void rewind();
+  // The next read starts at frame `frame` (0 <= frame <= frames); throws
+  // naming the file otherwise.
+  void seek(SampleIndex frame);
 
  private:
   struct Handle;

@@ -67,6 +67,14 @@ SampleIndex RecordingSource::read(float* interleaved, SampleIndex frames) {
   return got;
 }
 
+void RecordingSource::seek(SampleIndex frame) {
+  if (frame < 0 || frame > info_.frames)
+    throw Error(origin_ + ": cannot seek to sample " + std::to_string(frame) + " of " +
+                std::to_string(info_.frames));
+  if (audio_) audio_->seek(frame);
+  next_ = frame;
+}
+
 void RecordingSource::rewind() {
   if (audio_) audio_->rewind();
   next_ = 0;

@@ -45,6 +45,8 @@ class RecordingSource {
   // Up to `frames` interleaved frames; 0 at the end.
   SampleIndex read(float* interleaved, SampleIndex frames);
   void rewind();
+  // The next read starts at sample `frame` (a seek, `process --from`).
+  void seek(SampleIndex frame);
 
  private:
   std::unique_ptr<AudioReader> audio_;

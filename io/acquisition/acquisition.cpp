@@ -38,6 +38,7 @@ void Acquisition::start_engine(RecordTarget* target, std::int64_t max_frames) {
   if (!is_open()) throw Error("no source is open");
   EngineOptions eo;
   eo.pipeline.calibration = calibration_.pairs;
+  eo.pipeline.first_sample = source_.first_sample;
   eo.raw_tap_frames = opt_.raw_tap_frames;
   eo.max_frames = max_frames;
   engine_.reset();
@@ -55,6 +56,10 @@ void Acquisition::start() {
 void Acquisition::start_recording(const RecordingRequest& r) {
   if (!is_open()) throw Error("no source is open");
   if (recording()) throw Error("a recording is already running");
+  if (source_.first_sample > 0)
+    throw Error(source_.label +
+                ": a replay started part-way cannot be recorded (a session starts at the "
+                "recording's first sample); replay it from the start to record it");
   if (stopping()) throw Error("the source is still stopping");
   // Sessions are written in place and never replace anything (output_file.h).
   check_output_path(r.path,

@@ -5,6 +5,7 @@
 #include <sstream>
 
 #include "core/error.h"
+#include "core/frame_time.h"
 #include "io/audio_file.h"
 #include "io/device/portaudio_device.h"
 #include "io/device/replay_device.h"
@@ -13,6 +14,7 @@
 #include "io/record/session_replay.h"
 #include "io/reference_tsv.h"
 #include "io/rig_json.h"
+#include "io/session_h5/session_reader.h"
 
 namespace metrack::io {
 
@@ -30,6 +32,7 @@ void refuse_unused(const SourceOptions& o, bool portaudio, bool replay, bool aud
     throw Error(dev +
                 ": --fast applies to --device sim (a replay runs as fast as possible already)");
   if (o.real_time && !replay) throw Error(dev + ": --real-time applies to a replay");
+  if (o.replay_from_s && !replay) throw Error(dev + ": a start time applies to a replay");
   if (o.helmholtz_output_channel && !portaudio)
     throw Error(dev + ": --helmholtz-output applies to an audio interface (--device portaudio)");
   if (o.helmholtz_noise_rms_v != 0.0 && !o.helmholtz_output_channel)
@@ -88,11 +91,26 @@ Source open_replay(const SourceOptions& o) {
   check_input_file(path, session ? "session" : "recording");
   ReplayOptions r;
   r.real_time = o.real_time;
+  if (o.replay_from_s && !(std::isfinite(*o.replay_from_s) && *o.replay_from_s >= 0.0))
+    throw Error("--device " + o.spec() + ": the start of the replay must be a time >= 0 s");
+  // Where to start: on the rig's frame grid, with a pre-roll (the rig is the
+  // session's own, or the one given for an audio file).
+  auto first_sample = [&](const Rig& rig) {
+    return o.replay_from_s ? seek_start_sample(*o.replay_from_s, rig) : SampleIndex{0};
+  };
   Source s;
   s.label = "replay:" + path;
   s.path = path;
   if (session) {
+    if (o.replay_from_s) {
+      // The frame grid and pre-roll come from the rig the session is
+      // replayed with; open once without a start to learn it.
+      const SessionReader probe(path);
+      const Rig rig = o.rig_path.empty() ? session_rig(probe) : read_rig_file(o.rig_path);
+      r.first_sample = first_sample(rig);
+    }
     auto device = std::make_unique<SessionReplayDevice>(path, r);
+    s.first_sample = r.first_sample;
     s.rig = o.rig_path.empty() ? device->rig() : read_rig_file(o.rig_path);
     s.calibration_json = device->reader().layout().calibration_json;
     s.replayed_metadata = device->reader().metadata();
@@ -106,6 +124,8 @@ Source open_replay(const SourceOptions& o) {
   if (o.rig_path.empty())
     throw Error("--device " + o.spec() + ": replaying an audio file needs --rig");
   s.rig = read_rig_file(o.rig_path);
+  r.first_sample = first_sample(s.rig);
+  s.first_sample = r.first_sample;
   auto device = std::make_unique<ReplayDevice>(path, r);
   check_long_enough(device->recording_info(), path, s.rig);
   if (!o.reference_path.empty()) {

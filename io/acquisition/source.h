@@ -44,6 +44,11 @@ struct SourceOptions {
   bool fast = false;           // simulated rig: as fast as the engine takes it
   bool real_time = false;      // replay: at 1x
   std::string reference_path;  // replay of an audio file: its optical reference
+  // Replay: start part-way, so that frames from this time (seconds after the
+  // recording's first sample) on are the ones a replay from the start gives
+  // (a pre-roll before it, core/frame_time.h seek_start_sample). Unset = from
+  // the start. A replay started part-way cannot be recorded.
+  std::optional<double> replay_from_s;
   std::optional<double>
       sim_fail_after_s;  // fault injection: the simulator fails after this much audio
 
@@ -61,6 +66,9 @@ struct Source {
   Rig rig;            // what the engine processes with
   std::string label;  // "sim (gait 1 m/s, seed 1, rig seed 1)", "portaudio:pulse", "replay:walk.h5"
   std::string path;   // the replayed file (an input of the run); empty for live sources
+  // The replay's first sample (0 unless it starts part-way): the engine's
+  // pipeline counts from here (PipelineOptions::first_sample).
+  SampleIndex first_sample = 0;
   // A replayed session's calibration (its /calibration_json): applied unless
   // another is given, so that the replay computes what the recording did.
   std::string calibration_json;

@@ -15,6 +15,7 @@ ReplayDevice::ReplayDevice(const std::string& audio_path, ReplayOptions options)
   channels_ = reader_->info().channels;
   sample_rate_hz_ = reader_->info().sample_rate_hz;
   total_frames_ = reader_->info().frames;
+  if (options_.first_sample > 0) reader_->seek(options_.first_sample);
   source_ = [this](float* b, SampleIndex n) { return reader_->read(b, n); };
 }
 

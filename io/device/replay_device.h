@@ -22,6 +22,9 @@ namespace metrack::io {
 struct ReplayOptions {
   bool real_time = false;
   int block_frames = 512;
+  // Start part-way into the recording (a seek): the first sample delivered is
+  // this one. The engine's pipeline must be told (PipelineOptions::first_sample).
+  SampleIndex first_sample = 0;
 };
 
 class ReplayDevice : public Device {
@@ -40,6 +43,7 @@ class ReplayDevice : public Device {
 
   DeviceInfo info() const override;
   SampleIndex total_frames() const { return total_frames_; }
+  SampleIndex first_sample() const { return options_.first_sample; }
   // Channels, rate and length of what is replayed, as a file would give them.
   AudioInfo recording_info() const { return {sample_rate_hz_, channels_, total_frames_, ""}; }
   void open(const Rig& rig, DeviceSink& sink) override;

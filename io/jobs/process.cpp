@@ -1,11 +1,13 @@
 #include "io/jobs/process.h"
 
 #include <cmath>
+#include <limits>
 #include <memory>
 #include <optional>
 #include <sstream>
 
 #include "core/error.h"
+#include "core/frame_time.h"
 #include "core/stream.h"
 #include "io/audio_file.h"
 #include "io/calibration_json.h"
@@ -50,6 +52,19 @@ ProcessReport run_process(const ProcessOptions& o, const JobContext& job) {
   check_long_enough(audio.info(), audio.origin(), rig);
   PipelineOptions options;
   options.input_channel_count = audio.info().channels;
+  const double from_s = o.from_s.value_or(-std::numeric_limits<double>::infinity());
+  const double to_s = o.to_s.value_or(std::numeric_limits<double>::infinity());
+  if (std::isnan(from_s) || std::isnan(to_s) || (o.from_s && *o.from_s < 0.0))
+    throw Error("process: --from and --to must be times >= 0 s");
+  if (!(from_s <= to_s))
+    throw Error("process: --from " + std::to_string(from_s) + " is after --to " +
+                std::to_string(to_s));
+  const double length_s = static_cast<double>(audio.info().frames) / audio.info().sample_rate_hz;
+  if (o.from_s && *o.from_s >= length_s)
+    throw Error(audio.origin() + ": --from " + std::to_string(*o.from_s) +
+                " s is past the end of the recording (" + std::to_string(length_s) + " s)");
+  options.first_sample = o.from_s ? seek_start_sample(*o.from_s, rig) : 0;
+  if (options.first_sample > 0) audio.seek(options.first_sample);
   const int n_pairs = rig.pair_count();
   // A session recorded with a calibration is re-processed with it unless
   // another is given: it then gives the distances it recorded.
@@ -86,7 +101,7 @@ ProcessReport run_process(const ProcessOptions& o, const JobContext& job) {
       report.clipped_frames[c] += r.channel_clipped[c];
       report.nonfinite_frames[c] += r.channel_nonfinite[c];
     }
-    if (!r.window_full) return;
+    if (!r.window_full || r.time_s < from_s || r.time_s > to_s) return;
     bool any_pose = false;
     for (int p = 0; p < n_pairs; ++p) {
       const PairResult& pr = r.pairs[p];
@@ -104,10 +119,20 @@ ProcessReport run_process(const ProcessOptions& o, const JobContext& job) {
     report.pose_frames += any_pose;
     ++report.frames;
   });
-  const SampleIndex total = std::max<SampleIndex>(audio.info().frames, 1);
+  // The last sample a frame up to to_s needs: reading stops there.
+  const double to_end_sample =
+      std::isfinite(to_s)
+          ? (to_s * rig.sample_rate_hz + 0.5 * (rig.matched_filter_length + 1) + rig.frame_size)
+          : std::numeric_limits<double>::infinity();
+  const SampleIndex end = static_cast<SampleIndex>(
+      std::min(static_cast<double>(audio.info().frames), std::ceil(to_end_sample)));
+  const SampleIndex total = std::max<SampleIndex>(end - options.first_sample, 1);
   std::vector<float> buffer(static_cast<std::size_t>(kChunkFrames) * audio.info().channels);
   SampleIndex done = 0;
-  while (const SampleIndex got = audio.read(buffer.data(), kChunkFrames)) {
+  while (options.first_sample + done < end) {
+    const SampleIndex got = audio.read(
+        buffer.data(), std::min<SampleIndex>(kChunkFrames, end - options.first_sample - done));
+    if (got <= 0) break;
     stream.push(std::span<const float>(buffer.data(),
                                        static_cast<std::size_t>(got) * audio.info().channels));
     done += got;
@@ -121,7 +146,8 @@ ProcessReport run_process(const ProcessOptions& o, const JobContext& job) {
   if (poses) poses->close();
   out.commit();
   if (pose_out) pose_out->commit();
-  report.duration_s = static_cast<double>(pipeline.samples_processed()) / rig.sample_rate_hz;
+  report.duration_s =
+      static_cast<double>(pipeline.samples_processed() - options.first_sample) / rig.sample_rate_hz;
   return report;
 }
 

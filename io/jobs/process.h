@@ -13,6 +13,7 @@
 // writes nothing).
 #include <array>
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -34,6 +35,12 @@ struct ProcessOptions {
   // Kept for scripts written for metrack 0.1 ("offline" or "live"); it
   // changes none of the outputs (see above).
   std::string phases = "offline";
+  // Only the estimates with from_s <= time <= to_s (seconds after the
+  // recording's first sample). A start seeks: reading begins a pre-roll
+  // before it on the frame grid (core/frame_time.h), and the rows are those
+  // a run over the whole recording writes for the same times (the studio's
+  // "play from here" starts its replay the same way). Unset = open.
+  std::optional<double> from_s, to_s;
 };
 
 struct PairReport {

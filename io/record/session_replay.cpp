@@ -2,8 +2,8 @@
 
 #include <cmath>
 
-#include "core/frame_time.h"
 #include "core/error.h"
+#include "core/frame_time.h"
 #include "io/distances_tsv.h"
 #include "io/rig_json.h"
 
@@ -41,7 +41,7 @@ SessionReplayDevice::SessionReplayDevice(std::shared_ptr<SessionReader> reader,
     : ReplayDevice(
           "replay:" + reader->path(), reader->layout().input_channels,
           reader->layout().sample_rate_hz, reader->raw_frame_count(),
-          [reader, next = std::int64_t{0}](float* b, SampleIndex n) mutable {
+          [reader, next = std::int64_t{options.first_sample}](float* b, SampleIndex n) mutable {
             const std::int64_t got = reader->read_raw(next, n, b);
             next += got;
             return static_cast<SampleIndex>(got);
@@ -49,6 +49,14 @@ SessionReplayDevice::SessionReplayDevice(std::shared_ptr<SessionReader> reader,
           options),
       reader_(std::move(reader)) {
   rig_ = session_rig(*reader_);
+  if (options.first_sample < 0 || options.first_sample >= reader_->raw_frame_count())
+    throw Error(reader_->path() + ": cannot start the replay at " +
+                std::to_string(static_cast<double>(options.first_sample) /
+                               reader_->layout().sample_rate_hz) +
+                " s: the session is " +
+                std::to_string(static_cast<double>(reader_->raw_frame_count()) /
+                               reader_->layout().sample_rate_hz) +
+                " s long");
   reference_m_ = reader_->read_reference_distances();
   for (const auto& pair : reference_m_)
     for (double r : pair) has_reference_ |= std::isfinite(r);

@@ -5,6 +5,7 @@
 #include "io/acquisition/acquisition.h"
 
 #include <chrono>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <thread>
@@ -12,6 +13,7 @@
 #include <gtest/gtest.h>
 
 #include "io/session_h5/session_reader.h"
+#include "tests/support/files.h"
 #include "tests/support/temp_dir.h"
 
 namespace metrack::io {
@@ -111,6 +113,65 @@ TEST(Acquisition, ALiveSourceRunsOnBetweenRecordingsAndAReplayDoesNot) {
   ASSERT_TRUE(end.recording.has_value());
   EXPECT_EQ(end.recording->frames, 47);
   EXPECT_FALSE(a.running());
+}
+
+// The studio's "play from here": a session replayed from part-way gives the
+// frames the recording holds for the same times (its own calibration, the
+// carriers at the recording's sample index, a pre-roll for the window and the
+// equalizer), and starts there rather than at the beginning. Such a replay
+// cannot be recorded (a session starts at its first sample).
+TEST(Acquisition, AReplayFromPartWayGivesTheRecordedFrames) {
+  test::TempDir dir;
+  Acquisition a;
+  a.open(simulated(true), "");
+  RecordingRequest r;
+  r.path = dir.file("walk.h5");
+  r.duration_s = 4.0;
+  a.start_recording(r);
+  ASSERT_EQ(wait_for_event(a).kind, AcquisitionEvent::Kind::kEnded);
+  a.stop();
+  const SessionReader recorded(r.path);
+  const SessionWindow truth = recorded.read_frames(0, recorded.frame_count());
+
+  SourceOptions replay;
+  replay.kind = SourceKind::kReplay;
+  replay.replay_path = r.path;
+  replay.real_time = true;  // paced, so that no result is dropped for this consumer
+  replay.replay_from_s = 3.0;
+  a.open(replay, "");
+  EXPECT_GT(a.source().first_sample, 0);
+  RecordingRequest again;
+  again.path = dir.file("again.h5");
+  EXPECT_NE(test::error_message([&] { a.start_recording(again); }).find("part-way"),
+            std::string::npos);
+  EXPECT_FALSE(std::filesystem::exists(again.path));
+  a.start();
+  std::vector<FrameResult> got;
+  for (int k = 0; k < 400 && a.running(); ++k) {
+    a.engine()->poll_results(
+        [&](const FrameResult& f, const std::vector<double>&) { got.push_back(f); });
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  a.engine()->poll_results(
+      [&](const FrameResult& f, const std::vector<double>&) { got.push_back(f); });
+  a.stop();
+  ASSERT_FALSE(got.empty());
+  EXPECT_GT(got.front().time_s, 2.5);  // it started near 3 s, not at 0
+  int compared = 0;
+  for (const FrameResult& f : got) {
+    if (f.time_s < 3.0) continue;
+    const std::int64_t k = f.end / 512 - 1;  // frame k ends at (k + 1) x 512
+    ASSERT_LT(k, static_cast<std::int64_t>(truth.time_s.size()));
+    ASSERT_DOUBLE_EQ(f.time_s, truth.time_s[k]);
+    for (std::size_t p = 0; p < f.pairs.size(); ++p) {
+      ASSERT_EQ(f.pairs[p].valid, std::isfinite(truth.distance_m[p][k])) << p << " at " << f.time_s;
+      if (f.pairs[p].valid) {
+        EXPECT_NEAR(f.pairs[p].distance_m, truth.distance_m[p][k], 1e-9) << p << " at " << f.time_s;
+      }
+    }
+    ++compared;
+  }
+  EXPECT_GE(compared, 90);  // ~1 s at 93.75 Hz
 }
 
 TEST(Acquisition, ARefusedRecordingLeavesTheSourceRunningAndTheFileAlone) {

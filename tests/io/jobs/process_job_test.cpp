@@ -10,6 +10,7 @@
 
 #include <gtest/gtest.h>
 
+#include "io/distances_tsv.h"
 #include "io/jobs/simulate.h"
 #include "tests/support/files.h"
 #include "tests/support/temp_dir.h"
@@ -105,6 +106,48 @@ TEST_F(ProcessJob, APoseNeedsTheRigsPhases) {
             std::string::npos);
   EXPECT_FALSE(fs::exists(o.out_path));
   EXPECT_FALSE(fs::exists(o.pose_out_path));
+}
+
+// --from seeks (reading starts a pre-roll before it, on the frame grid) and
+// --to stops reading: the rows are those the whole run writes for the same
+// times, to the TSV's precision. The studio's "play from here" starts its
+// replay the same way (Acquisition test).
+TEST_F(ProcessJob, FromAndToGiveTheWholeRunsRowsForThatTime) {
+  ProcessOptions whole = options(dir_.file("whole.tsv"));
+  run_process(whole);
+  ProcessOptions part = options(dir_.file("part.tsv"));
+  part.from_s = 1.7;
+  part.to_s = 2.4;
+  const ProcessReport r = run_process(part);
+  const DistanceTable a = read_distances_tsv(whole.out_path);
+  const DistanceTable b = read_distances_tsv(part.out_path);
+  ASSERT_EQ(a.pairs, b.pairs);
+  std::size_t first = 0;
+  while (first < a.time_s.size() && a.time_s[first] < 1.7) ++first;
+  std::size_t count = 0;
+  while (first + count < a.time_s.size() && a.time_s[first + count] <= 2.4) ++count;
+  ASSERT_EQ(b.time_s.size(), count);
+  EXPECT_EQ(r.frames, static_cast<std::int64_t>(count));
+  EXPECT_NEAR(count, 0.7 * 93.75, 1.0);
+  EXPECT_LT(r.duration_s, 1.2);  // read 0.7 s plus the pre-roll, not 3 s
+  for (std::size_t k = 0; k < count; ++k) {
+    EXPECT_DOUBLE_EQ(b.time_s[k], a.time_s[first + k]);
+    for (std::size_t p = 0; p < a.pairs.size(); ++p)
+      EXPECT_NEAR(b.distance_m[p][k], a.distance_m[p][first + k], 1e-7)
+          << a.pairs[p] << " at " << b.time_s[k];
+  }
+  // Times that cannot be: named, nothing written.
+  ProcessOptions bad = options(dir_.file("bad.tsv"));
+  bad.from_s = 3.5;
+  EXPECT_NE(test::error_message([&] { run_process(bad); }).find("past the end"), std::string::npos);
+  bad.from_s = 2.0;
+  bad.to_s = 1.0;
+  EXPECT_NE(test::error_message([&] { run_process(bad); }).find("is after --to"),
+            std::string::npos);
+  bad.from_s = -1.0;
+  bad.to_s.reset();
+  EXPECT_NE(test::error_message([&] { run_process(bad); }).find(">= 0"), std::string::npos);
+  EXPECT_FALSE(fs::exists(bad.out_path));
 }
 
 }  // namespace
