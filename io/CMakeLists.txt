@@ -36,6 +36,7 @@ add_library(metrack_io STATIC
   device/replay_device.cpp
   engine/engine.cpp
   review/session_overview.cpp
+  review/annotations.cpp
 )
 target_include_directories(metrack_io PUBLIC ${PROJECT_SOURCE_DIR})
 # The version written into exports (BIDS GeneratedBy, ...).

@@ -55,6 +55,7 @@ if(NOT METRACK_CORE_ONLY)
       io/output_file_test.cpp
       io/input_file_test.cpp
       io/review/session_overview_test.cpp
+      io/review/annotations_test.cpp
       io/jobs/process_job_test.cpp
       io/jobs/job_runner_test.cpp
       io/jobs/gait_job_test.cpp

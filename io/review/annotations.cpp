@@ -1,0 +1,140 @@
+#include "io/review/annotations.h"
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include <nlohmann/json.hpp>
+
+#include "core/error.h"
+#include "io/json_reader.h"
+#include "io/output_file.h"
+#include "io/session_h5/session_time.h"
+
+namespace metrack::io {
+
+namespace {
+
+constexpr const char* kFormat = "metrack-annotations/1";
+
+std::string one_line(std::string text) {
+  for (char& c : text)
+    if (c == '\n' || c == '\r' || c == '\t') c = ' ';
+  const auto first = text.find_first_not_of(' ');
+  if (first == std::string::npos) return {};
+  return text.substr(first, text.find_last_not_of(' ') - first + 1);
+}
+
+std::string file_name(const std::string& path) {
+  return std::filesystem::path(path).filename().string();
+}
+
+struct Sidecar {
+  std::string session_name, session_created_utc;
+  std::vector<Annotation> annotations;
+};
+
+// nullopt-like: false when there is no sidecar.
+bool read_sidecar(const std::string& path, Sidecar& out) {
+  std::error_code ec;
+  if (!std::filesystem::exists(path, ec)) return false;
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw Error(path + ": cannot be read");
+  std::ostringstream text;
+  text << in.rdbuf();
+  const nlohmann::json doc = parse_json_text(text.str(), path);
+  const JsonReader r(path);
+  if (!doc.is_object()) r.fail("", "expected an object");
+  const std::string format = r.text(doc, "", "format");
+  if (format != kFormat)
+    r.fail("format", "\"" + format + "\" is not " + kFormat + " (a newer metrack?)");
+  const nlohmann::json& session = r.object(doc, "", "session");
+  out.session_name = r.text(session, "session", "file");
+  out.session_created_utc = r.text(session, "session", "created_utc");
+  const nlohmann::json& list = r.array(doc, "", "annotations");
+  for (std::size_t i = 0; i < list.size(); ++i) {
+    const std::string at = JsonReader::index("annotations", i);
+    const nlohmann::json& a = list[i];
+    if (!a.is_object()) r.fail(at, "expected an object");
+    Annotation x;
+    x.onset_s = r.number(a, at, "onset_s");
+    x.duration_s = r.number_or(a, at, "duration_s", 0.0);
+    x.label = r.text(a, at, "label");
+    x.author = r.text_or(a, at, "author");
+    x.created_utc = r.text_or(a, at, "created_utc");
+    if (!(x.onset_s >= 0.0) || !(x.duration_s >= 0.0))
+      r.fail(at, "onset_s and duration_s must be >= 0");
+    out.annotations.push_back(std::move(x));
+  }
+  return true;
+}
+
+void check_belongs(const Sidecar& s, const std::string& sidecar_path,
+                   const std::string& session_path, const std::string& created_utc) {
+  if (s.session_created_utc != created_utc)
+    throw Error(sidecar_path + ": the annotations of another recording (" + s.session_name +
+                ", created " + s.session_created_utc + "), not of " + session_path + " (created " +
+                created_utc + "); move it away to annotate this session");
+}
+
+}  // namespace
+
+std::string annotations_path(const std::string& session_path) {
+  return session_path + ".annotations.json";
+}
+
+std::vector<Annotation> read_annotations(const std::string& session_path,
+                                         const std::string& session_created_utc) {
+  const std::string path = annotations_path(session_path);
+  Sidecar s;
+  if (!read_sidecar(path, s)) return {};
+  check_belongs(s, path, session_path, session_created_utc);
+  return s.annotations;
+}
+
+Annotation append_annotation(const std::string& session_path,
+                             const std::string& session_created_utc, Annotation a) {
+  const std::string path = annotations_path(session_path);
+  a.label = one_line(a.label);
+  a.author = one_line(a.author);
+  if (a.label.empty()) throw Error(path + ": an annotation needs a text");
+  if (!std::isfinite(a.onset_s) || a.onset_s < 0.0)
+    throw Error(path + ": an annotation's time must be a number of seconds >= 0");
+  if (!std::isfinite(a.duration_s) || a.duration_s < 0.0)
+    throw Error(path + ": an annotation's duration must be a number of seconds >= 0");
+  if (a.created_utc.empty()) a.created_utc = session::utc_now_iso8601();
+  Sidecar s;
+  if (read_sidecar(path, s)) {
+    check_belongs(s, path, session_path, session_created_utc);
+  } else {
+    s.session_created_utc = session_created_utc;
+  }
+  s.session_name = file_name(session_path);
+  s.annotations.push_back(a);
+
+  nlohmann::ordered_json doc;
+  doc["format"] = kFormat;
+  doc["session"] = {{"file", s.session_name}, {"created_utc", s.session_created_utc}};
+  nlohmann::ordered_json list = nlohmann::ordered_json::array();
+  for (const Annotation& x : s.annotations)
+    list.push_back({{"onset_s", x.onset_s},
+                    {"duration_s", x.duration_s},
+                    {"label", x.label},
+                    {"author", x.author},
+                    {"created_utc", x.created_utc}});
+  doc["annotations"] = std::move(list);
+  // The sidecar is the one file metrack updates in place of an earlier
+  // version of itself (append-only, see the header); the session is an
+  // input it can never replace.
+  OutputFile out(path, {session_path}, true, FileKind::kJson, "the annotations");
+  {
+    std::ofstream f(out.temp_path(), std::ios::binary);
+    f << doc.dump(2) << '\n';
+    if (!f.flush()) throw Error(path + ": cannot be written");
+  }
+  out.commit();
+  return a;
+}
+
+}  // namespace metrack::io
