@@ -15,7 +15,9 @@
 
 #include "core/error.h"
 #include "io/export/csv_export.h"
+#include "io/jobs/gait.h"
 #include "io/output_file.h"
+#include "io/review/annotations.h"
 #include "io/rig_json.h"
 #include "io/session_h5/session_types.h"
 
@@ -102,8 +104,8 @@ struct PlannedFile {
 // One session, read, checked and labelled; its files rendered.
 struct Planned {
   const BidsSessionInput* input = nullptr;
-  std::size_t index = 0;  // in options.sessions
-  SessionData data;
+  std::size_t index = 0;                    // in options.sessions
+  std::shared_ptr<const SessionData> data;  // the input's, or read here
   std::string subject, session, task, task_name;
 };
 
@@ -185,7 +187,7 @@ std::string channels_tsv(const SessionData& s, const std::vector<std::string>& d
 }
 
 ordered_json motion_json(const Planned& pl, bool reference) {
-  const SessionData& s = pl.data;
+  const SessionData& s = *pl.data;
   const double rate_hz = s.layout.sample_rate_hz / s.layout.frame_size;
   const int pairs = s.layout.pairs();
   ordered_json j;
@@ -215,7 +217,7 @@ ordered_json motion_json(const Planned& pl, bool reference) {
 
 std::vector<PlannedFile> session_files(const Planned& pl, const std::vector<BidsEvent>& extra,
                                        std::vector<std::string>& warnings) {
-  const SessionData& s = pl.data;
+  const SessionData& s = *pl.data;
   const std::string& path = pl.input->session_path;
   const std::string prefix = "sub-" + pl.subject + "_ses-" + pl.session;
   const std::string folder = "sub-" + pl.subject + "/ses-" + pl.session;
@@ -355,8 +357,10 @@ BidsExportResult export_bids(const BidsExportOptions& o) {
     Planned pl;
     pl.input = &in;
     pl.index = i;
-    pl.data = read_session_for_export(in.session_path);
-    const SessionMetadata& m = pl.data.metadata;
+    pl.data = in.data
+                  ? in.data
+                  : std::make_shared<const SessionData>(read_session_for_export(in.session_path));
+    const SessionMetadata& m = pl.data->metadata;
     const auto label = [&](const std::string& given, const std::string& from_metadata,
                            const char* what) {
       if (!given.empty()) {
@@ -398,7 +402,7 @@ BidsExportResult export_bids(const BidsExportOptions& o) {
   }
   for (auto& [subject, list] : by_subject) {
     std::stable_sort(list.begin(), list.end(), [](const Planned* a, const Planned* b) {
-      return a->data.metadata.start_time_utc < b->data.metadata.start_time_utc;
+      return a->data->metadata.start_time_utc < b->data->metadata.start_time_utc;
     });
     std::set<std::string> taken;
     for (const Planned* pl : list)
@@ -453,7 +457,7 @@ BidsExportResult export_bids(const BidsExportOptions& o) {
   result.sessions.resize(planned.size());
   for (const auto& pl : planned) {
     auto session = session_files(pl, pl.input->extra_events, result.warnings);
-    if (pl.data.recovered || !pl.data.closed_cleanly)
+    if (pl.data->recovered || !pl.data->closed_cleanly)
       result.warnings.push_back(
           pl.input->session_path +
           ": the session was not closed cleanly; exported the frames it holds");
@@ -484,6 +488,26 @@ BidsExportResult export_bids(const BidsExportOptions& o) {
   folders.release();
   for (const auto& f : files) result.files.push_back(f.rel);
   return result;
+}
+
+BidsSessionInput bids_session_input(const std::string& session_path,
+                                    std::vector<std::string>* warnings) {
+  BidsSessionInput in;
+  in.session_path = session_path;
+  in.data = std::make_shared<const SessionData>(read_session_for_export(session_path));
+  // The stride events of a walking session; a session without gait
+  // (standing, too short) simply has none.
+  try {
+    GaitOptions g;
+    g.session_path = session_path;
+    for (const auto& [t, label] : gait_stride_events(run_gait(g, *in.data)))
+      in.extra_events.push_back({t, 0.0, label});
+  } catch (const Error& e) {
+    if (warnings) warnings->push_back(session_path + ": no stride events (" + e.what() + ")");
+  }
+  for (const Annotation& a : read_annotations(session_path, in.data->created_utc))
+    in.extra_events.push_back({a.onset_s, a.duration_s, "annotation: " + a.label});
+  return in;
 }
 
 }  // namespace metrack::io

@@ -18,8 +18,11 @@
 // the folder is touched; then each file goes through an OutputFile
 // (io/output_file.h) and all are renamed into place together at the end. A
 // damaged session therefore leaves no dataset, not even its folders.
+#include <memory>
 #include <string>
 #include <vector>
+
+#include "io/session_h5/session_types.h"
 
 namespace metrack::io {
 
@@ -39,6 +42,8 @@ struct BidsSessionInput {
   std::string session_label;
   std::string task_label;
   std::vector<BidsEvent> extra_events;
+  // The session read already (read_session_for_export); null = read here.
+  std::shared_ptr<const SessionData> data;
 };
 
 struct BidsExportOptions {
@@ -68,6 +73,15 @@ struct BidsExportResult {
 // session, a label that is not alphanumeric or empty after sanitizing, two
 // sessions that would get the same files, a non-empty folder without force.
 BidsExportResult export_bids(const BidsExportOptions& options);
+
+// One session as `metrack export --bids` and the studio's Review export it:
+// read once (read_session_for_export), with its stride events ("stride
+// left"/"stride right", io/jobs/gait.h) where it holds walking, and its
+// review annotations (io/review/annotations.h, "annotation: TEXT") as extra
+// events. A session without gait only gets a line in `warnings`; a damaged
+// session or annotation sidecar throws metrack::Error naming the file.
+BidsSessionInput bids_session_input(const std::string& session_path,
+                                    std::vector<std::string>* warnings = nullptr);
 
 // A BIDS label from free text: its ASCII letters and digits, in order
 // ("P 01/b" -> "P01b"); empty when there are none.

@@ -121,6 +121,7 @@ SessionData read_session_for_export(const std::string& path) {
   s.end_reason = reader.end_reason();
   s.closed_cleanly = reader.closed_cleanly();
   s.recovered = reader.recovered();
+  s.created_utc = reader.created_utc();
   const auto bad = [&](std::int64_t frame, const std::string& what) -> Error {
     return Error(path + ": frame " + std::to_string(frame) + ": " + what +
                  " (a damaged session; it is not exported)");

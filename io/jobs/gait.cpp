@@ -60,10 +60,25 @@ GaitJobResult run_gait(const GaitOptions& options) {
   if (options.from_s && options.to_s && !(*options.from_s < *options.to_s))
     throw Error("gait: --from must be before --to");
   const SessionReader reader(options.session_path);
-  const Rig rig = parse_rig(reader.layout().rig_json, options.session_path + ": /rig_json");
+  // Distances, references and reasons only (not the field matrices or the
+  // coil currents): an hour of frames stays small.
+  SessionWindow window = reader.read_frames(0, reader.frame_count());
+  SessionData data;
+  data.layout = reader.layout();
+  data.metadata = reader.metadata();
+  data.time_s = std::move(window.time_s);
+  data.distance_m = std::move(window.distance_m);
+  data.reference_distance_m = std::move(window.reference_distance_m);
+  return run_gait(options, data);
+}
+
+GaitJobResult run_gait(const GaitOptions& options, const SessionData& data) {
+  if (options.from_s && options.to_s && !(*options.from_s < *options.to_s))
+    throw Error("gait: --from must be before --to");
+  const Rig rig = parse_rig(data.layout.rig_json, options.session_path + ": /rig_json");
   GaitJobResult out;
   out.session_path = options.session_path;
-  out.metadata = reader.metadata();
+  out.metadata = data.metadata;
   out.distances = options.reference ? "reference" : "measured";
   try {
     out.knee_pairs = gait::choose_knee_pairs(rig, options.left_pair, options.right_pair);
@@ -71,11 +86,8 @@ GaitJobResult run_gait(const GaitOptions& options) {
     throw Error(options.session_path + ": " + e.what());
   }
 
-  // Distances, references and reasons only (not the field matrices or the
-  // coil currents): an hour of frames stays small.
-  const SessionWindow data = reader.read_frames(0, reader.frame_count());
-  const std::vector<std::string>& names = reader.layout().pair_names;
-  out.calibrated = !reader.layout().calibration_json.empty();
+  const std::vector<std::string>& names = data.layout.pair_names;
+  out.calibrated = !data.layout.calibration_json.empty();
   if (names != pair_names(rig))
     throw Error(options.session_path +
                 ": truncated or damaged (its pair_names do not match its rig)");

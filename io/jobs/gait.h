@@ -42,6 +42,11 @@ struct GaitJobResult {
 // that is no session, a knee pair it lacks, no frames in [from_s, to_s], a
 // reference asked of a session without one.
 GaitJobResult run_gait(const GaitOptions& options);
+// The same on a session read already (e.g. read_session_for_export, so that
+// an export reads each session once): its layout, metadata, time_s and
+// distance_m (reference_distance_m with options.reference) are used;
+// options.session_path only names it in messages.
+GaitJobResult run_gait(const GaitOptions& options, const SessionData& session);
 
 // The table `metrack gait` prints: left vs right with symmetry indices, then
 // every pair's range of motion and the per-minute trends; units stated.

@@ -206,6 +206,7 @@ SessionData SessionReader::read_all() const {
   d.end_reason = end_reason_;
   d.closed_cleanly = closed_cleanly();
   d.recovered = recovered_;
+  d.created_utc = created_utc_;
   try {
     d.end_sample.resize(nF);
     read_frame_major<std::int64_t>(

@@ -76,6 +76,7 @@ struct SessionData {
   std::string end_reason;  // empty when the file was not closed cleanly
   bool closed_cleanly = false;
   bool recovered = false;
+  std::string created_utc;  // when the writer created the file (identifies the recording)
 
   std::int64_t frame_count() const { return static_cast<std::int64_t>(time_s.size()); }
 };
