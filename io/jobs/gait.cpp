@@ -3,6 +3,7 @@
 #include "io/export/csv_export.h"
 
 #include <algorithm>
+#include <charconv>
 #include <cmath>
 #include <cstdio>
 
@@ -44,6 +45,22 @@ std::string row(const std::string& label, const std::string& l, const std::strin
   std::snprintf(buf, sizeof buf, "%-30s %s %s %s\n", label.c_str(), l.c_str(), r.c_str(),
                 si.c_str());
   return buf;
+}
+
+// How `metrack gait` shows a value of `unit` (the report shows it so too):
+// distances in cm with 2 decimals, seconds with 3, % with 2, other units
+// (steps/min) with 1, counts (no unit) with none.
+struct Display {
+  double scale;
+  int decimals;
+  std::string unit;
+};
+Display display_of(const std::string& unit) {
+  if (unit == "m") return {100.0, 2, "cm"};
+  if (unit == "s") return {1.0, 3, "s"};
+  if (unit == "%") return {1.0, 2, "%"};
+  if (unit.empty()) return {1.0, 0, ""};
+  return {1.0, 1, unit};
 }
 
 double mean_or_nan(const gait::Stats& s) {
@@ -166,11 +183,10 @@ std::string format_gait_report(const GaitJobResult& r) {
   std::snprintf(rc, sizeof rc, "%10s", counts(R).c_str());
   out += row("strides left out (cut / gap)", lc, rc, "");
   for (const gait::Symmetry& s : g.symmetry) {
-    const bool metres = s.unit == "m";
-    const double k = metres ? 100.0 : 1.0;  // distances in cm
-    const int dec = metres ? 2 : (s.unit == "s" ? 3 : (s.unit == "%" ? 2 : 1));
-    const std::string label = s.parameter + " (" + (metres ? "cm" : s.unit) + ")";
-    out += row(label, num(k * s.left, dec), num(k * s.right, dec), signed_num(s.si_percent, 2, 9));
+    const Display d = display_of(s.unit);
+    const std::string label = s.parameter + " (" + d.unit + ")";
+    out += row(label, num(d.scale * s.left, d.decimals), num(d.scale * s.right, d.decimals),
+               signed_num(s.si_percent, 2, 9));
     if (s.parameter == "stride time")
       out += row("stride time SD (s)", num(L.stride_time_s.sd, 3), num(R.stride_time_s.sd, 3), "");
   }
@@ -322,6 +338,31 @@ GaitTable gait_parameter_table(const GaitJobResult& r) {
   add("step time SD", "s", g.step_time_right_to_left_s.sd, g.step_time_left_to_right_s.sd, nan);
   t.rows.push_back({"cadence, both legs", "steps/min", text(g.cadence_steps_per_min),
                     text(g.cadence_steps_per_min), "n/a"});
+  return t;
+}
+
+GaitTable gait_display_table(const GaitJobResult& r) {
+  GaitTable t = gait_parameter_table(r);
+  // from_chars / to_chars: '.' whatever the locale (the studio runs in the
+  // user's), as the CSV's own numbers.
+  const auto shown = [](const std::string& csv, double scale, int decimals, bool sign) {
+    double v = 0.0;
+    const auto [end, ec] = std::from_chars(csv.data(), csv.data() + csv.size(), v);
+    if (ec != std::errc() || end != csv.data() + csv.size() || !std::isfinite(v)) return csv;
+    char buf[64];
+    char* p = buf;
+    v *= scale;
+    if (sign && v >= 0.0) *p++ = '+';
+    p = std::to_chars(p, buf + sizeof buf, v, std::chars_format::fixed, decimals).ptr;
+    return std::string(buf, p);
+  };
+  for (auto& row : t.rows) {
+    const Display d = display_of(row[1]);
+    row[1] = d.unit;
+    row[2] = shown(row[2], d.scale, d.decimals, false);
+    row[3] = shown(row[3], d.scale, d.decimals, false);
+    row[4] = shown(row[4], 1.0, 2, true);
+  }
   return t;
 }
 

@@ -64,6 +64,11 @@ struct GaitTable {
   std::vector<std::vector<std::string>> rows;
 };
 GaitTable gait_parameter_table(const GaitJobResult& result);
+// The same rows as `metrack gait` shows their values (the clinician report's
+// table): distances in cm with 2 decimals, seconds with 3, % with 2,
+// steps/min with 1, counts with none, SI signed with 2; each the CSV's value
+// rounded, "n/a" as there.
+GaitTable gait_display_table(const GaitJobResult& result);
 
 // Every stride event of both legs as (time in session seconds, label), in
 // time order: "stride left" / "stride right" (the knee pair's swing-phase
