@@ -5,4 +5,8 @@ target_compile_definitions(metrack PRIVATE METRACK_VERSION="${PROJECT_VERSION}")
 if(METRACK_BUILD_GUI)
   add_executable(metrack-studio studio_main.cpp)
   target_link_libraries(metrack-studio PRIVATE metrack_ui)
+  # `metrack export --report`: the PDF is drawn with Qt (ui/report), so the
+  # CLI links it only in a GUI build; without it --report is refused.
+  target_link_libraries(metrack PRIVATE metrack_report)
+  target_compile_definitions(metrack PRIVATE METRACK_HAVE_REPORT=1)
 endif()

@@ -7,6 +7,7 @@
 #include <cmath>
 #include <csignal>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <iostream>
 #include <memory>
@@ -19,6 +20,7 @@
 #include "core/error.h"
 #include "io/device/device_list.h"
 #include "io/export/bids_export.h"
+#include "io/export/clinician_report.h"
 #include "io/export/csv_export.h"
 #include "io/jobs/calibrate.h"
 #include "io/jobs/characterize.h"
@@ -30,7 +32,16 @@
 #include "io/jobs/simulate.h"
 #include "io/jobs/study.h"
 #include "io/output_file.h"
+#include "io/review/annotations.h"
 #include "io/session_h5/characterization_session.h"
+#include "io/session_h5/session_reader.h"
+
+#ifdef METRACK_HAVE_REPORT
+// The clinician report is drawn with Qt (ui/report): a GUI build only.
+#include <QApplication>
+
+#include "ui/report/report_renderer.h"
+#endif
 
 namespace {
 
@@ -128,6 +139,10 @@ int main(int argc, char** argv) {
   process->add_option("--pose-out", proc.pose_out_path,
                       "Pose TSV to write: every pair's relative position and orientation (needs "
                       "the rig's carrier_phase_deg)");
+  process->add_option("--from", proc.from_s,
+                      "Only estimates from this time (s) on; reading starts a pre-roll before it, "
+                      "and the rows equal a whole run's");
+  process->add_option("--to", proc.to_s, "Only estimates up to this time (s)");
   process->add_flag("--force", proc.force, "Replace existing output files");
 
   metrack::io::CharacterizeOptions chr;
@@ -344,13 +359,30 @@ int main(int argc, char** argv) {
   gait_cmd->add_option("--json", gait_json, "Write everything (per stride, curves) as JSON");
   gait_cmd->add_flag("--force", gait_force, "Replace an existing --json");
 
+  // The CLI twin of the Review workspace's annotations (docs/annotations.md).
+  std::string annotate_session, annotate_text, annotate_author;
+  double annotate_at = std::nan(""), annotate_duration = 0.0;
+  auto* annotate_cmd = app.add_subcommand(
+      "annotate",
+      "Add a note to a session, or list its notes (kept in SESSION.h5.annotations.json; the "
+      "session is never written)");
+  annotate_cmd->add_option("--session", annotate_session, "HDF5 session")->required();
+  annotate_cmd->add_option("--at", annotate_at, "Session time of the note, s");
+  annotate_cmd
+      ->add_option("--duration", annotate_duration, "Length of the noted range, s (0: an instant)")
+      ->capture_default_str();
+  annotate_cmd->add_option("--text", annotate_text, "The note (one line)");
+  annotate_cmd->add_option("--author", annotate_author, "Who adds it (default: $USER)");
+
   std::vector<std::string> export_sessions, export_authors;
-  std::string export_csv_path, export_gait_csv, export_bids_dir, export_name;
+  std::string export_csv_path, export_gait_csv, export_bids_dir, export_name, export_report;
   std::vector<std::string> export_pairs;
   double export_from = std::nan(""), export_to = std::nan("");
   bool export_force = false;
   auto* export_cmd = app.add_subcommand(
-      "export", "Sessions for other tools: distances CSV, gait parameters CSV, Motion-BIDS");
+      "export",
+      "Sessions for other tools: distances CSV, gait parameters CSV, Motion-BIDS, clinician "
+      "report (PDF)");
   export_cmd
       ->add_option("--session", export_sessions,
                    "HDF5 session, or a folder of sessions (--bids; repeat for several)")
@@ -359,10 +391,12 @@ int main(int argc, char** argv) {
   export_cmd->add_option("--gait-csv", export_gait_csv, "Gait parameters CSV to write");
   export_cmd->add_option("--bids", export_bids_dir,
                          "Motion-BIDS dataset folder to write (every session into one dataset)");
+  export_cmd->add_option("--report", export_report,
+                         "Clinician report to write: a PDF of the gait session (docs/exports.md)");
   export_cmd->add_option("--pairs", export_pairs, "Pairs of the CSV, in this order (default: all)")
       ->delimiter(',');
-  export_cmd->add_option("--from", export_from, "CSV: from this session time, s");
-  export_cmd->add_option("--to", export_to, "CSV: to this session time, s");
+  export_cmd->add_option("--from", export_from, "CSV, gait CSV, report: from this session time, s");
+  export_cmd->add_option("--to", export_to, "CSV, gait CSV, report: to this session time, s");
   export_cmd->add_option("--name", export_name, "BIDS: the dataset's name");
   export_cmd->add_option("--author", export_authors, "BIDS: an author of the dataset (repeat)");
   export_cmd->add_flag("--force", export_force, "Replace existing output files");
@@ -523,6 +557,30 @@ int main(int argc, char** argv) {
       std::printf("wrote %s: %d channels, %lld samples (%.1f s) at %.0f Hz\n", r.path.c_str(),
                   r.channels, static_cast<long long>(r.frames), r.frames / r.sample_rate_hz,
                   r.sample_rate_hz);
+    } else if (*annotate_cmd) {
+      const metrack::io::SessionReader reader(annotate_session);  // a session, or one message
+      if (annotate_text.empty() && std::isnan(annotate_at)) {
+        const auto notes = metrack::io::read_annotations(annotate_session, reader.created_utc());
+        std::printf("%s: %zu annotations (%s)\n", annotate_session.c_str(), notes.size(),
+                    metrack::io::annotations_path(annotate_session).c_str());
+        for (const auto& a : notes)
+          std::printf("%10.3f s  %8.3f s  %s  [%s, %s]\n", a.onset_s, a.duration_s, a.label.c_str(),
+                      a.author.empty() ? "-" : a.author.c_str(), a.created_utc.c_str());
+      } else {
+        if (annotate_text.empty() || std::isnan(annotate_at))
+          throw metrack::Error("annotate: give --at and --text (or neither, to list)");
+        metrack::io::Annotation a;
+        a.onset_s = annotate_at;
+        a.duration_s = annotate_duration;
+        a.label = annotate_text;
+        const char* user = std::getenv("USER");
+        a.author = !annotate_author.empty() ? annotate_author : user ? user : "";
+        const auto stored =
+            metrack::io::append_annotation(annotate_session, reader.created_utc(), a);
+        std::printf("annotated %s at %.3f s: %s (in %s)\n", annotate_session.c_str(),
+                    stored.onset_s, stored.label.c_str(),
+                    metrack::io::annotations_path(annotate_session).c_str());
+      }
     } else if (*gait_cmd) {
       if (std::isfinite(gait_from)) gait.from_s = gait_from;
       if (std::isfinite(gait_to)) gait.to_s = gait_to;
@@ -539,8 +597,13 @@ int main(int argc, char** argv) {
         std::printf("wrote %s\n", gait_json.c_str());
       }
     } else if (*export_cmd) {
-      if (export_csv_path.empty() && export_gait_csv.empty() && export_bids_dir.empty())
-        throw metrack::Error("export: give --csv, --gait-csv or --bids");
+      if (export_csv_path.empty() && export_gait_csv.empty() && export_bids_dir.empty() &&
+          export_report.empty())
+        throw metrack::Error("export: give --csv, --gait-csv, --bids or --report");
+#ifndef METRACK_HAVE_REPORT
+      // Refused before any other export of the run is written.
+      if (!export_report.empty()) throw metrack::Error("metrack was built without Qt: no --report");
+#endif
       // A folder stands for the sessions in it (.h5, in name order).
       std::vector<std::string> sessions;
       for (const auto& s : export_sessions) {
@@ -555,8 +618,9 @@ int main(int argc, char** argv) {
         std::sort(found.begin(), found.end());
         sessions.insert(sessions.end(), found.begin(), found.end());
       }
-      if ((!export_csv_path.empty() || !export_gait_csv.empty()) && sessions.size() != 1)
-        throw metrack::Error("export: --csv and --gait-csv take one session (" +
+      if ((!export_csv_path.empty() || !export_gait_csv.empty() || !export_report.empty()) &&
+          sessions.size() != 1)
+        throw metrack::Error("export: --csv, --gait-csv and --report take one session (" +
                              std::to_string(sessions.size()) + " given); --bids takes several");
       if (!export_csv_path.empty()) {
         metrack::io::CsvExportOptions o;
@@ -583,27 +647,39 @@ int main(int argc, char** argv) {
                                      {{g.session_path}, export_force});
         std::printf("wrote %s: %zu gait parameters\n", export_gait_csv.c_str(), table.rows.size());
       }
+#ifdef METRACK_HAVE_REPORT
+      if (!export_report.empty()) {
+        metrack::io::ClinicianReportOptions ro;
+        ro.session_path = sessions.front();
+        if (std::isfinite(export_from)) ro.from_s = export_from;
+        if (std::isfinite(export_to)) ro.to_s = export_to;
+        // A refused output costs no reading: the rules before the session.
+        metrack::ui::check_report_output(export_report, {ro.session_path}, export_force);
+        const auto report = metrack::io::build_clinician_report(ro);
+        // QPdfWriter's text needs a QGuiApplication, the plots (QCustomPlot
+        // widgets) a QApplication: one for this export only, off screen
+        // unless the user asked for a platform, so a headless machine runs it.
+        if (qEnvironmentVariableIsEmpty("QT_QPA_PLATFORM")) qputenv("QT_QPA_PLATFORM", "offscreen");
+        int qt_argc = 1;
+        char* qt_argv[] = {argv[0], nullptr};
+        const QApplication qt(qt_argc, qt_argv);
+        metrack::ui::write_report_pdf(report, export_report, export_force);
+        for (const auto& w : report.warnings) std::fprintf(stderr, "warning: %s\n", w.c_str());
+        std::printf("wrote %s: %d pages\n", export_report.c_str(),
+                    metrack::ui::report_page_count(report));
+      }
+#endif
       if (!export_bids_dir.empty()) {
         metrack::io::BidsExportOptions o;
         o.out_dir = export_bids_dir;
         o.force = export_force;
         o.dataset_name = export_name;
         o.authors = export_authors;
-        for (const auto& path : sessions) {
-          metrack::io::BidsSessionInput in;
-          in.session_path = path;
-          // The stride events of a walking session; a session without gait
-          // (standing, too short) simply has none.
-          try {
-            metrack::io::GaitOptions g;
-            g.session_path = path;
-            for (const auto& [t, label] : metrack::io::gait_stride_events(metrack::io::run_gait(g)))
-              in.extra_events.push_back({t, 0.0, label});
-          } catch (const metrack::Error& e) {
-            std::fprintf(stderr, "warning: %s: no stride events (%s)\n", path.c_str(), e.what());
-          }
-          o.sessions.push_back(std::move(in));
-        }
+        // Each session read once: its frames, stride events and annotations.
+        std::vector<std::string> notes;
+        for (const auto& path : sessions)
+          o.sessions.push_back(metrack::io::bids_session_input(path, &notes));
+        for (const auto& w : notes) std::fprintf(stderr, "warning: %s\n", w.c_str());
         const auto r = metrack::io::export_bids(o);
         for (const auto& w : r.warnings) std::fprintf(stderr, "warning: %s\n", w.c_str());
         std::printf("wrote %s: Motion-BIDS dataset of %zu sessions, %zu files\n", r.out_dir.c_str(),

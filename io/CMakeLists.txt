@@ -26,7 +26,7 @@ add_library(metrack_io STATIC
   acquisition/bench.cpp
   jobs/record.cpp
   jobs/export_audio.cpp
-  export/csv_export.cpp export/bids_export.cpp
+  export/csv_export.cpp export/bids_export.cpp export/clinician_report.cpp
   jobs/gait.cpp
   jobs/job_runner.cpp
   record/session_record.cpp

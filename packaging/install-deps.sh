@@ -11,7 +11,7 @@ packages=(
   libhdf5-dev hdf5-tools python3-h5py
   libssl-dev nlohmann-json3-dev libcli11-dev libsndfile1-dev libreaderwriterqueue-dev
   libgtest-dev libgmock-dev libbenchmark-dev
-  xvfb xauth imagemagick clang-format
+  xvfb xauth imagemagick clang-format poppler-utils
   clang-14 libclang-rt-14-dev
   nodejs
 )

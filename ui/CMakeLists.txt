@@ -41,3 +41,17 @@ add_library(metrack_ui STATIC
 target_include_directories(metrack_ui PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(metrack_ui PUBLIC metrack_io Qt6::Widgets Qt6::PrintSupport
                       PRIVATE QCustomPlotQt6::QCustomPlotQt6)
+
+# The clinician report (issue 12): the PDF renderer and its preview dialog, a
+# library of its own so that the command line (`metrack export --report`)
+# links it without the studio's widgets.
+add_library(metrack_report STATIC
+  report/report_renderer.cpp
+  report/report_renderer.h
+  report/report_preview_dialog.cpp
+  report/report_preview_dialog.h
+)
+target_include_directories(metrack_report PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(metrack_report PUBLIC metrack_io Qt6::Widgets Qt6::PrintSupport
+                      PRIVATE QCustomPlotQt6::QCustomPlotQt6)
+target_link_libraries(metrack_ui PUBLIC metrack_report)

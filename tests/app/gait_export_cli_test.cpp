@@ -3,6 +3,7 @@
 // distances CSV and a Motion-BIDS folder are written, and refused over
 // existing files.
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <regex>
@@ -29,8 +30,7 @@ TEST(GaitExportCli, GaitPrintsJsonAndCsvWithTheSameNumbers) {
   const auto g = run("gait --session " + s + " --json " + dir.file("g.json"));
   ASSERT_EQ(g.exit_code, 0) << g.output;
   std::smatch m;
-  ASSERT_TRUE(std::regex_search(g.output, m,
-                                std::regex("cadence, both legs: ([0-9.]+) steps/min")))
+  ASSERT_TRUE(std::regex_search(g.output, m, std::regex("cadence, both legs: ([0-9.]+) steps/min")))
       << g.output;
   const double printed = std::stod(m[1]);
   const auto doc = nlohmann::json::parse(std::ifstream(dir.file("g.json")));
@@ -47,7 +47,8 @@ TEST(GaitExportCli, GaitPrintsJsonAndCsvWithTheSameNumbers) {
   bool found = false;
   while (std::getline(csv, line))
     if (line.rfind("\"cadence, both legs\",steps/min,", 0) == 0) {
-      const std::string value = line.substr(std::string("\"cadence, both legs\",steps/min,").size());
+      const std::string value =
+          line.substr(std::string("\"cadence, both legs\",steps/min,").size());
       EXPECT_DOUBLE_EQ(std::stod(value.substr(0, value.find(','))), cadence) << line;
       found = true;
     }
@@ -58,9 +59,9 @@ TEST(GaitExportCli, GaitPrintsJsonAndCsvWithTheSameNumbers) {
   EXPECT_NE(again.output.find("g.json"), std::string::npos) << again.output;
   EXPECT_NE(run("export --session " + s + " --gait-csv " + dir.file("g.csv")).exit_code, 0);
   // --csv needs one session; --json never replaces the session itself.
-  EXPECT_NE(run("export --session " + s + " --session " + s + " --csv " + dir.file("x.csv"))
-                .exit_code,
-            0);
+  EXPECT_NE(
+      run("export --session " + s + " --session " + s + " --csv " + dir.file("x.csv")).exit_code,
+      0);
   EXPECT_NE(run("gait --session " + s + " --json " + s + " --force").exit_code, 0);
   EXPECT_TRUE(std::filesystem::exists(s));
 }
@@ -83,9 +84,61 @@ TEST(GaitExportCli, AFolderOfSessionsBecomesOneBidsDatasetWithStrideEvents) {
   EXPECT_NE(events.find("stride left"), std::string::npos) << events;
   EXPECT_NE(events.find("stride right"), std::string::npos) << events;
   // A non-empty folder is refused without --force.
-  EXPECT_NE(run("export --session " + dir.file("sessions") + " --bids " + dir.file("bids"))
+  EXPECT_NE(
+      run("export --session " + dir.file("sessions") + " --bids " + dir.file("bids")).exit_code, 0);
+}
+
+// `metrack export --report` (a GUI build; the CLI says so otherwise): the
+// PDF's text holds the cadence and stride times `metrack gait` prints. The
+// gait table prints them rounded, the report (as the CSV) unrounded: each
+// report value, rounded as gait rounds it, is the printed one.
+TEST(GaitExportCli, ReportPdfHoldsTheGaitParametersGaitPrints) {
+  const metrack::test::TempDir dir;
+  const std::string s = dir.file("walk.h5");
+  ASSERT_EQ(run("record --device sim --fast --duration 40 --subject P01 --task walk --out " + s)
                 .exit_code,
             0);
+  const std::string pdf = dir.file("r.pdf");
+  const auto e = run("export --session " + s + " --report " + pdf);
+  if (e.output.find("built without Qt") != std::string::npos) GTEST_SKIP() << e.output;
+  ASSERT_EQ(e.exit_code, 0) << e.output;
+  EXPECT_TRUE(std::regex_search(e.output, std::regex("wrote .*r\\.pdf: [12] pages"))) << e.output;
+  const auto text = metrack::test::run_program("pdftotext -layout " + pdf + " -");
+  ASSERT_EQ(text.exit_code, 0) << "pdftotext (poppler-utils): " << text.output;
+  EXPECT_NE(text.output.find("P01"), std::string::npos);
+
+  const auto g = run("gait --session " + s);
+  ASSERT_EQ(g.exit_code, 0) << g.output;
+  std::smatch m;
+  ASSERT_TRUE(std::regex_search(g.output, m, std::regex("cadence, both legs: ([0-9.]+) steps/min")))
+      << g.output;
+  const std::string printed_cadence = m[1];
+  ASSERT_TRUE(
+      std::regex_search(g.output, m, std::regex("stride time \\(s\\) +([0-9.]+) +([0-9.]+)")))
+      << g.output;
+  const std::string printed_left = m[1], printed_right = m[2];
+
+  const auto rounded = [](const std::string& v, int decimals) {
+    char buf[64];
+    std::snprintf(buf, sizeof buf, "%.*f", decimals, std::stod(v));
+    return std::string(buf);
+  };
+  ASSERT_TRUE(std::regex_search(text.output, m,
+                                std::regex("cadence, both legs +steps/min +([0-9.]+) +([0-9.]+)")))
+      << text.output;
+  EXPECT_EQ(rounded(m[1], 1), printed_cadence) << m[1];
+  EXPECT_EQ(m[1], m[2]);  // both legs: one value
+  ASSERT_TRUE(std::regex_search(text.output, m, std::regex("stride time +s +([0-9.]+) +([0-9.]+)")))
+      << text.output;
+  EXPECT_EQ(rounded(m[1], 3), printed_left) << m[1];
+  EXPECT_EQ(rounded(m[2], 3), printed_right) << m[2];
+
+  // Files stay sacred: the existing PDF without --force, the session always.
+  const std::string before = metrack::test::file_bytes(pdf);
+  EXPECT_NE(run("export --session " + s + " --report " + pdf).exit_code, 0);
+  EXPECT_EQ(metrack::test::file_bytes(pdf), before);
+  EXPECT_NE(run("export --session " + s + " --report " + s + " --force").exit_code, 0);
+  EXPECT_EQ(run("export --session " + s + " --report " + pdf + " --force").exit_code, 0);
 }
 
 }  // namespace

@@ -29,6 +29,7 @@
 #include "io/session_h5/session_reader.h"
 #include "tests/io/device/pulse_server.h"
 #include "tests/support/cli_runner.h"
+#include "tests/support/files.h"
 #include "tests/support/temp_dir.h"
 
 namespace {
@@ -212,6 +213,62 @@ TEST(RecordCli, ReplayingASessionGivesBitIdenticalDistances) {
   }
   EXPECT_EQ(k, a.frame_count());
   EXPECT_LT(worst, 1e-7);
+}
+
+// The CLI twins of the Review workspace's "Play from here" and annotations:
+// process --from/--to reads a session from part-way and writes the rows it
+// recorded for those times; annotate adds a note beside the session (never
+// into it) and lists the notes.
+TEST(RecordCli, ProcessFromPartWayAndAnnotateASession) {
+  TempDir dir;
+  const std::string s = dir.file("walk.h5");
+  auto r = run("record --device sim --fast --duration 8 --out " + s);
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const auto a = metrack::io::SessionReader(s).read_all();
+  const std::string bytes = metrack::test::file_bytes(s);
+
+  const std::string tsv = dir.file("part.tsv");
+  r = run("process --session " + s + " --from 5 --to 6 --out " + tsv);
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  std::ifstream in(tsv);
+  std::string header, row;
+  std::getline(in, header);
+  int rows = 0;
+  double worst = 0.0;
+  while (std::getline(in, row)) {
+    std::istringstream line(row);
+    std::string cell;
+    std::getline(line, cell, '\t');
+    const double t = std::stod(cell);
+    EXPECT_GE(t, 5.0);
+    EXPECT_LE(t, 6.0);
+    const auto it = std::lower_bound(a.time_s.begin(), a.time_s.end(), t - 1e-6);
+    ASSERT_NE(it, a.time_s.end());
+    const std::size_t k = static_cast<std::size_t>(it - a.time_s.begin());
+    for (std::size_t p = 0; p < a.distance_m.size(); ++p) {
+      std::getline(line, cell, '\t');
+      if (cell == "n/a") {
+        EXPECT_TRUE(std::isnan(a.distance_m[p][k]));
+      } else {
+        worst = std::max(worst, std::abs(std::stod(cell) - a.distance_m[p][k]));
+      }
+    }
+    ++rows;
+  }
+  EXPECT_NEAR(rows, 93.75, 1.0);
+  EXPECT_LT(worst, 1e-7);  // the TSV's 7 decimals
+
+  r = run("annotate --session " + s + " --at 5.5 --duration 0.5 --text 'look here' --author qa");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  r = run("annotate --session " + s);
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("1 annotations"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("look here"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("qa"), std::string::npos) << r.output;
+  r = run("annotate --session " + s + " --at 1");
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_NE(r.output.find("give --at and --text"), std::string::npos) << r.output;
+  EXPECT_EQ(metrack::test::file_bytes(s), bytes);  // the recording untouched
 }
 
 // A calibrated recording stores its calibration; the replay and process

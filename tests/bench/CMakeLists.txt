@@ -11,3 +11,4 @@ endforeach()
 
 add_executable(bench_engine_latency engine_latency_bench.cpp)
 target_link_libraries(bench_engine_latency PRIVATE metrack_io benchmark::benchmark)
+

@@ -26,8 +26,10 @@ inline CommandResult run_program(const std::string& command_line) {
   return r;
 }
 
+#ifdef METRACK_CLI
 inline CommandResult run(const std::string& args) {
   return run_program(std::string(METRACK_CLI) + " " + args);
 }
+#endif
 
 }  // namespace metrack::test

@@ -3,10 +3,20 @@ metrack_add_test(metrack_ui_tests
   SOURCES main_window_test.cpp characterize_workspace_test.cpp calibrate_workspace_test.cpp
     review_workspace_test.cpp
   LIBS metrack_ui Qt6::Test)
+find_program(METRACK_PDFTOTEXT pdftotext)
 target_compile_definitions(metrack_ui_tests PRIVATE METRACK_H5PY_PYTHON="${METRACK_H5PY_PYTHON}"
-  METRACK_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  METRACK_SOURCE_DIR="${PROJECT_SOURCE_DIR}" METRACK_PDFTOTEXT="${METRACK_PDFTOTEXT}")
 
 # The README's screenshots (a tool, not a test): studio_screenshots OUT_DIR.
 add_executable(studio_screenshots studio_screenshots.cpp)
 target_link_libraries(studio_screenshots PRIVATE metrack_ui Qt6::Test)
 target_include_directories(studio_screenshots PRIVATE ${PROJECT_SOURCE_DIR})
+
+# The clinician report (ui/report): its own program, linking only the report
+# library; reads the PDFs back with poppler-utils (packaging/install-deps.sh).
+find_program(METRACK_PDFINFO pdfinfo)
+metrack_add_test(metrack_report_tests
+  SOURCES report_test.cpp
+  LIBS metrack_report Qt6::Test)
+target_compile_definitions(metrack_report_tests PRIVATE
+  METRACK_PDFTOTEXT="${METRACK_PDFTOTEXT}" METRACK_PDFINFO="${METRACK_PDFINFO}")

@@ -1,0 +1,778 @@
+#include "ui/report/report_renderer.h"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <filesystem>
+#include <limits>
+
+#include <qcustomplot.h>
+#include <QBuffer>
+#include <QFontMetricsF>
+#include <QPainter>
+#include <QPdfWriter>
+#include <QPicture>
+
+#include "core/error.h"
+#include "io/output_file.h"
+
+namespace metrack::ui {
+
+namespace {
+
+using io::ClinicianReport;
+
+// ---- page geometry, in points (A4: 595 x 842) ------------------------------
+constexpr double kMarginPt = 42.0;  // ~15 mm left and right, room for a punch
+constexpr double kContentWidthPt = kA4WidthPt - 2 * kMarginPt;
+constexpr double kFooterRulePt = kA4HeightPt - 38.0;
+// The stride-curve plot sits at a fixed place on page 1 (whatever the table
+// above holds), so that report_curve_plot_rect() can say where without a report.
+const QRectF kCurvePlotOuter(kMarginPt, 492.0, kContentWidthPt, 272.0);
+// Fixed plot margins (QCustomPlot's auto margins would move the data area
+// with the tick labels' widths): left fits a label like "27.5" and the y label.
+const QMargins kPlotMargins(48, 8, 12, 32);
+const QRectF kTracePlotOuter(kMarginPt, 94.0, kContentWidthPt, 262.0);
+
+// Fonts are set in pixels on a grid of 1/kFontGrid pt, then drawn under a
+// 1/kFontGrid scale: point sizes of QFont would be resolved against the
+// device's resolution (300 dpi PDF, 96 dpi image) and come out at different
+// sizes on the two, while pixel sizes follow the painter's transform. The
+// grid gives quarter-point sizes (QFont pixel sizes are whole numbers).
+constexpr double kFontGrid = 4.0;
+
+// Gait-report convention: left red, right blue. Saturated enough that the
+// line's core pixels stay clearly red or blue after antialiasing.
+const QColor kLeftColor(214, 39, 40);
+const QColor kRightColor(31, 78, 200);
+const QColor kInk(25, 25, 25);
+const QColor kMuted(105, 105, 105);
+const QColor kRule(175, 180, 188);
+const QColor kBoxFill(245, 247, 250);
+const QColor kHeadFill(228, 233, 241);
+const QColor kStripe(247, 248, 250);
+const QColor kWarn(170, 60, 0);
+
+constexpr double kBodyPt = 8.5;
+constexpr double kSmallPt = 7.5;
+
+QFont report_font(double size_pt, bool bold = false) {
+  QFont f;
+  f.setFamilies({"DejaVu Sans", "Liberation Sans", "Arial", "Helvetica"});
+  f.setStyleHint(QFont::SansSerif);
+  f.setPixelSize(std::max(1, static_cast<int>(std::lround(size_pt * kFontGrid))));
+  f.setBold(bold);
+  return f;
+}
+
+// A font for QCustomPlot, which draws in the page's points directly.
+QFont plot_font(int size_pt, bool bold = false) {
+  QFont f = report_font(1.0, bold);
+  f.setPixelSize(size_pt);
+  return f;
+}
+
+QString qs(const std::string& s) {
+  return QString::fromStdString(s);
+}
+QString or_na(const std::string& s) {
+  return s.empty() ? QStringLiteral("n/a") : qs(s);
+}
+
+// "2026-12-16T09:40:14.490656Z" -> "2026-12-16 09:40:14 UTC"; anything else as it is.
+QString readable_utc(const std::string& iso) {
+  if (iso.empty()) return QStringLiteral("n/a");
+  if (iso.size() >= 19 && iso[10] == 'T') {
+    QString s = qs(iso.substr(0, 10) + " " + iso.substr(11, 8));
+    if (iso.back() == 'Z') s += " UTC";
+    return s;
+  }
+  return qs(iso);
+}
+
+QString fixed(double v, int decimals) {
+  return std::isfinite(v) ? QString::number(v, 'f', decimals) : QStringLiteral("n/a");
+}
+
+// Draws on one page in points. Every text goes through here (the font grid).
+class Sheet {
+ public:
+  explicit Sheet(QPainter& p) : p_(p) {}
+
+  void text(const QRectF& r, const QString& s, double size_pt,
+            int flags = Qt::AlignLeft | Qt::AlignVCenter, bool bold = false,
+            const QColor& color = kInk) const {
+    p_.save();
+    p_.scale(1.0 / kFontGrid, 1.0 / kFontGrid);
+    p_.setFont(report_font(size_pt, bold));
+    p_.setPen(color);
+    p_.drawText(grid(r), flags, s);
+    p_.restore();
+  }
+  // As text(), shrunk (down to min_pt) until it fits the rectangle's width;
+  // then elided in the middle if it still does not.
+  void fitted(const QRectF& r, const QString& s, double size_pt, double min_pt, int flags,
+              bool bold = false, const QColor& color = kInk) const {
+    double size = size_pt;
+    const double w = width(s, size_pt, bold);
+    if (w > r.width()) {
+      // Onto the font grid (pixel sizes are whole), then down a step at a
+      // time: rounding may have made it a little wider than the estimate.
+      size = std::max(min_pt, std::floor(size_pt * r.width() / w * kFontGrid) / kFontGrid);
+      while (size > min_pt && width(s, size, bold) > r.width()) size -= 1.0 / kFontGrid;
+    }
+    QString shown = s;
+    if (width(s, size, bold) > r.width())
+      shown = QFontMetricsF(report_font(size, bold))
+                  .elidedText(s, Qt::ElideMiddle, r.width() * kFontGrid);
+    text(r, shown, size, flags, bold, color);
+  }
+  double width(const QString& s, double size_pt, bool bold = false) const {
+    return QFontMetricsF(report_font(size_pt, bold)).horizontalAdvance(s) / kFontGrid;
+  }
+  // Height of `s` wrapped into `width_pt`.
+  double wrapped_height(const QString& s, double width_pt, double size_pt) const {
+    const QRectF r = QFontMetricsF(report_font(size_pt))
+                         .boundingRect(QRectF(0, 0, width_pt * kFontGrid, 1e6),
+                                       Qt::TextWordWrap | Qt::AlignLeft, s);
+    return r.height() / kFontGrid;
+  }
+  // A wrapped paragraph at (x, y); returns the y below it.
+  double paragraph(double x, double y, double width_pt, const QString& s, double size_pt,
+                   const QColor& color = kInk) const {
+    const double h = wrapped_height(s, width_pt, size_pt);
+    text(QRectF(x, y, width_pt, h + 1), s, size_pt, Qt::TextWordWrap | Qt::AlignLeft | Qt::AlignTop,
+         false, color);
+    return y + h;
+  }
+  void rule(double y, double x0 = kMarginPt, double x1 = kA4WidthPt - kMarginPt,
+            const QColor& color = kRule, double width_pt = 0.6) const {
+    p_.setPen(QPen(color, width_pt));
+    p_.drawLine(QPointF(x0, y), QPointF(x1, y));
+  }
+  void box(const QRectF& r, const QColor& fill, const QColor& border = kRule) const {
+    p_.setPen(border.isValid() ? QPen(border, 0.6) : QPen(Qt::NoPen));
+    p_.setBrush(fill);
+    p_.drawRect(r);
+    p_.setBrush(Qt::NoBrush);
+  }
+  // Section title with a short coloured bar before it.
+  void section(double y, const QString& title) const {
+    p_.fillRect(QRectF(kMarginPt, y + 2, 3, 11), QColor(60, 72, 96));
+    text(QRectF(kMarginPt + 8, y, kContentWidthPt - 8, 15), title, 10.5,
+         Qt::AlignLeft | Qt::AlignVCenter, true);
+  }
+  QPainter& painter() const { return p_; }
+
+ private:
+  static QRectF grid(const QRectF& r) {
+    return {r.x() * kFontGrid, r.y() * kFontGrid, r.width() * kFontGrid, r.height() * kFontGrid};
+  }
+  QPainter& p_;
+};
+
+// ---- plots ----------------------------------------------------------------
+
+// A QCustomPlot set up for print: white, thin grey grid, page fonts, fixed
+// margins so the data area is where report_curve_plot_rect() says.
+void style_plot(QCustomPlot& plot, const QString& x_label, const QString& y_label) {
+  plot.setBackground(Qt::white);
+  plot.setAntialiasedElements(QCP::aeAll);
+  plot.axisRect()->setAutoMargins(QCP::msNone);
+  plot.axisRect()->setMargins(kPlotMargins);
+  for (QCPAxis* axis : {plot.xAxis, plot.yAxis}) {
+    axis->setTickLabelFont(plot_font(8));
+    axis->setLabelFont(plot_font(9));
+    axis->setBasePen(QPen(kInk, 0.7));
+    axis->setTickPen(QPen(kInk, 0.7));
+    axis->setSubTickPen(QPen(kInk, 0.5));
+    axis->setTickLengthIn(0);
+    axis->setTickLengthOut(3);
+    axis->setSubTickLengthIn(0);
+    axis->setSubTickLengthOut(1.5);
+    axis->setTickLabelColor(kInk);
+    axis->setLabelColor(kInk);
+    axis->setLabelPadding(3);
+    axis->setTickLabelPadding(2);
+    axis->grid()->setPen(QPen(QColor(222, 224, 228), 0.5));
+    axis->grid()->setZeroLinePen(Qt::NoPen);
+    axis->grid()->setSubGridVisible(false);
+  }
+  plot.xAxis->setLabel(x_label);
+  plot.yAxis->setLabel(y_label);
+  // A frame on the top and right too, without ticks.
+  for (QCPAxis* axis : {plot.xAxis2, plot.yAxis2}) {
+    axis->setVisible(true);
+    axis->setTicks(false);
+    axis->setTickLabels(false);
+    axis->setBasePen(QPen(kInk, 0.7));
+  }
+  plot.legend->setVisible(true);
+  plot.legend->setFont(plot_font(8));
+  plot.legend->setBrush(QColor(255, 255, 255, 225));
+  plot.legend->setBorderPen(QPen(kRule, 0.5));
+  plot.legend->setIconSize(18, 8);
+  plot.legend->setRowSpacing(0);
+  plot.legend->setMargins(QMargins(5, 3, 6, 3));
+  plot.axisRect()->insetLayout()->setInsetAlignment(0, Qt::AlignTop | Qt::AlignRight);
+  plot.axisRect()->insetLayout()->setMargins(QMargins(6, 6, 6, 6));
+}
+
+// The plot drawn into `outer` (points) of the page as vector graphics and
+// text. QCustomPlot::toPainter() needs a QCPPainter, which cannot share the
+// page's QPainter (one painter per device, and ending the PDF's painter
+// would end the document), so the plot is recorded into a QPicture with a
+// QCPPainter and the picture is played onto the page: still vectors and
+// text in the PDF. QPicture plays back scaled by the device's resolution
+// over its own (300/96 on the PDF writer); that factor is undone here so the
+// plot lands in points like everything else.
+void draw_plot(QPainter& p, QCustomPlot& plot, const QRectF& outer) {
+  QPicture picture;
+  {
+    QCPPainter cp(&picture);
+    cp.setMode(QCPPainter::pmVectorized);
+    cp.setMode(QCPPainter::pmNoCaching);
+    plot.toPainter(&cp, static_cast<int>(std::lround(outer.width())),
+                   static_cast<int>(std::lround(outer.height())));
+  }
+  p.save();
+  p.translate(outer.topLeft());
+  if (p.device()) {
+    p.scale(static_cast<double>(picture.logicalDpiX()) / p.device()->logicalDpiX(),
+            static_cast<double>(picture.logicalDpiY()) / p.device()->logicalDpiY());
+  }
+  p.drawPicture(QPointF(0, 0), picture);
+  p.restore();
+}
+
+QVector<double> to_vector(const std::vector<double>& v, double k = 1.0) {
+  QVector<double> out;
+  out.reserve(static_cast<qsizetype>(v.size()));
+  for (const double x : v) out.push_back(k * x);
+  return out;
+}
+
+// The y range of the finite values of `series` (cm), widened by 8 % and to
+// at least `min_span`; {0, 1} when none is finite.
+std::pair<double, double> y_range(const std::vector<QVector<double>>& series, double min_span) {
+  double lo = std::numeric_limits<double>::infinity(), hi = -lo;
+  for (const auto& s : series)
+    for (const double v : s)
+      if (std::isfinite(v)) lo = std::min(lo, v), hi = std::max(hi, v);
+  if (!(lo <= hi)) return {0.0, 1.0};
+  const double span = std::max(hi - lo, min_span);
+  const double mid = 0.5 * (lo + hi);
+  return {mid - 0.58 * span, mid + 0.58 * span};
+}
+
+const QColor& leg_color(const std::string& leg) {
+  return leg == "left" ? kLeftColor : kRightColor;
+}
+
+void draw_curve_plot(QPainter& p, const ClinicianReport& r) {
+  QCustomPlot plot;
+  style_plot(plot, "% of stride", "knee-pair distance (cm)");
+  QVector<double> x;
+  for (int k = 0; k < 101; ++k) x.push_back(k);
+  std::vector<QVector<double>> all;
+  // The bands first, both, then the means over them: QCustomPlot draws in
+  // the order graphs are added, and a band over the other leg's mean would
+  // tint it.
+  std::vector<std::pair<const io::ReportCurve*, QVector<double>>> means;
+  for (const io::ReportCurve& c : r.curves) {
+    const QVector<double> mean = to_vector(c.mean_m, 100.0);
+    if (mean.size() != x.size() ||
+        std::none_of(mean.begin(), mean.end(), [](double v) { return std::isfinite(v); }))
+      continue;
+    QVector<double> hi = mean, lo = mean;
+    for (qsizetype k = 0; k < mean.size(); ++k) {
+      const double sd = k < static_cast<qsizetype>(c.sd_m.size()) ? 100.0 * c.sd_m[k] : NAN;
+      hi[k] = mean[k] + (std::isfinite(sd) ? sd : 0.0);
+      lo[k] = mean[k] - (std::isfinite(sd) ? sd : 0.0);
+    }
+    QColor fill = leg_color(c.leg);
+    fill.setAlpha(48);
+    QCPGraph* upper = plot.addGraph();
+    QCPGraph* lower = plot.addGraph();
+    upper->setData(x, hi, true);
+    lower->setData(x, lo, true);
+    upper->setPen(Qt::NoPen);
+    lower->setPen(Qt::NoPen);
+    upper->setBrush(fill);
+    upper->setChannelFillGraph(lower);
+    upper->removeFromLegend();
+    lower->removeFromLegend();
+    all.push_back(hi);
+    all.push_back(lo);
+    means.push_back({&c, mean});
+  }
+  for (const auto& [c, mean] : means) {
+    QCPGraph* g = plot.addGraph();
+    g->setData(x, mean, true);
+    g->setPen(QPen(leg_color(c->leg), 1.6));
+    g->setName(QString("%1 knee %2: mean \u00b1 SD, %3 strides")
+                   .arg(qs(c->leg), qs(c->pair))
+                   .arg(c->strides));
+  }
+  if (means.empty()) plot.legend->setVisible(false);
+  // A knee pair's curve is high mid-stride and dips at 0 % and 100 % (the
+  // stride events): the bottom centre is where it leaves room.
+  plot.axisRect()->insetLayout()->setInsetAlignment(0, Qt::AlignBottom | Qt::AlignHCenter);
+  plot.xAxis->setRange(0, 100);
+  QSharedPointer<QCPAxisTickerFixed> ticker(new QCPAxisTickerFixed);
+  ticker->setTickStep(10);
+  plot.xAxis->setTicker(ticker);
+  const auto [lo, hi] = y_range(all, 1.0);
+  plot.yAxis->setRange(lo, hi);
+  draw_plot(p, plot, kCurvePlotOuter);
+  if (means.empty()) {
+    Sheet sheet(p);
+    sheet.text(report_curve_plot_rect(QRectF(0, 0, kA4WidthPt, kA4HeightPt)),
+               "no complete stride: no curves", kBodyPt, Qt::AlignCenter, false, kMuted);
+  }
+}
+
+void draw_trace_plot(QPainter& p, const ClinicianReport& r) {
+  QCustomPlot plot;
+  style_plot(plot, "session time (s)", "distance (cm)");
+  std::vector<QVector<double>> all;
+  for (const io::ReportTrace& t : r.traces) {
+    QCPGraph* g = plot.addGraph();
+    // NaN = n/a: QCustomPlot leaves a gap in the line there.
+    const QVector<double> d = to_vector(t.distance_m, 100.0);
+    g->setData(to_vector(t.time_s), d, true);
+    g->setPen(QPen(leg_color(t.leg), 1.2));
+    g->setName(QString("%1 knee %2").arg(qs(t.leg), qs(t.pair)));
+    all.push_back(d);
+  }
+  // Stride events: thin dashed lines in the leg's colour.
+  for (const io::ReportEvent& e : r.trace_strides) {
+    auto* line = new QCPItemStraightLine(&plot);
+    QColor c = e.label == "stride left" ? kLeftColor : kRightColor;
+    c.setAlpha(150);
+    line->setPen(QPen(c, 0.6, Qt::DashLine));
+    line->point1->setCoords(e.time_s, 0);
+    line->point2->setCoords(e.time_s, 1);
+  }
+  plot.xAxis->setRange(r.trace_from_s, std::max(r.trace_to_s, r.trace_from_s + 1e-3));
+  const auto [lo, hi] = y_range(all, 2.0);
+  plot.yAxis->setRange(lo, hi);
+  // The legend would hide the curves' upper part: leave room above them.
+  plot.yAxis->setRange(lo, hi + 0.22 * (hi - lo));
+  draw_plot(p, plot, kTracePlotOuter);
+}
+
+// ---- page 1 -----------------------------------------------------------------
+
+void draw_footer(const Sheet& sheet, const ClinicianReport& r, int page, int pages) {
+  sheet.rule(kFooterRulePt);
+  const QRectF line(kMarginPt, kFooterRulePt + 4, kContentWidthPt, 11);
+  sheet.fitted(QRectF(line.x(), line.y(), line.width() - 70, line.height()),
+               QString("metrack %1 \u00b7 clinician gait report \u00b7 %2")
+                   .arg(qs(r.report_version), or_na(r.session_name)),
+               kSmallPt, 6.0, Qt::AlignLeft | Qt::AlignVCenter, false, kMuted);
+  sheet.text(line, QString("page %1 of %2").arg(page + 1).arg(pages), kSmallPt,
+             Qt::AlignRight | Qt::AlignVCenter, false, kMuted);
+}
+
+// Label: value rows of the header, in two columns.
+void draw_field(const Sheet& sheet, double x, double y, double label_w, double value_w,
+                const QString& label, const QString& value) {
+  sheet.text(QRectF(x, y, label_w, 13), label, kBodyPt, Qt::AlignLeft | Qt::AlignVCenter, false,
+             kMuted);
+  sheet.fitted(QRectF(x + label_w, y, value_w, 13), value, kBodyPt, 6.5,
+               Qt::AlignLeft | Qt::AlignVCenter);
+}
+
+void draw_page_1(QPainter& p, const ClinicianReport& r, int pages) {
+  const Sheet sheet(p);
+  // Title.
+  sheet.text(QRectF(kMarginPt, 36, kContentWidthPt, 24), "Gait analysis report", 17.0,
+             Qt::AlignLeft | Qt::AlignVCenter, true);
+  sheet.text(QRectF(kMarginPt, 36, kContentWidthPt, 12),
+             "magnetoelectric distance tracking, treadmill gait", kSmallPt,
+             Qt::AlignRight | Qt::AlignVCenter, false, kMuted);
+  sheet.text(
+      QRectF(kMarginPt, 48, kContentWidthPt, 12),
+      QString("metrack %1 \u00b7 made %2").arg(qs(r.report_version), readable_utc(r.generated_utc)),
+      kSmallPt, Qt::AlignRight | Qt::AlignVCenter, false, kMuted);
+  sheet.rule(64, kMarginPt, kA4WidthPt - kMarginPt, QColor(60, 72, 96), 1.2);
+
+  // Header: who, when, what, with which rig.
+  constexpr double kRowPt = 13.5;
+  const double x0 = kMarginPt, x1 = kMarginPt + 0.5 * kContentWidthPt + 6;
+  const double label_w = 60, value_w0 = x1 - x0 - label_w - 10,
+               value_w1 = kA4WidthPt - kMarginPt - x1 - 70;
+  double y = 71;
+  const QString speed =
+      r.speed == "n/a"
+          ? QStringLiteral("n/a")
+          : qs(r.speed) + (r.speed_origin.empty() ? "" : " (" + qs(r.speed_origin) + ")");
+  const QString range = QString("%1 to %2 s (%3 s), %4 frames")
+                            .arg(fixed(r.from_s, 2), fixed(r.to_s, 2), fixed(r.to_s - r.from_s, 1))
+                            .arg(r.frames);
+  const std::array<std::pair<QString, QString>, 6> left = {{
+      {"Subject", or_na(r.subject)},
+      {"Date", readable_utc(r.start_time_utc)},
+      {"Task", or_na(r.task)},
+      {"Speed", speed},
+      {"Operator", or_na(r.operator_name)},
+      {"Session", or_na(r.session_name)},
+  }};
+  const QString calibration = r.calibrated
+                                  ? qs(r.calibration_id + " (" + r.calibration_method + ")")
+                                  : QStringLiteral("none (uncalibrated distances)");
+  const std::array<std::pair<QString, QString>, 6> right = {{
+      {"Rig", or_na(r.rig_id)},
+      {"Rig fingerprint", or_na(r.rig_fingerprint)},
+      {"Calibration", calibration},
+      {"Range", range},
+      {"Source", or_na(r.source)},
+      {"Recorded with", r.recorded_with.empty() ? "n/a" : "metrack " + qs(r.recorded_with)},
+  }};
+  for (std::size_t i = 0; i < left.size(); ++i) {
+    draw_field(sheet, x0, y + kRowPt * static_cast<double>(i), label_w, value_w0, left[i].first,
+               left[i].second);
+    draw_field(sheet, x1, y + kRowPt * static_cast<double>(i), label_w + 10, value_w1 + 60,
+               right[i].first, right[i].second);
+  }
+  y += kRowPt * 6 + 8;
+
+  // Data quality box.
+  const QRectF qbox(kMarginPt, y, kContentWidthPt, 82);
+  sheet.box(qbox, kBoxFill);
+  sheet.text(QRectF(qbox.x() + 8, y + 4, 200, 14), "Data quality", 9.5,
+             Qt::AlignLeft | Qt::AlignVCenter, true);
+  const double qx = qbox.x() + 8, qw = (qbox.width() - 16) / 4.0;
+  const std::array<std::pair<QString, QString>, 4> figures = {{
+      {"valid estimates, all pairs", fixed(r.valid_percent_all, 1) + " %"},
+      {"dropped frames", QString::number(r.dropped_frames)},
+      {"coil alarms", QString::number(r.coil_alarms)},
+      {"recording",
+       r.closed_cleanly ? QStringLiteral("closed cleanly") : QStringLiteral("not closed cleanly")},
+  }};
+  const std::array<QString, 4> details = {
+      QString("%1 pairs × %2 frames").arg(r.quality.size()).arg(r.frames),
+      QStringLiteral("frames without samples"),
+      QString("%1 frames with a silent coil%2")
+          .arg(r.coil_silent_frames)
+          .arg(r.alarm_events.empty() ? QString()
+                                      : QString(", %1 alarm events").arg(r.alarm_events.size())),
+      r.closed_cleanly ? "end: " + or_na(r.end_reason)
+                       : QStringLiteral("the report covers the frames it holds")};
+  for (std::size_t i = 0; i < figures.size(); ++i) {
+    const double fx = qx + qw * static_cast<double>(i);
+    sheet.text(QRectF(fx, y + 19, qw - 6, 11), figures[i].first, kSmallPt,
+               Qt::AlignLeft | Qt::AlignVCenter, false, kMuted);
+    const bool bad = (i == 1 && r.dropped_frames > 0) || (i == 2 && r.coil_alarms > 0) ||
+                     (i == 3 && !r.closed_cleanly);
+    sheet.fitted(QRectF(fx, y + 30, qw - 6, 13), figures[i].second, 10.0, 6.0,
+                 Qt::AlignLeft | Qt::AlignVCenter, true, bad ? kWarn : kInk);
+    sheet.fitted(QRectF(fx, y + 42, qw - 6, 10), details[i], 6.5, 5.5,
+                 Qt::AlignLeft | Qt::AlignVCenter, false, kMuted);
+  }
+  // Valid share per pair: the name above, the share below; the knee pairs bold.
+  const std::size_t n = std::max<std::size_t>(1, r.quality.size());
+  const double pw = std::min(80.0, (qbox.width() - 16) / static_cast<double>(n));
+  sheet.rule(y + 56, qx, qbox.right() - 8, QColor(222, 225, 230), 0.5);
+  for (std::size_t i = 0; i < r.quality.size(); ++i) {
+    const io::PairQuality& q = r.quality[i];
+    const bool knee = q.pair == r.left_knee_pair || q.pair == r.right_knee_pair;
+    const double px = qx + pw * static_cast<double>(i);
+    sheet.fitted(QRectF(px, y + 58, pw - 4, 10), qs(q.pair) + (knee ? " (knee)" : ""), kSmallPt,
+                 5.5, Qt::AlignLeft | Qt::AlignVCenter, false, kMuted);
+    sheet.fitted(QRectF(px, y + 68, pw - 4, 12), fixed(q.valid_percent, 1) + " %", kBodyPt, 6.0,
+                 Qt::AlignLeft | Qt::AlignVCenter, knee);
+  }
+  y = qbox.bottom() + 12;
+
+  // Gait parameters: the CSV's strings, verbatim.
+  sheet.section(y, "Gait parameters, left vs right");
+  sheet.text(QRectF(kMarginPt, y, kContentWidthPt, 15),
+             "as metrack gait prints them; unrounded in the gait CSV (metrack export --gait-csv)",
+             kSmallPt, Qt::AlignRight | Qt::AlignVCenter, false, kMuted);
+  y += 19;
+  // Columns: parameter, unit, left, right, SI, each as wide as its widest
+  // entry, and one font size for the whole table: the largest (up to the
+  // body size) at which every entry fits. The numbers are the CSV's rounded
+  // as `metrack gait` rounds them (gait_display_table): a clinician reads
+  // 1.056 s, and the CSV keeps every digit for those who compute with it.
+  const std::array<QString, 5> heads = {"parameter", "unit", "left", "right", "SI (%)"};
+  std::array<double, 5> natural{};  // at kBodyPt
+  for (std::size_t c = 0; c < 5; ++c) natural[c] = sheet.width(heads[c], kBodyPt, true);
+  for (const auto& row : r.gait_display_rows)
+    for (std::size_t c = 0; c < 5 && c < row.size(); ++c)
+      natural[c] = std::max(natural[c], sheet.width(qs(row[c]), kBodyPt));
+  constexpr double kCellPadPt = 9.0;
+  double natural_sum = 0;
+  for (const double w : natural) natural_sum += w;
+  const double room = kContentWidthPt - 5 * kCellPadPt;
+  const double table_pt =
+      std::clamp(std::floor(kBodyPt * std::min(1.0, room / natural_sum) * kFontGrid) / kFontGrid,
+                 6.0, kBodyPt);
+  std::array<double, 5> cw{};
+  const double scale = table_pt / kBodyPt;
+  const double spare = std::max(0.0, room - natural_sum * scale);
+  for (std::size_t c = 0; c < 5; ++c)
+    cw[c] = natural[c] * scale + kCellPadPt + (c >= 2 ? spare / 3.0 : 0.0);  // spare to numbers
+  const double table_bottom = kCurvePlotOuter.top() - 40;
+  const double row_h = std::clamp(
+      (table_bottom - y) / static_cast<double>(r.gait_display_rows.size() + 1), 9.0, 13.0);
+  sheet.box(QRectF(kMarginPt, y, kContentWidthPt, row_h), kHeadFill, QColor());
+  double cx = kMarginPt;
+  for (std::size_t c = 0; c < 5; ++c) {
+    const int align = (c >= 2 ? Qt::AlignRight : Qt::AlignLeft) | Qt::AlignVCenter;
+    sheet.fitted(QRectF(cx + kCellPadPt / 2, y, cw[c] - kCellPadPt, row_h), heads[c], table_pt, 6.0,
+                 align, true);
+    cx += cw[c];
+  }
+  y += row_h;
+  for (std::size_t i = 0; i < r.gait_display_rows.size(); ++i) {
+    const auto& row = r.gait_display_rows[i];
+    if (i % 2 == 1) sheet.box(QRectF(kMarginPt, y, kContentWidthPt, row_h), kStripe, QColor());
+    cx = kMarginPt;
+    for (std::size_t c = 0; c < 5 && c < row.size(); ++c) {
+      const QRectF cell(cx + kCellPadPt / 2, y, cw[c] - kCellPadPt, row_h);
+      sheet.fitted(cell, qs(row[c]), table_pt, 6.0,
+                   (c >= 2 ? Qt::AlignRight : Qt::AlignLeft) | Qt::AlignVCenter, false,
+                   c == 1 ? kMuted : kInk);
+      cx += cw[c];
+    }
+    y += row_h;
+  }
+  sheet.rule(y);
+  sheet.text(QRectF(kMarginPt, y + 2, kContentWidthPt, 11),
+             "SI = (R \u2212 L) / (0.5 (R + L)) \u00d7 100, positive: the right value is larger. "
+             "Distances in cm. Definitions on page 2.",
+             kSmallPt, Qt::AlignLeft | Qt::AlignVCenter, false, kMuted);
+
+  // Stride curves.
+  const double cy = kCurvePlotOuter.top() - 20;
+  sheet.section(cy, "Knee-pair distance over the stride");
+  sheet.text(QRectF(kMarginPt, cy, kContentWidthPt, 15),
+             "mean \u00b1 SD over each leg's strides; left red, right blue", kSmallPt,
+             Qt::AlignRight | Qt::AlignVCenter, false, kMuted);
+  draw_curve_plot(p, r);
+  sheet.paragraph(kMarginPt, kCurvePlotOuter.bottom() + 2, kContentWidthPt,
+                  QString("Each leg's knee pair (left %1, right %2) over that leg's own strides, "
+                          "time-normalized: 0 % and 100 % are its stride events (the minimum of "
+                          "the knee-pair distance, swing-phase knee flexion; not heel strike). "
+                          "Shaded: \u00b1 1 SD.")
+                      .arg(qs(r.left_knee_pair), qs(r.right_knee_pair)),
+                  kSmallPt, kMuted);
+  draw_footer(sheet, r, 0, pages);
+}
+
+// ---- page 2 -----------------------------------------------------------------
+
+void draw_page_2(QPainter& p, const ClinicianReport& r, int pages) {
+  const Sheet sheet(p);
+  // Running header: whose report this page belongs to.
+  sheet.fitted(QRectF(kMarginPt, 36, kContentWidthPt - 140, 14),
+               QString("%1 \u00b7 %2 \u00b7 %3")
+                   .arg(or_na(r.subject), readable_utc(r.start_time_utc), or_na(r.task)),
+               kBodyPt, 6.5, Qt::AlignLeft | Qt::AlignVCenter, true);
+  sheet.text(QRectF(kMarginPt, 36, kContentWidthPt, 14), "Gait analysis report", kBodyPt,
+             Qt::AlignRight | Qt::AlignVCenter, false, kMuted);
+  sheet.rule(54, kMarginPt, kA4WidthPt - kMarginPt, QColor(60, 72, 96), 1.2);
+
+  // The trace.
+  double y = 66;
+  sheet.section(y,
+                QString("Knee-pair distances, %1 s").arg(fixed(r.trace_to_s - r.trace_from_s, 1)));
+  sheet.text(QRectF(kMarginPt, y, kContentWidthPt, 15),
+             QString("from the middle of the range: %1 to %2 s")
+                 .arg(fixed(r.trace_from_s, 2), fixed(r.trace_to_s, 2)),
+             kSmallPt, Qt::AlignRight | Qt::AlignVCenter, false, kMuted);
+  draw_trace_plot(p, r);
+  y = sheet.paragraph(kMarginPt, kTracePlotOuter.bottom() + 2, kContentWidthPt,
+                      "Dashed lines: stride events (left red, right blue). A gap in a line: "
+                      "no valid estimate there (n/a).",
+                      kSmallPt, kMuted) +
+      14;
+
+  // The notes are measured first: the events table gets what they leave.
+  QStringList notes;
+  notes << QString(
+               "Knee pairs (knee-flexion proxies, thigh to shank of one leg): left %1 = %2; "
+               "right %3 = %4.")
+               .arg(qs(r.left_knee_pair), or_na(r.left_knee_nodes), qs(r.right_knee_pair),
+                    or_na(r.right_knee_nodes));
+  notes << "Stride: from one stride event of a leg to its next; an event is the minimum of that "
+           "leg's knee-pair distance (swing-phase knee flexion), not heel strike. Strides cut by "
+           "the range's start or end, or broken by an n/a gap, are left out and counted in the "
+           "table.";
+  notes << "Step time: right = from a left event to the next right event, left = right to left. "
+           "Cadence, both legs = 120 / mean stride time (two steps per stride).";
+  notes << "Data quality: valid = the estimate of a pair in a frame is valid. Dropped frames = "
+           "frames without samples (every pair \u201cNaN or Inf input\u201d: how the recorder "
+           "writes a frame lost to an overrun). Coil alarms = stretches of frames in which a "
+           "pair reports a silent coil.";
+  if (!r.calibrated && r.distances == "measured")
+    notes << "The distances are uncalibrated: each pair's own bias enters the distances and "
+             "ranges, so a left-right SI of a distance reflects the two pairs' errors as much as "
+             "the gait.";
+  QStringList warnings;
+  for (const auto& w : r.warnings) warnings << qs(w);
+  const double note_w = kContentWidthPt;
+  double notes_h = 22;
+  for (const auto& n : notes) notes_h += sheet.wrapped_height(n, note_w - 10, kSmallPt) + 3;
+  for (const auto& w : warnings) notes_h += sheet.wrapped_height(w, note_w - 10, kSmallPt) + 3;
+  const double notes_top = kFooterRulePt - 8 - notes_h;
+
+  // Events.
+  sheet.section(y, "Events");
+  y += 19;
+  sheet.text(QRectF(kMarginPt, y, kContentWidthPt, 12),
+             QString("Stride events: %1 left, %2 right (every one is in the BIDS events export).")
+                 .arg(r.stride_events_left)
+                 .arg(r.stride_events_right),
+             kBodyPt);
+  y += 15;
+  if (r.events.empty()) {
+    sheet.text(QRectF(kMarginPt, y, kContentWidthPt, 12),
+               "No events were marked in the session within the range.", kBodyPt,
+               Qt::AlignLeft | Qt::AlignVCenter, false, kMuted);
+    y += 14;
+  } else {
+    constexpr double kEventRowPt = 11.5;
+    sheet.box(QRectF(kMarginPt, y, kContentWidthPt, kEventRowPt), kHeadFill, QColor());
+    sheet.text(QRectF(kMarginPt + 4, y, 70, kEventRowPt), "time (s)", kBodyPt,
+               Qt::AlignRight | Qt::AlignVCenter, true);
+    sheet.text(QRectF(kMarginPt + 90, y, kContentWidthPt - 94, kEventRowPt), "event", kBodyPt,
+               Qt::AlignLeft | Qt::AlignVCenter, true);
+    y += kEventRowPt;
+    const std::size_t room =
+        static_cast<std::size_t>(std::max(1.0, std::floor((notes_top - 16 - y) / kEventRowPt)));
+    const std::size_t shown = r.events.size() <= room ? r.events.size() : (room > 1 ? room - 1 : 1);
+    for (std::size_t i = 0; i < shown; ++i) {
+      const io::ReportEvent& e = r.events[i];
+      if (i % 2 == 1)
+        sheet.box(QRectF(kMarginPt, y, kContentWidthPt, kEventRowPt), kStripe, QColor());
+      sheet.text(QRectF(kMarginPt + 4, y, 70, kEventRowPt), fixed(e.time_s, 2), kBodyPt,
+                 Qt::AlignRight | Qt::AlignVCenter);
+      sheet.fitted(QRectF(kMarginPt + 90, y, kContentWidthPt - 94, kEventRowPt), qs(e.label),
+                   kBodyPt, 6.5, Qt::AlignLeft | Qt::AlignVCenter);
+      y += kEventRowPt;
+    }
+    if (shown < r.events.size()) {
+      sheet.text(QRectF(kMarginPt + 90, y, kContentWidthPt - 94, kEventRowPt),
+                 QString("\u2026 and %1 more (metrack export --bids lists every event)")
+                     .arg(r.events.size() - shown),
+                 kBodyPt, Qt::AlignLeft | Qt::AlignVCenter, false, kMuted);
+      y += kEventRowPt;
+    }
+    sheet.rule(y);
+  }
+
+  // Notes and warnings, right below (the events table left them room).
+  y += 14;
+  sheet.section(y, "Notes");
+  y += 20;
+  for (const auto& w : warnings) {
+    sheet.text(QRectF(kMarginPt, y, 10, 10), "!", kSmallPt, Qt::AlignLeft | Qt::AlignTop, true,
+               kWarn);
+    y = sheet.paragraph(kMarginPt + 10, y, note_w - 10, "Warning: " + w, kSmallPt, kWarn) + 3;
+  }
+  for (const auto& n : notes) {
+    sheet.text(QRectF(kMarginPt, y, 10, 10), "\u2022", kSmallPt, Qt::AlignLeft | Qt::AlignTop);
+    y = sheet.paragraph(kMarginPt + 10, y, note_w - 10, n, kSmallPt) + 3;
+  }
+  draw_footer(sheet, r, 1, pages);
+}
+
+std::string lower_extension(const std::string& path) {
+  std::string ext = std::filesystem::path(path).extension().string();
+  std::transform(ext.begin(), ext.end(), ext.begin(),
+                 [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+  return ext;
+}
+
+}  // namespace
+
+int report_page_count(const io::ClinicianReport&) {
+  return 2;
+}
+
+void paint_report_page(QPainter& painter, const QRectF& page_rect,
+                       const io::ClinicianReport& report, int page) {
+  const int pages = report_page_count(report);
+  if (page < 0 || page >= pages) return;
+  painter.save();
+  painter.setRenderHint(QPainter::Antialiasing, true);
+  painter.setRenderHint(QPainter::TextAntialiasing, true);
+  painter.translate(page_rect.topLeft());
+  painter.scale(page_rect.width() / kA4WidthPt, page_rect.height() / kA4HeightPt);
+  if (page == 0)
+    draw_page_1(painter, report, pages);
+  else
+    draw_page_2(painter, report, pages);
+  painter.restore();
+}
+
+QRectF report_curve_plot_rect(const QRectF& page_rect) {
+  const QRectF data = kCurvePlotOuter.adjusted(kPlotMargins.left(), kPlotMargins.top(),
+                                               -kPlotMargins.right(), -kPlotMargins.bottom());
+  const double kx = page_rect.width() / kA4WidthPt, ky = page_rect.height() / kA4HeightPt;
+  return {page_rect.x() + data.x() * kx, page_rect.y() + data.y() * ky, data.width() * kx,
+          data.height() * ky};
+}
+
+QImage render_report_page(const io::ClinicianReport& report, int page, int width_px) {
+  const int w = std::max(1, width_px);
+  const int h = static_cast<int>(std::lround(w * kA4HeightPt / kA4WidthPt));
+  QImage image(w, h, QImage::Format_RGB32);
+  image.fill(Qt::white);
+  QPainter painter(&image);
+  paint_report_page(painter, QRectF(0, 0, w, h), report, page);
+  painter.end();
+  return image;
+}
+
+void check_report_output(const std::string& path, const std::vector<std::string>& inputs,
+                         bool force) {
+  // The rules first (never an input, an existing file only when forced), so
+  // that the session itself is refused by that rule whatever it is named.
+  io::check_output_path(path, inputs, force, io::FileKind::kAny, "clinician report");
+  if (lower_extension(path) != ".pdf")
+    throw Error("clinician report " + path + ": a PDF needs a .pdf name");
+}
+
+void write_report_pdf(const io::ClinicianReport& report, const std::string& path, bool force,
+                      const std::vector<std::string>& inputs) {
+  if (path.empty()) throw Error("clinician report: no output file given");
+  std::vector<std::string> all_inputs = inputs;
+  if (!report.session_path.empty()) all_inputs.push_back(report.session_path);
+  check_report_output(path, all_inputs, force);
+  io::OutputFile out(path, all_inputs, force, io::FileKind::kAny, "clinician report");
+
+  // Into memory, then through write_text(): QPdfWriter reports no write
+  // errors (a full disk would leave a truncated PDF unnoticed), the stream
+  // write_text() checks does.
+  QBuffer buffer;
+  buffer.open(QIODevice::WriteOnly);
+  {
+    QPdfWriter writer(&buffer);
+    writer.setPageSize(QPageSize(QPageSize::A4));
+    writer.setPageOrientation(QPageLayout::Portrait);
+    writer.setPageMargins(QMarginsF(0, 0, 0, 0), QPageLayout::Point);
+    writer.setResolution(300);  // the device unit; text and plots are vectors anyway
+    writer.setTitle(QString("Gait analysis report: %1, %2")
+                        .arg(or_na(report.subject), readable_utc(report.start_time_utc)));
+    writer.setCreator("metrack " + qs(report.report_version));
+    QPainter painter;
+    if (!painter.begin(&writer)) throw Error(path + ": the PDF writer did not start");
+    const QRectF page(0, 0, writer.width(), writer.height());
+    const int pages = report_page_count(report);
+    for (int i = 0; i < pages; ++i) {
+      if (i > 0) writer.newPage();
+      paint_report_page(painter, page, report, i);
+    }
+    painter.end();
+  }
+  buffer.close();
+  io::write_text(out, buffer.data().toStdString());
+  out.commit();
+}
+
+}  // namespace metrack::ui
