@@ -296,11 +296,26 @@ bool MainWindow::start() {
   for (const auto& w : cal.warnings) log("Warning: " + QString::fromStdString(w));
   next_replay_event_ = 0;
   if (!startEngine()) return false;
+  {
+    // A replay from part-way passes only the events after its start.
+    const io::Source& s = acquisition_.source();
+    const double start_s = static_cast<double>(s.first_sample) / s.rig.sample_rate_hz;
+    while (next_replay_event_ < s.replayed_events.size() &&
+           s.replayed_events[next_replay_event_].time_s < start_s)
+      ++next_replay_event_;
+  }
   const io::Source& source = acquisition_.source();
   buildViews(source.rig, source.device->info().input_channels);
   rig_view_->setRig(source.rig, QString::fromStdString(source.label));
   setWindowTitle("metrack-studio — " + QString::fromStdString(source.label));
-  log("Started " + QString::fromStdString(source.label) +
+  const QString from =
+      source.first_sample > 0
+          ? QString(" from %1 s (read from %2 s: the window and the equalizer settle first)")
+                .arg(source_panel_->options().replay_from_s.value_or(0.0), 0, 'f', 2)
+                .arg(static_cast<double>(source.first_sample) / source.rig.sample_rate_hz, 0, 'f',
+                     2)
+          : QString();
+  log("Started " + QString::fromStdString(source.label) + from +
       (!cal.applied() ? QString(", uncalibrated")
        : source_panel_->calibrationPath().isEmpty()
            ? QString(", with the session's own calibration")
@@ -308,6 +323,22 @@ bool MainWindow::start() {
   updateActions();
   updateStatus();
   return true;
+}
+
+bool MainWindow::playSession(const QString& path, double from_s) {
+  if (recording()) {
+    reportError("Cannot replay", "A recording is running: stop it first.");
+    return false;
+  }
+  stop();
+  source_panel_->setKind(SourcePanel::kReplay);
+  source_panel_->setReplay(path, true, {}, {}, from_s);
+  // The session's own calibration, as it was recorded.
+  if (!source_panel_->calibrationPath().isEmpty())
+    log("Replaying with the session's own calibration instead of " +
+        source_panel_->calibrationPath());
+  source_panel_->setCalibrationPath({});
+  return start();
 }
 
 bool MainWindow::startEngine() {

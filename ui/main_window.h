@@ -63,6 +63,10 @@ class MainWindow : public QMainWindow, public Workspace {
   bool start();
   void stop();
   bool running() const;
+  // Replays a session at 1x from `from_s` (its own rig and calibration:
+  // what was recorded, from that moment; the Review workspace's "Play from
+  // here"). False (error shown) if it cannot be opened.
+  bool playSession(const QString& path, double from_s);
   // Restarts the engine with a session target (starting the source first if
   // needed). False (error shown) if the file exists or cannot be created.
   bool startRecording(const QString& path, const io::SessionMetadata& metadata, bool raw = true);

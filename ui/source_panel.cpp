@@ -1,5 +1,6 @@
 #include "ui/source_panel.h"
 
+#include <algorithm>
 #include <set>
 
 #include <QFileDialog>
@@ -148,6 +149,20 @@ SourcePanel::SourcePanel(QWidget* parent) : QWidget(parent) {
   real_time_->setObjectName("replayRealTime");
   real_time_->setChecked(true);
   rf->addRow("", real_time_);
+  // Seek (the Review workspace's "Play from here" fills it in): the replay
+  // starts a pre-roll before this time, so the frames from it on are the
+  // recorded ones (io::SourceOptions::replay_from_s).
+  replay_from_ = new QDoubleSpinBox(replay);
+  replay_from_->setObjectName("replayFrom");
+  replay_from_->setRange(0.0, 1e7);
+  replay_from_->setDecimals(2);
+  replay_from_->setSuffix(" s");
+  replay_from_->setSpecialValueText("the beginning");
+  replay_from_->setToolTip(
+      "Where the replay starts. It reads from a quarter of a second before, so that the 40 ms "
+      "window and the equalizer have settled; a replay that does not start at the beginning "
+      "cannot be recorded.");
+  rf->addRow("Start at:", replay_from_);
   pages_->addWidget(replay);
 
   connect(kind_, &QComboBox::currentIndexChanged, pages_, &QStackedWidget::setCurrentIndex);
@@ -180,6 +195,7 @@ io::SourceOptions SourcePanel::options() const {
         o.reference_path.clear();
       }
       o.real_time = real_time_->isChecked();
+      if (replay_from_->value() > 0.0) o.replay_from_s = replay_from_->value();
       break;
   }
   return o;
@@ -197,8 +213,9 @@ void SourcePanel::setSimulation(const QString& scenario, double speed) {
 }
 
 void SourcePanel::setReplay(const QString& file, bool real_time, const QString& rig,
-                            const QString& reference) {
+                            const QString& reference, double from_s) {
   replay_file_->setText(file);
+  replay_from_->setValue(std::max(0.0, from_s));
   real_time_->setChecked(real_time);
   if (!rig.isEmpty()) replay_rig_->setText(rig);
   reference_->setText(reference);

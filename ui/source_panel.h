@@ -11,6 +11,7 @@
 
 #include <QCheckBox>
 #include <QComboBox>
+#include <QDoubleSpinBox>
 #include <QLabel>
 #include <QLineEdit>
 #include <QPushButton>
@@ -18,8 +19,8 @@
 #include <QWidget>
 
 #include "core/rig.h"
-#include "io/device/device_list.h"
 #include "io/acquisition/source.h"
+#include "io/device/device_list.h"
 
 namespace metrack::ui {
 
@@ -36,8 +37,9 @@ class SourcePanel : public QWidget {
   void setSimulation(const QString& scenario, double speed_m_per_s);
   // Simulated rig: its rig.json carries the carrier phases (pose).
   void setCharacterizedSensors(bool on);
+  // from_s > 0: start part-way (io::SourceOptions::replay_from_s).
   void setReplay(const QString& file, bool real_time, const QString& rig = {},
-                 const QString& reference = {});
+                 const QString& reference = {}, double from_s = 0.0);
   void setRigPath(const QString& path);
   QString rigPath() const { return rig_->text(); }
   // The calibration JSON the live pipeline applies (any source); empty = none
@@ -80,6 +82,7 @@ class SourcePanel : public QWidget {
   QLineEdit* replay_file_ = nullptr;
   QLineEdit* reference_ = nullptr;
   QCheckBox* real_time_ = nullptr;
+  QDoubleSpinBox* replay_from_ = nullptr;
   QLineEdit* calibration_ = nullptr;
   std::optional<double> sim_fail_after_s_;
 };

@@ -7,29 +7,15 @@
 // at exit.
 #include <benchmark/benchmark.h>
 
-#include <cstdlib>
-#include <filesystem>
 #include <string>
 
-#include <unistd.h>
-
 #include "io/review/session_overview.h"
-#include "tests/support/sim_session.h"
+#include "tests/bench/bench_session.h"
 
 namespace {
 
 const std::string& hour_session() {
-  static const std::string path = [] {
-    const auto dir = std::filesystem::temp_directory_path() /
-                     ("metrack-bench-review-" + std::to_string(::getpid()));
-    std::filesystem::create_directories(dir);
-    static const std::filesystem::path keep = dir;
-    std::atexit([] { std::filesystem::remove_all(keep); });
-    const std::string out = (dir / "hour.h5").string();
-    metrack::test::record_sim_session({.path = out, .seconds = 3600});
-    return out;
-  }();
-  return path;
+  return metrack::bench::bench_session("hour.h5", {.seconds = 3600});
 }
 
 void BM_OpenHourSessionWithOverview(benchmark::State& state) {

@@ -30,11 +30,14 @@
 
 #include "core/calibration/metrics.h"
 #include "io/jobs/record.h"
+#include "io/review/annotations.h"
 #include "io/session_h5/session_reader.h"
+#include "tests/support/cli_runner.h"
 #include "tests/support/files.h"
 #include "tests/support/qt_wait.h"
 #include "tests/support/sim_session.h"
 #include "tests/support/temp_dir.h"
+#include "ui/main_window.h"
 #include "ui/plots/plot_widget.h"
 #include "ui/review/review_workspace.h"
 #include "ui/shell/shell_window.h"
@@ -258,8 +261,130 @@ TEST(ReviewWorkspace, IsTheShellsFourthMode) {
   EXPECT_EQ(shell.review()->workspaceTitle(), "Review");
   QStringList menus;
   for (QAction* a : shell.menuBar()->actions()) menus << a->text();
-  EXPECT_EQ(menus, QStringList({"&File", "&Workspace"}));
+  EXPECT_EQ(menus, QStringList({"&File", "&Workspace", "&Review"}));
   EXPECT_TRUE(shell.switchTo(metrack::ui::ShellWindow::kLive));  // never asks: it never records
+}
+
+// Play from here (issue 12): the shell's Live workspace replays the session
+// from the range's start, at 1x, through the engine; the frames it shows from
+// that moment are the recorded ones (the session's own calibration, the
+// carriers at the recording's sample index, a pre-roll). A session without
+// raw samples cannot be played and says why.
+TEST(ReviewWorkspace, PlayFromHereReplaysTheSessionInLiveFromThatMoment) {
+  const metrack::test::TempDir dir;
+  const std::string path = dir.file("raw.h5");
+  ASSERT_TRUE(metrack::test::record_sim_session({.path = path, .seconds = 9.0, .raw = true})
+                  .closed_cleanly);
+  const metrack::io::SessionData recorded = metrack::io::SessionReader(path).read_all();
+  metrack::ui::ShellWindow shell;
+  shell.show();
+  ASSERT_TRUE(shell.switchTo(metrack::ui::ShellWindow::kReview));
+  ReviewWorkspace* ws = shell.review();
+  ASSERT_TRUE(ws->openSession(QString::fromStdString(path))) << ws->lastMessage().toStdString();
+  EXPECT_TRUE(ws->canPlay());
+  ws->setRange(6.0, 8.0);
+  std::vector<std::pair<double, std::vector<double>>> seen;
+  shell.live()->setResultObserver([&](const metrack::FrameResult& r, const std::vector<double>&) {
+    std::vector<double> d;
+    for (const auto& p : r.pairs) d.push_back(p.valid ? p.distance_m : std::nan(""));
+    seen.emplace_back(r.time_s, d);
+  });
+  ASSERT_TRUE(ws->playFromRangeStart());
+  EXPECT_EQ(shell.currentIndex(), metrack::ui::ShellWindow::kLive);
+  ASSERT_TRUE(
+      metrack::test::wait_until([&] { return !seen.empty() && seen.back().first > 6.6; }, 15000));
+  shell.live()->stop();
+  // It started at the range's start (a pre-roll before it), not at 0 ...
+  EXPECT_GT(seen.front().first, 5.5);
+  EXPECT_LT(seen.front().first, 6.0);
+  // ... and from there on shows what was recorded.
+  int compared = 0;
+  for (const auto& [t, d] : seen) {
+    if (t < 6.0) continue;
+    const auto it = std::lower_bound(recorded.time_s.begin(), recorded.time_s.end(), t - 1e-9);
+    ASSERT_NE(it, recorded.time_s.end());
+    const std::size_t k = static_cast<std::size_t>(it - recorded.time_s.begin());
+    ASSERT_NEAR(recorded.time_s[k], t, 1e-9);
+    for (std::size_t p = 0; p < d.size(); ++p) {
+      const double want = recorded.distance_m[p][k];
+      if (std::isnan(want))
+        EXPECT_TRUE(std::isnan(d[p])) << "pair " << p << " at " << t;
+      else
+        EXPECT_NEAR(d[p], want, 1e-9) << "pair " << p << " at " << t;
+    }
+    ++compared;
+  }
+  EXPECT_GT(compared, 20);
+
+  // Frames only: nothing to replay, said so, the button disabled.
+  const std::string frames_only = dir.file("frames.h5");
+  ASSERT_TRUE(
+      metrack::test::record_sim_session({.path = frames_only, .seconds = 2.0}).closed_cleanly);
+  ASSERT_TRUE(shell.switchTo(metrack::ui::ShellWindow::kReview));
+  ASSERT_TRUE(ws->openSession(QString::fromStdString(frames_only)));
+  EXPECT_FALSE(ws->canPlay());
+  EXPECT_FALSE(ws->playFromRangeStart());
+  EXPECT_TRUE(ws->lastMessage().contains("no raw samples")) << ws->lastMessage().toStdString();
+  EXPECT_EQ(shell.currentIndex(), metrack::ui::ShellWindow::kReview);
+}
+
+// Annotations and the three exports, as a user makes them from the
+// workspace: the annotation goes beside the session (never into it) and
+// comes back when the session is opened again; the CSV, the BIDS dataset
+// (stride events and the annotation among its events, as `metrack export
+// --bids` writes them) and the clinician report (its text holds the
+// subject) are written; an existing output is refused and left alone.
+TEST(ReviewWorkspace, AnnotatesAndExportsTheRangeInAllThreeFormats) {
+  const metrack::test::TempDir dir;
+  const std::string path = record_gait(dir, 20.0);
+  const std::string bytes = metrack::test::file_bytes(path);
+  {
+    ReviewWorkspace ws;
+    ASSERT_TRUE(ws.openSession(QString::fromStdString(path)));
+    ws.setRange(4.0, 14.0);
+    ASSERT_TRUE(ws.addAnnotation("subject stumbled", 7.5, 0.0)) << ws.lastMessage().toStdString();
+    EXPECT_FALSE(ws.addAnnotation("   ", 8.0, 0.0));
+    bool listed = false;
+    for (int i = 0; i < ws.eventsList()->count(); ++i)
+      listed |= ws.eventsList()->item(i)->text().contains("✎ subject stumbled");
+    EXPECT_TRUE(listed);
+
+    const QString csv = QString::fromStdString(dir.file("range.csv"));
+    ASSERT_TRUE(ws.exportCsv(csv)) << ws.lastMessage().toStdString();
+    const QString bids = QString::fromStdString(dir.file("bids"));
+    ASSERT_TRUE(ws.exportBids(bids)) << ws.lastMessage().toStdString();
+    const QString pdf = QString::fromStdString(dir.file("report.pdf"));
+    ASSERT_TRUE(ws.exportReport(pdf)) << ws.lastMessage().toStdString();
+
+    EXPECT_NE(metrack::test::file_bytes(csv.toStdString()).find("time_s"), std::string::npos);
+    std::string events;
+    for (const auto& e : std::filesystem::recursive_directory_iterator(bids.toStdString()))
+      if (e.path().string().ends_with("_events.tsv")) events = metrack::test::file_bytes(e.path());
+    EXPECT_NE(events.find("annotation: subject stumbled"), std::string::npos) << events;
+    EXPECT_NE(events.find("stride left"), std::string::npos);
+    const auto text = metrack::test::run_program(std::string(METRACK_PDFTOTEXT) + " '" +
+                                                 pdf.toStdString() + "' -");
+    ASSERT_EQ(text.exit_code, 0) << text.output;
+    EXPECT_NE(text.output.find("P01"), std::string::npos) << text.output;
+
+    // Again without force: refused, the files as they were.
+    const std::string csv_bytes = metrack::test::file_bytes(csv.toStdString());
+    const std::string pdf_bytes = metrack::test::file_bytes(pdf.toStdString());
+    EXPECT_FALSE(ws.exportCsv(csv));
+    EXPECT_FALSE(ws.exportReport(pdf));
+    EXPECT_FALSE(ws.exportBids(bids));
+    EXPECT_EQ(metrack::test::file_bytes(csv.toStdString()), csv_bytes);
+    EXPECT_EQ(metrack::test::file_bytes(pdf.toStdString()), pdf_bytes);
+    // Never over the session itself.
+    EXPECT_FALSE(ws.exportReport(QString::fromStdString(path), true));
+    EXPECT_FALSE(ws.busy());
+  }
+  EXPECT_EQ(metrack::test::file_bytes(path), bytes);  // the recording untouched
+  ReviewWorkspace again;
+  ASSERT_TRUE(again.openSession(QString::fromStdString(path)));
+  ASSERT_EQ(again.annotations().size(), 1u);
+  EXPECT_EQ(again.annotations()[0].label, "subject stumbled");
+  EXPECT_DOUBLE_EQ(again.annotations()[0].onset_s, 7.5);
 }
 
 }  // namespace

@@ -4,6 +4,7 @@
 // "calibrate" / "review": only those workspaces.
 #include <QApplication>
 #include <QComboBox>
+#include <QDialog>
 #include <QDir>
 #include <QDockWidget>
 #include <QPixmap>
@@ -151,11 +152,15 @@ bool calibrate_shots(const QString& out, const QString& work) {
   return ok;
 }
 
-// The Review workspace on a 60 s simulated walking session.
+// The Review workspace on a 60 s simulated walking session (raw samples
+// kept, so that it can be played from any point): the range, its gait
+// parameters and two annotations; then "Play from here" in Live, and the
+// clinician report's preview.
 bool review_shots(const QString& out, const QString& work) {
   const std::string session = (work + "/review-walk.h5").toStdString();
   metrack::test::record_sim_session({.path = session,
                                      .seconds = 60,
+                                     .raw = true,
                                      .subject = "P01",
                                      .task = "treadmill walk 1 m/s",
                                      .operator_name = "JD"});
@@ -165,10 +170,34 @@ bool review_shots(const QString& out, const QString& work) {
   shell.switchTo(metrack::ui::ShellWindow::kReview);
   metrack::ui::ReviewWorkspace* ws = shell.review();
   if (!ws->openSession(QString::fromStdString(session))) return false;
+  ws->addAnnotation("speed checked: 1.0 m/s", 12.0, 0.0);
+  ws->addAnnotation("subject looked at the handrail", 24.5, 3.0);
   ws->setRange(20.0, 30.0);
   ws->computeGait();
   QTest::qWait(500);
-  return save(shell, out + "/review.png");
+  bool ok = save(shell, out + "/review.png");
+
+  ws->previewReport();
+  QDialog* preview = nullptr;
+  for (int k = 0; k < 200 && !preview; ++k) {
+    QTest::qWait(50);
+    preview = ws->findChild<QDialog*>("reportPreview");
+  }
+  if (preview) {
+    preview->resize(900, 1000);
+    QTest::qWait(300);
+    ok &= preview->grab().save(out + "/report-preview.png");
+    preview->close();
+  } else {
+    ok = false;
+  }
+
+  ws->setRange(24.0, 30.0);
+  ws->playFromRangeStart();
+  QTest::qWait(2500);
+  ok &= save(shell, out + "/review-play.png");
+  shell.live()->stop();
+  return ok;
 }
 
 }  // namespace

@@ -12,6 +12,7 @@
 #include <QDoubleSpinBox>
 #include <QDragEnterEvent>
 #include <QDropEvent>
+#include <QEventLoop>
 #include <QFileDialog>
 #include <QFileInfo>
 #include <QFormLayout>
@@ -19,12 +20,14 @@
 #include <QGroupBox>
 #include <QHBoxLayout>
 #include <QHeaderView>
+#include <QInputDialog>
 #include <QLabel>
 #include <QListWidget>
 #include <QMenu>
 #include <QMenuBar>
 #include <QMimeData>
 #include <QPlainTextEdit>
+#include <QProgressBar>
 #include <QPushButton>
 #include <QScrollArea>
 #include <QSettings>
@@ -32,14 +35,18 @@
 #include <QStatusBar>
 #include <QTabWidget>
 #include <QTableWidget>
+#include <QTimer>
 #include <QUrl>
 #include <QVBoxLayout>
 
 #include "io/export/bids_export.h"
+#include "io/export/clinician_report.h"
 #include "io/export/csv_export.h"
 #include "io/jobs/gait.h"
 #include "io/review/session_overview.h"
 #include "ui/plots/plot_widget.h"
+#include "ui/report/report_preview_dialog.h"
+#include "ui/report/report_renderer.h"
 
 namespace metrack::ui {
 
@@ -135,8 +142,15 @@ void ReviewWorkspace::buildUi() {
   file->addSeparator();
   QAction* csv = file->addAction("Export the range as &CSV…");
   QAction* bids = file->addAction("Export the session as &BIDS…");
-  menus_ = {file};
+  QAction* report = file->addAction("Clinician &report of the range…");
+  QMenu* review = new QMenu("&Review", this);
+  QAction* play = review->addAction("&Play from the range's start");
+  play->setShortcut(QKeySequence(Qt::CTRL | Qt::Key_P));
+  QAction* annotate = review->addAction("&Annotate the range…");
+  annotate->setShortcut(QKeySequence(Qt::CTRL | Qt::Key_M));
+  menus_ = {file, review};
   menuBar()->addMenu(file);
+  menuBar()->addMenu(review);
 
   // Metadata and events (a dock).
   auto* meta_widget = new QWidget;
@@ -191,13 +205,33 @@ void ReviewWorkspace::buildUi() {
   top->addWidget(new QLabel("to"));
   top->addWidget(to_box_);
   top->addStretch(1);
-  gait_button_ = new QPushButton("Gait parameters of the range");
-  csv_button_ = new QPushButton("Export range CSV…");
-  bids_button_ = new QPushButton("Export BIDS…");
-  top->addWidget(gait_button_);
-  top->addWidget(csv_button_);
-  top->addWidget(bids_button_);
   v->addLayout(top);
+  // What to do with the range: look at it live, note something, hand it on.
+  auto* actions = new QHBoxLayout;
+  play_button_ = new QPushButton("▶ Play from here");
+  play_button_->setObjectName("playButton");
+  play_button_->setToolTip(
+      "Replay the session from the range's start in the Live workspace (spectra, coils, "
+      "health of that moment)");
+  annotate_button_ = new QPushButton("Annotate…");
+  annotate_button_->setObjectName("annotateButton");
+  annotate_button_->setToolTip(
+      "A note on the range, kept beside the session (SESSION.h5.annotations.json); the "
+      "session itself is never written");
+  gait_button_ = new QPushButton("Gait parameters");
+  gait_button_->setToolTip("Stride times, cadence, ranges and symmetry of the range");
+  csv_button_ = new QPushButton("Export CSV…");
+  csv_button_->setToolTip("The range's distances (and reference, error) as CSV");
+  bids_button_ = new QPushButton("Export BIDS…");
+  bids_button_->setToolTip("The whole session as a Motion-BIDS dataset");
+  report_button_ = new QPushButton("Clinician report…");
+  report_button_->setObjectName("reportButton");
+  report_button_->setToolTip("A one- or two-page PDF of the range, previewed before saving");
+  for (QPushButton* b : {play_button_, annotate_button_}) actions->addWidget(b);
+  actions->addStretch(1);
+  for (QPushButton* b : {gait_button_, csv_button_, bids_button_, report_button_})
+    actions->addWidget(b);
+  v->addLayout(actions);
 
   overview_plot_ = new PlotWidget;
   overview_plot_->setObjectName("overviewPlot");
@@ -232,6 +266,18 @@ void ReviewWorkspace::buildUi() {
 
   status_ = new QLabel;
   statusBar()->addWidget(status_, 1);
+  job_progress_ = new QProgressBar;
+  job_progress_->setRange(0, 1000);
+  job_progress_->setMaximumWidth(180);
+  job_progress_->setVisible(false);
+  cancel_button_ = new QPushButton("Cancel");
+  cancel_button_->setVisible(false);
+  statusBar()->addPermanentWidget(job_progress_);
+  statusBar()->addPermanentWidget(cancel_button_);
+  connect(cancel_button_, &QPushButton::clicked, this, [this] { jobs_.cancel(); });
+  job_timer_ = new QTimer(this);
+  job_timer_->setInterval(50);
+  connect(job_timer_, &QTimer::timeout, this, &ReviewWorkspace::pollJob);
 
   connect(pair_combo_, &QComboBox::currentIndexChanged, this, [this](int) {
     if (!updating_) refreshOverview();
@@ -265,7 +311,98 @@ void ReviewWorkspace::buildUi() {
   connect(csv, &QAction::triggered, this, ask_csv);
   connect(bids_button_, &QPushButton::clicked, this, ask_bids);
   connect(bids, &QAction::triggered, this, ask_bids);
-  for (QPushButton* b : {gait_button_, csv_button_, bids_button_}) b->setEnabled(false);
+  connect(report_button_, &QPushButton::clicked, this, &ReviewWorkspace::previewReport);
+  connect(report, &QAction::triggered, this, &ReviewWorkspace::previewReport);
+  connect(play_button_, &QPushButton::clicked, this, &ReviewWorkspace::playFromRangeStart);
+  connect(play, &QAction::triggered, this, &ReviewWorkspace::playFromRangeStart);
+  auto ask_annotation = [this] {
+    if (!hasSession()) return;
+    const bool instant = to_s_ - from_s_ < 1e-9;
+    bool ok = false;
+    const QString text = QInputDialog::getText(
+        this, "Annotate",
+        instant ? QString("Note at %1 s:").arg(from_s_, 0, 'f', 2)
+                : QString("Note on %1 – %2 s:").arg(from_s_, 0, 'f', 2).arg(to_s_, 0, 'f', 2),
+        QLineEdit::Normal, {}, &ok);
+    if (ok) addAnnotation(text, from_s_, to_s_ - from_s_);
+  };
+  connect(annotate_button_, &QPushButton::clicked, this, ask_annotation);
+  connect(annotate, &QAction::triggered, this, ask_annotation);
+  setSessionButtonsEnabled(false);
+}
+
+void ReviewWorkspace::setSessionButtonsEnabled(bool on) {
+  for (QPushButton* b : {gait_button_, csv_button_, bids_button_, report_button_, annotate_button_})
+    b->setEnabled(on);
+  play_button_->setEnabled(on && canPlay());
+  play_button_->setToolTip(on && !canPlay()
+                               ? "This session was recorded without raw samples (--no-raw): "
+                                 "there is nothing to replay"
+                               : "Replay the session from the range's start in the Live "
+                                 "workspace (spectra, coils, health of that moment)");
+}
+
+bool ReviewWorkspace::canPlay() const {
+  return overview_ && overview_->reader().layout().raw && overview_->reader().raw_frame_count() > 0;
+}
+
+bool ReviewWorkspace::playFromRangeStart() {
+  if (!canPlay()) {
+    message(hasSession() ? "This session holds no raw samples (recorded with --no-raw): nothing "
+                           "to replay."
+                         : "No session open.",
+            true);
+    return false;
+  }
+  message(QString("Playing %1 from %2 s in Live").arg(path_).arg(from_s_, 0, 'f', 2));
+  emit playRequested(path_, from_s_);
+  return true;
+}
+
+// ---------------------------------------------------------- background ---
+
+bool ReviewWorkspace::startJob(const QString& what, io::JobRunner::Job work,
+                               std::function<void(const io::JobOutcome&)> done) {
+  if (jobs_.busy()) {
+    message(QString("Busy with %1; wait for it or cancel it.")
+                .arg(QString::fromStdString(jobs_.name())),
+            true);
+    return false;
+  }
+  jobs_.start(what.toStdString(), std::move(work));
+  job_done_ = std::move(done);
+  job_ok_ = false;
+  job_progress_->setValue(0);
+  job_progress_->setVisible(true);
+  cancel_button_->setVisible(true);
+  status_->setText(what + "…");
+  job_timer_->start();
+  return true;
+}
+
+void ReviewWorkspace::pollJob() {
+  job_progress_->setValue(static_cast<int>(1000.0 * std::clamp(jobs_.progress(), 0.0, 1.0)));
+  std::optional<io::JobOutcome> outcome = jobs_.take_outcome();
+  if (!outcome) return;
+  job_timer_->stop();
+  job_progress_->setVisible(false);
+  cancel_button_->setVisible(false);
+  status_->clear();
+  job_ok_ = outcome->ok && !outcome->cancelled;
+  auto done = std::move(job_done_);
+  job_done_ = nullptr;
+  if (done) done(*outcome);
+  if (outcome->cancelled) message(QString::fromStdString(outcome->name) + ": cancelled");
+}
+
+bool ReviewWorkspace::waitForJob() {
+  while (jobs_.busy()) {
+    QEventLoop loop;
+    QTimer::singleShot(20, &loop, &QEventLoop::quit);
+    loop.exec();
+    if (!jobs_.running()) pollJob();
+  }
+  return job_ok_;
 }
 
 QLabel* ReviewWorkspace::metadataLabel(const QString& field) const {
@@ -280,17 +417,40 @@ PlotWidget* ReviewWorkspace::pairPlot(int pair) const {
 }
 
 bool ReviewWorkspace::openSession(const QString& path) {
-  std::unique_ptr<io::SessionOverview> o;
-  try {
-    o = std::make_unique<io::SessionOverview>(path.toStdString());
-  } catch (const std::exception& e) {
-    QString text = QString::fromStdString(e.what());
-    if (!text.contains(path)) text = path + ": " + text;
-    message("Cannot open " + text, true);
-    return false;
-  }
+  // The reader's checks and the overview's envelopes (half a second for an
+  // hour) off the GUI thread; the annotations sidecar with them.
+  auto opened = std::make_shared<std::unique_ptr<io::SessionOverview>>();
+  auto notes = std::make_shared<std::vector<io::Annotation>>();
+  auto notes_error = std::make_shared<QString>();
+  const std::string p = path.toStdString();
+  const bool started = startJob(
+      "Opening " + QFileInfo(path).fileName(),
+      [opened, notes, notes_error, p](const io::JobContext&) {
+        *opened = std::make_unique<io::SessionOverview>(p);
+        try {
+          *notes = io::read_annotations(p, (*opened)->reader().created_utc());
+        } catch (const std::exception& e) {
+          *notes_error = QString::fromStdString(e.what());
+        }
+      },
+      [this, path, opened, notes, notes_error](const io::JobOutcome& o) {
+        if (!o.ok) {
+          QString text = QString::fromStdString(o.error);
+          if (!text.contains(path)) text = path + ": " + text;
+          message("Cannot open " + text, true);
+          return;
+        }
+        finishOpen(path, std::move(*opened), std::move(*notes), *notes_error);
+      });
+  return started && waitForJob() && path_ == path;
+}
+
+void ReviewWorkspace::finishOpen(const QString& path, std::unique_ptr<io::SessionOverview> o,
+                                 std::vector<io::Annotation> annotations,
+                                 QString annotation_error) {
   overview_ = std::move(o);
   path_ = path;
+  annotations_ = std::move(annotations);
   addRecent(path);
   fillMetadata();
   rebuildGrid();
@@ -302,19 +462,20 @@ bool ReviewWorkspace::openSession(const QString& path) {
   const double t1 = t0 + overview_->duration_s();
   for (QDoubleSpinBox* b : {from_box_, to_box_}) b->setRange(std::floor(t0), std::ceil(t1));
   updating_ = false;
-  for (QPushButton* b : {gait_button_, csv_button_, bids_button_}) b->setEnabled(true);
+  setSessionButtonsEnabled(true);
   gait_text_->clear();
   refreshOverview();
   setRange(0.0, 10.0);
   QString note;
   if (overview_->reader().recovered())
     note = " (not closed by its writer: read-only, the rows flushed so far)";
+  if (!annotation_error.isEmpty()) note += "; its annotations cannot be read: " + annotation_error;
   message(QString("Opened %1: %2 frames, %3%4")
               .arg(path)
               .arg(overview_->frame_count())
               .arg(duration_text(overview_->duration_s()))
-              .arg(note));
-  return true;
+              .arg(note),
+          !annotation_error.isEmpty());
 }
 
 void ReviewWorkspace::fillMetadata() {
@@ -344,12 +505,59 @@ void ReviewWorkspace::fillMetadata() {
   set("Closed", r.closed_cleanly() ? "cleanly"
                 : r.recovered()    ? "recovered (writer did not close it)"
                                    : "no");
+  fillEvents();
+}
+
+void ReviewWorkspace::fillEvents() {
+  // The recorded events and the review's annotations, in time order.
+  struct Row {
+    double t;
+    QString text, tip;
+  };
+  std::vector<Row> rows;
+  for (const auto& e : overview_->events())
+    rows.push_back({e.time_s, QString::fromStdString(e.label), "recorded event"});
+  for (const auto& a : annotations_) {
+    QString text = "✎ " + QString::fromStdString(a.label);
+    if (a.duration_s > 0) text += QString(" (%1 s)").arg(a.duration_s, 0, 'f', 2);
+    rows.push_back({a.onset_s, text,
+                    QString("annotation by %1, %2")
+                        .arg(a.author.empty() ? QString("—") : QString::fromStdString(a.author),
+                             QString::fromStdString(a.created_utc))});
+  }
+  std::stable_sort(rows.begin(), rows.end(), [](const Row& a, const Row& b) { return a.t < b.t; });
   events_->clear();
-  for (const auto& e : overview_->events()) {
-    auto* item = new QListWidgetItem(
-        QString("%1 s  %2").arg(e.time_s, 8, 'f', 2).arg(QString::fromStdString(e.label)));
-    item->setData(Qt::UserRole, e.time_s);
+  for (const Row& r : rows) {
+    auto* item = new QListWidgetItem(QString("%1 s  %2").arg(r.t, 8, 'f', 2).arg(r.text));
+    item->setData(Qt::UserRole, r.t);
+    item->setToolTip(r.tip);
     events_->addItem(item);
+  }
+}
+
+bool ReviewWorkspace::addAnnotation(const QString& text, double onset_s, double duration_s) {
+  if (!overview_) {
+    message("No session open.", true);
+    return false;
+  }
+  try {
+    io::Annotation a;
+    a.onset_s = onset_s;
+    a.duration_s = std::max(0.0, duration_s);
+    a.label = text.toStdString();
+    a.author =
+        QSettings().value("review/author", qEnvironmentVariable("USER")).toString().toStdString();
+    annotations_.push_back(
+        io::append_annotation(path_.toStdString(), overview_->reader().created_utc(), a));
+    fillEvents();
+    message(QString("Annotated %1 s: %2 (in %3)")
+                .arg(onset_s, 0, 'f', 2)
+                .arg(QString::fromStdString(annotations_.back().label),
+                     QString::fromStdString(io::annotations_path(path_.toStdString()))));
+    return true;
+  } catch (const std::exception& e) {
+    message("Annotation: " + QString::fromStdString(e.what()), true);
+    return false;
   }
 }
 
@@ -569,20 +777,27 @@ bool ReviewWorkspace::computeGait() {
     message("No session open.", true);
     return false;
   }
-  try {
-    io::GaitOptions o;
-    o.session_path = path_.toStdString();
-    o.from_s = from_s_;
-    o.to_s = to_s_;
-    const auto result = io::run_gait(o);
-    gait_text_->setPlainText(QString::fromStdString(io::format_gait_report(result)));
-    message(QString("Gait parameters of %1 – %2 s").arg(from_s_, 0, 'f', 2).arg(to_s_, 0, 'f', 2));
-    return true;
-  } catch (const std::exception& e) {
-    gait_text_->setPlainText("Gait parameters: " + QString::fromStdString(e.what()));
-    message(QString::fromStdString(e.what()), true);
+  io::GaitOptions o;
+  o.session_path = path_.toStdString();
+  o.from_s = from_s_;
+  o.to_s = to_s_;
+  auto text = std::make_shared<std::string>();
+  const double from = from_s_, to = to_s_;
+  if (!startJob(
+          "Gait parameters",
+          [o, text](const io::JobContext&) { *text = io::format_gait_report(io::run_gait(o)); },
+          [this, text, from, to](const io::JobOutcome& r) {
+            if (!r.ok) {
+              gait_text_->setPlainText("Gait parameters: " + QString::fromStdString(r.error));
+              message(QString::fromStdString(r.error), true);
+              return;
+            }
+            gait_text_->setPlainText(QString::fromStdString(*text));
+            message(
+                QString("Gait parameters of %1 – %2 s").arg(from, 0, 'f', 2).arg(to, 0, 'f', 2));
+          }))
     return false;
-  }
+  return waitForJob();
 }
 
 bool ReviewWorkspace::exportCsv(const QString& path, bool force) {
@@ -590,22 +805,26 @@ bool ReviewWorkspace::exportCsv(const QString& path, bool force) {
     message("No session open.", true);
     return false;
   }
-  try {
-    io::CsvExportOptions o;
-    o.session_path = path_.toStdString();
-    o.out_path = path.toStdString();
-    o.force = force;
-    o.from_s = from_s_;
-    o.to_s = to_s_;
-    const auto r = io::export_csv(o);
-    QString text = QString("Wrote %1 (%2 rows)").arg(path).arg(r.rows);
-    for (const auto& w : r.warnings) text += "; " + QString::fromStdString(w);
-    message(text);
-    return true;
-  } catch (const std::exception& e) {
-    message("CSV export: " + QString::fromStdString(e.what()), true);
+  io::CsvExportOptions o;
+  o.session_path = path_.toStdString();
+  o.out_path = path.toStdString();
+  o.force = force;
+  o.from_s = from_s_;
+  o.to_s = to_s_;
+  auto result = std::make_shared<io::CsvExportResult>();
+  if (!startJob(
+          "CSV export", [o, result](const io::JobContext&) { *result = io::export_csv(o); },
+          [this, path, result](const io::JobOutcome& r) {
+            if (!r.ok) {
+              message("CSV export: " + QString::fromStdString(r.error), true);
+              return;
+            }
+            QString text = QString("Wrote %1 (%2 rows)").arg(path).arg(result->rows);
+            for (const auto& w : result->warnings) text += "; " + QString::fromStdString(w);
+            message(text);
+          }))
     return false;
-  }
+  return waitForJob();
 }
 
 bool ReviewWorkspace::exportBids(const QString& dir, bool force) {
@@ -613,22 +832,92 @@ bool ReviewWorkspace::exportBids(const QString& dir, bool force) {
     message("No session open.", true);
     return false;
   }
-  try {
-    io::BidsExportOptions o;
-    io::BidsSessionInput in;
-    in.session_path = path_.toStdString();
-    o.sessions.push_back(in);
-    o.out_dir = dir.toStdString();
-    o.force = force;
-    const auto r = io::export_bids(o);
-    QString text = QString("Wrote the BIDS dataset %1 (%2 files)").arg(dir).arg(r.files.size());
-    for (const auto& w : r.warnings) text += "; " + QString::fromStdString(w);
-    message(text);
-    return true;
-  } catch (const std::exception& e) {
-    message("BIDS export: " + QString::fromStdString(e.what()), true);
+  const std::string session = path_.toStdString(), out = dir.toStdString();
+  auto result = std::make_shared<io::BidsExportResult>();
+  auto notes = std::make_shared<std::vector<std::string>>();
+  if (!startJob(
+          "BIDS export",
+          [session, out, force, result, notes](const io::JobContext&) {
+            // As `metrack export --bids`: the stride events and the
+            // annotations with the recorded events.
+            io::BidsExportOptions o;
+            o.sessions.push_back(io::bids_session_input(session, notes.get()));
+            o.out_dir = out;
+            o.force = force;
+            *result = io::export_bids(o);
+          },
+          [this, dir, result, notes](const io::JobOutcome& r) {
+            if (!r.ok) {
+              message("BIDS export: " + QString::fromStdString(r.error), true);
+              return;
+            }
+            QString text =
+                QString("Wrote the BIDS dataset %1 (%2 files)").arg(dir).arg(result->files.size());
+            for (const auto& w : *notes) text += "; " + QString::fromStdString(w);
+            for (const auto& w : result->warnings) text += "; " + QString::fromStdString(w);
+            message(text);
+          }))
+    return false;
+  return waitForJob();
+}
+
+bool ReviewWorkspace::exportReport(const QString& path, bool force) {
+  if (!overview_) {
+    message("No session open.", true);
     return false;
   }
+  io::ClinicianReportOptions o;
+  o.session_path = path_.toStdString();
+  o.from_s = from_s_;
+  o.to_s = to_s_;
+  auto report = std::make_shared<io::ClinicianReport>();
+  if (!startJob(
+          "Clinician report",
+          [o, report](const io::JobContext&) { *report = io::build_clinician_report(o); },
+          [this, path, force, report](const io::JobOutcome& r) {
+            if (!r.ok) {
+              message("Clinician report: " + QString::fromStdString(r.error), true);
+              job_ok_ = false;
+              return;
+            }
+            // Drawn on the GUI thread: the plots are widgets.
+            try {
+              write_report_pdf(*report, path.toStdString(), force);
+              message(QString("Wrote the clinician report %1 (%2 pages)")
+                          .arg(path)
+                          .arg(report_page_count(*report)));
+            } catch (const std::exception& e) {
+              message("Clinician report: " + QString::fromStdString(e.what()), true);
+              job_ok_ = false;
+            }
+          }))
+    return false;
+  return waitForJob();
+}
+
+void ReviewWorkspace::previewReport() {
+  if (!overview_) {
+    message("No session open.", true);
+    return;
+  }
+  io::ClinicianReportOptions o;
+  o.session_path = path_.toStdString();
+  o.from_s = from_s_;
+  o.to_s = to_s_;
+  auto report = std::make_shared<io::ClinicianReport>();
+  startJob(
+      "Clinician report",
+      [o, report](const io::JobContext&) { *report = io::build_clinician_report(o); },
+      [this, report](const io::JobOutcome& r) {
+        if (!r.ok) {
+          message("Clinician report: " + QString::fromStdString(r.error), true);
+          return;
+        }
+        auto* dialog = new ReportPreviewDialog(std::move(*report), this);
+        dialog->setObjectName("reportPreview");
+        dialog->setAttribute(Qt::WA_DeleteOnClose);
+        dialog->show();
+      });
 }
 
 QStringList ReviewWorkspace::recentFiles() const {

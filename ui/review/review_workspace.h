@@ -17,13 +17,26 @@
 //     where the session has a reference MAE, bias, RMSE, max |error|
 //     (core/calibration/metrics.h: truth <= 0.6 m, both finite)
 //   - the gait parameters of the range (io::run_gait), exports: CSV of the
-//     range (io::export_csv), BIDS of the session (io::export_bids)
+//     range (io::export_csv), BIDS of the session (io::bids_session_input +
+//     io::export_bids, as `metrack export --bids`), the clinician report of
+//     the range (io::build_clinician_report, previewed, ui/report)
+//   - Play from here: the Live workspace replays the session from the
+//     range's start (io::SourceOptions::replay_from_s; sessions with raw
+//     samples), so its spectra, coil and health views show that moment
+//   - annotations of the range (io/review/annotations.h, a sidecar file: the
+//     session is never written), listed with the events
+//
+// Long work (opening, gait, exports, the report's data) runs on a JobRunner
+// off the GUI thread, with progress and Cancel in the status bar; one at a
+// time. The public bool functions below start that work and wait for it
+// (processing events), so scripts and tests get its outcome.
 //
 // The UI does no DSP: statistics come from core, envelopes from io.
 //
 // Lifecycle: construct -> openSession (any number of times; a failed open
 // keeps the previous session) -> setRange ... -> close.
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <optional>
 #include <vector>
@@ -32,6 +45,8 @@
 #include <QStringList>
 
 #include "core/calibration/metrics.h"
+#include "io/jobs/job_runner.h"
+#include "io/review/annotations.h"
 #include "ui/shell/workspace.h"
 
 class QComboBox;
@@ -44,6 +59,8 @@ class QTableWidget;
 class QTabWidget;
 class QFormLayout;
 class QGridLayout;
+class QProgressBar;
+class QTimer;
 
 namespace metrack::io {
 class SessionOverview;
@@ -85,6 +102,22 @@ class ReviewWorkspace : public QMainWindow, public Workspace {
   // False + message on errors (an existing file without force, ...).
   bool exportCsv(const QString& path, bool force = false);
   bool exportBids(const QString& dir, bool force = false);
+  // The clinician report of the range, written without a preview.
+  bool exportReport(const QString& path, bool force = false);
+  // The report of the range in its preview dialog (Save PDF… there).
+  void previewReport();
+
+  // Annotates the range (duration 0 = an instant at onset_s); the text goes
+  // to the session's sidecar and into the events list. False + message on
+  // an empty text or a sidecar that cannot be written.
+  bool addAnnotation(const QString& text, double onset_s, double duration_s);
+  const std::vector<io::Annotation>& annotations() const { return annotations_; }
+  // Whether Play from here can replay this session (it holds raw samples).
+  bool canPlay() const;
+  // Emits playRequested(session, range start); false when it cannot play.
+  bool playFromRangeStart();
+  // A background job is running (or its outcome not taken yet).
+  bool busy() const { return jobs_.busy(); }
 
   // For tests and tools.
   QString lastMessage() const { return message_; }
@@ -105,6 +138,10 @@ class ReviewWorkspace : public QMainWindow, public Workspace {
   QPlainTextEdit* gaitText() const { return gait_text_; }
   QLabel* metadataLabel(const QString& field) const;
 
+ signals:
+  // The shell switches to Live and replays `path` from `from_s`.
+  void playRequested(const QString& path, double from_s);
+
  protected:
   void dragEnterEvent(QDragEnterEvent* event) override;
   void dropEvent(QDropEvent* event) override;
@@ -120,6 +157,15 @@ class ReviewWorkspace : public QMainWindow, public Workspace {
   void addRecent(const QString& path);
   void refreshRecentMenu();
   void message(const QString& text, bool error = false);
+  void fillEvents();
+  // Background work: `work` on jobs_, then `done` on the GUI thread.
+  bool startJob(const QString& what, io::JobRunner::Job work,
+                std::function<void(const io::JobOutcome&)> done);
+  bool waitForJob();  // processes events until the job's outcome is handled
+  void pollJob();
+  void setSessionButtonsEnabled(bool on);
+  void finishOpen(const QString& path, std::unique_ptr<io::SessionOverview> overview,
+                  std::vector<io::Annotation> annotations, QString annotation_error);
 
   std::unique_ptr<io::SessionOverview> overview_;
   QString path_;
@@ -153,6 +199,17 @@ class ReviewWorkspace : public QMainWindow, public Workspace {
   QPushButton* gait_button_ = nullptr;
   QPushButton* csv_button_ = nullptr;
   QPushButton* bids_button_ = nullptr;
+  QPushButton* report_button_ = nullptr;
+  QPushButton* play_button_ = nullptr;
+  QPushButton* annotate_button_ = nullptr;
+  QProgressBar* job_progress_ = nullptr;
+  QPushButton* cancel_button_ = nullptr;
+
+  std::vector<io::Annotation> annotations_;
+  io::JobRunner jobs_;
+  QTimer* job_timer_ = nullptr;
+  std::function<void(const io::JobOutcome&)> job_done_;
+  bool job_ok_ = false;  // the last job's outcome (for the blocking functions)
 };
 
 }  // namespace metrack::ui

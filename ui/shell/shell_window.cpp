@@ -75,6 +75,11 @@ ShellWindow::ShellWindow(QWidget* parent) : QMainWindow(parent) {
     live_->sourcePanel()->setCalibrationPath(path);
     if (switchTo(kLive)) live_->start();
   });
+  // Play from here: Live replays the reviewed session from that moment.
+  connect(review_, &ReviewWorkspace::playRequested, this,
+          [this](const QString& path, double from_s) {
+            if (switchTo(kLive)) live_->playSession(path, from_s);
+          });
   modes_->actions().at(currentIndex())->setChecked(true);
   showMenusOf(currentIndex());
 }
