@@ -17,6 +17,7 @@
 #include "io/review/annotations.h"
 #include "io/rig_json.h"
 #include "io/session_h5/session_reader.h"
+#include "io/session_h5/session_time.h"
 
 #ifndef METRACK_VERSION
 #define METRACK_VERSION "unknown"
@@ -76,15 +77,6 @@ std::string pair_nodes(const Rig& rig, int pair_index) {
          node(rig.sensors[n].name, rig.sensors[n].placement);
 }
 
-std::string now_utc() {
-  const std::time_t now = std::time(nullptr);
-  std::tm utc{};
-  gmtime_r(&now, &utc);
-  char out[32];
-  std::strftime(out, sizeof out, "%Y-%m-%dT%H:%M:%SZ", &utc);
-  return out;
-}
-
 ClinicianReport build(const ClinicianReportOptions& o) {
   const SessionReader reader(o.session_path);  // throws naming the file
   GaitOptions g;
@@ -137,7 +129,7 @@ ClinicianReport build(const ClinicianReportOptions& o) {
   }
   r.recorded_with = m.software_version;
   r.report_version = METRACK_VERSION;
-  r.generated_utc = now_utc();
+  r.generated_utc = session::utc_now_iso8601();
   r.distances = gait_result.distances;
   const auto li = static_cast<std::size_t>(gait::index(Leg::kLeft));
   const auto ri = static_cast<std::size_t>(gait::index(Leg::kRight));

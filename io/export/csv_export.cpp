@@ -107,21 +107,7 @@ bool has_reference(const SessionData& s) {
 
 SessionData read_session_for_export(const std::string& path) {
   const SessionReader reader(path);  // throws naming the file: missing, foreign, damaged
-  // What the exporters use, without the field matrices, coil currents and
-  // poses that read_all() would also load (~200 MB for an hour).
-  SessionWindow window = reader.read_frames(0, reader.frame_count());
-  SessionData s;
-  s.layout = reader.layout();
-  s.metadata = reader.metadata();
-  s.time_s = std::move(window.time_s);
-  s.distance_m = std::move(window.distance_m);
-  s.reason = std::move(window.reason);
-  s.reference_distance_m = std::move(window.reference_distance_m);
-  s.events = reader.read_events();
-  s.end_reason = reader.end_reason();
-  s.closed_cleanly = reader.closed_cleanly();
-  s.recovered = reader.recovered();
-  s.created_utc = reader.created_utc();
+  SessionData s = reader.read_frame_results();
   const auto bad = [&](std::int64_t frame, const std::string& what) -> Error {
     return Error(path + ": frame " + std::to_string(frame) + ": " + what +
                  " (a damaged session; it is not exported)");

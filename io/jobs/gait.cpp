@@ -79,13 +79,7 @@ GaitJobResult run_gait(const GaitOptions& options) {
   const SessionReader reader(options.session_path);
   // Distances, references and reasons only (not the field matrices or the
   // coil currents): an hour of frames stays small.
-  SessionWindow window = reader.read_frames(0, reader.frame_count());
-  SessionData data;
-  data.layout = reader.layout();
-  data.metadata = reader.metadata();
-  data.time_s = std::move(window.time_s);
-  data.distance_m = std::move(window.distance_m);
-  data.reference_distance_m = std::move(window.reference_distance_m);
+  const SessionData data = reader.read_frame_results();
   return run_gait(options, data);
 }
 

@@ -189,6 +189,23 @@ std::vector<std::vector<double>> SessionReader::read_reference_distances() const
   }
 }
 
+SessionData SessionReader::read_frame_results() const {
+  SessionWindow window = read_frames(0, frame_count_);
+  SessionData s;
+  s.layout = layout_;
+  s.metadata = metadata_;
+  s.time_s = std::move(window.time_s);
+  s.distance_m = std::move(window.distance_m);
+  s.reason = std::move(window.reason);
+  s.reference_distance_m = std::move(window.reference_distance_m);
+  s.events = read_events();
+  s.end_reason = end_reason_;
+  s.closed_cleanly = closed_cleanly();
+  s.recovered = recovered_;
+  s.created_utc = created_utc_;
+  return s;
+}
+
 SessionData SessionReader::read_all() const {
   const h5::QuietErrors quiet;
   const hid_t f = file_->file.get();

@@ -62,6 +62,12 @@ class SessionReader {
   // file: time, distances, reasons and reference distances only (what the
   // review's views draw), so that a long session is never read whole.
   SessionWindow read_frames(std::int64_t first_frame, std::int64_t frames) const;
+  // Every frame's results as the exports and the gait analysis use them: the
+  // layout, metadata, events and end state with read_frames() of the whole
+  // session (time, distances, reasons, reference distances); the field
+  // matrices, coil currents, poses and end samples stay empty (~200 MB less
+  // than read_all() for an hour).
+  SessionData read_frame_results() const;
   // Streaming replay: up to `frames` sample instants from `first_frame` into
   // `interleaved` (frames * input_channels floats). Returns how many were
   // read: fewer at the end of the recording, 0 past it.
