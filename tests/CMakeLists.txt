@@ -36,6 +36,7 @@ metrack_add_test(metrack_core_tests
     core/pipeline_test.cpp
     core/sim/simulator_test.cpp
     core/review/envelope_pyramid_test.cpp
+    core/review/frame_quality_test.cpp
   LIBS metrack_core)
 
 foreach(sub core/characterization core/calibration core/live core/gait)

@@ -11,6 +11,7 @@
 
 #include "core/error.h"
 #include "core/pipeline.h"
+#include "core/review/frame_quality.h"
 #include "core/rig.h"
 #include "io/calibration_json.h"
 #include "io/jobs/gait.h"
@@ -154,22 +155,12 @@ ClinicianReport build(const ClinicianReportOptions& o) {
   r.traces = {{"left", r.left_knee_pair, {}, {}}, {"right", r.right_knee_pair, {}, {}}};
 
   // ---- data quality over exactly the frames run_gait analysed: from its
-  // first to its last frame time, both included. What is counted:
-  //  - valid: reason 0 ("valid") of each pair;
-  //  - dropped frames: every pair "NaN or Inf input". The session stores no
-  //    overrun count; the engine writes each frame it dropped (no free slot)
-  //    as such a row (Engine::write_gap), and an input that is NaN on every
-  //    channel is equally a frame without samples;
-  //  - coil alarms: the "coil silent" reason (a coil current below the
-  //    pipeline's minimum) of any pair; each stretch of consecutive such
-  //    frames is one alarm. The studio's off-band alarm needs the coil
-  //    currents, which this report does not read (they are not in read_frames).
+  // first to its last frame time, both included; counted as the Review
+  // workspace counts it (core/review/frame_quality.h: valid per pair,
+  // dropped frames, coil alarms). The studio's off-band coil alarm needs the
+  // coil currents, which this report does not read (not in read_frames).
   const std::size_t pairs = layout.pair_names.size();
-  std::vector<std::int64_t> valid(pairs, 0);
-  std::int64_t frames = 0;
-  bool in_alarm = false;
-  const auto non_finite = static_cast<std::uint8_t>(InvalidReason::kNonFinite);
-  const auto coil_silent = static_cast<std::uint8_t>(InvalidReason::kCoilSilent);
+  review::FrameQualityCounter quality(pairs);
   for (std::int64_t first = 0; first < reader.frame_count(); first += kReadWindow) {
     const SessionWindow w = reader.read_frames(first, kReadWindow);
     if (w.time_s.empty()) break;
@@ -181,18 +172,7 @@ ClinicianReport build(const ClinicianReportOptions& o) {
     for (std::size_t f = 0; f < w.time_s.size(); ++f) {
       const double t = w.time_s[f];
       if (!(t >= r.from_s && t <= r.to_s)) continue;
-      ++frames;
-      bool all_non_finite = pairs > 0, any_silent = false;
-      for (std::size_t p = 0; p < pairs; ++p) {
-        const std::uint8_t code = w.reason[p][f];
-        valid[p] += code == 0 ? 1 : 0;
-        all_non_finite = all_non_finite && code == non_finite;
-        any_silent = any_silent || code == coil_silent;
-      }
-      r.dropped_frames += all_non_finite ? 1 : 0;
-      r.coil_silent_frames += any_silent ? 1 : 0;
-      if (any_silent && !in_alarm) ++r.coil_alarms;
-      in_alarm = any_silent;
+      quality.add([&](std::size_t p) { return w.reason[p][f]; });
       if (t >= r.trace_from_s && t <= r.trace_to_s)
         for (std::size_t k = 0; k < 2; ++k) {
           r.traces[k].time_s.push_back(t);
@@ -200,6 +180,11 @@ ClinicianReport build(const ClinicianReportOptions& o) {
         }
     }
   }
+  const std::int64_t frames = quality.frames();
+  r.dropped_frames = quality.dropped_frames();
+  r.coil_silent_frames = quality.coil_silent_frames();
+  r.coil_alarms = quality.coil_alarms();
+  const std::vector<std::int64_t>& valid = quality.valid_frames();
   if (frames != gait_result.frames)
     throw Error(o.session_path + ": " + std::to_string(frames) + " frames in " +
                 std::to_string(r.from_s) + " to " + std::to_string(r.to_s) +

@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "core/error.h"
+
 namespace metrack::io {
 
 namespace {
@@ -19,10 +21,16 @@ SessionOverview::SessionOverview(const std::string& path) : reader_(path) {
   // it (core/frame_time.h).
   const auto& layout = reader_.layout();
   frame_period_s_ = layout.sample_rate_hz > 0 ? layout.frame_size / layout.sample_rate_hz : 0.0;
+  quality_ = review::FrameQualityCounter(pairs);
   for (std::int64_t first = 0; first < n; first += kBuildWindow) {
     const SessionWindow w = reader_.read_frames(first, kBuildWindow);
     if (first == 0 && !w.time_s.empty()) first_time_s_ = w.time_s.front();
     if (!w.time_s.empty()) duration_s_ = w.time_s.back() - first_time_s_ + frame_period_s_;
+    if (w.reason.size() != pairs || w.distance_m.size() != pairs ||
+        w.reference_distance_m.size() != pairs)
+      throw Error(path + ": the per-pair datasets do not match pair_names (a damaged session)");
+    for (std::size_t f = 0; f < w.time_s.size(); ++f)
+      quality_.add([&](std::size_t p) { return w.reason[p][f]; });
     for (std::size_t p = 0; p < pairs; ++p) {
       distance_[p].append(w.distance_m[p]);
       reference_[p].append(w.reference_distance_m[p]);

@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "core/review/envelope_pyramid.h"
+#include "core/review/frame_quality.h"
 #include "io/session_h5/session_reader.h"
 
 namespace metrack::io {
@@ -30,6 +31,9 @@ class SessionOverview {
   double frame_period_s() const { return frame_period_s_; }
   const std::vector<SessionEvent>& events() const { return events_; }
   bool has_reference() const { return has_reference_; }
+  // The whole session's data quality (valid %, dropped frames, coil alarms),
+  // counted as the clinician report counts it.
+  const review::FrameQualityCounter& quality() const { return quality_; }
 
   // The frame at or after time t (clamped to the session).
   std::int64_t frame_at(double time_s) const;
@@ -48,6 +52,7 @@ class SessionOverview {
   SessionReader reader_;
   std::vector<review::EnvelopePyramid> distance_, reference_;
   std::vector<SessionEvent> events_;
+  review::FrameQualityCounter quality_{0};
   double duration_s_ = 0.0, first_time_s_ = 0.0, frame_period_s_ = 0.0;
   bool has_reference_ = false;
 };

@@ -67,6 +67,19 @@ TEST(ReviewWorkspace, StatisticsGridOverviewAndCsvOfARange) {
   EXPECT_FALSE(ws.recordingData());
   ASSERT_TRUE(ws.openSession(QString::fromStdString(path))) << ws.lastMessage().toStdString();
   EXPECT_EQ(ws.metadataLabel("Subject")->text(), "P01");
+  {
+    // The session's quality, against a count of its own from read_all().
+    const metrack::io::SessionData s = metrack::io::SessionReader(path).read_all();
+    std::int64_t valid = 0, cells = 0;
+    for (const auto& pair : s.reason)
+      for (const std::uint8_t code : pair) {
+        valid += code == 0;
+        ++cells;
+      }
+    EXPECT_EQ(ws.metadataLabel("Quality")->text(),
+              QString("%1 % valid · 0 dropped frames · 0 coil alarms")
+                  .arg(100.0 * static_cast<double>(valid) / static_cast<double>(cells), 0, 'f', 1));
+  }
   EXPECT_EQ(ws.metadataLabel("Task")->text(), "walk");
   EXPECT_TRUE(
       ws.recentFiles().contains(QFileInfo(QString::fromStdString(path)).absoluteFilePath()));

@@ -158,7 +158,7 @@ void ReviewWorkspace::buildUi() {
   auto* meta_box = new QGroupBox("Session");
   meta_form_ = new QFormLayout(meta_box);
   for (const char* field : {"File", "Subject", "Task", "Operator", "Notes", "Start", "Duration",
-                            "Frames", "Pairs", "Calibration", "End", "Closed"}) {
+                            "Frames", "Pairs", "Calibration", "Quality", "End", "Closed"}) {
     const QString f = QString::fromLatin1(field);
     auto* l = new QLabel("—");
     l->setWordWrap(true);
@@ -501,6 +501,15 @@ void ReviewWorkspace::fillMetadata() {
   for (const auto& n : l.pair_names) names << QString::fromStdString(n);
   set("Pairs", QString("%1: %2").arg(l.pairs()).arg(names.join(", ")));
   set("Calibration", l.calibration_json.empty() ? "none (raw distances)" : "applied");
+  const review::FrameQualityCounter& q = overview_->quality();
+  set("Quality", QString("%1 % valid · %2 dropped frames · %3 coil alarms")
+                     .arg(q.valid_percent_all(), 0, 'f', 1)
+                     .arg(q.dropped_frames())
+                     .arg(q.coil_alarms()));
+  metadataLabel("Quality")->setToolTip(
+      "Valid estimates of all pairs over the session; dropped frames: frames without "
+      "samples (every pair 'NaN or Inf input', as the recorder writes a frame lost "
+      "to an overrun); coil alarms: stretches of frames with a silent coil");
   set("End", r.end_reason().empty() ? "not closed" : QString::fromStdString(r.end_reason()));
   set("Closed", r.closed_cleanly() ? "cleanly"
                 : r.recovered()    ? "recovered (writer did not close it)"
