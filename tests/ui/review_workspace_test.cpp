@@ -29,7 +29,10 @@
 #include <QUrl>
 
 #include "core/calibration/metrics.h"
+#include "io/jobs/evaluate.h"
+#include "io/jobs/process.h"
 #include "io/jobs/record.h"
+#include "io/jobs/simulate.h"
 #include "io/review/annotations.h"
 #include "io/session_h5/session_reader.h"
 #include "tests/support/cli_runner.h"
@@ -213,6 +216,55 @@ TEST(ReviewWorkspace, StatisticsGridOverviewAndCsvOfARange) {
     EXPECT_NEAR(ws.rangeTo() - ws.rangeFrom(), 10.0, 10.0);
     EXPECT_LE(ws.rangeFrom(), t);
     EXPECT_GE(ws.rangeTo(), t);
+  }
+}
+
+// The statistics of a range are `metrack evaluate`'s for it: a simulated
+// recording (audio and optical reference) replayed into a session, the range
+// 5-15 s reviewed, and the CLI's way of getting the same figures run on the
+// same files (process --from 5 --to 15, then evaluate against the
+// reference.tsv). Equal per pair to the distances TSV's 7 decimals.
+TEST(ReviewWorkspace, RangeStatisticsEqualMetrackEvaluateOnTheSameRange) {
+  const metrack::test::TempDir dir;
+  metrack::io::SimulateOptions sim;
+  sim.duration_s = 20.0;
+  sim.out_dir = dir.file("rec");
+  const auto files = metrack::io::run_simulate(sim);
+  metrack::io::RecordOptions rec;
+  rec.source.kind = metrack::io::SourceKind::kReplay;
+  rec.source.replay_path = files.audio_path;
+  rec.source.rig_path = files.rig_path;
+  rec.source.reference_path = files.reference_path;
+  rec.out_path = dir.file("walk.h5");
+  rec.raw = false;
+  ASSERT_TRUE(metrack::io::run_record(rec).closed_cleanly);
+
+  ReviewWorkspace ws;
+  ASSERT_TRUE(ws.openSession(QString::fromStdString(rec.out_path)))
+      << ws.lastMessage().toStdString();
+  ws.setRange(5.0, 15.0);
+  const auto stats = ws.rangeStatistics();
+
+  metrack::io::ProcessOptions proc;
+  proc.rig_path = files.rig_path;
+  proc.audio_path = files.audio_path;
+  proc.from_s = 5.0;
+  proc.to_s = 15.0;
+  proc.out_path = dir.file("range.tsv");
+  metrack::io::run_process(proc);
+  metrack::io::EvaluateOptions ev;
+  ev.rig_path = files.rig_path;
+  ev.distances_path = proc.out_path;
+  ev.reference_path = files.reference_path;
+  const auto report = metrack::io::run_evaluate(ev);
+  ASSERT_EQ(report.summary.pairs.size(), stats.size());
+  for (std::size_t p = 0; p < stats.size(); ++p) {
+    const auto& want = report.summary.pairs[p];
+    ASSERT_GT(want.count, 900u) << p;
+    EXPECT_EQ(stats[p].count, want.count) << report.pairs[p];
+    EXPECT_NEAR(stats[p].mae_m, want.mae_m, 1e-7) << report.pairs[p];
+    EXPECT_NEAR(stats[p].rmse_m, want.rmse_m, 1e-7) << report.pairs[p];
+    EXPECT_NEAR(stats[p].mean_error_m, want.mean_error_m, 1e-7) << report.pairs[p];
   }
 }
 
