@@ -28,6 +28,7 @@
 #include "io/jobs/export_audio.h"
 #include "io/jobs/gait.h"
 #include "io/jobs/process.h"
+#include "io/jobs/process_batch.h"
 #include "io/jobs/record.h"
 #include "io/jobs/simulate.h"
 #include "io/jobs/study.h"
@@ -125,20 +126,30 @@ int main(int argc, char** argv) {
   metrack::io::ProcessOptions proc;
   auto* process = app.add_subcommand("process", "Raw audio to distances (TSV)");
   process->add_option("--rig", proc.rig_path, "rig.json (required with --audio)");
-  auto* audio_opt = process->add_option("--audio", proc.audio_path, "Raw multichannel recording");
+  std::vector<std::string> proc_audio, proc_sessions;
+  int proc_jobs = 0;
+  auto* audio_opt = process->add_option(
+      "--audio", proc_audio, "Raw multichannel recording (repeat for several: --out a pattern)");
   auto* session_opt = process->add_option(
-      "--session", proc.session_path,
-      "An HDF5 session: re-process its raw samples (rig from the session unless --rig)");
+      "--session", proc_sessions,
+      "An HDF5 session: re-process its raw samples (rig from the session unless --rig; repeat "
+      "for several)");
   audio_opt->excludes(session_opt);
+  process->add_option("--jobs", proc_jobs,
+                      "Several recordings: this many at once (default: one per core)");
   auto* phases_opt = process->add_option(
       "--phases", proc.phases,
       "Kept for metrack 0.1 scripts (offline or live); changes no output: distances are sign-free "
       "unless calibrated, and a calibration brings its own phases");
   process->add_option("--calibration", proc.calibration_path, "Calibration JSON to apply");
-  process->add_option("--out", proc.out_path, "Distances TSV to write")->required();
+  process
+      ->add_option("--out", proc.out_path,
+                   "Distances TSV to write; for several recordings a pattern: {stem}, {name}, "
+                   "{parent}, {dir} of each input (e.g. results/{parent}.tsv)")
+      ->required();
   process->add_option("--pose-out", proc.pose_out_path,
                       "Pose TSV to write: every pair's relative position and orientation (needs "
-                      "the rig's carrier_phase_deg)");
+                      "the rig's carrier_phase_deg); a pattern for several recordings");
   process->add_option("--from", proc.from_s,
                       "Only estimates from this time (s) on; reading starts a pre-roll before it, "
                       "and the rows equal a whole run's");
@@ -445,6 +456,56 @@ int main(int argc, char** argv) {
         std::fprintf(stderr,
                      "note: --phases changes no output of process (distances are sign-free "
                      "unless calibrated, and a calibration applies its own phases)\n");
+      const std::vector<std::string>& inputs = proc_audio.empty() ? proc_sessions : proc_audio;
+      if (inputs.empty()) throw metrack::Error("process: give --audio or --session");
+      if (inputs.size() > 1) {
+        // Several recordings: each as alone, --jobs at a time (io/jobs/process_batch.h).
+        if (!metrack::io::is_output_pattern(proc.out_path))
+          throw metrack::Error("process: --out " + proc.out_path + " for " +
+                               std::to_string(inputs.size()) +
+                               " recordings: give a pattern, e.g. results/{parent}-{stem}.tsv");
+        if (!proc.pose_out_path.empty() && !metrack::io::is_output_pattern(proc.pose_out_path))
+          throw metrack::Error("process: --pose-out for several recordings must be a pattern");
+        std::vector<metrack::io::ProcessOptions> runs;
+        for (const std::string& in : inputs) {
+          metrack::io::ProcessOptions o = proc;
+          (proc_audio.empty() ? o.session_path : o.audio_path) = in;
+          o.out_path = metrack::io::expand_output_pattern(proc.out_path, in);
+          if (!proc.pose_out_path.empty())
+            o.pose_out_path = metrack::io::expand_output_pattern(proc.pose_out_path, in);
+          runs.push_back(std::move(o));
+        }
+        const auto results = metrack::io::run_process_batch(runs, proc_jobs, cli_job("process"));
+        int failed = 0, cancelled = 0;
+        for (const auto& b : results) {
+          if (b.report.cancelled) {
+            ++cancelled;
+            continue;
+          }
+          if (!b.ok) {
+            ++failed;
+            std::fprintf(stderr, "metrack: error: %s\n", b.error.c_str());
+            continue;
+          }
+          for (const auto& w : b.report.warnings)
+            std::fprintf(stderr, "warning: %s: %s\n", b.input.c_str(), w.c_str());
+          for (const auto& p : metrack::io::describe_problems(b.report))
+            std::fprintf(stderr, "warning: %s: %s\n", b.input.c_str(), p.c_str());
+          std::printf("wrote %s: %lld estimates of %zu pairs over %.1f s\n", b.out_path.c_str(),
+                      static_cast<long long>(b.report.frames), b.report.pairs.size(),
+                      b.report.duration_s);
+        }
+        if (cancelled > 0) {
+          std::fprintf(stderr, "metrack: interrupted: %d recordings not written\n", cancelled);
+          return 130;
+        }
+        if (failed > 0) {
+          std::fprintf(stderr, "metrack: %d of %zu recordings failed\n", failed, results.size());
+          return 1;
+        }
+        return 0;
+      }
+      (proc_audio.empty() ? proc.session_path : proc.audio_path) = inputs.front();
       const auto r = metrack::io::run_process(proc, cli_job("process"));
       for (const auto& w : r.warnings) std::fprintf(stderr, "warning: %s\n", w.c_str());
       if (r.cancelled) {

@@ -17,6 +17,7 @@ add_library(metrack_io STATIC
   file_digest.cpp
   jobs/simulate.cpp
   jobs/process.cpp
+  jobs/process_batch.cpp
   jobs/evaluate.cpp
   jobs/characterize.cpp
   jobs/calibrate.cpp

@@ -10,7 +10,9 @@
 
 #include <gtest/gtest.h>
 
+#include "core/error.h"
 #include "io/distances_tsv.h"
+#include "io/jobs/process_batch.h"
 #include "io/jobs/simulate.h"
 #include "tests/support/files.h"
 #include "tests/support/temp_dir.h"
@@ -148,6 +150,65 @@ TEST_F(ProcessJob, FromAndToGiveTheWholeRunsRowsForThatTime) {
   bad.to_s.reset();
   EXPECT_NE(test::error_message([&] { run_process(bad); }).find(">= 0"), std::string::npos);
   EXPECT_FALSE(fs::exists(bad.out_path));
+}
+
+// Several recordings at once (process --jobs): each output is byte for byte
+// the one-at-a-time run's, whatever the order the workers took them in; one
+// damaged recording fails alone; outputs that collide or replace an input are
+// refused before any work.
+TEST_F(ProcessJob, ABatchGivesEachRecordingsOwnBytesAndRefusesCollisions) {
+  for (int seed = 2; seed <= 3; ++seed) {
+    SimulateOptions s;
+    s.duration_s = 2.0;
+    s.seed = static_cast<std::uint64_t>(seed);
+    s.out_dir = dir_.file("rec" + std::to_string(seed));
+    run_simulate(s);
+  }
+  EXPECT_EQ(expand_output_pattern("out/{parent}-{stem}.tsv", dir_.file("rec2/raw.wav")),
+            "out/rec2-raw.tsv");
+  EXPECT_EQ(expand_output_pattern("{dir}/d.tsv", "a/b/raw.wav"), "a/b/d.tsv");
+  EXPECT_EQ(expand_output_pattern("{name}.tsv", "raw.wav"), "raw.wav.tsv");
+  EXPECT_THROW(expand_output_pattern("{nope}.tsv", "raw.wav"), metrack::Error);
+  EXPECT_FALSE(is_output_pattern("d.tsv"));
+
+  std::vector<ProcessOptions> runs;
+  for (const char* rec : {"rec", "rec2", "rec3"}) {
+    ProcessOptions o = options("");
+    o.audio_path = dir_.file(std::string(rec) + "/raw.wav");
+    o.out_path = expand_output_pattern(dir_.file("{parent}.tsv"), o.audio_path);
+    runs.push_back(o);
+  }
+  // A damaged one among them: a truncated copy.
+  {
+    const std::string bytes = test::file_bytes(dir_.file("rec2/raw.wav"));
+    fs::create_directories(dir_.file("bad"));
+    std::ofstream(dir_.file("bad/raw.wav"), std::ios::binary) << bytes.substr(0, bytes.size() / 3);
+    ProcessOptions o = options(dir_.file("bad.tsv"));
+    o.audio_path = dir_.file("bad/raw.wav");
+    runs.push_back(o);
+  }
+  const auto results = run_process_batch(runs, 2);
+  ASSERT_EQ(results.size(), 4u);
+  for (std::size_t i = 0; i < 3; ++i) {
+    ASSERT_TRUE(results[i].ok) << results[i].error;
+    ProcessOptions alone = runs[i];
+    alone.out_path = dir_.file("alone" + std::to_string(i) + ".tsv");
+    run_process(alone);
+    EXPECT_EQ(test::file_bytes(runs[i].out_path), test::file_bytes(alone.out_path)) << i;
+  }
+  EXPECT_FALSE(results[3].ok);
+  EXPECT_NE(results[3].error.find("bad/raw.wav"), std::string::npos) << results[3].error;
+  EXPECT_FALSE(fs::exists(dir_.file("bad.tsv")));
+
+  // Two runs onto one file, or an output onto an input: refused, nothing run.
+  std::vector<ProcessOptions> clash = {runs[0], runs[1]};
+  clash[1].out_path = clash[0].out_path = dir_.file("same.tsv");
+  EXPECT_NE(test::error_message([&] { run_process_batch(clash, 2); }).find("would both write"),
+            std::string::npos);
+  clash[1].out_path = runs[0].audio_path;
+  EXPECT_NE(test::error_message([&] { run_process_batch(clash, 2); }).find("is an input"),
+            std::string::npos);
+  EXPECT_FALSE(fs::exists(dir_.file("same.tsv")));
 }
 
 }  // namespace
