@@ -13,7 +13,7 @@ packages=(
   libgtest-dev libgmock-dev libbenchmark-dev
   xvfb xauth imagemagick clang-format poppler-utils
   clang-14 libclang-rt-14-dev
-  nodejs
+  nodejs snakemake
 )
 
 # The BIDS validator the Motion-BIDS export test runs, pinned by

@@ -2,6 +2,7 @@
 metrack_add_test(metrack_cli_tests
   SOURCES cli_test.cpp characterize_cli_test.cpp calibrate_cli_test.cpp record_cli_test.cpp
     file_safety_cli_test.cpp characterize_session_cli_test.cpp gait_export_cli_test.cpp
+    study_workflow_test.cpp
   LIBS metrack_io)
 target_compile_definitions(metrack_cli_tests PRIVATE METRACK_CLI="$<TARGET_FILE:metrack>")
 add_dependencies(metrack_cli_tests metrack)
@@ -9,3 +10,7 @@ target_compile_definitions(metrack_cli_tests PRIVATE
   METRACK_PULSE_LOOPBACK_SCRIPT="${PROJECT_SOURCE_DIR}/tests/support/pulse_loopback.sh")
 target_compile_definitions(metrack_cli_tests PRIVATE METRACK_H5PY_PYTHON="${METRACK_H5PY_PYTHON}"
   METRACK_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+# The study workflow test (examples/study/Snakefile) runs Debian's snakemake
+# (packaging/install-deps.sh); without it the test fails and says so.
+find_program(METRACK_SNAKEMAKE snakemake)
+target_compile_definitions(metrack_cli_tests PRIVATE METRACK_SNAKEMAKE="${METRACK_SNAKEMAKE}")
