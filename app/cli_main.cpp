@@ -154,6 +154,11 @@ int main(int argc, char** argv) {
                       "Only estimates from this time (s) on; reading starts a pre-roll before it, "
                       "and the rows equal a whole run's");
   process->add_option("--to", proc.to_s, "Only estimates up to this time (s)");
+  process
+      ->add_option("--estimator", proc.estimator,
+                   "paper (DESIGN 2) or precise (the ratios smoothed zero-phase below 10 Hz before "
+                   "the distance; uncalibrated recordings)")
+      ->capture_default_str();
   process->add_flag("--force", proc.force, "Replace existing output files");
 
   metrack::io::CharacterizeOptions chr;

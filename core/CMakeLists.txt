@@ -18,6 +18,7 @@ add_library(metrack_core STATIC
   live/coil_monitor.cpp
   live/channel_health.cpp
   review/envelope_pyramid.cpp
+  estimator/field_smoother.cpp
   sim/random.cpp
   sim/motion.cpp
   sim/hardware.cpp

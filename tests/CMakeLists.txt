@@ -37,6 +37,7 @@ metrack_add_test(metrack_core_tests
     core/sim/simulator_test.cpp
     core/review/envelope_pyramid_test.cpp
     core/review/frame_quality_test.cpp
+    core/estimator/field_smoother_test.cpp
   LIBS metrack_core)
 
 foreach(sub core/characterization core/calibration core/live core/gait)

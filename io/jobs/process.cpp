@@ -6,7 +6,10 @@
 #include <optional>
 #include <sstream>
 
+#include "core/distance.h"
 #include "core/error.h"
+#include "core/estimator/field_smoother.h"
+#include "core/field.h"
 #include "core/frame_time.h"
 #include "core/stream.h"
 #include "io/audio_file.h"
@@ -50,6 +53,14 @@ ProcessReport run_process(const ProcessOptions& o, const JobContext& job) {
   const std::string rig_origin = o.rig_path.empty() ? audio.origin() + ":/rig_json" : o.rig_path;
   check_audio_matches_rig(audio.info(), audio.origin(), rig, rig_origin);
   check_long_enough(audio.info(), audio.origin(), rig);
+  if (o.estimator != "paper" && o.estimator != "precise")
+    throw Error("--estimator " + o.estimator + ": must be paper or precise");
+  const bool precise = o.estimator == "precise";
+  if (precise && (!o.calibration_path.empty() || !audio.session_calibration_json().empty()))
+    throw Error(
+        "--estimator precise: calibrations are trained with the paper's estimator; "
+        "process a calibrated recording with --estimator paper");
+  if (precise && pose_out) throw Error("--estimator precise: no --pose-out yet");
   PipelineOptions options;
   options.input_channel_count = audio.info().channels;
   const double from_s = o.from_s.value_or(-std::numeric_limits<double>::infinity());
@@ -63,7 +74,13 @@ ProcessReport run_process(const ProcessOptions& o, const JobContext& job) {
   if (o.from_s && *o.from_s >= length_s)
     throw Error(audio.origin() + ": --from " + std::to_string(*o.from_s) +
                 " s is past the end of the recording (" + std::to_string(length_s) + " s)");
-  options.first_sample = o.from_s ? seek_start_sample(*o.from_s, rig) : 0;
+  const estimator::FieldSmootherOptions smoothing{10.0, rig.sample_rate_hz / rig.frame_size, 28};
+  // The smoother looks this far either side of a frame: a range reads that
+  // much more, so its rows are those of the whole run.
+  const double smoother_reach_s =
+      precise ? (smoothing.half_taps + 1) / smoothing.frame_rate_hz : 0.0;
+  options.first_sample =
+      o.from_s ? seek_start_sample(std::max(0.0, *o.from_s - smoother_reach_s), rig) : 0;
   if (options.first_sample > 0) audio.seek(options.first_sample);
   const int n_pairs = rig.pair_count();
   // A session recorded with a calibration is re-processed with it unless
@@ -96,10 +113,46 @@ ProcessReport run_process(const ProcessOptions& o, const JobContext& job) {
   report.nonfinite_frames.assign(options.input_channel_count, 0);
   std::vector<double> row(n_pairs);
   std::vector<const RelativePose*> pose_row(n_pairs, nullptr);
+  // Precise: every full frame goes through each pair's smoother; its rows
+  // come out delay_frames() later, with the time stamps kept meanwhile.
+  std::vector<estimator::FieldSmoother> smoothers;
+  std::vector<Eigen::Matrix3d> scales;
+  if (precise)
+    for (int p = 0; p < n_pairs; ++p) {
+      smoothers.emplace_back(smoothing);
+      scales.push_back(pair_scale(rig, p / static_cast<int>(rig.sensors.size()),
+                                  p % static_cast<int>(rig.sensors.size())));
+    }
+  std::vector<double> pending_time;  // by smoothed frame index
+  std::int64_t smoothed_frames = 0;
+  const auto write_smoothed = [&](int p, std::int64_t f, const PairRatios& z, bool valid) {
+    row[p] = valid ? distance_from_norm(field_norm_unsigned(z, scales[p])) : std::nan("");
+    if (p + 1 < n_pairs) return;
+    const double t = pending_time[static_cast<std::size_t>(f - smoothed_frames)];
+    if (t >= from_s && t <= to_s) {
+      writer.write(t, row);
+      ++report.frames;
+    }
+  };
+  const auto after_row = [&] {
+    ++smoothed_frames;
+    pending_time.erase(pending_time.begin());
+  };
   StreamProcessor stream(pipeline, [&](const FrameResult& r) {
     for (int c = 0; c < options.input_channel_count; ++c) {
       report.clipped_frames[c] += r.channel_clipped[c];
       report.nonfinite_frames[c] += r.channel_nonfinite[c];
+    }
+    if (precise && r.window_full) {
+      pending_time.push_back(r.time_s);
+      bool emitted = false;
+      for (int p = 0; p < n_pairs; ++p)
+        smoothers[p].push(r.pairs[p].ratio, r.pairs[p].valid,
+                          [&](std::int64_t f, const PairRatios& z, bool valid) {
+                            write_smoothed(p, f, z, valid);
+                            emitted = true;
+                          });
+      if (emitted) after_row();
     }
     if (!r.window_full || r.time_s < from_s || r.time_s > to_s) return;
     bool any_pose = false;
@@ -114,16 +167,17 @@ ProcessReport run_process(const ProcessOptions& o, const JobContext& job) {
       else
         ++report.pairs[p].invalid_by_reason[static_cast<int>(pr.reason)];
     }
+    if (precise) return;  // its rows come from the smoothers
     writer.write(r.time_s, row);
     if (poses) poses->write(r.time_s, pose_row);
     report.pose_frames += any_pose;
     ++report.frames;
   });
   // The last sample a frame up to to_s needs: reading stops there.
-  const double to_end_sample =
-      std::isfinite(to_s)
-          ? (to_s * rig.sample_rate_hz + 0.5 * (rig.matched_filter_length + 1) + rig.frame_size)
-          : std::numeric_limits<double>::infinity();
+  const double to_end_sample = std::isfinite(to_s)
+                                   ? ((to_s + smoother_reach_s) * rig.sample_rate_hz +
+                                      0.5 * (rig.matched_filter_length + 1) + rig.frame_size)
+                                   : std::numeric_limits<double>::infinity();
   const SampleIndex end = static_cast<SampleIndex>(
       std::min(static_cast<double>(audio.info().frames), std::ceil(to_end_sample)));
   const SampleIndex total = std::max<SampleIndex>(end - options.first_sample, 1);
@@ -140,6 +194,20 @@ ProcessReport run_process(const ProcessOptions& o, const JobContext& job) {
     if (job.stop_requested()) {
       report.cancelled = true;  // `out` and `pose_out` remove their temporary files
       return report;
+    }
+  }
+  if (precise) {
+    // The last frames: each pair's smoother yields them in the same order.
+    std::vector<std::vector<std::pair<PairRatios, bool>>> tail(static_cast<std::size_t>(n_pairs));
+    for (int p = 0; p < n_pairs; ++p)
+      smoothers[p].finish([&](std::int64_t, const PairRatios& z, bool valid) {
+        tail[static_cast<std::size_t>(p)].push_back({z, valid});
+      });
+    for (std::size_t k = 0; k < tail.front().size(); ++k) {
+      for (int p = 0; p < n_pairs; ++p)
+        write_smoothed(p, smoothed_frames, tail[static_cast<std::size_t>(p)][k].first,
+                       tail[static_cast<std::size_t>(p)][k].second);
+      after_row();
     }
   }
   writer.close();

@@ -41,6 +41,11 @@ struct ProcessOptions {
   // a run over the whole recording writes for the same times (the studio's
   // "play from here" starts its replay the same way). Unset = open.
   std::optional<double> from_s, to_s;
+  // "paper": the paper's estimator (DESIGN 2), the default. "precise": the
+  // same ratios smoothed zero-phase over frames before the magnitude
+  // (core/estimator/field_smoother.h, 10 Hz; offline only). Calibrations are
+  // trained with the paper's estimator, so "precise" refuses one for now.
+  std::string estimator = "paper";
 };
 
 struct PairReport {

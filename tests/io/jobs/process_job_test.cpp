@@ -12,6 +12,7 @@
 
 #include "core/error.h"
 #include "io/distances_tsv.h"
+#include "io/jobs/evaluate.h"
 #include "io/jobs/process_batch.h"
 #include "io/jobs/simulate.h"
 #include "tests/support/files.h"
@@ -209,6 +210,68 @@ TEST_F(ProcessJob, ABatchGivesEachRecordingsOwnBytesAndRefusesCollisions) {
   EXPECT_NE(test::error_message([&] { run_process_batch(clash, 2); }).find("is an input"),
             std::string::npos);
   EXPECT_FALSE(fs::exists(dir_.file("same.tsv")));
+}
+
+// --estimator precise (issue 13): the same ratios smoothed zero-phase over
+// frames before the distance. Against the simulator's truth (evaluate with
+// its reference) it is closer than the paper's estimator on the same
+// recording, with the noise of the hardware alone and with all of its
+// imperfections; a range gives the whole run's rows; a calibration is
+// refused (they are trained with the paper's estimator).
+TEST_F(ProcessJob, ThePreciseEstimatorIsCloserToTheTruthThanThePapers) {
+  for (const char* imperfections : {"noise-only", "default"}) {
+    SimulateOptions s;
+    s.duration_s = 10.0;
+    s.imperfections = imperfections;
+    s.out_dir = dir_.file(std::string("walk-") + imperfections);
+    const auto sim = run_simulate(s);
+    double mae[2] = {0, 0};
+    for (int k = 0; k < 2; ++k) {
+      ProcessOptions o;
+      o.rig_path = sim.rig_path;
+      o.audio_path = sim.audio_path;
+      o.estimator = k == 0 ? "paper" : "precise";
+      o.out_path = dir_.file(std::string(imperfections) + "-" + o.estimator + ".tsv");
+      const ProcessReport r = run_process(o);
+      EXPECT_EQ(r.frames, 934);  // every full window, both ways
+      EvaluateOptions e;
+      e.rig_path = sim.rig_path;
+      e.distances_path = o.out_path;
+      e.reference_path = sim.reference_path;
+      mae[k] = run_evaluate(e).summary.mean_mae_m;
+    }
+    // noise-only: the smoothing removes most of the noise the 40 ms window
+    // passes (0.35 -> 0.22 cm on 20 s of this gait); default: the biases of
+    // the uncalibrated hardware remain, the noise goes.
+    EXPECT_LT(mae[1], (std::string(imperfections) == "noise-only" ? 0.8 : 0.97) * mae[0])
+        << imperfections << ": paper " << mae[0] << " m, precise " << mae[1] << " m";
+  }
+  // A range: the whole precise run's rows for those times.
+  ProcessOptions part;
+  part.rig_path = dir_.file("walk-default/rig.json");
+  part.audio_path = dir_.file("walk-default/raw.wav");
+  part.estimator = "precise";
+  part.from_s = 4.0;
+  part.to_s = 6.0;
+  part.out_path = dir_.file("part.tsv");
+  run_process(part);
+  const DistanceTable a = read_distances_tsv(dir_.file("default-precise.tsv"));
+  const DistanceTable b = read_distances_tsv(part.out_path);
+  ASSERT_GT(b.time_s.size(), 180u);
+  std::size_t first = 0;
+  while (a.time_s[first] < 4.0) ++first;
+  for (std::size_t k = 0; k < b.time_s.size(); ++k) {
+    ASSERT_DOUBLE_EQ(b.time_s[k], a.time_s[first + k]);
+    for (std::size_t p = 0; p < a.pairs.size(); ++p)
+      EXPECT_NEAR(b.distance_m[p][k], a.distance_m[p][first + k], 1e-7) << p << " " << b.time_s[k];
+  }
+  // Calibrations are the paper estimator's.
+  std::ofstream(dir_.file("cal.json")) << "{}";
+  ProcessOptions cal = part;
+  cal.calibration_path = dir_.file("cal.json");
+  cal.out_path = dir_.file("cal.tsv");
+  EXPECT_NE(test::error_message([&] { run_process(cal); }).find("--estimator paper"),
+            std::string::npos);
 }
 
 }  // namespace

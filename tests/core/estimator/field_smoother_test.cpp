@@ -1,0 +1,132 @@
+// The precise estimator's zero-phase smoothing (core/estimator/field_smoother.h)
+// against closed forms: the taps' sum and response, a tone through the
+// streaming filter (gain |H(f)|, no delay), direct convolution, a constant
+// through n/a gaps and the ends (exactly the constant), every frame once.
+#include "core/estimator/field_smoother.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <complex>
+#include <numbers>
+#include <random>
+#include <vector>
+
+namespace metrack::estimator {
+namespace {
+
+constexpr double kRate = 93.75;
+
+TEST(FieldSmoother, TapsAreALowPassWithUnitGainAtZero) {
+  const auto taps = lowpass_taps(10.0, kRate, 28);
+  ASSERT_EQ(taps.size(), 57u);
+  double sum = 0.0;
+  for (std::size_t k = 0; k < taps.size(); ++k) {
+    sum += taps[k];
+    EXPECT_DOUBLE_EQ(taps[k], taps[taps.size() - 1 - k]);  // symmetric: zero phase
+  }
+  EXPECT_NEAR(sum, 1.0, 1e-12);
+  EXPECT_NEAR(taps_gain(taps, 0.0, kRate), 1.0, 1e-12);
+  EXPECT_GT(taps_gain(taps, 4.0, kRate), 0.99);          // gait's fundamental and harmonics pass
+  EXPECT_NEAR(taps_gain(taps, 10.0, kRate), 0.5, 0.05);  // the cutoff: half amplitude
+  for (double f = 16.0; f <= kRate / 2; f += 0.5)
+    EXPECT_LT(taps_gain(taps, f, kRate), 0.006) << f;  // Hamming: ~ -45 dB and lower
+  EXPECT_THROW(lowpass_taps(0.0, kRate, 28), std::exception);
+  EXPECT_THROW(lowpass_taps(50.0, kRate, 28), std::exception);
+  EXPECT_THROW(lowpass_taps(10.0, kRate, 0), std::exception);
+}
+
+TEST(FieldSmoother, StreamsEveryFrameOnceAsADirectConvolution) {
+  FieldSmoother s;
+  const int h = s.delay_frames();
+  std::mt19937 rng(7);
+  std::normal_distribution<double> g;
+  const int n = 500;
+  std::vector<PairRatios> in(n);
+  for (auto& z : in)
+    for (auto& v : z) v = {g(rng), g(rng)};
+  std::vector<PairRatios> out(n);
+  std::vector<int> seen(n, 0);
+  std::int64_t last = -1;
+  auto sink = [&](std::int64_t f, const PairRatios& z, bool valid) {
+    EXPECT_TRUE(valid);
+    EXPECT_EQ(f, last + 1);  // in order
+    last = f;
+    out[static_cast<std::size_t>(f)] = z;
+    ++seen[static_cast<std::size_t>(f)];
+  };
+  for (int f = 0; f < n; ++f) {
+    s.push(in[static_cast<std::size_t>(f)], true, sink);
+    EXPECT_EQ(last, f - h < 0 ? -1 : f - h);  // h frames of delay
+  }
+  s.finish(sink);
+  for (int f = 0; f < n; ++f) EXPECT_EQ(seen[static_cast<std::size_t>(f)], 1) << f;
+  const auto& taps = s.taps();
+  for (int f = h; f < n - h; ++f)
+    for (int e = 0; e < 9; ++e) {
+      std::complex<double> want = 0.0;
+      for (int k = -h; k <= h; ++k)
+        want += taps[static_cast<std::size_t>(k + h)] * in[static_cast<std::size_t>(f + k)][e];
+      EXPECT_LT(std::abs(out[static_cast<std::size_t>(f)][e] - want), 1e-12) << f;
+    }
+}
+
+TEST(FieldSmoother, AToneKeepsItsPhaseAndLosesOnlyItsStopBand) {
+  for (const double f_hz : {2.0, 25.0}) {
+    FieldSmoother s;
+    // A symmetric filter's response is real: sum_k h_k cos(w k), its sign
+    // included (stop-band lobes alternate).
+    const int h = s.delay_frames();
+    double gain = 0.0;
+    for (int k = -h; k <= h; ++k)
+      gain += s.taps()[static_cast<std::size_t>(k + h)] *
+              std::cos(2.0 * std::numbers::pi * f_hz / kRate * k);
+    EXPECT_NEAR(std::abs(gain), taps_gain(s.taps(), f_hz, kRate), 1e-15);
+    const int n = 400;
+    std::vector<double> out(n, 0.0);
+    auto sink = [&](std::int64_t f, const PairRatios& z, bool) {
+      out[static_cast<std::size_t>(f)] = z[4].real();
+    };
+    auto x = [&](int f) { return std::cos(2.0 * std::numbers::pi * f_hz / kRate * f + 0.3); };
+    for (int f = 0; f < n; ++f) {
+      PairRatios z{};
+      z[4] = x(f);
+      s.push(z, true, sink);
+    }
+    s.finish(sink);
+    for (int f = 60; f < n - 60; ++f)
+      EXPECT_NEAR(out[static_cast<std::size_t>(f)], gain * x(f), 1e-12);
+    if (f_hz > 10.0) {
+      EXPECT_LT(std::abs(gain), 0.006);
+    } else {
+      EXPECT_GT(gain, 0.999);
+    }
+  }
+}
+
+TEST(FieldSmoother, GapsAndEndsRenormalizeAndAnNaFrameStaysNa) {
+  FieldSmoother s;
+  const int n = 200;
+  PairRatios c{};
+  for (int e = 0; e < 9; ++e) c[static_cast<std::size_t>(e)] = {0.1 * (e + 1), -0.05 * e};
+  std::vector<int> valid_out(n, -1);
+  auto sink = [&](std::int64_t f, const PairRatios& z, bool valid) {
+    valid_out[static_cast<std::size_t>(f)] = valid ? 1 : 0;
+    if (!valid) return;
+    for (int e = 0; e < 9; ++e)
+      EXPECT_LT(std::abs(z[static_cast<std::size_t>(e)] - c[static_cast<std::size_t>(e)]), 1e-12)
+          << f;
+  };
+  auto is_gap = [](int f) { return (f >= 50 && f < 60) || f == 120; };
+  for (int f = 0; f < n; ++f) {
+    PairRatios z = c;
+    if (is_gap(f)) z[0] = {1e9, 0.0};  // garbage behind the n/a flag: never used
+    s.push(z, !is_gap(f), sink);
+  }
+  s.finish(sink);
+  for (int f = 0; f < n; ++f)
+    EXPECT_EQ(valid_out[static_cast<std::size_t>(f)], is_gap(f) ? 0 : 1) << f;
+}
+
+}  // namespace
+}  // namespace metrack::estimator
