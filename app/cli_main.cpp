@@ -156,8 +156,8 @@ int main(int argc, char** argv) {
   process->add_option("--to", proc.to_s, "Only estimates up to this time (s)");
   process
       ->add_option("--estimator", proc.estimator,
-                   "paper (DESIGN 2) or precise (the ratios smoothed zero-phase below 10 Hz before "
-                   "the distance; uncalibrated recordings)")
+                   "paper (the paper's estimator) or precise (the ratios smoothed zero-phase "
+                   "below 10 Hz before the distance; uncalibrated recordings)")
       ->capture_default_str();
   process->add_flag("--force", proc.force, "Replace existing output files");
 
