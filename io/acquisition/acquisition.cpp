@@ -138,7 +138,9 @@ void Acquisition::stop() {
 }
 
 void Acquisition::request_stop() {
-  if (!engine_ || stopper_.joinable()) return;
+  // Nothing running: nothing to stop, and no kStopped to report later (an
+  // engine that ended by itself is reported by poll() as kEnded or kFailed).
+  if (!running() || stopper_.joinable()) return;
   Engine* engine = engine_.get();
   stop_done_ = false;
   stopper_ = std::thread([this, engine] {

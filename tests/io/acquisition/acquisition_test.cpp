@@ -73,7 +73,9 @@ TEST(Acquisition, AnAsynchronousStopReturnsAtOnceAndClosesTheSession) {
   EXPECT_EQ(reader.frame_count(), ev.recording->frames);
   EXPECT_EQ(reader.metadata().subject, "P01");
   EXPECT_EQ(reader.metadata().source, a.source().label);
-  a.request_stop();  // nothing to stop: harmless
+  a.request_stop();  // nothing to stop: harmless, and nothing to report later
+  EXPECT_FALSE(a.stopping());
+  std::this_thread::sleep_for(std::chrono::milliseconds(50));
   EXPECT_EQ(a.poll().kind, AcquisitionEvent::Kind::kNone);
 }
 
