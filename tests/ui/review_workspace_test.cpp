@@ -437,6 +437,8 @@ TEST(ReviewWorkspace, AnnotatesAndExportsTheRangeInAllThreeFormats) {
     const std::string pdf_bytes = metrack::test::file_bytes(pdf.toStdString());
     EXPECT_FALSE(ws.exportCsv(csv));
     EXPECT_FALSE(ws.exportReport(pdf));
+    EXPECT_FALSE(ws.busy());  // refused by name, before the session is read
+    EXPECT_TRUE(ws.lastMessage().contains("report.pdf")) << ws.lastMessage().toStdString();
     EXPECT_FALSE(ws.exportBids(bids));
     EXPECT_EQ(metrack::test::file_bytes(csv.toStdString()), csv_bytes);
     EXPECT_EQ(metrack::test::file_bytes(pdf.toStdString()), pdf_bytes);

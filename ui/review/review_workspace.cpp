@@ -870,15 +870,27 @@ bool ReviewWorkspace::exportBids(const QString& dir, bool force) {
   return waitForJob();
 }
 
+io::ClinicianReportOptions ReviewWorkspace::reportOptions() const {
+  io::ClinicianReportOptions o;
+  o.session_path = path_.toStdString();
+  o.from_s = from_s_;
+  o.to_s = to_s_;
+  return o;
+}
+
 bool ReviewWorkspace::exportReport(const QString& path, bool force) {
   if (!overview_) {
     message("No session open.", true);
     return false;
   }
-  io::ClinicianReportOptions o;
-  o.session_path = path_.toStdString();
-  o.from_s = from_s_;
-  o.to_s = to_s_;
+  // The name is checked before the session is read: a refused name costs nothing.
+  try {
+    check_report_output(path.toStdString(), {path_.toStdString()}, force);
+  } catch (const std::exception& e) {
+    message("Clinician report: " + QString::fromStdString(e.what()), true);
+    return false;
+  }
+  const io::ClinicianReportOptions o = reportOptions();
   auto report = std::make_shared<io::ClinicianReport>();
   if (!startJob(
           "Clinician report",
@@ -909,10 +921,7 @@ void ReviewWorkspace::previewReport() {
     message("No session open.", true);
     return;
   }
-  io::ClinicianReportOptions o;
-  o.session_path = path_.toStdString();
-  o.from_s = from_s_;
-  o.to_s = to_s_;
+  const io::ClinicianReportOptions o = reportOptions();
   auto report = std::make_shared<io::ClinicianReport>();
   startJob(
       "Clinician report",

@@ -45,6 +45,7 @@
 #include <QStringList>
 
 #include "core/calibration/metrics.h"
+#include "io/export/clinician_report.h"
 #include "io/jobs/job_runner.h"
 #include "io/review/annotations.h"
 #include "ui/shell/workspace.h"
@@ -158,6 +159,8 @@ class ReviewWorkspace : public QMainWindow, public Workspace {
   void refreshRecentMenu();
   void message(const QString& text, bool error = false);
   void fillEvents();
+  // The clinician report of the open session and the chosen range.
+  io::ClinicianReportOptions reportOptions() const;
   // Background work: `work` on jobs_, then `done` on the GUI thread.
   bool startJob(const QString& what, io::JobRunner::Job work,
                 std::function<void(const io::JobOutcome&)> done);
