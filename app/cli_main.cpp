@@ -154,11 +154,10 @@ int main(int argc, char** argv) {
                       "Only estimates from this time (s) on; reading starts a pre-roll before it, "
                       "and the rows equal a whole run's");
   process->add_option("--to", proc.to_s, "Only estimates up to this time (s)");
-  process
-      ->add_option("--estimator", proc.estimator,
-                   "paper (the paper's estimator) or precise (the ratios smoothed zero-phase "
-                   "below 10 Hz before the distance; uncalibrated recordings)")
-      ->capture_default_str();
+  process->add_option("--estimator", proc.estimator,
+                      "paper (the paper's estimator) or precise (the ratios smoothed zero-phase "
+                      "below 8 Hz before the distance and the calibration); default: the "
+                      "calibration's, else paper");
   process->add_flag("--force", proc.force, "Replace existing output files");
 
   metrack::io::CharacterizeOptions chr;
@@ -224,6 +223,10 @@ int main(int argc, char** argv) {
   calibrate->add_option("--set", cal.set_path,
                         "Retrain a calibration set (--set-out of an earlier run) instead of "
                         "recordings: its training and validation data and element phases");
+  calibrate->add_option("--estimator", cal.estimator,
+                        "paper or precise: the estimator whose ratios it trains on (stored in "
+                        "the calibration, which process then applies with it); default: a "
+                        "--set's own, else paper");
   calibrate
       ->add_option("--method", cal.train_options.method,
                    "paper-gd (the paper's gradient descent) or lm (Levenberg-Marquardt)")
@@ -255,6 +258,7 @@ int main(int argc, char** argv) {
   table1->add_option("--seed", study_opt.seed, "Seed of the rig and of every recording")
       ->capture_default_str();
   table1->add_option("--method", study_opt.method, "paper-gd or lm")->capture_default_str();
+  table1->add_option("--estimator", study_opt.estimator, "paper or precise")->capture_default_str();
   table1
       ->add_option("--duration-scale", study_opt.duration_scale,
                    "Scale the recordings' durations (1 = the paper's)")

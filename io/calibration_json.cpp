@@ -33,6 +33,9 @@ CalibrationFile parse_calibration(const std::string& text, const std::string& or
     r.fail("format", "\"" + format + "\", expected \"" + kCalibrationFormat + "\"");
   CalibrationFile f;
   if (r.has(doc, "", "method")) f.method = r.text(doc, "", "method");
+  if (r.has(doc, "", "estimator")) f.estimator = r.text(doc, "", "estimator");
+  if (f.estimator != "paper" && f.estimator != "precise")
+    r.fail("estimator", "\"" + f.estimator + "\", expected \"paper\" or \"precise\"");
   f.max_distance_m = r.number_or(doc, "", "max_distance_m", f.max_distance_m);
   if (!(f.max_distance_m > 0.0)) r.fail("max_distance_m", "must be a positive number of metres");
   if (r.has(doc, "", "training")) {
@@ -96,11 +99,9 @@ std::string calibration_text(const CalibrationFile& f) {
         {"iterations", r.iterations},
         {"stop_reason", r.stop_reason}};
   }
-  json doc = {{"format", kCalibrationFormat},
-              {"method", f.method},
-              {"max_distance_m", f.max_distance_m},
-              {"training", f.training},
-              {"pairs", pairs}};
+  json doc = {{"format", kCalibrationFormat}, {"method", f.method},
+              {"estimator", f.estimator},     {"max_distance_m", f.max_distance_m},
+              {"training", f.training},       {"pairs", pairs}};
   if (!f.rig_fingerprint.empty()) doc["rig_fingerprint"] = f.rig_fingerprint;
   // nlohmann writes 17 significant digits: the weights round-trip exactly.
   return doc.dump(2) + "\n";
@@ -155,6 +156,7 @@ ResolvedCalibration resolve_calibration(const std::string& path, const std::stri
     out.warnings.push_back(out.origin + ": has no weights for " + name +
                            ", which stays uncalibrated");
   out.rig_mismatch = rig_mismatch(file, out.origin, rig, rig_origin);
+  out.estimator = file.estimator;
   if (file.rig_fingerprint.empty())
     out.warnings.push_back(out.origin +
                            ": carries no rig fingerprint (written before metrack 0.2): cannot "

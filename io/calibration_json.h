@@ -25,6 +25,10 @@ struct PairCalibrationRecord {
 
 struct CalibrationFile {
   std::string method = "paper-gd";
+  // The estimator its field ratios came from ("paper" or "precise",
+  // core/estimator/field_smoother.h): it is applied with the same one. Files
+  // without the key (before metrack 0.3) were trained with "paper".
+  std::string estimator = "paper";
   double max_distance_m = 0.6;
   std::vector<std::string> training;
   // rig_fingerprint() of the rig it was trained on; empty in files written
@@ -67,7 +71,8 @@ struct ResolvedCalibration {
   std::string origin;  // where it came from (file or session dataset)
   std::vector<std::optional<PairCalibration>> pairs;  // per pair of the rig
   std::vector<std::string> warnings;                  // rig pairs without weights, no fingerprint
-  std::string rig_mismatch;  // non-empty: trained on another rig (warn or ask)
+  std::string rig_mismatch;         // non-empty: trained on another rig (warn or ask)
+  std::string estimator = "paper";  // the estimator it was trained with
   bool applied() const { return !text.empty(); }
 };
 ResolvedCalibration resolve_calibration(const std::string& path, const std::string& stored_text,

@@ -195,8 +195,16 @@ Source open_source(const SourceOptions& o) {
 
 ResolvedCalibration source_calibration(const Source& source, const std::string& rig_origin,
                                        const std::string& calibration_path) {
-  return resolve_calibration(calibration_path, source.calibration_json,
-                             source.label + ":/calibration_json", source.rig, rig_origin);
+  ResolvedCalibration cal =
+      resolve_calibration(calibration_path, source.calibration_json,
+                          source.label + ":/calibration_json", source.rig, rig_origin);
+  // Live runs use the paper's estimator (the precise one's smoothing is
+  // offline so far): weights trained on smoothed ratios do not apply here.
+  if (cal.applied() && cal.estimator != "paper")
+    throw Error(cal.origin + ": trained with --estimator " + cal.estimator +
+                ", which is offline only (metrack process); live acquisition and recording "
+                "apply calibrations trained with --estimator paper");
+  return cal;
 }
 
 SessionMetadata session_metadata(const Source& source, const SessionMetadata& given) {

@@ -14,6 +14,7 @@
 #include "core/calibration/paper_gd.h"
 #include "core/distance.h"
 #include "core/error.h"
+#include "core/estimator/field_smoother.h"
 #include "core/pipeline.h"
 #include "core/stream.h"
 #include "io/audio_file.h"
@@ -75,6 +76,23 @@ RecordingFields collect_fields(const Rig& rig, int channels, const SampleSource&
   const auto& est = pipeline.phase_estimators();
   for (std::size_t k = 0; k < rec.pairs.size(); ++k) rec.pairs[k].phases = est[index[k]];
   return rec;
+}
+
+void apply_estimator(RecordingFields& rec, const std::string& name) {
+  const estimator::Estimator wanted = estimator::parse_estimator(name);
+  if (rec.estimator == name) return;
+  if (wanted == estimator::Estimator::kPaper)
+    throw Error(rec.label + ": its field ratios were smoothed for --estimator " + rec.estimator +
+                "; the paper's estimator needs the raw ratios (load the recording again)");
+  for (PairSeries& p : rec.pairs) {
+    // Consecutive full frames: the spacing of their time stamps is the frame
+    // period exactly (F / fs).
+    const double frame_rate_hz =
+        p.time_s.size() >= 2 ? 1.0 / (p.time_s[1] - p.time_s[0]) : 48000.0 / 512.0;
+    p.ratio =
+        estimator::smooth_series(p.ratio, p.valid, estimator::offline_smoothing(frame_rate_hz));
+  }
+  rec.estimator = name;
 }
 
 ReferenceAlignment parse_alignment(const std::string& text) {
@@ -291,7 +309,14 @@ CalibrationFile train_calibration(const std::vector<const RecordingFields*>& tra
   CalibrationFile file;
   file.method = o.method;
   file.max_distance_m = o.max_distance_m;
-  for (const auto* r : training) file.training.push_back(r->label);
+  file.estimator = training.front()->estimator;
+  for (const auto* r : training) {
+    if (r->estimator != file.estimator)
+      throw Error(r->label + ": its ratios are of --estimator " + r->estimator + ", " +
+                  training.front()->label + "'s of " + file.estimator +
+                  "; a calibration is trained with one estimator");
+    file.training.push_back(r->label);
+  }
   const auto phases = o.phases.empty() ? pooled_phases(training) : o.phases;
   if (trace) trace->phases = phases;
 
@@ -410,6 +435,10 @@ std::vector<PairEvaluation> evaluate_recordings(const std::vector<const Recordin
                                                 const CalibrationFile* cal, double max_distance_m,
                                                 const std::vector<std::string>& only_pairs) {
   std::vector<PairEvaluation> out;
+  for (const auto* r : recs)
+    if (cal && r->estimator != cal->estimator)
+      throw Error(r->label + ": its ratios are of --estimator " + r->estimator +
+                  ", the calibration was trained with --estimator " + cal->estimator);
   for (const auto* r : recs)
     for (const auto& p : r->pairs) {
       if (!only_pairs.empty() &&
@@ -640,8 +669,12 @@ std::vector<RecordingFields> recordings_of_set(const CalibrationSet& set,
                                                std::vector<bool>* is_validation) {
   std::vector<RecordingFields> out;
   if (is_validation) is_validation->clear();
+  // The stored ratios are those the calibration was trained with.
+  const std::string estimator =
+      parse_calibration(set.calibration_json, "the set's /calibration_json").estimator;
   for (const auto& rec : set.recordings) {
     RecordingFields r;
+    r.estimator = estimator;
     r.label = rec.label;
     r.reference_offset_s = rec.reference_offset_s;
     r.reference_stored = rec.alignment == "stored";
@@ -739,6 +772,9 @@ CalibrateReport run_calibrate(const CalibrateOptions& o, const JobContext& job) 
             throw Error(r.label + ": pair " + p.name + " is not a pair of " + o.rig_path);
     }
   }
+  if (!o.estimator.empty())
+    for (auto* list : {&train, &validate})
+      for (RecordingFields& r : *list) apply_estimator(r, o.estimator);
   std::vector<const RecordingFields*> tr, va;
   for (const auto& r : train) tr.push_back(&r);
   for (const auto& r : validate) va.push_back(&r);

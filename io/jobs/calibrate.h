@@ -59,8 +59,18 @@ struct RecordingFields {
   // (set_reference_offset); null for a session's stored reference or a set.
   std::shared_ptr<const ReferenceTrack> reference;
   std::vector<std::pair<int, int>> reference_nodes;  // per pair: its nodes in `reference`
+  // The estimator the ratios are of: "paper" as collected, "precise" after
+  // apply_estimator (then smoothed over frames).
+  std::string estimator = "paper";
   const PairSeries* find(const std::string& pair) const;
 };
+
+// Turns the recording's ratios into those of `estimator` ("paper" or
+// "precise"): precise smooths every pair's series zero-phase
+// (core/estimator/field_smoother.h, offline_smoothing). Nothing to do when the
+// recording is of that estimator already; throws for precise -> paper (the
+// raw ratios are gone) or an unknown name.
+void apply_estimator(RecordingFields& rec, const std::string& estimator);
 
 // "stored", "auto", "given" or "none": how the recording's reference was put
 // on the audio clock.
@@ -146,7 +156,8 @@ struct TrainingTrace {
 
 // Trains every pair that has at least 27 samples within range over all the
 // training recordings; pairs with fewer are left out with a warning. Throws
-// when no pair can be trained.
+// when no pair can be trained, or when the recordings are of different
+// estimators; the calibration records theirs.
 CalibrationFile train_calibration(const std::vector<const RecordingFields*>& training,
                                   const TrainOptions& options, std::vector<std::string>* warnings,
                                   TrainingTrace* trace = nullptr);
@@ -184,6 +195,9 @@ struct CalibrateOptions {
   // and validation data, its phases; the rig is the set's.
   std::string set_path;
   TrainOptions train_options;
+  // "paper" or "precise" (apply_estimator); empty: a set's own, else paper.
+  // The calibration records it and is applied with it.
+  std::string estimator;
   std::string out_path;
   std::string set_out_path;  // --set-out: the calibration set to write
   std::string operator_name;

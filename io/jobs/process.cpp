@@ -53,13 +53,22 @@ ProcessReport run_process(const ProcessOptions& o, const JobContext& job) {
   const std::string rig_origin = o.rig_path.empty() ? audio.origin() + ":/rig_json" : o.rig_path;
   check_audio_matches_rig(audio.info(), audio.origin(), rig, rig_origin);
   check_long_enough(audio.info(), audio.origin(), rig);
-  if (o.estimator != "paper" && o.estimator != "precise")
-    throw Error("--estimator " + o.estimator + ": must be paper or precise");
-  const bool precise = o.estimator == "precise";
-  if (precise && (!o.calibration_path.empty() || !audio.session_calibration_json().empty()))
-    throw Error(
-        "--estimator precise: calibrations are trained with the paper's estimator; "
-        "process a calibrated recording with --estimator paper");
+  if (!o.estimator.empty()) estimator::parse_estimator(o.estimator);  // names a bad value first
+  // A session recorded with a calibration is re-processed with it unless
+  // another is given: it then gives the distances it recorded.
+  ResolvedCalibration cal =
+      resolve_calibration(o.calibration_path, audio.session_calibration_json(),
+                          audio.origin() + ":/calibration_json", rig, rig_origin);
+  // A calibration is applied with the estimator it was trained with: it is
+  // the default, and another is refused.
+  const std::string estimator_name =
+      !o.estimator.empty() ? o.estimator : (cal.applied() ? cal.estimator : "paper");
+  if (cal.applied() && cal.estimator != estimator_name)
+    throw Error("--estimator " + estimator_name + ": " + cal.origin +
+                " was trained with --estimator " + cal.estimator +
+                ", and a calibration is applied with the estimator it was trained with");
+  const bool precise = estimator::parse_estimator(estimator_name) == estimator::Estimator::kPrecise;
+  report.estimator = estimator_name;
   if (precise && pose_out) throw Error("--estimator precise: no --pose-out yet");
   PipelineOptions options;
   options.input_channel_count = audio.info().channels;
@@ -74,7 +83,8 @@ ProcessReport run_process(const ProcessOptions& o, const JobContext& job) {
   if (o.from_s && *o.from_s >= length_s)
     throw Error(audio.origin() + ": --from " + std::to_string(*o.from_s) +
                 " s is past the end of the recording (" + std::to_string(length_s) + " s)");
-  const estimator::FieldSmootherOptions smoothing{10.0, rig.sample_rate_hz / rig.frame_size, 28};
+  const estimator::FieldSmootherOptions smoothing =
+      estimator::offline_smoothing(rig.sample_rate_hz / rig.frame_size);
   // The smoother looks this far either side of a frame: a range reads that
   // much more, so its rows are those of the whole run.
   const double smoother_reach_s =
@@ -83,11 +93,6 @@ ProcessReport run_process(const ProcessOptions& o, const JobContext& job) {
       o.from_s ? seek_start_sample(std::max(0.0, *o.from_s - smoother_reach_s), rig) : 0;
   if (options.first_sample > 0) audio.seek(options.first_sample);
   const int n_pairs = rig.pair_count();
-  // A session recorded with a calibration is re-processed with it unless
-  // another is given: it then gives the distances it recorded.
-  ResolvedCalibration cal =
-      resolve_calibration(o.calibration_path, audio.session_calibration_json(),
-                          audio.origin() + ":/calibration_json", rig, rig_origin);
   options.calibration = cal.pairs;
   report.warnings.insert(report.warnings.end(), cal.warnings.begin(), cal.warnings.end());
   if (!cal.rig_mismatch.empty()) report.warnings.push_back(cal.rig_mismatch);
@@ -117,16 +122,27 @@ ProcessReport run_process(const ProcessOptions& o, const JobContext& job) {
   // come out delay_frames() later, with the time stamps kept meanwhile.
   std::vector<estimator::FieldSmoother> smoothers;
   std::vector<Eigen::Matrix3d> scales;
+  std::vector<PairRatios> rotations;  // exp(-j phi) of a calibrated pair
   if (precise)
     for (int p = 0; p < n_pairs; ++p) {
       smoothers.emplace_back(smoothing);
       scales.push_back(pair_scale(rig, p / static_cast<int>(rig.sensors.size()),
                                   p % static_cast<int>(rig.sensors.size())));
+      const auto& pc = options.calibration[static_cast<std::size_t>(p)];
+      rotations.push_back(pc ? phase_rotation(pc->phase_rad) : PairRatios{});
     }
   std::vector<double> pending_time;  // by smoothed frame index
   std::int64_t smoothed_frames = 0;
   const auto write_smoothed = [&](int p, std::int64_t f, const PairRatios& z, bool valid) {
-    row[p] = valid ? distance_from_norm(field_norm_unsigned(z, scales[p])) : std::nan("");
+    // What FramePipeline::evaluate (and calibrate's pair_distances) computes
+    // from a frame's ratios, here from the smoothed ones.
+    const auto& pc = options.calibration[static_cast<std::size_t>(p)];
+    row[p] =
+        !valid ? std::nan("")
+        : pc   ? calibrated_distance(
+                     signed_field_rotated(z, scales[p], rotations[static_cast<std::size_t>(p)]).theta,
+                     pc->weights)
+             : distance_from_norm(field_norm_unsigned(z, scales[p]));
     if (p + 1 < n_pairs) return;
     const double t = pending_time[static_cast<std::size_t>(f - smoothed_frames)];
     if (t >= from_s && t <= to_s) {

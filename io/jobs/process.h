@@ -41,11 +41,12 @@ struct ProcessOptions {
   // a run over the whole recording writes for the same times (the studio's
   // "play from here" starts its replay the same way). Unset = open.
   std::optional<double> from_s, to_s;
-  // "paper": the paper's estimator (DESIGN 2), the default. "precise": the
-  // same ratios smoothed zero-phase over frames before the magnitude
-  // (core/estimator/field_smoother.h, 10 Hz; offline only). Calibrations are
-  // trained with the paper's estimator, so "precise" refuses one for now.
-  std::string estimator = "paper";
+  // "paper": the paper's estimator (DESIGN 2). "precise": the same ratios
+  // smoothed zero-phase over frames before the magnitude and the calibration
+  // (core/estimator/field_smoother.h, 8 Hz; offline only). Empty: the
+  // calibration's (it is applied with the estimator it was trained with;
+  // another is refused), else paper.
+  std::string estimator;
 };
 
 struct PairReport {
@@ -57,6 +58,7 @@ struct PairReport {
 
 struct ProcessReport {
   std::int64_t frames = 0;  // estimates written (window full)
+  std::string estimator;    // the one used ("paper" or "precise")
   double duration_s = 0.0;
   std::vector<PairReport> pairs;
   std::vector<std::int64_t> clipped_frames;    // per input channel

@@ -7,6 +7,7 @@
 #include <thread>
 
 #include "core/error.h"
+#include "core/estimator/field_smoother.h"
 #include "core/sim/simulator.h"
 
 namespace metrack::io {
@@ -18,6 +19,7 @@ struct RecordingSpec {
   sim::SimulationConfig config;
   double duration_s = 0;
   std::vector<std::string> keep_pairs;  // wand: its own pair
+  std::string estimator = "paper";
   enum Group { kTrainA, kValA, kTrainB, kValB, kFloorA, kFloorB } group;
 };
 
@@ -35,6 +37,7 @@ RecordingFields simulate_fields(const RecordingSpec& spec) {
         return n;
       },
       spec.label, 0, {}, spec.keep_pairs);
+  apply_estimator(rec, spec.estimator);
   // The truth: the simulator's own trajectories at the estimates' time stamps
   // (what an ideal optical reference would give).
   std::vector<sim::NodePose> act, sen;
@@ -58,6 +61,7 @@ RecordingFields simulate_fields(const RecordingSpec& spec) {
 StudyReport run_study_table1(const StudyOptions& o, const JobContext& job) {
   const auto started = std::chrono::steady_clock::now();
   if (!(o.duration_scale > 0.0)) throw Error("--duration-scale must be positive");
+  estimator::parse_estimator(o.estimator);  // a bad name before any work
   std::vector<RecordingSpec> specs;
   const Rig rig = sim::default_rig();
   auto config = [&](sim::Scenario scenario, std::uint64_t seed, double speed, bool ideal) {
@@ -110,6 +114,7 @@ StudyReport run_study_table1(const StudyOptions& o, const JobContext& job) {
       }
     }
 
+  for (RecordingSpec& spec : specs) spec.estimator = o.estimator;
   // Simulate and run every recording through the frame engine, in parallel.
   std::vector<RecordingFields> recs(specs.size());
   std::mutex mutex;
@@ -142,6 +147,7 @@ StudyReport run_study_table1(const StudyOptions& o, const JobContext& job) {
   for (auto& t : threads) t.join();
   if (!failure.empty()) throw Error(failure);
   StudyReport report;
+  report.estimator = o.estimator;
   if (cancelled || job.stop_requested()) {
     report.cancelled = true;
     return report;
@@ -221,9 +227,9 @@ std::string format_table1(const StudyReport& r) {
   std::string out;
   char line[256];
   std::snprintf(line, sizeof line,
-                "Table 1 on the simulated rig (%.0f s of simulated audio, %.1f s). MAE in cm, "
-                "validation recordings; paper's figures in brackets.\n",
-                r.simulated_audio_s, r.seconds);
+                "Table 1 on the simulated rig (%.0f s of simulated audio, %.1f s; --estimator "
+                "%s). MAE in cm, validation recordings; paper's figures in brackets.\n",
+                r.simulated_audio_s, r.seconds, r.estimator.c_str());
   out += line;
   std::snprintf(line, sizeof line, "%-30s %15s %15s %15s %15s\n", "training", "A mean MAE",
                 "A max MAE", "B mean MAE", "B max MAE");

@@ -22,6 +22,7 @@ struct StudyOptions {
   std::uint64_t seed = 1;
   double duration_scale = 1.0;  // < 1 for quick runs (tests)
   std::string method = "paper-gd";
+  std::string estimator = "paper";  // apply_estimator on every recording
   int threads = 2;
 };
 
@@ -34,6 +35,7 @@ struct StudyRow {
 
 struct StudyReport {
   std::vector<StudyRow> rows;  // no training, A, B, A and B, noise only
+  std::string estimator = "paper";
   double simulated_audio_s = 0.0;
   double seconds = 0.0;
   bool cancelled = false;  // stopped: no rows

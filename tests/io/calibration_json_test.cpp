@@ -44,6 +44,24 @@ TEST(CalibrationJson, RoundTripKeepsWeightsPhasesAndFingerprint) {
   EXPECT_NEAR(back.pairs.at("A1-S3").calibration.phase_rad(1, 2), 0.123456789, 1e-15);
 }
 
+// Issue 13: the estimator a calibration was trained with travels with it;
+// files of metrack 0.2 (no key) were trained with the paper's; anything else
+// is named.
+TEST(CalibrationJson, TheEstimatorRoundTripsAndDefaultsToThePapers) {
+  CalibrationFile f;
+  f.estimator = "precise";
+  f.pairs["A0-S0"] = PairCalibrationRecord{};
+  EXPECT_EQ(parse_calibration(calibration_text(f), "x").estimator, "precise");
+  nlohmann::json old = valid_calibration();
+  EXPECT_EQ(old["estimator"], "paper");  // written explicitly
+  old.erase("estimator");
+  EXPECT_EQ(parse_calibration(old.dump(), "old.json").estimator, "paper");
+  old["estimator"] = "smooth";
+  const std::string msg = parse_error(old);
+  EXPECT_NE(msg.find("estimator"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("smooth"), std::string::npos) << msg;
+}
+
 // Issue 9: an empty file was taken as "no calibration".
 TEST(CalibrationJson, EmptyOrBlankFilesAreErrorsNamingTheFile) {
   for (const char* text : {"", "  \n", "{}", "[]", "null"}) {

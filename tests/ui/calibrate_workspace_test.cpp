@@ -192,6 +192,27 @@ TEST(CalibrateWorkspace, TheWholeWizardOnTheSimulatedRig) {
   cli.validate = {session_paths[2]};
   cli.train_options.method = "lm";
   expect_same_weights(saved, metrack::io::run_calibrate(cli).calibration, "the CLI");
+
+  // The precise estimator (issue 13): trained on smoothed copies, the same
+  // weights as the CLI's calibrate --estimator precise; saved with its
+  // estimator, and not applied live (offline only). The loaded recordings
+  // stay the paper's.
+  ASSERT_TRUE(ws.startTraining("lm", 2, 0.6, "precise"));
+  ASSERT_TRUE(wait_until([&] { return ws.report() && !ws.busy(); }, 120000))
+      << ws.lastMessage().toStdString();
+  EXPECT_EQ(ws.report()->calibration.estimator, "precise");
+  cli.estimator = "precise";
+  expect_same_weights(ws.report()->calibration, metrack::io::run_calibrate(cli).calibration,
+                      "the CLI, precise");
+  for (const auto& e : ws.entries()) EXPECT_EQ(e.fields->estimator, "paper");
+  const std::string precise_json = dir.file("cal/precise.json");
+  ASSERT_TRUE(ws.save(QString::fromStdString(precise_json), "", "JD"))
+      << ws.lastMessage().toStdString();
+  EXPECT_EQ(metrack::io::read_calibration_file(precise_json).estimator, "precise");
+  applied.clear();
+  EXPECT_FALSE(ws.applyCalibration());
+  EXPECT_TRUE(applied.isEmpty());
+  EXPECT_NE(ws.lastMessage().indexOf("offline only"), -1) << ws.lastMessage().toStdString();
 }
 
 std::string simulate(const metrack::test::TempDir& dir, const std::string& name,

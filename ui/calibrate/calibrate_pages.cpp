@@ -27,6 +27,7 @@
 #include <QWizard>
 
 #include "core/error.h"
+#include "core/estimator/field_smoother.h"
 #include "io/calibration_json.h"
 #include "io/distances_tsv.h"
 #include "io/output_file.h"
@@ -289,6 +290,13 @@ QWizardPage* CalibrateWorkspace::buildTrainPage() {
   method_ = new QComboBox(page);
   method_->addItem("Levenberg–Marquardt (fast)", "lm");
   method_->addItem("the paper's gradient descent", "paper-gd");
+  estimator_ = new QComboBox(page);
+  estimator_->setObjectName("calibrationEstimator");
+  estimator_->addItem("the paper's", "paper");
+  estimator_->addItem("precise (smoothed, offline only)", "precise");
+  estimator_->setToolTip(
+      "precise: each pair's ratios smoothed zero-phase below 8 Hz before training (as metrack "
+      "process --estimator precise). Its calibration applies with metrack process, not live.");
   threads_ = new QSpinBox(page);
   threads_->setRange(1, 64);
   threads_->setValue(std::max(1, QThread::idealThreadCount()));
@@ -303,6 +311,8 @@ QWizardPage* CalibrateWorkspace::buildTrainPage() {
   cancel_button_->setEnabled(false);
   form_row->addWidget(new QLabel("method", page));
   form_row->addWidget(method_);
+  form_row->addWidget(new QLabel("estimator", page));
+  form_row->addWidget(estimator_);
   form_row->addWidget(new QLabel("threads", page));
   form_row->addWidget(threads_);
   form_row->addWidget(new QLabel("range", page));
@@ -329,7 +339,8 @@ QWizardPage* CalibrateWorkspace::buildTrainPage() {
   layout->addWidget(split, 1);
   layout->addWidget(train_message_);
   connect(train_button_, &QPushButton::clicked, this, [this] {
-    startTraining(method_->currentData().toString(), threads_->value(), max_distance_->value());
+    startTraining(method_->currentData().toString(), threads_->value(), max_distance_->value(),
+                  estimator_->currentData().toString());
   });
   connect(cancel_button_, &QPushButton::clicked, this, [this] { cancelTraining(); });
   page->setComplete([this] { return report_.has_value() && !jobs_.busy(); });
@@ -337,7 +348,8 @@ QWizardPage* CalibrateWorkspace::buildTrainPage() {
   return page;
 }
 
-bool CalibrateWorkspace::startTraining(const QString& method, int threads, double max_distance_m) {
+bool CalibrateWorkspace::startTraining(const QString& method, int threads, double max_distance_m,
+                                       const QString& estimator) {
   if (jobs_.busy()) {
     message("Wait for the current job", true);
     return false;
@@ -348,8 +360,16 @@ bool CalibrateWorkspace::startTraining(const QString& method, int threads, doubl
     message("No training recording is loaded (page 2)", true);
     return false;
   }
+  const std::string estimator_name = estimator.toStdString();
+  try {
+    estimator::parse_estimator(estimator_name, "estimator");
+  } catch (const std::exception& e) {
+    message(e.what(), true);
+    return false;
+  }
   if (method_) {
     method_->setCurrentIndex(std::max(0, method_->findData(method)));
+    estimator_->setCurrentIndex(std::max(0, estimator_->findData(estimator)));
     threads_->setValue(threads);
     max_distance_->setValue(max_distance_m);
   }
@@ -363,19 +383,33 @@ bool CalibrateWorkspace::startTraining(const QString& method, int threads, doubl
     const std::lock_guard lock(log->mutex);
     log->cost_m2[pair].push_back(cost_m2);
   };
-  // The recordings stay alive while the job reads them (shared_ptr copies).
-  std::vector<std::shared_ptr<io::RecordingFields>> keep;
+  // The recordings stay alive while the job reads them (shared_ptr copies);
+  // the precise estimator smooths copies of them in the job.
+  auto fields = std::make_shared<TrainedFields>();
   for (const Entry& e : entries_)
-    if (e.fields) keep.push_back(e.fields);
+    if (e.state == Entry::State::kLoaded && e.fields)
+      (e.validation ? fields->validate : fields->train).push_back(e.fields);
   job_kind_ = JobKind::kTrain;
   job_report_ = std::make_shared<std::optional<io::CalibrateReport>>();
+  job_fields_ = fields;
   auto out = job_report_;
   const io::TrainOptions options = train_options_;
   const std::string fingerprint = rig_fingerprint(*rig_);
   report_.reset();
+  trained_ = {};
   jobs_.start("train",
-              [keep, train, validate, options, fingerprint, out](const io::JobContext& job) {
-                *out = io::calibrate_recordings(train, validate, options, fingerprint, job);
+              [fields, estimator_name, options, fingerprint, out](const io::JobContext& job) {
+                std::vector<const io::RecordingFields*> tr, va;
+                for (auto* list : {&fields->train, &fields->validate})
+                  for (auto& f : *list) {
+                    if (estimator_name != f->estimator) {
+                      auto copy = std::make_shared<io::RecordingFields>(*f);
+                      io::apply_estimator(*copy, estimator_name);
+                      f = std::move(copy);
+                    }
+                    (list == &fields->train ? tr : va).push_back(f.get());
+                  }
+                *out = io::calibrate_recordings(tr, va, options, fingerprint, job);
               });
   cost_plot_->setYAuto(true);
   message(QString("Training %1 pairs (%2)…").arg(io::pair_names(*rig_).size()).arg(method));
@@ -580,9 +614,9 @@ void CalibrateWorkspace::refreshResults() {
 void CalibrateWorkspace::refreshScatter() {
   if (!scatter_ || !report_) return;
   const std::string pair = scatter_pair_->currentText().toStdString();
-  auto recs = loaded(true);
+  auto recs = trained(true);
   const bool validation = !recs.empty();
-  if (!validation) recs = loaded(false);
+  if (!validation) recs = trained(false);
   std::vector<double> x, before, after, x2;
   for (const io::RecordingFields* r : recs) {
     const io::PairSeries* p = r->find(pair);
@@ -742,7 +776,7 @@ bool CalibrateWorkspace::save(const QString& calibration_path, const QString& se
     }
     io::write_text(json, io::calibration_text(report_->calibration));
     if (set) {
-      const auto train = loaded(false), validate = loaded(true);
+      const auto train = trained(false), validate = trained(true);
       io::write_calibration_set(
           set->temp_path(),
           io::make_calibration_set(*report_, train, validate, train_options_, io::rig_text(*rig_),
@@ -761,7 +795,15 @@ bool CalibrateWorkspace::save(const QString& calibration_path, const QString& se
     set_path_->setText(set_path);
     operator_->setText(operator_name);
   }
-  if (apply_button_) apply_button_->setEnabled(true);
+  saved_estimator_ = report_->calibration.estimator;
+  if (apply_button_) {
+    // Live runs use the paper's estimator (io/acquisition/source.cpp).
+    const bool live = saved_estimator_ == "paper";
+    apply_button_->setEnabled(live);
+    apply_button_->setToolTip(live ? QString()
+                                   : "Trained with the precise estimator, which is offline only: "
+                                     "apply it with metrack process --calibration");
+  }
   message(set_path.isEmpty() ? QString("Saved %1").arg(calibration_path)
                              : QString("Saved %1 and %2").arg(calibration_path, set_path));
   return true;
@@ -770,6 +812,13 @@ bool CalibrateWorkspace::save(const QString& calibration_path, const QString& se
 bool CalibrateWorkspace::applyCalibration() {
   if (saved_calibration_.isEmpty()) {
     message("Save the calibration first", true);
+    return false;
+  }
+  if (saved_estimator_ != "paper") {
+    message(
+        "Trained with the precise estimator, which is offline only: apply it with metrack "
+        "process --calibration",
+        true);
     return false;
   }
   emit calibrationApplied(saved_calibration_);

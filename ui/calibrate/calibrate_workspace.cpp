@@ -705,15 +705,23 @@ void CalibrateWorkspace::onJobDone(const io::JobOutcome& outcome) {
   } else if (kind == JobKind::kTrain) {
     if (outcome.ok && *job_report_) {
       report_ = std::move(**job_report_);
+      trained_ = *job_fields_;
       message(report_->cancelled ? "Cancelled: the weights are the best found so far" : "Trained");
     } else {
       message(QString("Training failed: %1").arg(QString::fromStdString(outcome.error)), true);
     }
     job_report_.reset();
+    job_fields_.reset();
     refreshTrain();
     refreshResults();
   }
   for (GatedPage* p : pages_) p->changed();
+}
+
+std::vector<const io::RecordingFields*> CalibrateWorkspace::trained(bool validation) const {
+  std::vector<const io::RecordingFields*> out;
+  for (const auto& f : validation ? trained_.validate : trained_.train) out.push_back(f.get());
+  return out;
 }
 
 std::vector<const io::RecordingFields*> CalibrateWorkspace::loaded(bool validation) const {

@@ -115,8 +115,11 @@ class CalibrateWorkspace : public QMainWindow, public Workspace {
   void estimateOffsets();
   bool setOffset(int entry, double offset_s);
 
-  // Page 4. method "paper-gd" | "lm".
-  bool startTraining(const QString& method, int threads = 2, double max_distance_m = 0.6);
+  // Page 4. method "paper-gd" | "lm"; estimator "paper" | "precise" (the
+  // recordings' ratios smoothed first, io::apply_estimator, on copies: the
+  // loaded recordings stay the paper estimator's for another training).
+  bool startTraining(const QString& method, int threads = 2, double max_distance_m = 0.6,
+                     const QString& estimator = "paper");
   void cancelTraining();
 
   // Page 6. Empty set_path: no set. False + message on error (files exist, ...).
@@ -202,6 +205,14 @@ class CalibrateWorkspace : public QMainWindow, public Workspace {
   std::shared_ptr<std::vector<io::LoadedRecording>> job_loaded_;
   std::shared_ptr<std::vector<std::pair<int, std::string>>> job_align_errors_;
   std::shared_ptr<std::optional<io::CalibrateReport>> job_report_;
+  // The recordings a training ran on (the loaded ones, or their smoothed
+  // copies for the precise estimator): the results, scatter and set use them.
+  struct TrainedFields {
+    std::vector<std::shared_ptr<const io::RecordingFields>> train, validate;
+  };
+  std::shared_ptr<TrainedFields> job_fields_;
+  TrainedFields trained_;
+  std::vector<const io::RecordingFields*> trained(bool validation) const;
   struct CostLog {
     std::mutex mutex;
     std::map<std::string, std::vector<double>> cost_m2;  // per pair, per iteration
@@ -246,6 +257,8 @@ class CalibrateWorkspace : public QMainWindow, public Workspace {
   QLabel* align_message_ = nullptr;
   // Page 4.
   QComboBox* method_ = nullptr;
+  QComboBox* estimator_ = nullptr;
+  std::string saved_estimator_ = "paper";  // of the saved calibration
   QSpinBox* threads_ = nullptr;
   QDoubleSpinBox* max_distance_ = nullptr;
   QPushButton* train_button_ = nullptr;

@@ -18,8 +18,9 @@ namespace {
 constexpr double kRate = 93.75;
 
 TEST(FieldSmoother, TapsAreALowPassWithUnitGainAtZero) {
-  const auto taps = lowpass_taps(10.0, kRate, 28);
-  ASSERT_EQ(taps.size(), 57u);
+  const FieldSmootherOptions o;  // the precise estimator's: 8 Hz, 40 taps either side, beta 6
+  const auto taps = lowpass_taps(o.cutoff_hz, kRate, o.half_taps, o.kaiser_beta);
+  ASSERT_EQ(taps.size(), 81u);
   double sum = 0.0;
   for (std::size_t k = 0; k < taps.size(); ++k) {
     sum += taps[k];
@@ -27,13 +28,22 @@ TEST(FieldSmoother, TapsAreALowPassWithUnitGainAtZero) {
   }
   EXPECT_NEAR(sum, 1.0, 1e-12);
   EXPECT_NEAR(taps_gain(taps, 0.0, kRate), 1.0, 1e-12);
-  EXPECT_GT(taps_gain(taps, 4.0, kRate), 0.99);          // gait's fundamental and harmonics pass
-  EXPECT_NEAR(taps_gain(taps, 10.0, kRate), 0.5, 0.05);  // the cutoff: half amplitude
-  for (double f = 16.0; f <= kRate / 2; f += 0.5)
-    EXPECT_LT(taps_gain(taps, f, kRate), 0.006) << f;  // Hamming: ~ -45 dB and lower
-  EXPECT_THROW(lowpass_taps(0.0, kRate, 28), std::exception);
-  EXPECT_THROW(lowpass_taps(50.0, kRate, 28), std::exception);
-  EXPECT_THROW(lowpass_taps(10.0, kRate, 0), std::exception);
+  for (double f = 0.25; f <= 5.0; f += 0.25)  // gait's fundamental and harmonics pass
+    EXPECT_NEAR(taps_gain(taps, f, kRate), 1.0, 6e-4) << f;
+  EXPECT_NEAR(taps_gain(taps, 8.0, kRate), 0.5, 0.02);  // the cutoff: half amplitude
+  for (double f = 14.0; f <= kRate / 2; f += 0.25)
+    EXPECT_LT(taps_gain(taps, f, kRate), 3e-4) << f;  // Kaiser beta 6: below -70 dB
+  // beta 0 is the rectangular window: the plain truncated sinc.
+  const auto plain = lowpass_taps(10.0, kRate, 5, 0.0);
+  const double wc = 2.0 * std::numbers::pi * 10.0 / kRate;
+  double plain_sum = 0.0;
+  for (int k = -5; k <= 5; ++k)
+    plain_sum += k == 0 ? wc / std::numbers::pi : std::sin(wc * k) / (std::numbers::pi * k);
+  EXPECT_NEAR(plain[7], std::sin(2 * wc) / (2 * std::numbers::pi) / plain_sum, 1e-15);
+  EXPECT_THROW(lowpass_taps(0.0, kRate, 28, 6.0), std::exception);
+  EXPECT_THROW(lowpass_taps(50.0, kRate, 28, 6.0), std::exception);
+  EXPECT_THROW(lowpass_taps(10.0, kRate, 0, 6.0), std::exception);
+  EXPECT_THROW(lowpass_taps(10.0, kRate, 28, -1.0), std::exception);
 }
 
 TEST(FieldSmoother, StreamsEveryFrameOnceAsADirectConvolution) {
@@ -126,6 +136,38 @@ TEST(FieldSmoother, GapsAndEndsRenormalizeAndAnNaFrameStaysNa) {
   s.finish(sink);
   for (int f = 0; f < n; ++f)
     EXPECT_EQ(valid_out[static_cast<std::size_t>(f)], is_gap(f) ? 0 : 1) << f;
+}
+
+// The offline form (calibrate's recordings): the streaming filter's frames,
+// and an n/a frame keeps its own ratio (the series' validity says n/a).
+TEST(FieldSmoother, ASeriesAtOnceIsTheStreamingFilter) {
+  std::mt19937 rng(3);
+  std::normal_distribution<double> g;
+  const int n = 300;
+  std::vector<PairRatios> in(n);
+  std::vector<std::uint8_t> valid(n, 1);
+  for (auto& z : in)
+    for (auto& v : z) v = {g(rng), g(rng)};
+  for (int f = 100; f < 110; ++f) valid[static_cast<std::size_t>(f)] = 0;
+  const auto whole = smooth_series(in, valid, offline_smoothing(kRate));
+  FieldSmoother s(offline_smoothing(kRate));
+  std::vector<PairRatios> streamed(n);
+  auto sink = [&](std::int64_t f, const PairRatios& z, bool) {
+    streamed[static_cast<std::size_t>(f)] = z;
+  };
+  for (int f = 0; f < n; ++f) s.push(in[static_cast<std::size_t>(f)], valid[f] != 0, sink);
+  s.finish(sink);
+  for (int f = 0; f < n; ++f)
+    for (int e = 0; e < 9; ++e) {
+      const auto want = valid[static_cast<std::size_t>(f)]
+                            ? streamed[static_cast<std::size_t>(f)][e]
+                            : in[static_cast<std::size_t>(f)][e];
+      EXPECT_EQ(whole[static_cast<std::size_t>(f)][e], want) << f;
+    }
+  EXPECT_THROW(smooth_series(in, std::vector<std::uint8_t>(3, 1), {}), std::exception);
+  EXPECT_EQ(parse_estimator("precise"), Estimator::kPrecise);
+  EXPECT_STREQ(estimator_name(parse_estimator("paper")), "paper");
+  EXPECT_THROW(parse_estimator("Precise"), std::exception);
 }
 
 }  // namespace

@@ -6,12 +6,16 @@
 #include <filesystem>
 #include <fstream>
 #include <iterator>
+#include <optional>
 #include <stop_token>
 
 #include <gtest/gtest.h>
 
 #include "core/error.h"
+#include "io/acquisition/acquisition.h"
+#include "io/calibration_json.h"
 #include "io/distances_tsv.h"
+#include "io/jobs/calibrate.h"
 #include "io/jobs/evaluate.h"
 #include "io/jobs/process_batch.h"
 #include "io/jobs/simulate.h"
@@ -216,8 +220,7 @@ TEST_F(ProcessJob, ABatchGivesEachRecordingsOwnBytesAndRefusesCollisions) {
 // frames before the distance. Against the simulator's truth (evaluate with
 // its reference) it is closer than the paper's estimator on the same
 // recording, with the noise of the hardware alone and with all of its
-// imperfections; a range gives the whole run's rows; a calibration is
-// refused (they are trained with the paper's estimator).
+// imperfections; a range gives the whole run's rows.
 TEST_F(ProcessJob, ThePreciseEstimatorIsCloserToTheTruthThanThePapers) {
   for (const char* imperfections : {"noise-only", "default"}) {
     SimulateOptions s;
@@ -265,13 +268,79 @@ TEST_F(ProcessJob, ThePreciseEstimatorIsCloserToTheTruthThanThePapers) {
     for (std::size_t p = 0; p < a.pairs.size(); ++p)
       EXPECT_NEAR(b.distance_m[p][k], a.distance_m[p][first + k], 1e-7) << p << " " << b.time_s[k];
   }
-  // Calibrations are the paper estimator's.
-  std::ofstream(dir_.file("cal.json")) << "{}";
-  ProcessOptions cal = part;
-  cal.calibration_path = dir_.file("cal.json");
-  cal.out_path = dir_.file("cal.tsv");
-  EXPECT_NE(test::error_message([&] { run_process(cal); }).find("--estimator paper"),
-            std::string::npos);
+}
+
+// A calibration is trained and applied with one estimator (issue 13):
+// calibrate --estimator precise trains on the smoothed ratios and records it;
+// process then applies it with the precise estimator by default, and gives
+// for every frame what calibrate's own evaluation computes from the same
+// ratios (smooth_series, pair_distances: another path to the same numbers);
+// on the validation recording it is closer to the truth than the paper's
+// estimator calibrated the same way. The other estimator is refused, and so
+// is live use of a precise calibration.
+TEST_F(ProcessJob, APreciseCalibrationIsTrainedAndAppliedWithThePreciseEstimator) {
+  SimulateOptions s;
+  s.duration_s = 20.0;
+  s.out_dir = dir_.file("train");
+  const auto train = run_simulate(s);
+  s.seed = 2;
+  s.duration_s = 10.0;
+  s.out_dir = dir_.file("val");
+  const auto val = run_simulate(s);
+  double mae[2] = {0, 0};
+  std::optional<RecordingFields> val_fields;
+  for (int k = 0; k < 2; ++k) {
+    const std::string est = k == 0 ? "paper" : "precise";
+    CalibrateOptions c;
+    c.rig_path = train.rig_path;
+    c.train = {train.audio_path + ":" + train.reference_path};
+    c.train_options.method = "paper-gd";  // lm fits 20 s of gait too closely to generalize
+    c.estimator = est;
+    c.out_path = dir_.file("cal-" + est + ".json");
+    const CalibrateReport cr = run_calibrate(c);
+    EXPECT_EQ(cr.calibration.estimator, est);
+    EXPECT_EQ(read_calibration_file(c.out_path).estimator, est);
+    ProcessOptions o;
+    o.rig_path = val.rig_path;
+    o.audio_path = val.audio_path;
+    o.calibration_path = c.out_path;  // no --estimator: the calibration's
+    o.out_path = dir_.file("val-" + est + ".tsv");
+    EXPECT_EQ(run_process(o).estimator, est);
+    EvaluateOptions e;
+    e.rig_path = val.rig_path;
+    e.distances_path = o.out_path;
+    e.reference_path = val.reference_path;
+    mae[k] = run_evaluate(e).summary.mean_mae_m;
+    if (k == 1) {
+      // The same frames through calibrate's path.
+      RecordingFields f = read_recording(val.rig_path, val.audio_path, val.reference_path);
+      apply_estimator(f, "precise");
+      const DistanceTable d = read_distances_tsv(o.out_path);
+      ASSERT_EQ(d.time_s.size(), f.pairs[0].time_s.size());
+      for (std::size_t p = 0; p < f.pairs.size(); ++p) {
+        const auto want = pair_distances(f.pairs[p], &cr.calibration);
+        for (std::size_t n = 0; n < want.size(); ++n)
+          if (std::isfinite(want[n])) {
+            EXPECT_NEAR(d.distance_m[p][n], want[n], 6e-8) << p << " " << n;  // TSV: 0.1 um
+          }
+      }
+      EXPECT_THROW(apply_estimator(f, "paper"), Error);  // the raw ratios are gone
+      // The paper's estimator with a precise calibration: refused, named.
+      o.estimator = "paper";
+      o.out_path = dir_.file("mixed.tsv");
+      const std::string msg = test::error_message([&] { run_process(o); });
+      EXPECT_NE(msg.find("trained with --estimator precise"), std::string::npos) << msg;
+      EXPECT_FALSE(fs::exists(o.out_path));
+      // Live runs apply paper calibrations only.
+      Acquisition a;
+      SourceOptions sim;
+      sim.kind = SourceKind::kSimulated;
+      sim.fast = true;
+      const std::string live = test::error_message([&] { a.open(sim, c.out_path); });
+      EXPECT_NE(live.find("offline only"), std::string::npos) << live;
+    }
+  }
+  EXPECT_LT(mae[1], mae[0]) << "calibrated: paper " << mae[0] << " m, precise " << mae[1] << " m";
 }
 
 }  // namespace
