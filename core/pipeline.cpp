@@ -140,7 +140,7 @@ FramePipeline::FramePipeline(const Rig& rig, PipelineOptions options)
         std::vector<int> shunt_carrier(carriers.size());
         for (std::size_t k = 0; k < carriers.size(); ++k) shunt_carrier[k] = static_cast<int>(k);
         return dsp::MatchedFilterBank(rig.matched_filter_length, rig.frame_size, rig.sample_rate_hz,
-                                      carriers, elements, shunt_carrier);
+                                      carriers, elements, shunt_carrier, options_.amplitude_slopes);
       }()) {
   if (options_.first_sample < 0) throw Error("pipeline: first_sample must not be negative");
   next_start_ = options_.first_sample;
@@ -391,6 +391,11 @@ void FramePipeline::evaluate(FrameResult& out) {
     for (int i = 0; i < 3; ++i)
       for (int j = 0; j < 3; ++j)
         at(r.ratio, i, j) = bank_.element_phasor(p.element_slot[i], p.carrier_slot[j]) * inverse[j];
+    if (bank_.amplitude_slopes())
+      for (int i = 0; i < 3; ++i)
+        for (int j = 0; j < 3; ++j)
+          at(r.ratio_fit, i, j) =
+              bank_.element_fit_phasor(p.element_slot[i], p.carrier_slot[j]) * inverse[j];
 
     const double unsigned_norm = field_norm_unsigned(r.ratio, p.scale);
     const double unsigned_distance = distance_from_norm(unsigned_norm);

@@ -71,6 +71,11 @@ struct PipelineOptions {
   // A frame counts as strong signal for a pair when its sign-free distance is
   // at most this (DESIGN 4's range).
   double strong_signal_range_m = 0.6;
+  // Also fit every window's carriers jointly with linear amplitude trends
+  // (MatchedFilterBank's amplitude_slopes) and give each pair's ratios from
+  // that fit in PairResult::ratio_fit: the precise estimator's input. The
+  // paper's ratios and every distance are unchanged.
+  bool amplitude_slopes = false;
   // |sample| at or above this fraction of full scale counts as clipped.
   double clip_level = 0.9999;
   // The sample index of the first sample given (a replay that starts part-way
@@ -87,8 +92,9 @@ struct PairResult {
   int reason_channel = -1;  // input channel (or coil index for kCoilSilent)
   double distance_m = 0.0;  // calibrated where a calibration applies
   double distance_uncalibrated_m = 0.0;
-  PairRatios ratio{};  // z = X/I in V/A
-  SignedField field;   // theta (before weights), phase health
+  PairRatios ratio{};      // z = X/I in V/A
+  PairRatios ratio_fit{};  // the same from the slope fit (amplitude_slopes), else zero
+  SignedField field;       // theta (before weights), phase health
   PhaseSource phase_source = PhaseSource::kData;
   bool phase_settled = false;  // false while phi is still being learned
   bool pose_valid = false;     // only with absolute phases (rig)

@@ -1,5 +1,7 @@
 #include "core/dsp/matched_filter_bank.h"
 
+#include <Eigen/LU>
+
 #include <cassert>
 #include <cmath>
 #include <numeric>
@@ -31,7 +33,7 @@ void block_product(const double* table, const double* x, int block, double* part
 
 MatchedFilterBank::MatchedFilterBank(int window_length, int frame_size, double sample_rate_hz,
                                      std::vector<double> carriers_hz, int element_channels,
-                                     std::vector<int> shunt_carrier)
+                                     std::vector<int> shunt_carrier, bool amplitude_slopes)
     : window_length_(window_length),
       frame_size_(frame_size),
       block_(std::gcd(window_length, frame_size)),
@@ -65,6 +67,55 @@ MatchedFilterBank::MatchedFilterBank(int window_length, int frame_size, double s
   shunt_ring_.assign(static_cast<std::size_t>(ring_blocks_) * shunt_carrier_.size(), {});
   element_window_.assign(static_cast<std::size_t>(k) * element_channels_, {});
   shunt_window_.assign(shunt_carrier_.size(), {});
+  slopes_ = amplitude_slopes;
+  if (slopes_) {
+    table1_ = table_;
+    for (int m = 0; m < block_; ++m) table1_.col(m) *= m;
+    partial1_.resize(2 * k, element_channels_);
+    element_ring1_.assign(element_ring_.size(), {});
+    element_fit_.assign(element_window_.size(), {});
+    // The window's samples u (offsets from its centre) carry
+    //   x(u) = sum_c Re[(a_c + b_c u) exp(j w_c u)],
+    // so X_r = (1/L) sum_c sum_u (a_c + b_c u) e^{j(w_c - w_r)u}
+    //                         + (a_c* + b_c* u) e^{-j(w_c + w_r)u},
+    // and Y_r (the first moment) the same with one more factor u. The images
+    // (a_c*, b_c*) matter in Y: there the slopes' own terms are small too. A
+    // real system of 4K equations in the 4K real and imaginary parts;
+    // fit_ is the rows of its inverse that give the a_c.
+    const double L = window_length_;
+    Eigen::MatrixXd A(4 * k, 4 * k);
+    for (int r = 0; r < k; ++r)
+      for (int c = 0; c < k; ++c) {
+        const double dw = kTwoPi * (carriers_hz_[c] - carriers_hz_[r]) / sample_rate_hz_;
+        const double sw = kTwoPi * (carriers_hz_[c] + carriers_hz_[r]) / sample_rate_hz_;
+        std::complex<double> m[3] = {}, im[3] = {};  // sum u^p e^{j dw u}, sum u^p e^{-j sw u}
+        for (int i = 0; i < window_length_; ++i) {
+          const double u = i - 0.5 * (L - 1);
+          const std::complex<double> d(std::cos(dw * u), std::sin(dw * u));
+          const std::complex<double> g(std::cos(sw * u), -std::sin(sw * u));
+          for (int p = 0; p < 3; ++p) {
+            const double up = p == 0 ? 1.0 : (p == 1 ? u : u * u);
+            m[p] += up * d;
+            im[p] += up * g;
+          }
+        }
+        // (measurement, unknown, power of u): X_r <- a_c (0), b_c (1); Y_r <- a_c (1), b_c (2).
+        const int terms[4][3] = {{r, c, 0}, {r, k + c, 1}, {k + r, c, 1}, {k + r, k + c, 2}};
+        for (const auto& t : terms) {
+          const std::complex<double> direct = m[t[2]] / L, image = im[t[2]] / L;
+          const std::complex<double> re = direct + image;  // on Re v
+          const std::complex<double> imag = std::complex<double>(0, 1) * (direct - image);  // Im v
+          A(2 * t[0], 2 * t[1]) = re.real();
+          A(2 * t[0] + 1, 2 * t[1]) = re.imag();
+          A(2 * t[0], 2 * t[1] + 1) = imag.real();
+          A(2 * t[0] + 1, 2 * t[1] + 1) = imag.imag();
+        }
+      }
+    fit_ = A.partialPivLu().inverse().topRows(2 * k);
+    fit_in_.resize(4 * k);
+    fit_out_.resize(2 * k);
+    to_centre_.resize(k);
+  }
 }
 
 // exp(-j 2 pi f n / fs) with the phase reduced exactly: f*n is formed in long
@@ -84,6 +135,7 @@ void MatchedFilterBank::push_frame(const Eigen::Ref<const RowMatrix>& elements,
   assert(elements.rows() == frame_size_ && elements.cols() == element_channels_);
   assert(shunts.rows() == frame_size_ &&
          shunts.cols() == static_cast<Eigen::Index>(shunt_carrier_.size()));
+  if (pushed_ == 0) next_start_ = frame_start;  // a run may start part-way into a recording
   assert(frame_start == next_start_);
   const int k = carrier_count();
   const int nch = element_channels_;
@@ -91,8 +143,8 @@ void MatchedFilterBank::push_frame(const Eigen::Ref<const RowMatrix>& elements,
   // Exact phase of the frame's first sample once per frame; within the frame
   // the few block steps add round-off of ~1e-16 only.
   for (int c = 0; c < k; ++c) frame_rotation_[c] = rotation(c, frame_start);
-  const bool fast = 2 * k == 12 && nch == 12 && elements.innerStride() == 1 &&
-                    elements.outerStride() == 12;
+  const bool fast =
+      2 * k == 12 && nch == 12 && elements.innerStride() == 1 && elements.outerStride() == 12;
   for (int b = 0; b < frame_size_ / block_; ++b) {
     // data() + offset, not &v[offset]: a bank without shunts (or elements)
     // has an empty ring, and v[0] of an empty vector is undefined (UBSan).
@@ -101,15 +153,32 @@ void MatchedFilterBank::push_frame(const Eigen::Ref<const RowMatrix>& elements,
     if (nch > 0) {
       if (fast)
         block_product<12, 12>(table_.data(),
-                              elements.data() + static_cast<std::size_t>(b) * block_ * 12,
-                              block_, partial_.data());
+                              elements.data() + static_cast<std::size_t>(b) * block_ * 12, block_,
+                              partial_.data());
       else
         partial_.noalias() = table_ * elements.middleRows(b * block_, block_);
       const double* part = partial_.data();  // column-major 2K x nch
       for (int ch = 0; ch < nch; ++ch) {
         const double* col = part + static_cast<std::size_t>(ch) * 2 * k;
         for (int c = 0; c < k; ++c)
-          ring_e[c * nch + ch] = frame_rotation_[c] * std::complex<double>(col[2 * c], col[2 * c + 1]);
+          ring_e[c * nch + ch] =
+              frame_rotation_[c] * std::complex<double>(col[2 * c], col[2 * c + 1]);
+      }
+      if (slopes_) {
+        auto* ring1 = element_ring1_.data() + static_cast<std::size_t>(ring_head_) * k * nch;
+        if (fast)
+          block_product<12, 12>(table1_.data(),
+                                elements.data() + static_cast<std::size_t>(b) * block_ * 12, block_,
+                                partial1_.data());
+        else
+          partial1_.noalias() = table1_ * elements.middleRows(b * block_, block_);
+        const double* p1 = partial1_.data();
+        for (int ch = 0; ch < nch; ++ch) {
+          const double* col = p1 + static_cast<std::size_t>(ch) * 2 * k;
+          for (int c = 0; c < k; ++c)
+            ring1[c * nch + ch] =
+                frame_rotation_[c] * std::complex<double>(col[2 * c], col[2 * c + 1]);
+        }
       }
     }
     // Shunts, each at its own carrier: contiguous samples against a
@@ -149,6 +218,46 @@ void MatchedFilterBank::sum_window() {
   }
   for (auto& v : element_window_) v *= scale;
   for (auto& v : shunt_window_) v *= scale;
+  if (slopes_) fit_window();
+}
+
+void MatchedFilterBank::fit_window() {
+  const int k = carrier_count();
+  const int nch = element_channels_;
+  const double centre = 0.5 * (window_length_ - 1);  // samples after the window's first
+  const SampleIndex start = next_start_ - window_length_;
+  // exp(+j w_k n_c): from the global phase reference to the window centre's.
+  for (int c = 0; c < k; ++c) {
+    const double half = kTwoPi * carriers_hz_[c] / sample_rate_hz_ * centre;
+    to_centre_[c] =
+        std::conj(rotation(c, start)) * std::complex<double>(std::cos(half), std::sin(half));
+  }
+  const double scale = 2.0 / window_length_;
+  const std::size_t per_block = static_cast<std::size_t>(k) * nch;
+  for (int ch = 0; ch < nch; ++ch) {
+    for (int c = 0; c < k; ++c) {
+      // Y = (2/L) sum (n - n_c) x e: each block's moment about its own first
+      // sample, moved to the centre with the block's plain sum.
+      std::complex<double> y = 0;
+      for (int b = 0; b < ring_blocks_; ++b) {
+        const int position = (b - ring_head_ + ring_blocks_) % ring_blocks_;  // oldest = 0
+        const double offset = position * block_ - centre;
+        const std::size_t i = static_cast<std::size_t>(b) * per_block + c * nch + ch;
+        y += offset * element_ring_[i] + element_ring1_[i];
+      }
+      const std::complex<double> x =
+          element_window_[static_cast<std::size_t>(c) * nch + ch] * to_centre_[c];
+      const std::complex<double> moment = scale * y * to_centre_[c];
+      fit_in_(2 * c) = x.real();
+      fit_in_(2 * c + 1) = x.imag();
+      fit_in_(2 * (k + c)) = moment.real();
+      fit_in_(2 * (k + c) + 1) = moment.imag();
+    }
+    fit_out_.noalias() = fit_ * fit_in_;
+    for (int c = 0; c < k; ++c)
+      element_fit_[static_cast<std::size_t>(c) * nch + ch] =
+          std::complex<double>(fit_out_(2 * c), fit_out_(2 * c + 1)) * std::conj(to_centre_[c]);
+  }
 }
 
 }  // namespace metrack::dsp

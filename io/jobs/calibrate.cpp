@@ -42,6 +42,7 @@ RecordingFields collect_fields(const Rig& rig, int channels, const SampleSource&
   PipelineOptions options;
   options.input_channel_count = channels;
   options.phase_learning_frames = 0;  // accumulate phase statistics over the whole recording
+  options.amplitude_slopes = true;    // both estimators' ratios (apply_estimator)
   FramePipeline pipeline(rig, options);
   std::vector<int> index;  // pipeline pair of each kept series
   for (int a = 0, k = 0; a < static_cast<int>(rig.actuators.size()); ++a)
@@ -63,6 +64,7 @@ RecordingFields collect_fields(const Rig& rig, int channels, const SampleSource&
       const PairResult& pr = r.pairs[index[k]];
       p.time_s.push_back(r.time_s);
       p.ratio.push_back(pr.ratio);
+      p.ratio_fit.push_back(pr.ratio_fit);
       p.valid.push_back(pr.valid ? 1 : 0);
     }
   });
@@ -84,13 +86,19 @@ void apply_estimator(RecordingFields& rec, const std::string& name) {
   if (wanted == estimator::Estimator::kPaper)
     throw Error(rec.label + ": its field ratios were smoothed for --estimator " + rec.estimator +
                 "; the paper's estimator needs the raw ratios (load the recording again)");
+  for (const PairSeries& p : rec.pairs)
+    if (p.ratio_fit.size() != p.ratio.size())
+      throw Error(rec.label +
+                  ": holds the paper estimator's ratios only (a calibration set "
+                  "trained with it); --estimator precise needs the recordings");
   for (PairSeries& p : rec.pairs) {
     // Consecutive full frames: the spacing of their time stamps is the frame
     // period exactly (F / fs).
     const double frame_rate_hz =
         p.time_s.size() >= 2 ? 1.0 / (p.time_s[1] - p.time_s[0]) : 48000.0 / 512.0;
     p.ratio =
-        estimator::smooth_series(p.ratio, p.valid, estimator::offline_smoothing(frame_rate_hz));
+        estimator::smooth_series(p.ratio_fit, p.valid, estimator::offline_smoothing(frame_rate_hz));
+    p.ratio_fit = {};
   }
   rec.estimator = name;
 }

@@ -36,6 +36,10 @@ struct PairSeries {
   Eigen::Matrix3d prior = Eigen::Matrix3d::Zero();
   std::vector<double> time_s;
   std::vector<PairRatios> ratio;
+  // The same frames' ratios from the slope fit (PipelineOptions::
+  // amplitude_slopes), which apply_estimator turns into the precise
+  // estimator's; empty once applied, and in a calibration set.
+  std::vector<PairRatios> ratio_fit;
   std::vector<std::uint8_t> valid;
   std::vector<double> truth_m;  // NaN where the reference has none
   PhaseEstimator phases;        // strong-signal frames of this recording
@@ -66,10 +70,11 @@ struct RecordingFields {
 };
 
 // Turns the recording's ratios into those of `estimator` ("paper" or
-// "precise"): precise smooths every pair's series zero-phase
-// (core/estimator/field_smoother.h, offline_smoothing). Nothing to do when the
-// recording is of that estimator already; throws for precise -> paper (the
-// raw ratios are gone) or an unknown name.
+// "precise"): precise takes every pair's slope-fit ratios, smoothed
+// zero-phase (core/estimator/field_smoother.h, offline_smoothing). Nothing to
+// do when the recording is of that estimator already; throws for precise ->
+// paper (the paper's ratios are gone), for a recording without slope-fit
+// ratios (a calibration set of the paper's estimator) or an unknown name.
 void apply_estimator(RecordingFields& rec, const std::string& estimator);
 
 // "stored", "auto", "given" or "none": how the recording's reference was put

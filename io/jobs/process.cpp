@@ -72,6 +72,7 @@ ProcessReport run_process(const ProcessOptions& o, const JobContext& job) {
   if (precise && pose_out) throw Error("--estimator precise: no --pose-out yet");
   PipelineOptions options;
   options.input_channel_count = audio.info().channels;
+  options.amplitude_slopes = precise;  // precise smooths the slope fit's ratios
   const double from_s = o.from_s.value_or(-std::numeric_limits<double>::infinity());
   const double to_s = o.to_s.value_or(std::numeric_limits<double>::infinity());
   if (std::isnan(from_s) || std::isnan(to_s) || (o.from_s && *o.from_s < 0.0))
@@ -163,7 +164,7 @@ ProcessReport run_process(const ProcessOptions& o, const JobContext& job) {
       pending_time.push_back(r.time_s);
       bool emitted = false;
       for (int p = 0; p < n_pairs; ++p)
-        smoothers[p].push(r.pairs[p].ratio, r.pairs[p].valid,
+        smoothers[p].push(r.pairs[p].ratio_fit, r.pairs[p].valid,
                           [&](std::int64_t f, const PairRatios& z, bool valid) {
                             write_smoothed(p, f, z, valid);
                             emitted = true;

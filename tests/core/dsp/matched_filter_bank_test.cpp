@@ -112,5 +112,68 @@ TEST(MatchedFilterBank, BlockSumsEqualDirectSumForAnyHop) {
   }
 }
 
+// The slope fit (amplitude_slopes): carriers whose amplitudes change
+// linearly over the window, as limbs move. The plain sums take leakage from
+// the neighbours' trends (two cycles apart in 40 ms: ~1/(4 pi) of the change
+// over the window); the joint fit gives each amplitude at the window's centre
+// to within the neglected images (~1/3700 of the change). Steady carriers: the
+// fit equals the plain sums. Both the 12-channel fast path and the general one.
+TEST(MatchedFilterBank, TheSlopeFitRemovesTheLeakageOfChangingAmplitudes) {
+  const int frame = 512, L = 1920;
+  for (const int channels : {3, 12}) {
+    const Tones tones = random_tones(channels, 11);
+    // Each amplitude changes by up to 20 % of the largest over one window.
+    std::vector<std::vector<double>> slope(channels);
+    double largest = 0.0;
+    for (int c = 0; c < channels; ++c)
+      for (int k = 0; k < 6; ++k) largest = std::max(largest, std::abs(tones.amp[c][k]));
+    std::srand(5);
+    for (int c = 0; c < channels; ++c)
+      for (int k = 0; k < 6; ++k)
+        slope[c].push_back(0.2 * largest / L * (2.0 * std::rand() / RAND_MAX - 1.0));
+    const SampleIndex t0 = 4000;  // amplitude amp at sample t0
+    auto amplitude = [&](int c, int k, double n) {
+      return tones.amp[c][k] + slope[c][k] * (n - t0);
+    };
+    MatchedFilterBank bank(L, frame, kFs, kCarriers, channels, {}, true);
+    MatchedFilterBank steady(L, frame, kFs, kCarriers, channels, {}, true);
+    ASSERT_TRUE(bank.amplitude_slopes());
+    RowMatrix x(frame, channels), xs(frame, channels), none(frame, 0);
+    double worst_fit = 0.0, worst_plain = 0.0, worst_steady = 0.0;
+    for (int f = 0; f < 16; ++f) {
+      const SampleIndex start = static_cast<SampleIndex>(f) * frame;
+      for (int n = 0; n < frame; ++n)
+        for (int c = 0; c < channels; ++c) {
+          double v = 0.0;
+          for (int k = 0; k < 6; ++k)
+            v += amplitude(c, k, static_cast<double>(start + n)) *
+                 std::cos(kTwoPi * kCarriers[k] * static_cast<double>(start + n) / kFs +
+                          tones.ph[c][k]);
+          x(n, c) = v;
+          xs(n, c) = tones.at(c, start + n);
+        }
+      bank.push_frame(x, none, start);
+      steady.push_frame(xs, none, start);
+      if (!bank.window_full()) continue;
+      const double centre = static_cast<double>(start + frame - L) + 0.5 * (L - 1);
+      for (int c = 0; c < channels; ++c)
+        for (int k = 0; k < 6; ++k) {
+          const auto want = std::polar(amplitude(c, k, centre), tones.ph[c][k]);
+          worst_fit = std::max(worst_fit, std::abs(bank.element_fit_phasor(c, k) - want));
+          worst_plain = std::max(worst_plain, std::abs(bank.element_phasor(c, k) - want));
+          worst_steady = std::max(worst_steady, std::abs(steady.element_fit_phasor(c, k) -
+                                                         steady.element_phasor(c, k)));
+        }
+    }
+    const double change = 0.2 * largest;                   // the largest change over a window
+    EXPECT_GT(worst_plain, change / 100) << channels;      // the leakage is there
+    EXPECT_LT(worst_fit, 1e-9 * largest) << channels;      // and gone: exact for linear trends
+    EXPECT_LT(worst_steady, 1e-12 * largest) << channels;  // steady: the plain sums
+  }
+  // Without the option there is no fit.
+  MatchedFilterBank plain(L, frame, kFs, kCarriers, 1, {});
+  EXPECT_FALSE(plain.amplitude_slopes());
+}
+
 }  // namespace
 }  // namespace metrack::dsp
