@@ -43,6 +43,10 @@ if(NOT METRACK_CORE_ONLY)
   if(METRACK_BUILD_GUI)
     add_subdirectory(ui)
   endif()
+  # Installed files beside the programs, and the Debian package (cpack;
+  # packaging/make-deb.sh).
+  add_subdirectory(packaging)
+  include(cmake/metrack_cpack.cmake)
 endif()
 
 if(METRACK_BUILD_TESTS)

@@ -1,6 +1,6 @@
 add_executable(metrack cli_main.cpp)
 target_link_libraries(metrack PRIVATE metrack_io CLI11::CLI11)
-target_compile_definitions(metrack PRIVATE METRACK_VERSION="${PROJECT_VERSION}")
+# --version: io/version.h (metrack_version, through metrack_io).
 
 if(METRACK_BUILD_GUI)
   add_executable(metrack-studio studio_main.cpp)
@@ -9,4 +9,12 @@ if(METRACK_BUILD_GUI)
   # CLI links it only in a GUI build; without it --report is refused.
   target_link_libraries(metrack PRIVATE metrack_report)
   target_compile_definitions(metrack PRIVATE METRACK_HAVE_REPORT=1)
+endif()
+
+# `cmake --install` and the Debian package (packaging/make-deb.sh): the two
+# programs; the libraries are static and private, tests and headers stay out.
+include(GNUInstallDirs)
+install(TARGETS metrack RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+if(METRACK_BUILD_GUI)
+  install(TARGETS metrack-studio RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 endif()

@@ -36,6 +36,7 @@
 #include "io/review/annotations.h"
 #include "io/session_h5/characterization_session.h"
 #include "io/session_h5/session_reader.h"
+#include "io/version.h"
 
 #ifdef METRACK_HAVE_REPORT
 // The clinician report is drawn with Qt (ui/report): a GUI build only.
@@ -82,7 +83,8 @@ int main(int argc, char** argv) {
   std::signal(SIGINT, on_sigint);
   CLI::App app{"metrack: magnetoelectric distance tracking"};
   app.require_subcommand(1);
-  app.set_version_flag("--version", "metrack " METRACK_VERSION);
+  // "metrack 0.2.0 (git 365d5d6-dirty)"; without git "metrack 0.2.0" (io/version.h).
+  app.set_version_flag("--version", std::string("metrack ") + metrack::io::version_string());
 
   metrack::io::SimulateOptions sim;
   auto* simulate = app.add_subcommand(

@@ -11,6 +11,7 @@
 #include "io/input_file.h"
 #include "io/json_reader.h"
 #include "io/output_file.h"
+#include "io/version.h"
 
 namespace metrack::io {
 

@@ -14,6 +14,7 @@ packages=(
   xvfb xauth imagemagick clang-format poppler-utils
   clang-14 libclang-rt-14-dev
   nodejs snakemake
+  dpkg-dev lintian help2man desktop-file-utils appstream
 )
 
 # The BIDS validator the Motion-BIDS export test runs, pinned by

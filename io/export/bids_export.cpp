@@ -20,10 +20,7 @@
 #include "io/review/annotations.h"
 #include "io/rig_json.h"
 #include "io/session_h5/session_types.h"
-
-#ifndef METRACK_VERSION
-#define METRACK_VERSION "unknown"
-#endif
+#include "io/version.h"
 
 namespace metrack::io {
 
@@ -437,7 +434,7 @@ BidsExportResult export_bids(const BidsExportOptions& o) {
   description["DatasetType"] = "raw";
   description["GeneratedBy"] = ordered_json::array(
       {{{"Name", "metrack"},
-        {"Version", METRACK_VERSION},
+        {"Version", metrack::io::version_string()},
         {"Description", "Motion-BIDS export of metrack sessions (metrack-session/1)"}}});
   if (!o.authors.empty()) description["Authors"] = o.authors;
   files.push_back({"dataset_description.json", json_text(description), FileKind::kJson});

@@ -19,10 +19,7 @@
 #include "io/rig_json.h"
 #include "io/session_h5/session_reader.h"
 #include "io/session_h5/session_time.h"
-
-#ifndef METRACK_VERSION
-#define METRACK_VERSION "unknown"
-#endif
+#include "io/version.h"
 
 namespace metrack::io {
 
@@ -129,7 +126,7 @@ ClinicianReport build(const ClinicianReportOptions& o) {
     r.calibration_id = "none";
   }
   r.recorded_with = m.software_version;
-  r.report_version = METRACK_VERSION;
+  r.report_version = metrack::io::version_string();
   r.generated_utc = session::utc_now_iso8601();
   r.distances = gait_result.distances;
   const auto li = static_cast<std::size_t>(gait::index(Leg::kLeft));

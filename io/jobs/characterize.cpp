@@ -18,6 +18,7 @@
 #include "io/rig_json.h"
 #include "io/session_h5/characterization_session.h"
 #include "io/session_h5/session_time.h"
+#include "io/version.h"
 
 namespace metrack::io {
 
@@ -399,6 +400,7 @@ nlohmann::json characterization_to_json(const CharacterizeReport& r) {
   for (double p : fit.carrier_phase_rad) phases.push_back(rad_to_deg(p));
   for (double d : fit.carrier_residual_db) residual.push_back(d);
   return {{"format", kCharacterizationFormat},
+          {"software_version", version_string()},  // the metrack that wrote it
           {"element", r.element},
           {"center_frequency_hz", fit.response.center_frequency_hz},
           {"bandwidth_hz", fit.response.bandwidth_hz},

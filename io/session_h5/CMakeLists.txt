@@ -13,9 +13,9 @@ add_library(metrack_session_h5 STATIC
 )
 target_include_directories(metrack_session_h5 PUBLIC ${PROJECT_SOURCE_DIR})
 target_include_directories(metrack_session_h5 PRIVATE ${HDF5_INCLUDE_DIRS})
-target_compile_definitions(metrack_session_h5 PRIVATE
-  METRACK_VERSION="${PROJECT_VERSION}" ${HDF5_C_DEFINITIONS})
+target_compile_definitions(metrack_session_h5 PRIVATE ${HDF5_C_DEFINITIONS})
 # metrack_core: core/error.h, and the InvalidReason names written into the file.
+# metrack_version: the software_version the files record.
 # nlohmann_json: the characterization session's /setup_json.
-target_link_libraries(metrack_session_h5 PUBLIC metrack_core
+target_link_libraries(metrack_session_h5 PUBLIC metrack_core metrack_version
                       PRIVATE ${HDF5_C_LIBRARIES} nlohmann_json::nlohmann_json)

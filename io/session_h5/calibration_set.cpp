@@ -6,10 +6,7 @@
 #include "core/error.h"
 #include "io/session_h5/h5_util.h"
 #include "io/session_h5/session_time.h"
-
-#ifndef METRACK_VERSION
-#define METRACK_VERSION "unknown"
-#endif
+#include "io/version.h"
 
 namespace metrack::io {
 
@@ -111,7 +108,7 @@ void write_calibration_set(const std::string& path, const CalibrationSet& set) {
 
   json doc;
   doc["format"] = kCalibrationSetFormat;
-  doc["software_version"] = METRACK_VERSION;
+  doc["software_version"] = metrack::io::version_string();
   doc["created_utc"] = created;
   doc["operator"] = set.operator_name;
   doc["notes"] = set.notes;
@@ -166,7 +163,7 @@ void write_calibration_set(const std::string& path, const CalibrationSet& set) {
 
   // Root attributes: what HDFView shows at a glance.
   h5::write_attr(f, kAttrFormat, std::string(kCalibrationSetFormat), path);
-  h5::write_attr(f, "software_version", std::string(METRACK_VERSION), path);
+  h5::write_attr(f, "software_version", std::string(metrack::io::version_string()), path);
   h5::write_attr(f, "created_utc", created, path);
   h5::write_attr(f, "operator", set.operator_name, path);
   h5::write_attr(f, "method", set.method, path);

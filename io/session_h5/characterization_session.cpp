@@ -17,10 +17,7 @@
 #include "core/error.h"
 #include "io/session_h5/h5_util.h"
 #include "io/session_h5/session_time.h"
-
-#ifndef METRACK_VERSION
-#define METRACK_VERSION "unknown"
-#endif
+#include "io/version.h"
 
 namespace metrack::io {
 
@@ -154,7 +151,7 @@ struct CharacterizationSessionWriter::State {
     const std::string now = session::utc_now_iso8601();
     if (setup.start_utc.empty()) setup.start_utc = now;
     h5::write_attr(root, kAttrFormat, std::string(kCharacterizationSessionFormat), p);
-    h5::write_attr(root, kAttrSoftwareVersion, std::string(METRACK_VERSION), p);
+    h5::write_attr(root, kAttrSoftwareVersion, std::string(metrack::io::version_string()), p);
     h5::write_attr(root, kAttrCreatedUtc, now, p);
     for (const auto& f : kTexts) h5::write_attr(root, f.key, setup.*f.member, p);
     for (const auto& f : kNumbers) h5::write_attr(root, f.key, setup.*f.member, p);

@@ -19,10 +19,7 @@
 #include "io/session_h5/h5_util.h"
 #include "io/session_h5/session_format.h"
 #include "io/session_h5/session_time.h"
-
-#ifndef METRACK_VERSION
-#define METRACK_VERSION "unknown"
-#endif
+#include "io/version.h"
 
 namespace metrack::io {
 
@@ -170,7 +167,8 @@ struct SessionWriter::State {
     SessionMetadata metadata = metadata_in;
     const std::string now = session::utc_now_iso8601();
     if (metadata.start_time_utc.empty()) metadata.start_time_utc = now;
-    if (metadata.software_version.empty()) metadata.software_version = METRACK_VERSION;
+    if (metadata.software_version.empty())
+      metadata.software_version = metrack::io::version_string();
 
     const hid_t root = file.get();
     h5::write_attr(root, session::kAttrFormat, std::string(session::kFormat), p);

@@ -14,3 +14,22 @@ target_compile_definitions(metrack_cli_tests PRIVATE METRACK_H5PY_PYTHON="${METR
 # (packaging/install-deps.sh); without it the test fails and says so.
 find_program(METRACK_SNAKEMAKE snakemake)
 target_compile_definitions(metrack_cli_tests PRIVATE METRACK_SNAKEMAKE="${METRACK_SNAKEMAKE}")
+
+# --version of both programs: the project version and, from a git checkout,
+# `git describe --always --dirty` (io/version.h); the studio's --help and
+# --version work without a display (help2man runs them at build time).
+string(REPLACE "." "\\." escaped_version "${PROJECT_VERSION}")
+set(version_re "^PROGRAM ${escaped_version}( \\(git [0-9A-Za-z._+-]+\\))?\n$")
+string(REPLACE "PROGRAM" "metrack" cli_version_re "${version_re}")
+add_test(NAME Version.metrack
+  COMMAND ${CMAKE_COMMAND} -DPROGRAM=$<TARGET_FILE:metrack> -DARGS=--version
+          "-DEXPECT=${cli_version_re}" -P ${CMAKE_CURRENT_SOURCE_DIR}/check_version.cmake)
+if(METRACK_BUILD_GUI)
+  string(REPLACE "PROGRAM" "metrack-studio" studio_version_re "${version_re}")
+  add_test(NAME Version.metrack-studio
+    COMMAND ${CMAKE_COMMAND} -DPROGRAM=$<TARGET_FILE:metrack-studio> -DARGS=--version
+            "-DEXPECT=${studio_version_re}" -P ${CMAKE_CURRENT_SOURCE_DIR}/check_version.cmake)
+  add_test(NAME Version.metrack-studio-help-without-display
+    COMMAND ${CMAKE_COMMAND} -DPROGRAM=$<TARGET_FILE:metrack-studio> -DARGS=--help
+            "-DEXPECT=--no-start.*--tile" -P ${CMAKE_CURRENT_SOURCE_DIR}/check_version.cmake)
+endif()
