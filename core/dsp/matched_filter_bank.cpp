@@ -151,35 +151,27 @@ void MatchedFilterBank::push_frame(const Eigen::Ref<const RowMatrix>& elements,
     auto* ring_e = element_ring_.data() + static_cast<std::size_t>(ring_head_) * k * nch;
     auto* ring_s = shunt_ring_.data() + static_cast<std::size_t>(ring_head_) * n_shunts;
     if (nch > 0) {
-      if (fast)
-        block_product<12, 12>(table_.data(),
-                              elements.data() + static_cast<std::size_t>(b) * block_ * 12, block_,
-                              partial_.data());
-      else
-        partial_.noalias() = table_ * elements.middleRows(b * block_, block_);
-      const double* part = partial_.data();  // column-major 2K x nch
-      for (int ch = 0; ch < nch; ++ch) {
-        const double* col = part + static_cast<std::size_t>(ch) * 2 * k;
-        for (int c = 0; c < k; ++c)
-          ring_e[c * nch + ch] =
-              frame_rotation_[c] * std::complex<double>(col[2 * c], col[2 * c + 1]);
-      }
-      if (slopes_) {
-        auto* ring1 = element_ring1_.data() + static_cast<std::size_t>(ring_head_) * k * nch;
+      // One block of the element channels against `table` (plain sums or
+      // first moments), each sum rotated to the block's global phase.
+      const auto demodulate = [&](const Eigen::MatrixXd& table, Eigen::MatrixXd& partial,
+                                  std::complex<double>* ring) {
         if (fast)
-          block_product<12, 12>(table1_.data(),
+          block_product<12, 12>(table.data(),
                                 elements.data() + static_cast<std::size_t>(b) * block_ * 12, block_,
-                                partial1_.data());
+                                partial.data());
         else
-          partial1_.noalias() = table1_ * elements.middleRows(b * block_, block_);
-        const double* p1 = partial1_.data();
+          partial.noalias() = table * elements.middleRows(b * block_, block_);
         for (int ch = 0; ch < nch; ++ch) {
-          const double* col = p1 + static_cast<std::size_t>(ch) * 2 * k;
+          const double* col = partial.data() + static_cast<std::size_t>(ch) * 2 * k;  // 2K x nch
           for (int c = 0; c < k; ++c)
-            ring1[c * nch + ch] =
+            ring[c * nch + ch] =
                 frame_rotation_[c] * std::complex<double>(col[2 * c], col[2 * c + 1]);
         }
-      }
+      };
+      demodulate(table_, partial_, ring_e);
+      if (slopes_)
+        demodulate(table1_, partial1_,
+                   element_ring1_.data() + static_cast<std::size_t>(ring_head_) * k * nch);
     }
     // Shunts, each at its own carrier: contiguous samples against a
     // contiguous table row.

@@ -31,10 +31,14 @@ struct Fixture {
   }
 };
 
+// arg 0: the paper's estimator; 1: with the precise estimator's slope fit
+// (PipelineOptions::amplitude_slopes: first moments per block and a joint
+// fit per window), side by side in one run.
 void BM_FrameEngine(benchmark::State& state) {
   static Fixture fx(938);  // 10 s of audio, replayed in a loop
   metrack::PipelineOptions options;
   options.input_channel_count = fx.channels;
+  options.amplitude_slopes = state.range(0) != 0;
   FramePipeline pipeline(fx.simulator.rig(), options);
   FrameResult result = pipeline.make_result();
   int f = 0;
@@ -48,7 +52,7 @@ void BM_FrameEngine(benchmark::State& state) {
   state.counters["x_realtime"] = benchmark::Counter(
       static_cast<double>(state.iterations()) * 512.0 / 48000.0, benchmark::Counter::kIsRate);
 }
-BENCHMARK(BM_FrameEngine)->MinTime(2.0);
+BENCHMARK(BM_FrameEngine)->ArgName("slopes")->Arg(0)->Arg(1)->MinTime(2.0);
 
 void BM_Simulator(benchmark::State& state) {
   metrack::sim::SimulationConfig c;
