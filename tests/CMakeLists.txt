@@ -34,6 +34,7 @@ metrack_add_test(metrack_core_tests
     core/pose_test.cpp
     core/frame_time_test.cpp
     core/pipeline_test.cpp
+    core/long_run_test.cpp
     core/sim/simulator_test.cpp
     core/review/envelope_pyramid_test.cpp
     core/review/frame_quality_test.cpp

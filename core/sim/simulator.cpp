@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "core/error.h"
+
 namespace metrack::sim {
 
 namespace {
@@ -38,6 +40,7 @@ Simulator::Simulator(SimulationConfig config)
     for (std::size_t j = 0; j < rig.actuators[a].coils.size(); ++j) {
       const Coil& c = rig.actuators[a].coils[j];
       omega_.push_back(kTwoPi * c.frequency_hz / fs_);
+      frequency_hz_.push_back(c.frequency_hz);
       shunt_channel_.push_back(c.current_channel);
       coils_.push_back(hw_.coils[a][j]);
       coil_actuator_.push_back(static_cast<int>(a));
@@ -63,7 +66,7 @@ Simulator::Simulator(SimulationConfig config)
   artefact_end_ = artefact_start_;
   for (int e = 0; e < n_elements_; ++e)
     for (int j = 0; j < n_coils_; ++j) {
-      const double f = omega_[j] * fs_ / kTwoPi;
+      const double f = frequency_hz_[j];
       // Constant per (element, coil): the coil current's phase, the channel
       // delay's phase and (resonator_phase mode) the imposed phase.
       term_phase_.push_back(std::polar(1.0, coils_[j].current_phase_rad -
@@ -87,9 +90,12 @@ Simulator::Simulator(SimulationConfig config)
     mains_osc_.resize(mains_hz_.size());
   }
   // Pre-roll: the coils were on before the recording started.
-  n_ = -static_cast<SampleIndex>(std::llround(config_.preroll_s * fs_ / kChunk)) * kChunk;
+  if (config_.start_sample < 0) throw Error("simulator: start_sample must not be negative");
+  const SampleIndex start = config_.start_sample;
+  n_ = start - static_cast<SampleIndex>(std::llround(config_.preroll_s * fs_ / kChunk)) * kChunk;
   std::vector<float> scratch(static_cast<std::size_t>(kChunk) * 64 * channels_);
-  while (n_ < 0) render(scratch.data(), static_cast<int>(std::min<SampleIndex>(-n_, kChunk * 64)));
+  while (n_ < start)
+    render(scratch.data(), static_cast<int>(std::min<SampleIndex>(start - n_, kChunk * 64)));
 }
 
 void Simulator::set_coil_current_scale(int coil, double scale) {
@@ -107,7 +113,9 @@ double Simulator::true_distance_m(int actuator, int sensor, double t) const {
 }
 
 std::complex<double> Simulator::carrier(int coil, SampleIndex n) const {
-  const double f = omega_[coil] * fs_ / kTwoPi;
+  // The carrier's own frequency, not omega * fs / 2 pi: that round trip is off
+  // by ~1e-16 relative, which 10 days in is 5e-6 rad of phase.
+  const double f = frequency_hz_[coil];
   const long double cycles = std::fmod(static_cast<long double>(f) * static_cast<long double>(n),
                                        static_cast<long double>(fs_)) /
                              static_cast<long double>(fs_);
@@ -124,7 +132,7 @@ void Simulator::update_chunk_end(SampleIndex n_end) {
     const TrueCoil& c = coils_[j];
     current[j] = c.current_peak_a * coil_scale_[j] *
                  (1.0 + c.drift_depth * std::sin(kTwoPi * c.drift_hz * t + c.drift_phase_rad));
-    const double f = omega_[j] * fs_ / kTwoPi;
+    const double f = frequency_hz_[j];
     shunt_end_[j] = std::polar(current[j] * config_.rig.shunt_ohm,
                                c.current_phase_rad - kTwoPi * f * c.shunt_delay_s);
   }

@@ -33,6 +33,9 @@ struct SimulationConfig {
   // as a characterization would have measured them.
   bool rig_carrier_phases = false;
   double preroll_s = 0.5;
+  // The first sample render() gives (a run that starts part-way, e.g. an
+  // engine that has been running for days); the pre-roll comes before it.
+  SampleIndex start_sample = 0;
 };
 
 class Simulator {
@@ -71,11 +74,12 @@ class Simulator {
   double fs_ = 48000.0;
   SampleIndex n_ = 0;  // next sample to render (negative during pre-roll)
 
-  std::vector<double> omega_;            // rad per sample per coil
+  std::vector<double> omega_;         // rad per sample per coil
+  std::vector<double> frequency_hz_;  // per coil, as the rig gives it
   std::vector<int> element_channel_, shunt_channel_;
-  std::vector<TrueElement> elements_;    // flattened
-  std::vector<int> element_sensor_;      // node of each element
-  std::vector<TrueCoil> coils_;          // flattened
+  std::vector<TrueElement> elements_;  // flattened
+  std::vector<int> element_sensor_;    // node of each element
+  std::vector<TrueCoil> coils_;        // flattened
   std::vector<int> coil_actuator_;
   std::vector<double> coil_scale_;
   std::vector<dsp::SectionPairState> filter_state_;
@@ -84,7 +88,7 @@ class Simulator {
   std::vector<std::complex<double>> amp_start_, amp_end_;
   std::vector<std::complex<double>> shunt_start_, shunt_end_;
   std::vector<std::complex<double>> term_phase_;  // exp(j(psi_j + delta_ej)) per (element, coil)
-  std::vector<double> mains_hz_;              // harmonic frequencies near the carriers
+  std::vector<double> mains_hz_;                  // harmonic frequencies near the carriers
   std::vector<double> mains_phase_;
   std::vector<std::complex<double>> mains_osc_, mains_step_;
   std::vector<double> artefact_start_, artefact_end_;  // envelope per element
