@@ -520,7 +520,7 @@ void MainWindow::tick() {
       spectrum_->compute())
     spectrum_view_->showSpectra(*spectrum_);
   if (ticks_ % kHealthEvery == 0 && health_ && health_panel_->isVisible()) {
-    if (health_spectrum_->compute()) health_->update_snr(*health_spectrum_);
+    if (health_spectrum_ && health_spectrum_->compute()) health_->update_snr(*health_spectrum_);
     health_panel_->refresh(*health_);
   }
   if (ticks_ % kStatusEvery == 0) updateStatus();
