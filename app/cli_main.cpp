@@ -157,9 +157,9 @@ int main(int argc, char** argv) {
                       "and the rows equal a whole run's");
   process->add_option("--to", proc.to_s, "Only estimates up to this time (s)");
   process->add_option("--estimator", proc.estimator,
-                      "paper (the paper's estimator) or precise (the ratios smoothed zero-phase "
-                      "below 8 Hz before the distance and the calibration); default: the "
-                      "calibration's, else paper");
+                      "paper (the paper's estimator) or precise (the carriers fitted with "
+                      "amplitude slopes, then smoothed zero-phase below 8 Hz before the distance "
+                      "and the calibration); default: the calibration's, else paper");
   process->add_flag("--force", proc.force, "Replace existing output files");
 
   metrack::io::CharacterizeOptions chr;

@@ -41,9 +41,11 @@ struct ProcessOptions {
   // a run over the whole recording writes for the same times (the studio's
   // "play from here" starts its replay the same way). Unset = open.
   std::optional<double> from_s, to_s;
-  // "paper": the paper's estimator (DESIGN 2). "precise": the same ratios
-  // smoothed zero-phase over frames before the magnitude and the calibration
-  // (core/estimator/field_smoother.h, 8 Hz; offline only). Empty: the
+  // "paper": the paper's estimator (DESIGN 2). "precise": the ratios of a
+  // joint fit of the carriers with amplitude slopes (PipelineOptions::
+  // amplitude_slopes), smoothed zero-phase over frames before the magnitude
+  // and the calibration (core/estimator/field_smoother.h, 8 Hz; offline
+  // only). Empty: the
   // calibration's (it is applied with the estimator it was trained with;
   // another is refused), else paper.
   std::string estimator;
