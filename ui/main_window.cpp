@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <limits>
 
 #include <QApplication>
 #include <QCloseEvent>
@@ -466,6 +467,19 @@ void MainWindow::markEvent(const QString& label) {
   log(QString("Event '%1' at %2 s").arg(label).arg(last_.time_s, 0, 'f', 2));
 }
 
+void MainWindow::markReplayedEvents(double up_to_s) {
+  // A replayed session's own events, marked as the replay passes them.
+  const auto& replay_events = acquisition_.source().replayed_events;
+  while (next_replay_event_ < replay_events.size() &&
+         replay_events[next_replay_event_].time_s <= up_to_s) {
+    const auto& e = replay_events[next_replay_event_++];
+    grid_->addEventMarker(e.time_s, QString::fromStdString(e.label));
+    log(QString("Recorded event '%1' at %2 s")
+            .arg(QString::fromStdString(e.label))
+            .arg(e.time_s, 0, 'f', 2));
+  }
+}
+
 void MainWindow::tick() {
   io::Engine* engine = acquisition_.engine();
   if (!engine || !grid_) return;
@@ -486,16 +500,7 @@ void MainWindow::tick() {
         last_ = r;
         if (observer_) observer_(r, reference);
       });
-  // A replayed session's own events, marked as the replay passes them.
-  const auto& replay_events = acquisition_.source().replayed_events;
-  while (next_replay_event_ < replay_events.size() &&
-         replay_events[next_replay_event_].time_s <= last_.time_s) {
-    const auto& e = replay_events[next_replay_event_++];
-    grid_->addEventMarker(e.time_s, QString::fromStdString(e.label));
-    log(QString("Recorded event '%1' at %2 s")
-            .arg(QString::fromStdString(e.label))
-            .arg(e.time_s, 0, 'f', 2));
-  }
+  markReplayedEvents(last_.time_s);
   engine->poll_raw([this](const float* raw, int frames, int channels) {
     if (spectrum_) spectrum_->push(raw, frames, channels);
     if (health_spectrum_) health_spectrum_->push(raw, frames, channels);
@@ -527,6 +532,10 @@ void MainWindow::tick() {
   const io::AcquisitionEvent ev = acquisition_.poll();
   if (ev.kind != io::AcquisitionEvent::Kind::kNone) {
     tick();  // what it published before it stopped
+    // A fast replay outruns the view (results it cannot draw are dropped),
+    // but a replay that reached its end has passed every event.
+    if (ev.kind == io::AcquisitionEvent::Kind::kEnded)
+      markReplayedEvents(std::numeric_limits<double>::infinity());
     onAcquisitionEvent(ev);
   }
 }

@@ -124,6 +124,8 @@ class MainWindow : public QMainWindow, public Workspace {
   void closeEvent(QCloseEvent* event) override;
 
  private:
+  // Logs and marks the replayed session's events up to this time.
+  void markReplayedEvents(double up_to_s);
   void buildViews(const Rig& rig, int input_channels);
   bool startEngine();
   void resetRate();

@@ -351,6 +351,12 @@ bool link_exists(hid_t loc, const char* path) {
 
 // ---- writing ----------------------------------------------------------
 
+namespace {
+// HDF5's minimum useful metadata cache is ~1 MB; 2 MB holds a session's
+// object headers and the index blocks of the chunks being written.
+constexpr std::size_t kMetadataCacheBytes = 2u << 20;
+}  // namespace
+
 Handle create_new_file(const std::string& path, const std::string& what,
                        const std::string& the_file) {
   std::error_code ec;
@@ -366,6 +372,24 @@ Handle create_new_file(const std::string& path, const std::string& what,
   // Lock where the file system can (never two writers), but record anyway on
   // one that cannot (NFS without flock), where HDF5 would otherwise refuse.
   check_status(H5Pset_file_locking(fapl.get(), true, true), path, "file access");
+  // A fixed, small metadata cache. HDF5's default grows adaptively towards
+  // 32 MB, and a long recording's chunk indices (one entry per 32 frames or
+  // 0.1 s of raw samples, ~10^5 an hour) filled it: the recorder's RSS grew
+  // ~3.5 MB per hour of audio. Entries are flushed every 0.5 s anyway, so a
+  // small cache only evicts clean index blocks, which are rarely read again.
+  {
+    H5AC_cache_config_t mdc{};
+    mdc.version = H5AC__CURR_CACHE_CONFIG_VERSION;
+    check_status(H5Pget_mdc_config(fapl.get(), &mdc), path, "file access");
+    mdc.set_initial_size = true;
+    mdc.initial_size = kMetadataCacheBytes;
+    mdc.min_size = kMetadataCacheBytes;
+    mdc.max_size = kMetadataCacheBytes;
+    mdc.incr_mode = H5C_incr__off;
+    mdc.flash_incr_mode = H5C_flash_incr__off;
+    mdc.decr_mode = H5C_decr__off;
+    check_status(H5Pset_mdc_config(fapl.get(), &mdc), path, "file access");
+  }
   // H5F_ACC_EXCL (O_EXCL) closes the race between the check above and here.
   const hid_t id = H5Fcreate(path.c_str(), H5F_ACC_EXCL, H5P_DEFAULT, fapl.get());
   if (id < 0) {
@@ -411,8 +435,12 @@ Column::Column(hid_t file, const char* name, hid_t file_type, hid_t mem_type, st
   check_status(H5Pset_chunk(dcpl.get(), rank, chunk.data()), path, what);
   // Shuffle groups the bytes of each value, which is what lets deflate
   // compress floats; fletcher32 makes a damaged chunk an error, not data.
-  check_status(H5Pset_shuffle(dcpl.get()), path, what);
-  check_status(H5Pset_deflate(dcpl.get(), static_cast<unsigned>(deflate_level)), path, what);
+  // Level 0 stores the chunks uncompressed (no shuffle either: it only helps
+  // deflate).
+  if (deflate_level > 0) {
+    check_status(H5Pset_shuffle(dcpl.get()), path, what);
+    check_status(H5Pset_deflate(dcpl.get(), static_cast<unsigned>(deflate_level)), path, what);
+  }
   check_status(H5Pset_fletcher32(dcpl.get()), path, what);
   if (fill_value != nullptr) {
     check_status(H5Pset_fill_value(dcpl.get(), mem_type, fill_value), path, what);

@@ -31,8 +31,8 @@
 //   /events/label           fixed-length UTF-8 string (kEventLabelBytes) [E]
 //
 // Every array is chunked along its first (unlimited) dimension and stored
-// with shuffle + deflate + fletcher32. The file is written in SWMR mode
-// (libver latest) so that a killed writer leaves a file an SWMR reader opens.
+// with fletcher32, and all but the raw samples with shuffle + deflate. The file is written in SWMR
+// mode (libver latest) so that a killed writer leaves a file an SWMR reader opens.
 #include <cstddef>
 
 namespace metrack::io::session {
@@ -104,10 +104,13 @@ inline constexpr double kRawChunkSeconds = 0.1;
 inline constexpr int kFrameChunk = 32;
 inline constexpr int kEventChunk = 64;
 
-// Deflate levels: raw samples are noisy floats where higher levels buy little
-// and cost CPU on the writer thread (4.6 MB/s for 24 channels at 48 kHz);
-// per-frame data is small and compresses well.
-inline constexpr int kRawDeflateLevel = 1;
+// Deflate levels (0 = stored uncompressed). Raw samples are noisy floats:
+// shuffle + deflate level 1 saved ~20 % of their size (1 h of 18 channels:
+// ~10 GB instead of 12.4 GB) but cost ~95 ms of CPU per second of audio on
+// the writer thread (AMD EPYC, bench_engine_latency rec:1), nearly 10 % of a
+// core on the lab PC beside the rig; so they are stored as they are, with
+// fletcher32 only. Per-frame data is small and compresses well.
+inline constexpr int kRawDeflateLevel = 0;
 inline constexpr int kFrameDeflateLevel = 4;
 
 }  // namespace metrack::io::session

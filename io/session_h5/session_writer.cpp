@@ -133,7 +133,9 @@ struct SessionWriter::State {
   // reuse the smaller freed block for the bigger chunk: flushing partial raw
   // chunks every 0.5 s made files ~10% bigger (every 10 ms: 6x). Holding back
   // adds at most one raw chunk (0.1 s) to what a crash can lose. Per-frame
-  // datasets are small and always flushed whole.
+  // datasets are small and always flushed whole. Raw samples stored without
+  // compression (session::kRawDeflateLevel 0) keep their chunk's size when
+  // it is rewritten, so they are flushed whole too.
   void flush_now(bool hold_back_raw) {
     for (Column* c : frame_columns) c->write_staged(path);
     if (layout.raw) raw.write_staged(path, hold_back_raw);
@@ -151,6 +153,10 @@ struct SessionWriter::State {
     frames_flushed = frames;
     raw_frames_flushed = static_cast<std::int64_t>(raw.rows_on_disk());
     last_flush = std::chrono::steady_clock::now();
+    // HDF5 keeps freed metadata blocks on its own free lists, one per block
+    // size; a growing chunk index needs ever larger blocks, so without this
+    // the recorder's RSS grew ~3 MB per hour of audio (packaging/soak-record.sh).
+    H5garbage_collect();
   }
 
   void write_fixed_root_attr(const char* name, hid_t type, std::size_t bytes,
@@ -388,7 +394,7 @@ bool SessionWriter::maybe_flush() {
   }
   if (std::chrono::steady_clock::now() - s.last_flush >= s.options.flush_interval) {
     const h5::QuietErrors quiet;
-    s.guarded([&] { s.flush_now(/*hold_back_raw=*/true); });
+    s.guarded([&] { s.flush_now(/*hold_back_raw=*/session::kRawDeflateLevel > 0); });
   }
   return true;
 }
