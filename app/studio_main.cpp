@@ -3,16 +3,19 @@
 // runs the event loop.
 //   --no-start   open without starting the simulated rig
 //   --tile       show every live view at once (View > Tile all live views)
+//   --stats FILE once a minute: RSS, CPU time, QObject and timer counts (soaks)
 //   --help, --version  answered without a display (no QApplication is made)
 #include <QApplication>
 #include <QCommandLineParser>
 #include <QCoreApplication>
 
 #include <cstring>
+#include <memory>
 
 #include "io/version.h"
 #include "ui/main_window.h"
 #include "ui/shell/shell_window.h"
+#include "ui/shell/soak_stats.h"
 
 namespace {
 
@@ -26,6 +29,10 @@ void set_identity() {
 struct Options {
   QCommandLineOption no_start{"no-start", "Do not start the simulated rig at launch."};
   QCommandLineOption tile{"tile", "Show every live view at once."};
+  QCommandLineOption stats{"stats",
+                           "Append the studio's memory, CPU time, object and timer counts to "
+                           "<file> once a minute (soak tests; the file must not exist).",
+                           "file"};
   QCommandLineOption help;
   QCommandLineOption version;
   explicit Options(QCommandLineParser& args)
@@ -34,6 +41,7 @@ struct Options {
         "metrack-studio: operate a magnetoelectric distance-tracking rig live");
     args.addOption(no_start);
     args.addOption(tile);
+    args.addOption(stats);
   }
 };
 
@@ -73,6 +81,11 @@ int main(int argc, char** argv) {
   metrack::ui::ShellWindow window;
   window.show();
   if (args.isSet(options.tile)) window.live()->tileViews();
+  std::unique_ptr<metrack::ui::SoakStats> stats;
+  if (args.isSet(options.stats)) {
+    stats = std::make_unique<metrack::ui::SoakStats>(args.value(options.stats), 60'000);
+    if (!stats->ok()) return 2;
+  }
   // The simulated rig starts when the Live workspace is the one shown.
   if (!args.isSet(options.no_start) && window.currentIndex() == metrack::ui::ShellWindow::kLive)
     window.live()->start();

@@ -27,6 +27,8 @@ add_library(metrack_ui STATIC
   shell/workspace.h
   shell/shell_window.cpp
   shell/shell_window.h
+  shell/soak_stats.cpp
+  shell/soak_stats.h
   characterize/bench_setup_panel.cpp
   characterize/bench_setup_panel.h
   characterize/characterize_workspace.cpp

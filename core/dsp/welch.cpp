@@ -89,6 +89,14 @@ Welch::Welch(const WelchConfig& config, int channels) : config_(config), channel
 
 Welch::~Welch() = default;
 
+void Welch::reset() {
+  fill_ = 0;
+  segments_ = 0;
+  std::fill(sum_yy_.begin(), sum_yy_.end(), 0.0);
+  std::fill(sum_vv_.begin(), sum_vv_.end(), 0.0);
+  std::fill(sum_yv_.begin(), sum_yv_.end(), std::complex<double>{});
+}
+
 double Welch::bin_hz() const {
   return config_.sample_rate_hz / static_cast<double>(n_);
 }

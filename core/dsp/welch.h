@@ -78,6 +78,10 @@ class Welch {
   void push_interleaved(const float* frames, std::size_t frame_count, int channel_count,
                         int y_channel, double y_scale, int v_channel = -1, double v_scale = 1.0);
 
+  // Forgets every sample and segment so far, keeping the window and the FFT
+  // plan: one Welch serves estimate after estimate (live spectra, 3 a second).
+  void reset();
+
   std::size_t segment_length() const { return n_; }
   std::size_t hop() const { return hop_; }
   std::size_t segments() const { return segments_; }

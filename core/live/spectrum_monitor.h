@@ -14,6 +14,7 @@
 // compute() when a new spectrum is wanted -> frequency_hz(), asd_v_per_rthz().
 // Single-threaded (the GUI's): FFTW planning is not thread-safe.
 #include <cstddef>
+#include <memory>
 #include <vector>
 
 #include "core/dsp/welch.h"
@@ -88,6 +89,7 @@ class SpectrumMonitor {
   std::size_t first_bin_ = 0;
   std::size_t segments_ = 0;
   std::vector<double> scratch_;
+  std::unique_ptr<dsp::Welch> welch_;  // reset for each channel in compute()
 };
 
 }  // namespace metrack::live

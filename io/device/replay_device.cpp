@@ -5,6 +5,7 @@
 
 #include "core/error.h"
 #include "io/audio_file.h"
+#include "io/thread_name.h"
 
 namespace metrack::io {
 
@@ -76,6 +77,7 @@ bool ReplayDevice::reference_distances_m(double t, std::vector<double>& out) con
 }
 
 void ReplayDevice::run() {
+  name_this_thread("mt-replay");
   const int block = std::max(1, options_.block_frames);
   std::vector<float> buffer(static_cast<std::size_t>(block) * channels_);
   const auto t0 = std::chrono::steady_clock::now();

@@ -4,6 +4,7 @@
 #include <vector>
 
 #include "core/error.h"
+#include "io/thread_name.h"
 
 namespace metrack::io {
 
@@ -14,9 +15,13 @@ SimDevice::SimDevice(SimDeviceOptions options)
   for (auto& s : coil_scale_) s = 1.0;
 }
 
-SimDevice::~SimDevice() { stop(); }
+SimDevice::~SimDevice() {
+  stop();
+}
 
-const Rig& SimDevice::rig() const { return simulator_->rig(); }
+const Rig& SimDevice::rig() const {
+  return simulator_->rig();
+}
 
 DeviceInfo SimDevice::info() const {
   DeviceInfo i;
@@ -34,7 +39,8 @@ void SimDevice::open(const Rig& rig, DeviceSink& sink) {
   const Rig& mine = simulator_->rig();
   if (rig.required_input_channels() > simulator_->channel_count())
     throw Error("sim: the rig needs " + std::to_string(rig.required_input_channels()) +
-                " input channels, the simulated rig has " + std::to_string(simulator_->channel_count()));
+                " input channels, the simulated rig has " +
+                std::to_string(simulator_->channel_count()));
   if (rig.sample_rate_hz != mine.sample_rate_hz)
     throw Error("sim: the rig runs at " + std::to_string(rig.sample_rate_hz) +
                 " Hz, the simulated rig at " + std::to_string(mine.sample_rate_hz) + " Hz");
@@ -71,6 +77,7 @@ bool SimDevice::reference_distances_m(double t, std::vector<double>& out) const 
 }
 
 void SimDevice::run() {
+  name_this_thread("mt-sim-device");
   const int block = std::max(1, options_.block_frames);
   const int ch = simulator_->channel_count();
   const double fs = simulator_->rig().sample_rate_hz;
@@ -89,9 +96,9 @@ void SimDevice::run() {
       break;
     }
     if (options_.fail_after && delivered_ >= *options_.fail_after) {
-      sink_->on_stopped({StopReason::Kind::kDeviceFailed,
-                         "sim: device failed (injected after " + std::to_string(delivered_) +
-                             " samples)"});
+      sink_->on_stopped(
+          {StopReason::Kind::kDeviceFailed,
+           "sim: device failed (injected after " + std::to_string(delivered_) + " samples)"});
       break;
     }
     simulator_->render(buffer.data(), n);
@@ -100,7 +107,8 @@ void SimDevice::run() {
     delivered_ += n;
     if (options_.real_time) {
       const auto due = t0 + std::chrono::duration<double>((delivered_ - start_frame) / fs);
-      std::this_thread::sleep_until(std::chrono::time_point_cast<std::chrono::steady_clock::duration>(due));
+      std::this_thread::sleep_until(
+          std::chrono::time_point_cast<std::chrono::steady_clock::duration>(due));
     }
   }
   running_ = false;

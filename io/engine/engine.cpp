@@ -5,8 +5,9 @@
 #include <cstring>
 #include <limits>
 
-#include "core/frame_time.h"
 #include "core/error.h"
+#include "core/frame_time.h"
+#include "io/thread_name.h"
 
 namespace metrack::io {
 
@@ -26,7 +27,9 @@ Engine::Engine(const Rig& rig, EngineOptions options) : rig_(rig), options_(std:
   frame_size_ = rig_.frame_size;
 }
 
-Engine::~Engine() { stop(); }
+Engine::~Engine() {
+  stop();
+}
 
 void Engine::start(Device& device, RecordTarget* record) {
   std::lock_guard lock(control_);
@@ -151,7 +154,8 @@ void Engine::stop() {
 
 bool Engine::wait_stopped(std::chrono::milliseconds timeout) {
   std::unique_lock lock(control_);
-  return stopped_cv_.wait_for(lock, timeout, [this] { return state_.load() != EngineState::kRunning; });
+  return stopped_cv_.wait_for(lock, timeout,
+                              [this] { return state_.load() != EngineState::kRunning; });
 }
 
 // ---- device thread ---------------------------------------------------------
@@ -159,7 +163,8 @@ bool Engine::wait_stopped(std::chrono::milliseconds timeout) {
 void Engine::on_input(const float* in, int frames) {
   const std::size_t ch = static_cast<std::size_t>(channels_);
   while (frames > 0) {
-    if (options_.max_frames > 0 && next_sequence_.load(std::memory_order_relaxed) >= options_.max_frames) {
+    if (options_.max_frames > 0 &&
+        next_sequence_.load(std::memory_order_relaxed) >= options_.max_frames) {
       limit_reached_.store(true, std::memory_order_release);  // the worker ends the session
       return;
     }
@@ -182,7 +187,8 @@ void Engine::on_input(const float* in, int frames) {
       }
       current_ = slot;
       if (filled_frames_ > 0) {  // the frame began while no slot was free
-        std::memset(slots_[slot].raw.data(), 0xff, static_cast<std::size_t>(filled_frames_) * ch * sizeof(float));
+        std::memset(slots_[slot].raw.data(), 0xff,
+                    static_cast<std::size_t>(filled_frames_) * ch * sizeof(float));
       }
     }
     Slot& s = slots_[static_cast<std::size_t>(current_)];
@@ -205,7 +211,8 @@ void Engine::on_input(const float* in, int frames) {
 
 void Engine::on_stopped(const StopReason& reason) {
   // Once per session, from the device thread, outside its real-time path.
-  set_end_reason(reason.kind == StopReason::Kind::kEndOfInput ? "end of input" : reason.message, true);
+  set_end_reason(reason.kind == StopReason::Kind::kEndOfInput ? "end of input" : reason.message,
+                 true);
   device_failed_ = reason.kind == StopReason::Kind::kDeviceFailed;
   device_ended_ = true;
 }
@@ -263,6 +270,7 @@ void Engine::tap_raw(const Slot& s) {
 }
 
 void Engine::worker_loop() {
+  name_this_thread("mt-dsp");
   bool self_stop_requested = false;
   while (true) {
     int j;
@@ -325,6 +333,7 @@ void Engine::write_gap(int frames, SampleIndex first_end) {
 // ---- writer ----------------------------------------------------------------
 
 void Engine::writer_loop() {
+  name_this_thread("mt-writer");
   std::string label;
   auto fail = [&](const std::string& why) {
     if (!record_failed_.exchange(true)) set_end_reason(why, true);
@@ -336,7 +345,8 @@ void Engine::writer_loop() {
       Slot& s = slots_[static_cast<std::size_t>(i)];
       if (record_ && !record_failed_.load()) {
         try {
-          write_gap(s.gap_before, s.result.end - static_cast<SampleIndex>(s.gap_before) * frame_size_);
+          write_gap(s.gap_before,
+                    s.result.end - static_cast<SampleIndex>(s.gap_before) * frame_size_);
           record_->write(s.raw.data(), frame_size_, channels_, s.result, s.reference_m);
           frames_recorded_.fetch_add(1, std::memory_order_relaxed);
         } catch (const std::exception& e) {

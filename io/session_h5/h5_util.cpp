@@ -354,7 +354,7 @@ bool link_exists(hid_t loc, const char* path) {
 namespace {
 // HDF5's minimum useful metadata cache is ~1 MB; 2 MB holds a session's
 // object headers and the index blocks of the chunks being written.
-constexpr std::size_t kMetadataCacheBytes = 2u << 20;
+constexpr std::size_t kMetadataCacheBytes = 1u << 20;
 }  // namespace
 
 Handle create_new_file(const std::string& path, const std::string& what,

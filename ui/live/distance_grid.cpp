@@ -7,6 +7,7 @@
 #include <QVBoxLayout>
 
 #include "ui/live/elided_label.h"
+#include "ui/live/fixed_size.h"
 
 namespace metrack::ui {
 
@@ -15,7 +16,8 @@ namespace {
 constexpr std::size_t kSeriesCapacity = 5625;
 constexpr double kYMaxCm = 70.0;  // the gait and wand scenarios span 10-60 cm
 const QColor kEstimateColor(0, 90, 181);
-const QColor kReferenceColor(213, 94, 0);  // vermillion: tells apart from the blue estimate where they overlap
+const QColor kReferenceColor(
+    213, 94, 0);  // vermillion: tells apart from the blue estimate where they overlap
 const QColor kEventColor(200, 110, 0);
 }  // namespace
 
@@ -31,8 +33,9 @@ DistanceGrid::DistanceGrid(const Rig& rig, QWidget* parent) : QWidget(parent) {
   pause_ = new QPushButton("Pause", this);
   pause_->setObjectName("distancePause");
   pause_->setCheckable(true);
-  pause_->setToolTip("Freeze the plots (acquisition and recording go on). "
-                     "While paused: mouse wheel zooms, drag pans, double-click resets.");
+  pause_->setToolTip(
+      "Freeze the plots (acquisition and recording go on). "
+      "While paused: mouse wheel zooms, drag pans, double-click resets.");
   bar->addWidget(pause_);
   auto* legend = new QLabel(
       "<span style='color:#005ab5'>━ estimate</span>&nbsp;&nbsp;"
@@ -49,12 +52,22 @@ DistanceGrid::DistanceGrid(const Rig& rig, QWidget* parent) : QWidget(parent) {
   grid->setSpacing(6);
   outer->addLayout(grid, 1);
   const int sensors = static_cast<int>(rig.sensors.size());
+  // What a tile's second value can show: the reference, or why there is no
+  // estimate.
+  QStringList reference_texts{"ref 000.0 cm"};
+  for (int code = 0; code < 256; ++code) {
+    const QString name = QString::fromUtf8(to_string(static_cast<InvalidReason>(code)));
+    if (name == "?") break;
+    reference_texts << name;
+  }
   for (int a = 0; a < static_cast<int>(rig.actuators.size()); ++a) {
     for (int s = 0; s < sensors; ++s) {
       Tile t;
       auto* box = new QWidget(this);
       box->setObjectName("pairTile");
-      box->setStyleSheet("#pairTile { background: palette(base); border: 1px solid palette(mid); border-radius: 4px; }");
+      box->setStyleSheet(
+          "#pairTile { background: palette(base); border: 1px solid palette(mid); border-radius: "
+          "4px; }");
       auto* v = new QVBoxLayout(box);
       v->setContentsMargins(6, 4, 6, 4);
       v->setSpacing(2);
@@ -74,10 +87,11 @@ DistanceGrid::DistanceGrid(const Rig& rig, QWidget* parent) : QWidget(parent) {
       big.setBold(true);
       t.value->setFont(big);
       t.value->setAlignment(Qt::AlignRight | Qt::AlignVCenter);
-      t.value->setMinimumWidth(t.value->fontMetrics().horizontalAdvance("100.0 cm"));
+      fix_label_size(t.value, {"000.0 cm", "n/a"});
       t.reference_value = new QLabel(box);
       t.reference_value->setAlignment(Qt::AlignRight | Qt::AlignVCenter);
       t.reference_value->setStyleSheet("color: gray");
+      fix_label_size(t.reference_value, reference_texts);
       head->addWidget(t.title, 0, 0, Qt::AlignLeft | Qt::AlignVCenter);
       head->addWidget(t.value, 0, 1);
       head->addWidget(where, 1, 0);
@@ -129,14 +143,16 @@ void DistanceGrid::refresh() {
       t.value->setText(QString::number(100.0 * t.shown_m, 'f', 1) + " cm");
       t.value->setToolTip({});
     } else {
-      t.value->setText(t.reason == InvalidReason::kWindowFilling ? QStringLiteral("—") : QStringLiteral("n/a"));
+      t.value->setText(t.reason == InvalidReason::kWindowFilling ? QStringLiteral("—")
+                                                                 : QStringLiteral("n/a"));
       t.value->setToolTip(QString("no estimate: %1").arg(to_string(t.reason)));
     }
-    t.reference_value->setText(std::isfinite(t.reference_m)
-                                   ? QString("ref %1 cm").arg(100.0 * t.reference_m, 0, 'f', 1)
-                                   : (std::isfinite(t.shown_m) || t.reason == InvalidReason::kWindowFilling
-                                          ? QString()
-                                          : QString::fromUtf8(to_string(t.reason))));
+    t.reference_value->setText(
+        std::isfinite(t.reference_m)
+            ? QString("ref %1 cm").arg(100.0 * t.reference_m, 0, 'f', 1)
+            : (std::isfinite(t.shown_m) || t.reason == InvalidReason::kWindowFilling
+                   ? QString()
+                   : QString::fromUtf8(to_string(t.reason))));
     if (!paused_) t.plot->refresh();
   }
 }
@@ -159,7 +175,9 @@ void DistanceGrid::setWindowSeconds(double seconds) {
   for (auto& t : tiles_) t.plot->setXWindow(seconds);
 }
 
-double DistanceGrid::windowSeconds() const { return window_->currentData().toDouble(); }
+double DistanceGrid::windowSeconds() const {
+  return window_->currentData().toDouble();
+}
 
 void DistanceGrid::setPaused(bool paused) {
   paused_ = paused;
@@ -179,10 +197,16 @@ void DistanceGrid::addEventMarker(double time_s, const QString& label) {
   for (auto& t : tiles_) t.plot->addVerticalMarker(time_s, kEventColor, label, Qt::SolidLine);
 }
 
-double DistanceGrid::shownDistanceM(int pair) const { return tiles_.at(pair).shown_m; }
+double DistanceGrid::shownDistanceM(int pair) const {
+  return tiles_.at(pair).shown_m;
+}
 
-QString DistanceGrid::shownText(int pair) const { return tiles_.at(pair).value->text(); }
+QString DistanceGrid::shownText(int pair) const {
+  return tiles_.at(pair).value->text();
+}
 
-int DistanceGrid::plottedPoints(int pair) const { return tiles_.at(pair).plot->pointCount(0); }
+int DistanceGrid::plottedPoints(int pair) const {
+  return tiles_.at(pair).plot->pointCount(0);
+}
 
 }  // namespace metrack::ui

@@ -48,6 +48,8 @@ struct PlotWidget::Impl {
   bool frozen = false;
   bool user_y = false;   // the user zoomed or dragged: keep their y range
   QVector<double> t, v;  // scratch, reused
+  bool stale = false;    // refreshed while hidden: draw when shown
+  int draws = 0;
 };
 
 PlotWidget::PlotWidget(QWidget* parent) : QWidget(parent), d_(std::make_unique<Impl>()) {
@@ -56,6 +58,11 @@ PlotWidget::PlotWidget(QWidget* parent) : QWidget(parent), d_(std::make_unique<I
   d_->plot = new QCustomPlot(this);
   d_->plot->setNoAntialiasingOnDrag(true);
   d_->plot->setPlottingHint(QCP::phFastPolylines, true);
+  // QCustomPlot's default repaints each plot at once, one flush to the window
+  // system per plot; update() lets Qt paint every plot of a tick in one pass
+  // (the studio's GUI thread spent ~20 % of its time in those repaints).
+  d_->plot->setPlottingHint(QCP::phImmediateRefresh, false);
+  connect(d_->plot, &QCustomPlot::afterReplot, this, [this] { ++d_->draws; });
   d_->plot->xAxis->setLabel("time (s)");
   d_->plot->axisRect()->setAutoMargins(QCP::msLeft | QCP::msBottom);
   d_->plot->axisRect()->setMargins(QMargins(0, 8, 10, 0));
@@ -332,7 +339,24 @@ void PlotWidget::refresh() {
       }
     }
   }
+  if (!isVisible()) {
+    d_->stale = true;
+    return;
+  }
+  d_->stale = false;
   d_->plot->replot(QCustomPlot::rpQueuedReplot);
+}
+
+void PlotWidget::showEvent(QShowEvent* event) {
+  QWidget::showEvent(event);
+  if (d_->stale) {
+    d_->stale = false;
+    d_->plot->replot(QCustomPlot::rpQueuedReplot);
+  }
+}
+
+int PlotWidget::drawCount() const {
+  return d_->draws;
 }
 
 int PlotWidget::pointCount(int curve) const {

@@ -66,12 +66,19 @@ class PlotWidget : public QWidget {
   bool frozen() const;
   void resetView();
 
-  // Redraws from the series; called by a timer, never per sample.
+  // Redraws from the series; called by a timer, never per sample. A hidden
+  // plot (a view in a background tab) takes the data but draws only when it
+  // is shown again.
   void refresh();
+  // How many times the plot has been drawn (for tests of the redraw rates).
+  int drawCount() const;
   // Points the curve holds after the last refresh (for tests).
   int pointCount(int curve) const;
   // Visible x range (for tests).
   std::pair<double, double> xRange() const;
+
+ protected:
+  void showEvent(QShowEvent* event) override;
 
  private:
   struct Impl;

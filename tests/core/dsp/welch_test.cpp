@@ -109,6 +109,32 @@ TEST(Welch, StreamingIsIndependentOfBlockSize) {
   }
 }
 
+// reset() forgets everything before it: a reused estimator gives, bit for
+// bit, what a fresh one gives for the same input (and nothing of the old).
+TEST(Welch, AResetEstimatorEqualsAFreshOne) {
+  WelchConfig c;
+  c.segment_s = 0.1;
+  sim::Rng rng(9);
+  std::vector<double> old_y(17001), old_v(17001), y(24000), v(24000);
+  for (std::size_t i = 0; i < old_y.size(); ++i)
+    old_y[i] = 5.0 * rng.normal(), old_v[i] = rng.normal();
+  for (std::size_t i = 0; i < y.size(); ++i) y[i] = rng.normal(), v[i] = rng.normal();
+  Welch reused(c, 2), fresh(c, 2);
+  reused.push(old_y, old_v);  // ends part-way into a segment
+  reused.reset();
+  EXPECT_EQ(reused.segments(), 0u);
+  reused.push(y, v);
+  fresh.push(y, v);
+  const CrossSpectra a = reused.spectra(), b = fresh.spectra();
+  ASSERT_EQ(a.segments, b.segments);
+  ASSERT_GT(a.segments, 0u);
+  for (std::size_t k = 0; k < a.psd_y.size(); ++k) {
+    EXPECT_EQ(a.psd_y[k], b.psd_y[k]);
+    EXPECT_EQ(a.psd_v[k], b.psd_v[k]);
+    EXPECT_EQ(a.csd_yv[k], b.csd_yv[k]);
+  }
+}
+
 TEST(Welch, TransferFunctionOfAKnownBiquad) {
   // y = biquad(v), v white: S_yv / S_vv = the biquad's response, |.|^2 coherence 1.
   const dsp::BiquadCoefficients h = dsp::peak_filter({2000.0, 300.0, 12.0, kFs});
