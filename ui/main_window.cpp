@@ -167,6 +167,7 @@ MainWindow::MainWindow(QWidget* parent) : QMainWindow(parent) {
   connect(source_panel_, &SourcePanel::rigPathChanged, this, [this](const QString& p) {
     if (!p.isEmpty() && QFileInfo(p).isFile() && !running()) openRigFile(p);
   });
+  timer_.setParent(this);  // in the object tree: `metrack-studio --stats` counts it
   connect(&timer_, &QTimer::timeout, this, &MainWindow::tick);
 
   // The layout and choices of the last run (read here, not in the widgets).
@@ -182,6 +183,8 @@ MainWindow::MainWindow(QWidget* parent) : QMainWindow(parent) {
   grid_->setWindowSeconds(settings.value("distances/window_s", 10.0).toDouble());
   spectrum_view_->setAverageSeconds(settings.value("spectra/average_s", 2.0).toDouble());
 
+  // Precise: a coarse timer may fire up to 5 % early, above the 30 Hz promise.
+  timer_.setTimerType(Qt::PreciseTimer);
   timer_.start(kRedrawIntervalMs);
   updateActions();
   updateStatus();

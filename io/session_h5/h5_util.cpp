@@ -352,7 +352,7 @@ bool link_exists(hid_t loc, const char* path) {
 // ---- writing ----------------------------------------------------------
 
 namespace {
-// HDF5's minimum useful metadata cache is ~1 MB; 2 MB holds a session's
+// 1 MB (HDF5's default minimum when it resizes adaptively) holds a session's
 // object headers and the index blocks of the chunks being written.
 constexpr std::size_t kMetadataCacheBytes = 1u << 20;
 }  // namespace

@@ -21,7 +21,11 @@
 #include "io/session_h5/session_reader.h"
 #include "tests/support/qt_wait.h"
 #include "tests/support/temp_dir.h"
+#include "ui/live/coil_panel.h"
+#include "ui/live/distance_grid.h"
+#include "ui/live/spectrum_view.h"
 #include "ui/main_window.h"
+#include "ui/plots/plot_widget.h"
 #include "ui/record_dialog.h"
 
 namespace {
@@ -122,6 +126,56 @@ TEST(MainWindow, SimulatedRigFillsEveryPairPlotAndEveryViewWithTheEnginesValues)
   EXPECT_TRUE(status.contains("free: ")) << status.toStdString();
   w.stop();
   EXPECT_FALSE(w.running());
+}
+
+// The redraw rates the README promises (issue 15): distance plots at the
+// tick rate (~30 Hz, never more), coil plots ~10 Hz, spectra ~3 Hz; and a
+// view hidden behind another tab draws nothing.
+TEST(MainWindow, ViewsRedrawAtThePromisedRatesAndHiddenViewsNotAtAll) {
+  using metrack::ui::PlotWidget;
+  MainWindow w;
+  w.show();
+  ASSERT_TRUE(w.start()) << w.lastError().toStdString();
+  QTest::qWait(1500);  // the spectra need a full segment first
+  w.tileViews();       // every view visible
+  PlotWidget* spectrum = w.spectrumView()->plot();
+  PlotWidget* coil = w.coilPanel()->plot(0);
+  // A view hidden (as behind another tab) takes data but draws nothing; shown
+  // again, it draws at once.
+  w.coilPanel()->hide();
+  QTest::qWait(100);
+  const int hidden_before = coil->drawCount();
+  QTest::qWait(1000);
+  EXPECT_EQ(coil->drawCount(), hidden_before) << "a hidden view was drawn";
+  w.coilPanel()->show();
+  ASSERT_TRUE(wait_until([&] { return coil->drawCount() > hidden_before; }, 1000));
+
+  QTest::qWait(500);
+  const auto counts = [&] {
+    std::vector<int> c;
+    for (int p = 0; p < w.distanceGrid()->pairCount(); ++p)
+      c.push_back(w.distanceGrid()->plot(p)->drawCount());
+    c.push_back(coil->drawCount());
+    c.push_back(spectrum->drawCount());
+    return c;
+  };
+  const std::vector<int> before = counts();
+  QElapsedTimer clock;
+  clock.start();
+  QTest::qWait(3000);
+  const std::vector<int> after = counts();
+  const double s = static_cast<double>(clock.elapsed()) / 1000.0;
+  const auto rate = [&](std::size_t i) { return (after[i] - before[i]) / s; };
+  for (int p = 0; p < w.distanceGrid()->pairCount(); ++p) {
+    EXPECT_LE(rate(p), 31.0) << "distance plot " << p;
+    EXPECT_GE(rate(p), 5.0) << "distance plot " << p;  // drawn, even on a loaded CI machine
+  }
+  const std::size_t c = after.size() - 2, sp = after.size() - 1;
+  EXPECT_LE(rate(c), 10.5);
+  EXPECT_GE(rate(c), 2.0);
+  EXPECT_LE(rate(sp), 3.2);
+  EXPECT_GE(rate(sp), 0.5);
+  w.stop();
 }
 
 // ---- recording -------------------------------------------------------------

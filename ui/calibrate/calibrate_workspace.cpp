@@ -138,6 +138,7 @@ CalibrateWorkspace::CalibrateWorkspace(QWidget* parent) : QMainWindow(parent) {
   menus_ = {file, wizard_menu};
 
   statusBar()->showMessage("Calibrate the rig against the optical reference (paper 2.3)");
+  timer_.setParent(this);  // in the object tree: `metrack-studio --stats` counts it
   connect(&timer_, &QTimer::timeout, this, &CalibrateWorkspace::tick);
   timer_.start(100);
   useSimulatedRig();

@@ -251,6 +251,7 @@ CharacterizeWorkspace::CharacterizeWorkspace(QWidget* parent) : QMainWindow(pare
 
   connect(setup_, &BenchSetupPanel::averagingInvalidated, this,
           &CharacterizeWorkspace::restartForNewSetup);
+  timer_.setParent(this);  // in the object tree: `metrack-studio --stats` counts it
   connect(&timer_, &QTimer::timeout, this, &CharacterizeWorkspace::tick);
   timer_.start(100);
 

@@ -31,6 +31,7 @@ class CoilPanel : public QWidget {
   QString bannerText() const { return banner_->text(); }
   QString valueText(int coil) const { return tiles_.at(static_cast<std::size_t>(coil)).value->text(); }
   int coilCount() const { return static_cast<int>(tiles_.size()); }
+  PlotWidget* plot(int coil) const { return tiles_.at(static_cast<std::size_t>(coil)).plot; }
 
  private:
   struct Tile {

@@ -6,6 +6,7 @@
 #include <fstream>
 #include <string>
 
+#include <QAbstractEventDispatcher>
 #include <QApplication>
 #include <QFile>
 #include <QTextStream>
@@ -36,10 +37,13 @@ double cpu_s() {
          1e-6 * static_cast<double>(u.ru_utime.tv_usec + u.ru_stime.tv_usec);
 }
 
-void count(const QObject* root, ObjectCensus& c) {
+void count(QObject* root, ObjectCensus& c) {
   ++c.objects;
-  if (const auto* t = qobject_cast<const QTimer*>(root); t && t->isActive()) ++c.active_timers;
-  for (const QObject* child : root->children()) count(child, c);
+  // Every running timer, QTimer or QObject::startTimer, is registered with
+  // the thread's event dispatcher for its object.
+  if (auto* d = QAbstractEventDispatcher::instance(root->thread()))
+    c.active_timers += static_cast<int>(d->registeredTimers(root).size());
+  for (QObject* child : root->children()) count(child, c);
 }
 
 }  // namespace
@@ -47,7 +51,7 @@ void count(const QObject* root, ObjectCensus& c) {
 ObjectCensus census_objects() {
   ObjectCensus c;
   if (qApp) count(qApp, c);
-  for (const QWidget* w : QApplication::topLevelWidgets())
+  for (QWidget* w : QApplication::topLevelWidgets())
     if (!w->parent()) count(w, c);
   return c;
 }

@@ -12,7 +12,7 @@ namespace metrack::ui {
 
 struct ObjectCensus {
   int objects = 0;        // every QObject under the app and its top-level widgets
-  int active_timers = 0;  // QTimers among them that are running
+  int active_timers = 0;  // timers registered for them (QTimer or startTimer)
 };
 ObjectCensus census_objects();
 
