@@ -5,7 +5,8 @@
 # counts once a minute (--stats). Checked:
 #   - RSS grows by less than 10 MB from the end of the first minute;
 #   - the numbers of QObjects and of active timers do not grow after the
-#     first minute;
+#     first minute (the last sample is not above the first; a transient
+#     object, a tooltip say, is reported but no failure);
 #   - the CPU of each later minute stays within 10 % of the first full minute's
 #     (minute 1 -> 2; minute 0 -> 1 holds the start-up).
 # usage: packaging/soak-studio.sh SECONDS [WORK_DIR] [BUILD_DIR]
@@ -54,8 +55,8 @@ print(f"soak-studio: QObjects {int(obj[0])} .. {int(max(obj))}, active timers {i
 print(f"soak-studio: CPU {first:.1f} % of one core in minute 2, range {min(per_min):.1f}-{max(per_min):.1f} %, "
       f"worst deviation {100*worst_cpu:.1f} %")
 if growth_mb >= 10.0: fail.append(f"RSS grew {growth_mb:.1f} MB")
-if max(obj) > obj[0]: fail.append("QObjects grew")
-if max(tim) > tim[0]: fail.append("active timers grew")
+if obj[-1] > obj[0]: fail.append("QObjects grew")
+if tim[-1] > tim[0]: fail.append("active timers grew")
 if worst_cpu > 0.10: fail.append(f"CPU moved {100*worst_cpu:.1f} %")
 print("soak-studio: " + ("FAIL: " + "; ".join(fail) if fail else "PASS"))
 sys.exit(1 if fail else 0)
