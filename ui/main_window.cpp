@@ -21,6 +21,7 @@
 #include "core/sim/hardware.h"
 #include "io/record/session_replay.h"
 #include "io/rig_json.h"
+#include "ui/plots/on_screen.h"
 #include "ui/record_dialog.h"
 
 namespace metrack::ui {
@@ -509,8 +510,8 @@ void MainWindow::tick() {
     if (health_spectrum_) health_spectrum_->push(raw, frames, channels);
   });
   ++ticks_;
-  if (got > 0 && grid_->isVisible()) grid_->refresh();
-  if (ticks_ % kCoilEvery == 0 && got > 0 && pose_panel_->isVisible() && last_.window_full)
+  if (got > 0 && on_screen(grid_)) grid_->refresh();
+  if (ticks_ % kCoilEvery == 0 && got > 0 && on_screen(pose_panel_) && last_.window_full)
     pose_panel_->show(last_);
   if (ticks_ % kCoilEvery == 0 && coil_monitor_) {
     if (got > 0) coil_panel_->refresh(*coil_monitor_);
@@ -524,10 +525,10 @@ void MainWindow::tick() {
       logged = s;
     }
   }
-  if (ticks_ % kSpectrumEvery == 0 && spectrum_ && spectrum_view_->isVisible() &&
+  if (ticks_ % kSpectrumEvery == 0 && spectrum_ && on_screen(spectrum_view_) &&
       spectrum_->compute())
     spectrum_view_->showSpectra(*spectrum_);
-  if (ticks_ % kHealthEvery == 0 && health_ && health_panel_->isVisible()) {
+  if (ticks_ % kHealthEvery == 0 && health_ && on_screen(health_panel_)) {
     if (health_spectrum_ && health_spectrum_->compute()) health_->update_snr(*health_spectrum_);
     health_panel_->refresh(*health_);
   }

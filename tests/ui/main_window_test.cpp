@@ -178,6 +178,40 @@ TEST(MainWindow, ViewsRedrawAtThePromisedRatesAndHiddenViewsNotAtAll) {
   w.stop();
 }
 
+// Qt does not hide a dock behind another dock's tab (it moves it out of the
+// window, and isVisible() stays true): such a view must not be drawn either,
+// and must be drawn as soon as its tab is chosen.
+TEST(MainWindow, AViewBehindADockTabIsNotDrawnUntilItsTabIsChosen) {
+  using metrack::ui::PlotWidget;
+  MainWindow w;
+  w.show();
+  ASSERT_TRUE(w.start()) << w.lastError().toStdString();
+  auto* coil_dock = w.findChild<QDockWidget*>("coilDock");
+  auto* spectrum_dock = w.findChild<QDockWidget*>("spectrumDock");
+  ASSERT_TRUE(coil_dock && spectrum_dock);
+  ASSERT_TRUE(w.tabifiedDockWidgets(coil_dock).contains(spectrum_dock))
+      << "the default layout puts the spectra behind the coil currents";
+  coil_dock->raise();
+  QTest::qWait(1500);  // the spectra need a full segment first
+  PlotWidget* spectrum = w.spectrumView()->plot();
+  PlotWidget* coil = w.coilPanel()->plot(0);
+  EXPECT_TRUE(spectrum->isVisible()) << "Qt keeps a background tab visible";
+  const int spectrum_before = spectrum->drawCount();
+  const int coil_before = coil->drawCount();
+  QTest::qWait(1000);
+  EXPECT_EQ(spectrum->drawCount(), spectrum_before) << "drawn behind its tab";
+  EXPECT_GT(coil->drawCount(), coil_before) << "the chosen tab is drawn";
+
+  spectrum_dock->raise();
+  ASSERT_TRUE(wait_until([&] { return spectrum->drawCount() > spectrum_before; }, 1000))
+      << "not drawn once its tab was chosen";
+  QTest::qWait(200);
+  const int coil_hidden = coil->drawCount();
+  QTest::qWait(1000);
+  EXPECT_EQ(coil->drawCount(), coil_hidden) << "drawn behind the spectra's tab";
+  w.stop();
+}
+
 // ---- recording -------------------------------------------------------------
 
 TEST(MainWindow, RecordsFiveSecondsIntoAValidSessionWithItsMetadataAndEvents) {

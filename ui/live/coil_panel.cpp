@@ -6,6 +6,7 @@
 #include <QVBoxLayout>
 
 #include "ui/live/elided_label.h"
+#include "ui/plots/on_screen.h"
 
 namespace metrack::ui {
 
@@ -132,7 +133,7 @@ void CoilPanel::refresh(const live::CoilMonitor& monitor) {
         t.plot->setYAuto(true, 1e3 * nominal * 3 * band);
       }
     }
-    if (isVisible()) t.plot->refresh();
+    if (on_screen(this)) t.plot->refresh();
   }
   if (!alarms.isEmpty()) {
     banner_->setText("<b>ALARM</b> — " + alarms.join("; "));

@@ -6,8 +6,10 @@
 #include <vector>
 
 #include <qcustomplot.h>
+#include <QEvent>
 #include <QVBoxLayout>
 
+#include "ui/plots/on_screen.h"
 #include "ui/plots/series_buffer.h"
 
 namespace metrack::ui {
@@ -73,10 +75,15 @@ PlotWidget::PlotWidget(QWidget* parent) : QWidget(parent), d_(std::make_unique<I
   d_->plot->xAxis->setLabelFont(tick);
   d_->plot->yAxis->setLabelFont(tick);
   d_->plot->legend->setFont(tick);
+  // The legend holds items only while it is shown: QCustomPlot measures every
+  // item's text at each replot even when the legend is hidden (~4 % of the
+  // studio's GUI thread for the legends nobody saw).
+  d_->plot->setAutoAddPlottableToLegend(false);
   d_->plot->legend->setVisible(false);
   d_->plot->legend->setBrush(QColor(255, 255, 255, 220));
   d_->plot->axisRect()->insetLayout()->setInsetAlignment(0, Qt::AlignTop | Qt::AlignRight);
   layout->addWidget(d_->plot);
+  d_->plot->installEventFilter(this);
   connect(d_->plot, &QCustomPlot::mouseWheel, this, [this] { d_->user_y = true; });
   connect(d_->plot, &QCustomPlot::mousePress, this, [this] { d_->user_y = true; });
   connect(d_->plot, &QCustomPlot::mouseDoubleClick, this, [this] {
@@ -98,6 +105,7 @@ int PlotWidget::addCurve(const SeriesBuffer* series, const QColor& color, const 
   g->setPen(pen);
   g->setName(name);
   g->setAdaptiveSampling(true);
+  if (d_->plot->legend->visible()) g->addToLegend();
   d_->curves.push_back({series, g});
   return static_cast<int>(d_->curves.size()) - 1;
 }
@@ -149,7 +157,7 @@ void PlotWidget::setCurveStyle(int curve, CurveStyle style) {
 void PlotWidget::setCurveVisible(int curve, bool visible) {
   QCPGraph* g = d_->curves.at(static_cast<std::size_t>(curve)).graph;
   g->setVisible(visible);
-  if (visible)
+  if (visible && d_->plot->legend->visible())
     g->addToLegend();
   else
     g->removeFromLegend();
@@ -214,6 +222,10 @@ void PlotWidget::setYAuto(bool on, double min_span) {
 
 void PlotWidget::setLegendVisible(bool visible) {
   d_->plot->legend->setVisible(visible);
+  d_->plot->legend->clearItems();
+  if (!visible) return;
+  for (const auto& c : d_->curves)
+    if (c.graph->visible()) c.graph->addToLegend();
 }
 
 void PlotWidget::setBackground(const QColor& color) {
@@ -339,7 +351,7 @@ void PlotWidget::refresh() {
       }
     }
   }
-  if (!isVisible()) {
+  if (!on_screen(this)) {
     d_->stale = true;
     return;
   }
@@ -353,6 +365,16 @@ void PlotWidget::showEvent(QShowEvent* event) {
     d_->stale = false;
     d_->plot->replot(QCustomPlot::rpQueuedReplot);
   }
+}
+
+bool PlotWidget::eventFilter(QObject* watched, QEvent* event) {
+  // A view behind a dock tab gets no show event when its tab is chosen, only
+  // a paint: draw what it missed before the plot paints its buffers.
+  if (watched == d_->plot && event->type() == QEvent::Paint && d_->stale) {
+    d_->stale = false;
+    d_->plot->replot(QCustomPlot::rpQueuedRefresh);
+  }
+  return QWidget::eventFilter(watched, event);
 }
 
 int PlotWidget::drawCount() const {
