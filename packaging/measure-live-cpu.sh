@@ -14,18 +14,14 @@ warm=${WARM_S:-10}
 measure=${MEASURE_S:-30}
 echo "CPU: $(lscpu | sed -n 's/^Model name: *//p'), $(nproc) cores; $("$build/app/metrack-studio" --version)"
 
+. "$(dirname "$0")/xvfb-studio.sh"
+
 studio_cpu() {  # LAYOUT (default | tile)
-  local n=90
-  while [ -e "/tmp/.X11-unix/X$n" ] || [ -e "/tmp/.X$n-lock" ]; do n=$((n + 1)); done
-  Xvfb ":$n" -screen 0 1600x1000x24 >/dev/null 2>&1 &
-  local xvfb=$! cfg
-  cfg=$(mktemp -d)
-  sleep 1
+  xvfb_start
   local args=()
   [ "$1" = tile ] && args=(--tile)
-  DISPLAY=":$n" XDG_CONFIG_HOME="$cfg" XDG_RUNTIME_DIR="$cfg" \
-    "$build/app/metrack-studio" "${args[@]}" >/dev/null 2>&1 &
-  local pid=$!
+  xvfb_studio "$build/app/metrack-studio" "${args[@]}" >/dev/null 2>&1
+  local pid=$STUDIO_PID
   sleep "$warm"
   # Per thread: name and utime + stime in clock ticks.
   snap() { for t in /proc/"$pid"/task/*; do printf '%s %s\n' "$(tr ' ' _ <"$t/comm")" "$(awk '{print $14 + $15}' "$t/stat")"; done; }
@@ -35,8 +31,7 @@ studio_cpu() {  # LAYOUT (default | tile)
   b=$(snap)
   kill "$pid"
   wait "$pid" 2>/dev/null || true
-  kill "$xvfb"
-  rm -rf "$cfg"
+  xvfb_stop
   echo "studio, $1 layout (% of one core over $measure s after $warm s):"
   /usr/bin/python3 - "$(getconf CLK_TCK)" "$measure" "$a" "$b" <<'PYEOF'
 import sys, collections

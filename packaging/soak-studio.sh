@@ -20,17 +20,12 @@ studio="$(cd "$(dirname "$0")/.." && cd "$build" && pwd)/app/metrack-studio"
 mkdir -p "$work"
 stats="$work/studio-stats.tsv"
 [ -e "$stats" ] && { echo "soak-studio: $stats exists" >&2; exit 1; }
-n=90
-while [ -e "/tmp/.X11-unix/X$n" ] || [ -e "/tmp/.X$n-lock" ]; do n=$((n + 1)); done
-Xvfb ":$n" -screen 0 1600x1000x24 >/dev/null 2>&1 &
-xvfb=$!
-cfg=$(mktemp -d)  # fresh settings: the layout a new user gets
-trap 'kill $xvfb 2>/dev/null || true; rm -rf "$cfg"' EXIT
-sleep 1
+. "$(dirname "$0")/xvfb-studio.sh"
+xvfb_start
+trap xvfb_stop EXIT
 echo "soak-studio: $seconds s, $("$studio" --version), CPU $(lscpu | sed -n 's/^Model name: *//p')"
-DISPLAY=":$n" XDG_CONFIG_HOME="$cfg" XDG_RUNTIME_DIR="$cfg" \
-  "$studio" --tile --stats "$stats" >"$work/studio.log" 2>&1 &
-pid=$!
+xvfb_studio "$studio" --tile --stats "$stats" >"$work/studio.log" 2>&1
+pid=$STUDIO_PID
 sleep "$seconds"
 kill -0 "$pid" 2>/dev/null || { echo "soak-studio: FAIL: the studio exited early" >&2; cat "$work/studio.log" >&2; exit 1; }
 kill "$pid"
