@@ -5,7 +5,7 @@
 <component type="desktop-application">
   <id>io.github.metrack.Studio</id>
   <metadata_license>CC0-1.0</metadata_license>
-  <project_license>MIT</project_license>
+  <project_license>MIT AND GPL-3.0-or-later</project_license>
   <name>metrack studio</name>
   <summary>Track body motion with magnetoelectric sensors</summary>
   <developer_name>metrack developers</developer_name>
