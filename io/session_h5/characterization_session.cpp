@@ -266,7 +266,7 @@ void CharacterizationSessionWriter::append(const float* interleaved, std::size_t
   s.guarded([&] {
     s.raw.stage(interleaved, frames);
     // Whole chunks only: each raw chunk is then compressed and written once.
-    if (s.raw.chunk_ready()) s.raw.write_staged(s.path, /*whole_chunks_only=*/true);
+    if (s.raw.chunk_ready()) s.raw.write_staged(s.path, Column::Tail::kWholeChunks);
   });
   s.frames += static_cast<std::int64_t>(frames);
 }

@@ -352,9 +352,14 @@ bool link_exists(hid_t loc, const char* path) {
 // ---- writing ----------------------------------------------------------
 
 namespace {
-// 1 MB (HDF5's default minimum when it resizes adaptively) holds a session's
-// object headers and the index blocks of the chunks being written.
-constexpr std::size_t kMetadataCacheBytes = 1u << 20;
+// 512 kB holds a session's object headers and the index blocks of the chunks
+// being written. The cache fills during the first hour of a session and
+// costs about twice its size in RSS (each entry keeps its on-disk image too):
+// over an hour of audio, RSS moved 5.2 % from the first minute with 1 MB,
+// 3.1 % with 512 kB (packaging/soak-record.sh).
+constexpr std::size_t kMetadataCacheBytes = 512u << 10;
+constexpr std::size_t kChunkCacheSlots = 11;
+constexpr std::size_t kChunkCacheBytes = 1u << 20;  // one raw chunk (0.1 s, 18 channels) fits
 }  // namespace
 
 Handle create_new_file(const std::string& path, const std::string& what,
@@ -390,6 +395,16 @@ Handle create_new_file(const std::string& path, const std::string& what,
     mdc.decr_mode = H5C_decr__off;
     check_status(H5Pset_mdc_config(fapl.get(), &mdc), path, "file access");
   }
+  // The chunk cache of every dataset: H5Fstart_swmr_write reopens the open
+  // datasets with the file's defaults, dropping the cache each Column set
+  // (HDFGroup/hdf5#1730), so the bound has to be the file's. HDF5's default
+  // (521 slots, 1 MB, per dataset) kept the last 521 chunks of each column,
+  // ~3 minutes of frames: the recorder's RSS grew by ~5 MB in the first
+  // minutes of every session. A column only appends, so 11 slots (a prime
+  // above the 4 chunks a Column wants) and w0 = 1 (a complete chunk goes
+  // first) lose nothing.
+  check_status(H5Pset_cache(fapl.get(), 0, kChunkCacheSlots, kChunkCacheBytes, 1.0), path,
+               "file access");
   // H5F_ACC_EXCL (O_EXCL) closes the race between the check above and here.
   const hid_t id = H5Fcreate(path.c_str(), H5F_ACC_EXCL, H5P_DEFAULT, fapl.get());
   if (id < 0) {
@@ -408,10 +423,11 @@ int file_descriptor(hid_t file) {
 }
 
 namespace {
-// Chunk cache per dataset: several chunks, so that a chunk completed by two
-// writes is compressed once, on eviction or flush.
+// Chunk cache per dataset until SWMR writing starts (then the file's, see
+// create_new_file): a few chunks, so that a chunk completed by two writes is
+// compressed once, on eviction or flush, and no more.
 constexpr std::size_t kCacheChunks = 4;
-constexpr std::size_t kCacheSlots = 521;  // a prime, as the HDF5 guide advises
+constexpr std::size_t kCacheSlots = 11;  // a prime, as the HDF5 guide advises; > kCacheChunks
 }  // namespace
 
 Column::Column(hid_t file, const char* name, hid_t file_type, hid_t mem_type, std::size_t row_bytes,
@@ -421,7 +437,8 @@ Column::Column(hid_t file, const char* name, hid_t file_type, hid_t mem_type, st
       mem_type_(mem_type),
       row_bytes_(row_bytes),
       row_dims_(std::move(row_dims)),
-      chunk_rows_(chunk_rows) {
+      chunk_rows_(chunk_rows),
+      compressed_(deflate_level > 0) {
   std::vector<hsize_t> dims{0}, max_dims{H5S_UNLIMITED}, chunk{chunk_rows};
   for (const hsize_t d : row_dims_) {
     dims.push_back(d);
@@ -447,9 +464,9 @@ Column::Column(hid_t file, const char* name, hid_t file_type, hid_t mem_type, st
   }
   const Handle dapl = own_plist(H5Pcreate(H5P_DATASET_ACCESS), path, what);
   const std::size_t chunk_bytes = chunk_rows * row_bytes;
-  check_status(H5Pset_chunk_cache(dapl.get(), kCacheSlots,
-                                  std::max<std::size_t>(kCacheChunks * chunk_bytes, 1 << 20), 1.0),
-               path, what);
+  // w0 = 1: a fully written chunk is the first to go.
+  check_status(H5Pset_chunk_cache(dapl.get(), kCacheSlots, kCacheChunks * chunk_bytes, 1.0), path,
+               what);
   ds_ = own_dataset(
       H5Dcreate2(file, name, file_type, space.get(), H5P_DEFAULT, dcpl.get(), dapl.get()), path,
       what);
@@ -460,9 +477,9 @@ void Column::stage(const void* rows, std::size_t count) {
   staged_.insert(staged_.end(), p, p + count * row_bytes_);
 }
 
-void Column::write_staged(const std::string& path, bool whole_chunks_only) {
+void Column::write_staged(const std::string& path, Tail tail) {
   hsize_t n = staged_rows();
-  if (whole_chunks_only) {
+  if (tail == Tail::kWholeChunks || (tail == Tail::kWholeChunksIfCompressed && compressed_)) {
     const hsize_t boundary = (rows_on_disk_ + n) / chunk_rows_ * chunk_rows_;
     n = boundary > rows_on_disk_ ? boundary - rows_on_disk_ : 0;
   }

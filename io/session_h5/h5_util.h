@@ -158,9 +158,19 @@ class Column {
   bool chunk_ready() const { return staged_rows() >= chunk_rows_; }
   hsize_t rows_on_disk() const { return rows_on_disk_; }
 
-  // Writes the staged rows; with whole_chunks_only, only those up to the
-  // last chunk boundary (the rest stays staged).
-  void write_staged(const std::string& path, bool whole_chunks_only = false);
+  // Which of the staged rows write_staged() writes.
+  enum class Tail {
+    kAll,          // every one
+    kWholeChunks,  // those up to the last chunk boundary; the rest stays staged
+    // kWholeChunks if the column is compressed, else kAll. A compressed
+    // partial chunk is compressed again and rewritten elsewhere each time it
+    // grows, and HDF5 cannot reuse the smaller freed block for the bigger
+    // chunk (raw samples flushed every 0.5 s made files ~10 % bigger); an
+    // uncompressed chunk keeps its size and place.
+    kWholeChunksIfCompressed,
+  };
+  void write_staged(const std::string& path, Tail tail = Tail::kAll);
+  bool compressed() const { return compressed_; }
   void flush(const std::string& path);
   // After a complete flush: these rows are on disk.
   void mark_durable() { durable_rows_ = rows_on_disk_; }
@@ -178,6 +188,7 @@ class Column {
   std::size_t row_bytes_ = 1;
   std::vector<hsize_t> row_dims_;
   hsize_t chunk_rows_ = 1;
+  bool compressed_ = false;
   hsize_t rows_on_disk_ = 0;
   hsize_t durable_rows_ = 0;
   std::vector<unsigned char> staged_;

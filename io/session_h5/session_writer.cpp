@@ -127,18 +127,13 @@ struct SessionWriter::State {
     return n;
   }
 
-  // hold_back_raw: raw samples go to disk in whole chunks only, the partial
-  // last chunk waits for the next flush. Each flushed partial chunk is
-  // compressed again and rewritten elsewhere when it grows, and HDF5 cannot
-  // reuse the smaller freed block for the bigger chunk: flushing partial raw
-  // chunks every 0.5 s made files ~10% bigger (every 10 ms: 6x). Holding back
-  // adds at most one raw chunk (0.1 s) to what a crash can lose. Per-frame
-  // datasets are small and always flushed whole. Raw samples stored without
-  // compression (session::kRawDeflateLevel 0) keep their chunk's size when
-  // it is rewritten, so they are flushed whole too.
-  void flush_now(bool hold_back_raw) {
+  // raw_tail: what a flush writes of the raw samples' last, partial chunk
+  // (see Column::Tail). Holding it back adds at most one raw chunk (0.1 s)
+  // to what a crash can lose; the per-frame columns are small and always
+  // flushed whole, partial chunk included.
+  void flush_now(Column::Tail raw_tail) {
     for (Column* c : frame_columns) c->write_staged(path);
-    if (layout.raw) raw.write_staged(path, hold_back_raw);
+    if (layout.raw) raw.write_staged(path, raw_tail);
     event_time.write_staged(path);
     event_label.write_staged(path);
     for (Column* c : frame_columns) c->flush(path);
@@ -313,7 +308,7 @@ void SessionWriter::append_raw(const float* interleaved, std::int64_t frames) {
   s.guarded([&] {
     s.raw.stage(interleaved, static_cast<std::size_t>(frames));
     // Whole chunks only: each raw chunk is then compressed and written once.
-    if (s.raw.chunk_ready()) s.raw.write_staged(s.path, /*whole_chunks_only=*/true);
+    if (s.raw.chunk_ready()) s.raw.write_staged(s.path, Column::Tail::kWholeChunks);
   });
   s.raw_frames += frames;
 }
@@ -394,7 +389,7 @@ bool SessionWriter::maybe_flush() {
   }
   if (std::chrono::steady_clock::now() - s.last_flush >= s.options.flush_interval) {
     const h5::QuietErrors quiet;
-    s.guarded([&] { s.flush_now(/*hold_back_raw=*/session::kRawDeflateLevel > 0); });
+    s.guarded([&] { s.flush_now(Column::Tail::kWholeChunksIfCompressed); });
   }
   return true;
 }
@@ -403,7 +398,7 @@ void SessionWriter::flush() {
   State& s = *s_;
   s.require_writable();
   const h5::QuietErrors quiet;
-  s.guarded([&] { s.flush_now(/*hold_back_raw=*/false); });
+  s.guarded([&] { s.flush_now(Column::Tail::kAll); });
 }
 
 bool SessionWriter::close(const std::string& end_reason) {
@@ -427,7 +422,7 @@ bool SessionWriter::close(const std::string& end_reason) {
       note(e.what());
     }
   };
-  if (s.failure.empty()) attempt([&] { s.flush_now(/*hold_back_raw=*/false); });
+  if (s.failure.empty()) attempt([&] { s.flush_now(Column::Tail::kAll); });
   if (!s.failure.empty()) {
     bool rolled_back = true;
     for (Column* c : s.all_columns()) rolled_back = c->roll_back() && rolled_back;
