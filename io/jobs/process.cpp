@@ -1,5 +1,6 @@
 #include "io/jobs/process.h"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <memory>
@@ -11,6 +12,7 @@
 #include "core/estimator/field_smoother.h"
 #include "core/field.h"
 #include "core/frame_time.h"
+#include "core/pose.h"
 #include "core/stream.h"
 #include "io/audio_file.h"
 #include "io/calibration_json.h"
@@ -69,7 +71,6 @@ ProcessReport run_process(const ProcessOptions& o, const JobContext& job) {
                 ", and a calibration is applied with the estimator it was trained with");
   const bool precise = estimator::parse_estimator(estimator_name) == estimator::Estimator::kPrecise;
   report.estimator = estimator_name;
-  if (precise && pose_out) throw Error("--estimator precise: no --pose-out yet");
   PipelineOptions options;
   options.input_channel_count = audio.info().channels;
   options.amplitude_slopes = precise;  // precise smooths the slope fit's ratios
@@ -132,6 +133,17 @@ ProcessReport run_process(const ProcessOptions& o, const JobContext& job) {
       const auto& pc = options.calibration[static_cast<std::size_t>(p)];
       rotations.push_back(pc ? phase_rotation(pc->phase_rad) : PairRatios{});
     }
+  // Precise poses: from the smoothed ratios, for the pairs whose phases are
+  // the rig's (absolute signs), as the pipeline poses a frame.
+  std::vector<std::optional<PairRatios>> pose_rotations(static_cast<std::size_t>(n_pairs));
+  std::vector<RelativePose> smoothed_poses(static_cast<std::size_t>(n_pairs));
+  if (precise && pose_out)
+    for (int p = 0; p < n_pairs; ++p) {
+      const int a = p / static_cast<int>(rig.sensors.size());
+      const int s = p % static_cast<int>(rig.sensors.size());
+      if (const auto phases = rig_phases(rig, a, s))
+        pose_rotations[static_cast<std::size_t>(p)] = phase_rotation(*phases);
+    }
   std::vector<double> pending_time;  // by smoothed frame index
   std::int64_t smoothed_frames = 0;
   const auto write_smoothed = [&](int p, std::int64_t f, const PairRatios& z, bool valid) {
@@ -144,11 +156,25 @@ ProcessReport run_process(const ProcessOptions& o, const JobContext& job) {
                      signed_field_rotated(z, scales[p], rotations[static_cast<std::size_t>(p)]).theta,
                      pc->weights)
              : distance_from_norm(field_norm_unsigned(z, scales[p]));
+    const auto& rotation = pose_rotations[static_cast<std::size_t>(p)];
+    pose_row[p] = nullptr;
+    // A pair posed with its rig phases is only posed so here (a calibration's
+    // phases are not absolute): as FramePipeline::evaluate.
+    if (valid && rotation && report.pairs[p].phase_source == PhaseSource::kRig) {
+      RelativePose& pose = smoothed_poses[static_cast<std::size_t>(p)];
+      pose = pose_from_field(signed_field_rotated(z, scales[p], *rotation).theta);
+      if (pose.rotation_valid) pose_row[p] = &pose;
+    }
     if (p + 1 < n_pairs) return;
     const double t = pending_time[static_cast<std::size_t>(f - smoothed_frames)];
     if (t >= from_s && t <= to_s) {
       writer.write(t, row);
       ++report.frames;
+      if (poses) {
+        poses->write(t, pose_row);
+        report.pose_frames += std::any_of(pose_row.begin(), pose_row.end(),
+                                          [](const RelativePose* q) { return q != nullptr; });
+      }
     }
   };
   const auto after_row = [&] {

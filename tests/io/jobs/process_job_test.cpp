@@ -3,11 +3,17 @@
 // any work; the distances do not depend on --phases.
 #include "io/jobs/process.h"
 
+#include <algorithm>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <iterator>
 #include <optional>
+#include <sstream>
 #include <stop_token>
+#include <vector>
+
+#include <Eigen/Geometry>
 
 #include <gtest/gtest.h>
 
@@ -19,6 +25,7 @@
 #include "io/jobs/evaluate.h"
 #include "io/jobs/process_batch.h"
 #include "io/jobs/simulate.h"
+#include "io/reference_tsv.h"
 #include "tests/support/files.h"
 #include "tests/support/temp_dir.h"
 
@@ -267,6 +274,91 @@ TEST_F(ProcessJob, ThePreciseEstimatorIsCloserToTheTruthThanThePapers) {
     ASSERT_DOUBLE_EQ(b.time_s[k], a.time_s[first + k]);
     for (std::size_t p = 0; p < a.pairs.size(); ++p)
       EXPECT_NEAR(b.distance_m[p][k], a.distance_m[p][first + k], 1e-7) << p << " " << b.time_s[k];
+  }
+}
+
+// Median over the pairs of each pair's median position error (m) of a pose
+// TSV against the simulator's truth: the sensor's centre in the actuator's
+// frame, hemisphere +x, the actuator's orientation interpolated (slerp)
+// between the 200 Hz reference samples.
+double median_pose_error_m(const std::string& pose_path, const std::string& reference_path,
+                           int* posed_pairs) {
+  const ReferenceTrack ref = read_reference_tsv(reference_path);
+  std::ifstream in(pose_path);
+  std::string line;
+  std::getline(in, line);
+  std::vector<std::vector<double>> rows;
+  while (std::getline(in, line)) {
+    std::vector<double> v;
+    std::istringstream fields(line);
+    for (std::string f; std::getline(fields, f, '\t');)
+      v.push_back(f == "n/a" ? std::nan("") : std::stod(f));
+    rows.push_back(v);
+  }
+  std::vector<double> times;
+  for (const auto& r : rows) times.push_back(r[0]);
+  const auto orientation = [&](int node, double t) {
+    const auto& ts = ref.time_s;
+    const auto k = static_cast<std::size_t>(std::upper_bound(ts.begin(), ts.end(), t) - ts.begin());
+    const std::size_t hi = std::min(k, ts.size() - 1), lo = hi == 0 ? 0 : hi - 1;
+    const double u = hi == lo ? 0.0 : (t - ts[lo]) / (ts[hi] - ts[lo]);
+    return ref.orientations[node][lo].slerp(u, ref.orientations[node][hi]).toRotationMatrix();
+  };
+  std::vector<double> per_pair;
+  *posed_pairs = 0;
+  int p = 0;
+  for (const char* a : {"A0", "A1"})
+    for (const char* s : {"S0", "S1", "S2", "S3"}) {
+      const int na = ref.node_index(a), ns = ref.node_index(s);
+      const auto pa = interpolate_positions(ref, na, times), ps = interpolate_positions(ref, ns, times);
+      std::vector<double> err;
+      for (std::size_t k = 0; k < rows.size(); ++k) {
+        const Eigen::Vector3d got(rows[k][1 + 8 * p], rows[k][2 + 8 * p], rows[k][3 + 8 * p]);
+        if (!got.allFinite() || !pa[k].allFinite() || !ps[k].allFinite()) continue;
+        Eigen::Vector3d truth = orientation(na, times[k]).transpose() * (ps[k] - pa[k]);
+        if (truth.x() < 0) truth = -truth;
+        err.push_back((got - truth).norm());
+      }
+      ++p;
+      if (err.size() < rows.size() / 2) continue;  // posed in too few frames to compare
+      ++*posed_pairs;
+      std::nth_element(err.begin(), err.begin() + err.size() / 2, err.end());
+      per_pair.push_back(err[err.size() / 2]);
+    }
+  std::nth_element(per_pair.begin(), per_pair.begin() + per_pair.size() / 2, per_pair.end());
+  return per_pair.empty() ? std::nan("") : per_pair[per_pair.size() / 2];
+}
+
+// --estimator precise --pose-out: each pair's pose from the smoothed ratios.
+// Against the simulator's truth it is several times closer than the paper's
+// per-frame pose on ideal hardware (the slope fit removes the leakage of the
+// moving carriers: 4.8 -> 1.2 mm on 20 s of this gait), and closer with the
+// hardware's noise (the smoothing: 13.9 -> 8.3 mm).
+TEST_F(ProcessJob, PrecisePosesAreCloserToTheTruthThanThePapers) {
+  for (const char* imperfections : {"none", "noise-only"}) {
+    SimulateOptions s;
+    s.duration_s = 10.0;
+    s.imperfections = imperfections;
+    s.rig_phases = true;
+    s.out_dir = dir_.file(std::string("pose-") + imperfections);
+    const auto sim = run_simulate(s);
+    double error_m[2] = {0, 0};
+    int posed[2] = {0, 0};
+    for (int k = 0; k < 2; ++k) {
+      ProcessOptions o;
+      o.rig_path = sim.rig_path;
+      o.audio_path = sim.audio_path;
+      o.estimator = k == 0 ? "paper" : "precise";
+      o.out_path = dir_.file(std::string(imperfections) + "-" + o.estimator + ".tsv");
+      o.pose_out_path = dir_.file(std::string(imperfections) + "-" + o.estimator + "-pose.tsv");
+      const ProcessReport r = run_process(o);
+      EXPECT_EQ(r.frames, 934);
+      EXPECT_GT(r.pose_frames, 900);
+      error_m[k] = median_pose_error_m(o.pose_out_path, sim.reference_path, &posed[k]);
+    }
+    EXPECT_GE(posed[1], posed[0]) << imperfections;
+    EXPECT_LT(error_m[1], (std::string(imperfections) == "none" ? 0.5 : 0.8) * error_m[0])
+        << imperfections << ": paper " << error_m[0] << " m, precise " << error_m[1] << " m";
   }
 }
 
