@@ -49,6 +49,16 @@ class ProcessJob : public ::testing::Test {
     o.out_path = out;
     return o;
   }
+  // `estimator` on a simulated recording, into <name>-<estimator>.tsv.
+  ProcessOptions estimator_options(const SimulateResult& sim, const std::string& name,
+                                   const char* estimator) const {
+    ProcessOptions o;
+    o.rig_path = sim.rig_path;
+    o.audio_path = sim.audio_path;
+    o.estimator = estimator;
+    o.out_path = dir_.file(name + "-" + o.estimator + ".tsv");
+    return o;
+  }
   std::size_t files_in(const std::string& folder) const {
     return static_cast<std::size_t>(
         std::distance(fs::directory_iterator(folder), fs::directory_iterator{}));
@@ -237,11 +247,7 @@ TEST_F(ProcessJob, ThePreciseEstimatorIsCloserToTheTruthThanThePapers) {
     const auto sim = run_simulate(s);
     double mae[2] = {0, 0};
     for (int k = 0; k < 2; ++k) {
-      ProcessOptions o;
-      o.rig_path = sim.rig_path;
-      o.audio_path = sim.audio_path;
-      o.estimator = k == 0 ? "paper" : "precise";
-      o.out_path = dir_.file(std::string(imperfections) + "-" + o.estimator + ".tsv");
+      const ProcessOptions o = estimator_options(sim, imperfections, k == 0 ? "paper" : "precise");
       const ProcessReport r = run_process(o);
       EXPECT_EQ(r.frames, 934);  // every full window, both ways
       EvaluateOptions e;
@@ -310,7 +316,8 @@ double median_pose_error_m(const std::string& pose_path, const std::string& refe
   for (const char* a : {"A0", "A1"})
     for (const char* s : {"S0", "S1", "S2", "S3"}) {
       const int na = ref.node_index(a), ns = ref.node_index(s);
-      const auto pa = interpolate_positions(ref, na, times), ps = interpolate_positions(ref, ns, times);
+      const auto pa = interpolate_positions(ref, na, times),
+                 ps = interpolate_positions(ref, ns, times);
       std::vector<double> err;
       for (std::size_t k = 0; k < rows.size(); ++k) {
         const Eigen::Vector3d got(rows[k][1 + 8 * p], rows[k][2 + 8 * p], rows[k][3 + 8 * p]);
@@ -345,11 +352,8 @@ TEST_F(ProcessJob, PrecisePosesAreCloserToTheTruthThanThePapers) {
     double error_m[2] = {0, 0};
     int posed[2] = {0, 0};
     for (int k = 0; k < 2; ++k) {
-      ProcessOptions o;
-      o.rig_path = sim.rig_path;
-      o.audio_path = sim.audio_path;
-      o.estimator = k == 0 ? "paper" : "precise";
-      o.out_path = dir_.file(std::string(imperfections) + "-" + o.estimator + ".tsv");
+      ProcessOptions o = estimator_options(sim, std::string("pose-") + imperfections,
+                                           k == 0 ? "paper" : "precise");
       o.pose_out_path = dir_.file(std::string(imperfections) + "-" + o.estimator + "-pose.tsv");
       const ProcessReport r = run_process(o);
       EXPECT_EQ(r.frames, 934);
