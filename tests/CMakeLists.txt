@@ -31,6 +31,7 @@ metrack_add_test(metrack_core_tests
     core/dsp/matched_filter_bank_test.cpp
     core/dsp/welch_test.cpp
     core/field_test.cpp
+    core/pair_distance_test.cpp
     core/pose_test.cpp
     core/frame_time_test.cpp
     core/pipeline_test.cpp

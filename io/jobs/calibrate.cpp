@@ -15,6 +15,7 @@
 #include "core/distance.h"
 #include "core/error.h"
 #include "core/estimator/field_smoother.h"
+#include "core/pair_distance.h"
 #include "core/pipeline.h"
 #include "core/stream.h"
 #include "io/audio_file.h"
@@ -431,10 +432,8 @@ std::vector<double> pair_distances(const PairSeries& p, const CalibrationFile* c
   const PairRatios rotation = rec ? phase_rotation(rec->calibration.phase_rad) : PairRatios{};
   for (std::size_t n = 0; n < out.size(); ++n) {
     if (!p.valid[n]) continue;
-    // What FramePipeline::evaluate computes for the same z (DESIGN 2 steps 3-4).
-    out[n] = rec ? calibrated_distance(signed_field_rotated(p.ratio[n], p.scale, rotation).theta,
-                                       rec->calibration.weights)
-                 : distance_from_norm(field_norm_unsigned(p.ratio[n], p.scale));
+    out[n] =
+        pair_distance(p.ratio[n], p.scale, rotation, rec ? &rec->calibration.weights : nullptr);
   }
   return out;
 }

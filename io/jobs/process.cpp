@@ -12,6 +12,7 @@
 #include "core/estimator/field_smoother.h"
 #include "core/field.h"
 #include "core/frame_time.h"
+#include "core/pair_distance.h"
 #include "core/pose.h"
 #include "core/stream.h"
 #include "io/audio_file.h"
@@ -150,12 +151,9 @@ ProcessReport run_process(const ProcessOptions& o, const JobContext& job) {
     // What FramePipeline::evaluate (and calibrate's pair_distances) computes
     // from a frame's ratios, here from the smoothed ones.
     const auto& pc = options.calibration[static_cast<std::size_t>(p)];
-    row[p] =
-        !valid ? std::nan("")
-        : pc   ? calibrated_distance(
-                     signed_field_rotated(z, scales[p], rotations[static_cast<std::size_t>(p)]).theta,
-                     pc->weights)
-             : distance_from_norm(field_norm_unsigned(z, scales[p]));
+    row[p] = !valid ? std::nan("")
+                    : pair_distance(z, scales[p], rotations[static_cast<std::size_t>(p)],
+                                    pc ? &pc->weights : nullptr);
     const auto& rotation = pose_rotations[static_cast<std::size_t>(p)];
     pose_row[p] = nullptr;
     // A pair posed with its rig phases is only posed so here (a calibration's
