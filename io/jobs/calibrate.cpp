@@ -37,13 +37,14 @@ const PairSeries* RecordingFields::find(const std::string& pair) const {
 
 RecordingFields collect_fields(const Rig& rig, int channels, const SampleSource& source,
                                const std::string& label, double expected_frames,
-                               const JobContext& job, const std::vector<std::string>& keep_pairs) {
+                               const JobContext& job, const std::vector<std::string>& keep_pairs,
+                               bool slope_fit) {
   RecordingFields rec;
   rec.label = label;
   PipelineOptions options;
   options.input_channel_count = channels;
-  options.phase_learning_frames = 0;  // accumulate phase statistics over the whole recording
-  options.amplitude_slopes = true;    // both estimators' ratios (apply_estimator)
+  options.phase_learning_frames = 0;     // accumulate phase statistics over the whole recording
+  options.amplitude_slopes = slope_fit;  // both estimators' ratios (apply_estimator)
   FramePipeline pipeline(rig, options);
   std::vector<int> index;  // pipeline pair of each kept series
   for (int a = 0, k = 0; a < static_cast<int>(rig.actuators.size()); ++a)
@@ -65,7 +66,7 @@ RecordingFields collect_fields(const Rig& rig, int channels, const SampleSource&
       const PairResult& pr = r.pairs[index[k]];
       p.time_s.push_back(r.time_s);
       p.ratio.push_back(pr.ratio);
-      p.ratio_fit.push_back(pr.ratio_fit);
+      if (slope_fit) p.ratio_fit.push_back(pr.ratio_fit);
       p.valid.push_back(pr.valid ? 1 : 0);
     }
   });
@@ -121,7 +122,7 @@ ReferenceAlignment parse_alignment(const std::string& text) {
 
 RecordingFields read_recording(const std::string& rig_path, const std::string& audio_path,
                                const std::string& reference_path, const JobContext& job,
-                               const ReferenceAlignment& align) {
+                               const ReferenceAlignment& align, bool slope_fit) {
   // The audio: an audio file with the given rig, or an acquisition session's
   // raw samples with its own rig (recorded on hardware, whose optical
   // reference comes as a file).
@@ -142,7 +143,7 @@ RecordingFields read_recording(const std::string& rig_path, const std::string& a
                 " (0 to " + std::to_string(audio_end_s) + " s)");
   RecordingFields rec = collect_fields(
       rig, source.info().channels, [&](float* b, SampleIndex n) { return source.read(b, n); },
-      audio_path, static_cast<double>(source.info().frames), job);
+      audio_path, static_cast<double>(source.info().frames), job, {}, slope_fit);
   rec.audio_path = audio_path;
   rec.reference_path = reference_path;
   rec.rig_json = rig_text(rig);
@@ -233,7 +234,8 @@ std::string most_moving_pair(const RecordingFields& rec) {
   return best;
 }
 
-RecordingFields read_session_recording(const std::string& session_path, const JobContext& job) {
+RecordingFields read_session_recording(const std::string& session_path, const JobContext& job,
+                                       bool slope_fit) {
   RecordingSource source({}, session_path, "calibrate");
   if (!source.is_session())
     throw Error(session_path +
@@ -254,7 +256,7 @@ RecordingFields read_session_recording(const std::string& session_path, const Jo
                 "export-audio`, as AUDIO:REFERENCE)");
   RecordingFields rec = collect_fields(
       rig, source.info().channels, [&](float* b, SampleIndex n) { return source.read(b, n); },
-      session_path, static_cast<double>(source.info().frames), job);
+      session_path, static_cast<double>(source.info().frames), job, {}, slope_fit);
   if (stored.reference_distance_m.size() != rec.pairs.size())
     throw Error(session_path + ": its reference has " +
                 std::to_string(stored.reference_distance_m.size()) + " pairs, its rig " +
@@ -514,17 +516,18 @@ std::vector<std::string> spec_files(const std::string& spec, const std::string& 
 }
 
 RecordingFields load_recording(const std::string& spec, const std::string& rig_path,
-                               const ReferenceAlignment& align, const JobContext& job) {
-  if (is_session_spec(spec)) return read_session_recording(spec, job);
+                               const ReferenceAlignment& align, const JobContext& job,
+                               bool slope_fit) {
+  if (is_session_spec(spec)) return read_session_recording(spec, job, slope_fit);
   const Spec s = parse_spec(spec, rig_path);
   if (s.rig.empty()) throw Error("calibrate: --rig is needed for " + spec);
-  return read_recording(s.rig, s.audio, s.reference, job, align);
+  return read_recording(s.rig, s.audio, s.reference, job, align, slope_fit);
 }
 
 std::vector<LoadedRecording> load_recordings(const std::vector<std::string>& specs,
                                              const std::string& rig_path,
                                              const ReferenceAlignment& align, int threads,
-                                             const JobContext& job) {
+                                             const JobContext& job, bool slope_fit) {
   std::vector<LoadedRecording> out(specs.size());
   std::vector<std::atomic<double>> done(specs.size());
   std::atomic<std::size_t> next{0};
@@ -542,7 +545,7 @@ std::vector<LoadedRecording> load_recordings(const std::vector<std::string>& spe
         report();
       });
       try {
-        out[k].fields = load_recording(specs[k], rig_path, align, part);
+        out[k].fields = load_recording(specs[k], rig_path, align, part, slope_fit);
       } catch (const std::exception& e) {
         out[k].error = e.what();
       }
@@ -761,8 +764,11 @@ CalibrateReport run_calibrate(const CalibrateOptions& o, const JobContext& job) 
     // The recordings are read whole (a stop request is honoured by the
     // descents, which then keep their best weights so far), as many at once
     // as training threads; the first failure (in the order given) is reported.
+    // Only a precise training needs the slope fit's ratios.
+    const bool slope_fit = !o.estimator.empty() && estimator::parse_estimator(o.estimator) ==
+                                                       estimator::Estimator::kPrecise;
     auto loaded = load_recordings(specs, o.rig_path, o.align, o.train_options.threads,
-                                  job.unstoppable().part(0.0, loading_share));
+                                  job.unstoppable().part(0.0, loading_share), slope_fit);
     for (std::size_t k = 0; k < loaded.size(); ++k) {
       if (!loaded[k].fields) throw Error(loaded[k].error);
       (k < o.train.size() ? train : validate).push_back(std::move(*loaded[k].fields));

@@ -101,10 +101,14 @@ using SampleSource = std::function<SampleIndex(float* interleaved, SampleIndex f
 
 // keep_pairs: the pairs whose series are kept (empty = all), to bound memory.
 // A recording is read whole: `job` gets progress only (expected_frames > 0).
+// slope_fit: also the precise estimator's ratios (ratio_fit, the carriers
+// fitted with amplitude slopes; ~1.5x the DSP), which apply_estimator(
+// "precise") needs; without, the paper's alone.
 RecordingFields collect_fields(const Rig& rig, int channels, const SampleSource& source,
                                const std::string& label, double expected_frames = 0,
                                const JobContext& job = {},
-                               const std::vector<std::string>& keep_pairs = {});
+                               const std::vector<std::string>& keep_pairs = {},
+                               bool slope_fit = true);
 // How each recording's optical reference is aligned in time with the audio
 // (the motion-capture system's clock is not the audio interface's):
 // "none" (its time stamps are taken as they are; the default, as before),
@@ -124,12 +128,13 @@ ReferenceAlignment parse_alignment(const std::string& text);
 // with the optical reference its motion-capture system wrote.
 RecordingFields read_recording(const std::string& rig_path, const std::string& audio_path,
                                const std::string& reference_path, const JobContext& job = {},
-                               const ReferenceAlignment& align = {});
+                               const ReferenceAlignment& align = {}, bool slope_fit = true);
 
 // An acquisition session (metrack record) with its stored reference distances
 // (a replay or the simulated rig's truth): its own rig, its raw samples
 // re-processed, each frame's reference matched by time.
-RecordingFields read_session_recording(const std::string& session_path, const JobContext& job = {});
+RecordingFields read_session_recording(const std::string& session_path, const JobContext& job = {},
+                                       bool slope_fit = true);
 
 // Element phases pooled over recordings, per pair name (DESIGN 2 step 3).
 std::map<std::string, Eigen::Matrix3d> pooled_phases(
@@ -213,7 +218,8 @@ struct CalibrateOptions {
 // the recording checks of `process`; `rig_path` is the default rig.
 bool is_session_spec(const std::string& spec);
 RecordingFields load_recording(const std::string& spec, const std::string& rig_path,
-                               const ReferenceAlignment& align, const JobContext& job = {});
+                               const ReferenceAlignment& align, const JobContext& job = {},
+                               bool slope_fit = true);
 // Several recordings at once, `threads` at a time (each recording's DSP is
 // sequential; recordings are independent): the wizard's and run_calibrate's
 // loading. One result per spec, in order: its fields, or why it failed.
@@ -224,7 +230,7 @@ struct LoadedRecording {
 std::vector<LoadedRecording> load_recordings(const std::vector<std::string>& specs,
                                              const std::string& rig_path,
                                              const ReferenceAlignment& align, int threads,
-                                             const JobContext& job = {});
+                                             const JobContext& job = {}, bool slope_fit = true);
 // The files a spec names (inputs that an output must never replace).
 std::vector<std::string> spec_files(const std::string& spec, const std::string& rig_path);
 

@@ -36,7 +36,7 @@ RecordingFields simulate_fields(const RecordingSpec& spec) {
         done += n;
         return n;
       },
-      spec.label, 0, {}, spec.keep_pairs);
+      spec.label, 0, {}, spec.keep_pairs, spec.estimator == "precise");
   apply_estimator(rec, spec.estimator);
   // The truth: the simulator's own trajectories at the estimates' time stamps
   // (what an ideal optical reference would give).

@@ -366,6 +366,25 @@ TEST_F(ProcessJob, PrecisePosesAreCloserToTheTruthThanThePapers) {
   }
 }
 
+// A paper training reads its recordings without the slope fit (it needs the
+// plain sums only): such fields hold no precise ratios, and the precise
+// estimator refuses them instead of smoothing ratios that were never fitted.
+TEST_F(ProcessJob, FieldsReadWithoutTheSlopeFitRefuseThePreciseEstimator) {
+  const std::string spec = dir_.file("rec/rig.json") + ":" + dir_.file("rec/raw.wav") + ":" +
+                           dir_.file("rec/reference.tsv");
+  RecordingFields both = load_recording(spec, "", {});
+  RecordingFields plain = load_recording(spec, "", {}, {}, /*slope_fit=*/false);
+  ASSERT_EQ(plain.pairs.size(), both.pairs.size());
+  for (std::size_t p = 0; p < both.pairs.size(); ++p) {
+    EXPECT_EQ(plain.pairs[p].ratio, both.pairs[p].ratio) << "the paper's ratios are the same";
+    EXPECT_TRUE(plain.pairs[p].ratio_fit.empty());
+    EXPECT_EQ(both.pairs[p].ratio_fit.size(), both.pairs[p].ratio.size());
+  }
+  EXPECT_THROW(apply_estimator(plain, "precise"), Error);
+  apply_estimator(both, "precise");
+  EXPECT_EQ(both.estimator, "precise");
+}
+
 // A calibration is trained and applied with one estimator (issue 13):
 // calibrate --estimator precise trains on the smoothed ratios and records it;
 // process then applies it with the precise estimator by default, and gives
