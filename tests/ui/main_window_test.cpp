@@ -2,6 +2,7 @@
 // a recording is a valid session, a silent coil raises its alarm, and the
 // replay of a recording shows the distances it holds. Assertions compare the
 // GUI with the engine's results and the file, never with copied constants.
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <fstream>
@@ -166,8 +167,15 @@ TEST(MainWindow, ViewsRedrawAtThePromisedRatesAndHiddenViewsNotAtAll) {
   const std::vector<int> after = counts();
   const double s = static_cast<double>(clock.elapsed()) / 1000.0;
   const auto rate = [&](std::size_t i) { return (after[i] - before[i]) / s; };
+  // A strip chart is drawn when its trace has moved by a pixel (width / 10 s
+  // a second here), at least at 10 Hz, never above the 30 Hz tick.
+  const double px_per_s = w.distanceGrid()->plot(0)->width() / w.distanceGrid()->windowSeconds();
+  const double expected_hz = std::min(30.0, std::max(10.0, px_per_s));
   for (int p = 0; p < w.distanceGrid()->pairCount(); ++p) {
     EXPECT_LE(rate(p), 31.0) << "distance plot " << p;
+    EXPECT_LE(rate(p), 1.15 * expected_hz + 1.0)
+        << "distance plot " << p << ": drawn more often than its trace moves a pixel (" << px_per_s
+        << " px/s)";
     EXPECT_GE(rate(p), 5.0) << "distance plot " << p;  // drawn, even on a loaded CI machine
   }
   const std::size_t c = after.size() - 2, sp = after.size() - 1;

@@ -1,5 +1,6 @@
 #include "ui/live/distance_grid.h"
 
+#include <algorithm>
 #include <cmath>
 
 #include <QGridLayout>
@@ -153,8 +154,31 @@ void DistanceGrid::refresh() {
             : (std::isfinite(t.shown_m) || t.reason == InvalidReason::kWindowFilling
                    ? QString()
                    : QString::fromUtf8(to_string(t.reason))));
-    if (!paused_) t.plot->refresh();
   }
+  if (!paused_ && plotsDue())
+    for (auto& t : tiles_) t.plot->refresh();
+}
+
+// A strip chart scrolls by width / window pixels a second: at the default
+// 10 s on a ~140 px plot, a pixel every ~70 ms. Redrawing it at every 33 ms
+// tick moved the traces by a fraction of a pixel, at ~60 % of the GUI
+// thread's time. The plots are drawn once the newest frame lies a pixel
+// further, and at least every 100 ms, so the newest estimate never waits
+// longer than that; the values above them change at every tick.
+bool DistanceGrid::plotsDue() {
+  double newest = -std::numeric_limits<double>::infinity();
+  for (const auto& t : tiles_)
+    if (!t.estimate->empty()) newest = std::max(newest, t.estimate->last_time());
+  const double px_per_s = std::max(1, tiles_.empty() ? 1 : tiles_.front().plot->width()) /
+                          std::max(windowSeconds(), 1e-3);
+  const bool due = !since_drawn_.isValid() || !std::isfinite(drawn_until_s_) ||
+                   !(newest >= drawn_until_s_) ||  // a restart, a replay's seek
+                   (newest - drawn_until_s_) * px_per_s >= 1.0 || since_drawn_.elapsed() >= 100;
+  if (due) {
+    drawn_until_s_ = newest;
+    since_drawn_.start();
+  }
+  return due;
 }
 
 void DistanceGrid::clear() {
@@ -173,6 +197,7 @@ void DistanceGrid::setWindowSeconds(double seconds) {
   const int i = window_->findData(static_cast<int>(std::lround(seconds)));
   if (i >= 0 && i != window_->currentIndex()) window_->setCurrentIndex(i);
   for (auto& t : tiles_) t.plot->setXWindow(seconds);
+  drawn_until_s_ = std::numeric_limits<double>::quiet_NaN();  // draw at the next refresh
 }
 
 double DistanceGrid::windowSeconds() const {
@@ -195,6 +220,7 @@ void DistanceGrid::setPaused(bool paused) {
 
 void DistanceGrid::addEventMarker(double time_s, const QString& label) {
   for (auto& t : tiles_) t.plot->addVerticalMarker(time_s, kEventColor, label, Qt::SolidLine);
+  drawn_until_s_ = std::numeric_limits<double>::quiet_NaN();  // draw at the next refresh
 }
 
 double DistanceGrid::shownDistanceM(int pair) const {

@@ -6,10 +6,12 @@
 // (5-60 s) and pauses the display (acquisition goes on; while paused the
 // plots zoom and drag with the mouse, double-click resets). Fed from
 // FrameResults by the window's timer; draws only on refresh().
+#include <limits>
 #include <memory>
 #include <vector>
 
 #include <QComboBox>
+#include <QElapsedTimer>
 #include <QLabel>
 #include <QPushButton>
 #include <QWidget>
@@ -27,7 +29,8 @@ class DistanceGrid : public QWidget {
 
   // Appends one frame's estimates (and the reference distances, NaN if none).
   void append(const FrameResult& result, const std::vector<double>& reference_m);
-  // Redraws the values and, unless paused, the plots.
+  // Redraws the values and, unless paused, the plots: these only once their
+  // traces have moved by a pixel, or 100 ms have passed (see plotsDue).
   void refresh();
   void clear();
   void setWindowSeconds(double seconds);
@@ -55,10 +58,14 @@ class DistanceGrid : public QWidget {
     double shown_m = 0.0, reference_m = 0.0;
     InvalidReason reason = InvalidReason::kWindowFilling;
   };
+  bool plotsDue();
+
   std::vector<Tile> tiles_;
   QComboBox* window_ = nullptr;
   QPushButton* pause_ = nullptr;
   bool paused_ = false;
+  double drawn_until_s_ = std::numeric_limits<double>::quiet_NaN();  // newest time last drawn
+  QElapsedTimer since_drawn_;
 };
 
 }  // namespace metrack::ui
