@@ -358,8 +358,6 @@ namespace {
 // over an hour of audio, RSS moved 5.2 % from the first minute with 1 MB,
 // 3.1 % with 512 kB (packaging/soak-record.sh).
 constexpr std::size_t kMetadataCacheBytes = 512u << 10;
-constexpr std::size_t kChunkCacheSlots = 11;
-constexpr std::size_t kChunkCacheBytes = 1u << 20;  // one raw chunk (0.1 s, 18 channels) fits
 }  // namespace
 
 Handle create_new_file(const std::string& path, const std::string& what,
@@ -395,16 +393,14 @@ Handle create_new_file(const std::string& path, const std::string& what,
     mdc.decr_mode = H5C_decr__off;
     check_status(H5Pset_mdc_config(fapl.get(), &mdc), path, "file access");
   }
-  // The chunk cache of every dataset: H5Fstart_swmr_write reopens the open
-  // datasets with the file's defaults, dropping the cache each Column set
-  // (HDFGroup/hdf5#1730), so the bound has to be the file's. HDF5's default
-  // (521 slots, 1 MB, per dataset) kept the last 521 chunks of each column,
-  // ~3 minutes of frames: the recorder's RSS grew by ~5 MB in the first
-  // minutes of every session. A column only appends, so 11 slots (a prime
-  // above the 4 chunks a Column wants) and w0 = 1 (a complete chunk goes
-  // first) lose nothing.
-  check_status(H5Pset_cache(fapl.get(), 0, kChunkCacheSlots, kChunkCacheBytes, 1.0), path,
-               "file access");
+  // Not bounded here: the chunk cache. H5Fstart_swmr_write reopens the open
+  // datasets with the file's default (521 chunks or 1 MB per dataset),
+  // dropping each Column's (HDFGroup/hdf5#1730), so every column keeps ~3
+  // minutes of chunks and RSS grows by ~5 MB over a session's first minutes.
+  // Bounding it on this access list (H5Pset_cache, 11 slots) removed that,
+  // but then a full disk (ENOSPC, SmallFilesystem.NoHeadroomStillLeavesA
+  // ReadableFile) lost the last flushed chunk: a chunk evicted early is
+  // rewritten at a new place that the full disk no longer has.
   // H5F_ACC_EXCL (O_EXCL) closes the race between the check above and here.
   const hid_t id = H5Fcreate(path.c_str(), H5F_ACC_EXCL, H5P_DEFAULT, fapl.get());
   if (id < 0) {
