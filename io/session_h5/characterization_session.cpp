@@ -246,7 +246,12 @@ CharacterizationSessionWriter::CharacterizationSessionWriter(const std::string& 
   s_->file =
       h5::create_new_file(path, "a characterization session", "the characterization session");
   s_->fd = h5::start_swmr_writing(
-      s_->file.get(), path, [&] { s_->create_contents(); }, [&] { s_->close_handles(); });
+      s_->file.get(), path, [&] { s_->create_contents(); },
+      [&] {
+        s_->raw.reopen(s_->file.get(), path);
+        for (Column* c : s_->result_columns()) c->reopen(s_->file.get(), path);
+      },
+      [&] { s_->close_handles(); });
 }
 
 CharacterizationSessionWriter::~CharacterizationSessionWriter() {
@@ -267,6 +272,9 @@ void CharacterizationSessionWriter::append(const float* interleaved, std::size_t
     s.raw.stage(interleaved, frames);
     // Whole chunks only: each raw chunk is then compressed and written once.
     if (s.raw.chunk_ready()) s.raw.write_staged(s.path, Column::Tail::kWholeChunks);
+    // Faster than real time the chunks of one flush interval would overflow
+    // the chunk cache (see Column::flush_due).
+    if (s.raw.flush_due()) s.flush_now();
   });
   s.frames += static_cast<std::int64_t>(frames);
 }

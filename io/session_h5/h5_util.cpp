@@ -393,14 +393,9 @@ Handle create_new_file(const std::string& path, const std::string& what,
     mdc.decr_mode = H5C_decr__off;
     check_status(H5Pset_mdc_config(fapl.get(), &mdc), path, "file access");
   }
-  // Not bounded here: the chunk cache. H5Fstart_swmr_write reopens the open
-  // datasets with the file's default (521 chunks or 1 MB per dataset),
-  // dropping each Column's (HDFGroup/hdf5#1730), so every column keeps ~3
-  // minutes of chunks and RSS grows by ~5 MB over a session's first minutes.
-  // Bounding it on this access list (H5Pset_cache, 11 slots) removed that,
-  // but then a full disk (ENOSPC, SmallFilesystem.NoHeadroomStillLeavesA
-  // ReadableFile) lost the last flushed chunk: a chunk evicted early is
-  // rewritten at a new place that the full disk no longer has.
+  // The chunk cache is bounded per column (Column::reopen), not here: on
+  // this access list (H5Pset_cache) it would let chunks leave the cache
+  // before a flush, which a full disk punishes (Column::flush_due).
   // H5F_ACC_EXCL (O_EXCL) closes the race between the check above and here.
   const hid_t id = H5Fcreate(path.c_str(), H5F_ACC_EXCL, H5P_DEFAULT, fapl.get());
   if (id < 0) {
@@ -419,11 +414,26 @@ int file_descriptor(hid_t file) {
 }
 
 namespace {
-// Chunk cache per dataset until SWMR writing starts (then the file's, see
-// create_new_file): a few chunks, so that a chunk completed by two writes is
-// compressed once, on eviction or flush, and no more.
-constexpr std::size_t kCacheChunks = 4;
-constexpr std::size_t kCacheSlots = 11;  // a prime, as the HDF5 guide advises; > kCacheChunks
+// Chunk cache per dataset: a bound, because HDF5's default (521 chunks or
+// 1 MB per dataset) keeps ~3 minutes of a small column's chunks, and the
+// recorder's RSS grew ~5 MB over a session's first minutes
+// (packaging/soak-record.sh); and room for the chunks of one flush
+// interval (0.5 s is 5 raw chunks), so that a chunk completed by two writes
+// is compressed once, at the flush, and no chunk leaves the cache before it
+// was flushed (see flush_due).
+constexpr std::size_t kCacheChunks = 12;
+constexpr std::size_t kCacheSlots = 23;  // a prime, as the HDF5 guide advises; > kCacheChunks
+// Dirty chunks that make a flush due: a write touches at most 2 more chunks
+// (a partial chunk and the next) and the flush 1, which leaves a margin.
+constexpr std::size_t kFlushDueChunks = kCacheChunks / 2;
+
+Handle column_access(std::size_t chunk_bytes, const std::string& path, const std::string& what) {
+  Handle dapl = own_plist(H5Pcreate(H5P_DATASET_ACCESS), path, what);
+  // w0 = 1: a fully written chunk is the first to go.
+  check_status(H5Pset_chunk_cache(dapl.get(), kCacheSlots, kCacheChunks * chunk_bytes, 1.0), path,
+               what);
+  return dapl;
+}
 }  // namespace
 
 Column::Column(hid_t file, const char* name, hid_t file_type, hid_t mem_type, std::size_t row_bytes,
@@ -458,14 +468,26 @@ Column::Column(hid_t file, const char* name, hid_t file_type, hid_t mem_type, st
   if (fill_value != nullptr) {
     check_status(H5Pset_fill_value(dcpl.get(), mem_type, fill_value), path, what);
   }
-  const Handle dapl = own_plist(H5Pcreate(H5P_DATASET_ACCESS), path, what);
-  const std::size_t chunk_bytes = chunk_rows * row_bytes;
-  // w0 = 1: a fully written chunk is the first to go.
-  check_status(H5Pset_chunk_cache(dapl.get(), kCacheSlots, kCacheChunks * chunk_bytes, 1.0), path,
-               what);
+  const Handle dapl = column_access(chunk_rows * row_bytes, path, what);
   ds_ = own_dataset(
       H5Dcreate2(file, name, file_type, space.get(), H5P_DEFAULT, dcpl.get(), dapl.get()), path,
       what);
+  std::string full(256, '\0');
+  const ssize_t n = H5Iget_name(ds_.get(), full.data(), full.size());
+  if (n <= 0 || static_cast<std::size_t>(n) >= full.size())
+    throw Error(path + ": " + what + ": cannot read back its HDF5 path");
+  full.resize(static_cast<std::size_t>(n));
+  hdf5_path_ = std::move(full);
+}
+
+void Column::reopen(hid_t file, const std::string& path) {
+  if (!ds_) return;
+  const std::string what = "reopening " + hdf5_path_;
+  const Handle dapl = column_access(chunk_rows_ * row_bytes_, path, what);
+  // Nothing is written yet (SWMR has just started), so closing loses nothing;
+  // this is the only handle, so the reopened dataset gets the new cache.
+  check_status(ds_.close(), path, what);
+  ds_ = own_dataset(H5Dopen2(file, hdf5_path_.c_str(), dapl.get()), path, what);
 }
 
 void Column::stage(const void* rows, std::size_t count) {
@@ -497,12 +519,20 @@ void Column::write_staged(const std::string& path, Tail tail) {
   check_status(H5Dwrite(ds_.get(), mem_type_, mem_space.get(), file_space.get(), H5P_DEFAULT,
                         staged_.data()),
                path, what);
+  if (!first_dirty_chunk_) first_dirty_chunk_ = rows_on_disk_ / chunk_rows_;
   rows_on_disk_ += n;
   staged_.erase(staged_.begin(), staged_.begin() + static_cast<std::ptrdiff_t>(n * row_bytes_));
 }
 
 void Column::flush(const std::string& path) {
   check_status(H5Dflush(ds_.get()), path, std::string("flushing ") + name_);
+  first_dirty_chunk_.reset();
+}
+
+bool Column::flush_due() const {
+  if (!first_dirty_chunk_ || rows_on_disk_ == 0) return false;
+  const hsize_t dirty = (rows_on_disk_ - 1) / chunk_rows_ - *first_dirty_chunk_ + 1;
+  return dirty >= kFlushDueChunks;
 }
 
 bool Column::roll_back() {

@@ -121,12 +121,14 @@ int file_descriptor(hid_t file);
 // forbids creating any later), then SWMR writing starts; returns the file's
 // descriptor (for fsync). On any failure close_handles() runs and the file,
 // which the caller created (O_EXCL), is removed before the error propagates.
-template <typename MakeContents, typename CloseHandles>
+// `reopen_columns` runs once SWMR writing has started (see Column::reopen).
+template <typename MakeContents, typename ReopenColumns, typename CloseHandles>
 int start_swmr_writing(hid_t file, const std::string& path, MakeContents make_contents,
-                       CloseHandles close_handles) {
+                       ReopenColumns reopen_columns, CloseHandles close_handles) {
   try {
     make_contents();
     check_status(H5Fstart_swmr_write(file), path, "starting SWMR writing");
+    reopen_columns();
     return file_descriptor(file);
   } catch (...) {
     close_handles();
@@ -170,8 +172,20 @@ class Column {
     kWholeChunksIfCompressed,
   };
   void write_staged(const std::string& path, Tail tail = Tail::kAll);
-  bool compressed() const { return compressed_; }
+  // Reopens the dataset with this column's chunk cache. H5Fstart_swmr_write
+  // reopens every open dataset with the file's default cache (521 chunks or
+  // 1 MB each, HDFGroup/hdf5#1730), dropping the one set at creation; call
+  // this right after it.
+  void reopen(hid_t file, const std::string& path);
   void flush(const std::string& path);
+  // True once enough chunks were written since the last flush() that more
+  // writes could push one of them out of the chunk cache. The writer then
+  // flushes every column: a chunk must reach the disk only in a complete
+  // flush, because one written earlier (by eviction) enters the chunk index,
+  // and when the disk then fills up, closing the file records that index with
+  // chunks that never arrived (SmallFilesystem.NoHeadroomStillLeavesAReadable
+  // File: the last rows read back as fill values).
+  bool flush_due() const;
   // After a complete flush: these rows are on disk.
   void mark_durable() { durable_rows_ = rows_on_disk_; }
   // After a write error: shrink back to the rows of the last complete flush.
@@ -189,7 +203,10 @@ class Column {
   std::vector<hsize_t> row_dims_;
   hsize_t chunk_rows_ = 1;
   bool compressed_ = false;
+  std::string hdf5_path_;  // absolute, for reopen()
   hsize_t rows_on_disk_ = 0;
+  // The first chunk written since the last flush(), if any was.
+  std::optional<hsize_t> first_dirty_chunk_;
   hsize_t durable_rows_ = 0;
   std::vector<unsigned char> staged_;
 };

@@ -154,6 +154,14 @@ struct SessionWriter::State {
     H5garbage_collect();
   }
 
+  // Faster than real time (record --fast, replay), the chunks of one flush
+  // interval would overflow the chunk cache: flush by data as well as by time.
+  void flush_if_cache_full() {
+    bool due = raw.flush_due() || event_time.flush_due() || event_label.flush_due();
+    for (const Column* c : frame_columns) due = due || c->flush_due();
+    if (due) flush_now(Column::Tail::kWholeChunksIfCompressed);
+  }
+
   void write_fixed_root_attr(const char* name, hid_t type, std::size_t bytes,
                              const std::string& value) {
     h5::rewrite_fixed_string_attr(file.get(), name, type, bytes, value, path);
@@ -291,7 +299,11 @@ SessionWriter::SessionWriter(const std::string& path, const SessionLayout& layou
   s_->file = h5::create_new_file(path, "a session file", "the session file");
 
   s_->fd = h5::start_swmr_writing(
-      s_->file.get(), path, [&] { s_->create_contents(metadata); }, [&] { s_->close_handles(); });
+      s_->file.get(), path, [&] { s_->create_contents(metadata); },
+      [&] {
+        for (Column* c : s_->all_columns()) c->reopen(s_->file.get(), path);
+      },
+      [&] { s_->close_handles(); });
   s_->last_flush = std::chrono::steady_clock::now();
 }
 
@@ -309,6 +321,7 @@ void SessionWriter::append_raw(const float* interleaved, std::int64_t frames) {
     s.raw.stage(interleaved, static_cast<std::size_t>(frames));
     // Whole chunks only: each raw chunk is then compressed and written once.
     if (s.raw.chunk_ready()) s.raw.write_staged(s.path, Column::Tail::kWholeChunks);
+    s.flush_if_cache_full();
   });
   s.raw_frames += frames;
 }
@@ -352,6 +365,7 @@ void SessionWriter::append_frame(const FrameRecord& f) {
     s.pose_rotation.stage(f.pose_rotation.empty() ? s.nan_row.data() : f.pose_rotation.data(), 1);
     if (s.time_s.chunk_ready()) {
       for (Column* c : s.frame_columns) c->write_staged(s.path);
+      s.flush_if_cache_full();
     }
   });
   ++s.frames;

@@ -1,6 +1,8 @@
 // SessionWriter -> SessionReader: every dataset and attribute comes back
 // exactly; the writer never overwrites; its lifecycle (close idempotent,
 // destructor closes, nothing accepted after close) holds.
+#include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <cstring>
 #include <filesystem>
@@ -333,6 +335,41 @@ TEST(SessionWriterLifecycle, FlushMakesRowsDurableAndCountsThem) {
   EXPECT_EQ(w.frames_flushed(), 1);
   EXPECT_EQ(w.raw_frames_flushed(), 512);
   EXPECT_TRUE(w.close("user stop"));
+}
+
+// Faster than real time (record --fast, replay) one flush interval holds more
+// chunks than the writer's chunk cache. A chunk pushed out of the cache
+// before a complete flush reaches the file outside that flush, and a disk
+// that fills up then leaves rows the file claims but never received
+// (SmallFilesystem.NoHeadroomStillLeavesAReadableFile). So the writer also
+// flushes by data: what is written but not flushed stays below what the
+// cache holds (12 chunks, io/session_h5/h5_util.cpp), whatever the clock says.
+TEST(SessionWriterLifecycle, FasterThanRealTimeItFlushesBeforeItsChunkCacheFills) {
+  TempDir dir;
+  const SessionLayout layout = test_layout();
+  SessionWriter::Options options;
+  options.flush_interval = std::chrono::hours(1);  // never by time in this test
+  SessionWriter w(dir.file("s.h5"), layout, {}, options);
+  const auto raw_chunk =
+      static_cast<std::int64_t>(std::lround(session::kRawChunkSeconds * layout.sample_rate_hz));
+  constexpr std::int64_t kCacheChunks = 12;
+  const std::int64_t frames = 1000;  // ~10 s: 107 raw chunks, 31 frame chunks
+  std::int64_t most_raw_unflushed = 0, most_frames_unflushed = 0;
+  for (std::int64_t i = 0; i < frames; ++i) {
+    const auto raw = raw_block(i * 512, 512, layout.input_channels);
+    w.append_raw(raw.data(), 512);
+    w.append_frame(make_frame(layout, i).record());
+    most_raw_unflushed =
+        std::max(most_raw_unflushed, w.raw_frames_written() - w.raw_frames_flushed());
+    most_frames_unflushed = std::max(most_frames_unflushed, w.frames_written() - w.frames_flushed());
+  }
+  EXPECT_GT(w.frames_flushed(), 0) << "nothing was flushed without the clock";
+  EXPECT_LT(most_raw_unflushed, kCacheChunks * raw_chunk);
+  EXPECT_LT(most_frames_unflushed, kCacheChunks * session::kFrameChunk);
+  EXPECT_TRUE(w.close("user stop"));
+  const SessionReader r(dir.file("s.h5"));
+  EXPECT_EQ(r.frame_count(), frames);
+  EXPECT_EQ(r.raw_frame_count(), frames * 512);
 }
 
 }  // namespace
