@@ -19,6 +19,7 @@ add_library(metrack_core STATIC
   live/channel_health.cpp
   review/envelope_pyramid.cpp
   estimator/field_smoother.cpp
+  estimator/live_precise.cpp
   sim/random.cpp
   sim/motion.cpp
   sim/hardware.cpp

@@ -440,4 +440,19 @@ std::vector<Eigen::Matrix3d> FramePipeline::learned_phases() const {
   return out;
 }
 
+void FramePipeline::evaluate_ratios(int index, const PairRatios& z, PairResult& r) const {
+  const PairSetup& p = pairs_[static_cast<std::size_t>(index)];
+  r.field = signed_field_rotated(z, p.scale, p.rotation);
+  r.distance_uncalibrated_m = distance_from_norm(field_norm_unsigned(z, p.scale));
+  r.distance_m =
+      p.weights ? calibrated_distance(r.field.theta, *p.weights) : r.distance_uncalibrated_m;
+  r.pose_valid = false;
+  if (p.source == PhaseSource::kRig) {
+    r.pose = pose_from_field(r.field.theta);
+    r.pose_valid = r.pose.rotation_valid;
+  }
+  r.valid = std::isfinite(r.distance_m);
+  if (!r.valid) r.reason = InvalidReason::kNoSignal;
+}
+
 }  // namespace metrack

@@ -134,6 +134,13 @@ class FramePipeline {
   // Phases learned from the data so far, per pair (for pairs whose phases come
   // from the data).
   std::vector<Eigen::Matrix3d> learned_phases() const;
+
+  // Step 4 again for pair `index` from other ratios than the frame's own, with
+  // the pair's current phases and calibration: the precise estimator's values
+  // from smoothed ratios (core/estimator/live_precise.h). Sets the field, both
+  // distances, the pose where the phases are absolute, and validity; leaves
+  // the rest of `r` (the frame's own reason, ratios and phase state).
+  void evaluate_ratios(int index, const PairRatios& z, PairResult& r) const;
   // The estimators themselves (to pool several recordings, e.g. calibration).
   const std::vector<PhaseEstimator>& phase_estimators() const { return estimators_; }
 
