@@ -53,6 +53,10 @@ std::string RecordingSource::session_calibration_json() const {
   return session_ ? session_->layout().calibration_json : std::string();
 }
 
+std::string RecordingSource::session_estimator() const {
+  return session_ ? session_->layout().estimator : std::string();
+}
+
 const CharacterizationSetup& RecordingSource::characterization_setup() const {
   if (!characterization_) throw Error(origin_ + ": not a characterization session");
   return characterization_->setup();

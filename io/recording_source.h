@@ -41,6 +41,9 @@ class RecordingSource {
   // A characterization session's setup; throws for other inputs.
   const CharacterizationSetup& characterization_setup() const;
   std::string session_calibration_json() const;
+  // The acquisition session's estimator ("paper" or "precise"); empty for
+  // other inputs.
+  std::string session_estimator() const;
 
   // Up to `frames` interleaved frames; 0 at the end.
   SampleIndex read(float* interleaved, SampleIndex frames);

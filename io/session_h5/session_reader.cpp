@@ -124,6 +124,7 @@ SessionReader::SessionReader(const std::string& path)
     layout_.rig_json = h5::read_string_dataset(f, session::kRigJson, path);
     if (h5::link_exists(f, session::kCalibrationJson))
       layout_.calibration_json = h5::read_string_dataset(f, session::kCalibrationJson, path);
+    layout_.estimator = h5::read_string_attr(f, session::kAttrEstimator, path).value_or("paper");
     created_utc_ = str(f, session::kAttrCreatedUtc);
     end_reason_ = str(f, session::kAttrEndReason);
     closed_utc_ = str(f, session::kAttrClosedUtc);

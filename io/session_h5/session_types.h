@@ -20,6 +20,9 @@ struct SessionLayout {
   // The calibration applied while recording (metrack-calibration/1 JSON),
   // verbatim; empty = none (no /calibration_json in the file).
   std::string calibration_json;
+  // The estimator of the per-frame results: "paper" or "precise" (the causal
+  // one, core/estimator/live_precise.h). Files without it are "paper".
+  std::string estimator = "paper";
 
   int pairs() const { return static_cast<int>(pair_names.size()); }
 };

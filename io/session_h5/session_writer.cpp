@@ -188,6 +188,7 @@ struct SessionWriter::State {
     h5::write_attr(root, session::kAttrInputChannels, std::int64_t{layout.input_channels}, p);
     h5::write_attr(root, session::kAttrCoilCount, std::int64_t{layout.coils}, p);
     h5::write_attr(root, session::kAttrPairNames, layout.pair_names, p);
+    h5::write_attr(root, session::kAttrEstimator, layout.estimator, p);
     end_reason_type = h5::fixed_string_type(kEndReasonBytes, p);
     utc_type = h5::fixed_string_type(kUtcBytes, p);
     create_fixed_root_attr(session::kAttrEndReason, end_reason_type.get(), kEndReasonBytes);
