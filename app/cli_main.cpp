@@ -156,10 +156,11 @@ int main(int argc, char** argv) {
                       "Only estimates from this time (s) on; reading starts a pre-roll before it, "
                       "and the rows equal a whole run's");
   process->add_option("--to", proc.to_s, "Only estimates up to this time (s)");
-  process->add_option("--estimator", proc.estimator,
-                      "paper (the paper's estimator) or precise (the carriers fitted with "
-                      "amplitude slopes, then smoothed zero-phase below 8 Hz before the distance "
-                      "and the calibration); default: the calibration's, else paper");
+  process->add_option(
+      "--estimator", proc.estimator,
+      "paper (the paper's estimator) or precise (the carriers fitted with "
+      "amplitude slopes, then smoothed zero-phase below 8 Hz before the distance "
+      "and the calibration); default: the calibration's, else a session's own, else paper");
   process->add_flag("--force", proc.force, "Replace existing output files");
 
   metrack::io::CharacterizeOptions chr;
@@ -319,6 +320,10 @@ int main(int argc, char** argv) {
   record->add_option("--reference", rec.source.reference_path,
                      "replay of an audio file: its reference TSV");
   record->add_option("--calibration", rec.calibration_path, "Calibration JSON to apply");
+  record->add_option("--estimator", rec.estimator,
+                     "paper, or precise (the carriers fitted with amplitude slopes, then smoothed "
+                     "over frames: every result 53 ms later); stored in the session; default: "
+                     "the calibration's, else paper");
   record->add_option("--scenario", rec.source.simulation.scenario, "sim: gait, wand or static")
       ->capture_default_str();
   record->add_option("--speed", rec.source.simulation.speed_m_per_s, "sim: treadmill speed in m/s")

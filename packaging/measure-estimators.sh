@@ -26,6 +26,26 @@ mean_sd() {  # rig distances reference -> mean over pairs of std_cm
     awk '$1 ~ /^A[0-9]+-S[0-9]+$/ {s += $6; n++} END {printf "%.3f", s / n}'
 }
 
+session_tsv() {  # session -> distances TSV (export's CSV: every 5th column a distance)
+  "$metrack" export --session "$1" --csv "$1.csv" --force >/dev/null 2>&1
+  awk -F, 'NR == 1 {printf "time_s"; for (i = 2; i <= NF; i += 5) {sub(/_distance_m$/, "", $i); printf "\t%s", $i}; print ""; next}
+           {printf "%s", $1; for (i = 2; i <= NF; i += 5) printf "\t%s", $i; print ""}' "$1.csv" >"$2"
+}
+estimate() {  # dir estimator -> dir/estimator.tsv, offline or (LIVE=1) through the live engine
+  if [ "${live:-0}" = 1 ]; then
+    rm -f "$1/live-$2.h5"
+    "$metrack" record --device "replay:$1/raw.wav" --rig "$1/rig.json" --reference "$1/reference.tsv" \
+      --no-raw --estimator "$2" --out "$1/live-$2.h5" >/dev/null 2>&1
+    session_tsv "$1/live-$2.h5" "$1/live-$2.tsv"
+    echo "$1/live-$2.tsv"
+  else
+    "$metrack" process --rig "$1/rig.json" --audio "$1/raw.wav" --estimator "$2" \
+      --out "$1/$2.tsv" --force >/dev/null 2>&1
+    echo "$1/$2.tsv"
+  fi
+}
+
+table() {
 echo "| recording | none | noise-only | default |"
 echo "|---|---|---|---|"
 for rec in "gait 0.5 20" "gait 1.0 20" "gait 0.5 60" "gait 1.0 60" "wand 1.0 20" "static 0 10"; do
@@ -45,10 +65,9 @@ for rec in "gait 0.5 20" "gait 1.0 20" "gait 0.5 60" "gait 1.0 60" "wand 1.0 20"
     cells=()
     sds=()
     for est in paper precise; do
-      "$metrack" process --rig "$d/rig.json" --audio "$d/raw.wav" --estimator "$est" \
-        --out "$d/$est.tsv" --force >/dev/null 2>&1
-      cells+=("$(mean_mae "$d/rig.json" "$d/$est.tsv" "$d/reference.tsv")")
-      [ "$scenario" = static ] && sds+=("$(mean_sd "$d/rig.json" "$d/$est.tsv" "$d/reference.tsv")")
+      tsv=$(estimate "$d" "$est")
+      cells+=("$(mean_mae "$d/rig.json" "$tsv" "$d/reference.tsv")")
+      [ "$scenario" = static ] && sds+=("$(mean_sd "$d/rig.json" "$tsv" "$d/reference.tsv")")
     done
     row+=" ${cells[0]} → ${cells[1]} cm |"
     if [ "$scenario" = static ]; then
@@ -59,5 +78,16 @@ for rec in "gait 0.5 20" "gait 1.0 20" "gait 0.5 60" "gait 1.0 60" "wand 1.0 20"
   echo "$row"
   [ "$scenario" = static ] && echo "$sd_row"
 done
+}
+
+echo "Offline (metrack process):"
+echo
+live=0 table
+if [ "${LIVE:-0}" = 1 ]; then
+  echo
+  echo "Live (metrack record from a replay: the engine's causal estimators):"
+  echo
+  live=1 table
+fi
 echo
 echo "CPU: $(lscpu | sed -n 's/^Model name: *//p'); work dir: $work"

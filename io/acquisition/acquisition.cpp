@@ -27,7 +27,29 @@ void Acquisition::open(const SourceOptions& options, const std::string& calibrat
   options_ = options;
   calibration_ = std::move(cal);
   calibration_path_ = calibration_path;
+  if (calibration_.applied() &&
+      estimator_ != estimator::parse_estimator(calibration_.estimator, calibration_.origin))
+    estimator_.reset();  // the calibration's own
   last_recording_.reset();
+}
+
+void Acquisition::set_estimator(estimator::Estimator e) {
+  if (calibration_.applied()) {
+    const auto trained = estimator::parse_estimator(calibration_.estimator, calibration_.origin);
+    if (e != trained)
+      throw Error(calibration_.origin + ": trained with --estimator " + calibration_.estimator +
+                  ", so it is applied with that estimator, not " + estimator::estimator_name(e));
+  }
+  estimator_ = e;
+}
+
+estimator::Estimator Acquisition::estimator() const {
+  if (estimator_) return *estimator_;
+  if (calibration_.applied())
+    return estimator::parse_estimator(calibration_.estimator, calibration_.origin);
+  if (!source_.replayed_estimator.empty())
+    return estimator::parse_estimator(source_.replayed_estimator, source_.label);
+  return estimator::Estimator::kPaper;
 }
 
 bool Acquisition::running() const {
@@ -41,6 +63,7 @@ void Acquisition::start_engine(RecordTarget* target, std::int64_t max_frames) {
   eo.pipeline.first_sample = source_.first_sample;
   eo.raw_tap_frames = opt_.raw_tap_frames;
   eo.max_frames = max_frames;
+  eo.precise = estimator() == estimator::Estimator::kPrecise;
   engine_.reset();
   engine_ = std::make_unique<Engine>(source_.rig, eo);
   engine_->start(*source_.device, target);
@@ -73,6 +96,7 @@ void Acquisition::start_recording(const RecordingRequest& r) {
   SessionRecordOptions ro;
   ro.raw = r.raw;
   ro.calibration_json = calibration_.text;
+  ro.estimator = estimator::estimator_name(estimator());
   ro.metadata = session_metadata(source_, r.metadata);
   ro.writer.flush_interval =
       std::chrono::milliseconds(std::max<long long>(10, std::llround(1000.0 * r.flush_interval_s)));

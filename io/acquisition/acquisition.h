@@ -35,6 +35,7 @@
 #include <thread>
 #include <vector>
 
+#include "core/estimator/field_smoother.h"
 #include "io/acquisition/source.h"
 #include "io/engine/engine.h"
 #include "io/record/session_record.h"
@@ -92,6 +93,14 @@ class Acquisition {
   void request_stop();
   AcquisitionEvent poll();
 
+  // The estimator of the results (and of a recording's per-frame rows) from
+  // the next start on: the one chosen, else the calibration's, else a
+  // replayed session's, else paper. A calibration trained with an
+  // estimator is always applied with it, so choosing the other one while it
+  // is applied throws (and opening one resets the choice to its estimator).
+  void set_estimator(estimator::Estimator e);
+  estimator::Estimator estimator() const;
+
   bool running() const;
   bool recording() const { return target_ != nullptr; }
   bool stopping() const { return stopper_.joinable(); }
@@ -119,6 +128,7 @@ class Acquisition {
   Source source_;
   std::unique_ptr<SessionRecordTarget> target_;
   std::unique_ptr<Engine> engine_;
+  std::optional<estimator::Estimator> estimator_;  // chosen; else the calibration's, else paper
   std::string calibration_path_;  // the file given, if any (an input of every recording)
   std::thread stopper_;           // an asynchronous stop in progress
   std::atomic<bool> stop_done_{false};

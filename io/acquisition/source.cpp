@@ -114,6 +114,7 @@ Source open_replay(const SourceOptions& o) {
     s.rig = o.rig_path.empty() ? device->rig() : read_rig_file(o.rig_path);
     s.calibration_json = device->reader().layout().calibration_json;
     s.replayed_metadata = device->reader().metadata();
+    s.replayed_estimator = device->reader().layout().estimator;
     s.replayed_events = device->reader().read_events();
     std::stable_sort(s.replayed_events.begin(), s.replayed_events.end(),
                      [](const auto& a, const auto& b) { return a.time_s < b.time_s; });
@@ -198,12 +199,6 @@ ResolvedCalibration source_calibration(const Source& source, const std::string& 
   ResolvedCalibration cal =
       resolve_calibration(calibration_path, source.calibration_json,
                           source.label + ":/calibration_json", source.rig, rig_origin);
-  // Live runs use the paper's estimator (the precise one's smoothing is
-  // offline so far): weights trained on smoothed ratios do not apply here.
-  if (cal.applied() && cal.estimator != "paper")
-    throw Error(cal.origin + ": trained with --estimator " + cal.estimator +
-                ", which is offline only (metrack process); live acquisition and recording "
-                "apply calibrations trained with --estimator paper");
   return cal;
 }
 

@@ -74,6 +74,9 @@ struct Source {
   std::string calibration_json;
   // A replayed session's metadata: a re-recording keeps it.
   std::optional<SessionMetadata> replayed_metadata;
+  // A replayed session's estimator: a replay uses it unless told otherwise
+  // (io::Acquisition::estimator), so that it reproduces the session.
+  std::string replayed_estimator;
   // A replayed session's own events (time order), to show as the replay passes them.
   std::vector<SessionEvent> replayed_events;
 

@@ -48,8 +48,20 @@ void Engine::start(Device& device, RecordTarget* record) {
 
   PipelineOptions popt = options_.pipeline;
   popt.input_channel_count = channels_;
+  if (options_.precise) popt.amplitude_slopes = true;  // the precise estimator's ratios
   pipeline_ = std::make_unique<FramePipeline>(rig_, popt);
-  const int n = std::max(options_.pool_frames, 8);
+  precise_.reset();
+  int hold = 0;
+  if (options_.precise) {
+    precise_ = std::make_unique<estimator::LivePrecise>(
+        rig_.pair_count(),
+        estimator::live_smoothing(rig_.sample_rate_hz / static_cast<double>(frame_size_)));
+    hold = precise_->delay_frames() + 1;
+  }
+  held_.assign(static_cast<std::size_t>(hold), -1);
+  held_first_ = held_count_ = 0;
+  // Held slots are not free: keep room for the device beside them.
+  const int n = std::max(options_.pool_frames, 8 + hold);
   slots_.assign(static_cast<std::size_t>(n), Slot{});
   for (auto& s : slots_) {
     s.raw.assign(static_cast<std::size_t>(frame_size_) * channels_, 0.0f);
@@ -225,7 +237,8 @@ void Engine::wait_for_space(int frames) {
 
 // ---- worker ----------------------------------------------------------------
 
-void Engine::process_slot(Slot& s) {
+void Engine::process_slot(int index) {
+  Slot& s = slots_[static_cast<std::size_t>(index)];
   // Frames the device thread had to drop: NaN stand-ins keep the sample
   // index, so every later phase and time stamp is exact.
   s.gap_before = 0;
@@ -234,6 +247,7 @@ void Engine::process_slot(Slot& s) {
     ++expected_sequence_;
     ++s.gap_before;
     frames_processed_.fetch_add(1, std::memory_order_relaxed);
+    if (precise_) push_precise(-1);
   }
   pipeline_->process_frame(s.raw.data(), s.result);
   ++expected_sequence_;
@@ -247,6 +261,35 @@ void Engine::process_slot(Slot& s) {
   }
   newest_time_s_.store(s.result.time_s, std::memory_order_relaxed);
   frames_processed_.fetch_add(1, std::memory_order_relaxed);
+  if (!tap_.empty()) tap_raw(s);
+  if (precise_)
+    push_precise(index);
+  else
+    deliver(index);
+}
+
+void Engine::push_precise(int index) {
+  if (index >= 0) {
+    precise_->push(slots_[static_cast<std::size_t>(index)].result);
+    held_[(held_first_ + held_count_) % held_.size()] = index;
+    ++held_count_;  // at most delay + 1: the oldest leaves below
+  } else {
+    precise_->push_gap();
+  }
+  // Slots are held in frame order, and stand-ins are never held: the oldest
+  // held slot is the frame whose smoothing is now complete, if any is.
+  if (held_count_ == 0) return;
+  const int oldest = held_[held_first_];
+  Slot& s = slots_[static_cast<std::size_t>(oldest)];
+  if (s.sequence != precise_->centre()) return;
+  precise_->apply(*pipeline_, s.result);
+  held_first_ = (held_first_ + 1) % held_.size();
+  --held_count_;
+  deliver(oldest);
+}
+
+void Engine::deliver(int index) {
+  Slot& s = slots_[static_cast<std::size_t>(index)];
   int k;
   if (published_free_.try_dequeue(k)) {
     published_[static_cast<std::size_t>(k)] = s.result;  // same shapes: no allocation
@@ -255,7 +298,10 @@ void Engine::process_slot(Slot& s) {
   } else {
     results_dropped_.fetch_add(1, std::memory_order_relaxed);
   }
-  if (!tap_.empty()) tap_raw(s);
+  if (record_ && !record_failed_.load())
+    to_record_.enqueue(index);
+  else
+    free_.enqueue(index);
 }
 
 void Engine::tap_raw(const Slot& s) {
@@ -277,14 +323,7 @@ void Engine::worker_loop() {
     while (recorded_.try_dequeue(j)) free_.enqueue(j);
     int i;
     const bool got = filled_.wait_dequeue_timed(i, kWorkerWait);
-    if (got) {
-      Slot& s = slots_[static_cast<std::size_t>(i)];
-      process_slot(s);
-      if (record_ && !record_failed_.load())
-        to_record_.enqueue(i);
-      else
-        free_.enqueue(i);
-    }
+    if (got) process_slot(i);
     if (!got && stopping_.load() && filled_.size_approx() == 0) break;
     // A device that ended is drained first; a recording that failed stops the
     // engine at once (there is nothing to keep the frames for).
@@ -308,8 +347,12 @@ void Engine::worker_loop() {
   for (std::int64_t k = 0; k < trailing; ++k) {
     pipeline_->process_frame(nan_frame_.data(), scratch_);
     frames_processed_.fetch_add(1, std::memory_order_relaxed);
+    if (precise_) push_precise(-1);
   }
   expected_sequence_ += std::max<std::int64_t>(trailing, 0);
+  // The last frames held for the precise estimator: past the end there is
+  // nothing to smooth with, so its taps renormalize over what there is.
+  while (precise_ && held_count_ > 0) push_precise(-1);
   trailing_gap_ = std::max<std::int64_t>(trailing, 0);
   worker_done_ = true;
 }

@@ -47,6 +47,7 @@
 
 #include <readerwriterqueue/readerwriterqueue.h>
 
+#include "core/estimator/live_precise.h"
 #include "core/pipeline.h"
 #include "io/device/device.h"
 #include "io/engine/record_target.h"
@@ -54,15 +55,21 @@
 namespace metrack::io {
 
 struct EngineOptions {
-  int pool_frames = 512;            // ~5.5 s of audio at 512/48 kHz: rides out disk stalls
-  int published_results = 64;       // latest results kept for the GUI
-  PipelineOptions pipeline;         // input_channel_count is taken from the device
+  int pool_frames = 512;       // ~5.5 s of audio at 512/48 kHz: rides out disk stalls
+  int published_results = 64;  // latest results kept for the GUI
+  PipelineOptions pipeline;    // input_channel_count is taken from the device
   // Stop after this many frames (a recording of a set duration); 0 = run
   // until stopped or the device ends. End reason "duration reached".
   std::int64_t max_frames = 0;
   // Raw tap: recent raw frames kept for poll_raw() (0 = no tap). ~32 frames
   // (0.34 s) ride out a GUI that polls at 30 Hz with a stall or two.
   int raw_tap_frames = 0;
+  // The precise estimator, causal (core/estimator/live_precise.h): the
+  // pipeline fits the amplitude slopes, and each frame's result is held
+  // until its smoothing is complete, 5 frames (53 ms) later. Results, the GUI
+  // and the recording then see every frame in order, that much later; a
+  // stop flushes the last ones.
+  bool precise = false;
 };
 
 struct EngineStats {
@@ -71,8 +78,8 @@ struct EngineStats {
   std::int64_t overruns = 0;          // frames dropped: no free slot
   std::int64_t results_dropped = 0;   // results the GUI did not take in time
   std::int64_t frames_recorded = 0;
-  std::int64_t raw_tap_dropped = 0;   // raw frames the tap skipped (consumer behind)
-  int pool_in_use = 0;                // slots not free (fill level of the rings)
+  std::int64_t raw_tap_dropped = 0;  // raw frames the tap skipped (consumer behind)
+  int pool_in_use = 0;               // slots not free (fill level of the rings)
   // Latency from a frame's last sample arriving in the callback to its result.
   double last_latency_us = 0.0;
 };
@@ -131,7 +138,12 @@ class Engine : private DeviceSink {
 
   void worker_loop();
   void writer_loop();
-  void process_slot(Slot& slot);
+  void process_slot(int index);
+  // Publishes slot `index`'s result (GUI) and passes it on to the recorder.
+  void deliver(int index);
+  // Precise: the estimator takes a frame (slot, or -1 for a NaN stand-in);
+  // then the held slot whose smoothing is complete gets its values and goes on.
+  void push_precise(int index);
   void finish(EngineState state, const std::string& message);
   void write_gap(int frames, SampleIndex first_end);
 
@@ -144,9 +156,12 @@ class Engine : private DeviceSink {
 
   std::vector<Slot> slots_;
   std::unique_ptr<FramePipeline> pipeline_;
+  std::unique_ptr<estimator::LivePrecise> precise_;  // worker's, with options.precise
+  std::vector<int> held_;                            // ring of slots awaiting precise values
+  std::size_t held_first_ = 0, held_count_ = 0;
   std::vector<float> nan_frame_;
-  FrameResult scratch_;      // worker's: results of NaN stand-ins
-  FrameResult gap_result_;   // writer's: the rows of dropped frames
+  FrameResult scratch_;                        // worker's: results of NaN stand-ins
+  FrameResult gap_result_;                     // writer's: the rows of dropped frames
   std::atomic<std::int64_t> trailing_gap_{0};  // dropped after the last delivered frame
 
   moodycamel::ReaderWriterQueue<int> free_{1}, recorded_{1};

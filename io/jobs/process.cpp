@@ -63,9 +63,14 @@ ProcessReport run_process(const ProcessOptions& o, const JobContext& job) {
       resolve_calibration(o.calibration_path, audio.session_calibration_json(),
                           audio.origin() + ":/calibration_json", rig, rig_origin);
   // A calibration is applied with the estimator it was trained with: it is
-  // the default, and another is refused.
-  const std::string estimator_name =
-      !o.estimator.empty() ? o.estimator : (cal.applied() ? cal.estimator : "paper");
+  // the default, and another is refused. Without one, a session's own
+  // estimator is (offline, the precise one smooths zero-phase: ±0.43 s, not
+  // the 53 ms a live run could take).
+  const std::string session_estimator = audio.session_estimator();
+  const std::string estimator_name = !o.estimator.empty()         ? o.estimator
+                                     : cal.applied()              ? cal.estimator
+                                     : !session_estimator.empty() ? session_estimator
+                                                                  : "paper";
   if (cal.applied() && cal.estimator != estimator_name)
     throw Error("--estimator " + estimator_name + ": " + cal.origin +
                 " was trained with --estimator " + cal.estimator +

@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "core/error.h"
+#include "core/estimator/field_smoother.h"
 #include "io/acquisition/acquisition.h"
 #include "io/output_file.h"
 
@@ -20,6 +21,7 @@ RecordReport run_record(const RecordOptions& o, const RecordStatus& status) {
       FileKind::kSession, "--out");
   Acquisition acquisition;
   acquisition.open(o.source, o.calibration_path);
+  if (!o.estimator.empty()) acquisition.set_estimator(estimator::parse_estimator(o.estimator));
   RecordReport r;
   r.warnings = acquisition.calibration().warnings;
   if (!acquisition.calibration().rig_mismatch.empty())

@@ -18,6 +18,9 @@ struct RecordOptions {
   std::string out_path;     // session .h5, never overwritten, never an input
   bool raw = true;
   std::string calibration_path;
+  // "paper", "precise" (the causal one: results 53 ms later), or empty: the
+  // calibration's, else paper.
+  std::string estimator;
   // Empty fields are filled from a replayed session's own metadata (a
   // re-recording keeps its subject, task, operator, notes and start time).
   SessionMetadata metadata;

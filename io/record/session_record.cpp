@@ -48,6 +48,7 @@ SessionRecordTarget::~SessionRecordTarget() = default;  // the writer closes its
 void SessionRecordTarget::create(int input_channels) {
   SessionLayout layout = session_layout(rig_, input_channels, raw_);
   layout.calibration_json = options_.calibration_json;
+  layout.estimator = options_.estimator;
   writer_ = std::make_unique<SessionWriter>(path_, layout, options_.metadata, options_.writer);
   for (const auto& [t, label] : pending_events_) writer_->add_event(t, label);
   pending_events_.clear();

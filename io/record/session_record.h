@@ -27,8 +27,9 @@
 namespace metrack::io {
 
 struct SessionRecordOptions {
-  bool raw = true;               // record /raw/samples
-  std::string calibration_json;  // the applied calibration's text, stored verbatim
+  bool raw = true;                  // record /raw/samples
+  std::string calibration_json;     // the applied calibration's text, stored verbatim
+  std::string estimator = "paper";  // of the per-frame results (EngineOptions::precise)
   SessionMetadata metadata;
   SessionWriter::Options writer;
 };

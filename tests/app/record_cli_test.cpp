@@ -314,6 +314,73 @@ TEST(RecordCli, CalibratedSessionCarriesItsCalibrationIntoReplay) {
         << dc.layout.pair_names[q];
 }
 
+// The causal precise estimator (issue 13): chosen with --estimator, stored in
+// the session, reproduced by a replay, closer to the simulator's truth on
+// ideal hardware (the slope fit removes the carriers' leakage); a bad name
+// is refused by name.
+TEST(RecordCli, ThePreciseEstimatorIsStoredInTheSessionAndReplayedWithIt) {
+  TempDir dir;
+  const std::string paper = dir.file("paper.h5"), precise = dir.file("precise.h5"),
+                    replay = dir.file("replay.h5");
+  const std::string sim = "record --device sim --fast --duration 10 --imperfections none --no-raw";
+  auto r = run(sim + " --out " + paper);
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  r = run(sim + " --estimator precise --out " + precise);
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  r = run("record --device sim --fast --duration 10 --imperfections none --out " +
+          dir.file("raw.h5") + " --estimator precise");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  r = run("record --device replay:" + dir.file("raw.h5") + " --no-raw --out " + replay);
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+
+  const metrack::io::SessionReader a(paper), b(precise), c(replay), raw(dir.file("raw.h5"));
+  EXPECT_EQ(a.layout().estimator, "paper");
+  EXPECT_EQ(b.layout().estimator, "precise");
+  EXPECT_EQ(c.layout().estimator, "precise");
+  ASSERT_EQ(a.frame_count(), b.frame_count());
+  const auto da = a.read_all(), db = b.read_all(), dc = c.read_all(), draw = raw.read_all();
+  EXPECT_EQ(db.end_sample, da.end_sample);
+  const auto mae = [](const metrack::io::SessionData& d) {
+    double sum = 0.0;
+    int n = 0;
+    for (std::size_t q = 0; q < d.distance_m.size(); ++q)
+      for (std::int64_t k = 0; k < d.frame_count(); ++k)
+        if (std::isfinite(d.distance_m[q][k]) && std::isfinite(d.reference_distance_m[q][k])) {
+          sum += std::abs(d.distance_m[q][k] - d.reference_distance_m[q][k]);
+          ++n;
+        }
+    return n > 0 ? sum / n : std::nan("");
+  };
+  EXPECT_LT(mae(db), 0.5 * mae(da)) << "paper " << mae(da) << " m, precise " << mae(db) << " m";
+  // The replay took the session's estimator and gives its distances.
+  for (std::size_t q = 0; q < dc.distance_m.size(); ++q)
+    EXPECT_EQ(std::memcmp(dc.distance_m[q].data(), draw.distance_m[q].data(),
+                          dc.distance_m[q].size() * sizeof(double)),
+              0)
+        << dc.layout.pair_names[q];
+
+  // Offline, process takes the session's estimator too (its zero-phase form).
+  r = run("process --session " + dir.file("raw.h5") + " --out " + dir.file("own.tsv"));
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  r = run("process --session " + dir.file("raw.h5") + " --estimator precise --out " +
+          dir.file("precise.tsv"));
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  r = run("process --session " + dir.file("raw.h5") + " --estimator paper --out " +
+          dir.file("paper.tsv"));
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const auto text = [](const std::string& path) {
+    std::ifstream in(path);
+    return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  };
+  EXPECT_EQ(text(dir.file("own.tsv")), text(dir.file("precise.tsv")));
+  EXPECT_NE(text(dir.file("own.tsv")), text(dir.file("paper.tsv")));
+
+  r = run(sim + " --estimator fancy --out " + dir.file("bad.h5"));
+  EXPECT_NE(r.exit_code, 0);
+  EXPECT_NE(r.output.find("--estimator fancy"), std::string::npos) << r.output;
+  EXPECT_FALSE(std::filesystem::exists(dir.file("bad.h5")));
+}
+
 // ---------------------------------------------------------------------------
 // Faults: each ends the recording with one clear message and a valid file.
 

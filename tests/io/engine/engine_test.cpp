@@ -2,9 +2,9 @@
 // path, faults, finalization (as LabRecorder's recording_finalization tests).
 #include "io/engine/engine.h"
 
+#include <dirent.h>
 #include <chrono>
 #include <cmath>
-#include <dirent.h>
 #include <mutex>
 #include <thread>
 
@@ -32,6 +32,14 @@ class FakeRecord : public RecordTarget {
       ends.push_back(r.end);
       distances.push_back(r.pairs[2].valid ? r.pairs[2].distance_m : std::nan(""));
       reference.push_back(reference_m[2]);
+      errors_m.push_back(0.0);
+      int valid = 0;
+      for (std::size_t p = 0; p < r.pairs.size(); ++p)
+        if (r.pairs[p].valid && std::isfinite(reference_m[p])) {
+          errors_m.back() += std::abs(r.pairs[p].distance_m - reference_m[p]);
+          ++valid;
+        }
+      errors_m.back() = valid > 0 ? errors_m.back() / valid : std::nan("");
     }
   }
   void add_event(double t, const std::string& label) override {
@@ -55,6 +63,7 @@ class FakeRecord : public RecordTarget {
   std::int64_t raw_frames = 0;
   std::vector<SampleIndex> ends;
   std::vector<double> distances, reference;
+  std::vector<double> errors_m;  // per frame: mean |distance - truth| over the valid pairs
   std::vector<std::pair<double, std::string>> events;
   std::optional<std::int64_t> fail_after_frames;
   std::optional<std::chrono::milliseconds> stall;
@@ -114,6 +123,79 @@ TEST(Engine, AsFastAsPossibleKeepsEveryFrameAndMatchesTheOfflinePipeline) {
   // The simulated device gives the truth as reference.
   EXPECT_TRUE(std::isfinite(record.reference.back()));
   EXPECT_NEAR(record.reference.back(), record.distances.back(), 0.05);
+}
+
+double mean_finite(const std::vector<double>& v) {
+  double sum = 0.0;
+  int n = 0;
+  for (const double x : v)
+    if (std::isfinite(x)) {
+      sum += x;
+      ++n;
+    }
+  return n > 0 ? sum / n : std::nan("");
+}
+
+// The causal precise estimator (issue 13) in the engine: each result is held
+// until its smoothing is complete, then goes on in order. Against the same
+// samples through FramePipeline and estimator::LivePrecise directly (tested
+// against the offline smoothing in live_precise_test): the same distances,
+// bit for bit, every frame, the last ones included. On ideal hardware the
+// slope fit removes the leakage, so the error to the truth drops.
+TEST(Engine, PreciseGivesEveryFrameInOrderAsThePipelineAndLiveSmoothingDo) {
+  SimDeviceOptions o = sim_options(false, 10.0);
+  o.simulation = test::sim_config(sim::Scenario::kGait, "none", 7);
+  FakeRecord paper_record, precise_record;
+  for (const bool precise : {false, true}) {
+    SimDevice device(o);
+    EngineOptions eo;
+    eo.precise = precise;
+    Engine engine(device.rig(), eo);
+    FakeRecord& record = precise ? precise_record : paper_record;
+    engine.start(device, &record);
+    ASSERT_TRUE(engine.wait_stopped(60s));
+    const EngineStats s = engine.stats();
+    EXPECT_EQ(s.frames_in, 10 * 48000 / 512);
+    EXPECT_EQ(record.raw_frames, s.frames_in * 512);
+    EXPECT_EQ(record.closes, 1);
+  }
+  ASSERT_EQ(precise_record.ends.size(), paper_record.ends.size());
+  EXPECT_EQ(precise_record.ends, paper_record.ends);
+
+  sim::Simulator simulator(o.simulation);
+  PipelineOptions po = test::options_for(simulator);
+  po.amplitude_slopes = true;
+  FramePipeline pipeline(simulator.rig(), po);
+  estimator::LivePrecise live(simulator.rig().pair_count(),
+                              estimator::live_smoothing(48000.0 / 512.0));
+  std::vector<FrameResult> held;  // frames by index, kept whole for the test
+  std::vector<double> want;
+  const auto take_centre = [&] {
+    const std::int64_t c = live.centre();
+    if (c < 0) return;
+    FrameResult& r = held[static_cast<std::size_t>(c)];
+    live.apply(pipeline, r);
+    if (r.window_full) want.push_back(r.pairs[2].valid ? r.pairs[2].distance_m : std::nan(""));
+  };
+  test::run_sim(simulator, pipeline, 10 * 48000 / 512, [&](const FrameResult& r) {
+    held.push_back(r);
+    live.push(r);
+    take_centre();
+  });
+  for (int k = 0; k < live.delay_frames(); ++k) {
+    live.push_gap();
+    take_centre();
+  }
+  ASSERT_EQ(want.size(), precise_record.distances.size());
+  for (std::size_t i = 0; i < want.size(); ++i) {
+    if (std::isnan(want[i]))
+      EXPECT_TRUE(std::isnan(precise_record.distances[i])) << i;
+    else
+      ASSERT_EQ(want[i], precise_record.distances[i]) << i;
+  }
+  const double paper_mae = mean_finite(paper_record.errors_m);
+  const double precise_mae = mean_finite(precise_record.errors_m);
+  EXPECT_LT(precise_mae, 0.5 * paper_mae) << "paper " << paper_mae << " m, precise " << precise_mae;
 }
 
 TEST(Engine, StartAndStopManyTimesWithoutLeakingThreads) {
@@ -182,7 +264,8 @@ TEST(Engine, ARecordingThatCannotGoOnStopsTheEngine) {
   engine.start(device, &record);
   ASSERT_TRUE(engine.wait_stopped(30s));
   EXPECT_EQ(engine.status().state, EngineState::kFailed);
-  EXPECT_NE(engine.status().message.find("disk full"), std::string::npos) << engine.status().message;
+  EXPECT_NE(engine.status().message.find("disk full"), std::string::npos)
+      << engine.status().message;
   EXPECT_EQ(record.end_reason, "disk full: 10 MB left");
   EXPECT_EQ(record.closes, 1);
 }
@@ -203,6 +286,28 @@ TEST(Engine, OverrunsAreCountedAndTheSampleIndexStaysExact) {
   EXPECT_GT(s.overruns, 0);
   EXPECT_EQ(s.frames_processed, s.frames_in);
   EXPECT_EQ(record.raw_frames, s.frames_in * 512);  // gaps recorded as NaN frames
+  for (std::size_t i = 1; i < record.ends.size(); ++i)
+    ASSERT_EQ(record.ends[i], record.ends[i - 1] + 512) << i;
+}
+
+// The same with the precise estimator, whose held frames and the NaN
+// stand-ins of dropped ones must interleave in order.
+TEST(Engine, OverrunsWithThePreciseEstimatorKeepEveryFrameInOrder) {
+  SimDevice device(sim_options(true, 1.0));
+  EngineOptions eo;
+  eo.pool_frames = 8;
+  eo.precise = true;
+  Engine engine(device.rig(), eo);
+  FakeRecord record;
+  record.stall = 20ms;
+  engine.start(device, &record);
+  ASSERT_TRUE(engine.wait_stopped(30s));
+  const EngineStats s = engine.stats();
+  EXPECT_GT(s.overruns, 0);
+  EXPECT_EQ(s.frames_processed, s.frames_in);
+  EXPECT_EQ(record.raw_frames, s.frames_in * 512);
+  ASSERT_FALSE(record.ends.empty());
+  EXPECT_EQ(record.ends.back(), s.frames_in * 512);
   for (std::size_t i = 1; i < record.ends.size(); ++i)
     ASSERT_EQ(record.ends[i], record.ends[i - 1] + 512) << i;
 }

@@ -446,13 +446,18 @@ TEST_F(ProcessJob, APreciseCalibrationIsTrainedAndAppliedWithThePreciseEstimator
       const std::string msg = test::error_message([&] { run_process(o); });
       EXPECT_NE(msg.find("trained with --estimator precise"), std::string::npos) << msg;
       EXPECT_FALSE(fs::exists(o.out_path));
-      // Live runs apply paper calibrations only.
+      // Live runs apply it with the (causal) precise estimator, and refuse
+      // the paper's for it.
       Acquisition a;
       SourceOptions sim;
       sim.kind = SourceKind::kSimulated;
       sim.fast = true;
-      const std::string live = test::error_message([&] { a.open(sim, c.out_path); });
-      EXPECT_NE(live.find("offline only"), std::string::npos) << live;
+      a.open(sim, c.out_path);
+      EXPECT_EQ(a.estimator(), estimator::Estimator::kPrecise);
+      const std::string live =
+          test::error_message([&] { a.set_estimator(estimator::Estimator::kPaper); });
+      EXPECT_NE(live.find("trained with --estimator precise"), std::string::npos) << live;
+      EXPECT_EQ(a.estimator(), estimator::Estimator::kPrecise);
     }
   }
   EXPECT_LT(mae[1], mae[0]) << "calibrated: paper " << mae[0] << " m, precise " << mae[1] << " m";
