@@ -287,6 +287,9 @@ bool MainWindow::start() {
     // The chosen calibration; without one a replayed session's own is applied
     // again (as the CLI does), so the replay shows what was recorded.
     acquisition_.open(source_panel_->options(), source_panel_->calibrationPath().toStdString());
+    const QString estimator = source_panel_->estimator();
+    if (!estimator.isEmpty())
+      acquisition_.set_estimator(estimator::parse_estimator(estimator.toStdString()));
   } catch (const std::exception& e) {
     reportError("Cannot open the source", QString::fromUtf8(e.what()));
     return false;
@@ -324,7 +327,10 @@ bool MainWindow::start() {
       (!cal.applied() ? QString(", uncalibrated")
        : source_panel_->calibrationPath().isEmpty()
            ? QString(", with the session's own calibration")
-           : ", calibrated with " + QString::fromStdString(cal.origin)));
+           : ", calibrated with " + QString::fromStdString(cal.origin)) +
+      (acquisition_.estimator() == estimator::Estimator::kPrecise
+           ? QString(", precise estimator (every result 53 ms later)")
+           : QString(", paper estimator")));
   updateActions();
   updateStatus();
   return true;

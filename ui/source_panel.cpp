@@ -54,6 +54,17 @@ SourcePanel::SourcePanel(QWidget* parent) : QWidget(parent) {
                    this, "Calibration", calibration_->text(), "Calibration (*.json)");
                if (!f.isEmpty()) calibration_->setText(f);
              }));
+  estimator_ = new QComboBox(cal_row);
+  estimator_->setObjectName("estimator");
+  estimator_->addItem("automatic (the calibration's, else paper)", QString());
+  estimator_->addItem("paper (no delay)", QString("paper"));
+  estimator_->addItem("precise (results 53 ms later)", QString("precise"));
+  estimator_->setToolTip(
+      "paper: the paper's estimator, each frame's result at once. precise: the carriers "
+      "fitted with amplitude slopes and the field smoothed over frames, closer to the truth, "
+      "every result 53 ms later. A calibration is applied with the estimator it was trained "
+      "with; the recording stores the estimator.");
+  cf->addRow("Estimator:", estimator_);
   v->addWidget(cal_row);
   v->addStretch(1);
 
@@ -232,6 +243,12 @@ void SourcePanel::setLocked(bool locked) {
   kind_->setEnabled(!locked);
   pages_->setEnabled(!locked);
   calibration_->setEnabled(!locked);
+  estimator_->setEnabled(!locked);
+}
+
+void SourcePanel::setEstimator(const QString& name) {
+  const int i = estimator_->findData(name);
+  estimator_->setCurrentIndex(i >= 0 ? i : 0);
 }
 
 std::optional<Rig> SourcePanel::loadRig(QString* why) const {

@@ -46,6 +46,10 @@ class SourcePanel : public QWidget {
   // (a replayed session then applies its own stored one).
   QString calibrationPath() const { return calibration_->text().trimmed(); }
   void setCalibrationPath(const QString& path) { calibration_->setText(path); }
+  // "paper", "precise", or empty: the calibration's estimator, else paper
+  // (io::Acquisition::set_estimator).
+  QString estimator() const { return estimator_->currentData().toString(); }
+  void setEstimator(const QString& name);
   // Enables the controls while stopped; a running source keeps them locked.
   void setLocked(bool locked);
   // PortAudio's devices (probes; a fraction of a second) and the channel check.
@@ -84,6 +88,7 @@ class SourcePanel : public QWidget {
   QCheckBox* real_time_ = nullptr;
   QDoubleSpinBox* replay_from_ = nullptr;
   QLineEdit* calibration_ = nullptr;
+  QComboBox* estimator_ = nullptr;
   std::optional<double> sim_fail_after_s_;
 };
 

@@ -195,7 +195,7 @@ TEST(CalibrateWorkspace, TheWholeWizardOnTheSimulatedRig) {
 
   // The precise estimator (issue 13): trained on smoothed copies, the same
   // weights as the CLI's calibrate --estimator precise; saved with its
-  // estimator, and not applied live (offline only). The loaded recordings
+  // estimator, and applied live (with the causal precise). The loaded recordings
   // stay the paper's.
   ASSERT_TRUE(ws.startTraining("lm", 2, 0.6, "precise"));
   ASSERT_TRUE(wait_until([&] { return ws.report() && !ws.busy(); }, 120000))
@@ -210,9 +210,9 @@ TEST(CalibrateWorkspace, TheWholeWizardOnTheSimulatedRig) {
       << ws.lastMessage().toStdString();
   EXPECT_EQ(metrack::io::read_calibration_file(precise_json).estimator, "precise");
   applied.clear();
-  EXPECT_FALSE(ws.applyCalibration());
-  EXPECT_TRUE(applied.isEmpty());
-  EXPECT_NE(ws.lastMessage().indexOf("offline only"), -1) << ws.lastMessage().toStdString();
+  EXPECT_TRUE(ws.applyCalibration());
+  EXPECT_EQ(applied.toStdString(), precise_json);
+  EXPECT_NE(ws.lastMessage().indexOf("precise estimator"), -1) << ws.lastMessage().toStdString();
 }
 
 std::string simulate(const metrack::test::TempDir& dir, const std::string& name,
@@ -396,6 +396,21 @@ TEST(CalibrateWorkspace, InTheShellItRecordsAloneAndAppliesToLive) {
   EXPECT_EQ(std::count_if(applied.pairs.begin(), applied.pairs.end(),
                           [](const auto& p) { return p.has_value(); }),
             8);
+  shell.live()->stop();
+
+  // A precise calibration: Live runs it with the causal precise estimator,
+  // even when its estimator box said paper before.
+  shell.live()->sourcePanel()->setEstimator("paper");
+  ASSERT_TRUE(shell.switchTo(metrack::ui::ShellWindow::kCalibrate));
+  ASSERT_TRUE(ws.startTraining("lm", 2, 0.6, "precise"));
+  ASSERT_TRUE(wait_until([&] { return ws.report() && !ws.busy(); }, 60000));
+  const QString precise = QString::fromStdString(dir.file("cal/p.json"));
+  ASSERT_TRUE(ws.save(precise, {}, "JD")) << ws.lastMessage().toStdString();
+  ASSERT_TRUE(ws.applyCalibration()) << ws.lastMessage().toStdString();
+  EXPECT_EQ(shell.currentIndex(), metrack::ui::ShellWindow::kLive);
+  EXPECT_TRUE(shell.live()->running());
+  EXPECT_EQ(shell.live()->acquisition().estimator(), metrack::estimator::Estimator::kPrecise);
+  EXPECT_TRUE(shell.live()->sourcePanel()->estimator().isEmpty());
   shell.live()->stop();
 }
 

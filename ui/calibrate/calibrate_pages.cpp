@@ -293,7 +293,7 @@ QWizardPage* CalibrateWorkspace::buildTrainPage() {
   estimator_ = new QComboBox(page);
   estimator_->setObjectName("calibrationEstimator");
   estimator_->addItem("the paper's", "paper");
-  estimator_->addItem("precise (smoothed, offline only)", "precise");
+  estimator_->addItem("precise (slope fit, smoothed)", "precise");
   estimator_->setToolTip(
       "precise: each pair's ratios smoothed zero-phase below 8 Hz before training (as metrack "
       "process --estimator precise). Its calibration applies with metrack process, not live.");
@@ -796,14 +796,7 @@ bool CalibrateWorkspace::save(const QString& calibration_path, const QString& se
     operator_->setText(operator_name);
   }
   saved_estimator_ = report_->calibration.estimator;
-  if (apply_button_) {
-    // Live runs use the paper's estimator (io/acquisition/source.cpp).
-    const bool live = saved_estimator_ == "paper";
-    apply_button_->setEnabled(live);
-    apply_button_->setToolTip(live ? QString()
-                                   : "Trained with the precise estimator, which is offline only: "
-                                     "apply it with metrack process --calibration");
-  }
+  if (apply_button_) apply_button_->setEnabled(true);
   message(set_path.isEmpty() ? QString("Saved %1").arg(calibration_path)
                              : QString("Saved %1 and %2").arg(calibration_path, set_path));
   return true;
@@ -814,15 +807,9 @@ bool CalibrateWorkspace::applyCalibration() {
     message("Save the calibration first", true);
     return false;
   }
-  if (saved_estimator_ != "paper") {
-    message(
-        "Trained with the precise estimator, which is offline only: apply it with metrack "
-        "process --calibration",
-        true);
-    return false;
-  }
   emit calibrationApplied(saved_calibration_);
-  message(QString("%1 applied: the Live workspace runs with it").arg(saved_calibration_));
+  message(QString("%1 applied: the Live workspace runs with it, with the %2 estimator")
+              .arg(saved_calibration_, QString::fromStdString(saved_estimator_)));
   return true;
 }
 

@@ -73,6 +73,7 @@ ShellWindow::ShellWindow(QWidget* parent) : QMainWindow(parent) {
   // Apply: the Live workspace takes the new calibration and runs with it.
   connect(calibrate_, &CalibrateWorkspace::calibrationApplied, this, [this](const QString& path) {
     live_->sourcePanel()->setCalibrationPath(path);
+    live_->sourcePanel()->setEstimator({});  // the calibration's own
     if (switchTo(kLive)) live_->start();
   });
   // Play from here: Live replays the reviewed session from that moment.
