@@ -574,8 +574,11 @@ void MainWindow::updateStatus() {
   } else {
     frame_rate_hz_ = 0.0;
   }
+  const bool precise = acquisition_.estimator() == estimator::Estimator::kPrecise;
   state_label_->setText(run ? (recording() ? "● recording: " : "▶ running: ") +
-                                  QString::fromStdString(source.label)
+                                  QString::fromStdString(source.label) +
+                                  (precise ? QString(" · precise estimator, 53 ms later")
+                                           : QString(" · paper estimator"))
                             : QStringLiteral("■ stopped"));
   rate_label_->setText(QString("%1 frames/s").arg(frame_rate_hz_, 0, 'f', 1));
   drop_label_->setText(QString("dropped: %1 frames · %2 results not drawn")

@@ -372,6 +372,44 @@ TEST(MainWindow, ACalibrationFileIsAppliedLiveAndStoredInTheRecording) {
   EXPECT_TRUE(w.lastError().contains("A7-S9")) << w.lastError().toStdString();
 }
 
+// The Estimator box: precise runs the causal precise estimator live (the
+// pipeline's slope fit, results 53 ms later), says so, and the recording
+// stores it; a bad combination (paper with a precise calibration) is refused
+// by name.
+TEST(MainWindow, ThePreciseEstimatorRunsLiveAndIsStoredInTheRecording) {
+  metrack::test::TempDir dir;
+  MainWindow w;
+  w.show();
+  w.sourcePanel()->setEstimator("precise");
+  Observed o;
+  observe(w, o);
+  ASSERT_TRUE(w.start()) << w.lastError().toStdString();
+  EXPECT_TRUE(w.logText().contains("precise estimator")) << w.logText().toStdString();
+  ASSERT_TRUE(wait_until([&] { return o.count > 20 && o.last.pairs[0].valid; }, 5000));
+  EXPECT_NE(std::abs(o.last.pairs[0].ratio_fit[0]), 0.0);  // the slope fit runs
+  EXPECT_TRUE(w.statusText().contains("precise estimator")) << w.statusText().toStdString();
+  const std::string path = dir.file("precise.h5");
+  ASSERT_TRUE(record_sim(w, path, 1.0, "P01")) << w.lastError().toStdString();
+  w.stop();
+  EXPECT_EQ(metrack::io::SessionReader(path).layout().estimator, "precise");
+
+  metrack::io::CalibrationFile cal;
+  cal.method = "lm";
+  cal.estimator = "precise";
+  cal.pairs["A0-S0"].calibration.weights = metrack::identity_weights();
+  const std::string cal_path = dir.file("precise.json");
+  metrack::io::write_calibration_file(cal_path, cal);
+  w.sourcePanel()->setCalibrationPath(QString::fromStdString(cal_path));
+  w.sourcePanel()->setEstimator("paper");
+  EXPECT_FALSE(w.start());
+  EXPECT_TRUE(w.lastError().contains("trained with --estimator precise"))
+      << w.lastError().toStdString();
+  w.sourcePanel()->setEstimator({});
+  ASSERT_TRUE(w.start()) << w.lastError().toStdString();
+  EXPECT_EQ(w.acquisition().estimator(), metrack::estimator::Estimator::kPrecise);
+  w.stop();
+}
+
 // Issue 9: a calibration of another rig was applied silently; an empty file
 // showed its name while the log said "uncalibrated".
 TEST(MainWindow, AnotherRigsCalibrationIsAskedAboutAndAnEmptyOneRefused) {
