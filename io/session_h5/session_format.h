@@ -51,7 +51,7 @@ inline constexpr const char* kAttrCoilCount = "coil_count";
 inline constexpr const char* kAttrPairNames = "pair_names";
 inline constexpr const char* kAttrEndReason = "end_reason";
 inline constexpr const char* kAttrClosedUtc = "closed_utc";
-// Optional (since 0.2.0): absent means "paper".
+// Optional (metrack 0.3 on): absent means "paper".
 inline constexpr const char* kAttrEstimator = "estimator";
 
 inline constexpr const char* kRigJson = "/rig_json";
