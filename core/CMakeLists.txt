@@ -20,6 +20,7 @@ add_library(metrack_core STATIC
   review/envelope_pyramid.cpp
   estimator/field_smoother.cpp
   estimator/live_precise.cpp
+  estimator/spectral_wiener.cpp
   sim/random.cpp
   sim/motion.cpp
   sim/hardware.cpp

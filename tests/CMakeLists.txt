@@ -41,6 +41,7 @@ metrack_add_test(metrack_core_tests
     core/review/frame_quality_test.cpp
     core/estimator/field_smoother_test.cpp
     core/estimator/live_precise_test.cpp
+    core/estimator/spectral_wiener_test.cpp
   LIBS metrack_core)
 
 foreach(sub core/characterization core/calibration core/live core/gait)
