@@ -15,6 +15,7 @@
 #include "core/distance.h"
 #include "core/error.h"
 #include "core/estimator/field_smoother.h"
+#include "core/estimator/spectral_wiener.h"
 #include "core/pair_distance.h"
 #include "core/pipeline.h"
 #include "core/stream.h"
@@ -56,6 +57,7 @@ RecordingFields collect_fields(const Rig& rig, int channels, const SampleSource&
         continue;
       p.scale = pair_scale(rig, a, s);
       p.prior = pair_phase_prior(rig, a, s);
+      p.window_s = rig.matched_filter_length / rig.sample_rate_hz;
       rec.pairs.push_back(std::move(p));
       index.push_back(k);
     }
@@ -100,6 +102,7 @@ void apply_estimator(RecordingFields& rec, const std::string& name) {
         p.time_s.size() >= 2 ? 1.0 / (p.time_s[1] - p.time_s[0]) : 48000.0 / 512.0;
     p.ratio =
         estimator::smooth_series(p.ratio_fit, p.valid, estimator::offline_smoothing(frame_rate_hz));
+    p.ratio_unsmoothed = std::move(p.ratio_fit);
     p.ratio_fit = {};
   }
   rec.estimator = name;
@@ -432,10 +435,19 @@ std::vector<double> pair_distances(const PairSeries& p, const CalibrationFile* c
   }
   std::vector<double> out(p.time_s.size(), std::nan(""));
   const PairRatios rotation = rec ? phase_rotation(rec->calibration.phase_rad) : PairRatios{};
+  const PairWeights* weights = rec ? &rec->calibration.weights : nullptr;
   for (std::size_t n = 0; n < out.size(); ++n) {
     if (!p.valid[n]) continue;
-    out[n] =
-        pair_distance(p.ratio[n], p.scale, rotation, rec ? &rec->calibration.weights : nullptr);
+    out[n] = pair_distance(p.ratio[n], p.scale, rotation, weights);
+  }
+  if (p.ratio_unsmoothed.size() == out.size() && p.window_s > 0.0 && p.time_s.size() >= 2) {
+    std::vector<double> raw(out.size(), std::nan(""));
+    for (std::size_t n = 0; n < out.size(); ++n)
+      if (p.valid[n]) raw[n] = pair_distance(p.ratio_unsmoothed[n], p.scale, rotation, weights);
+    // Consecutive full frames: their spacing is the frame period exactly.
+    const double frame_rate_hz = 1.0 / (p.time_s[1] - p.time_s[0]);
+    out = estimator::spectral_wiener(out, raw,
+                                     estimator::offline_spectral(frame_rate_hz, p.window_s));
   }
   return out;
 }

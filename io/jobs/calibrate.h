@@ -40,6 +40,12 @@ struct PairSeries {
   // amplitude_slopes), which apply_estimator turns into the precise
   // estimator's; empty once applied, and in a calibration set.
   std::vector<PairRatios> ratio_fit;
+  // After apply_estimator("precise"): the slope fit's ratios before the
+  // smoothing, whose distances give pair_distances' spectral stage its noise
+  // level (core/estimator/spectral_wiener.h). Empty otherwise, and in a
+  // calibration set (which then evaluates without that stage).
+  std::vector<PairRatios> ratio_unsmoothed;
+  double window_s = 0.0;  // the rig's matched filter, L / fs
   std::vector<std::uint8_t> valid;
   std::vector<double> truth_m;  // NaN where the reference has none
   PhaseEstimator phases;        // strong-signal frames of this recording
@@ -174,6 +180,8 @@ CalibrationFile train_calibration(const std::vector<const RecordingFields*>& tra
 
 // Distances of one pair of a recording, uncalibrated (cal = nullptr) or under a
 // calibration (pairs the calibration lacks stay uncalibrated). NaN for invalid frames.
+// Of precise ratios (ratio_unsmoothed kept), through the spectral stage as
+// `process --estimator precise` gives them.
 std::vector<double> pair_distances(const PairSeries& series, const CalibrationFile* cal);
 
 struct PairEvaluation {

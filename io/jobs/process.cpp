@@ -10,6 +10,7 @@
 #include "core/distance.h"
 #include "core/error.h"
 #include "core/estimator/field_smoother.h"
+#include "core/estimator/spectral_wiener.h"
 #include "core/field.h"
 #include "core/frame_time.h"
 #include "core/pair_distance.h"
@@ -93,12 +94,10 @@ ProcessReport run_process(const ProcessOptions& o, const JobContext& job) {
                 " s is past the end of the recording (" + std::to_string(length_s) + " s)");
   const estimator::FieldSmootherOptions smoothing =
       estimator::offline_smoothing(rig.sample_rate_hz / rig.frame_size);
-  // The smoother looks this far either side of a frame: a range reads that
-  // much more, so its rows are those of the whole run.
-  const double smoother_reach_s =
-      precise ? (smoothing.half_taps + 1) / smoothing.frame_rate_hz : 0.0;
-  options.first_sample =
-      o.from_s ? seek_start_sample(std::max(0.0, *o.from_s - smoother_reach_s), rig) : 0;
+  // Precise filters each pair's whole series at the end (its spectral stage,
+  // core/estimator/spectral_wiener.h): a range reads the whole recording, so
+  // its rows are those of the whole run.
+  options.first_sample = o.from_s && !precise ? seek_start_sample(*o.from_s, rig) : 0;
   if (options.first_sample > 0) audio.seek(options.first_sample);
   const int n_pairs = rig.pair_count();
   options.calibration = cal.pairs;
@@ -151,6 +150,10 @@ ProcessReport run_process(const ProcessOptions& o, const JobContext& job) {
         pose_rotations[static_cast<std::size_t>(p)] = phase_rotation(*phases);
     }
   std::vector<double> pending_time;  // by smoothed frame index
+  // Precise: every pair's whole series of smoothed and of unsmoothed
+  // distances (the noise level), for the spectral stage at the end.
+  std::vector<std::vector<double>> series(precise ? n_pairs : 0), raw_series(precise ? n_pairs : 0);
+  std::vector<double> series_time;
   std::int64_t smoothed_frames = 0;
   const auto write_smoothed = [&](int p, std::int64_t f, const PairRatios& z, bool valid) {
     // What FramePipeline::evaluate (and calibrate's pair_distances) computes
@@ -168,10 +171,11 @@ ProcessReport run_process(const ProcessOptions& o, const JobContext& job) {
       pose = pose_from_field(signed_field_rotated(z, scales[p], *rotation).theta);
       if (pose.rotation_valid) pose_row[p] = &pose;
     }
+    series[static_cast<std::size_t>(p)].push_back(row[p]);
     if (p + 1 < n_pairs) return;
     const double t = pending_time[static_cast<std::size_t>(f - smoothed_frames)];
+    series_time.push_back(t);
     if (t >= from_s && t <= to_s) {
-      writer.write(t, row);
       ++report.frames;
       if (poses) {
         poses->write(t, pose_row);
@@ -191,6 +195,14 @@ ProcessReport run_process(const ProcessOptions& o, const JobContext& job) {
     }
     if (precise && r.window_full) {
       pending_time.push_back(r.time_s);
+      for (int p = 0; p < n_pairs; ++p) {
+        const auto& pc = options.calibration[static_cast<std::size_t>(p)];
+        raw_series[static_cast<std::size_t>(p)].push_back(
+            r.pairs[p].valid
+                ? pair_distance(r.pairs[p].ratio_fit, scales[p],
+                                rotations[static_cast<std::size_t>(p)], pc ? &pc->weights : nullptr)
+                : std::nan(""));
+      }
       bool emitted = false;
       for (int p = 0; p < n_pairs; ++p)
         smoothers[p].push(r.pairs[p].ratio_fit, r.pairs[p].valid,
@@ -220,10 +232,10 @@ ProcessReport run_process(const ProcessOptions& o, const JobContext& job) {
     ++report.frames;
   });
   // The last sample a frame up to to_s needs: reading stops there.
-  const double to_end_sample = std::isfinite(to_s)
-                                   ? ((to_s + smoother_reach_s) * rig.sample_rate_hz +
-                                      0.5 * (rig.matched_filter_length + 1) + rig.frame_size)
-                                   : std::numeric_limits<double>::infinity();
+  const double to_end_sample =
+      std::isfinite(to_s) && !precise
+          ? (to_s * rig.sample_rate_hz + 0.5 * (rig.matched_filter_length + 1) + rig.frame_size)
+          : std::numeric_limits<double>::infinity();
   const SampleIndex end = static_cast<SampleIndex>(
       std::min(static_cast<double>(audio.info().frames), std::ceil(to_end_sample)));
   const SampleIndex total = std::max<SampleIndex>(end - options.first_sample, 1);
@@ -254,6 +266,16 @@ ProcessReport run_process(const ProcessOptions& o, const JobContext& job) {
         write_smoothed(p, smoothed_frames, tail[static_cast<std::size_t>(p)][k].first,
                        tail[static_cast<std::size_t>(p)][k].second);
       after_row();
+    }
+    const estimator::SpectralWienerOptions spectral = estimator::offline_spectral(
+        smoothing.frame_rate_hz, rig.matched_filter_length / rig.sample_rate_hz);
+    for (int p = 0; p < n_pairs; ++p)
+      series[static_cast<std::size_t>(p)] = estimator::spectral_wiener(
+          series[static_cast<std::size_t>(p)], raw_series[static_cast<std::size_t>(p)], spectral);
+    for (std::size_t k = 0; k < series_time.size(); ++k) {
+      if (series_time[k] < from_s || series_time[k] > to_s) continue;
+      for (int p = 0; p < n_pairs; ++p) row[p] = series[static_cast<std::size_t>(p)][k];
+      writer.write(series_time[k], row);
     }
   }
   writer.close();

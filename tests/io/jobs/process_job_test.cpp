@@ -18,6 +18,7 @@
 #include <gtest/gtest.h>
 
 #include "core/error.h"
+#include "core/estimator/spectral_wiener.h"
 #include "io/acquisition/acquisition.h"
 #include "io/calibration_json.h"
 #include "io/distances_tsv.h"
@@ -26,6 +27,7 @@
 #include "io/jobs/process_batch.h"
 #include "io/jobs/simulate.h"
 #include "io/reference_tsv.h"
+#include "io/rig_json.h"
 #include "tests/support/files.h"
 #include "tests/support/temp_dir.h"
 
@@ -256,10 +258,11 @@ TEST_F(ProcessJob, ThePreciseEstimatorIsCloserToTheTruthThanThePapers) {
       e.reference_path = sim.reference_path;
       mae[k] = run_evaluate(e).summary.mean_mae_m;
     }
-    // noise-only: the smoothing removes most of the noise the 40 ms window
-    // passes (0.35 -> 0.22 cm on 20 s of this gait); default: the biases of
-    // the uncalibrated hardware remain, the noise goes.
-    EXPECT_LT(mae[1], (std::string(imperfections) == "noise-only" ? 0.8 : 0.97) * mae[0])
+    // noise-only: the smoothing and the spectral stage remove most of the
+    // noise the 40 ms window passes (issue 13's target: at most half the
+    // paper's error); default: the biases of the uncalibrated hardware
+    // remain, the noise goes.
+    EXPECT_LT(mae[1], (std::string(imperfections) == "noise-only" ? 0.5 : 0.97) * mae[0])
         << imperfections << ": paper " << mae[0] << " m, precise " << mae[1] << " m";
   }
   // A range: the whole precise run's rows for those times.
@@ -280,6 +283,44 @@ TEST_F(ProcessJob, ThePreciseEstimatorIsCloserToTheTruthThanThePapers) {
     ASSERT_DOUBLE_EQ(b.time_s[k], a.time_s[first + k]);
     for (std::size_t p = 0; p < a.pairs.size(); ++p)
       EXPECT_NEAR(b.distance_m[p][k], a.distance_m[p][first + k], 1e-7) << p << " " << b.time_s[k];
+  }
+}
+
+// A static posture with the hardware's noise (issue 13): the precise
+// estimator's spectral stage sees no motion in the spectrum and takes the
+// noise out; each pair's standard deviation over the 10 s drops at least 2x
+// (the issue's target), and its mean stays where the paper's is.
+TEST_F(ProcessJob, AStaticPostureIsAtLeastTwiceAsSteadyWithThePreciseEstimator) {
+  SimulateOptions s;
+  s.scenario = "static";
+  s.duration_s = 10.0;
+  s.imperfections = "noise-only";
+  s.out_dir = dir_.file("static");
+  const auto sim = run_simulate(s);
+  DistanceTable t[2];
+  for (int k = 0; k < 2; ++k) {
+    const ProcessOptions o = estimator_options(sim, "static", k == 0 ? "paper" : "precise");
+    run_process(o);
+    t[k] = read_distances_tsv(o.out_path);
+  }
+  const auto mean_sd = [](const std::vector<double>& v) {
+    double sum = 0.0, sum2 = 0.0;
+    int n = 0;
+    for (const double x : v)
+      if (std::isfinite(x)) {
+        sum += x;
+        sum2 += x * x;
+        ++n;
+      }
+    const double mean = sum / n;
+    return std::pair{mean, std::sqrt(std::max(0.0, sum2 / n - mean * mean))};
+  };
+  ASSERT_EQ(t[0].pairs, t[1].pairs);
+  for (std::size_t p = 0; p < t[0].pairs.size(); ++p) {
+    const auto [mean_paper, sd_paper] = mean_sd(t[0].distance_m[p]);
+    const auto [mean_precise, sd_precise] = mean_sd(t[1].distance_m[p]);
+    EXPECT_LT(sd_precise, 0.5 * sd_paper) << t[0].pairs[p];
+    EXPECT_NEAR(mean_precise, mean_paper, 3.0 * sd_paper / std::sqrt(10.0)) << t[0].pairs[p];
   }
 }
 
@@ -427,15 +468,29 @@ TEST_F(ProcessJob, APreciseCalibrationIsTrainedAndAppliedWithThePreciseEstimator
     e.reference_path = val.reference_path;
     mae[k] = run_evaluate(e).summary.mean_mae_m;
     if (k == 1) {
-      // The same frames through calibrate's path.
+      // The same frames through calibrate's path, then the spectral stage
+      // (its noise level from the unsmoothed slope fit's distances).
       RecordingFields f = read_recording(val.rig_path, val.audio_path, val.reference_path);
+      const RecordingFields unsmoothed = f;
       apply_estimator(f, "precise");
       const DistanceTable d = read_distances_tsv(o.out_path);
       ASSERT_EQ(d.time_s.size(), f.pairs[0].time_s.size());
+      const Rig rig = read_rig_file(val.rig_path);
+      const auto spectral = estimator::offline_spectral(
+          rig.sample_rate_hz / rig.frame_size, rig.matched_filter_length / rig.sample_rate_hz);
       for (std::size_t p = 0; p < f.pairs.size(); ++p) {
+        // pair_distances of precise fields includes the spectral stage; the
+        // same stage by hand, from the smoothed-only and the raw distances.
         const auto want = pair_distances(f.pairs[p], &cr.calibration);
+        PairSeries smoothed_only = f.pairs[p], raw = unsmoothed.pairs[p];
+        smoothed_only.ratio_unsmoothed.clear();
+        raw.ratio = raw.ratio_fit;
+        const auto by_hand =
+            estimator::spectral_wiener(pair_distances(smoothed_only, &cr.calibration),
+                                       pair_distances(raw, &cr.calibration), spectral);
         for (std::size_t n = 0; n < want.size(); ++n)
           if (std::isfinite(want[n])) {
+            EXPECT_NEAR(by_hand[n], want[n], 1e-12) << p << " " << n;
             EXPECT_NEAR(d.distance_m[p][n], want[n], 6e-8) << p << " " << n;  // TSV: 0.1 um
           }
       }
