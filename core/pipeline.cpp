@@ -420,17 +420,22 @@ void FramePipeline::evaluate(FrameResult& out) {
       }
     }
     r.phase_settled = !p.learning;
-    r.field = signed_field_rotated(r.ratio, p.scale, p.rotation);
-    r.distance_uncalibrated_m = unsigned_distance;
-    r.distance_m = p.weights ? calibrated_distance(r.field.theta, *p.weights) : unsigned_distance;
-    r.pose_valid = false;
-    if (p.source == PhaseSource::kRig) {
-      r.pose = pose_from_field(r.field.theta);
-      r.pose_valid = r.pose.rotation_valid;
-    }
-    r.valid = std::isfinite(r.distance_m);
-    if (!r.valid) r.reason = InvalidReason::kNoSignal;
+    set_estimates(p, r.ratio, unsigned_distance, r);
   }
+}
+
+void FramePipeline::set_estimates(const PairSetup& p, const PairRatios& z,
+                                  double unsigned_distance_m, PairResult& r) const {
+  r.field = signed_field_rotated(z, p.scale, p.rotation);
+  r.distance_uncalibrated_m = unsigned_distance_m;
+  r.distance_m = p.weights ? calibrated_distance(r.field.theta, *p.weights) : unsigned_distance_m;
+  r.pose_valid = false;
+  if (p.source == PhaseSource::kRig) {
+    r.pose = pose_from_field(r.field.theta);
+    r.pose_valid = r.pose.rotation_valid;
+  }
+  r.valid = std::isfinite(r.distance_m);
+  if (!r.valid) r.reason = InvalidReason::kNoSignal;
 }
 
 std::vector<Eigen::Matrix3d> FramePipeline::learned_phases() const {
@@ -442,17 +447,7 @@ std::vector<Eigen::Matrix3d> FramePipeline::learned_phases() const {
 
 void FramePipeline::evaluate_ratios(int index, const PairRatios& z, PairResult& r) const {
   const PairSetup& p = pairs_[static_cast<std::size_t>(index)];
-  r.field = signed_field_rotated(z, p.scale, p.rotation);
-  r.distance_uncalibrated_m = distance_from_norm(field_norm_unsigned(z, p.scale));
-  r.distance_m =
-      p.weights ? calibrated_distance(r.field.theta, *p.weights) : r.distance_uncalibrated_m;
-  r.pose_valid = false;
-  if (p.source == PhaseSource::kRig) {
-    r.pose = pose_from_field(r.field.theta);
-    r.pose_valid = r.pose.rotation_valid;
-  }
-  r.valid = std::isfinite(r.distance_m);
-  if (!r.valid) r.reason = InvalidReason::kNoSignal;
+  set_estimates(p, z, distance_from_norm(field_norm_unsigned(z, p.scale)), r);
 }
 
 }  // namespace metrack

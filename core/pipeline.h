@@ -163,6 +163,9 @@ class FramePipeline {
   template <typename Sample>
   void ingest(const Sample* interleaved, FrameResult& out);
   void evaluate(FrameResult& out);
+  // Step 4's last part for one pair: signed field, distances, pose, validity.
+  void set_estimates(const PairSetup& p, const PairRatios& z, double unsigned_distance_m,
+                     PairResult& r) const;
 
   Rig rig_;
   PipelineOptions options_;

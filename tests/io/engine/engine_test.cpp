@@ -270,13 +270,16 @@ TEST(Engine, ARecordingThatCannotGoOnStopsTheEngine) {
   EXPECT_EQ(record.closes, 1);
 }
 
-TEST(Engine, OverrunsAreCountedAndTheSampleIndexStaysExact) {
-  // A writer far slower than real time with a small pool: the device thread
-  // must drop frames. The worker fills the gaps with NaN frames, so frames
-  // processed equals frames delivered and the time stamps stay on the grid.
+// A writer far slower than real time with a small pool: the device thread
+// must drop frames. The worker fills the gaps with NaN frames, so frames
+// processed equals frames delivered and the time stamps stay on the grid.
+// With the precise estimator its held frames and the NaN stand-ins of
+// dropped ones must interleave in order too.
+void expect_overruns_keep_every_frame_in_order(bool precise) {
   SimDevice device(sim_options(true, 1.0));
   EngineOptions eo;
   eo.pool_frames = 8;
+  eo.precise = precise;
   Engine engine(device.rig(), eo);
   FakeRecord record;
   record.stall = 20ms;
@@ -286,30 +289,18 @@ TEST(Engine, OverrunsAreCountedAndTheSampleIndexStaysExact) {
   EXPECT_GT(s.overruns, 0);
   EXPECT_EQ(s.frames_processed, s.frames_in);
   EXPECT_EQ(record.raw_frames, s.frames_in * 512);  // gaps recorded as NaN frames
-  for (std::size_t i = 1; i < record.ends.size(); ++i)
-    ASSERT_EQ(record.ends[i], record.ends[i - 1] + 512) << i;
-}
-
-// The same with the precise estimator, whose held frames and the NaN
-// stand-ins of dropped ones must interleave in order.
-TEST(Engine, OverrunsWithThePreciseEstimatorKeepEveryFrameInOrder) {
-  SimDevice device(sim_options(true, 1.0));
-  EngineOptions eo;
-  eo.pool_frames = 8;
-  eo.precise = true;
-  Engine engine(device.rig(), eo);
-  FakeRecord record;
-  record.stall = 20ms;
-  engine.start(device, &record);
-  ASSERT_TRUE(engine.wait_stopped(30s));
-  const EngineStats s = engine.stats();
-  EXPECT_GT(s.overruns, 0);
-  EXPECT_EQ(s.frames_processed, s.frames_in);
-  EXPECT_EQ(record.raw_frames, s.frames_in * 512);
   ASSERT_FALSE(record.ends.empty());
   EXPECT_EQ(record.ends.back(), s.frames_in * 512);
   for (std::size_t i = 1; i < record.ends.size(); ++i)
     ASSERT_EQ(record.ends[i], record.ends[i - 1] + 512) << i;
+}
+
+TEST(Engine, OverrunsAreCountedAndTheSampleIndexStaysExact) {
+  expect_overruns_keep_every_frame_in_order(false);
+}
+
+TEST(Engine, OverrunsWithThePreciseEstimatorKeepEveryFrameInOrder) {
+  expect_overruns_keep_every_frame_in_order(true);
 }
 
 TEST(Engine, EventsReachTheRecording) {
