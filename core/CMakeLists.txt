@@ -1,6 +1,7 @@
 # core: physics and DSP. No Qt, no file I/O, no threads (DESIGN 1).
 add_library(metrack_core STATIC
   rig.cpp
+  plausible_range.cpp
   dsp/biquad.cpp
   dsp/peak_filter.cpp
   dsp/sensor_model.cpp
