@@ -386,7 +386,7 @@ int main(int argc, char** argv) {
   gait_cmd->add_option("--json", gait_json, "Write everything (per stride, curves) as JSON");
   gait_cmd->add_flag("--force", gait_force, "Replace an existing --json");
 
-  // The CLI twin of the Review workspace's annotations (docs/annotations.md).
+  // The CLI twin of the Review workspace's annotations (docs/user/formats/annotations.md).
   std::string annotate_session, annotate_text, annotate_author;
   double annotate_at = std::nan(""), annotate_duration = 0.0;
   auto* annotate_cmd = app.add_subcommand(
@@ -414,12 +414,12 @@ int main(int argc, char** argv) {
       ->add_option("--session", export_sessions,
                    "HDF5 session, or a folder of sessions (--bids; repeat for several)")
       ->required();
-  export_cmd->add_option("--csv", export_csv_path, "Distances CSV to write (docs/exports.md)");
+  export_cmd->add_option("--csv", export_csv_path, "Distances CSV to write (docs/user/formats/exports.md)");
   export_cmd->add_option("--gait-csv", export_gait_csv, "Gait parameters CSV to write");
   export_cmd->add_option("--bids", export_bids_dir,
                          "Motion-BIDS dataset folder to write (every session into one dataset)");
   export_cmd->add_option("--report", export_report,
-                         "Clinician report to write: a PDF of the gait session (docs/exports.md)");
+                         "Clinician report to write: a PDF of the gait session (docs/user/formats/exports.md)");
   export_cmd->add_option("--pairs", export_pairs, "Pairs of the CSV, in this order (default: all)")
       ->delimiter(',');
   export_cmd->add_option("--from", export_from, "CSV, gait CSV, report: from this session time, s");

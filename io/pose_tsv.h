@@ -1,5 +1,5 @@
 #pragma once
-// Pose TSV (docs/formats.md, "Pose table"): the full relative pose of every
+// Pose TSV (docs/user/formats/formats.md, "Pose table"): the full relative pose of every
 // pair per estimate, where the element phases are absolute (from the rig's
 // carrier_phase_deg: characterized sensors). Header `time_s`, then per pair P
 // (rig order): P_x P_y P_z (m: the sensor node's centre in the actuator's

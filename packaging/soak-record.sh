@@ -71,7 +71,7 @@ m = re.search(r"(\d+) frames .*?(\d+) overruns", log.splitlines()[-1])
 overruns = int(m.group(2)) if m else -1
 with h5py.File(path, "r") as f:  # opens read-only: the file is complete
     frames = f["frames/time_s"].shape[0]
-    # A session closed cleanly has its closed_utc and end reason (docs/session-format.md).
+    # A session closed cleanly has its closed_utc and end reason (docs/user/formats/session-format.md).
     closed = "closed_utc" in f.attrs and bool(f.attrs.get("end_reason", b""))
     t = f["frames/time_s"][:]
     end = f["frames/end_sample"][:]

@@ -218,7 +218,7 @@ ClinicianReport build(const ClinicianReportOptions& o) {
   // (a 10-minute walk has ~1000; the trace marks those it shows).
   for (const SessionEvent& e : reader.read_events())
     if (e.time_s >= r.from_s && e.time_s <= r.to_s) r.events.push_back({e.time_s, e.label});
-  // The review's annotations (docs/annotations.md) with them; a range note
+  // The review's annotations (docs/user/formats/annotations.md) with them; a range note
   // counts where it overlaps the range.
   for (const Annotation& a : read_annotations(o.session_path, reader.created_utc()))
     if (a.onset_s <= r.to_s && a.onset_s + a.duration_s >= r.from_s)

@@ -1,5 +1,5 @@
 #pragma once
-// Exports of a session for other tools (issue 12, docs/exports.md): one CSV of
+// Exports of a session for other tools (issue 12, docs/user/formats/exports.md): one CSV of
 // a session's distances, and the generic CSV writer a second table (the gait
 // parameters) goes through. Every file goes through io/output_file.h: never
 // over an input, an existing file only when forced, complete or not at all.
@@ -7,7 +7,7 @@
 // Numbers are written locale-independently (std::to_chars, '.' as the decimal
 // point whatever the user's locale) in their shortest form that reads back to
 // the same double, so a round trip through the CSV is exact; a missing value
-// is "n/a", as in every metrack table (docs/formats.md).
+// is "n/a", as in every metrack table (docs/user/formats/formats.md).
 #include <cstdint>
 #include <limits>
 #include <string>
@@ -36,7 +36,7 @@ struct CsvExportResult {
   std::vector<std::string> warnings;  // e.g. a session that was not closed cleanly
 };
 
-// Reads the session, writes the CSV (layout: docs/exports.md). Throws
+// Reads the session, writes the CSV (layout: docs/user/formats/exports.md). Throws
 // metrack::Error naming the file for a damaged or foreign session, a pair the
 // session does not have, an empty time range, or an output the rules refuse.
 CsvExportResult export_csv(const CsvExportOptions& options);

@@ -360,7 +360,7 @@ RigUpdateReport write_elements_into_rig(const std::string& rig_path,
     e.carrier_phase_rad = u.carrier_phase_rad;
     report.elements.push_back(u.element);
   }
-  // The two keys metrack does not model (docs/formats.md): written into the
+  // The two keys metrack does not model (docs/user/formats/formats.md): written into the
   // element objects of the document, which keeps every other key.
   nlohmann::json doc = rig_to_json(rig);
   for (std::size_t k = 0; k < updates.size(); ++k) {

@@ -133,7 +133,7 @@ struct RigUpdateReport {
 // Writes every update into the rig at rig_path: in place (out_path "";
 // keeping the old rig as RIG.bak-<UTC>) or into out_path (an existing one
 // only with force). Each element gets its parameters and the extra keys
-// characterized_utc and characterization_session (docs/formats.md); every
+// characterized_utc and characterization_session (docs/user/formats/formats.md); every
 // other key of the rig is kept. The new rig must read back valid, else
 // nothing is written. Throws metrack::Error (an unknown or repeated element,
 // carriers that are not the rig's, an invalid result), the rig then unchanged.

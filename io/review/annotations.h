@@ -3,7 +3,7 @@
 // "subject stumbled", a range that a clinician should look at. They never
 // touch the recording: they live in a sidecar file beside it,
 //
-//   walk.h5  ->  walk.h5.annotations.json      (docs/annotations.md)
+//   walk.h5  ->  walk.h5.annotations.json      (docs/user/formats/annotations.md)
 //
 // format "metrack-annotations/1": the session it belongs to (its file name and
 // the created_utc the writer stamped into it) and the annotations in the order

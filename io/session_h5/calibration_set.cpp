@@ -16,7 +16,7 @@ using h5::Handle;
 using json = nlohmann::json;
 
 const char* const kWriter = "a calibration set";
-// Names of the layout (docs/calibration-set-format.md).
+// Names of the layout (docs/user/formats/calibration-set-format.md).
 const char* const kAttrFormat = "format";
 const char* const kSetJson = "set_json";
 const char* const kCalibrationJson = "calibration_json";

@@ -4,7 +4,7 @@
 // method, another range) without the raw audio. Written by `metrack calibrate
 // --set-out` and the studio's calibration wizard; read by `metrack calibrate
 // --set`, h5py and MATLAB. The layout for other tools is
-// docs/calibration-set-format.md (the names below are the ones it lists;
+// docs/user/formats/calibration-set-format.md (the names below are the ones it lists;
 // change both together).
 //
 // Contents: the calibration JSON exactly as written beside it, the rig, the

@@ -5,7 +5,7 @@
 // transfer function and fit. Written by the studio's characterization
 // workbench while it records and by `metrack characterize --session-out`;
 // read by `metrack characterize --session` (which refits it), h5py and MATLAB.
-// The layout for other tools is docs/characterization-session-format.md (the
+// The layout for other tools is docs/user/formats/characterization-session-format.md (the
 // names below are the ones it lists; change both together).
 //
 // Writer lifecycle [one worker thread; never the audio callback: HDF5 calls
@@ -60,7 +60,7 @@ struct CharacterizationSetup {
   std::vector<double> carriers_hz;
 };
 
-// Names of the layout (docs/characterization-session-format.md).
+// Names of the layout (docs/user/formats/characterization-session-format.md).
 namespace characterization_session {
 inline constexpr const char* kSetupJson = "/setup_json";
 inline constexpr const char* kRawGroup = "/raw";

@@ -1,6 +1,6 @@
 #pragma once
 // The HDF5 session file, "metrack-session/1" (DESIGN 5). Names shared by the
-// writer, the reader and the tests; docs/session-format.md is the
+// writer, the reader and the tests; docs/user/formats/session-format.md is the
 // description for other tools (h5py, MATLAB, HDFView) and must change with it.
 //
 // Layout (F frames, P pairs in rig order, C coils, N raw sample instants,

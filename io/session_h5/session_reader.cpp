@@ -32,7 +32,7 @@ using h5::ForeignLayout;
 using h5::read_rows;
 using h5::StoredType;
 
-// The type every dataset of the layout is stored as (docs/session-format.md).
+// The type every dataset of the layout is stored as (docs/user/formats/session-format.md).
 StoredType stored_type_of(const char* name) {
   const std::string n = name;
   if (n == session::kEndSample) return {H5T_INTEGER, 8, "int64"};

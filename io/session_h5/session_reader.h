@@ -1,6 +1,6 @@
 #pragma once
 // SessionReader: opens a metrack session file (DESIGN 5; layout in
-// session_format.h and docs/session-format.md) for review, replay and evaluation.
+// session_format.h and docs/user/formats/session-format.md) for review, replay and evaluation.
 //
 // Lifecycle: constructor opens the file read-only, checks that it is a
 // metrack session, reads the layout, metadata, end reason and the number of

@@ -1,6 +1,6 @@
 #pragma once
 // SessionWriter: records one session into a new HDF5 file (DESIGN 5; layout in
-// session_format.h and docs/session-format.md).
+// session_format.h and docs/user/formats/session-format.md).
 //
 // Lifecycle (in the spirit of Open Ephys' RecordEngine):
 //   constructor [writer thread]   creates the file (never overwrites one),

@@ -1,5 +1,5 @@
 """Reads a calibration set with h5py as another lab's tool would, and checks
-the layout docs/calibration-set-format.md documents.
+the layout docs/user/formats/calibration-set-format.md documents.
 
 usage: check_calibration_set.py SET.h5 CALIBRATION.json [FILE ...]
 Each FILE is a recording's file that the set must name, with its SHA-256.

@@ -75,7 +75,7 @@ void expect_same(double expected, const std::string& field, const std::string& w
   }
 }
 
-// The names docs/session-format.md gives the reason codes.
+// The names docs/user/formats/session-format.md gives the reason codes.
 const std::vector<std::string> kReasonNames = {"valid",    "window filling", "NaN or Inf input",
                                                "clipping", "coil silent",    "no signal"};
 

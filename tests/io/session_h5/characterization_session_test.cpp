@@ -1,5 +1,5 @@
 // The characterization session (io/session_h5/characterization_session.h,
-// docs/characterization-session-format.md): setup, raw samples and results
+// docs/user/formats/characterization-session-format.md): setup, raw samples and results
 // round trip exactly; an existing file is never replaced; foreign, non-HDF5,
 // truncated and inconsistent files are refused by name; a writer killed with
 // SIGKILL after a flush leaves every flushed frame readable (also by h5py);
@@ -456,7 +456,7 @@ TEST(CharacterizationSessionTools, H5pyReadsTheDocumentedLayout) {
   constexpr std::int64_t kFrames = 20000;
   const auto t = write_finished(path, kFrames, 513);
   const std::string out = dir.file("h5py.txt");
-  // As docs/characterization-session-format.md shows it.
+  // As docs/user/formats/characterization-session-format.md shows it.
   const std::string script = R"(
 import sys, json, h5py, numpy as np
 f = h5py.File(sys.argv[1], 'r')

@@ -1,6 +1,6 @@
 // Other readers of the session file (DESIGN 5: "readable by h5py/HDFView"):
 // h5dump from hdf5-tools and h5py read what SessionWriter wrote, with the
-// layout docs/session-format.md documents.
+// layout docs/user/formats/session-format.md documents.
 #include <sys/wait.h>
 
 #include <cmath>
