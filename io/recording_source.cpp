@@ -32,6 +32,8 @@ RecordingSource::RecordingSource(const std::string& audio_path, const std::strin
     return;
   }
   session_ = std::make_unique<SessionReader>(session_path);
+  // The one session check (session_replay.h) before any sample is read.
+  rig_ = io::session_rig(*session_);
   require_raw_samples(*session_, purpose);
   info_.channels = session_->layout().input_channels;
   info_.sample_rate_hz = session_->layout().sample_rate_hz;
@@ -46,7 +48,7 @@ Rig RecordingSource::session_rig() const {
   if (characterization_)
     throw Error(origin_ + ": a characterization session carries no rig (give --rig)");
   if (!session_) throw Error(origin_ + ": an audio file carries no rig (give --rig)");
-  return io::session_rig(*session_);
+  return rig_;
 }
 
 std::string RecordingSource::session_calibration_json() const {

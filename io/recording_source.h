@@ -57,6 +57,7 @@ class RecordingSource {
   std::unique_ptr<CharacterizationSessionReader> characterization_;
   AudioInfo info_;
   std::string origin_;
+  Rig rig_;  // an acquisition session's, checked at construction
   std::int64_t next_ = 0;
 };
 

@@ -178,7 +178,13 @@ std::vector<double> normalized_stride(const std::vector<double>& time_s,
   return out;
 }
 
-GaitReport analyze_gait(const GaitInput& input, const GaitOptions& options) {
+GaitReport analyze_gait(const GaitInput& given, const GaitOptions& options) {
+  // A distance that is no measurement (infinite, or not above 0 m) is a gap,
+  // as NaN is: the extrema and ranges below would otherwise report it.
+  GaitInput input = given;
+  for (GaitSeries& s : input.pairs)
+    for (double& v : s.distance_m)
+      if (!(std::isfinite(v) && v > 0.0)) v = std::nan("");
   const std::vector<double>& t = input.time_s;
   for (const GaitSeries& s : input.pairs)
     if (s.distance_m.size() != t.size())
@@ -191,8 +197,16 @@ GaitReport analyze_gait(const GaitInput& input, const GaitOptions& options) {
   }
   if (input.knee_pair[0] == input.knee_pair[1])
     throw Error("gait: both legs have the same knee pair " + input.pairs[input.knee_pair[0]].pair);
-  for (std::size_t i = 1; i < t.size(); ++i)
-    if (!(t[i] > t[i - 1])) throw Error("gait: frame times are not ascending");
+  // Every step below indexes by time (sample intervals, windows, strides):
+  // a non-finite time would turn into an index far outside the series.
+  for (std::size_t i = 0; i < t.size(); ++i) {
+    if (!std::isfinite(t[i]))
+      throw Error("gait: frame time " + std::to_string(i) + " is not finite (" +
+                  std::to_string(t[i]) + ")");
+    if (i > 0 && !(t[i] > t[i - 1]))
+      throw Error("gait: frame times are not ascending (frame " + std::to_string(i) + ": " +
+                  std::to_string(t[i]) + " s after " + std::to_string(t[i - 1]) + " s)");
+  }
 
   GaitReport report;
   if (!t.empty()) report.start_s = t.front(), report.end_s = t.back();

@@ -17,6 +17,7 @@
 #include "io/jobs/gait.h"
 #include "io/review/annotations.h"
 #include "io/rig_json.h"
+#include "io/record/session_replay.h"
 #include "io/session_h5/session_reader.h"
 #include "io/session_h5/session_time.h"
 #include "io/version.h"
@@ -77,6 +78,7 @@ std::string pair_nodes(const Rig& rig, int pair_index) {
 
 ClinicianReport build(const ClinicianReportOptions& o) {
   const SessionReader reader(o.session_path);  // throws naming the file
+  (void)session_rig(reader);                   // the one session check (session_replay.h)
   GaitOptions g;
   g.session_path = o.session_path;
   g.left_pair = o.left_pair;

@@ -10,6 +10,7 @@
 #include "core/error.h"
 #include "core/pipeline.h"
 #include "io/output_file.h"
+#include "io/record/session_replay.h"
 #include "io/session_h5/session_reader.h"
 
 namespace metrack::io {
@@ -107,6 +108,7 @@ bool has_reference(const SessionData& s) {
 
 SessionData read_session_for_export(const std::string& path) {
   const SessionReader reader(path);  // throws naming the file: missing, foreign, damaged
+  (void)session_rig(reader);         // the one session check (session_replay.h)
   SessionData s = reader.read_frame_results();
   const auto bad = [&](std::int64_t frame, const std::string& what) -> Error {
     return Error(path + ": frame " + std::to_string(frame) + ": " + what +

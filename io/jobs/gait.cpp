@@ -12,6 +12,7 @@
 #include "core/error.h"
 #include "io/distances_tsv.h"
 #include "io/rig_json.h"
+#include "io/record/session_replay.h"
 #include "io/session_h5/session_reader.h"
 
 namespace metrack::io {
@@ -77,6 +78,7 @@ GaitJobResult run_gait(const GaitOptions& options) {
   if (options.from_s && options.to_s && !(*options.from_s < *options.to_s))
     throw Error("gait: --from must be before --to");
   const SessionReader reader(options.session_path);
+  (void)session_rig(reader);  // the one session check (session_replay.h)
   // Distances, references and reasons only (not the field matrices or the
   // coil currents): an hour of frames stays small.
   const SessionData data = reader.read_frame_results();
@@ -133,7 +135,11 @@ GaitJobResult run_gait(const GaitOptions& options, const SessionData& data) {
   out.frames = static_cast<std::int64_t>(b - a);
   out.from_s = input.time_s.front();
   out.to_s = input.time_s.back();
-  out.report = gait::analyze_gait(input, options.analysis);
+  try {
+    out.report = gait::analyze_gait(input, options.analysis);
+  } catch (const Error& e) {
+    throw Error(options.session_path + ": " + e.what());
+  }
   return out;
 }
 

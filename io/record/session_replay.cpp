@@ -4,6 +4,7 @@
 
 #include "core/error.h"
 #include "core/frame_time.h"
+#include "io/calibration_json.h"
 #include "io/distances_tsv.h"
 #include "io/rig_json.h"
 
@@ -17,11 +18,53 @@ void require_raw_samples(const SessionReader& reader, const std::string& purpose
 }
 
 Rig session_rig(const SessionReader& reader) {
-  Rig rig = parse_rig(reader.layout().rig_json, reader.path() + ":/rig_json");
-  // The pair names are stored twice (the root attribute and the rig): a
-  // difference means damage, and every per-pair column would be misnamed.
-  if (pair_names(rig) != reader.layout().pair_names)
-    throw Error(reader.path() + ": truncated or damaged (its pair_names do not match its rig)");
+  const std::string& path = reader.path();
+  const SessionLayout& layout = reader.layout();
+  Rig rig;
+  try {
+    rig = parse_rig(layout.rig_json, path + ":/rig_json");
+  } catch (const Error& e) {
+    // Whatever the rig reader says, the message names the session.
+    const std::string what = e.what();
+    throw Error(what.rfind(path, 0) == 0 ? what : path + ":/rig_json: " + what);
+  }
+  // The root attributes repeat the rig's values and size the datasets: a
+  // difference means damage, and every per-pair column would be misnamed or
+  // every time misscaled.
+  const auto differs = [&](const std::string& attribute, const std::string& stored,
+                           const std::string& in_rig) {
+    throw Error(path + ": truncated or damaged (the root attribute " + attribute + " is " + stored +
+                ", its /rig_json says " + in_rig + ")");
+  };
+  const auto names = pair_names(rig);
+  if (names != layout.pair_names) {
+    const auto list = [](const std::vector<std::string>& v) {
+      std::string out;
+      for (const auto& n : v) out += (out.empty() ? "" : ",") + n;
+      return out;
+    };
+    differs("pair_names", list(layout.pair_names), list(names));
+  }
+  if (rig.sample_rate_hz != layout.sample_rate_hz)
+    differs("sample_rate_hz", std::to_string(layout.sample_rate_hz) + " Hz",
+            std::to_string(rig.sample_rate_hz) + " Hz");
+  if (rig.frame_size != layout.frame_size)
+    differs("frame_size", std::to_string(layout.frame_size), std::to_string(rig.frame_size));
+  if (rig.coil_count() != layout.coils)
+    differs("coil_count", std::to_string(layout.coils), std::to_string(rig.coil_count()));
+  if (layout.raw && rig.required_input_channels() > layout.input_channels)
+    differs("input_channels", std::to_string(layout.input_channels),
+            "the rig reads " + std::to_string(rig.required_input_channels()));
+  // The calibration applied while recording: a broken one is damage, not
+  // "uncalibrated" (its distances were corrected with it).
+  if (!layout.calibration_json.empty()) {
+    try {
+      (void)parse_calibration(layout.calibration_json, path + ":/calibration_json");
+    } catch (const Error& e) {
+      const std::string what = e.what();
+      throw Error(what.rfind(path, 0) == 0 ? what : path + ":/calibration_json: " + what);
+    }
+  }
   return rig;
 }
 

@@ -18,7 +18,13 @@ namespace metrack::io {
 // Throws metrack::Error naming the file when the session has no raw samples
 // ("... nothing to <purpose>").
 void require_raw_samples(const SessionReader& reader, const std::string& purpose);
-// The rig the session was recorded with (its /rig_json), validated.
+// The rig the session was recorded with (its /rig_json), validated: the
+// JSON half of the one session check (SessionReader's constructor is the
+// other). Every command that reads a session calls it before computing
+// anything: /rig_json is a valid rig whose pair names, sample rate, frame
+// size, coil and input-channel counts are the root attributes', and
+// /calibration_json, when present, is a valid calibration. Throws
+// metrack::Error naming the file, the dataset or attribute and both values.
 Rig session_rig(const SessionReader& reader);
 
 class SessionReplayDevice final : public ReplayDevice {

@@ -1,6 +1,7 @@
 #include "io/session_h5/h5_util.h"
 
 #include <algorithm>
+#include <cmath>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -768,8 +769,60 @@ Handle open_rows(hid_t file, const char* name, const std::vector<hsize_t>& row_d
     throw Error(path + ": " + name + " has shape " + shape_text(dims) + ", the layout needs " +
                 shape_text(expected));
   }
+  check_rows_stored(ds.get(), dims, path, name);
   *rows = dims[0];
   return ds;
+}
+
+std::string library_words(const std::string& what) {
+  if (what.rfind("[json.exception.", 0) == 0) {
+    const auto close = what.find("] ");
+    if (close != std::string::npos) return what.substr(close + 2);
+  }
+  return what;
+}
+
+void check_rows_stored(hid_t ds, const std::vector<hsize_t>& dims, const std::string& path,
+                       const char* name) {
+  if (dims.empty() || dims[0] == 0) return;
+  const std::string what = std::string("reading the storage of ") + name;
+  long double elements = 1;
+  for (const hsize_t d : dims) elements *= static_cast<long double>(d);
+  if (elements == 0) return;
+  const Handle dcpl = own_plist(H5Dget_create_plist(ds), path, what);
+  const auto refuse = [&](const std::string& holds) {
+    throw Error(path + ": " + name + " declares " + std::to_string(dims[0]) + " rows (shape " +
+                shape_text(dims) + "), but the file " + holds +
+                ": a size the file cannot hold (a damaged or edited file)");
+  };
+  if (H5Pget_layout(dcpl.get()) == H5D_CHUNKED) {
+    const int rank = static_cast<int>(dims.size());
+    std::vector<hsize_t> chunk(dims.size(), 0);
+    if (H5Pget_chunk(dcpl.get(), rank, chunk.data()) != rank) fail(path, what);
+    // Every row a writer wrote lies in an allocated chunk (HDF5 allocates
+    // chunks as they are written): a dataset extended past its chunks reads
+    // back fill values, never data.
+    long double needed = 1;
+    for (std::size_t i = 0; i < dims.size(); ++i) {
+      if (chunk[i] == 0) fail(path, what);
+      needed *= std::ceil(static_cast<long double>(dims[i]) / static_cast<long double>(chunk[i]));
+    }
+    const Handle space = own_space(H5Dget_space(ds), path, what);
+    hsize_t stored = 0;
+    check_status(H5Dget_num_chunks(ds, space.get(), &stored), path, what);
+    if (static_cast<long double>(stored) < needed)
+      refuse("stores " + std::to_string(stored) + " of the " +
+             std::to_string(static_cast<unsigned long long>(needed)) + " chunks they need (" +
+             std::to_string(chunk[0]) + " rows each)");
+    return;
+  }
+  const Handle type = own_type(H5Dget_type(ds), path, what);
+  const long double bytes = elements * static_cast<long double>(H5Tget_size(type.get()));
+  const hsize_t stored = H5Dget_storage_size(ds);
+  if (static_cast<long double>(stored) < bytes)
+    refuse("stores " + std::to_string(stored) + " bytes of the " +
+           std::to_string(static_cast<unsigned long long>(std::min<long double>(bytes, 1.8e19L))) +
+           " they need");
 }
 
 void read_rows(hid_t ds, hsize_t first, hsize_t count, const std::vector<hsize_t>& row_dims,

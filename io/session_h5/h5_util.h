@@ -236,6 +236,10 @@ void check_global_heaps(const std::string& path);
 // file, so not a <noun>". Throws metrack::Error naming the file.
 Handle open_for_reading(const std::string& path, const std::string& noun, bool* recovered);
 
+// A library's exception text as a user reads it: nlohmann's
+// "[json.exception.out_of_range.403] key 'x' not found" without its tag.
+std::string library_words(const std::string& what);
+
 // "<path>: truncated or damaged (<detail>)".
 [[noreturn]] void damaged(const std::string& path, const std::string& detail);
 // Strips "path: " from an Error raised by these helpers, to reword it.
@@ -266,6 +270,13 @@ std::string shape_text(const std::vector<hsize_t>& dims);
 Handle open_rows(hid_t file, const char* name, const std::vector<hsize_t>& row_dims,
                  const StoredType& want, const std::string& writer, const std::string& path,
                  hsize_t* rows);
+// Refuses (naming the file, the dataset and both counts) a dataset whose
+// extent `dims` the file cannot hold: a chunked one with fewer allocated
+// chunks than its rows need, a contiguous one with less storage. A 7.5 MB
+// file resized to 1e12 rows is refused here, before any loop or allocation
+// sized by the count. open_rows checks it.
+void check_rows_stored(hid_t ds, const std::vector<hsize_t>& dims, const std::string& path,
+                       const char* name);
 // Reads rows [first, first + count) of a dataset opened by open_rows.
 void read_rows(hid_t ds, hsize_t first, hsize_t count, const std::vector<hsize_t>& row_dims,
                hid_t mem_type, void* out, const std::string& path, const char* name);

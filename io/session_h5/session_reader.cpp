@@ -1,7 +1,9 @@
 #include "io/session_h5/session_reader.h"
 
 #include <algorithm>
+#include <cmath>
 #include <cstdint>
+#include <cstdio>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -9,6 +11,7 @@
 #include <optional>
 
 #include "core/error.h"
+#include "core/plausible_range.h"
 #include "io/session_h5/h5_util.h"
 #include "io/session_h5/session_format.h"
 
@@ -79,6 +82,66 @@ std::vector<std::vector<double>> read_per_pair(hid_t file, const char* name, std
   return out;
 }
 
+// Counts metrack never writes more of (a rig of 64 interface inputs, 32 coils).
+constexpr double kMaxInputChannels = 1024;
+constexpr double kMaxCoils = 256;
+constexpr std::size_t kMaxPairs = 4096;
+// How far the raw samples may run past the last frame's end, in seconds.
+constexpr double kRawSlackS = 10.0;
+
+std::string number_text(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.17g", v);
+  return buf;
+}
+
+// A name as a message shows it: printable ASCII, other bytes as \xHH.
+std::string printable(const std::string& s) {
+  std::string out;
+  for (const unsigned char c : s) {
+    if (c >= 0x20 && c < 0x7f) {
+      out += static_cast<char>(c);
+    } else {
+      char buf[8];
+      std::snprintf(buf, sizeof buf, "\\x%02X", c);
+      out += buf;
+    }
+  }
+  return out;
+}
+
+// An integer root attribute inside [min, max].
+int check_count(std::int64_t value, const char* name, double min, double max,
+                const std::string& path) {
+  if (static_cast<double>(value) < min || static_cast<double>(value) > max)
+    throw Error(path + ": the root attribute " + name + " is " + std::to_string(value) +
+                ", outside [" + number_text(min) + ", " + number_text(max) + "]");
+  return static_cast<int>(value);
+}
+
+// The pair names label every per-pair column: non-empty, printable ASCII
+// without spaces, commas or quotes (as the rig's "A0-S0"), and unique.
+void check_pair_names(const std::vector<std::string>& names, const std::string& path) {
+  if (names.empty() || names.size() > kMaxPairs)
+    throw Error(path + ": the root attribute pair_names holds " + std::to_string(names.size()) +
+                " names (1 to " + std::to_string(kMaxPairs) + ")");
+  for (std::size_t i = 0; i < names.size(); ++i) {
+    const std::string& n = names[i];
+    const bool ok = !n.empty() && n.size() <= 64 &&
+                    std::all_of(n.begin(), n.end(), [](char c) {
+                      return c > 0x20 && c < 0x7f && c != ',' && c != '"' && c != '\'';
+                    });
+    if (!ok)
+      throw Error(path + ": the root attribute pair_names[" + std::to_string(i) + "] is \"" +
+                  printable(n) + "\" (a pair name is 1 to 64 printable ASCII characters "
+                  "without spaces, commas or quotes, as the rig names it)");
+    for (std::size_t j = 0; j < i; ++j)
+      if (names[j] == n)
+        throw Error(path + ": the root attribute pair_names names \"" + n + "\" twice (" +
+                    std::to_string(j) + " and " + std::to_string(i) + ")");
+  }
+}
+
 }  // namespace
 
 SessionReader::SessionReader(SessionReader&&) noexcept = default;
@@ -114,17 +177,28 @@ SessionReader::SessionReader(const std::string& path)
     const auto str = [&](hid_t obj, const char* name) {
       return h5::read_string_attr(obj, name, path).value_or("");
     };
-    layout_.sample_rate_hz = h5::read_double_attr(f, session::kAttrSampleRate, path);
-    layout_.frame_size = static_cast<int>(h5::read_int_attr(f, session::kAttrFrameSize, path));
-    layout_.input_channels =
-        static_cast<int>(h5::read_int_attr(f, session::kAttrInputChannels, path));
-    layout_.coils = static_cast<int>(h5::read_int_attr(f, session::kAttrCoilCount, path));
+    // The root attributes size every dataset: each is checked before it is
+    // used (check_count, check_range, check_pair_names).
+    layout_.sample_rate_hz =
+        check_range(range::kSampleRateHz, h5::read_double_attr(f, session::kAttrSampleRate, path),
+                    path + ": the root attribute sample_rate_hz");
+    layout_.frame_size = check_count(h5::read_int_attr(f, session::kAttrFrameSize, path),
+                                     session::kAttrFrameSize, range::kFrameSize.min,
+                                     range::kFrameSize.max, path);
+    layout_.input_channels = check_count(h5::read_int_attr(f, session::kAttrInputChannels, path),
+                                         session::kAttrInputChannels, 1, kMaxInputChannels, path);
+    layout_.coils = check_count(h5::read_int_attr(f, session::kAttrCoilCount, path),
+                                session::kAttrCoilCount, 1, kMaxCoils, path);
     layout_.pair_names = h5::read_string_array_attr(f, session::kAttrPairNames, path);
+    check_pair_names(layout_.pair_names, path);
     layout_.raw = h5::link_exists(f, session::kRawSamples);
     layout_.rig_json = h5::read_string_dataset(f, session::kRigJson, path);
     if (h5::link_exists(f, session::kCalibrationJson))
       layout_.calibration_json = h5::read_string_dataset(f, session::kCalibrationJson, path);
     layout_.estimator = h5::read_string_attr(f, session::kAttrEstimator, path).value_or("paper");
+    if (layout_.estimator != "paper" && layout_.estimator != "precise")
+      throw Error(path + ": the root attribute estimator is \"" + printable(layout_.estimator) +
+                  "\" (metrack writes \"paper\" or \"precise\")");
     created_utc_ = str(f, session::kAttrCreatedUtc);
     end_reason_ = str(f, session::kAttrEndReason);
     closed_utc_ = str(f, session::kAttrClosedUtc);
@@ -177,6 +251,91 @@ SessionReader::SessionReader(const std::string& path)
   } catch (const Error& e) {
     damaged(path, detail_of(path, e));
   }
+  check_frames_and_events();
+}
+
+// The per-frame and event times every command relies on (docs/user/formats/
+// session-format.md, "What every reader checks"): finite, in range and
+// strictly increasing; the frame ends increasing and covered by the raw
+// samples' count. About 16 bytes a frame, read once.
+void SessionReader::check_frames_and_events() const {
+  const h5::QuietErrors quiet;
+  const hid_t f = file_->file.get();
+  const auto F = static_cast<hsize_t>(frame_count_);
+  std::vector<double> time(static_cast<std::size_t>(F));
+  std::vector<std::int64_t> end(static_cast<std::size_t>(F));
+  try {
+    read_frame_major<double>(f, session::kTime, {}, H5T_NATIVE_DOUBLE, F, path_,
+                             [&](hsize_t i, const double* row) { time[i] = *row; });
+    read_frame_major<std::int64_t>(f, session::kEndSample, {}, H5T_NATIVE_INT64, F, path_,
+                                   [&](hsize_t i, const std::int64_t* row) { end[i] = *row; });
+  } catch (const Error& e) {
+    damaged(path_, detail_of(path_, e));
+  }
+  for (std::size_t i = 0; i < time.size(); ++i) {
+    const std::string at =
+        path_ + ": " + session::kTime + "[" + std::to_string(i) + "]";
+    check_range(range::kTimeS, time[i], at);
+    if (i > 0 && !(time[i] > time[i - 1]))
+      throw Error(at + " = " + number_text(time[i]) + " s is not after the frame before it (" +
+                  number_text(time[i - 1]) + " s): frame times must increase strictly");
+    if (end[i] <= 0 || (i > 0 && end[i] <= end[i - 1]))
+      throw Error(path_ + ": " + session::kEndSample + "[" + std::to_string(i) + "] = " +
+                  std::to_string(end[i]) +
+                  " does not follow the frame before it: frame ends must increase strictly");
+  }
+  // The raw samples end where the frames do (the last frame's window ends at
+  // most one hop before the last sample; the writer's raw chunks may lag the
+  // frames of a recovered file): a count far past the frames' span is damage.
+  if (layout_.raw && F > 0) {
+    const double slack = kRawSlackS * layout_.sample_rate_hz + layout_.frame_size;
+    if (static_cast<double>(raw_frame_count_) > static_cast<double>(end.back()) + slack)
+      throw Error(path_ + ": " + session::kRawSamples + " holds " +
+                  std::to_string(raw_frame_count_) + " sample instants, but the frames end at "
+                  "sample " + std::to_string(end.back()) + " (" + number_text(time.back()) +
+                  " s at " + number_text(layout_.sample_rate_hz) +
+                  " Hz): more samples than the recording's span (a damaged or edited file)");
+  }
+  check_distances();
+  (void)read_events();  // checks every event's time
+}
+
+void SessionReader::check_distances() const {
+  const h5::QuietErrors quiet;
+  const hid_t f = file_->file.get();
+  const auto F = static_cast<hsize_t>(frame_count_);
+  const auto P = static_cast<std::size_t>(layout_.pairs());
+  const std::vector<hsize_t> row{static_cast<hsize_t>(P)};
+  std::string bad;  // the first value out of range
+  const auto check = [&](const char* name, hsize_t i, std::size_t p, double v, const char* note) {
+    if (!bad.empty() || in_range(range::kDistanceM, v)) return;
+    bad = path_ + ": " + name + "[frame " + std::to_string(i) + ", pair " + layout_.pair_names[p] +
+          "]" + note + ": " + number_text(v) + " is outside the plausible range of distance_m, " +
+          describe_range(range::kDistanceM);
+  };
+  try {
+    std::vector<std::uint8_t> reason(static_cast<std::size_t>(F) * P);
+    read_frame_major<std::uint8_t>(f, session::kReason, row, H5T_NATIVE_UINT8, F, path_,
+                                   [&](hsize_t i, const std::uint8_t* r) {
+                                     std::copy_n(r, P, reason.begin() + i * P);
+                                   });
+    read_frame_major<double>(f, session::kDistance, row, H5T_NATIVE_DOUBLE, F, path_,
+                             [&](hsize_t i, const double* d) {
+                               for (std::size_t p = 0; p < P; ++p)
+                                 if (reason[i * P + p] == 0)
+                                   check(session::kDistance, i, p, d[p], " (marked valid)");
+                             });
+    read_frame_major<double>(f, session::kReferenceDistance, row, H5T_NATIVE_DOUBLE, F, path_,
+                             [&](hsize_t i, const double* r) {
+                               for (std::size_t p = 0; p < P; ++p)
+                                 if (!std::isnan(r[p])) check(session::kReferenceDistance, i, p, r[p], "");
+                             });
+  } catch (const ForeignLayout&) {
+    throw;
+  } catch (const Error& e) {
+    damaged(path_, detail_of(path_, e));
+  }
+  if (!bad.empty()) throw Error(bad);
 }
 
 std::vector<std::vector<double>> SessionReader::read_reference_distances() const {
@@ -348,6 +507,11 @@ std::vector<SessionEvent> SessionReader::read_events() const {
   } catch (const Error& e) {
     damaged(path_, detail_of(path_, e));
   }
+  // An event without a time cannot be placed: refused, not dropped.
+  for (std::size_t i = 0; i < events.size(); ++i)
+    check_range(range::kTimeS, events[i].time_s,
+                path_ + ": " + session::kEventTime + "[" + std::to_string(i) + "] (event \"" +
+                    printable(events[i].label) + "\")");
   return events;
 }
 

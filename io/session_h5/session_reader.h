@@ -18,6 +18,19 @@
 // file", "not a metrack session (format attribute missing)", "unsupported
 // session format ...", "truncated or damaged (...)".
 //
+// The constructor is the session check every command relies on (with
+// io/record/session_replay.h's session_rig for the JSON datasets), before
+// any loop or allocation sized by the file: each dataset's row count is one
+// its allocated chunks can hold (h5::check_rows_stored); sample_rate_hz and
+// frame_size lie in core/plausible_range.h's ranges, input_channels and
+// coil_count are sane counts; pair_names are unique printable ASCII; the
+// estimator attribute is "paper" or "precise"; /frames/time_s is finite and
+// strictly increasing, /frames/end_sample strictly increasing, /raw/samples
+// no longer than the frames' span; every event time is finite; a distance
+// marked valid, or a stored reference, lies in the distance_m range. Every
+// refusal names the file, the dataset or attribute, the value and the range.
+// (About 25 bytes read per frame and pair: 0.1 s for an hour.)
+//
 // Thread notes: const after construction; Debian's HDF5 is built thread-safe
 // (one global lock), so const methods may be called from any thread.
 #include <cstdint>
@@ -81,6 +94,12 @@ class SessionReader {
   bool has_pose() const { return has_pose_; }
 
  private:
+  // The constructor's last step: frame times, frame ends and event times.
+  void check_frames_and_events() const;
+  // Distances marked valid (reason 0) and stored references (NaN = none)
+  // lie in core/plausible_range.h's distance_m range; else throws naming the
+  // dataset, frame and pair. Reads the three datasets in blocks.
+  void check_distances() const;
   struct File;  // the open HDF5 file; keeps hdf5.h out of this header
   std::string path_;
   std::unique_ptr<File> file_;
