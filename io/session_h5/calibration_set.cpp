@@ -1,9 +1,11 @@
 #include "io/session_h5/calibration_set.h"
 
 #include <cmath>
+#include <cstdio>
 #include <nlohmann/json.hpp>
 
 #include "core/error.h"
+#include "core/plausible_range.h"
 #include "io/session_h5/h5_util.h"
 #include "io/session_h5/session_time.h"
 #include "io/version.h"
@@ -30,6 +32,29 @@ const char* const kCostCurves = "cost_curves_m2";
 json number(double v) {
   return std::isfinite(v) ? json(v) : json(nullptr);
 }
+std::string g_text(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.6g", v);
+  return buf;
+}
+
+std::string json_words(const json::exception& e) { return h5::library_words(e.what()); }
+
+// Per-frame series of one pair: times finite and strictly increasing, stored
+// references (NaN = none at that frame) in the distance_m range.
+void check_pair_series(const CalibrationSetPair& p, const std::string& g, const std::string& path) {
+  for (std::size_t i = 0; i < p.time_s.size(); ++i) {
+    const std::string at = path + ": /" + g + "/time_s[" + std::to_string(i) + "]";
+    check_range(range::kTimeS, p.time_s[i], at);
+    if (i > 0 && !(p.time_s[i] > p.time_s[i - 1]))
+      throw Error(at + " = " + g_text(p.time_s[i]) +
+                  " s is not after the frame before it: frame times must increase strictly");
+    if (!std::isnan(p.reference_m[i]))
+      check_range(range::kDistanceM, p.reference_m[i],
+                  path + ": /" + g + "/reference_m[" + std::to_string(i) + "]");
+  }
+}
+
 double number_of(const json& j) {
   return j.is_number() ? j.get<double>() : std::numeric_limits<double>::quiet_NaN();
 }
@@ -230,7 +255,7 @@ CalibrationSet read_calibration_set(const std::string& path) {
   try {
     doc = json::parse(h5::read_string_dataset(f, kSetJson, path));
   } catch (const json::exception& e) {
-    throw Error(path + ": /set_json is not JSON (" + e.what() + ")");
+    throw Error(path + ": /set_json is not JSON (" + json_words(e) + ")");
   }
   CalibrationSet set;
   try {
@@ -289,6 +314,7 @@ CalibrationSet read_calibration_set(const std::string& path) {
         if (z.size() != 18 * n || p.valid.size() != n || p.reference_m.size() != n)
           h5::damaged(path, g + ": z, valid and reference_m do not all have " + std::to_string(n) +
                                 " frames");
+        check_pair_series(p, g, path);
         p.ratio.resize(n);
         for (std::size_t i = 0; i < n; ++i)
           for (int e = 0; e < 9; ++e) p.ratio[i][e] = {z[18 * i + 2 * e], z[18 * i + 2 * e + 1]};
@@ -326,9 +352,20 @@ CalibrationSet read_calibration_set(const std::string& path) {
       Eigen::Matrix3d m;
       for (int r = 0; r < 3; ++r)
         for (int c = 0; c < 3; ++c) m(r, c) = v[3 * r + c];
-      if (!m.allFinite()) throw Error(path + ": " + shown + " holds a non-finite phase");
+      for (int r = 0; r < 3; ++r)
+        for (int c = 0; c < 3; ++c)
+          check_range(range::kPhaseDeg, m(r, c) * 180.0 / M_PI,
+                      path + ": " + shown + "[" + std::to_string(r) + "][" + std::to_string(c) +
+                          "] (" + g_text(m(r, c)) + " rad, in degrees)");
       set.phases_rad[name] = m;
     }
+    // Every pair trained on has its phases: a pair without them would be
+    // dropped from every calibration trained on the set.
+    for (const auto& rec : set.recordings)
+      for (const auto& p : rec.pairs)
+        if (!set.phases_rad.count(p.name))
+          throw Error(path + ": /phases_rad/" + p.name + " is missing (recording \"" + rec.label +
+                      "\" holds pair " + p.name + "; a damaged or edited set)");
     const Handle curves =
         h5::own_group(H5Gopen2(f, kCostCurves, H5P_DEFAULT), path, "/cost_curves_m2");
     h5::check_status(H5Gget_info(curves.get(), &info), path, "/cost_curves_m2");
@@ -341,7 +378,8 @@ CalibrationSet read_calibration_set(const std::string& path) {
                                                     path, std::string("/cost_curves_m2/") + name);
     }
   } catch (const json::exception& e) {
-    throw Error(path + ": /set_json: " + e.what());
+    throw Error(path + ": /set_json does not describe a metrack calibration set (" +
+                json_words(e) + ")");
   }
   return set;
 }
