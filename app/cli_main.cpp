@@ -544,7 +544,7 @@ int main(int argc, char** argv) {
       if (*chr_notes_opt) chr.notes = chr_notes;
       if (!(*sensor_ch_opt && *reference_ch_opt) &&
           !(!chr.session_path.empty() &&
-            metrack::io::is_characterization_session(chr.session_path)))
+            metrack::io::session_names_its_channels(chr.session_path)))
         throw metrack::Error(
             std::string(*sensor_ch_opt ? "--reference-channel" : "--sensor-channel") +
             " is required (only a characterization session names its channels)");

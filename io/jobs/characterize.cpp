@@ -17,6 +17,7 @@
 #include "io/recording_source.h"
 #include "io/rig_json.h"
 #include "io/session_h5/characterization_session.h"
+#include "io/session_h5/session_reader.h"
 #include "io/session_h5/session_time.h"
 #include "io/version.h"
 
@@ -286,6 +287,22 @@ CharacterizeReport run_characterize(const CharacterizeOptions& o, const JobConte
   return report;
 }
 
+bool session_names_its_channels(const std::string& path) {
+  if (is_characterization_session(path)) {
+    (void)CharacterizationSessionReader(path);  // throws naming the damage
+    return true;
+  }
+  try {
+    (void)SessionReader(path);
+    return false;  // an acquisition session: its channels are the rig's
+  } catch (const Error&) {
+    // Neither kind opens: the characterization reader's words say why
+    // (missing, not HDF5, truncated or damaged, another format).
+  }
+  (void)CharacterizationSessionReader(path);
+  return true;
+}
+
 EarlierCharacterization read_earlier_characterization(const std::string& path) {
   const CharacterizationSessionReader reader(path);
   const CharacterizationSessionData data = reader.read_all();
@@ -296,7 +313,11 @@ EarlierCharacterization read_earlier_characterization(const std::string& path) {
   try {
     fit = nlohmann::json::parse(data.fit_json);
   } catch (const nlohmann::json::exception& e) {
-    throw Error(path + ": /results/fit_json is not valid JSON (" + e.what() + ")");
+    // The parser's words without its "[json.exception.parse_error.101] " tag.
+    std::string what = e.what();
+    if (what.rfind("[json.exception.", 0) == 0 && what.find("] ") != std::string::npos)
+      what = what.substr(what.find("] ") + 2);
+    throw Error(path + ": /results/fit_json is not valid JSON (" + what + ")");
   }
   const auto number = [&](const char* key) {
     if (!fit.contains(key) || !fit[key].is_number())

@@ -153,6 +153,12 @@ struct EarlierCharacterization {
   std::string session_path, start_utc;
 };
 EarlierCharacterization read_earlier_characterization(const std::string& session_path);
+// Whether `characterize --session path` may omit --sensor-channel and
+// --reference-channel: true for a characterization session (it names its
+// channels), false for an acquisition session. A file that is neither, or a
+// damaged characterization session, throws metrack::Error naming the file
+// and what is wrong with it (never "--sensor-channel is required").
+bool session_names_its_channels(const std::string& path);
 std::string format_characterization(const CharacterizeReport& report);
 
 // "S0-X" -> (sensor index, element index) in the rig; throws naming the rig.

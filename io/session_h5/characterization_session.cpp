@@ -478,7 +478,7 @@ CharacterizationSessionReader::CharacterizationSessionReader(const std::string& 
     try {
       doc = json::parse(text);
     } catch (const json::exception& e) {
-      throw Error(path + ": /setup_json is not JSON (" + e.what() + ")");
+      throw Error(path + ": /setup_json is not JSON (" + h5::library_words(e.what()) + ")");
     }
     if (!doc.is_object()) throw Error(path + ": /setup_json is not a JSON object");
     for (const auto& fld : kNumbers) {
@@ -519,7 +519,8 @@ CharacterizationSessionReader::CharacterizationSessionReader(const std::string& 
     frames_ = static_cast<std::int64_t>(rows);
     const std::int64_t frames_attr = h5::read_int_attr(f, kAttrFrames, path);
     const bool closed = !recovered_ && !end_reason_.empty();
-    if (closed && frames_attr != frames_)
+    // -1 until the writer closes the file, then the rows it wrote.
+    if ((closed || frames_attr != -1) && frames_attr != frames_)
       throw Error(path + ": /raw/samples has " + std::to_string(frames_) +
                   " frames, but the root attribute frames says " + std::to_string(frames_attr));
 
