@@ -369,11 +369,11 @@ CalibrationFile train_calibration(const std::vector<const RecordingFields*>& tra
     jobs.push_back(std::move(job));
   }
   if (jobs.empty()) {
-    std::string detail;
+    std::string detail, labels;
     for (const auto& s : skipped) detail += (detail.empty() ? "" : "; ") + s;
-    throw Error(
-        "no pair has at least 27 valid training samples (one per weight) within the range: " +
-        detail);
+    for (const auto* r : training) labels += (labels.empty() ? "" : ", ") + r->label;
+    throw Error(labels + ": no pair has at least 27 valid training samples (one per weight) "
+                "within the range: " + detail);
   }
 
   std::mutex mutex;
