@@ -147,6 +147,49 @@ TEST(GaitAnalysis, StrideTimeCadenceRangeAndCurvesOfAKnownSignal) {
   }
 }
 
+// A frame time of +inf at the end crashed the analysis (SIGSEGV in `gait`
+// and the gait exports): non-finite times are refused by name.
+TEST(GaitAnalysis, NonFiniteFrameTimesAreRefused) {
+  KneeSignal s;
+  KneeSignal r = s;
+  r.phase0 = 0.5;
+  for (const double bad : {std::numeric_limits<double>::infinity(), kNaN}) {
+    std::vector<double> t = frame_times(20.0);
+    GaitInput in = two_legs(t, s, r);
+    in.time_s.back() = bad;
+    try {
+      (void)analyze_gait(in);
+      ADD_FAILURE() << "accepted a frame time of " << bad;
+    } catch (const Error& e) {
+      EXPECT_NE(std::string(e.what()).find("frame time " + std::to_string(t.size() - 1)),
+                std::string::npos)
+          << e.what();
+    }
+  }
+}
+
+// A distance that is no measurement (negative, zero, infinite) is a gap, as
+// NaN is: the ranges come from the signal alone ("knee-pair distance min
+// -27.51 cm" before).
+TEST(GaitAnalysis, DistancesThatAreNoMeasurementAreGaps) {
+  KneeSignal s;
+  KneeSignal r = s;
+  r.phase0 = 0.5;
+  const std::vector<double> t = frame_times(60.0);
+  GaitInput in = two_legs(t, s, r);
+  for (std::size_t i = 100; i < in.time_s.size(); i += 97) {
+    in.pairs[0].distance_m[i] = -0.2751;
+    in.pairs[1].distance_m[i + 1] = std::numeric_limits<double>::infinity();
+    in.pairs[0].distance_m[i + 2] = 0.0;
+  }
+  const GaitReport rep = analyze_gait(in);
+  for (const LegReport& leg : rep.legs) {
+    SCOPED_TRACE(to_string(leg.leg));
+    EXPECT_NEAR(leg.knee().min.mean, s.base_m - s.swing_m, 0.001);
+    EXPECT_NEAR(leg.knee().max.mean, s.base_m, 0.001);
+  }
+}
+
 TEST(GaitAnalysis, AsymmetricLegsGiveTheSignOfTheSymmetryIndex) {
   KneeSignal left;
   KneeSignal right = left;
