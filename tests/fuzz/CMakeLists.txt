@@ -18,7 +18,7 @@ endif()
 find_package(HDF5 REQUIRED COMPONENTS C)
 
 set(METRACK_FUZZ_TARGETS rig calibration reference distances audio session
-    characterization_session calibration_set)
+    characterization_session calibration_set session_exports)
 
 foreach(name IN LISTS METRACK_FUZZ_TARGETS)
   set(libs metrack_io)
@@ -30,8 +30,13 @@ foreach(name IN LISTS METRACK_FUZZ_TARGETS)
   add_executable(fuzz_replay_${name} fuzz_${name}.cpp replay_main.cpp)
   target_include_directories(fuzz_replay_${name} PRIVATE ${PROJECT_SOURCE_DIR} ${HDF5_INCLUDE_DIRS})
   target_link_libraries(fuzz_replay_${name} PRIVATE ${libs})
+  # session_exports reads sessions: the session seeds are its seeds too.
+  set(extra_corpus)
+  if(name STREQUAL "session_exports")
+    set(extra_corpus ${CMAKE_CURRENT_SOURCE_DIR}/corpus/session)
+  endif()
   add_test(NAME Fuzz.${name}.CorpusAndRegressions
-           COMMAND fuzz_replay_${name} ${CMAKE_CURRENT_SOURCE_DIR}/corpus/${name}
+           COMMAND fuzz_replay_${name} ${CMAKE_CURRENT_SOURCE_DIR}/corpus/${name} ${extra_corpus}
                    ${CMAKE_CURRENT_SOURCE_DIR}/regressions/${name})
   set_tests_properties(Fuzz.${name}.CorpusAndRegressions PROPERTIES TIMEOUT 120 LABELS fuzz)
 

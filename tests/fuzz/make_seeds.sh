@@ -17,7 +17,7 @@ cd "$(dirname "$0")/../.."
 cli=$(realpath "${1:-build-helper/app/metrack}")
 [ -x "$cli" ] || { echo "make_seeds: $cli: no metrack CLI (build it first)" >&2; exit 1; }
 out=$PWD/tests/fuzz/corpus
-for n in rig calibration reference distances audio session characterization_session calibration_set; do mkdir -p "$out/$n"; done
+for n in rig calibration reference distances audio session characterization_session calibration_set session_exports; do mkdir -p "$out/$n"; done
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
 
@@ -261,6 +261,12 @@ variant("distance-shape.h5", reshape)
 variant("input-channels-int32.h5",
         lambda f: f.attrs.modify("input_channels", np.int32(18)))
 EOF
+# The classes of structured damage every session reader refuses by name
+# (h5_class_variants.py); the exports target starts from a valid session and
+# replays these seeds too (tests/fuzz/CMakeLists.txt).
+/usr/bin/python3 tests/fuzz/h5_class_variants.py session "$work/s.h5" "$work/s-raw.h5" "$work" \
+  "$out/session"
+cp "$work/s.h5" "$out/session_exports/valid-no-raw.h5"
 # --- characterization_session: as the writer makes them, and variants -------
 seed_tool=$(dirname "$cli")/../tests/fuzz/fuzz_seed_characterization_session
 [ -x "$seed_tool" ] || { echo "make_seeds: $seed_tool: not built" >&2; exit 1; }
@@ -285,6 +291,8 @@ def raw_float64(f):
 variant("raw-float64.h5", raw_float64)
 variant("no-setup.h5", lambda f: f.__delitem__("setup_json"))
 EOF
+/usr/bin/python3 tests/fuzz/h5_class_variants.py characterization_session "$work/finished.h5" \
+  "$work" "$out/characterization_session"
 
 # --- calibration_set: a real set (calibrate --set-out) and h5py variants ----
 # (about 100 KB each: few variants; the fuzzer mutates the rest)
@@ -331,4 +339,6 @@ def phase_nan(f):
     p[...] = v
 variant("phase-nan.h5", phase_nan)
 EOF
+/usr/bin/python3 tests/fuzz/h5_class_variants.py calibration_set "$out/calibration_set/valid.h5" \
+  "$work" "$out/calibration_set"
 echo "make_seeds: $(find "$out" -type f ! -name README.md | wc -l) files, $(du -sh "$out" | cut -f1)"
