@@ -1,4 +1,4 @@
-// metrack: the command line (DESIGN 6). Thin: parses arguments, calls the jobs
+// metrack: the command line (docs/user/cli.md). Thin: parses arguments, calls the jobs
 // in io/jobs that the GUI uses too, prints results; any error becomes one
 // message on stderr and a non-zero exit.
 #include <algorithm>

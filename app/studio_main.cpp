@@ -1,5 +1,5 @@
 // metrack-studio: the GUI entry point. Thin: builds the shell (workspaces
-// Live and Characterize), starts the default source (the simulated rig) and
+// Live, Characterize, Calibrate and Review), starts the default source (the simulated rig) and
 // runs the event loop.
 //   --no-start   open without starting the simulated rig
 //   --tile       show every live view at once (View > Tile all live views)

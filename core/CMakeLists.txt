@@ -1,4 +1,4 @@
-# core: physics and DSP. No Qt, no file I/O, no threads (DESIGN 1).
+# core: physics and DSP. No Qt, no file I/O, no threads (docs/dev/architecture.md#layers).
 add_library(metrack_core STATIC
   rig.cpp
   plausible_range.cpp

@@ -1,5 +1,6 @@
 #pragma once
-// Distance from a normalized field matrix (paper eqs. 7, 8 and 12; DESIGN 2 step 4).
+// Distance from a normalized field matrix (paper eqs. 7, 8 and 12;
+// docs/dev/architecture.md#distance).
 //   r = (3/2)^(1/6) / ||Theta||_F^(1/3)                         (uncalibrated, sign-free)
 //   r = (3/2)^(1/6) / (sum_k ||W_k theta_k||^2)^(1/6)            (calibrated, 27 weights)
 // ||Phi(e)||_F^2 = 3/2 for every unit e, which is where the constant comes from.
@@ -10,7 +11,7 @@
 
 namespace metrack {
 
-// weights[9k + 3r + c] is row r, column c of W_k for coil k (DESIGN 5).
+// weights[9k + 3r + c] is row r, column c of W_k for coil k (the paper's order).
 using PairWeights = std::array<double, 27>;
 
 PairWeights identity_weights();

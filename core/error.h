@@ -1,5 +1,5 @@
 #pragma once
-// The one exception type of metrack (see notes/style: errors that say where).
+// The one exception type of metrack (docs/dev/architecture.md#errors: errors that say where).
 // Thrown only where an input or a configuration is unusable; outcomes per frame
 // are values (std::optional, valid + reason), never exceptions.
 #include <stdexcept>

@@ -1,5 +1,6 @@
 #pragma once
-// Signed, normalized field matrix of one actuator-sensor pair (DESIGN 2, step 3).
+// Signed, normalized field matrix of one actuator-sensor pair
+// (docs/dev/architecture.md#signed-field-matrix).
 //   z_ij      = X_ij / I_j                     (element i at coil j's carrier over coil j's current)
 //   theta_ij  = s_ij |z_ij| 2 pi / (mu0 K_j S_i),  s_ij = sign Re(z_ij exp(-j phi_ij))
 // The magnitude never depends on phi (a wrong phi may flip a sign, never shrink

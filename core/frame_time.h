@@ -1,5 +1,5 @@
 #pragma once
-// The time base of every estimate (DESIGN 2, step 5): an estimate's time is
+// The time base of every estimate (docs/dev/architecture.md#time-base): an estimate's time is
 // the mean sample time of its window, (end - (L + 1) / 2) / fs seconds after
 // the first sample of the recording, where `end` is one past the window's last
 // sample. Frame k of a recording (k = 0, 1, ...) ends at (k + 1) x frame_size.

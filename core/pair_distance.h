@@ -1,5 +1,5 @@
 #pragma once
-// A pair's distance from one frame's ratios z = X/I (DESIGN 2 steps 3-4), as
+// A pair's distance from one frame's ratios z = X/I (docs/dev/architecture.md#distance), as
 // FramePipeline::evaluate computes it, for the paths that re-evaluate stored
 // or smoothed ratios (process --estimator precise, calibrate's evaluation).
 #include "core/distance.h"

@@ -1,6 +1,6 @@
 #pragma once
-// Element phases from the data (DESIGN 2, step 3): over seconds of motion the
-// ratios z_ij = X_ij/I_j of one entry lie on a line through the origin whose
+// Element phases from the data (docs/dev/architecture.md#element-phases): over seconds of motion
+// the ratios z_ij = X_ij/I_j of one entry lie on a line through the origin whose
 // angle is phi_ij modulo pi. The principal axis of the samples is
 // phi = arg(sum z^2) / 2 (the angle doubled turns the line into a point), which
 // weights each frame by |z|^2, i.e. the strong-signal frames most.

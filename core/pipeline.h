@@ -1,7 +1,7 @@
 #pragma once
 // FramePipeline: one frame of raw input in, one FrameResult out. The single
 // frame-by-frame engine behind live acquisition, replay and the offline CLI
-// (DESIGN 2). Per frame:
+// (docs/dev/architecture.md#signal-model). Per frame:
 //   1. scale to volts, flag NaN/Inf (replaced by 0 so no filter state is
 //      poisoned) and clipping per input channel;
 //   2. equalize every element channel with the inverse sensor model (double);
@@ -34,7 +34,8 @@
 
 namespace metrack {
 
-// Where a pair's element phases phi come from (DESIGN 2, step 3, in this order).
+// Where a pair's element phases phi come from, in this order
+// (docs/dev/architecture.md#element-phases).
 enum class PhaseSource : std::uint8_t {
   kCalibration,  // stored by the calibration being applied
   kRig,          // carrier_phase_deg of every element (characterization): absolute signs
@@ -69,7 +70,7 @@ struct PipelineOptions {
   // 0 = never hold (accumulate over the whole recording, offline pass 1).
   int phase_learning_frames = 938;  // ~10 s at 93.75 Hz
   // A frame counts as strong signal for a pair when its sign-free distance is
-  // at most this (DESIGN 4's range).
+  // at most this (the calibration's training range, the paper's 0.6 m).
   double strong_signal_range_m = 0.6;
   // Also fit every window's carriers jointly with linear amplitude trends
   // (MatchedFilterBank's amplitude_slopes) and give each pair's ratios from
@@ -190,7 +191,7 @@ class FramePipeline {
 // Which element phases a pair gets from a rig (kRig if every element of the
 // sensor has carrier_phase_deg), as a [element][coil] matrix.
 std::optional<Eigen::Matrix3d> rig_phases(const Rig& rig, int actuator, int sensor);
-// scale_ij = 2 pi / (mu0 K_j S_i): |z| to 1/r^3 (DESIGN 2 step 3).
+// scale_ij = 2 pi / (mu0 K_j S_i): |z| to 1/r^3 (docs/dev/architecture.md#signed-field-matrix).
 Eigen::Matrix3d pair_scale(const Rig& rig, int actuator, int sensor);
 // The residual phase a mechanical resonator with the rig's parameters would
 // show at each carrier: the prior that resolves data-estimated phases mod pi.

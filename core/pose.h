@@ -1,5 +1,5 @@
 #pragma once
-// Relative pose of a pair from its signed field matrix (DESIGN 2, "beyond distance").
+// Relative pose of a pair from its signed field matrix (docs/dev/architecture.md#pose).
 // With the paper's eq. 4, Theta = (1/r^3) R Phi(e), where R maps actuator-frame
 // vectors to sensor-frame components (R = R_rel^T, R_rel's columns being the
 // sensor's axes in the actuator frame):

@@ -1,8 +1,9 @@
 #pragma once
 // The optical reference as a track of node positions over time, and its
-// resampling onto the estimates' time stamps (DESIGN 5, reference TSV):
-// positions are interpolated linearly between valid samples at most
-// max_gap_s apart, never across a longer gap; distances follow from positions.
+// resampling onto the estimates' time stamps
+// (docs/user/formats/formats.md#reference-tsv-the-optical-reference): positions are interpolated
+// linearly between valid samples at most max_gap_s apart, never across a longer gap; distances
+// follow from positions.
 #include <string>
 #include <vector>
 

@@ -1,7 +1,7 @@
 #pragma once
 // The rig: actuators with their coils, sensor nodes with their elements, and the
 // acquisition constants. Plain value types whose field names mirror rig.json
-// (DESIGN 5); validation is core (validate_rig), parsing is io (rig_json).
+// (docs/user/formats/formats.md); validation is core (validate_rig), parsing is io (rig_json).
 #include <optional>
 #include <string>
 #include <vector>
@@ -31,7 +31,8 @@ struct Element {
   double gain_db = 0.0;       // level far from resonance relative to the peak (< 0)
   double sensitivity_v_per_t = 0.0;
   // Residual phase at each coil's carrier after the equalizer, one value per
-  // coil of the rig in rig order (DESIGN 2, step 3). io converts from degrees.
+  // coil of the rig in rig order (docs/dev/architecture.md#element-phases). io converts from
+  // degrees.
   std::optional<std::vector<double>> carrier_phase_rad;
 };
 
@@ -56,7 +57,7 @@ struct Rig {
   std::vector<Actuator> actuators;
   std::vector<SensorNode> sensors;
   // The JSON document this rig was read from, opaque to core: io writes it
-  // back with the known keys replaced, so unknown keys survive (DESIGN 5).
+  // back with the known keys replaced, so unknown keys survive.
   std::string source_json;
 
   int coil_count() const;

@@ -1,6 +1,6 @@
 #pragma once
 // StreamProcessor: push any number of interleaved samples, get a callback per
-// completed frame (DESIGN 2, step 5). Holds at most one partial frame: constant
+// completed frame (docs/dev/architecture.md#time-base). Holds at most one partial frame: constant
 // memory whatever the duration. A trailing partial frame never produces an
 // estimate. Not thread safe.
 #include <functional>

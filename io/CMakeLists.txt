@@ -1,4 +1,4 @@
-# io: files, devices, jobs shared by the CLI and the GUI (DESIGN 1).
+# io: files, devices, jobs shared by the CLI and the GUI (docs/dev/architecture.md#layers).
 # Libraries of their own (own tests): devices, HDF5 sessions.
 
 # metrack_version (io/version.h): the project version, and the source tree's

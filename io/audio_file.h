@@ -1,7 +1,8 @@
 #pragma once
-// Multichannel audio files through libsndfile (DESIGN 5, raw recording): WAV /
-// WAVEX, RF64 / W64 for more than 4 GB, CAF, FLAC (at most 8 channels), float
-// or PCM. Samples are exchanged interleaved, in units of full scale.
+// Multichannel audio files through libsndfile
+// (docs/user/formats/formats.md#raw-recordings-audio-files): WAV / WAVEX, RF64 / W64 for more than
+// 4 GB, CAF, FLAC (at most 8 channels), float or PCM. Samples are exchanged interleaved, in units
+// of full scale.
 //
 // Lifecycle: AudioReader opens in its constructor (throws on a file it cannot
 // use) and closes in its destructor; read() streams frames in order.
@@ -74,7 +75,7 @@ class AudioWriter {
   int channels_;
 };
 
-// The recording must match the rig (DESIGN 5): same sample rate, enough
+// The recording must match the rig: same sample rate, enough
 // channels for every channel the rig names. Throws a message naming both.
 void check_audio_matches_rig(const AudioInfo& info, const std::string& audio_path, const Rig& rig,
                              const std::string& rig_path);

@@ -1,7 +1,7 @@
 #pragma once
-// Calibration JSON (DESIGN 5, "format": "metrack-calibration/1"): per pair the
-// 27 weights (weights[9k + 3r + c] = row r, column c of W_k), the element
-// phases phi it was trained with (phase_deg[i][j]: element i, coil j), and the
+// Calibration JSON (docs/user/formats/formats.md#calibration-json, "format":
+// "metrack-calibration/1"): per pair the 27 weights (weights[9k + 3r + c] = row r, column c of
+// W_k), the element phases phi it was trained with (phase_deg[i][j]: element i, coil j), and the
 // training MAE before and after. Extra keys (iterations, stop reason, sample
 // counts) are informative; readers ignore unknown keys.
 #include <map>

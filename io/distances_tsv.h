@@ -1,6 +1,6 @@
 #pragma once
-// Distances TSV (DESIGN 5): header `time_s` then one column per pair (`A0-S0`,
-// ... in rig order, actuator-major), metres, `n/a` where invalid.
+// Distances TSV (docs/user/formats/formats.md#distances-tsv): header `time_s` then one column per
+// pair (`A0-S0`, ... in rig order, actuator-major), metres, `n/a` where invalid.
 #include <fstream>
 #include <string>
 #include <vector>

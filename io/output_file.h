@@ -1,7 +1,7 @@
 #pragma once
 // How every metrack command and view writes a file: a user's files are sacred.
 //
-// Rules (README, "Your files"):
+// Rules (docs/user/your-files.md):
 //  1. An output never replaces an input of the same run: the same path, another
 //     spelling of it, a symlink or a hard link to it are all refused.
 //  2. An existing output is refused unless the run is forced (--force).

@@ -1,5 +1,5 @@
 #pragma once
-// Optical reference TSV (DESIGN 5): header `time_s` then `<node>_x <node>_y
+// Optical reference TSV (docs/user/formats/formats.md): header `time_s` then `<node>_x <node>_y
 // <node>_z` (metres) per tracked node, optional `<node>_qw _qx _qy _qz`; `n/a`
 // marks a missing value; any rate.
 #include <fstream>

@@ -1,5 +1,5 @@
 #pragma once
-// rig.json (DESIGN 5, "format": "metrack-rig/1") <-> core::Rig, with
+// rig.json (docs/user/formats/formats.md, "format": "metrack-rig/1") <-> core::Rig, with
 // nlohmann-json. Unknown keys are kept (through Rig::source_json) and ignored;
 // a missing required key or an impossible value is a metrack::Error that names
 // the file and the key path, e.g.

@@ -8,7 +8,7 @@ namespace metrack::io::tsv {
 
 std::vector<std::string> split(const std::string& line);
 // "n/a" -> NaN. Anything else must be a finite number; NaN spelled out is an
-// error (missing samples are written n/a, DESIGN 5).
+// error (missing samples are written n/a, docs/user/formats/formats.md).
 double parse_value(const std::string& field, const std::string& path, std::size_t line,
                    const std::string& column);
 // A field as quoted in a message: cut to a readable length.

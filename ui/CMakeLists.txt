@@ -1,4 +1,4 @@
-# ui: Qt widgets and plots only; no DSP (DESIGN 1).
+# ui: Qt widgets and plots only; no DSP (docs/dev/architecture.md#layers).
 find_package(Qt6 REQUIRED COMPONENTS Widgets PrintSupport)
 find_package(QCustomPlotQt6 REQUIRED)
 set(CMAKE_AUTOMOC ON)
@@ -44,7 +44,7 @@ target_include_directories(metrack_ui PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(metrack_ui PUBLIC metrack_io Qt6::Widgets Qt6::PrintSupport
                       PRIVATE QCustomPlotQt6::QCustomPlotQt6)
 
-# The clinician report (issue 12): the PDF renderer and its preview dialog, a
+# The clinician report (docs/user/formats/exports.md): the PDF renderer and its preview dialog, a
 # library of its own so that the command line (`metrack export --report`)
 # links it without the studio's widgets.
 add_library(metrack_report STATIC

@@ -27,7 +27,8 @@
 namespace metrack::ui {
 
 namespace {
-constexpr int kRedrawIntervalMs = 33;  // at most ~30 redraws a second (DESIGN notes: GUI polls)
+// The GUI polls the engine (docs/dev/architecture.md#threads-and-ownership).
+constexpr int kRedrawIntervalMs = 33;  // at most ~30 redraws a second
 constexpr int kCoilEvery = 3;          // ticks: coil view at ~10 Hz
 constexpr int kSpectrumEvery = 10;     // ~3 Hz: a Welch run per shown channel each time
 constexpr int kHealthEvery = 30;       // ~1 Hz

@@ -1,5 +1,5 @@
 #pragma once
-// metrack-studio's main window: operate an experiment live (issue 6).
+// metrack-studio's Live workspace: operate an experiment live (docs/user/live.md).
 //
 //   source (SourcePanel -> io::open_source) -> io::Engine (its own threads)
 //   GUI thread, QTimer every 33 ms: poll_results() -> distance grid, coil

@@ -1,7 +1,7 @@
 #pragma once
 // Spatial calibration cost of one actuator-sensor pair (paper section 2.3, eqs. 9-14;
-// DESIGN 4). For sample n with distorted field matrix theta~ (columns theta~_k, one per
-// coil k) and optical reference distance r_n:
+// docs/dev/architecture.md#calibration). For sample n with distorted field matrix theta~ (columns
+// theta~_k, one per coil k) and optical reference distance r_n:
 //   u_k  = W_k theta~_k                                  (eq. 10)
 //   s    = sum_k ||u_k||^2
 //   r^   = (3/2)^(1/6) s^(-1/6)                          (eqs. 11, 12)
@@ -16,8 +16,8 @@
 // non-finite entry or zero norm, or whose true distance is not finite and positive, is
 // SKIPPED and counted in skipped_count() (frames without signal or without optical
 // reference are ordinary in recordings, so they must not abort a calibration). Samples
-// farther than max_distance_m are left out and counted in excluded_count() (DESIGN 4:
-// training uses the frames within range). Fewer than 27 remaining samples (one per
+// farther than max_distance_m are left out and counted in excluded_count() (training
+// uses the frames within range). Fewer than 27 remaining samples (one per
 // weight) is an error: the problem is then underdetermined.
 //
 // Speed (the paper's GD runs up to 2000 iterations of ~10 line-search trials over every

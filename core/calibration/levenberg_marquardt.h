@@ -1,7 +1,7 @@
 #pragma once
-// Second-order alternative to the paper's descent on the same cost (DESIGN 4: "a faster
-// second-order method"). Levenberg-Marquardt on the residuals rho_n = r^_n - r_n of
-// eq. 14, with Marquardt's diagonal scaling and Nielsen's damping update:
+// Second-order alternative to the paper's descent on the same cost, and much faster
+// (docs/dev/architecture.md#calibration). Levenberg-Marquardt on the residuals rho_n = r^_n - r_n
+// of eq. 14, with Marquardt's diagonal scaling and Nielsen's damping update:
 //   (J^T J + lambda diag(J^T J)) delta = -J^T rho
 // accepted when c(w + delta) < c(w). The normal equations are 27 x 27 (eq. 13) and are
 // accumulated chunk-wise without storing J (see CalibrationProblem::normal_equations).

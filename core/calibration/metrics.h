@@ -1,8 +1,8 @@
 #pragma once
-// Distance error metrics of the paper (section 3.3, Table 1; Figure 4) and DESIGN 4/6:
-// per pair the MAE, RMSE, mean and standard deviation of the error e = estimate - truth
-// (positive = the estimate is too long); over pairs the mean MAE (the mean of the
-// per-pair MAEs, as in the paper) and the max MAE (the worst pair).
+// Distance error metrics of the paper (section 3.3, Table 1; Figure 4;
+// docs/dev/architecture.md#calibration): per pair the MAE, RMSE, mean and standard deviation of the
+// error e = estimate - truth (positive = the estimate is too long); over pairs the mean MAE (the
+// mean of the per-pair MAEs, as in the paper) and the max MAE (the worst pair).
 //
 // A sample counts when both values are finite and truth <= max_distance_m (default
 // 0.6 m, the paper's range). NaN marks a missing estimate or reference and is skipped.
@@ -18,7 +18,7 @@
 
 namespace metrack::calibration {
 
-inline constexpr double kDefaultMaxDistance_m = 0.6;  // paper section 3.3 / DESIGN 4
+inline constexpr double kDefaultMaxDistance_m = 0.6;  // paper section 3.3: Table 1's range
 
 struct PairErrorStats {
   std::size_t count = 0;  // samples that counted

@@ -1,6 +1,6 @@
 #pragma once
 // The paper's spatial calibration optimizer, exactly as published (paper section 2.3,
-// eqs. 14-17; DESIGN 4):
+// eqs. 14-17; docs/dev/architecture.md#calibration):
 //   w(k+1) = w(k) - alpha g(k),  g = dc/dw analytic                      (eq. 15)
 //   backtracking: alpha(0) = 1000, alpha(m+1) = rho alpha(m), rho = 0.8   (eq. 16)
 //     in EVERY iteration alpha restarts at alpha(0);

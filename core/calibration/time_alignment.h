@@ -1,7 +1,7 @@
 #pragma once
-// Aligning an optical reference in time with the ME estimates (issue 11,
-// calibration wizard page 3). The motion-capture system and the audio
-// interface run on separate clocks, so a reference file's time stamps are off
+// Aligning an optical reference in time with the ME estimates
+// (docs/dev/architecture.md#calibration; calibration wizard page 3). The motion-capture system and
+// the audio interface run on separate clocks, so a reference file's time stamps are off
 // by an unknown constant. The offset is found as the one that makes the
 // reference distances most alike the uncalibrated ME distances of every pair:
 // the Pearson correlation (insensitive to the uncalibrated estimates' scale

@@ -1,5 +1,5 @@
-# Sensor characterization (paper 2.2, DESIGN 3): stimulus, Welch spectra,
-# sensor-model fit, and the characterization simulator.
+# Sensor characterization (paper 2.2, docs/dev/architecture.md#characterization): stimulus, Welch
+# spectra, sensor-model fit, and the characterization simulator.
 target_sources(metrack_core PRIVATE
   stimulus.cpp
   sensor_fit.cpp

@@ -1,6 +1,6 @@
 #pragma once
-// Characterization front end (paper 2.2; DESIGN 3): streams the raw samples of
-// the ME channel and the reference channel, checks them like a lab engineer
+// Characterization front end (paper 2.2; docs/dev/architecture.md#characterization): streams the
+// raw samples of the ME channel and the reference channel, checks them like a lab engineer
 // would (silent or clipped channels), accumulates the Welch spectra and, at the
 // end, fits the sensor model (sensor_fit.h). Raw samples are in full-scale
 // units (+-1.0 = the ADC's full scale); each channel has its own input gain

@@ -1,6 +1,6 @@
 #pragma once
-// Whether a sensor characterization may be written into a rig (issue 9: a
-// failed fit once went into a rig in place, coherence 0.11, 7.8 dB error, G
+// Whether a sensor characterization may be written into a rig (once, a
+// failed fit went into a rig in place, coherence 0.11, 7.8 dB error, G
 // -146 dB, S 4.7e8 V/T). The gates a lab engineer applies before trusting a
 // fit, each with the figure it saw and the limit:
 //  - coherence over the fit band: below it the ME channel does not follow the

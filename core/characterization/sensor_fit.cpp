@@ -27,7 +27,8 @@ std::string hz(double f) {
   return buf;
 }
 
-// Per-bin terms that do not depend on the candidate (DESIGN 3 closed form):
+// Per-bin terms that do not depend on the candidate (the closed form of
+// docs/dev/architecture.md#sensor-model-and-equalizer):
 // |H_s|^2 = g^2 (Delta^2 + V0^2 beta^2 sin^2 W) / (Delta^2 + beta^2 sin^2 W),
 // Delta = cos W - cos Wc, beta = tan(pi fb/fs), g = 10^(G/20), V0 = 1/g.
 struct BinTable {
@@ -134,7 +135,7 @@ SweepResult exhaustive_sweep(const MeasuredCurve& curve, const SweepGrid& grid) 
   const double fs = curve.sample_rate_hz;
   const int nfc = grid.fc_steps(), nfb = grid.fb_steps(), ng = grid.gain_count();
 
-  // Candidate-independent and fc-only terms, precomputed (DESIGN 3 closed form).
+  // Candidate-independent and fc-only terms, precomputed (the closed-form magnitude).
   std::vector<float> sin2(n), level(n), d2(n), b(n), t(n);
   for (std::size_t k = 0; k < n; ++k) {
     sin2[k] = static_cast<float>(table.sin2_w[k]);

@@ -1,7 +1,7 @@
 #pragma once
 // Fitting the peak-filter sensor model to a measured transfer function (paper
-// 2.2, Figure 3, Table A1; DESIGN 3). The model is Zoelzer's peak filter used
-// as a resonance, H_s = 10^(G/20) P(fc, fb, -G) (core/dsp/sensor_model.h;
+// 2.2, Figure 3, Table A1; docs/dev/architecture.md#characterization). The model is Zoelzer's peak
+// filter used as a resonance, H_s = 10^(G/20) P(fc, fb, -G) (core/dsp/sensor_model.h;
 // U. Zoelzer, DAFX 2nd ed., 2.3.2), fitted in three stages, each scored by the
 // mean absolute dB error over the bins in 7.4-7.7 kHz between the measured
 // curve normalized to its peak and the model (0 dB at fc):
@@ -13,7 +13,8 @@
 //      default of (fb, G) with fc held at the measured peak (FitConfig::pin_center).
 // Then the peak sensitivity S (V/T, the fitted model's level at fc, with the
 // overall level fitted over many bins) and the residual phase at each carrier
-// after the fitted equalizer (the rig's carrier_phase_deg, DESIGN 2 step 3).
+// after the fitted equalizer (the rig's carrier_phase_deg,
+// docs/dev/architecture.md#element-phases).
 #include <cstddef>
 #include <limits>
 #include <span>
@@ -32,7 +33,7 @@ using dsp::Welch;
 using dsp::WelchConfig;
 using dsp::WindowKind;
 
-// Which magnitude estimate the fit uses. The paper (eq. 1) and DESIGN 3 use the
+// Which magnitude estimate the fit uses. The paper (eq. 1) uses the
 // ratio of amplitude spectral densities; the H1 estimator |S_yv|/S_vv is immune
 // to noise on the ME channel (which only adds variance) and is the choice when
 // the sensor's own noise is not far below the stimulus off resonance.

@@ -1,7 +1,7 @@
 #pragma once
 // Band-limited Gaussian noise for sensor characterization (paper 2.2: "the
 // sensor was excited with band-limited noise in the frequency range of 6 kHz to
-// 9 kHz inside of a Helmholtz coil"; DESIGN 3).
+// 9 kHz inside of a Helmholtz coil").
 //
 // Design choice: white Gaussian noise through a Butterworth band-pass (a
 // high-pass and a low-pass cascade of biquads, bilinear transform with

@@ -1,5 +1,6 @@
 #pragma once
-// Matched-filter bank (DESIGN 2, step 2): for every channel and carrier f_k,
+// Matched-filter bank (docs/dev/architecture.md#matched-filter-demodulation): for every channel and
+// carrier f_k,
 //   X = (2/L) * sum_{n=end-L}^{end-1} v[n] exp(-j 2 pi f_k n / fs)
 // with the *global* sample index n, so a steady carrier gives the same phasor
 // in every frame. Frames (hop F) and the window (L) are split into blocks of

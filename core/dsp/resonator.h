@@ -13,7 +13,7 @@
 // carrier); A is the piezo and charge amplifier's pole-zero pair, which puts
 // the phase at resonance near -90 deg (-107 deg with eps = 0.3) where the peak
 // model has 0. So the peak model
-// approximates it in magnitude but not in phase (DESIGN 3, 7).
+// approximates it in magnitude but not in phase (docs/dev/architecture.md#simulated-rig).
 // Discretized by the bilinear transform, prewarped at fc, with the bandwidth
 // prewarped so that the digital -3 dB width is fb. Double precision.
 #include "core/dsp/biquad.h"

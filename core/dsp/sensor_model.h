@@ -1,5 +1,6 @@
 #pragma once
-// The resonant ME element as metrack models it (DESIGN 3; paper 2.2, Table A1):
+// The resonant ME element as metrack models it
+// (docs/dev/architecture.md#sensor-model-and-equalizer; paper 2.2, Table A1):
 // normalized response H_s = 10^(G/20) * P(fc, fb, -G), 0 dB at fc and G dB
 // (G < 0) far away, and its inverse, the equalizer 1/H_s = 10^(-G/20) * P(fc, fb, +G).
 // Both in double precision.

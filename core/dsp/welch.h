@@ -1,8 +1,8 @@
 #pragma once
 // Welch's averaged, windowed periodogram (P. D. Welch, IEEE Trans. Audio
 // Electroacoust. 15(2), 1967) for sensor characterization (paper 2.2, eq. 1;
-// DESIGN 3): one-sided power / amplitude spectral densities of the ME channel y
-// and the reference channel v, their cross-spectral density, and from these the
+// docs/dev/architecture.md#characterization): one-sided power / amplitude spectral densities of the
+// ME channel y and the reference channel v, their cross-spectral density, and from these the
 // sensor's complex transfer function H(f) = S_yv / S_vv in V/T, the paper's
 // amplitude ratio A_yy / A_vv, and the magnitude-squared coherence.
 //

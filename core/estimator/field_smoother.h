@@ -1,6 +1,6 @@
 #pragma once
-// The "precise" estimator's smoothing (issue 13): a zero-phase low-pass of a
-// pair's X/I ratios over frames, before the magnitude and the distance.
+// The "precise" estimator's smoothing (docs/dev/architecture.md#the-precise-estimator): a
+// zero-phase low-pass of a pair's X/I ratios over frames, before the magnitude and the distance.
 //
 // Why there: the 40 ms matched filter passes ~25 Hz of noise bandwidth, while
 // gait moves below ~8 Hz. Averaging the ratios (the field domain) before
@@ -37,7 +37,7 @@ std::vector<double> lowpass_taps(double cutoff_hz, double frame_rate_hz, int hal
 double taps_gain(const std::vector<double>& taps, double f_hz, double frame_rate_hz);
 
 struct FieldSmootherOptions {
-  // Gait moves below ~8 Hz. Measured on the simulator (README): 8 Hz gave
+  // Gait moves below ~8 Hz. Measured on the simulator (docs/results/accuracy.md): 8 Hz gave
   // less error than 10 and 12 with noise, the same on ideal hardware at
   // 1 m/s, and the lowest Table 1 figures; 6 Hz starts to cut the motion.
   double cutoff_hz = 8.0;
@@ -49,9 +49,9 @@ struct FieldSmootherOptions {
   double kaiser_beta = 6.0;
 };
 
-// The estimators a run can use (`--estimator`): the paper's (DESIGN 2), and
-// "precise", the same ratios through the smoother below before the
-// magnitude, the signed field and a calibration's weights.
+// The estimators a run can use (`--estimator`): the paper's
+// (docs/dev/architecture.md#signal-model), and "precise", the same ratios through the smoother
+// below before the magnitude, the signed field and a calibration's weights.
 enum class Estimator { kPaper, kPrecise };
 const char* estimator_name(Estimator e);
 // "paper" or "precise"; throws metrack::Error naming `what` and the value.

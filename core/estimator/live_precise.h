@@ -1,6 +1,6 @@
 #pragma once
-// The precise estimator live (issue 13): what `--estimator precise` does
-// offline, within a delay a live view can take.
+// The precise estimator live (docs/dev/architecture.md#the-precise-estimator): what `--estimator
+// precise` does offline, within a delay a live view can take.
 //
 // Offline, each pair's slope-fit ratios are smoothed zero-phase over ±0.43 s
 // (field_smoother.h). Live, the smoothing may look only a few frames ahead:

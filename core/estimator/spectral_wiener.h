@@ -1,6 +1,6 @@
 #pragma once
-// The precise estimator's offline spectral stage (issue 13): a zero-phase
-// Wiener filter of one pair's distance series, from the series' own spectrum.
+// The precise estimator's offline spectral stage (docs/dev/architecture.md#the-precise-estimator):
+// a zero-phase Wiener filter of one pair's distance series, from the series' own spectrum.
 //
 // Why: the 8 Hz field smoothing (field_smoother.h) must pass every harmonic
 // of gait up to ~5 Hz, so it keeps all the noise below 8 Hz, also between the

@@ -1,6 +1,6 @@
 #pragma once
-// Gait parameters from a session's per-pair distances (issue 12). Core: no Qt,
-// no file I/O, no threads; plain values in, one value-type report out.
+// Gait parameters from a session's per-pair distances (docs/dev/architecture.md#gait-analysis).
+// Core: no Qt, no file I/O, no threads; plain values in, one value-type report out.
 //
 // Each leg's knee pair (its thigh node and its shank node, a knee-flexion
 // proxy, see knee_pairs.h) gives that leg's stride events (stride_events.h).

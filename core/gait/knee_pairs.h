@@ -1,6 +1,6 @@
 #pragma once
-// Which pair of each leg is its knee-flexion proxy (issue 12): a node on the
-// thigh and a node on the shank of the same leg, one an actuator and the other
+// Which pair of each leg is its knee-flexion proxy (docs/dev/architecture.md#gait-analysis): a node
+// on the thigh and a node on the shank of the same leg, one an actuator and the other
 // a sensor. Found from the nodes' placements ("right shank", "left thigh"),
 // since names ("A0", "S1") say nothing about the body; or chosen by pair name.
 #include <array>

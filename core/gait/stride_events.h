@@ -1,6 +1,7 @@
 #pragma once
 // Stride events from one knee-flexion proxy: the distance between a thigh node
-// and a shank node of the same leg (issue 12). Core: no I/O, no threads.
+// and a shank node of the same leg (docs/dev/architecture.md#gait-analysis). Core: no I/O, no
+// threads.
 //
 // Method, and why:
 //  1. The stride period comes from the normalized autocorrelation of the

@@ -4,17 +4,17 @@
 //   - SNR of the carrier phasor in one estimate window, from a spectrum of the
 //     element's raw channel (see snr below);
 //   - quadrature (phase) residual: the |z|^2-weighted RMS over the last second
-//     of the angle between z_ij = X_ij/I_j and its expected axis (DESIGN 2,
-//     step 3; the pipeline's SignedField::phase_residual_rad), over valid
+//     of the angle between z_ij = X_ij/I_j and its expected axis (the pipeline's
+//     SignedField::phase_residual_rad), over valid
 //     frames only (weighted, so that frames where the entry passes through a
 //     field null, and its angle is noise, count little);
 //   - clipping and non-finite samples: frames with any in the last 2 s;
 //   - the noise floor of every element in field units (T/sqrt(Hz)).
 //
 // Verdicts (what the view colours) are judged against what the geometry
-// allows: a healthy rig must look healthy (issue 9: the default simulated rig
-// showed red cells). A low SNR at one carrier is geometry, not a fault: the
-// element's axis lies across that coil's field there. So cells are never
+// allows: a healthy rig must look healthy (a first version showed
+// red cells on the healthy default simulated rig). A low SNR at one carrier is geometry, not a
+// fault: the element's axis lies across that coil's field there. So cells are never
 // judged by their SNR; an element is judged over all carriers against the
 // other elements of its node (which see the same field from other angles),
 // and its noise floor against the other elements'. A phase residual is judged

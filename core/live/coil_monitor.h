@@ -3,7 +3,7 @@
 // (FrameResult.coil_current_a is a peak phasor: RMS = |I| / sqrt(2)) against
 // its nominal, with the alarm the studio shows.
 //
-// Nominal: the rig (rig.json, DESIGN 5) names each actuator's drive_rms_v but
+// Nominal: the rig (rig.json) names each actuator's drive_rms_v but
 // no coil impedance, so the nominal current cannot come from the rig. It is
 // the median RMS of the first `learn_s` seconds of frames in which the coil
 // carries current (>= min_current_a): a coil that is silent at start does

@@ -24,7 +24,8 @@ namespace metrack::live {
 
 struct SpectrumConfig {
   double sample_rate_hz = 48000.0;
-  double input_full_scale_v = 1.0;  // a sample of 1.0 is this many volts (DESIGN 2, step 6)
+  // A sample of 1.0 is this many volts (docs/dev/architecture.md#input-scaling).
+  double input_full_scale_v = 1.0;
   // 16384 samples = 2.93 Hz bins: carriers 50 Hz apart are well separated and
   // an element resonance (about 9 Hz wide) is resolved.
   std::size_t segment_length = 16384;

@@ -1,6 +1,6 @@
 #pragma once
-// Simulated characterization run (paper 2.2; DESIGN 3, 7): band-limited noise
-// (6-9 kHz) drives a Helmholtz coil of known field per volt; one ME element
+// Simulated characterization run (paper 2.2; docs/dev/architecture.md#characterization):
+// band-limited noise (6-9 kHz) drives a Helmholtz coil of known field per volt; one ME element
 // and a reference magnetometer sit in its homogeneous field and are recorded
 // together on two ADC channels.
 //   ME element: the PHYSICAL resonator dsp::mechanical_resonator (not the peak

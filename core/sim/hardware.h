@@ -1,6 +1,6 @@
 #pragma once
-// The simulated rig's hardware (DESIGN 7): the nominal rig that is written to
-// rig.json, and the "true" hardware behind it, drawn from a rig seed apart from
+// The simulated rig's hardware (docs/dev/architecture.md#simulated-rig): the nominal rig that is
+// written to rig.json, and the "true" hardware behind it, drawn from a rig seed apart from
 // the recording seed so that many recordings share one physical rig.
 #include <cstdint>
 #include <string>
@@ -75,8 +75,8 @@ struct TrueHardware {
 };
 
 // The residual phase each element truly has at each coil's carrier after its
-// nominal equalizer, as characterization would measure it (DESIGN 5
-// carrier_phase_deg, radians): what a rig file may carry.
+// nominal equalizer, as characterization would measure it (the rig's
+// carrier_phase_deg, in radians): what a rig file may carry.
 std::vector<std::vector<std::vector<double>>> true_carrier_phases(const Rig& rig,
                                                                   const TrueHardware& hw);
 

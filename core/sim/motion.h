@@ -1,6 +1,6 @@
 #pragma once
-// Trajectories of the simulated rig's nodes (DESIGN 7). World frame: x forward
-// (walking direction), y to the subject's left, z up; metres, seconds.
+// Trajectories of the simulated rig's nodes (docs/dev/architecture.md#simulated-rig). World frame:
+// x forward (walking direction), y to the subject's left, z up; metres, seconds.
 // Everything is a closed-form function of time, so any sample can be evaluated
 // in any order and a recording of any length needs constant memory.
 #include <cstdint>

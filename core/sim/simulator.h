@@ -1,9 +1,9 @@
 #pragma once
-// The physics-based simulated rig (DESIGN 7): the embedded default device and
-// the test oracle. It renders what the audio interface would record, sample by
+// The physics-based simulated rig (docs/dev/architecture.md#simulated-rig): the embedded default
+// device and the test oracle. It renders what the audio interface would record, sample by
 // sample and in constant memory: every element's field (quasi-static dipole of
-// every coil, DESIGN 2) through its true response, plus noise, mains and the
-// shunt voltages; the truth (node poses) is a closed-form function of time.
+// every coil, docs/dev/architecture.md#field-of-a-dipole) through its true response, plus noise,
+// mains and the shunt voltages; the truth (node poses) is a closed-form function of time.
 // Deterministic: the recording seed draws motion and noise, the rig seed the
 // hardware.
 //

@@ -1,8 +1,8 @@
 #pragma once
 // Acquisition: one source, the real-time engine and, when recording, an HDF5
 // session. The one acquisition path of metrack: `metrack record` and every
-// studio workspace drive this class (issue 10), so both open sources, apply
-// calibrations, start and finalize recordings the same way.
+// studio workspace drive this class (docs/dev/architecture.md#data-flow), so both open sources,
+// apply calibrations, start and finalize recordings the same way.
 //
 // Lifecycle [one control thread, e.g. the GUI's; nothing here is Qt]:
 //   Acquisition()                         idle

@@ -1,7 +1,7 @@
 #pragma once
-// Bench: the characterization workbench's acquisition (paper 2.2; issue 10).
-// One ME element sits in a Helmholtz coil beside a reference magnetometer;
-// band-limited noise drives the coil; every sample of the two channels goes
+// Bench: the characterization workbench's acquisition (paper 2.2;
+// docs/dev/architecture.md#threads-and-ownership). One ME element sits in a Helmholtz coil beside a
+// reference magnetometer; band-limited noise drives the coil; every sample of the two channels goes
 // into the Welch averages (core/characterization/characterize.h) and, while a
 // measurement is recorded, into a characterization session
 // (io/session_h5/characterization_session.h). Nothing here is Qt: the studio's

@@ -1,8 +1,8 @@
 #pragma once
-// Where the samples come from (DESIGN 1, io): the simulated rig, an audio
+// Where the samples come from (docs/dev/architecture.md#data-flow): the simulated rig, an audio
 // interface through PortAudio, or the replay of a recording (an audio file or
 // an HDF5 session's raw samples). One typed description and one factory, used
-// by `metrack record` and metrack-studio alike (issue 10).
+// by `metrack record` and metrack-studio alike.
 //
 // A device spec on the command line ("sim", "portaudio[:NAME]",
 // "replay:FILE") is parsed once, by parse_device_spec(); nothing else looks

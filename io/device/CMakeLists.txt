@@ -1,4 +1,4 @@
-# The PortAudio device and the device listing (DESIGN 1, io). A library of its
+# The PortAudio device and the device listing (docs/dev/architecture.md#layers). A library of its
 # own so that builds and tools without sound libraries can skip it.
 pkg_check_modules(PORTAUDIO REQUIRED IMPORTED_TARGET GLOBAL portaudio-2.0)
 # snd_lib_error_set_handler: silences ALSA's probing noise in Pa_Initialize.

@@ -1,7 +1,7 @@
 #pragma once
-// What the rig's outputs play (DESIGN 2): every coil's output channel carries
-// a cosine at its carrier, amplitude sqrt(2) * drive_rms_v / output_full_scale_v
-// in full-scale units, with zero phase at output sample 0; optionally
+// What the rig's outputs play (docs/dev/architecture.md#drive-and-current-monitor): every coil's
+// output channel carries a cosine at its carrier, amplitude sqrt(2) * drive_rms_v /
+// output_full_scale_v in full-scale units, with zero phase at output sample 0; optionally
 // band-limited noise (6-9 kHz, seeded) on a Helmholtz coil channel; every
 // other channel silent. A raised-cosine fade-in starts the run and a
 // fade-out of the same length ends it, so coils and amplifiers never see a

@@ -1,6 +1,6 @@
 #pragma once
 // One device interface for every source of samples: the simulated rig, an
-// audio interface (PortAudio) and the replay of a recording (DESIGN 1, io).
+// audio interface (PortAudio) and the replay of a recording.
 //
 // Lifecycle (every implementation):
 //   construct (cheap; may throw if the device cannot exist)

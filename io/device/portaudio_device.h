@@ -1,11 +1,11 @@
 #pragma once
 // An audio interface through PortAudio: plays the rig's carriers (and the
 // optional Helmholtz noise) on its outputs and hands every input block to the
-// sink (DESIGN 1, io; the Device contract in device.h).
+// sink (the Device contract in device.h).
 //
 // Two streams, not one full-duplex stream: on PulseAudio's ALSA device a
 // low-latency full-duplex stream came back off-pitch in about half the runs
-// (notes/platform.md). They run at the same rate and start back to back;
+// (seen with PulseAudio's ALSA device). They run at the same rate and start back to back;
 // latency_report() tells how far apart they are.
 //
 // Both streams open every channel the device has (or the count given in the

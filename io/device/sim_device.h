@@ -1,6 +1,6 @@
 #pragma once
-// The simulated rig as a device (DESIGN 7: the default source). Its own thread
-// renders blocks and delivers them paced in real time, or as fast as the
+// The simulated rig as a device (docs/dev/architecture.md#simulated-rig: the default source). Its
+// own thread renders blocks and delivers them paced in real time, or as fast as the
 // engine takes them. Knows the truth, so it gives reference distances.
 // Fault injection for the finalization tests: fail after N frames.
 //

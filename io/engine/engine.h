@@ -1,5 +1,5 @@
 #pragma once
-// The real-time engine (DESIGN 2; notes/style "Ownership and threading"):
+// The real-time engine (docs/dev/architecture.md#threads-and-ownership):
 //
 //   device thread --on_input()--> frame pool slot --filled ring--> worker
 //   worker: core::FramePipeline per frame -> result in the slot

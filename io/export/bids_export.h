@@ -1,5 +1,5 @@
 #pragma once
-// Motion-BIDS export (BIDS 1.9, motion modality; issue 12, docs/user/formats/exports.md):
+// Motion-BIDS export (BIDS 1.9, motion modality; docs/user/formats/exports.md):
 // several sessions -> one raw BIDS dataset that the BIDS validator accepts.
 //
 //   DIR/dataset_description.json, README, participants.tsv, participants.json

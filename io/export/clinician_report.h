@@ -1,5 +1,5 @@
 #pragma once
-// The clinician report of a gait session (issue 12, docs/user/formats/exports.md): what the
+// The clinician report of a gait session (docs/user/formats/exports.md): what the
 // one- or two-page PDF shows, as plain strings and numbers. This layer holds
 // the data and the numbers only (no Qt); ui/report/report_renderer.h draws it
 // and writes the PDF.

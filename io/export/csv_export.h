@@ -1,5 +1,5 @@
 #pragma once
-// Exports of a session for other tools (issue 12, docs/user/formats/exports.md): one CSV of
+// Exports of a session for other tools (docs/user/formats/exports.md): one CSV of
 // a session's distances, and the generic CSV writer a second table (the gait
 // parameters) goes through. Every file goes through io/output_file.h: never
 // over an input, an existing file only when forced, complete or not at all.

@@ -1,5 +1,5 @@
 #pragma once
-// Spatial calibration jobs (paper 2.3, DESIGN 4 and 6).
+// Spatial calibration jobs (paper 2.3, docs/dev/architecture.md#calibration).
 //
 // A recording is run through the frame engine once; per pair it keeps the
 // field ratios z = X/I of every frame, the time stamps, the reference
@@ -142,7 +142,7 @@ RecordingFields read_recording(const std::string& rig_path, const std::string& a
 RecordingFields read_session_recording(const std::string& session_path, const JobContext& job = {},
                                        bool slope_fit = true);
 
-// Element phases pooled over recordings, per pair name (DESIGN 2 step 3).
+// Element phases pooled over recordings, per pair name (docs/dev/architecture.md#element-phases).
 std::map<std::string, Eigen::Matrix3d> pooled_phases(
     const std::vector<const RecordingFields*>& recs);
 

@@ -1,5 +1,5 @@
 #pragma once
-// Sensor characterization jobs (paper 2.2, DESIGN 3 and 6):
+// Sensor characterization jobs (paper 2.2, docs/dev/architecture.md#characterization):
 //  - simulate_characterization: the Helmholtz-coil noise sweep of one element
 //    on the simulated bench -> DIR/characterization.wav (channel 0 = ME
 //    element, 1 = reference magnetometer) and DIR/truth.json;

@@ -1,5 +1,5 @@
 #pragma once
-// `metrack evaluate` (DESIGN 6): distances TSV against the optical reference ->
+// `metrack evaluate` (docs/user/cli.md): distances TSV against the optical reference ->
 // per-pair MAE, mean MAE (mean of the per-pair MAEs, as in the paper) and max
 // MAE, over samples whose true distance is at most max_distance_m.
 #include <string>

@@ -1,6 +1,6 @@
 #pragma once
-// `metrack gait` (issue 12): a gait session -> stride events, stride and step
-// times, cadence, per-stride ranges of every pair, left-right symmetry and
+// `metrack gait` (docs/dev/architecture.md#gait-analysis): a gait session -> stride events, stride
+// and step times, cadence, per-stride ranges of every pair, left-right symmetry and
 // per-minute trends (core/gait/gait_analysis.h), as a text table and as JSON.
 // Reads the session whole (its per-frame results; no raw samples).
 #include <cstdint>

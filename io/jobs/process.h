@@ -1,12 +1,13 @@
 #pragma once
-// `metrack process` (DESIGN 6): raw audio + rig -> distances TSV (and, where
+// `metrack process` (docs/user/process.md): raw audio + rig -> distances TSV (and, where
 // the rig's element phases are absolute, a pose TSV), through the one frame
 // engine (core::FramePipeline), in one pass and constant memory.
 //
 // One pass is enough: an uncalibrated distance is sign-free (it depends on
 // |X/I| only), a calibrated pair applies the phases its calibration stores,
 // and a pose needs the rig's phases. Element phases learned from the data
-// therefore change nothing this job writes (README, "--phases").
+// therefore change nothing this job writes
+// (docs/dev/decisions/0025-the-phases-option-changes-nothing.md).
 //
 // Outputs go through io/output_file.h: never onto an input, never over an
 // existing file unless forced, complete or not at all (an interrupted run
@@ -41,8 +42,8 @@ struct ProcessOptions {
   // a run over the whole recording writes for the same times (the studio's
   // "play from here" starts its replay the same way). Unset = open.
   std::optional<double> from_s, to_s;
-  // "paper": the paper's estimator (DESIGN 2). "precise": the ratios of a
-  // joint fit of the carriers with amplitude slopes (PipelineOptions::
+  // "paper": the paper's estimator (docs/dev/architecture.md#signal-model). "precise": the ratios
+  // of a joint fit of the carriers with amplitude slopes (PipelineOptions::
   // amplitude_slopes), smoothed zero-phase over frames before the magnitude
   // and the calibration (core/estimator/field_smoother.h, 8 Hz; offline
   // only). Empty: the

@@ -1,5 +1,5 @@
 #pragma once
-// `metrack process` over many recordings (issue 13): each one exactly as
+// `metrack process` over many recordings (docs/user/process.md): each one exactly as
 // run_process() does it alone, `jobs` of them at a time (one worker per core
 // by default), so that a study's batch uses the machine. Each recording's DSP
 // is independent (its own reader, pipeline and output), so the results are

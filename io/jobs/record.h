@@ -1,7 +1,7 @@
 #pragma once
-// `metrack record` (DESIGN 6): a source -> the real-time engine -> an HDF5
+// `metrack record` (docs/user/live.md): a source -> the real-time engine -> an HDF5
 // session, through io/acquisition/acquisition.h, the acquisition path the
-// studio uses too (DESIGN 2).
+// studio uses too (docs/dev/architecture.md#data-flow).
 #include <cstdint>
 #include <functional>
 #include <string>

@@ -1,5 +1,5 @@
 #pragma once
-// `metrack simulate` (DESIGN 6): writes DIR/rig.json, DIR/raw.wav and
+// `metrack simulate` (docs/user/cli.md): writes DIR/rig.json, DIR/raw.wav and
 // DIR/reference.tsv from the simulated rig, streaming, in constant memory.
 #include <cstdint>
 #include <string>

@@ -1,5 +1,5 @@
 #pragma once
-// `metrack study table1` (issue 4): the paper's protocol (section 3.1) on the
+// `metrack study table1` (docs/user/calibrate.md): the paper's protocol (section 3.1) on the
 // simulated rig, and its Table 1. One physical rig (rig seed); Scenario A:
 // a wand recording per pair for training (120 s) and one for validation
 // (60 s); Scenario B: five subjects (own body size and placements, from their

@@ -1,6 +1,6 @@
 #pragma once
 // Replay of a recorded HDF5 session's raw samples as a device, with the
-// reference distances the session recorded (DESIGN 1, io). Sessions recorded
+// reference distances the session recorded (docs/dev/architecture.md#data-flow). Sessions recorded
 // with --no-raw cannot be replayed: the constructor says so.
 //
 // Lifecycle: as ReplayDevice (device.h). The session file stays open for

@@ -1,6 +1,6 @@
 #pragma once
-// Annotations added while reviewing a session (issue 12): "freezing of gait",
-// "subject stumbled", a range that a clinician should look at. They never
+// Annotations added while reviewing a session (docs/user/formats/annotations.md): "freezing of
+// gait", "subject stumbled", a range that a clinician should look at. They never
 // touch the recording: they live in a sidecar file beside it,
 //
 //   walk.h5  ->  walk.h5.annotations.json      (docs/user/formats/annotations.md)

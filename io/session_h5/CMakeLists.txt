@@ -1,5 +1,5 @@
-# io/session_h5: the HDF5 session file (DESIGN 5), its own library so that
-# tools can read and write sessions without the rest of io (as LabRecorder
+# io/session_h5: the HDF5 session file (docs/user/formats/session-format.md), its own library so
+# that tools can read and write sessions without the rest of io (as LabRecorder
 # keeps xdfwriter apart). The C API is enough and avoids the C++ binding's ABI.
 find_package(HDF5 REQUIRED COMPONENTS C)
 

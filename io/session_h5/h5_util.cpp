@@ -354,9 +354,9 @@ bool link_exists(hid_t loc, const char* path) {
 namespace {
 // 512 kB holds a session's object headers and the index blocks of the chunks
 // being written. The cache fills during the first hour of a session and
-// costs about twice its size in RSS (each entry keeps its on-disk image too):
-// over an hour of audio, RSS moved 5.2 % from the first minute with 1 MB,
-// 3.1 % with 512 kB (packaging/soak-record.sh).
+// costs about twice its size in RSS (each entry keeps its on-disk image too),
+// so a smaller cache keeps the recorder's memory flatter over a long session
+// (docs/results/performance.md#recorder-memory-over-long-recordings).
 constexpr std::size_t kMetadataCacheBytes = 512u << 10;
 }  // namespace
 

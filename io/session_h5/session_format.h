@@ -1,5 +1,5 @@
 #pragma once
-// The HDF5 session file, "metrack-session/1" (DESIGN 5). Names shared by the
+// The HDF5 session file, "metrack-session/1". Names shared by the
 // writer, the reader and the tests; docs/user/formats/session-format.md is the
 // description for other tools (h5py, MATLAB, HDFView) and must change with it.
 //
@@ -107,11 +107,11 @@ inline constexpr int kFrameChunk = 32;
 inline constexpr int kEventChunk = 64;
 
 // Deflate levels (0 = stored uncompressed). Raw samples are noisy floats:
-// shuffle + deflate level 1 saved ~20 % of their size (1 h of 18 channels:
-// ~10 GB instead of 12.4 GB) but cost ~95 ms of CPU per second of audio on
-// the writer thread (AMD EPYC, bench_engine_latency rec:1), nearly 10 % of a
-// core on the lab PC beside the rig; so they are stored as they are, with
-// fletcher32 only. Per-frame data is small and compresses well.
+// shuffle + deflate saved only ~20 % of their size but cost nearly 10 % of a
+// core on the writer thread, on the lab PC beside the rig; so they are stored
+// as they are, with fletcher32 only
+// (docs/dev/decisions/0003-raw-samples-uncompressed.md). Per-frame data is small and compresses
+// well.
 inline constexpr int kRawDeflateLevel = 0;
 inline constexpr int kFrameDeflateLevel = 4;
 

@@ -1,5 +1,5 @@
 #pragma once
-// SessionReader: opens a metrack session file (DESIGN 5; layout in
+// SessionReader: opens a metrack session file (layout in
 // session_format.h and docs/user/formats/session-format.md) for review, replay and evaluation.
 //
 // Lifecycle: constructor opens the file read-only, checks that it is a

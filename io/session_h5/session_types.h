@@ -1,5 +1,5 @@
 #pragma once
-// Plain values shared by SessionWriter and SessionReader (DESIGN 5).
+// Plain values shared by SessionWriter and SessionReader.
 #include <complex>
 #include <cstdint>
 #include <span>
@@ -45,7 +45,7 @@ struct FrameRecord {
   std::span<const double> phase_residual_rad;            // P
   std::span<const std::complex<double>> coil_current_a;  // C
   std::span<const double> reference_distance_m;          // P, or empty = no reference
-  // The relative pose (DESIGN 2, "beyond distance"), NaN where a pair has none;
+  // The relative pose (docs/dev/architecture.md#pose), NaN where a pair has none;
   // empty = none at all. Position: the sensor's centre in the actuator frame
   // (m, hemisphere +x); rotation: row-major, columns = the sensor's axes in
   // actuator coordinates.

@@ -1,5 +1,5 @@
 #pragma once
-// SessionWriter: records one session into a new HDF5 file (DESIGN 5; layout in
+// SessionWriter: records one session into a new HDF5 file (layout in
 // session_format.h and docs/user/formats/session-format.md).
 //
 // Lifecycle (in the spirit of Open Ephys' RecordEngine):
@@ -45,7 +45,7 @@ namespace metrack::io {
 class SessionWriter {
  public:
   struct Options {
-    // DESIGN 5 allows losing at most one second; half of that leaves room for
+    // A crash may lose at most one second; half of that leaves room for
     // the frame period between maybe_flush() calls and the flush itself.
     std::chrono::milliseconds flush_interval{500};
     // Below this much free space (after the rows staged in memory) the

@@ -1,6 +1,6 @@
 #pragma once
 // The Calibrate workspace: the spatial calibration wizard (paper 2.3, Table 1;
-// issue 11). A QWizard of six pages over the same io functions as `metrack
+// docs/user/calibrate.md). A QWizard of six pages over the same io functions as `metrack
 // calibrate`, so the GUI and the CLI give the same weights for the same inputs:
 //
 //   1 Rig and reference  the simulated rig (its truth is the reference) or a

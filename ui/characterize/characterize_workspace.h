@@ -1,6 +1,6 @@
 #pragma once
 // The Characterize workspace: the sensor characterization workbench (paper
-// 2.2; issue 10). A newly fabricated element sits in a Helmholtz coil beside a
+// 2.2; docs/user/characterize.md). A newly fabricated element sits in a Helmholtz coil beside a
 // reference magnetometer; band-limited noise drives the coil.
 //
 //   setup panel -> io::Bench (its device and worker threads; every sample

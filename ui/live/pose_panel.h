@@ -1,5 +1,5 @@
 #pragma once
-// Pose: the full relative pose of every pair (DESIGN 2, "beyond distance"),
+// Pose: the full relative pose of every pair (docs/dev/architecture.md#pose),
 // where the element phases are absolute (the rig's carrier_phase_deg, from
 // characterization): the sensor's centre in the actuator's frame (cm,
 // hemisphere +x: a dipole field is the same at -x) and its orientation there

@@ -3,7 +3,7 @@
 // the newest sample) and static curves (e.g. spectra, set as arrays). Its
 // header names no plotting-library type: the QCustomPlot instance lives in
 // the pimpl (plot_widget.cpp), so a Qwt backend could replace it where Qwt
-// for Qt6 exists (DESIGN 1).
+// for Qt6 exists (docs/dev/decisions/0001-qt6-and-qcustomplot.md).
 #include <memory>
 #include <vector>
 

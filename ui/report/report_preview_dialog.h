@@ -1,5 +1,5 @@
 #pragma once
-// The clinician report's preview (issue 12): its pages as the PDF will show
+// The clinician report's preview (docs/user/review-and-export.md): its pages as the PDF will show
 // them (drawn by paint_report_page() into images), with "Save PDF..." and
 // "Close". The Review workspace opens it with the report of the session and
 // range it shows (io::build_clinician_report() runs before, it reads the

@@ -1,5 +1,5 @@
 #pragma once
-// The Review workspace: a recorded session, read back (issue 12). Never
+// The Review workspace: a recorded session, read back (docs/user/review-and-export.md). Never
 // acquires. Over io::SessionOverview (metadata, events, min/max envelopes of
 // every pair, without raw samples) and the reader's windows of frames:
 //
@@ -31,7 +31,10 @@
 // time. The public bool functions below start that work and wait for it
 // (processing events), so scripts and tests get its outcome.
 //
-// The UI does no DSP: statistics come from core, envelopes from io.
+// The statistics of a range are computed here, in refreshRange(): per pair
+// core's pair_error_stats (core/calibration/metrics.h), and the valid %, n/a
+// counts and max |error| of the range; they are to move into core. The
+// envelopes come from io.
 //
 // Lifecycle: construct -> openSession (any number of times; a failed open
 // keeps the previous session) -> setRange ... -> close.

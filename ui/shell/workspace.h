@@ -1,7 +1,7 @@
 #pragma once
 // A workspace of metrack-studio's shell (ui/shell/shell_window.h): one of the
 // jobs a lab does with the rig (operate an experiment live, characterize a
-// sensor; calibrate and review follow), each a QMainWindow of its own with
+// sensor, calibrate the rig, review a session), each a QMainWindow of its own with
 // its own docks, toolbar, status bar and saved layout, over the acquisition
 // and job classes below ui/ that its CLI twin uses too.
 //
