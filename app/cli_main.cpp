@@ -22,6 +22,7 @@
 #include "io/export/bids_export.h"
 #include "io/export/clinician_report.h"
 #include "io/export/csv_export.h"
+#include "io/interrupt_signals.h"
 #include "io/jobs/calibrate.h"
 #include "io/jobs/characterize.h"
 #include "io/jobs/evaluate.h"
@@ -48,12 +49,10 @@
 namespace {
 
 std::atomic<bool> g_interrupted{false};
-extern "C" void on_sigint(int) {
-  g_interrupted = true;
-}
 
-// Ctrl-C: the signal handler only sets a flag; this thread turns it into the
-// stop request every job honours (io/jobs/job.h).
+// Ctrl-C, SIGTERM, SIGHUP: the signal handler only sets a flag
+// (io/interrupt_signals.h); this thread turns it into the stop request every
+// job honours (io/jobs/job.h).
 std::stop_source g_stop;
 std::jthread watch_interrupt() {
   return std::jthread([](std::stop_token done) {
@@ -80,7 +79,7 @@ metrack::io::JobContext cli_job(const std::string& what) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  std::signal(SIGINT, on_sigint);
+  metrack::io::catch_interrupt_signals(g_interrupted);
   CLI::App app{"metrack: magnetoelectric distance tracking"};
   app.require_subcommand(1);
   // "metrack 0.2.0 (git 365d5d6-dirty)"; without git "metrack 0.2.0" (io/version.h).

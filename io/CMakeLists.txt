@@ -58,6 +58,7 @@ add_library(metrack_io STATIC
   engine/engine.cpp
   review/session_overview.cpp
   review/annotations.cpp
+  interrupt_signals.cpp
 )
 target_include_directories(metrack_io PUBLIC ${PROJECT_SOURCE_DIR})
 find_package(Threads REQUIRED)
