@@ -28,8 +28,21 @@ void check_input_file(const std::string& path, const std::string& what) {
     throw Error(path + ": " + what + ": cannot be read (" + std::strerror(errno) + ")");
 }
 
-std::ifstream open_input(const std::string& path, const std::string& what) {
+void check_input_size(const std::string& path, const std::string& what, std::uintmax_t max_bytes) {
+  std::error_code ec;
+  const std::uintmax_t size = fs::file_size(path, ec);
+  if (ec || size <= max_bytes) return;
+  const std::string limit = max_bytes >= (std::uintmax_t{1} << 20)
+                                ? std::to_string(max_bytes >> 20) + " MB"
+                                : std::to_string(max_bytes) + " bytes";
+  throw Error(path + ": " + what + ": " + std::to_string(size) + " bytes, more than the " + limit +
+              " that such a file may have: the wrong file?");
+}
+
+std::ifstream open_input(const std::string& path, const std::string& what,
+                         std::uintmax_t max_bytes) {
   check_input_file(path, what);
+  check_input_size(path, what, max_bytes);
   std::ifstream in(path, std::ios::binary);
   if (!in) throw Error(path + ": " + what + ": cannot open (" + std::strerror(errno) + ")");
   return in;
@@ -37,12 +50,7 @@ std::ifstream open_input(const std::string& path, const std::string& what) {
 
 std::string read_text_input(const std::string& path, const std::string& what,
                             std::size_t max_bytes) {
-  std::ifstream in = open_input(path, what);
-  std::error_code ec;
-  const auto size = fs::file_size(path, ec);
-  if (!ec && size > max_bytes)
-    throw Error(path + ": " + what + ": " + std::to_string(size) + " bytes, more than a " + what +
-                " can be (" + std::to_string(max_bytes >> 20) + " MB): the wrong file?");
+  std::ifstream in = open_input(path, what, max_bytes);
   std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
   check_read_ok(in, path);
   return text;

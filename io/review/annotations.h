@@ -10,7 +10,10 @@
 // they were made. The store is append-only: adding one rewrites the sidecar
 // through an OutputFile (a temporary name, then a rename) with every earlier
 // annotation unchanged and the new one at the end, so a crash leaves the old
-// sidecar or the new one, never half of one. A sidecar that belongs to another
+// sidecar or the new one, never half of one. An append holds an exclusive
+// flock on ".NAME.lock" beside the sidecar from reading it to the rename, so
+// concurrent appends (processes or threads) all arrive. A sidecar that is not
+// a regular file, or is over 16 MB, is refused by name (io/input_file.h). A sidecar that belongs to another
 // recording (a session copied over another's name) is refused by name instead
 // of being mixed into it.
 #include <string>
