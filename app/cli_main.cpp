@@ -607,8 +607,13 @@ int main(int argc, char** argv) {
                          static_cast<long long>(st.frames_in), static_cast<long long>(st.overruns));
             return !g_interrupted.load();
           });
+      if (!r.created) {  // a file of that name appeared meanwhile: not ours
+        std::fprintf(stderr, "metrack: error: %s\n", r.error.c_str());
+        return 1;
+      }
+      // What the file holds (read back), not what the engine handled.
       std::printf("wrote %s: %lld frames (%.1f s), %lld overruns, %.1f MB; end: %s\n",
-                  r.path.c_str(), static_cast<long long>(r.stats.frames_recorded), r.duration_s,
+                  r.path.c_str(), static_cast<long long>(r.frames), r.duration_s,
                   static_cast<long long>(r.stats.overruns), r.bytes / 1e6, r.end_reason.c_str());
       for (const auto& w : r.warnings) std::fprintf(stderr, "warning: %s\n", w.c_str());
       if (!r.closed_cleanly) {

@@ -127,7 +127,7 @@ RecordingSummary Acquisition::finalize_recording(bool stopped_by_user) {
   if (!target_) return s;
   const Rig& rig = source_.rig;
   s.path = target_->path();
-  s.frames = target_->frames_written();
+  s.frames = target_->frames_in_file();  // read back from the closed file
   s.duration_s = static_cast<double>(s.frames) * rig.frame_size / rig.sample_rate_hz;
   s.closed_cleanly = target_->closed_cleanly();
   s.close_error = target_->close_error();
@@ -136,9 +136,14 @@ RecordingSummary Acquisition::finalize_recording(bool stopped_by_user) {
   s.end_reason = !target_->end_reason().empty() ? target_->end_reason()
                  : stopped_by_user              ? std::string("stopped")
                                                 : es.message;
+  s.created = target_->created();
+  if (!s.created) {
+    s.close_error = target_->create_error();
+    s.end_reason = "nothing recorded: " + s.close_error;
+  }
   target_.reset();
   std::error_code ec;
-  s.bytes = std::filesystem::file_size(s.path, ec);
+  s.bytes = s.created ? std::filesystem::file_size(s.path, ec) : 0;
   if (ec) s.bytes = 0;
   last_recording_ = s;
   return s;

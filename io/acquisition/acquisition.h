@@ -54,13 +54,17 @@ struct RecordingRequest {
 // What a closed recording holds and why it ended.
 struct RecordingSummary {
   std::string path;
-  std::int64_t frames = 0;
+  std::int64_t frames = 0;  // the rows the closed file holds (read back)
   double duration_s = 0.0;
   std::uint64_t bytes = 0;
   std::string end_reason;  // "user stop", "duration reached", "disk full: ...", a device's message
   bool closed_cleanly = false;
   std::string close_error;  // why not, if not
   bool failed = false;      // the device or the disk ended it, not the user
+  // False when the recording could not create its file (a file of that name
+  // appeared after the name was checked): it wrote nothing, bytes is 0 and
+  // close_error says why; the file there is someone else's.
+  bool created = false;
 };
 
 // What poll() noticed.

@@ -2,6 +2,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <filesystem>
 
 #include "core/error.h"
 #include "core/estimator/field_smoother.h"
@@ -56,7 +57,18 @@ RecordReport run_record(const RecordOptions& o, const RecordStatus& status) {
   r.failed = s.failed;
   r.end_reason = s.end_reason;
   r.closed_cleanly = s.closed_cleanly;
-  r.duration_s = seconds(r.stats.frames_in);
+  r.created = s.created;
+  if (!r.created) {
+    std::error_code ec;
+    r.error = std::filesystem::exists(std::filesystem::symlink_status(o.out_path, ec))
+                  ? o.out_path +
+                        ": exists: another program created it after metrack checked the name; "
+                        "this recording wrote nothing to it (metrack never overwrites a "
+                        "recording: choose another name)"
+                  : o.out_path + ": this recording wrote nothing: " + s.close_error;
+  }
+  r.frames = s.frames;
+  r.duration_s = s.duration_s;
   r.bytes = s.bytes;
   if (status) status(r.stats, r.duration_s);
   return r;

@@ -28,14 +28,23 @@ struct RecordOptions {
   std::uint64_t min_free_bytes = 64ull << 20;
 };
 
+// What the session file holds once closed (read back from it), which after
+// a write error (a full disk) is less than the engine handled: the file is
+// rolled back to its last complete flush.
 struct RecordReport {
   std::string path;
   std::vector<std::string> warnings;  // calibration pairs missing, another rig's calibration
-  std::string end_reason;
-  bool failed = false;  // the device or the disk ended the session
-  bool closed_cleanly = false;
-  EngineStats stats;
-  double duration_s = 0.0;  // audio recorded
+  std::string end_reason;             // as the file records it
+  bool failed = false;                // the device or the disk ended the session
+  bool closed_cleanly = false;        // the file says so (SessionReader::closed_cleanly)
+  // False when the file could not be created because a file of that name
+  // appeared after --out was checked (another `record` into the same name):
+  // nothing was written to any file; `error` says so.
+  bool created = false;
+  std::string error;
+  std::int64_t frames = 0;  // frame rows in the file
+  EngineStats stats;        // the engine's figures (frames it handled, overruns)
+  double duration_s = 0.0;  // audio in the file
   std::uint64_t bytes = 0;
 };
 

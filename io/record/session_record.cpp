@@ -9,6 +9,7 @@
 #include "io/distances_tsv.h"
 #include "io/output_file.h"
 #include "io/rig_json.h"
+#include "io/session_h5/session_reader.h"
 
 namespace metrack::io {
 
@@ -46,6 +47,18 @@ SessionRecordTarget::SessionRecordTarget(const std::string& path, const Rig& rig
 SessionRecordTarget::~SessionRecordTarget() = default;  // the writer closes itself
 
 void SessionRecordTarget::create(int input_channels) {
+  // One attempt only: a file that appeared under this name is someone
+  // else's, and a second attempt must not find it "closed" by us.
+  if (!create_error_.empty()) throw Error(create_error_);
+  try {
+    create_writer(input_channels);
+  } catch (const std::exception& e) {
+    if (!writer_) create_error_ = e.what();
+    throw;
+  }
+}
+
+void SessionRecordTarget::create_writer(int input_channels) {
   SessionLayout layout = session_layout(rig_, input_channels, raw_);
   layout.calibration_json = options_.calibration_json;
   layout.estimator = options_.estimator;
@@ -117,12 +130,23 @@ void SessionRecordTarget::close(const std::string& end_reason) {
     try {
       create(std::max(channels_hint_, 1));
     } catch (const std::exception&) {
-      closed_ok_ = false;
+      closed_ok_ = false;  // nothing written; create_error() says why
       return;
     }
   }
-  closed_ok_ = writer_->close(end_reason.empty() ? "stopped" : end_reason);
+  writer_->close(end_reason.empty() ? "stopped" : end_reason);
   end_reason_ = writer_->end_reason();
+  // The summary says what the file holds, not what was handed to the writer.
+  try {
+    const SessionReader back(path_);
+    frames_in_file_ = back.frame_count();
+    closed_ok_ = back.closed_cleanly();
+    if (!back.end_reason().empty()) end_reason_ = back.end_reason();
+  } catch (const std::exception& e) {
+    closed_ok_ = false;
+    frames_in_file_ = 0;
+    read_back_error_ = e.what();
+  }
 }
 
 }  // namespace metrack::io

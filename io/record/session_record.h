@@ -12,6 +12,11 @@
 // once still leaves a file that says why) -> destructor (the writer closes
 // with "aborted" if nobody did).
 //
+// If the file cannot be created (another program created a file of that name
+// between the check and the first frame), the target writes nothing, never
+// touches that file and tries no more: created() is false and
+// create_error() says why.
+//
 // Every frame gets a row, also the first L/hop ones whose window is still
 // filling (distance NaN, reason kWindowFilling), so a session of D seconds
 // holds D x fs / frame_size rows and row k ends at sample (k + 1) x frame_size.
@@ -55,12 +60,26 @@ class SessionRecordTarget final : public RecordTarget {
   const std::string& path() const { return path_; }
   std::int64_t frames_written() const { return writer_ ? writer_->frames_written() : 0; }
   std::uint64_t bytes_on_disk() const { return writer_ ? writer_->bytes_on_disk() : 0; }
+  // After close(): what the file holds, read back from it (SessionReader):
+  // its frame rows, and whether it says it was closed cleanly (an end reason,
+  // no recovery needed). A write error (a full disk) rolls the file back to
+  // its last complete flush, so frames_in_file() can be below
+  // frames_written(); such a file still closes cleanly with that reason.
+  // Before close() (or if the file cannot be read back): 0 and false.
+  std::int64_t frames_in_file() const { return frames_in_file_; }
   bool closed_cleanly() const { return closed_ok_; }
-  std::string close_error() const { return writer_ ? writer_->close_error() : std::string(); }
+  // Whether this target created its file (false: it wrote nothing to any file).
+  bool created() const { return writer_ != nullptr; }
+  const std::string& create_error() const { return create_error_; }
+  std::string close_error() const {
+    if (!read_back_error_.empty()) return read_back_error_;
+    return writer_ ? writer_->close_error() : std::string();
+  }
   const std::string& end_reason() const { return end_reason_; }
 
  private:
   void create(int input_channels);
+  void create_writer(int input_channels);
 
   std::string path_;
   Rig rig_;
@@ -69,6 +88,9 @@ class SessionRecordTarget final : public RecordTarget {
   std::unique_ptr<SessionWriter> writer_;
   std::vector<std::pair<double, std::string>> pending_events_;
   std::string end_reason_;
+  std::string create_error_;  // why the file could not be created
+  std::int64_t frames_in_file_ = 0;
+  std::string read_back_error_;
   int pairs_ = 0;
   bool raw_ = true;
   bool closed_ok_ = false;

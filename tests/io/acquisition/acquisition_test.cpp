@@ -4,6 +4,9 @@
 // after stop, and the end of a source closes its recording with the reason.
 #include "io/acquisition/acquisition.h"
 
+#include <fcntl.h>
+#include <unistd.h>
+
 #include <chrono>
 #include <cmath>
 #include <filesystem>
@@ -12,6 +15,9 @@
 
 #include <gtest/gtest.h>
 
+#include "core/error.h"
+#include "core/sim/hardware.h"
+#include "io/record/session_record.h"
 #include "io/session_h5/session_reader.h"
 #include "tests/support/files.h"
 #include "tests/support/temp_dir.h"
@@ -191,6 +197,62 @@ TEST(Acquisition, ARefusedRecordingLeavesTheSourceRunningAndTheFileAlone) {
   EXPECT_FALSE(a.recording());
   EXPECT_EQ(std::filesystem::file_size(taken), 6u);
   a.stop();
+}
+
+// Another program (a second `record` into the same name) creates the file
+// between the recording's check of the name and its first frame: the
+// recording writes nothing, leaves that file as it is and says so; it never
+// reports the other's file as its own.
+TEST(SessionRecordTarget, AFileThatAppearsAfterTheCheckIsLeftAloneAndNothingIsWritten) {
+  test::TempDir dir;
+  const std::string path = dir.file("s.h5");
+  SessionRecordTarget target(path, sim::default_rig(), 18);  // the name is free now
+  { std::ofstream(path) << "another recorder's file"; }
+  std::vector<float> raw(512 * 18, 0.0f);
+  const FrameResult result;  // never looked at: the file cannot be created
+  EXPECT_THROW(target.write(raw.data(), 512, 18, result, {}), Error);
+  EXPECT_THROW(target.write(raw.data(), 512, 18, result, {}), Error);
+  target.close("stopped");
+  EXPECT_FALSE(target.created());
+  EXPECT_FALSE(target.closed_cleanly());
+  EXPECT_EQ(target.frames_in_file(), 0);
+  EXPECT_NE(target.create_error().find("exists"), std::string::npos) << target.create_error();
+  EXPECT_EQ(test::file_bytes(path), "another recorder's file");
+}
+
+TEST(Acquisition, ARecordingWhoseFileAppearedMeanwhileSaysItCreatedNothing) {
+  // The simulated rig in real time: its first frame comes ~11 ms after the
+  // start, the file is created then. Placing a file first may lose that race
+  // on a loaded machine; then try again under another name.
+  test::TempDir dir;
+  for (int attempt = 0; attempt < 10; ++attempt) {
+    const std::string path = dir.file("s" + std::to_string(attempt) + ".h5");
+    Acquisition a;
+    a.open(simulated(false), "");
+    RecordingRequest r;
+    r.path = path;
+    r.duration_s = 1.0;
+    a.start_recording(r);
+    const int fd = ::open(path.c_str(), O_CREAT | O_EXCL | O_WRONLY, 0644);
+    if (fd < 0) {  // the recorder was first: a normal recording
+      a.stop();
+      EXPECT_TRUE(a.last_recording()->created);
+      continue;
+    }
+    ASSERT_EQ(::write(fd, "theirs", 6), 6);
+    ::close(fd);
+    wait_for_event(a);  // the recording fails at its first frame
+    a.stop();
+    const RecordingSummary& s = *a.last_recording();
+    EXPECT_FALSE(s.created);
+    EXPECT_FALSE(s.closed_cleanly);
+    EXPECT_EQ(s.frames, 0);
+    EXPECT_EQ(s.bytes, 0u);
+    EXPECT_NE(s.close_error.find("exists"), std::string::npos) << s.close_error;
+    EXPECT_EQ(test::file_bytes(path), "theirs");
+    return;
+  }
+  ADD_FAILURE() << "the recorder created its file first in every attempt";
 }
 
 }  // namespace
