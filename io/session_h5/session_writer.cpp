@@ -40,6 +40,26 @@ std::string format_bytes(std::uint64_t bytes) {
   return buf;
 }
 
+// A write error as a user reads it. HDF5's file driver describes a failed
+// write with its internals ("file write failed: time = ..., buf = 0x...,
+// bytes actually written = 18446744073709551615, ..."); what matters is the
+// system's reason, which it quotes as "error message = '...'". So
+// "s.h5: flushing /raw/samples (HDF5: ... error message = 'No space left on
+// device' ...)" becomes "s.h5: flushing /raw/samples: disk full (No space left
+// on device)". Messages without that part are left as they are.
+std::string plain_write_error(const std::string& message) {
+  const std::size_t hdf5 = message.find(" (HDF5: ");
+  const std::string key = "error message = '";
+  const std::size_t at = message.find(key, hdf5 == std::string::npos ? 0 : hdf5);
+  if (hdf5 == std::string::npos || at == std::string::npos) return message;
+  const std::size_t from = at + key.size();
+  const std::size_t to = message.find('\'', from);
+  const std::string reason = message.substr(from, to == std::string::npos ? to : to - from);
+  const bool full = message.find("errno = " + std::to_string(ENOSPC) + ",") != std::string::npos ||
+                    reason == std::strerror(ENOSPC);
+  return message.substr(0, hdf5) + ": " + (full ? "disk full (" + reason + ")" : reason);
+}
+
 void validate(const std::string& path, const SessionLayout& layout) {
   const auto bad = [&](const std::string& what) {
     throw Error(path + ": cannot record a session: " + what);
@@ -116,8 +136,9 @@ struct SessionWriter::State {
     try {
       step();
     } catch (const std::exception& e) {
-      if (failure.empty()) failure = e.what();
-      throw;
+      const std::string plain = plain_write_error(e.what());
+      if (failure.empty()) failure = plain;
+      throw Error(plain);
     }
   }
 
@@ -433,8 +454,9 @@ bool SessionWriter::close(const std::string& end_reason) {
     try {
       step();
     } catch (const std::exception& e) {
-      if (s.failure.empty()) s.failure = e.what();
-      note(e.what());
+      const std::string plain = plain_write_error(e.what());
+      if (s.failure.empty()) s.failure = plain;
+      note(plain);
     }
   };
   if (s.failure.empty()) attempt([&] { s.flush_now(Column::Tail::kAll); });
@@ -442,7 +464,8 @@ bool SessionWriter::close(const std::string& end_reason) {
     bool rolled_back = true;
     for (Column* c : s.all_columns()) rolled_back = c->roll_back() && rolled_back;
     if (!rolled_back) {
-      note("shrinking to the flushed rows failed (HDF5: " + h5::take_error_stack().message + ")");
+      note(plain_write_error(
+          "shrinking to the flushed rows failed (HDF5: " + h5::take_error_stack().message + ")"));
     }
   }
   // Even after a write error: the attributes exist since creation, and
@@ -455,7 +478,8 @@ bool SessionWriter::close(const std::string& end_reason) {
                             session::utc_now_iso8601());
   });
   if (!s.close_handles()) {
-    note(s.path + ": closing the file failed (HDF5: " + h5::take_error_stack().message + ")");
+    note(plain_write_error(
+        s.path + ": closing the file failed (HDF5: " + h5::take_error_stack().message + ")"));
   }
   if (ok && s.options.fsync) {
     // H5Fclose wrote the final superblock (status flag cleared); make it durable.

@@ -30,7 +30,8 @@
 // Thread notes: not thread safe. One writer belongs to one thread (the
 // engine's writer thread); the frame path hands it results through a queue.
 // Errors: every method except close(), the destructor and the counters
-// throws metrack::Error naming the file; after a write error the writer
+// throws metrack::Error naming the file (a failed write gives the system's
+// reason, "disk full (No space left on device)", not HDF5's driver text); after a write error the writer
 // accepts nothing but close(), which still leaves the rows flushed before the
 // error readable. A frame of the wrong shape is rejected without that.
 #include <chrono>

@@ -445,6 +445,36 @@ TEST_F(SmallFilesystem, NoHeadroomStillLeavesAReadableFile) {
   EXPECT_EQ(d.end_sample.back(), d.frame_count() * 512);
 }
 
+// The summary of a recording that the disk ended says what the file holds:
+// its frame count read back from the file (a write error rolls the file back
+// to its last complete flush, below what the engine handled), the system's
+// reason without HDF5's driver text, and "not closed cleanly" only for a file
+// that does not record its closing.
+void expect_summary_matches_file(const std::string& out, const std::string& output) {
+  const metrack::io::SessionReader reader(out);
+  std::smatch m;
+  ASSERT_TRUE(std::regex_search(output, m, std::regex("wrote [^:]+: ([0-9]+) frames"))) << output;
+  EXPECT_EQ(std::stoll(m[1]), reader.frame_count()) << output;
+  for (const char* internal : {"HDF5", "bytes actually written", "buf = 0x", "file descriptor"})
+    EXPECT_EQ(output.find(internal), std::string::npos) << internal << "\n" << output;
+  EXPECT_EQ(reader.end_reason().find("HDF5"), std::string::npos) << reader.end_reason();
+  if (!reader.closed_utc().empty() && !reader.recovered()) {
+    EXPECT_EQ(output.find("not closed cleanly"), std::string::npos) << output;
+  }
+}
+
+TEST_F(SmallFilesystem, TheSummaryOfAFullDiskSaysWhatTheFileHolds) {
+  for (const std::string margin : {"0", "64"}) {
+    const std::string out = dir_.file("full-" + margin + ".h5");
+    const auto r =
+        run("record --device sim --fast --duration 120 --min-free-mb " + margin + " --out " + out);
+    EXPECT_NE(r.exit_code, 0);
+    EXPECT_NE(r.output.find("disk full"), std::string::npos) << r.output;
+    expect_summary_matches_file(out, r.output);
+    std::filesystem::remove(out);
+  }
+}
+
 TEST(RecordCli, TruncatedAndForeignHdf5FilesAreRefusedByName) {
   TempDir dir;
   const std::string good = dir.file("good.h5");
