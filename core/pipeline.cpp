@@ -16,6 +16,32 @@ namespace {
 constexpr SampleIndex kEqualizerSettleSamples = 480;  // 10 ms at 48 kHz
 constexpr int kPhaseUpdateEvery = 8;
 constexpr SampleIndex kNever = std::numeric_limits<SampleIndex>::min() / 2;
+// The noise floor's running mean settles over this many frames (~0.7 s at
+// 93.75 Hz), then follows slow changes with the same time constant.
+constexpr long kNoiseFrames = 64;
+// How many times its noise energy a row or column of the field matrix may
+// fall short of a dipole's least share (see check_signal).
+constexpr double kNoiseAllowance = 3.0;
+
+// Two noise probes, two frequency bins (2 fs / L) below the lowest and above
+// the highest carrier: a whole number of cycles away from every carrier that
+// is itself a whole number of cycles in the window (validate_rig warns about
+// any other), so a steady carrier leaks nothing into them, and close enough
+// that the equalized noise there is the noise at the carriers. A probe that
+// would leave (0, fs/2) is dropped.
+std::vector<double> noise_probes_hz(const Rig& rig) {
+  double lo = std::numeric_limits<double>::infinity(), hi = -lo;
+  for (const auto& a : rig.actuators)
+    for (const auto& c : a.coils) {
+      lo = std::min(lo, c.frequency_hz);
+      hi = std::max(hi, c.frequency_hz);
+    }
+  const double step_hz = 2.0 * rig.sample_rate_hz / rig.matched_filter_length;
+  std::vector<double> probes;
+  if (lo - step_hz > 0.0) probes.push_back(lo - step_hz);
+  if (hi + step_hz < 0.5 * rig.sample_rate_hz) probes.push_back(hi + step_hz);
+  return probes;
+}
 // Equalizer, transposed direct form II, across elements: the element loop is
 // the inner one so it vectorizes, and with NE known at compile time the filter
 // states stay in registers for the whole frame (the recursion over samples is
@@ -91,6 +117,12 @@ const char* to_string(InvalidReason r) {
       return "coil silent";
     case InvalidReason::kNoSignal:
       return "no signal";
+    case InvalidReason::kNoiseOnly:
+      return "no signal above noise";
+    case InvalidReason::kNotDipole:
+      return "not a dipole field";
+    case InvalidReason::kOutOfRange:
+      return "out of range";
   }
   return "?";
 }
@@ -139,6 +171,7 @@ FramePipeline::FramePipeline(const Rig& rig, PipelineOptions options)
         for (const auto& s : rig.sensors) elements += static_cast<int>(s.elements.size());
         std::vector<int> shunt_carrier(carriers.size());
         for (std::size_t k = 0; k < carriers.size(); ++k) shunt_carrier[k] = static_cast<int>(k);
+        for (double f : noise_probes_hz(rig)) carriers.push_back(f);
         return dsp::MatchedFilterBank(rig.matched_filter_length, rig.frame_size, rig.sample_rate_hz,
                                       carriers, elements, shunt_carrier, options_.amplitude_slopes);
       }()) {
@@ -161,6 +194,8 @@ FramePipeline::FramePipeline(const Rig& rig, PipelineOptions options)
       a2_.push_back(q.a2);
     }
   element_count_ = static_cast<int>(element_channel_.size());
+  probe_count_ = static_cast<int>(noise_probes_hz(rig_).size());
+  noise_power_v2_.assign(element_count_, 0.0);
   elements_contiguous_ = true;
   for (int e = 1; e < element_count_; ++e)
     elements_contiguous_ &= element_channel_[e] == element_channel_[0] + e;
@@ -232,6 +267,7 @@ FrameResult FramePipeline::make_result() const {
   r.element_phasor_v.resize(static_cast<std::size_t>(element_count_) * carrier_count_);
   r.channel_clipped.resize(options_.input_channel_count);
   r.channel_nonfinite.resize(options_.input_channel_count);
+  r.element_noise_v.resize(element_count_);
   return r;
 }
 
@@ -356,6 +392,8 @@ void FramePipeline::evaluate(FrameResult& out) {
           bank_.element_phasor(e, k);
 
   const SampleIndex affected_from = next_start_ - L - kEqualizerSettleSamples;
+  update_noise_floor();
+  for (int e = 0; e < element_count_; ++e) out.element_noise_v[e] = std::sqrt(noise_power_v2_[e]);
   for (std::size_t index = 0; index < pairs_.size(); ++index) {
     PairSetup& p = pairs_[index];
     PairResult& r = out.pairs[index];
@@ -363,6 +401,7 @@ void FramePipeline::evaluate(FrameResult& out) {
     r.valid = false;
     r.reason = InvalidReason::kNone;
     r.reason_channel = -1;
+    r.snr_db = std::numeric_limits<double>::quiet_NaN();
     for (int ch : p.channels) {
       if (last_bad_nonfinite_[ch] >= affected_from) {
         r.reason = InvalidReason::kNonFinite;
@@ -404,6 +443,11 @@ void FramePipeline::evaluate(FrameResult& out) {
       r.distance_m = r.distance_uncalibrated_m = std::numeric_limits<double>::quiet_NaN();
       continue;
     }
+    r.reason = check_signal(p, r.ratio, current, unsigned_distance, r);
+    if (r.reason != InvalidReason::kNone) {
+      r.distance_m = r.distance_uncalibrated_m = std::numeric_limits<double>::quiet_NaN();
+      continue;
+    }
     if (p.learning && unsigned_distance <= options_.strong_signal_range_m) {
       PhaseEstimator& est = estimators_[index];
       est.add(r.ratio);
@@ -422,6 +466,73 @@ void FramePipeline::evaluate(FrameResult& out) {
     r.phase_settled = !p.learning;
     set_estimates(p, r.ratio, unsigned_distance, r);
   }
+}
+
+void FramePipeline::update_noise_floor() {
+  if (probe_count_ == 0) return;
+  const SampleIndex affected_from = next_start_ - rig_.matched_filter_length - kEqualizerSettleSamples;
+  noise_frames_ = std::min(noise_frames_ + 1, kNoiseFrames);
+  const double weight = 1.0 / static_cast<double>(noise_frames_);
+  for (int e = 0; e < element_count_; ++e) {
+    const int ch = element_channel_[e];
+    // A NaN or clipped window says nothing about the noise (and would stay in
+    // the mean for seconds).
+    if (last_bad_nonfinite_[ch] >= affected_from || last_bad_clip_[ch] >= affected_from) continue;
+    double power = 0.0;
+    for (int q = 0; q < probe_count_; ++q) power += std::norm(bank_.element_phasor(e, carrier_count_ + q));
+    noise_power_v2_[e] += weight * (power / probe_count_ - noise_power_v2_[e]);
+  }
+}
+
+InvalidReason FramePipeline::check_signal(const PairSetup& p, const PairRatios& z,
+                                          const std::complex<double>* current, double distance_m,
+                                          PairResult& r) const {
+  // Energies in 1/m^6 (|theta|^2) of each row (element) and column (coil),
+  // and of the noise the probes measured there.
+  double row_s[3] = {0, 0, 0}, row_n[3] = {0, 0, 0}, col_s[3] = {0, 0, 0}, col_n[3] = {0, 0, 0};
+  for (int i = 0; i < 3; ++i) {
+    const double noise = noise_power_v2_[p.element_slot[i]];
+    for (int j = 0; j < 3; ++j) {
+      const double w = p.scale(i, j) * p.scale(i, j);
+      const double s = std::norm(at(z, i, j)) * w;
+      const double n = noise * w / std::norm(current[j]);
+      row_s[i] += s;
+      row_n[i] += n;
+      col_s[j] += s;
+      col_n[j] += n;
+    }
+  }
+  // The whole matrix against its noise first: a pair that hears nothing but
+  // noise has rows and columns of any shares.
+  const double total = row_s[0] + row_s[1] + row_s[2];
+  const double noise = row_n[0] + row_n[1] + row_n[2];
+  r.snr_db = noise > 0.0 ? 10.0 * std::log10(total / noise)
+                         : (total > 0.0 ? std::numeric_limits<double>::infinity()
+                                        : -std::numeric_limits<double>::infinity());
+  if (!(r.snr_db >= options_.min_snr_db)) {
+    // Name the element whose noise weighs most (a noise-only input).
+    int loudest = 0;
+    for (int k = 1; k < 3; ++k)
+      if (row_n[k] > row_n[loudest]) loudest = k;
+    if (row_n[loudest] > 0.0) r.reason_channel = p.channels[loudest];
+    return InvalidReason::kNoiseOnly;
+  }
+  // Then the dipole's structure: every element and every coil carries at
+  // least 1/6 of the energy (over the tolerance). A dead, unconnected or
+  // noise-only element, or a coil that no element hears, leaves its row or
+  // column near zero; a row names its element's input channel.
+  // A row's measured energy may fall short of its share by what its own noise
+  // explains (a weak row at a low SNR): kNoiseAllowance times its noise energy.
+  const double least = (total - noise) / (6.0 * options_.dipole_tolerance);
+  for (int k = 0; k < 3; ++k) {
+    if (row_s[k] + kNoiseAllowance * row_n[k] < least) {
+      r.reason_channel = p.channels[k];
+      return InvalidReason::kNotDipole;
+    }
+    if (col_s[k] + kNoiseAllowance * col_n[k] < least) return InvalidReason::kNotDipole;
+  }
+  if (distance_m > options_.max_range_m) return InvalidReason::kOutOfRange;
+  return InvalidReason::kNone;
 }
 
 void FramePipeline::set_estimates(const PairSetup& p, const PairRatios& z,

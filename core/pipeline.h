@@ -17,6 +17,7 @@
 // Not thread safe: one pipeline belongs to one thread at a time.
 #include <complex>
 #include <cstdint>
+#include <limits>
 #include <optional>
 #include <string>
 #include <vector>
@@ -50,7 +51,12 @@ enum class InvalidReason : std::uint8_t {
   kClipping,       // a channel of the pair reached full scale within the window
   kCoilSilent,     // a coil current below kMinCoilCurrentA
   kNoSignal,       // field matrix zero
+  // The checks of docs/dev/architecture.md#validity, in this order:
+  kNoiseOnly,   // the field matrix does not stand above its noise
+  kNotDipole,   // the field matrix lacks a dipole field's structure
+  kOutOfRange,  // the distance lies beyond PipelineOptions::max_range_m
 };
+inline constexpr int kInvalidReasonCount = 9;  // one past the last InvalidReason
 const char* to_string(InvalidReason r);
 
 struct PairCalibration {
@@ -76,6 +82,17 @@ struct PipelineOptions {
   // that fit in PairResult::ratio_fit: the precise estimator's input. The
   // paper's ratios and every distance are unchanged.
   bool amplitude_slopes = false;
+  // Validity (docs/dev/architecture.md#validity): a pair's field matrix must
+  // stand this far above its noise (signal plus noise over noise), measured by
+  // two noise probes beside the carrier band.
+  double min_snr_db = 5.0;
+  // A dipole field's rows and columns each carry 1/6 to 2/3 of its energy
+  // (|theta| rows are 1 + 3 cos^2 of the element's angle to the line of sight,
+  // out of 6); imperfections widen that by this factor either way.
+  double dipole_tolerance = 3.0;
+  // Farther than this is not a distance the rig measures (its field there is
+  // ~1e-3 of its field at 20 cm).
+  double max_range_m = 2.0;
   // |sample| at or above this fraction of full scale counts as clipped.
   double clip_level = 0.9999;
   // The sample index of the first sample given (a replay that starts part-way
@@ -94,6 +111,9 @@ struct PairResult {
   double distance_uncalibrated_m = 0.0;
   PairRatios ratio{};      // z = X/I in V/A
   PairRatios ratio_fit{};  // the same from the slope fit (amplitude_slopes), else zero
+  // The field matrix over its noise, in dB (signal plus noise over noise;
+  // +inf without noise; NaN when an earlier check failed).
+  double snr_db = std::numeric_limits<double>::quiet_NaN();
   SignedField field;       // theta (before weights), phase health
   PhaseSource phase_source = PhaseSource::kData;
   bool phase_settled = false;  // false while phi is still being learned
@@ -110,6 +130,10 @@ struct FrameResult {
   std::vector<std::complex<double>> element_phasor_v;  // [element * K + carrier], equalized volts
   std::vector<std::uint8_t> channel_clipped;           // per input channel, within this frame
   std::vector<std::uint8_t> channel_nonfinite;         // per input channel, within this frame
+  // Per element (rig order): the noise floor near the carriers, as the RMS
+  // amplitude of an equalized phasor in volts (a running mean over ~0.7 s of
+  // the two noise probes); 0 before the first full window.
+  std::vector<double> element_noise_v;
 };
 
 inline constexpr double kMinCoilCurrentA = 1e-3;
@@ -184,6 +208,15 @@ class FramePipeline {
   std::vector<PairSetup> pairs_;
   std::vector<PhaseEstimator> estimators_;
   std::vector<SampleIndex> last_bad_nonfinite_, last_bad_clip_;  // per input channel
+  // Noise probes: bank carriers [carrier_count_, carrier_count_ + probe_count_).
+  int probe_count_ = 0;
+  std::vector<double> noise_power_v2_;  // per element: running mean of |probe|^2
+  long noise_frames_ = 0;               // frames in that mean (capped)
+  // Validity of one pair's frame (docs/dev/architecture.md#validity); sets
+  // r.snr_db, returns kNone or the first check that fails.
+  InvalidReason check_signal(const PairSetup& p, const PairRatios& z, const std::complex<double>* current,
+                             double distance_m, PairResult& r) const;
+  void update_noise_floor();
   SampleIndex next_start_ = 0;
 };
 

@@ -28,6 +28,7 @@ metrack_add_test(metrack_core_tests
   SOURCES
     core/rig_test.cpp
     core/plausible_range_test.cpp
+    core/validity_test.cpp
     core/dsp/peak_filter_test.cpp
     core/dsp/matched_filter_bank_test.cpp
     core/dsp/welch_test.cpp

@@ -300,7 +300,7 @@ std::vector<std::string> describe_problems(const ProcessReport& r) {
   for (const auto& p : r.pairs) {
     std::ostringstream s;
     bool any = false;
-    for (int reason = 2; reason < 6; ++reason)
+    for (int reason = 2; reason < kInvalidReasonCount; ++reason)
       if (p.invalid_by_reason[reason] > 0) {
         s << (any ? ", " : "") << p.invalid_by_reason[reason] << " "
           << to_string(static_cast<InvalidReason>(reason));

@@ -54,7 +54,7 @@ struct ProcessOptions {
 struct PairReport {
   std::string name;
   std::int64_t valid = 0;
-  std::array<std::int64_t, 6> invalid_by_reason{};  // indexed by InvalidReason
+  std::array<std::int64_t, kInvalidReasonCount> invalid_by_reason{};  // indexed by InvalidReason
   PhaseSource phase_source = PhaseSource::kData;
 };
 

@@ -76,8 +76,9 @@ void expect_same(double expected, const std::string& field, const std::string& w
 }
 
 // The names docs/user/formats/session-format.md gives the reason codes.
-const std::vector<std::string> kReasonNames = {"valid",    "window filling", "NaN or Inf input",
-                                               "clipping", "coil silent",    "no signal"};
+const std::vector<std::string> kReasonNames = {
+    "valid",     "window filling",        "NaN or Inf input",   "clipping",    "coil silent",
+    "no signal", "no signal above noise", "not a dipole field", "out of range"};
 
 // Checks every row of `csv` against frames [first, first + rows) of `s`.
 void expect_matches_session(const Csv& csv, const SessionData& s,
