@@ -228,7 +228,17 @@ ElementStatus ChannelHealth::element_status(int element) const {
     return b;
   };
   const double mine = best(element);
-  if (std::isnan(mine)) return {Verdict::kUnknown, "—"};
+  if (std::isnan(mine)) {
+    // A noise density of exactly zero at every carrier: the input delivers
+    // digital silence, which no connected sensor does.
+    bool silent = true;
+    for (std::size_t k = 0; k < K; ++k)
+      silent &= noise_v2_per_hz_[static_cast<std::size_t>(element) * K + k] == 0.0;
+    if (silent)
+      return {Verdict::kBad, "not connected: input " + std::to_string(element_channel(element)) +
+                                 " is digital silence"};
+    return {Verdict::kUnknown, "—"};
+  }
   // The node's other elements see the same field from other angles.
   const int node = element / 3;
   int strongest = -1;
@@ -239,6 +249,11 @@ ElementStatus ChannelHealth::element_status(int element) const {
       strongest = e;
     }
   const std::string sibling = strongest >= 0 ? element_name(strongest) + " " + db_text(theirs) : "";
+  // A node none of whose elements hears any carrier above the noise: the
+  // whole node is unconnected or hears noise only (its noise floor may then
+  // be anything, so this comes first).
+  if (mine < kNoSignalDb && !(theirs >= kNoSignalDb))
+    return {Verdict::kBad, "noise only: " + db_text(mine) + " at best, as every element of its node"};
   // Noise floor against all elements' first: a noisy element also sees little
   // of the carriers, and its noise is the reason.
   std::vector<double> all;

@@ -210,6 +210,38 @@ TEST(ChannelHealth, ADeadElementIsAFaultAndOnlyIt) {
     }
 }
 
+TEST(ChannelHealth, ADigitalZeroElementIsNotConnected) {
+  const Rig rig = sim::default_rig();
+  const int zero = 11;  // S3.z
+  const int ch = rig.sensors[3].elements[2].input_channel;
+  const ChannelHealth h = run_simulated_rig(3.0, [&](float* f, int frames, int channels) {
+    for (int i = 0; i < frames; ++i) f[static_cast<std::size_t>(i * channels + ch)] = 0.0f;
+  });
+  const ElementStatus s = h.element_status(zero);
+  EXPECT_EQ(s.verdict, Verdict::kBad) << s.text;
+  EXPECT_NE(s.text.find("not connected"), std::string::npos) << s.text;
+  EXPECT_NE(s.text.find(std::to_string(ch)), std::string::npos) << s.text;
+  for (int e = 9; e < 11; ++e)  // its neighbours stay healthy
+    EXPECT_EQ(h.element_status(e).verdict, Verdict::kOk)
+        << h.element_name(e) << ": " << h.element_status(e).text;
+}
+
+TEST(ChannelHealth, ANodeThatHearsOnlyNoiseIsNoiseOnly) {
+  const Rig rig = sim::default_rig();
+  std::mt19937 rng(5);
+  std::normal_distribution<float> n(0.0f, 1e-3f);  // -60 dBFS, no carrier
+  const ChannelHealth h = run_simulated_rig(3.0, [&](float* f, int frames, int channels) {
+    for (int i = 0; i < frames; ++i)
+      for (const auto& e : rig.sensors[2].elements)
+        f[static_cast<std::size_t>(i * channels + e.input_channel)] = n(rng);
+  });
+  for (int e = 6; e < 9; ++e) {
+    const ElementStatus s = h.element_status(e);
+    EXPECT_EQ(s.verdict, Verdict::kBad) << h.element_name(e) << ": " << s.text;
+    EXPECT_NE(s.text.find("noise only"), std::string::npos) << s.text;
+  }
+}
+
 TEST(ChannelHealth, ANoisyElementIsFlaggedByItsNoiseFloor) {
   const Rig rig = sim::default_rig();
   const int noisy = 9;  // S3.x
