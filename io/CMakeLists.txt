@@ -35,6 +35,8 @@ add_library(metrack_io STATIC
   reference_tsv.cpp
   distances_tsv.cpp
   file_digest.cpp
+  number_text.cpp
+  simulate_options.cpp
   jobs/simulate.cpp
   jobs/process.cpp
   jobs/process_batch.cpp

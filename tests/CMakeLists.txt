@@ -24,6 +24,18 @@ function(metrack_add_test name)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
 endfunction()
 
+# The include graph of app/ ui/ io/ core/ (docs/dev/layers.md), and the
+# checker's own cases.
+find_package(Python3 COMPONENTS Interpreter)
+if(Python3_Interpreter_FOUND)
+  set(include_graph ${CMAKE_CURRENT_SOURCE_DIR}/structure/check_include_graph.py)
+  add_test(NAME IncludeGraph.Layers COMMAND ${Python3_EXECUTABLE} ${include_graph} ${PROJECT_SOURCE_DIR})
+  add_test(NAME IncludeGraph.SelfTest COMMAND ${Python3_EXECUTABLE} ${include_graph} --self-test)
+  set_tests_properties(IncludeGraph.Layers IncludeGraph.SelfTest PROPERTIES LABELS unit)
+else()
+  message(WARNING "python3 not found: no include-graph test (tests/structure)")
+endif()
+
 metrack_add_test(metrack_core_tests
   SOURCES
     core/rig_test.cpp

@@ -15,7 +15,7 @@
 #include "core/rig.h"
 #include "io/calibration_json.h"
 #include "io/device/device.h"
-#include "io/jobs/simulate.h"
+#include "io/simulate_options.h"
 #include "io/session_h5/session_types.h"
 
 namespace metrack::io {

@@ -40,14 +40,6 @@ std::string time_text(double t_s) {
 
 }  // namespace
 
-std::string format_number(double v) {
-  if (std::isnan(v)) return "n/a";
-  // 32 bytes hold the longest shortest-round-trip double ("-2.2250738585072014e-308").
-  std::array<char, 32> buf{};
-  const auto r = std::to_chars(buf.data(), buf.data() + buf.size(), v);
-  return std::string(buf.data(), r.ptr);
-}
-
 std::string csv_field(const std::string& text) {
   const bool quote = text.find_first_of(",\"\r\n") != std::string::npos ||
                      (!text.empty() && (text.front() == ' ' || text.back() == ' '));

@@ -13,6 +13,7 @@
 #include <string>
 #include <vector>
 
+#include "io/number_text.h"
 #include "io/session_h5/session_types.h"
 
 namespace metrack::io {
@@ -43,10 +44,7 @@ CsvExportResult export_csv(const CsvExportOptions& options);
 
 // ---------------------------------------------------------------- helpers ---
 
-// The shortest text that reads back (strtod, from_chars) to exactly `v`;
-// "n/a" for NaN. Infinities are refused by the exporters before they get here
-// and are written "inf"/"-inf" by this helper.
-std::string format_number(double v);
+// format_number (io/number_text.h): the shortest text that reads back.
 
 // One CSV field as RFC 4180 wants it: quoted (with "" for a quote) when it
 // holds a comma, a quote, a line break or leading/trailing spaces.

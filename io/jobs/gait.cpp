@@ -1,7 +1,5 @@
 #include "io/jobs/gait.h"
 
-#include "io/export/csv_export.h"
-
 #include <algorithm>
 #include <charconv>
 #include <cmath>
@@ -11,6 +9,7 @@
 
 #include "core/error.h"
 #include "io/distances_tsv.h"
+#include "io/number_text.h"
 #include "io/rig_json.h"
 #include "io/session_h5/session_reader.h"
 
