@@ -15,25 +15,57 @@ foreach(py /usr/bin/python3 ${METRACK_PATH_PYTHON3})
   endif()
 endforeach()
 
-# One test program per source folder family; every TEST becomes a ctest entry.
+# ctest labels (docs/dev/building.md): every test has one of
+#   unit      the rest: in-process tests of core, io and the tools
+#   cli       runs the metrack executable
+#   gui       Qt widget tests (QT_QPA_PLATFORM=offscreen)
+#   loopback  PortAudio through a private PulseAudio server
+#   fuzz      corpus and regression replays of the fuzz targets
+#   packaging configures or builds the project itself
+# and, over ~20 s on 2 cores, also `slow`. Labels.EveryTestHasOne
+# (tests/structure/check_labels.py) fails on a test without one of the six.
+#
+# One test program per source folder family; every TEST becomes a ctest entry
+# labelled LABEL (default unit). ALSO <label> <regex> ...: the tests whose ctest
+# name matches <regex> get <label> as well (e.g. ALSO slow "^Suite\.Long").
 function(metrack_add_test name)
-  cmake_parse_arguments(T "" "" "SOURCES;LIBS" ${ARGN})
+  cmake_parse_arguments(T "" "LABEL" "SOURCES;LIBS;ALSO" ${ARGN})
+  if(NOT T_LABEL)
+    set(T_LABEL unit)
+  endif()
   add_executable(${name} ${T_SOURCES})
   target_link_libraries(${name} PRIVATE ${T_LIBS} GTest::gtest GTest::gtest_main)
   target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR})
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "${T_LABEL}")
+  if(T_ALSO)
+    # The tests are known only at build time: ctest reads this script after
+    # the discovered list (<target>_TESTS, GoogleTest module) and adds labels.
+    set(script "foreach(t IN LISTS ${name}_TESTS)\n  set(labels ${T_LABEL})\n")
+    while(T_ALSO)
+      list(POP_FRONT T_ALSO label regex)
+      string(APPEND script "  if(t MATCHES [=[${regex}]=])\n    list(APPEND labels ${label})\n  endif()\n")
+    endwhile()
+    string(APPEND script "  set_tests_properties(\"\${t}\" PROPERTIES LABELS \"\${labels}\")\nendforeach()\n")
+    file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/${name}_labels.cmake "${script}")
+    set_property(DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES ${CMAKE_CURRENT_BINARY_DIR}/${name}_labels.cmake)
+  endif()
 endfunction()
 
-# The include graph of app/ ui/ io/ core/ (docs/dev/layers.md), and the
-# checker's own cases.
+# The include graph of app/ ui/ io/ core/ (docs/dev/layers.md) and the
+# checker's own cases; every test labelled.
 find_package(Python3 COMPONENTS Interpreter)
 if(Python3_Interpreter_FOUND)
   set(include_graph ${CMAKE_CURRENT_SOURCE_DIR}/structure/check_include_graph.py)
   add_test(NAME IncludeGraph.Layers COMMAND ${Python3_EXECUTABLE} ${include_graph} ${PROJECT_SOURCE_DIR})
   add_test(NAME IncludeGraph.SelfTest COMMAND ${Python3_EXECUTABLE} ${include_graph} --self-test)
-  set_tests_properties(IncludeGraph.Layers IncludeGraph.SelfTest PROPERTIES LABELS unit)
+  # Every test of this build folder carries a category label.
+  add_test(NAME Labels.EveryTestHasOne
+    COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/structure/check_labels.py
+            ${CMAKE_CTEST_COMMAND} ${PROJECT_BINARY_DIR})
+  set_tests_properties(IncludeGraph.Layers IncludeGraph.SelfTest Labels.EveryTestHasOne
+                       PROPERTIES LABELS unit)
 else()
-  message(WARNING "python3 not found: no include-graph test (tests/structure)")
+  message(WARNING "python3 not found: no include-graph and label tests (tests/structure)")
 endif()
 
 metrack_add_test(metrack_core_tests
@@ -87,7 +119,7 @@ if(NOT METRACK_CORE_ONLY)
   # without pulseaudio, as tests/io/device's loopback tests).
   metrack_add_test(metrack_bench_loopback_tests
     SOURCES io/acquisition/bench_loopback_test.cpp
-    LIBS metrack_io)
+    LIBS metrack_io LABEL loopback)
   target_compile_definitions(metrack_bench_loopback_tests PRIVATE
     METRACK_PULSE_LOOPBACK_SCRIPT="${PROJECT_SOURCE_DIR}/tests/support/pulse_loopback.sh")
   add_subdirectory(io/session_h5)

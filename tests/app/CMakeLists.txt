@@ -3,7 +3,7 @@ metrack_add_test(metrack_cli_tests
   SOURCES cli_test.cpp characterize_cli_test.cpp calibrate_cli_test.cpp record_cli_test.cpp
     file_safety_cli_test.cpp characterize_session_cli_test.cpp gait_export_cli_test.cpp
     study_workflow_test.cpp
-  LIBS metrack_io)
+  LIBS metrack_io LABEL cli ALSO loopback "^PulseRecordCli\\.")
 target_compile_definitions(metrack_cli_tests PRIVATE METRACK_CLI="$<TARGET_FILE:metrack>")
 add_dependencies(metrack_cli_tests metrack)
 target_compile_definitions(metrack_cli_tests PRIVATE
@@ -32,4 +32,7 @@ if(METRACK_BUILD_GUI)
   add_test(NAME Version.metrack-studio-help-without-display
     COMMAND ${CMAKE_COMMAND} -DPROGRAM=$<TARGET_FILE:metrack-studio> -DARGS=--help
             "-DEXPECT=--no-start.*--tile" -P ${CMAKE_CURRENT_SOURCE_DIR}/check_version.cmake)
+  set_tests_properties(Version.metrack-studio Version.metrack-studio-help-without-display
+                       PROPERTIES LABELS cli)
 endif()
+set_tests_properties(Version.metrack PROPERTIES LABELS cli)

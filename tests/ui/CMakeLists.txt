@@ -2,7 +2,7 @@ find_package(Qt6 REQUIRED COMPONENTS Test)
 metrack_add_test(metrack_ui_tests
   SOURCES main_window_test.cpp characterize_workspace_test.cpp calibrate_workspace_test.cpp
     review_workspace_test.cpp soak_stats_test.cpp
-  LIBS metrack_ui Qt6::Test)
+  LIBS metrack_ui Qt6::Test LABEL gui)
 find_program(METRACK_PDFTOTEXT pdftotext)
 target_compile_definitions(metrack_ui_tests PRIVATE METRACK_H5PY_PYTHON="${METRACK_H5PY_PYTHON}"
   METRACK_SOURCE_DIR="${PROJECT_SOURCE_DIR}" METRACK_PDFTOTEXT="${METRACK_PDFTOTEXT}")
@@ -17,6 +17,6 @@ target_include_directories(studio_screenshots PRIVATE ${PROJECT_SOURCE_DIR})
 find_program(METRACK_PDFINFO pdfinfo)
 metrack_add_test(metrack_report_tests
   SOURCES report_test.cpp
-  LIBS metrack_report Qt6::Test)
+  LIBS metrack_report Qt6::Test LABEL gui)
 target_compile_definitions(metrack_report_tests PRIVATE
   METRACK_PDFTOTEXT="${METRACK_PDFTOTEXT}" METRACK_PDFINFO="${METRACK_PDFINFO}")

@@ -7,6 +7,6 @@ metrack_add_test(metrack_device_tests
 
 metrack_add_test(metrack_portaudio_loopback_tests
   SOURCES portaudio_loopback_test.cpp
-  LIBS metrack_portaudio)
+  LIBS metrack_portaudio LABEL loopback)
 target_compile_definitions(metrack_portaudio_loopback_tests PRIVATE
   METRACK_PULSE_LOOPBACK_SCRIPT="${PROJECT_SOURCE_DIR}/tests/support/pulse_loopback.sh")
