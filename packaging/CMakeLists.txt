@@ -8,12 +8,16 @@ include(GNUInstallDirs)
 
 set(METRACK_APP_ID io.github.metrack.Studio)
 set(gen ${CMAKE_CURRENT_BINARY_DIR})
+# Every custom command below makes the folders of its outputs first: Ninja
+# creates them itself, Unix Makefiles does not (and a command that relies on
+# another one's folder races with it under make -j).
 
 # --- bash completion and the subcommand part of metrack(1) -----------------
 # packaging/cli-docs.sh runs `metrack --help` and each subcommand's --help:
 # the completion knows every subcommand and option there is.
 add_custom_command(
   OUTPUT ${gen}/completion/metrack ${gen}/man/metrack.h2m
+  COMMAND ${CMAKE_COMMAND} -E make_directory ${gen}/completion ${gen}/man
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli-docs.sh $<TARGET_FILE:metrack>
           ${gen}/completion/metrack ${gen}/man/metrack.h2m
   DEPENDS metrack ${CMAKE_CURRENT_SOURCE_DIR}/cli-docs.sh
@@ -31,6 +35,7 @@ find_program(METRACK_GZIP gzip REQUIRED)
 if(METRACK_HELP2MAN)
   add_custom_command(
     OUTPUT ${gen}/man/metrack.1.gz
+    COMMAND ${CMAKE_COMMAND} -E make_directory ${gen}/man
     COMMAND ${METRACK_HELP2MAN} --no-info --section=1
             "--name=magnetoelectric distance tracking (command line)"
             --include=${gen}/man/metrack.h2m
@@ -46,6 +51,7 @@ if(METRACK_HELP2MAN)
     # metrack-studio answers --help and --version without a display.
     add_custom_command(
       OUTPUT ${gen}/man/metrack-studio.1.gz
+      COMMAND ${CMAKE_COMMAND} -E make_directory ${gen}/man
       COMMAND ${METRACK_HELP2MAN} --no-info --section=1
               "--name=operate a magnetoelectric motion-tracking rig (GUI)"
               --include=${CMAKE_CURRENT_SOURCE_DIR}/man/metrack-studio.h2m
@@ -67,6 +73,7 @@ endif()
 set(example ${gen}/example-gait)
 add_custom_command(
   OUTPUT ${example}/rig.json ${example}/raw.wav ${example}/reference.tsv
+  COMMAND ${CMAKE_COMMAND} -E make_directory ${example}
   COMMAND $<TARGET_FILE:metrack> simulate --scenario gait --speed 1.0 --duration 2 --seed 1
           --out ${example} --force
   DEPENDS metrack
@@ -97,15 +104,19 @@ configure_file(debian/changelog.in ${gen}/doc/changelog @ONLY)
 set(docs_gz ${gen}/doc/gz/changelog.gz ${gen}/doc/gz/CHANGELOG.md.gz ${gen}/doc/gz/README.md.gz)
 add_custom_command(
   OUTPUT ${docs_gz}
+  COMMAND ${CMAKE_COMMAND} -E make_directory ${gen}/doc/gz
   COMMAND ${CMAKE_COMMAND} -E copy ${gen}/doc/changelog ${PROJECT_SOURCE_DIR}/CHANGELOG.md
           ${PROJECT_SOURCE_DIR}/README.md ${gen}/doc/gz/
   COMMAND ${METRACK_GZIP} -9nf ${gen}/doc/gz/changelog ${gen}/doc/gz/CHANGELOG.md
           ${gen}/doc/gz/README.md
   DEPENDS ${gen}/doc/changelog ${PROJECT_SOURCE_DIR}/CHANGELOG.md ${PROJECT_SOURCE_DIR}/README.md
   VERBATIM)
-list(APPEND doc_outputs ${docs_gz})
+# Its own target: needs no program, so Packaging.MakefilesDocs
+# (tests/CMakeLists.txt) builds it alone with Unix Makefiles.
+add_custom_target(metrack_doc_gz DEPENDS ${docs_gz})
 install(FILES debian/copyright ${docs_gz} DESTINATION ${CMAKE_INSTALL_DOCDIR})
 # The user documentation: file formats, sessions, a real rig.
 install(DIRECTORY ${PROJECT_SOURCE_DIR}/docs/ DESTINATION ${CMAKE_INSTALL_DOCDIR}/docs)
 
 add_custom_target(metrack_install_files ALL DEPENDS ${doc_outputs})
+add_dependencies(metrack_install_files metrack_doc_gz)

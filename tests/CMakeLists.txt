@@ -68,6 +68,21 @@ else()
   message(WARNING "python3 not found: no include-graph and label tests (tests/structure)")
 endif()
 
+# The build from a clean folder in the ways docs/dev/building.md names
+# (configure only, or one target that compiles nothing; label packaging):
+# Unix Makefiles makes the packaging files whose folders only Ninja would
+# create itself.
+set(configure_check ${CMAKE_CURRENT_SOURCE_DIR}/structure/configure_check.cmake)
+set(same_compilers -DCMAKE_C_COMPILER=${CMAKE_C_COMPILER}|-DCMAKE_CXX_COMPILER=${CMAKE_CXX_COMPILER})
+if(NOT METRACK_CORE_ONLY)
+  add_test(NAME Packaging.MakefilesDocs
+    COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
+            -DBUILD_DIR=${CMAKE_CURRENT_BINARY_DIR}/configure-makefiles "-DGENERATOR=Unix Makefiles"
+            "-DARGS=${same_compilers}|-DMETRACK_BUILD_TESTS=OFF" -DTARGET=metrack_doc_gz
+            "-DEXPECT_FILES=packaging/doc/gz/README.md.gz" -P ${configure_check})
+  set_tests_properties(Packaging.MakefilesDocs PROPERTIES LABELS packaging)
+endif()
+
 metrack_add_test(metrack_core_tests
   SOURCES
     core/rig_test.cpp
