@@ -29,12 +29,16 @@ if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_L
   add_compile_options(-Wno-maybe-uninitialized -Wno-restrict)
 endif()
 
+# core needs Eigen and FFTW only; everything else is for io/, the programs and
+# the GUI (their own CMakeLists find HDF5, PortAudio, OpenSSL, Qt).
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
-find_package(nlohmann_json 3 REQUIRED)
-find_package(CLI11 REQUIRED)
 find_package(PkgConfig REQUIRED)
-pkg_check_modules(SNDFILE REQUIRED IMPORTED_TARGET sndfile)
 pkg_check_modules(FFTW REQUIRED IMPORTED_TARGET fftw3)
+if(NOT METRACK_CORE_ONLY)
+  find_package(nlohmann_json 3 REQUIRED)
+  find_package(CLI11 REQUIRED)
+  pkg_check_modules(SNDFILE REQUIRED IMPORTED_TARGET sndfile)
+endif()
 
 add_subdirectory(core)
 if(NOT METRACK_CORE_ONLY)

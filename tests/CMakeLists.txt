@@ -1,5 +1,10 @@
 find_package(GTest REQUIRED)
-find_package(benchmark REQUIRED)
+# Google Benchmark: the benchmarks (tests/bench); a core-only build goes without.
+if(METRACK_CORE_ONLY)
+  find_package(benchmark QUIET)
+else()
+  find_package(benchmark REQUIRED)
+endif()
 include(GoogleTest)
 
 # The Python that has h5py (session and CLI tests read sessions with it): Debian's python3-h5py lives in /usr/bin/python3,
@@ -71,7 +76,7 @@ endif()
 # The build from a clean folder in the ways docs/dev/building.md names
 # (configure only, or one target that compiles nothing; label packaging):
 # Unix Makefiles makes the packaging files whose folders only Ninja would
-# create itself.
+# create itself, and a core-only build configures with Eigen and FFTW alone.
 set(configure_check ${CMAKE_CURRENT_SOURCE_DIR}/structure/configure_check.cmake)
 set(same_compilers -DCMAKE_C_COMPILER=${CMAKE_C_COMPILER}|-DCMAKE_CXX_COMPILER=${CMAKE_CXX_COMPILER})
 if(NOT METRACK_CORE_ONLY)
@@ -82,6 +87,16 @@ if(NOT METRACK_CORE_ONLY)
             "-DEXPECT_FILES=packaging/doc/gz/README.md.gz" -P ${configure_check})
   set_tests_properties(Packaging.MakefilesDocs PROPERTIES LABELS packaging)
 endif()
+set(not_for_core CLI11 nlohmann_json HDF5 OpenSSL Qt6 QCustomPlotQt6 benchmark)
+list(TRANSFORM not_for_core REPLACE "(.+)" "-DCMAKE_DISABLE_FIND_PACKAGE_\\1=ON")
+list(JOIN not_for_core "|" not_for_core)
+add_test(NAME Packaging.CoreOnlyConfiguresWithEigenAndFftwAlone
+  COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
+          -DBUILD_DIR=${CMAKE_CURRENT_BINARY_DIR}/configure-core-only "-DGENERATOR=${CMAKE_GENERATOR}"
+          "-DARGS=${same_compilers}|-DMETRACK_CORE_ONLY=ON|${not_for_core}"
+          "-DFORBID=Checking for module '(sndfile|portaudio|alsa|jack)"
+          -P ${configure_check})
+set_tests_properties(Packaging.CoreOnlyConfiguresWithEigenAndFftwAlone PROPERTIES LABELS packaging)
 
 metrack_add_test(metrack_core_tests
   SOURCES
@@ -147,4 +162,6 @@ if(NOT METRACK_CORE_ONLY)
   endif()
 endif()
 
-add_subdirectory(bench)
+if(benchmark_FOUND)
+  add_subdirectory(bench)
+endif()

@@ -1,7 +1,9 @@
 # Session review (issue 12): opening a 1-hour session with its overview, and the
 # overview's envelopes.
-add_executable(bench_review review_bench.cpp)
-target_link_libraries(bench_review PRIVATE metrack_io benchmark::benchmark)
+if(TARGET metrack_io)
+  add_executable(bench_review review_bench.cpp)
+  target_link_libraries(bench_review PRIVATE metrack_io benchmark::benchmark)
+endif()
 
 # The Review workspace's redraws (a GUI build only).
 if(TARGET metrack_ui)
