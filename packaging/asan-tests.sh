@@ -19,7 +19,6 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 build=${1:-build-asan}
-san="-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined"
 
 # Also for the build: gtest_discover_tests runs every test program to list
 # its tests, and a leak report there would fail the build.
@@ -33,10 +32,8 @@ export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1"
 export LSAN_OPTIONS="suppressions=$PWD/packaging/lsan.supp:print_suppressions=0"
 export QT_QPA_PLATFORM=offscreen
 
-cmake -S . -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DMETRACK_NATIVE_ARCH=ON \
-  -DMETRACK_BUILD_GUI=ON -DCMAKE_C_COMPILER=gcc -DCMAKE_CXX_COMPILER=g++ \
-  -DCMAKE_C_FLAGS="$san" -DCMAKE_CXX_FLAGS="$san" \
-  -DCMAKE_EXE_LINKER_FLAGS="$san" -DCMAKE_SHARED_LINKER_FLAGS="$san" >/dev/null
+# The `asan` preset (CMakePresets.json): GCC, RelWithDebInfo, the sanitizer flags.
+cmake --preset asan -B "$build" >/dev/null
 start=$SECONDS
 cmake --build "$build" -j "$(nproc)"
 echo "asan-tests: build $((SECONDS - start)) s"

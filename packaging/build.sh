@@ -1,6 +1,8 @@
 #!/usr/bin/env bash
-# Configures and builds metrack (Release, Ninja) into ./build. Idempotent.
+# Configures and builds metrack into ./build: the `dev` preset of
+# CMakePresets.json (Release, Ninja, -march=native). Idempotent.
+# METRACK_CMAKE_ARGS: more configure arguments (e.g. a compiler launcher).
 set -euo pipefail
 cd "$(dirname "$0")/.."
-cmake -S . -B build -G Ninja -DCMAKE_BUILD_TYPE=Release ${METRACK_CMAKE_ARGS:-} >/dev/null
+cmake --preset dev ${METRACK_CMAKE_ARGS:-} >/dev/null
 cmake --build build -j "$(nproc)"

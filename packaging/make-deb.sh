@@ -29,11 +29,9 @@ cflags="$(strip_opt "$(dpkg-buildflags --get CFLAGS)") $cppflags"
 cxxflags="$(strip_opt "$(dpkg-buildflags --get CXXFLAGS)") $cppflags"
 ldflags="$(dpkg-buildflags --get LDFLAGS)"
 
-cmake -S . -B "$build" -G Ninja \
-  -DCMAKE_BUILD_TYPE=Release \
-  -DMETRACK_NATIVE_ARCH=OFF \
-  -DMETRACK_BUILD_TESTS=OFF \
-  -DMETRACK_BUILD_GUI=ON \
+# The `package` preset (CMakePresets.json): Release, METRACK_NATIVE_ARCH=OFF,
+# no tests, GUI on.
+cmake --preset package -B "$build" \
   "-DCMAKE_C_FLAGS=$cflags" \
   "-DCMAKE_CXX_FLAGS=$cxxflags" \
   "-DCMAKE_EXE_LINKER_FLAGS=$ldflags"

@@ -6,10 +6,8 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 build=${1:-build-tsan}
-cmake -S . -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DMETRACK_BUILD_GUI=OFF \
-  -DCMAKE_C_COMPILER=clang -DCMAKE_CXX_COMPILER=clang++ \
-  -DCMAKE_C_FLAGS=-fsanitize=thread -DCMAKE_CXX_FLAGS=-fsanitize=thread \
-  -DCMAKE_EXE_LINKER_FLAGS=-fsanitize=thread >/dev/null
+# The `tsan` preset (CMakePresets.json): clang, RelWithDebInfo, no GUI.
+cmake --preset tsan -B "$build" >/dev/null
 cmake --build "$build" -j "$(nproc)" --target metrack_engine_tests
 # The thread-count test sees TSan's own background thread: left out here.
 TSAN_OPTIONS="halt_on_error=1" "$build/tests/metrack_engine_tests" \
