@@ -2,7 +2,8 @@ find_package(Qt6 REQUIRED COMPONENTS Test)
 metrack_add_test(metrack_ui_tests
   SOURCES main_window_test.cpp characterize_workspace_test.cpp calibrate_workspace_test.cpp
     review_workspace_test.cpp soak_stats_test.cpp
-  LIBS metrack_ui Qt6::Test LABEL gui)
+  LIBS metrack_ui Qt6::Test LABEL gui
+  ALSO slow "^CalibrateWorkspace\\.TheWholeWizardOnTheSimulatedRig$")
 find_program(METRACK_PDFTOTEXT pdftotext)
 target_compile_definitions(metrack_ui_tests PRIVATE METRACK_H5PY_PYTHON="${METRACK_H5PY_PYTHON}"
   METRACK_SOURCE_DIR="${PROJECT_SOURCE_DIR}" METRACK_PDFTOTEXT="${METRACK_PDFTOTEXT}")

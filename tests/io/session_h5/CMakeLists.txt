@@ -18,7 +18,8 @@ metrack_add_test(metrack_session_tests
     session_crash_test.cpp
     session_disk_full_test.cpp
     characterization_session_test.cpp
-  LIBS metrack_session_h5)
+  LIBS metrack_session_h5
+  ALSO slow "^SessionDamage\\.EveryBitFlipInTheFirst4KbIsOpenedOrRefusedByName$")
 # The damage tests make a foreign HDF5 file with the C API.
 target_include_directories(metrack_session_tests PRIVATE ${HDF5_INCLUDE_DIRS})
 target_link_libraries(metrack_session_tests PRIVATE ${HDF5_C_LIBRARIES})
