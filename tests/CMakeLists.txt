@@ -1,5 +1,10 @@
 find_package(GTest REQUIRED)
-find_package(benchmark REQUIRED)
+# Google Benchmark: the benchmarks (tests/bench); a core-only build goes without.
+if(METRACK_CORE_ONLY)
+  find_package(benchmark QUIET)
+else()
+  find_package(benchmark REQUIRED)
+endif()
 include(GoogleTest)
 
 # The Python that has h5py (session and CLI tests read sessions with it): Debian's python3-h5py lives in /usr/bin/python3,
@@ -15,14 +20,83 @@ foreach(py /usr/bin/python3 ${METRACK_PATH_PYTHON3})
   endif()
 endforeach()
 
-# One test program per source folder family; every TEST becomes a ctest entry.
+# ctest labels (docs/dev/building.md): every test has one of
+#   unit      the rest: in-process tests of core, io and the tools
+#   cli       runs the metrack executable
+#   gui       Qt widget tests (QT_QPA_PLATFORM=offscreen)
+#   loopback  PortAudio through a private PulseAudio server
+#   fuzz      corpus and regression replays of the fuzz targets
+#   packaging configures or builds the project itself
+# and, over ~20 s on 2 cores, also `slow`. Labels.EveryTestHasOne
+# (tests/structure/check_labels.py) fails on a test without one of the six.
+#
+# One test program per source folder family; every TEST becomes a ctest entry
+# labelled LABEL (default unit). ALSO <label> <regex> ...: the tests whose ctest
+# name matches <regex> get <label> as well (e.g. ALSO slow "^Suite\.Long").
 function(metrack_add_test name)
-  cmake_parse_arguments(T "" "" "SOURCES;LIBS" ${ARGN})
+  cmake_parse_arguments(T "" "LABEL" "SOURCES;LIBS;ALSO" ${ARGN})
+  if(NOT T_LABEL)
+    set(T_LABEL unit)
+  endif()
   add_executable(${name} ${T_SOURCES})
   target_link_libraries(${name} PRIVATE ${T_LIBS} GTest::gtest GTest::gtest_main)
   target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR})
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "${T_LABEL}")
+  if(T_ALSO)
+    # The tests are known only at build time: ctest reads this script after
+    # the discovered list (<target>_TESTS, GoogleTest module) and adds labels.
+    set(script "foreach(t IN LISTS ${name}_TESTS)\n  set(labels ${T_LABEL})\n")
+    while(T_ALSO)
+      list(POP_FRONT T_ALSO label regex)
+      string(APPEND script "  if(t MATCHES [=[${regex}]=])\n    list(APPEND labels ${label})\n  endif()\n")
+    endwhile()
+    string(APPEND script "  list(REMOVE_DUPLICATES labels)\n  set_tests_properties(\"\${t}\" PROPERTIES LABELS \"\${labels}\")\nendforeach()\n")
+    file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/${name}_labels.cmake "${script}")
+    set_property(DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES ${CMAKE_CURRENT_BINARY_DIR}/${name}_labels.cmake)
+  endif()
 endfunction()
+
+# The include graph of app/ ui/ io/ core/ (docs/dev/layers.md) and the
+# checker's own cases; every test labelled.
+find_package(Python3 COMPONENTS Interpreter)
+if(Python3_Interpreter_FOUND)
+  set(include_graph ${CMAKE_CURRENT_SOURCE_DIR}/structure/check_include_graph.py)
+  add_test(NAME IncludeGraph.Layers COMMAND ${Python3_EXECUTABLE} ${include_graph} ${PROJECT_SOURCE_DIR})
+  add_test(NAME IncludeGraph.SelfTest COMMAND ${Python3_EXECUTABLE} ${include_graph} --self-test)
+  # Every test of this build folder carries a category label.
+  add_test(NAME Labels.EveryTestHasOne
+    COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/structure/check_labels.py
+            ${CMAKE_CTEST_COMMAND} ${PROJECT_BINARY_DIR})
+  set_tests_properties(IncludeGraph.Layers IncludeGraph.SelfTest Labels.EveryTestHasOne
+                       PROPERTIES LABELS unit)
+else()
+  message(WARNING "python3 not found: no include-graph and label tests (tests/structure)")
+endif()
+
+# The build from a clean folder in the ways docs/dev/building.md names
+# (configure only, or one target that compiles nothing; label packaging):
+# Unix Makefiles makes the packaging files whose folders only Ninja would
+# create itself, and a core-only build configures with Eigen and FFTW alone.
+set(configure_check ${CMAKE_CURRENT_SOURCE_DIR}/structure/configure_check.cmake)
+set(same_compilers -DCMAKE_C_COMPILER=${CMAKE_C_COMPILER}|-DCMAKE_CXX_COMPILER=${CMAKE_CXX_COMPILER})
+if(NOT METRACK_CORE_ONLY)
+  add_test(NAME Packaging.MakefilesDocs
+    COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
+            -DBUILD_DIR=${CMAKE_CURRENT_BINARY_DIR}/configure-makefiles "-DGENERATOR=Unix Makefiles"
+            "-DARGS=${same_compilers}|-DMETRACK_BUILD_TESTS=OFF" -DTARGET=metrack_doc_gz
+            "-DEXPECT_FILES=packaging/doc/gz/README.md.gz" -P ${configure_check})
+  set_tests_properties(Packaging.MakefilesDocs PROPERTIES LABELS packaging)
+endif()
+set(not_for_core CLI11 nlohmann_json HDF5 OpenSSL Qt6 QCustomPlotQt6 benchmark)
+list(TRANSFORM not_for_core REPLACE "(.+)" "-DCMAKE_DISABLE_FIND_PACKAGE_\\1=ON")
+list(JOIN not_for_core "|" not_for_core)
+add_test(NAME Packaging.CoreOnlyConfiguresWithEigenAndFftwAlone
+  COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
+          -DBUILD_DIR=${CMAKE_CURRENT_BINARY_DIR}/configure-core-only "-DGENERATOR=${CMAKE_GENERATOR}"
+          "-DARGS=${same_compilers}|-DMETRACK_CORE_ONLY=ON|${not_for_core}"
+          "-DFORBID=Checking for module '(sndfile|portaudio|alsa|jack)"
+          -P ${configure_check})
+set_tests_properties(Packaging.CoreOnlyConfiguresWithEigenAndFftwAlone PROPERTIES LABELS packaging)
 
 metrack_add_test(metrack_core_tests
   SOURCES
@@ -76,7 +150,7 @@ if(NOT METRACK_CORE_ONLY)
   # without pulseaudio, as tests/io/device's loopback tests).
   metrack_add_test(metrack_bench_loopback_tests
     SOURCES io/acquisition/bench_loopback_test.cpp
-    LIBS metrack_io)
+    LIBS metrack_io LABEL loopback)
   target_compile_definitions(metrack_bench_loopback_tests PRIVATE
     METRACK_PULSE_LOOPBACK_SCRIPT="${PROJECT_SOURCE_DIR}/tests/support/pulse_loopback.sh")
   add_subdirectory(io/session_h5)
@@ -89,4 +163,6 @@ if(NOT METRACK_CORE_ONLY)
   endif()
 endif()
 
-add_subdirectory(bench)
+if(benchmark_FOUND)
+  add_subdirectory(bench)
+endif()

@@ -4,7 +4,13 @@ metrack_add_test(metrack_cli_tests
     file_safety_cli_test.cpp characterize_session_cli_test.cpp gait_export_cli_test.cpp
     study_workflow_test.cpp session_check_cli_test.cpp interrupt_cli_test.cpp
     concurrent_cli_test.cpp
-  LIBS metrack_io)
+  LIBS metrack_io LABEL cli
+  ALSO loopback "^PulseRecordCli\\."
+       # Over 20 s each (docs/dev/building.md).
+       slow "^RecordCli\\.(TenMinuteSimulatedSessionHoldsEveryFrame|CalibratedSessionCarriesItsCalibrationIntoReplay)$"
+       slow "^StudyCli\\.Table1OnTheSimulatedRig$"
+       slow "^StudyWorkflow\\.RunsLocallyOnASmallSimulatedStudy$"
+       slow "^CalibrateCli\\.(CalibrationSetStoresTheTrainingAndRetrainsItExactly|TrainsOnRecordedSessionsWithTheirStoredReference|AlignAutoFindsTheOffsetOfAShiftedReference)$")
 target_compile_definitions(metrack_cli_tests PRIVATE METRACK_CLI="$<TARGET_FILE:metrack>")
 add_dependencies(metrack_cli_tests metrack)
 target_compile_definitions(metrack_cli_tests PRIVATE
@@ -33,4 +39,7 @@ if(METRACK_BUILD_GUI)
   add_test(NAME Version.metrack-studio-help-without-display
     COMMAND ${CMAKE_COMMAND} -DPROGRAM=$<TARGET_FILE:metrack-studio> -DARGS=--help
             "-DEXPECT=--no-start.*--tile" -P ${CMAKE_CURRENT_SOURCE_DIR}/check_version.cmake)
+  set_tests_properties(Version.metrack-studio Version.metrack-studio-help-without-display
+                       PROPERTIES LABELS cli)
 endif()
+set_tests_properties(Version.metrack PROPERTIES LABELS cli)
