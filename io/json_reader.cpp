@@ -32,9 +32,38 @@ std::string shown(const json& v) {
   return s;
 }
 
+// Refuses nesting deeper than kMaxJsonDepth before the (recursive) parser
+// sees the text. Brackets inside strings do not count; a malformed text is
+// left to the parser to describe.
+void check_depth(const std::string& text, const std::string& origin) {
+  int depth = 0;
+  bool in_string = false;
+  for (std::size_t i = 0; i < text.size(); ++i) {
+    const char c = text[i];
+    if (in_string) {
+      if (c == '\\')
+        ++i;  // the escaped character cannot end the string
+      else if (c == '"')
+        in_string = false;
+      continue;
+    }
+    if (c == '"') {
+      in_string = true;
+    } else if (c == '[' || c == '{') {
+      if (++depth > kMaxJsonDepth)
+        throw Error(origin + ": nested deeper than " + std::to_string(kMaxJsonDepth) +
+                    " levels (at line " + std::to_string(line_of(text, i)) +
+                    "): not a document metrack reads");
+    } else if (c == ']' || c == '}') {
+      --depth;
+    }
+  }
+}
+
 }  // namespace
 
 json parse_json_text(const std::string& text, const std::string& origin) {
+  check_depth(text, origin);
   try {
     return json::parse(text);
   } catch (const json::parse_error& e) {

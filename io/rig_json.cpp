@@ -93,7 +93,7 @@ Rig rig_from_json(const json& doc, const std::string& origin) {
 
 json rig_to_json(const Rig& rig) {
   // Start from the document the rig came from so that unknown keys survive.
-  json doc = rig.source_json.empty() ? json::object() : json::parse(rig.source_json);
+  json doc = rig.source_json.empty() ? json::object() : parse_json_text(rig.source_json, "rig");
   auto object_at = [](json& arr, std::size_t i) -> json& {
     while (arr.size() <= i) arr.push_back(json::object());
     if (!arr[i].is_object()) arr[i] = json::object();

@@ -44,6 +44,9 @@ metrack_add_test(metrack_core_tests
     core/estimator/live_precise_test.cpp
     core/estimator/spectral_wiener_test.cpp
   LIBS metrack_core)
+# The range table's documentation, which plausible_range_test checks.
+target_compile_definitions(metrack_core_tests PRIVATE
+  METRACK_FORMATS_DOC="${PROJECT_SOURCE_DIR}/docs/user/formats/formats.md")
 
 foreach(sub core/characterization core/calibration core/live core/gait)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${sub}/CMakeLists.txt)
@@ -55,6 +58,7 @@ if(NOT METRACK_CORE_ONLY)
   metrack_add_test(metrack_io_tests
     SOURCES
       io/rig_json_test.cpp
+      io/json_reader_test.cpp
       io/audio_file_test.cpp
       io/reference_tsv_test.cpp
       io/distances_tsv_test.cpp

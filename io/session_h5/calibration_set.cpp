@@ -4,6 +4,7 @@
 #include <nlohmann/json.hpp>
 
 #include "core/error.h"
+#include "io/json_reader.h"
 #include "io/session_h5/h5_util.h"
 #include "io/session_h5/session_time.h"
 #include "io/version.h"
@@ -228,7 +229,7 @@ CalibrationSet read_calibration_set(const std::string& path) {
                 "\" (this metrack reads " + kCalibrationSetFormat + ")");
   json doc;
   try {
-    doc = json::parse(h5::read_string_dataset(f, kSetJson, path));
+    doc = parse_json_text(h5::read_string_dataset(f, kSetJson, path), path + ": /set_json");
   } catch (const json::exception& e) {
     throw Error(path + ": /set_json is not JSON (" + e.what() + ")");
   }

@@ -15,6 +15,7 @@
 #include <nlohmann/json.hpp>
 
 #include "core/error.h"
+#include "io/json_reader.h"
 #include "io/session_h5/h5_util.h"
 #include "io/session_h5/session_time.h"
 #include "io/version.h"
@@ -476,7 +477,7 @@ CharacterizationSessionReader::CharacterizationSessionReader(const std::string& 
     const std::string text = h5::read_string_dataset(f, cs::kSetupJson, path);
     json doc;
     try {
-      doc = json::parse(text);
+      doc = parse_json_text(text, path + ": /setup_json");
     } catch (const json::exception& e) {
       throw Error(path + ": /setup_json is not JSON (" + e.what() + ")");
     }
