@@ -5,6 +5,7 @@
 #include <sstream>
 
 #include "core/error.h"
+#include "core/plausible_range.h"
 #include "core/units.h"
 
 namespace metrack {
@@ -56,6 +57,13 @@ void require_positive(const std::string& path, double value) {
   }
 }
 
+// A quantity that must be positive (a zero drive level is a coil switched
+// off, not a rig) and inside its plausible range.
+void require_plausible(const PlausibleRange& r, const std::string& path, double value) {
+  check_range(r, value, path);
+  if (!(value > 0.0)) require_positive(path, value);
+}
+
 std::string idx(const std::string& base, std::size_t i) {
   return base + "[" + std::to_string(i) + "]";
 }
@@ -64,21 +72,16 @@ std::string idx(const std::string& base, std::size_t i) {
 
 std::vector<std::string> validate_rig(const Rig& rig) {
   std::vector<std::string> warnings;
-  require_positive("sample_rate_hz", rig.sample_rate_hz);
-  // Upper bounds keep a typo from sizing buffers of gigabytes.
-  if (rig.sample_rate_hz > kMaxSampleRateHz)
-    fail("sample_rate_hz", std::to_string(rig.sample_rate_hz) + " Hz, above the " +
-                               std::to_string(static_cast<int>(kMaxSampleRateHz)) +
-                               " Hz of any audio interface");
-  if (rig.frame_size <= 0 || rig.frame_size > kMaxFrameSize)
-    fail("frame_size",
-         std::to_string(rig.frame_size) + ", must be 1 to " + std::to_string(kMaxFrameSize));
+  require_plausible(range::kSampleRateHz, "sample_rate_hz", rig.sample_rate_hz);
+  // Below 16 samples a frame the per-frame work outruns the audio (a 1-sample
+  // frame records nothing); above 8192 the estimates come slower than 6 Hz.
+  check_range(range::kFrameSize, rig.frame_size, "frame_size");
   if (rig.matched_filter_length <= 0 || rig.matched_filter_length > kMaxMatchedFilterLength)
     fail("matched_filter_length", std::to_string(rig.matched_filter_length) + ", must be 1 to " +
                                       std::to_string(kMaxMatchedFilterLength));
-  require_positive("input_full_scale_v", rig.input_full_scale_v);
-  require_positive("output_full_scale_v", rig.output_full_scale_v);
-  require_positive("shunt_ohm", rig.shunt_ohm);
+  require_plausible(range::kFullScaleV, "input_full_scale_v", rig.input_full_scale_v);
+  require_plausible(range::kFullScaleV, "output_full_scale_v", rig.output_full_scale_v);
+  require_plausible(range::kShuntOhm, "shunt_ohm", rig.shunt_ohm);
   if (rig.actuators.empty()) fail("actuators", "the rig has no actuator");
   if (rig.sensors.empty()) fail("sensors", "the rig has no sensor node");
 
@@ -108,7 +111,7 @@ std::vector<std::string> validate_rig(const Rig& rig) {
     const auto& act = rig.actuators[a];
     const std::string ap = idx("actuators", a);
     claim_name(act.name, ap + ".name");
-    require_positive(ap + ".drive_rms_v", act.drive_rms_v);
+    require_plausible(range::kDriveRmsV, ap + ".drive_rms_v", act.drive_rms_v);
     if (act.coils.size() != 3)
       fail(ap + ".coils", std::to_string(act.coils.size()) + " coils, a triaxial actuator has 3");
     for (std::size_t j = 0; j < act.coils.size(); ++j) {
@@ -116,10 +119,11 @@ std::vector<std::string> validate_rig(const Rig& rig) {
       const std::string cp = idx(ap + ".coils", j);
       if (c.axis != axes[j])
         fail(cp + ".axis", std::string("\"") + c.axis + "\", expected \"" + axes[j] + "\"");
-      require_positive(cp + ".frequency_hz", c.frequency_hz);
+      require_plausible(range::kCarrierFrequencyHz, cp + ".frequency_hz", c.frequency_hz);
       if (c.frequency_hz >= nyquist_hz)
         fail(cp + ".frequency_hz", std::to_string(c.frequency_hz) + " Hz is above Nyquist");
-      require_positive(cp + ".moment_per_ampere_m2", c.moment_per_ampere_m2);
+      require_plausible(range::kCoilMomentPerAmpereM2, cp + ".moment_per_ampere_m2",
+                        c.moment_per_ampere_m2);
       claim(output_owner, c.output_channel, cp + ".output_channel");
       claim(input_owner, c.current_channel, cp + ".current_channel");
       auto [it, inserted] = carrier_owner.emplace(c.frequency_hz, cp);
@@ -149,22 +153,22 @@ std::vector<std::string> validate_rig(const Rig& rig) {
       if (e.axis != axes[i])
         fail(ep + ".axis", std::string("\"") + e.axis + "\", expected \"" + axes[i] + "\"");
       claim(input_owner, e.input_channel, ep + ".input_channel");
-      require_positive(ep + ".center_frequency_hz", e.center_frequency_hz);
+      require_plausible(range::kCenterFrequencyHz, ep + ".center_frequency_hz",
+                        e.center_frequency_hz);
       if (e.center_frequency_hz >= nyquist_hz) fail(ep + ".center_frequency_hz", "above Nyquist");
-      require_positive(ep + ".bandwidth_hz", e.bandwidth_hz);
+      require_plausible(range::kBandwidthHz, ep + ".bandwidth_hz", e.bandwidth_hz);
       if (e.bandwidth_hz >= nyquist_hz) fail(ep + ".bandwidth_hz", "above Nyquist");
-      require_positive(ep + ".sensitivity_v_per_t", e.sensitivity_v_per_t);
-      if (!std::isfinite(e.gain_db) || e.gain_db > 0.0 || e.gain_db < kMinGainDb)
-        fail(ep + ".gain_db", std::to_string(e.gain_db) +
-                                  ", the level far from resonance must be " +
-                                  std::to_string(static_cast<int>(kMinGainDb)) + " to 0 dB");
+      require_plausible(range::kSensitivityVPerT, ep + ".sensitivity_v_per_t",
+                        e.sensitivity_v_per_t);
+      check_range(range::kGainDb, e.gain_db, ep + ".gain_db");
       if (e.carrier_phase_rad) {
         if (static_cast<int>(e.carrier_phase_rad->size()) != total_coils)
           fail(ep + ".carrier_phase_deg", std::to_string(e.carrier_phase_rad->size()) +
                                               " values, the rig has " +
                                               std::to_string(total_coils) + " coils");
-        for (double p : *e.carrier_phase_rad)
-          if (!std::isfinite(p)) fail(ep + ".carrier_phase_deg", "not a finite number");
+        for (std::size_t k = 0; k < e.carrier_phase_rad->size(); ++k)
+          check_range(range::kPhaseDeg, rad_to_deg((*e.carrier_phase_rad)[k]),
+                      idx(ep + ".carrier_phase_deg", k));
       }
     }
   }

@@ -70,14 +70,11 @@ struct Rig {
   int pair_count() const { return static_cast<int>(actuators.size() * sensors.size()); }
 };
 
-// Bounds validate_rig enforces beyond positivity: a value past them is a typo
-// (it would size buffers of gigabytes or an equalizer of absurd gain).
-inline constexpr double kMaxSampleRateHz = 1'000'000.0;
-inline constexpr int kMaxFrameSize = 65536;
+// Bounds validate_rig enforces that are not physical quantities (those come
+// from core/plausible_range.h, the one table of plausible ranges): a value past
+// them is a typo that would size buffers of gigabytes.
 inline constexpr int kMaxMatchedFilterLength = 1 << 20;
 inline constexpr int kMaxChannels = 1024;
-inline constexpr double kMinGainDb =
-    -120.0;  // a 120 dB equalizer boost already amplifies noise 1e6x
 
 // A short, stable identity of the physical rig a calibration was trained on:
 // a hash of the hardware fields (acquisition constants; every coil's axis,
@@ -90,8 +87,9 @@ std::string rig_fingerprint(const Rig& rig);
 
 // Checks every impossible value; throws metrack::Error naming the key path
 // (e.g. "sensors[1].elements[2].input_channel: channel 3 already used by
-// actuators[0].coils[0].current_channel"). Returns warnings that do not stop
-// processing (a carrier that is not a whole number of cycles in the window).
+// actuators[0].coils[0].current_channel"). Every physical quantity must lie in
+// its row of core/plausible_range.h (carrier phases converted to degrees). Returns warnings that do
+// not stop processing (a carrier that is not a whole number of cycles in the window).
 std::vector<std::string> validate_rig(const Rig& rig);
 
 }  // namespace metrack

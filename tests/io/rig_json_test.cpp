@@ -84,6 +84,39 @@ TEST(RigJson, WrongTypesAndFormatAreNamed) {
             std::string::npos);
 }
 
+// A one-sample frame made `record --device sim` record nothing for 90 s: the
+// plausible range starts at 16 samples, and the refusal names the file.
+TEST(RigJson, PhysicallyAbsurdValuesAreRefusedNamingTheFile) {
+  const struct {
+    const char* pointer;
+    double value;
+    const char* key;
+  } cases[] = {
+      {"/frame_size", 1, "frame_size"},
+      {"/sensors/0/elements/1/bandwidth_hz", 1e-300, "sensors[0].elements[1].bandwidth_hz"},
+      {"/actuators/1/coils/0/frequency_hz", 4.9e-324, "actuators[1].coils[0].frequency_hz"},
+      {"/shunt_ohm", 1e308, "shunt_ohm"},
+      {"/input_full_scale_v", 1e308, "input_full_scale_v"},
+      {"/sensors/2/elements/0/sensitivity_v_per_t", 1e308,
+       "sensors[2].elements[0].sensitivity_v_per_t"},
+  };
+  for (const auto& c : cases) {
+    json doc = rig_to_json(sim::default_rig());
+    if (std::string(c.pointer) == "/frame_size")
+      doc["frame_size"] = static_cast<int>(c.value);
+    else
+      doc[json::json_pointer(c.pointer)] = c.value;
+    const std::string msg = test::error_message([&] { parse_rig(doc.dump(), "rig.json"); });
+    EXPECT_EQ(msg.rfind(std::string("rig.json: ") + c.key + ": ", 0), 0u) << msg;
+    EXPECT_NE(msg.find("outside the plausible range"), std::string::npos) << msg;
+  }
+  json doc = rig_to_json(sim::default_rig());
+  doc["sensors"][0]["elements"][0]["carrier_phase_deg"] = {0, 0, 0, 1e308, 0, 0};
+  const std::string msg = test::error_message([&] { parse_rig(doc.dump(), "rig.json"); });
+  EXPECT_EQ(msg.rfind("rig.json: sensors[0].elements[0].carrier_phase_deg[3]: ", 0), 0u) << msg;
+  EXPECT_NE(msg.find("[-720, 720] deg"), std::string::npos) << msg;
+}
+
 TEST(RigJson, UnreadableFilesSayWhy) {
   test::TempDir dir;
   EXPECT_NE(test::error_message([&] {
