@@ -15,8 +15,8 @@ constexpr std::array kTable{
     range::kShuntOhm,          range::kCarrierFrequencyHz, range::kCoilMomentPerAmpereM2,
     range::kDriveRmsV,         range::kCenterFrequencyHz,  range::kBandwidthHz,
     range::kGainDb,            range::kSensitivityVPerT,   range::kPhaseDeg,
-    range::kCalibrationWeight, range::kDistanceM,          range::kTimeS,
-    range::kDurationS,
+    range::kCalibrationWeight, range::kDistanceM,          range::kPositionM,
+    range::kTimeS,             range::kDurationS,
 };
 
 // %g with enough digits that a bound reads as written in the table.

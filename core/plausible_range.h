@@ -71,6 +71,10 @@ inline constexpr PlausibleRange kCalibrationWeight{
 inline constexpr PlausibleRange kDistanceM{
     "distance_m", "m", 0.0, 10.0, true,
     "a body-worn rig measures centimetres to a few metres; 0 m is not a measurement"};
+inline constexpr PlausibleRange kPositionM{
+    "position_m", "m", -1000.0, 1000.0, false,
+    "a motion-capture coordinate: a lab or a field a kilometre across, not millimetres "
+    "misread as metres"};
 inline constexpr PlausibleRange kTimeS{
     "time_s", "s", -1e10, 1e10, false,
     "session times from 0; mocap clocks may count Unix seconds (about 1.8e9)"};

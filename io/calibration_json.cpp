@@ -2,10 +2,13 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 
+#include <Eigen/SVD>
 #include <nlohmann/json.hpp>
 
 #include "core/error.h"
+#include "core/plausible_range.h"
 #include "core/units.h"
 #include "io/distances_tsv.h"
 #include "io/input_file.h"
@@ -25,6 +28,36 @@ CalibrationFile read_calibration_file(const std::string& path) {
   return parse_calibration(read_calibration_text(path), path);
 }
 
+namespace {
+
+// A coil's 3x3 block W_k must not erase that coil's field: the distance is
+// (sum_k ||W_k theta_k||^2)^(-1/6), so blocks of zeros or of 1e-300 send the
+// pair to n/a or to infinity, and a block that shrinks every direction 1000x
+// makes every distance 10x too long. Refused: a largest singular value below
+// kMinBlockGain. A singular block (rank 1 or 2) is allowed: the directions it
+// keeps, and the other coils, still give a finite distance.
+constexpr double kMinBlockGain = 1e-3;
+
+void check_weight_blocks(const PairWeights& w, const JsonReader& r, const std::string& key) {
+  for (int k = 0; k < 3; ++k) {
+    Eigen::Matrix3d m;
+    for (int row = 0; row < 3; ++row)
+      for (int col = 0; col < 3; ++col)
+        m(row, col) = w[static_cast<std::size_t>(9 * k + 3 * row + col)];
+    const double largest = Eigen::JacobiSVD<Eigen::Matrix3d>(m).singularValues()(0);
+    if (!(largest >= kMinBlockGain)) {
+      char what[200];
+      std::snprintf(what, sizeof what,
+                    "coil %d's block (weights[%d..%d]) has a largest singular value of %g, below "
+                    "%g: it erases the coil's field, it is not a calibration",
+                    k, 9 * k, 9 * k + 8, largest, kMinBlockGain);
+      r.fail(key + ".weights", what);
+    }
+  }
+}
+
+}  // namespace
+
 CalibrationFile parse_calibration(const std::string& text, const std::string& origin) {
   const json doc = parse_json_text(text, origin);
   const JsonReader r(origin);
@@ -39,6 +72,7 @@ CalibrationFile parse_calibration(const std::string& text, const std::string& or
     r.fail("estimator", "\"" + f.estimator + "\", expected \"paper\" or \"precise\"");
   f.max_distance_m = r.number_or(doc, "", "max_distance_m", f.max_distance_m);
   if (!(f.max_distance_m > 0.0)) r.fail("max_distance_m", "must be a positive number of metres");
+  check_range(range::kDistanceM, f.max_distance_m, origin + ": max_distance_m");
   if (r.has(doc, "", "training")) {
     const json& t = r.array(doc, "", "training");
     for (std::size_t i = 0; i < t.size(); ++i) {
@@ -57,7 +91,10 @@ CalibrationFile parse_calibration(const std::string& text, const std::string& or
     if (w.size() != rec.calibration.weights.size())
       r.fail(key + ".weights", std::to_string(w.size()) + " values, expected 27 numbers");
     for (std::size_t k = 0; k < w.size(); ++k)
-      rec.calibration.weights[k] = r.number_at(w, key + ".weights", k);
+      rec.calibration.weights[k] =
+          check_range(range::kCalibrationWeight, r.number_at(w, key + ".weights", k),
+                      origin + ": " + JsonReader::index(key + ".weights", k));
+    check_weight_blocks(rec.calibration.weights, r, key);
     const json& ph = r.array(p, key, "phase_deg");
     if (ph.size() != 3) r.fail(key + ".phase_deg", "expected 3 rows of 3 numbers");
     for (std::size_t i = 0; i < 3; ++i) {
@@ -65,7 +102,8 @@ CalibrationFile parse_calibration(const std::string& text, const std::string& or
       if (!ph[i].is_array() || ph[i].size() != 3) r.fail(row_key, "expected 3 numbers");
       for (std::size_t j = 0; j < 3; ++j)
         rec.calibration.phase_rad(static_cast<int>(i), static_cast<int>(j)) =
-            deg_to_rad(r.number_at(ph[i], row_key, j));
+            deg_to_rad(check_range(range::kPhaseDeg, r.number_at(ph[i], row_key, j),
+                                   origin + ": " + JsonReader::index(row_key, j)));
     }
     if (r.has(p, key, "train_mae_m")) {
       const json& mae = r.object(p, key, "train_mae_m");

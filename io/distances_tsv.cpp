@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "core/error.h"
+#include "core/plausible_range.h"
 #include "io/input_file.h"
 #include "io/tsv.h"
 
@@ -74,6 +75,7 @@ DistanceTable parse_distances_tsv(std::istream& in, const std::string& path) {
     const double time = tsv::parse_value(f[0], path, line_no, "time_s");
     if (std::isnan(time))
       throw Error(path + ": line " + std::to_string(line_no) + ": time_s is n/a");
+    check_range(range::kTimeS, time, path + ": line " + std::to_string(line_no) + ": time_s");
     if (!t.time_s.empty() && time <= t.time_s.back())
       throw Error(path + ": line " + std::to_string(line_no) + ": time_s " + tsv::shown(f[0]) +
                   " does not increase");
@@ -83,6 +85,10 @@ DistanceTable parse_distances_tsv(std::istream& in, const std::string& path) {
       if (d < 0.0)
         throw Error(path + ": line " + std::to_string(line_no) + ", column " + header[p + 1] +
                     ": " + tsv::shown(f[p + 1]) + " is negative, not a distance");
+      // n/a (NaN) is a missing estimate; any number must be a distance.
+      if (!std::isnan(d))
+        check_range(range::kDistanceM, d,
+                    path + ": line " + std::to_string(line_no) + ", column " + header[p + 1]);
       t.distance_m[p].push_back(d);
     }
   }

@@ -5,6 +5,7 @@
 #include <map>
 
 #include "core/error.h"
+#include "core/plausible_range.h"
 #include "io/input_file.h"
 #include "io/tsv.h"
 
@@ -85,6 +86,7 @@ ReferenceTrack parse_reference_tsv(std::istream& in, const std::string& path) {
                   std::to_string(header.size()));
     const double t = tsv::parse_value(fields[0], path, line_no, "time_s");
     if (std::isnan(t)) throw Error(path + ": line " + std::to_string(line_no) + ": time_s is n/a");
+    check_range(range::kTimeS, t, path + ": line " + std::to_string(line_no) + ": time_s");
     if (!track.time_s.empty() && t <= track.time_s.back())
       throw Error(path + ": line " + std::to_string(line_no) + ": time_s " + tsv::shown(fields[0]) +
                   " does not increase");
@@ -93,8 +95,12 @@ ReferenceTrack parse_reference_tsv(std::istream& in, const std::string& path) {
       const std::string& node = track.nodes[n];
       const auto& cols = columns[node];
       Eigen::Vector3d p;
-      for (int k = 0; k < 3; ++k)
+      for (int k = 0; k < 3; ++k) {
         p(k) = tsv::parse_value(fields[cols[k]], path, line_no, header[cols[k]]);
+        if (!std::isnan(p(k)))  // n/a: the marker was not seen
+          check_range(range::kPositionM, p(k),
+                      path + ": line " + std::to_string(line_no) + ", column " + header[cols[k]]);
+      }
       track.positions_m[n].push_back(p);
       const auto qc = quaternion_columns.find(node);
       if (qc == quaternion_columns.end()) continue;

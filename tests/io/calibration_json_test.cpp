@@ -104,6 +104,54 @@ TEST(CalibrationJson, AKnownKeyOfTheWrongTypeIsNamed) {
   EXPECT_NO_THROW(parse_calibration(valid_calibration().dump(), "cal.json"));
 }
 
+// 27 weights of 0, 1e-300 or 1e300 sent the pair to n/a with exit 0: each
+// weight lies in the plausible range, and no coil's block may erase the field.
+TEST(CalibrationJson, WeightsThatEraseOrBlowUpTheFieldAreRefused) {
+  for (double v : {0.0, 1e-300, 1e300}) {
+    nlohmann::json doc = valid_calibration();
+    doc["pairs"]["A0-S0"]["weights"] = std::vector<double>(27, v);
+    const std::string msg = parse_error(doc);
+    EXPECT_EQ(msg.rfind("cal.json: pairs.A0-S0.weights", 0), 0u) << v << ": " << msg;
+  }
+  {  // out of range: named with its index and the range
+    nlohmann::json doc = valid_calibration();
+    doc["pairs"]["A0-S0"]["weights"][13] = 1e300;
+    const std::string msg = parse_error(doc);
+    EXPECT_EQ(msg.rfind("cal.json: pairs.A0-S0.weights[13]: 1e+300 is outside", 0), 0u) << msg;
+    EXPECT_NE(msg.find("[-1000, 1000]"), std::string::npos) << msg;
+  }
+  {  // a tiny scale of the identity keeps directions but shrinks the field 1e6x
+    nlohmann::json doc = valid_calibration();
+    for (int k = 0; k < 27; ++k) doc["pairs"]["A0-S0"]["weights"][k] = k % 4 == 0 ? 1e-6 : 0.0;
+    EXPECT_NE(parse_error(doc).find("largest singular value"), std::string::npos)
+        << parse_error(doc);
+  }
+  {  // only one coil's block erased: named
+    nlohmann::json doc = valid_calibration();
+    for (int k = 18; k < 27; ++k) doc["pairs"]["A0-S0"]["weights"][k] = 1e-9;
+    const std::string msg = parse_error(doc);
+    EXPECT_NE(msg.find("pairs.A0-S0.weights: coil 2's block (weights[18..26])"), std::string::npos)
+        << msg;
+  }
+  {  // a singular block keeps the directions it has: accepted
+    nlohmann::json doc = valid_calibration();
+    doc["pairs"]["A0-S0"]["weights"][9 + 4] = 0.0;  // coil 1: diag(1, 0, 1)
+    EXPECT_EQ(parse_error(doc), "");
+  }
+}
+
+TEST(CalibrationJson, PhasesAndTheDistanceLimitAreInTheirRange) {
+  nlohmann::json doc = valid_calibration();
+  doc["pairs"]["A0-S0"]["phase_deg"][1][2] = 1e308;
+  std::string msg = parse_error(doc);
+  EXPECT_EQ(msg.rfind("cal.json: pairs.A0-S0.phase_deg[1][2]: 1e+308 is outside", 0), 0u) << msg;
+  EXPECT_NE(msg.find("[-720, 720] deg"), std::string::npos) << msg;
+  doc = valid_calibration();
+  doc["max_distance_m"] = 1e308;
+  msg = parse_error(doc);
+  EXPECT_EQ(msg.rfind("cal.json: max_distance_m: 1e+308 is outside", 0), 0u) << msg;
+}
+
 TEST(CalibrationJson, NumbersJsonCannotHoldAreNamedWithTheirLine) {
   const std::string text =
       "{\n \"format\": \"metrack-calibration/1\",\n \"max_distance_m\": 1e400\n}";

@@ -67,5 +67,31 @@ TEST(DistancesTsv, NegativeNonFiniteAndUnorderedValuesAreRefusedByLineAndColumn)
       std::string::npos);
 }
 
+// A distance of 1e308 m made evaluate print MAE "inf": every number in the
+// table is a distance of core/plausible_range.h's (0, 10] m, and every time
+// lies in its time_s range.
+TEST(DistancesTsv, DistancesAndTimesOutsideThePlausibleRangeAreRefused) {
+  const struct {
+    const char* row;
+    const char* expected;
+  } cases[] = {
+      {"0.1\t1e308\t0.2",
+       "line 3, column A0-S0: 1e+308 is outside the plausible range of "
+       "distance_m, (0, 10] m"},
+      {"0.1\t0.3\t10.5", "line 3, column A0-S1: 10.5 is outside the plausible range"},
+      {"0.1\t0\t0.2", "line 3, column A0-S0: 0 is outside the plausible range"},
+      {"1e300\t0.3\t0.2", "line 3: time_s: 1e+300 is outside the plausible range of time_s"},
+  };
+  test::TempDir dir;
+  for (const auto& c : cases) {
+    std::ofstream(dir.file("d.tsv")) << "time_s\tA0-S0\tA0-S1\n0.05\t0.3\t0.2\n" << c.row << "\n";
+    const std::string msg = test::error_message([&] { read_distances_tsv(dir.file("d.tsv")); });
+    EXPECT_NE(msg.find(dir.file("d.tsv") + ": " + c.expected), std::string::npos)
+        << c.row << ": " << msg;
+  }
+  std::ofstream(dir.file("ok.tsv")) << "time_s\tA0-S0\n0.05\t10\n0.1\tn/a\n";
+  EXPECT_EQ(read_distances_tsv(dir.file("ok.tsv")).distance_m[0].size(), 2u);
+}
+
 }  // namespace
 }  // namespace metrack::io

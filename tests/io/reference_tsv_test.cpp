@@ -70,6 +70,21 @@ TEST(ReferenceTsv, BadFilesGiveClearMessages) {
             "ok.tsv: no columns S2_x S2_y S2_z for node S2, which the rig needs");
 }
 
+TEST(ReferenceTsv, PositionsAndTimesOutsideThePlausibleRangeAreRefused) {
+  test::TempDir dir;
+  std::ofstream(dir.file("far.tsv")) << "time_s\tA0_x\tA0_y\tA0_z\n0\t0\t0\t0\n0.1\t0\t1e308\t0\n";
+  std::string msg = test::error_message([&] { read_reference_tsv(dir.file("far.tsv")); });
+  EXPECT_NE(msg.find("far.tsv: line 3, column A0_y: 1e+308 is outside the plausible range of "
+                     "position_m, [-1000, 1000] m"),
+            std::string::npos)
+      << msg;
+  std::ofstream(dir.file("late.tsv")) << "time_s\tA0_x\tA0_y\tA0_z\n0\t0\t0\t0\n1e300\t0\t0\t0\n";
+  msg = test::error_message([&] { read_reference_tsv(dir.file("late.tsv")); });
+  EXPECT_NE(msg.find("late.tsv: line 3: time_s: 1e+300 is outside the plausible range"),
+            std::string::npos)
+      << msg;
+}
+
 // Issue 9: junk in the quaternion columns was accepted while the same tokens
 // in the position columns were refused.
 TEST(ReferenceTsv, QuaternionColumnsAreReadAndCheckedLikePositions) {
