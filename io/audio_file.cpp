@@ -1,7 +1,9 @@
 #include "io/audio_file.h"
 
 #include <cmath>
+#include <cstdlib>
 #include <filesystem>
+#include <map>
 #include <sstream>
 #include <vector>
 
@@ -51,17 +53,93 @@ bool header_promises_more(SNDFILE* f) {
   return false;
 }
 
+// The header fields libsndfile's log lists ("  Channels      : 18"), by name;
+// a value keeps its first word ("0 (should not be 0)" -> "0").
+std::map<std::string, std::string> header_fields(SNDFILE* f) {
+  char log[8192] = {};
+  sf_command(f, SFC_GET_LOG_INFO, log, sizeof(log));
+  std::map<std::string, std::string> out;
+  std::istringstream lines(log);
+  std::string line;
+  while (std::getline(lines, line)) {
+    const auto colon = line.find(" : ");
+    if (colon == std::string::npos) continue;
+    const auto b = line.find_first_not_of(' ');
+    auto e = line.find_last_not_of(' ', colon);
+    if (b == std::string::npos || e == std::string::npos || e < b) continue;
+    std::string value = line.substr(colon + 3);
+    value = value.substr(0, value.find(' '));
+    out.emplace(line.substr(b, e - b + 1), value);
+  }
+  return out;
+}
+
+std::string field(const std::map<std::string, std::string>& h, const char* key) {
+  const auto it = h.find(key);
+  return it == h.end() ? std::string() : it->second;
+}
+
+// "18 channels of 32-bit samples, block align 72" from what the header says.
+std::string header_summary(const std::map<std::string, std::string>& h) {
+  const std::string ch = field(h, "Channels"), bits = field(h, "Bit Width"),
+                    block = field(h, "Block Align");
+  if (ch.empty() || bits.empty()) return {};
+  std::string s = ch + " channels of " + bits + "-bit samples";
+  if (!block.empty()) s += ", block align " + block;
+  return s;
+}
+
+// WAV, WAVEX, RF64 and W64 headers give the bytes of one frame (block align)
+// besides the channels and the sample width. For uncompressed samples they
+// must agree: a header edited in one field (36 channels, or 64-bit samples,
+// over 18-channel float32 data) is otherwise read as a valid file of other
+// channels, and every estimate comes out n/a.
+void check_header_consistent(SNDFILE* f, const SF_INFO& info, const std::string& path) {
+  const int major = info.format & SF_FORMAT_TYPEMASK, sub = info.format & SF_FORMAT_SUBMASK;
+  if (major != SF_FORMAT_WAV && major != SF_FORMAT_WAVEX && major != SF_FORMAT_RF64 &&
+      major != SF_FORMAT_W64)
+    return;
+  const bool uncompressed = sub == SF_FORMAT_PCM_S8 || sub == SF_FORMAT_PCM_U8 ||
+                            sub == SF_FORMAT_PCM_16 || sub == SF_FORMAT_PCM_24 ||
+                            sub == SF_FORMAT_PCM_32 || sub == SF_FORMAT_FLOAT ||
+                            sub == SF_FORMAT_DOUBLE;
+  if (!uncompressed) return;
+  const auto h = header_fields(f);
+  const std::string block = field(h, "Block Align"), bits = field(h, "Bit Width");
+  if (block.empty() || bits.empty()) return;
+  const long block_bytes = std::strtol(block.c_str(), nullptr, 10);
+  const long bit_width = std::strtol(bits.c_str(), nullptr, 10);
+  const long needed = static_cast<long>(info.channels) * ((bit_width + 7) / 8);
+  if (block_bytes != needed)
+    throw Error(path + ": damaged header: " + std::to_string(info.channels) + " channels of " +
+                std::to_string(bit_width) + "-bit samples need " + std::to_string(needed) +
+                " bytes a frame, but its block align says " + std::to_string(block_bytes) +
+                " (a header edited, or written by a broken tool): its samples cannot be told "
+                "apart");
+}
+
 }  // namespace
 
 AudioReader::AudioReader(const std::string& path) : h_(std::make_unique<Handle>()), path_(path) {
   check_input_file(path, "audio file");
   SF_INFO sfinfo{};
   h_->file = sf_open(path.c_str(), SFM_READ, &sfinfo);
-  if (!h_->file) throw Error(path + ": cannot read audio (" + sf_strerror(nullptr) + ")");
+  if (!h_->file) {
+    // libsndfile's own words, except its "Unspecified internal error.", which
+    // it gives for a header it cannot make sense of (a sample width of 0 or 12
+    // bits): say that, and what the header claims.
+    std::string why = sf_strerror(nullptr);
+    const std::string claims = header_summary(header_fields(nullptr));
+    if (why.find("nspecified internal error") != std::string::npos)
+      why = "damaged header: libsndfile cannot decode its sample format";
+    if (!claims.empty()) why += "; the header says " + claims;
+    throw Error(path + ": cannot read audio (" + why + ")");
+  }
   info_.sample_rate_hz = sfinfo.samplerate;
   info_.channels = sfinfo.channels;
   info_.frames = sfinfo.frames;
   info_.format = describe_format(sfinfo.format);
+  check_header_consistent(h_->file, sfinfo, path);
   if (header_promises_more(h_->file))
     throw Error(path +
                 ": truncated: the file ends before the length its header gives "

@@ -1,5 +1,8 @@
 #include "io/audio_file.h"
 
+#include <cmath>
+#include <cstdint>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <vector>
@@ -88,6 +91,76 @@ TEST(AudioFile, NotAnAudioFileIsAnError) {
   std::ofstream(dir.file("x.wav")) << "this is text";
   const std::string msg = test::error_message([&] { AudioReader r(dir.file("x.wav")); });
   EXPECT_NE(msg.find("cannot read audio"), std::string::npos) << msg;
+}
+
+// A float WAV written byte by byte, so that single header fields can lie:
+// `channels` and `bits` are what the header says, the data is always 18
+// channels of float32.
+void write_edited_wav(const std::string& path, int channels, int bits, int block_align = 18 * 4) {
+  const int frames = 4800;
+  std::string data;
+  for (int n = 0; n < frames; ++n)
+    for (int c = 0; c < 18; ++c) {
+      const float v = static_cast<float>(0.1 * std::sin(0.01 * n * (c + 1)));
+      data.append(reinterpret_cast<const char*>(&v), 4);
+    }
+  auto u16 = [](std::string& s, std::uint16_t v) { s.append(reinterpret_cast<char*>(&v), 2); };
+  auto u32 = [](std::string& s, std::uint32_t v) { s.append(reinterpret_cast<char*>(&v), 4); };
+  std::string fmt;
+  u16(fmt, 3);  // WAVE_FORMAT_IEEE_FLOAT
+  u16(fmt, static_cast<std::uint16_t>(channels));
+  u32(fmt, 48000);
+  u32(fmt, static_cast<std::uint32_t>(48000 * block_align));
+  u16(fmt, static_cast<std::uint16_t>(block_align));
+  u16(fmt, static_cast<std::uint16_t>(bits));
+  std::string body = "WAVEfmt ";
+  u32(body, static_cast<std::uint32_t>(fmt.size()));
+  body += fmt + "data";
+  u32(body, static_cast<std::uint32_t>(data.size()));
+  body += data;
+  std::string file = "RIFF";
+  u32(file, static_cast<std::uint32_t>(body.size()));
+  std::ofstream(path, std::ios::binary) << file << body;
+}
+
+TEST(AudioFile, TheHandWrittenWavIsReadAsWritten) {
+  test::TempDir dir;
+  write_edited_wav(dir.file("ok.wav"), 18, 32);
+  AudioReader r(dir.file("ok.wav"));
+  EXPECT_EQ(r.info().channels, 18);
+  EXPECT_EQ(r.info().frames, 4800);
+}
+
+// A header claiming 36 channels (or 64-bit samples) over 18-channel float32
+// data was processed to all n/a with exit 0: the frame size the header gives
+// (its block align) contradicts its channels and sample width.
+TEST(AudioFile, AHeaderWhoseFieldsContradictEachOtherIsRefused) {
+  test::TempDir dir;
+  write_edited_wav(dir.file("ch36.wav"), 36, 32);
+  std::string msg = test::error_message([&] { AudioReader r(dir.file("ch36.wav")); });
+  EXPECT_EQ(msg.rfind(dir.file("ch36.wav") + ": ", 0), 0u) << msg;
+  EXPECT_NE(msg.find("36 channels"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("block align says 72"), std::string::npos) << msg;
+
+  write_edited_wav(dir.file("b64.wav"), 18, 64);
+  msg = test::error_message([&] { AudioReader r(dir.file("b64.wav")); });
+  EXPECT_EQ(msg.rfind(dir.file("b64.wav") + ": ", 0), 0u) << msg;
+  EXPECT_NE(msg.find("64-bit"), std::string::npos) << msg;
+}
+
+// libsndfile's "Unspecified internal error." said neither which file nor
+// what is wrong.
+TEST(AudioFile, LibsndfilesInternalErrorIsToldAsADamagedHeader) {
+  test::TempDir dir;
+  for (int bits : {0, 12}) {
+    const std::string path = dir.file("bits" + std::to_string(bits) + ".wav");
+    write_edited_wav(path, 18, bits);
+    const std::string msg = test::error_message([&] { AudioReader r(path); });
+    EXPECT_EQ(msg.rfind(path + ": ", 0), 0u) << msg;
+    EXPECT_EQ(msg.find("Unspecified internal error"), std::string::npos) << msg;
+    EXPECT_NE(msg.find("header"), std::string::npos) << msg;
+    EXPECT_NE(msg.find(std::to_string(bits) + "-bit"), std::string::npos) << msg;
+  }
 }
 
 }  // namespace
