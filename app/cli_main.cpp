@@ -17,7 +17,9 @@
 
 #include <CLI/CLI.hpp>
 
+#include "app/cli_checks.h"
 #include "core/error.h"
+#include "core/plausible_range.h"
 #include "io/device/device_list.h"
 #include "io/export/bids_export.h"
 #include "io/export/clinician_report.h"
@@ -46,6 +48,12 @@
 #endif
 
 namespace {
+
+using metrack::app::plausible;
+using metrack::app::seed_value;
+using metrack::app::thread_count;
+using metrack::app::zero_or_plausible;
+namespace range = metrack::range;
 
 std::atomic<bool> g_interrupted{false};
 extern "C" void on_sigint(int) {
@@ -93,10 +101,18 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   simulate->add_option("--speed", sim.speed_m_per_s, "Treadmill speed in m/s (gait)")
       ->capture_default_str();
-  simulate->add_option("--duration", sim.duration_s, "Seconds to record")->capture_default_str();
-  simulate->add_option("--seed", sim.seed, "Recording seed: motion, subject and noise")
+  simulate->add_option("--duration", sim.duration_s, "Seconds to record")
+      ->check(plausible(range::kDurationS))
       ->capture_default_str();
-  simulate->add_option("--rig-seed", sim.rig_seed, "Hardware seed: tilts, constants, responses")
+  simulate
+      ->add_option("--seed", sim.seed,
+                   "Recording seed: motion, subject and noise (an integer 0 to 2^63-1)")
+      ->check(seed_value())
+      ->capture_default_str();
+  simulate
+      ->add_option("--rig-seed", sim.rig_seed,
+                   "Hardware seed: tilts, constants, responses (an integer 0 to 2^63-1)")
+      ->check(seed_value())
       ->capture_default_str();
   simulate->add_option("--imperfections", sim.imperfections, "default, noise-only or none")
       ->capture_default_str();
@@ -118,12 +134,18 @@ int main(int argc, char** argv) {
       ->add_option("--element", csim.element, "characterization: Table A1 element (S0-X ... S3-Z)")
       ->capture_default_str();
   double fc = 0, fb = 0, gain = 0, sens = 0;
-  auto* fc_opt = simulate->add_option(
-      "--fc", fc, "characterization: resonance frequency (Hz) instead of Table A1's");
-  auto* fb_opt = simulate->add_option("--fb", fb, "characterization: -3 dB bandwidth (Hz)");
+  auto* fc_opt = simulate
+                     ->add_option("--fc", fc,
+                                  "characterization: resonance frequency (Hz) instead of Table "
+                                  "A1's (below the 24 kHz Nyquist frequency)")
+                     ->check(plausible(range::kCenterFrequencyHz));
+  auto* fb_opt = simulate->add_option("--fb", fb, "characterization: -3 dB bandwidth (Hz)")
+                     ->check(plausible(range::kBandwidthHz));
   auto* g_opt =
-      simulate->add_option("--gain", gain, "characterization: off-resonance level G (dB, < 0)");
-  auto* s_opt = simulate->add_option("--sensitivity", sens, "characterization: sensitivity (V/T)");
+      simulate->add_option("--gain", gain, "characterization: off-resonance level G (dB, < 0)")
+          ->check(plausible(range::kGainDb));
+  auto* s_opt = simulate->add_option("--sensitivity", sens, "characterization: sensitivity (V/T)")
+                    ->check(plausible(range::kSensitivityVPerT));
 
   metrack::io::ProcessOptions proc;
   auto* process = app.add_subcommand("process", "Raw audio to distances (TSV)");
@@ -137,8 +159,10 @@ int main(int argc, char** argv) {
       "An HDF5 session: re-process its raw samples (rig from the session unless --rig; repeat "
       "for several)");
   audio_opt->excludes(session_opt);
-  process->add_option("--jobs", proc_jobs,
-                      "Several recordings: this many at once (default: one per core)");
+  process
+      ->add_option("--jobs", proc_jobs,
+                   "Several recordings: this many at once (default: one per core)")
+      ->check(thread_count(0));
   auto* phases_opt = process->add_option(
       "--phases", proc.phases,
       "Kept for metrack 0.1 scripts (offline or live); changes no output: distances are sign-free "
@@ -152,10 +176,13 @@ int main(int argc, char** argv) {
   process->add_option("--pose-out", proc.pose_out_path,
                       "Pose TSV to write: every pair's relative position and orientation (needs "
                       "the rig's carrier_phase_deg); a pattern for several recordings");
-  process->add_option("--from", proc.from_s,
-                      "Only estimates from this time (s) on; reading starts a pre-roll before it, "
-                      "and the rows equal a whole run's");
-  process->add_option("--to", proc.to_s, "Only estimates up to this time (s)");
+  process
+      ->add_option("--from", proc.from_s,
+                   "Only estimates from this time (s) on; reading starts a pre-roll before it, "
+                   "and the rows equal a whole run's")
+      ->check(plausible(range::kTimeS));
+  process->add_option("--to", proc.to_s, "Only estimates up to this time (s)")
+      ->check(plausible(range::kTimeS));
   process->add_option(
       "--estimator", proc.estimator,
       "paper (the paper's estimator) or precise (the carriers fitted with "
@@ -182,17 +209,23 @@ int main(int argc, char** argv) {
   auto* reference_ch_opt = characterize->add_option("--reference-channel", chr.reference_channel,
                                                     "Channel of the reference magnetometer");
   double reference_sensitivity = 0.0;
-  auto* reference_sens_opt = characterize->add_option(
-      "--reference-sensitivity", reference_sensitivity,
-      "Reference magnetometer sensitivity (V/T; default for a characterization session: its "
-      "setup's)");
+  auto* reference_sens_opt = characterize
+                                 ->add_option("--reference-sensitivity", reference_sensitivity,
+                                              "Reference magnetometer sensitivity (V/T; default "
+                                              "for a characterization session: its "
+                                              "setup's)")
+                                 ->check(plausible(range::kSensitivityVPerT));
   double sensor_fs = 1.0, reference_fs = 1.0;
-  auto* sensor_fs_opt = characterize->add_option("--sensor-full-scale", sensor_fs,
-                                                 "Volts of the ME channel at full scale (default: "
-                                                 "the session rig's input_full_scale_v, else 1)");
+  auto* sensor_fs_opt = characterize
+                            ->add_option("--sensor-full-scale", sensor_fs,
+                                         "Volts of the ME channel at full scale (default: "
+                                         "the session rig's input_full_scale_v, else 1)")
+                            ->check(plausible(range::kFullScaleV));
   auto* reference_fs_opt =
-      characterize->add_option("--reference-full-scale", reference_fs,
-                               "Volts of the reference channel at full scale (default as above)");
+      characterize
+          ->add_option("--reference-full-scale", reference_fs,
+                       "Volts of the reference channel at full scale (default as above)")
+          ->check(plausible(range::kFullScaleV));
   characterize->add_option("--out", chr.out_path, "Write the parameters as JSON");
   characterize->add_option("--rig", chr.rig_path, "Rig whose carriers to evaluate (and to update)");
   characterize->add_option("--element", chr.element, "Element of the rig, e.g. S0-X");
@@ -237,8 +270,10 @@ int main(int argc, char** argv) {
   calibrate
       ->add_option("--max-distance", cal.train_options.max_distance_m,
                    "Range in metres: samples beyond it are not used")
+      ->check(plausible(range::kDistanceM))
       ->capture_default_str();
   calibrate->add_option("--threads", cal.train_options.threads, "Pairs trained in parallel")
+      ->check(thread_count())
       ->capture_default_str();
   std::string align = "none";
   calibrate
@@ -258,7 +293,10 @@ int main(int argc, char** argv) {
   auto* table1 = study->add_subcommand(
       "table1", "The paper's Table 1: calibration trained on A, B, A and B; validated on A and B");
   study->require_subcommand(1);
-  table1->add_option("--seed", study_opt.seed, "Seed of the rig and of every recording")
+  table1
+      ->add_option("--seed", study_opt.seed,
+                   "Seed of the rig and of every recording (an integer 0 to 2^63-1)")
+      ->check(seed_value())
       ->capture_default_str();
   table1->add_option("--method", study_opt.method, "paper-gd or lm")->capture_default_str();
   table1->add_option("--estimator", study_opt.estimator, "paper or precise")->capture_default_str();
@@ -267,13 +305,16 @@ int main(int argc, char** argv) {
                    "Scale the recordings' durations (1 = the paper's)")
       ->capture_default_str();
   table1->add_option("--threads", study_opt.threads, "Recordings simulated in parallel")
+      ->check(thread_count())
       ->capture_default_str();
 
   metrack::io::EvaluateOptions eval;
   auto* devices = app.add_subcommand(
       "devices", "Audio interfaces PortAudio sees, with channels and whether 48 kHz float works");
   metrack::io::DeviceQuery dq;
-  devices->add_option("--rate", dq.sample_rate_hz, "Sample rate to check")->capture_default_str();
+  devices->add_option("--rate", dq.sample_rate_hz, "Sample rate to check")
+      ->check(plausible(range::kSampleRateHz))
+      ->capture_default_str();
   devices
       ->add_option("--inputs", dq.input_channels, "Input channels to check (0: all the device has)")
       ->capture_default_str();
@@ -307,6 +348,7 @@ int main(int argc, char** argv) {
   record
       ->add_option("--duration", rec.duration_s,
                    "Seconds to record (0: until the source ends or Ctrl-C)")
+      ->check(zero_or_plausible(range::kDurationS))
       ->capture_default_str();
   record->add_option("--out", rec.out_path, "Session file to create (never overwritten)")
       ->required();
@@ -328,9 +370,15 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   record->add_option("--speed", rec.source.simulation.speed_m_per_s, "sim: treadmill speed in m/s")
       ->capture_default_str();
-  record->add_option("--seed", rec.source.simulation.seed, "sim: motion and noise seed")
+  record
+      ->add_option("--seed", rec.source.simulation.seed,
+                   "sim: motion and noise seed (an integer 0 to 2^63-1)")
+      ->check(seed_value())
       ->capture_default_str();
-  record->add_option("--rig-seed", rec.source.simulation.rig_seed, "sim: hardware seed")
+  record
+      ->add_option("--rig-seed", rec.source.simulation.rig_seed,
+                   "sim: hardware seed (an integer 0 to 2^63-1)")
+      ->check(seed_value())
       ->capture_default_str();
   record
       ->add_option("--imperfections", rec.source.simulation.imperfections,
@@ -379,8 +427,10 @@ int main(int argc, char** argv) {
                        "Left knee pair (thigh-shank), e.g. A1-S0 (default: from the rig's "
                        "placements)");
   gait_cmd->add_option("--right", gait.right_pair, "Right knee pair (default: from the rig)");
-  gait_cmd->add_option("--from", gait_from, "Start of the part analysed, session seconds");
-  gait_cmd->add_option("--to", gait_to, "End of the part analysed, session seconds");
+  gait_cmd->add_option("--from", gait_from, "Start of the part analysed, session seconds")
+      ->check(plausible(range::kTimeS));
+  gait_cmd->add_option("--to", gait_to, "End of the part analysed, session seconds")
+      ->check(plausible(range::kTimeS));
   gait_cmd->add_flag("--reference", gait.reference,
                      "Analyse the stored reference distances instead of the measured ones");
   gait_cmd->add_option("--json", gait_json, "Write everything (per stride, curves) as JSON");
@@ -394,9 +444,11 @@ int main(int argc, char** argv) {
       "Add a note to a session, or list its notes (kept in SESSION.h5.annotations.json; the "
       "session is never written)");
   annotate_cmd->add_option("--session", annotate_session, "HDF5 session")->required();
-  annotate_cmd->add_option("--at", annotate_at, "Session time of the note, s");
+  annotate_cmd->add_option("--at", annotate_at, "Session time of the note, s")
+      ->check(plausible(range::kTimeS));
   annotate_cmd
       ->add_option("--duration", annotate_duration, "Length of the noted range, s (0: an instant)")
+      ->check(zero_or_plausible(range::kDurationS))
       ->capture_default_str();
   annotate_cmd->add_option("--text", annotate_text, "The note (one line)");
   annotate_cmd->add_option("--author", annotate_author, "Who adds it (default: $USER)");
@@ -422,8 +474,10 @@ int main(int argc, char** argv) {
                          "Clinician report to write: a PDF of the gait session (docs/user/formats/exports.md)");
   export_cmd->add_option("--pairs", export_pairs, "Pairs of the CSV, in this order (default: all)")
       ->delimiter(',');
-  export_cmd->add_option("--from", export_from, "CSV, gait CSV, report: from this session time, s");
-  export_cmd->add_option("--to", export_to, "CSV, gait CSV, report: to this session time, s");
+  export_cmd->add_option("--from", export_from, "CSV, gait CSV, report: from this session time, s")
+      ->check(plausible(range::kTimeS));
+  export_cmd->add_option("--to", export_to, "CSV, gait CSV, report: to this session time, s")
+      ->check(plausible(range::kTimeS));
   export_cmd->add_option("--name", export_name, "BIDS: the dataset's name");
   export_cmd->add_option("--author", export_authors, "BIDS: an author of the dataset (repeat)");
   export_cmd->add_flag("--force", export_force, "Replace existing output files");
@@ -434,6 +488,7 @@ int main(int argc, char** argv) {
   evaluate->add_option("--distances", eval.distances_path, "Distances TSV")->required();
   evaluate->add_option("--reference", eval.reference_path, "Reference TSV")->required();
   evaluate->add_option("--max-distance", eval.max_distance_m, "Range in metres")
+      ->check(plausible(range::kDistanceM))
       ->capture_default_str();
 
   try {
@@ -695,6 +750,15 @@ int main(int argc, char** argv) {
         std::sort(found.begin(), found.end());
         sessions.insert(sessions.end(), found.begin(), found.end());
       }
+      // One recording is one BIDS session: the same file twice (by another
+      // path, or through its folder) would become ses-1 and ses-2.
+      for (std::size_t i = 0; i < sessions.size(); ++i)
+        for (std::size_t j = 0; j < i; ++j) {
+          std::error_code ec;
+          if (std::filesystem::equivalent(sessions[i], sessions[j], ec))
+            throw metrack::Error("export: --session " + sessions[i] + " is " + sessions[j] +
+                                 ", given twice: each session is exported once");
+        }
       if ((!export_csv_path.empty() || !export_gait_csv.empty() || !export_report.empty()) &&
           sessions.size() != 1)
         throw metrack::Error("export: --csv, --gait-csv and --report take one session (" +

@@ -54,6 +54,14 @@ Source open_sim(const SourceOptions& o) {
   auto device = std::make_unique<SimDevice>(d);
   Source s;
   s.rig = o.rig_path.empty() ? device->rig() : read_rig_file(o.rig_path);
+  // The device checks this too, without knowing the file: name it here.
+  if (!o.rig_path.empty() && s.rig.sample_rate_hz != device->rig().sample_rate_hz) {
+    std::ostringstream m;
+    m << o.rig_path << ": sample_rate_hz " << s.rig.sample_rate_hz
+      << " Hz, but the simulated rig (--device sim) runs at " << device->rig().sample_rate_hz
+      << " Hz";
+    throw Error(m.str());
+  }
   std::ostringstream label;
   label << "sim (" << o.simulation.scenario;
   if (o.simulation.scenario == "gait") label << " " << o.simulation.speed_m_per_s << " m/s";

@@ -508,6 +508,13 @@ Spec parse_spec(const std::string& spec, const std::string& default_rig) {
     if (colon == std::string::npos) break;
     start = colon + 1;
   }
+  // An empty part (":", "a.wav:") would reach the readers as a missing
+  // --audio or file name, which calibrate has no option for: name the part.
+  const char* names[3] = {"RIG", "AUDIO", "REFERENCE"};
+  for (std::size_t i = 0; parts.size() >= 2 && parts.size() <= 3 && i < parts.size(); ++i)
+    if (parts[i].empty())
+      throw Error("recording \"" + spec + "\": its " + names[i + 3 - parts.size()] +
+                  " part is empty (expected SESSION.h5, AUDIO:REFERENCE or RIG:AUDIO:REFERENCE)");
   if (parts.size() == 2) return {default_rig, parts[0], parts[1]};
   if (parts.size() == 3) return {parts[0], parts[1], parts[2]};
   throw Error("recording \"" + spec +

@@ -9,10 +9,12 @@
 
 #include "core/dsp/sensor_model.h"
 #include "core/error.h"
+#include "core/plausible_range.h"
 #include "core/sim/characterization_sim.h"
 #include "core/sim/hardware.h"
 #include "core/units.h"
 #include "io/audio_file.h"
+#include "io/json_reader.h"
 #include "io/output_file.h"
 #include "io/recording_source.h"
 #include "io/rig_json.h"
@@ -48,6 +50,19 @@ CharacterizationSimResult simulate_characterization(const CharacterizationSimOpt
   if (o.gain_db) sc.element.gain_db = *o.gain_db;
   if (o.sensitivity_v_per_t) sc.sensitivity_v_per_t = *o.sensitivity_v_per_t;
   sc.seed = o.seed;
+  // The options' ranges (core/plausible_range.h) for a caller other than the
+  // CLI; and the element must resonate below the sweep's Nyquist frequency.
+  check_range(range::kDurationS, o.duration_s, "--duration");
+  check_range(range::kCenterFrequencyHz, sc.element.center_frequency_hz, "--fc");
+  check_range(range::kBandwidthHz, sc.element.bandwidth_hz, "--fb");
+  check_range(range::kGainDb, sc.element.gain_db, "--gain");
+  check_range(range::kSensitivityVPerT, sc.sensitivity_v_per_t, "--sensitivity");
+  for (const auto& [name, hz] : {std::pair{"--fc", sc.element.center_frequency_hz},
+                                 std::pair{"--fb", sc.element.bandwidth_hz}})
+    if (!(hz < sc.sample_rate_hz / 2.0))
+      throw Error(std::string(name) + ": " + std::to_string(std::lround(hz)) +
+                  " Hz is not below the " + std::to_string(std::lround(sc.sample_rate_hz / 2.0)) +
+                  " Hz Nyquist frequency of the simulated sweep");
   sim::CharacterizationSim simulator(sc);
 
   make_output_folder(o.out_dir);
@@ -294,7 +309,7 @@ EarlierCharacterization read_earlier_characterization(const std::string& path) {
                 (data.end_reason.empty() ? std::string("never closed") : data.end_reason) + ")");
   nlohmann::json fit;
   try {
-    fit = nlohmann::json::parse(data.fit_json);
+    fit = parse_json_text(data.fit_json, path + ": /results/fit_json");
   } catch (const nlohmann::json::exception& e) {
     throw Error(path + ": /results/fit_json is not valid JSON (" + e.what() + ")");
   }

@@ -7,6 +7,7 @@
 #include <Eigen/Geometry>
 
 #include "core/error.h"
+#include "core/plausible_range.h"
 #include "core/sim/random.h"
 #include "io/audio_file.h"
 #include "io/output_file.h"
@@ -45,6 +46,7 @@ sim::SimulationConfig simulation_config(const SimulateOptions& o) {
 
 SimulateResult run_simulate(const SimulateOptions& o, const JobContext& job) {
   if (!(o.duration_s > 0.0)) throw Error("--duration must be positive");
+  check_range(range::kDurationS, o.duration_s, "--duration");
   if (o.out_dir.empty()) throw Error("--out: no output directory given");
   if (!(o.reference_rate_hz > 0.0)) throw Error("reference rate must be positive");
   sim::Simulator simulator(simulation_config(o));

@@ -2,7 +2,7 @@
 metrack_add_test(metrack_cli_tests
   SOURCES cli_test.cpp characterize_cli_test.cpp calibrate_cli_test.cpp record_cli_test.cpp
     file_safety_cli_test.cpp characterize_session_cli_test.cpp gait_export_cli_test.cpp
-    study_workflow_test.cpp
+    study_workflow_test.cpp options_cli_test.cpp
   LIBS metrack_io)
 target_compile_definitions(metrack_cli_tests PRIVATE METRACK_CLI="$<TARGET_FILE:metrack>")
 add_dependencies(metrack_cli_tests metrack)
