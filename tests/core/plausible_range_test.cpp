@@ -3,8 +3,10 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <fstream>
 #include <limits>
 #include <set>
+#include <sstream>
 #include <string>
 
 #include "core/error.h"
@@ -58,6 +60,21 @@ TEST(PlausibleRange, TheSimulatedRigsValuesAreInside) {
   EXPECT_TRUE(in_range(range::kCoilMomentPerAmpereM2, 0.021));
   EXPECT_TRUE(in_range(range::kShuntOhm, 0.1));
   EXPECT_TRUE(in_range(range::kFullScaleV, 1.0));
+}
+
+// docs/user/formats/formats.md quotes the table: every row, with the range as
+// describe_range prints it, in a line "| `key` | range | ...".
+TEST(PlausibleRange, TheFormatsDocumentListsEveryRowWithItsRange) {
+  std::ifstream in(METRACK_FORMATS_DOC);
+  ASSERT_TRUE(in) << METRACK_FORMATS_DOC;
+  std::stringstream text;
+  text << in.rdbuf();
+  const std::string doc = text.str();
+  ASSERT_NE(doc.find("## Plausible ranges"), std::string::npos);
+  for (const PlausibleRange& r : plausible_ranges()) {
+    const std::string row = "| `" + std::string(r.key) + "` | " + describe_range(r) + " |";
+    EXPECT_NE(doc.find(row), std::string::npos) << "missing or different: " << row;
+  }
 }
 
 }  // namespace
