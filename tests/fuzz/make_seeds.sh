@@ -74,6 +74,28 @@ rig_variant("element-null.json", lambda r: r["sensors"][0]["elements"].__setitem
 rig_variant("phase-string.json",
             lambda r: r["sensors"][0]["elements"][0].update(carrier_phase_deg=[0, "a", 0]))
 rig_variant("negative-shunt.json", lambda r: r.update(shunt_ohm=-1))
+# Numeric extremes: inside JSON, outside every plausible range (core/plausible_range.h).
+def element(r, s=0, i=0):
+    return r["sensors"][s]["elements"][i]
+rig_variant("bandwidth-1e-300.json", lambda r: element(r, 1, 2).update(bandwidth_hz=1e-300))
+rig_variant("bandwidth-denormal.json", lambda r: element(r, 0, 1).update(bandwidth_hz=5e-324))
+rig_variant("center-frequency-1e-300.json",
+            lambda r: element(r, 2, 0).update(center_frequency_hz=1e-300))
+rig_variant("sensitivity-1e308.json", lambda r: element(r, 3, 2).update(sensitivity_v_per_t=1e308))
+rig_variant("moment-1e29.json",
+            lambda r: r["actuators"][0]["coils"][1].update(moment_per_ampere_m2=1e29))
+rig_variant("carrier-denormal.json",
+            lambda r: r["actuators"][1]["coils"][2].update(frequency_hz=5e-324))
+rig_variant("shunt-1e308.json", lambda r: r.update(shunt_ohm=1e308))
+rig_variant("input-full-scale-1e308.json", lambda r: r.update(input_full_scale_v=1e308))
+rig_variant("frame-size-1.json", lambda r: r.update(frame_size=1))
+rig_variant("phase-1e308.json",
+            lambda r: element(r).update(carrier_phase_deg=[0, 0, 1e308, 0, 0, 0]))
+# JSON depth: the bound (256) is accepted inside an unknown key, one more is refused.
+def nest(depth):
+    return json.loads("[" * depth + "]" * depth)
+rig_variant("depth-256.json", lambda r: r.update(extra=nest(255)))
+rig_variant("depth-257.json", lambda r: r.update(extra=nest(256)))
 put("rig", "truncated.json", text[: len(text) // 2])
 put("rig", "array.json", "[]")
 put("rig", "empty.json", "")
@@ -122,6 +144,15 @@ cal_variant("no-pairs.json", lambda c: c.pop("pairs"))
 cal_variant("pairs-array.json", lambda c: c.update(pairs=[]))
 cal_variant("pair-not-object.json", lambda c: c["pairs"].update({"A0-S3": [1, 2, 3]}))
 cal_variant("training-mixed.json", lambda c: c.update(training=["a", 1, None]))
+# Numeric extremes and degenerate weight blocks (docs/user/formats/formats.md).
+for v, name in ((0, "0"), (1e-300, "1e-300"), (1e300, "1e300")):
+    cal_variant(f"weights-all-{name}.json",
+                lambda c, v=v: c["pairs"]["A0-S1"].update(weights=[v] * 27))
+cal_variant("weights-rank-2.json", lambda c: c["pairs"]["A1-S2"]["weights"].__setitem__(13, 0.0))
+cal_variant("phase-1e308.json", lambda c: c["pairs"]["A0-S2"]["phase_deg"][1].__setitem__(2, 1e308))
+cal_variant("max-distance-1e308.json", lambda c: c.update(max_distance_m=1e308))
+cal_variant("depth-257.json",
+            lambda c: c.update(notes=json.loads('{"a":' * 257 + "1" + "}" * 257)))
 put("calibration", "truncated.json", ctext[: len(ctext) // 3])
 put("calibration", "empty.json", "")
 
