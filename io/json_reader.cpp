@@ -12,19 +12,6 @@ using nlohmann::json;
 
 namespace {
 
-// 1-based line of byte offset `pos` in text.
-std::size_t line_of(const std::string& text, std::size_t pos) {
-  pos = std::min(pos, text.size());
-  return 1 + static_cast<std::size_t>(std::count(text.begin(), text.begin() + pos, '\n'));
-}
-
-// nlohmann's messages start "[json.exception.parse_error.101] parse error at
-// line 3, column 5: ..."; keep what a user can read.
-std::string plain(const std::string& what) {
-  const auto close = what.find("] ");
-  return close == std::string::npos ? what : what.substr(close + 2);
-}
-
 // A value as it appears in a message: its JSON text, cut to a readable length.
 std::string shown(const json& v) {
   std::string s = v.dump();
@@ -32,56 +19,7 @@ std::string shown(const json& v) {
   return s;
 }
 
-// Refuses nesting deeper than kMaxJsonDepth before the (recursive) parser
-// sees the text. Brackets inside strings do not count; a malformed text is
-// left to the parser to describe.
-void check_depth(const std::string& text, const std::string& origin) {
-  int depth = 0;
-  bool in_string = false;
-  for (std::size_t i = 0; i < text.size(); ++i) {
-    const char c = text[i];
-    if (in_string) {
-      if (c == '\\')
-        ++i;  // the escaped character cannot end the string
-      else if (c == '"')
-        in_string = false;
-      continue;
-    }
-    if (c == '"') {
-      in_string = true;
-    } else if (c == '[' || c == '{') {
-      if (++depth > kMaxJsonDepth)
-        throw Error(origin + ": nested deeper than " + std::to_string(kMaxJsonDepth) +
-                    " levels (at line " + std::to_string(line_of(text, i)) +
-                    "): not a document metrack reads");
-    } else if (c == ']' || c == '}') {
-      --depth;
-    }
-  }
-}
-
 }  // namespace
-
-json parse_json_text(const std::string& text, const std::string& origin) {
-  check_depth(text, origin);
-  try {
-    return json::parse(text);
-  } catch (const json::parse_error& e) {
-    if (text.find_first_not_of(" \t\r\n") == std::string::npos)
-      throw Error(origin + ": empty file, expected a JSON document");
-    throw Error(origin + ": not valid JSON (" + plain(e.what()) + ")");
-  } catch (const json::exception& e) {
-    // out_of_range.406 "number overflow parsing '1e400'" has no position:
-    // find the number in the text.
-    std::string msg = plain(e.what());
-    const auto q1 = msg.find('\''), q2 = msg.rfind('\'');
-    if (q1 != std::string::npos && q2 > q1 + 1) {
-      const auto at = text.find(msg.substr(q1 + 1, q2 - q1 - 1));
-      if (at != std::string::npos) msg += " at line " + std::to_string(line_of(text, at));
-    }
-    throw Error(origin + ": not valid JSON (" + msg + ")");
-  }
-}
 
 void JsonReader::fail(const std::string& path, const std::string& what) const {
   throw Error(origin_ + ": " + (path.empty() ? std::string("(document)") : path) + ": " + what);

@@ -9,19 +9,9 @@
 
 #include <nlohmann/json.hpp>
 
+#include "io/json_text.h"  // parse_json_text, kMaxJsonDepth
+
 namespace metrack::io {
-
-// The deepest nesting of arrays and objects any JSON document metrack reads
-// may have. metrack's own documents nest 6 levels (rig.json: sensors[].
-// elements[].carrier_phase_deg[]); the parser recurses once per level, so a
-// document nested 100,000 levels deep would overflow the stack.
-inline constexpr int kMaxJsonDepth = 256;
-
-// Parses text; a syntax error, a number JSON cannot hold (1e400) or nesting
-// deeper than kMaxJsonDepth names the origin and the line. Every JSON text
-// metrack parses (files, and JSON stored in sessions and calibration sets)
-// goes through here.
-nlohmann::json parse_json_text(const std::string& text, const std::string& origin);
 
 class JsonReader {
  public:

@@ -15,7 +15,7 @@
 #include <nlohmann/json.hpp>
 
 #include "core/error.h"
-#include "io/json_reader.h"
+#include "io/json_text.h"
 #include "io/session_h5/h5_util.h"
 #include "io/session_h5/session_time.h"
 #include "io/version.h"
