@@ -26,7 +26,9 @@ inline CLI::Validator plausible(const PlausibleRange& r) {
         if (text.empty() || end != text.c_str() + text.size())
           return "\"" + text + "\" is not a number";
         if (in_range(r, v)) return {};
-        return text + " is outside the plausible range of " + std::string(r.key) + ", " +
+        // A quantity that cannot be negative: say so first.
+        const std::string sign = r.min >= 0.0 && v <= 0.0 ? " is not a positive number, and" : "";
+        return text + sign + " is outside the plausible range of " + std::string(r.key) + ", " +
                describe_range(r) + " (" + std::string(r.why) + ")";
       },
       describe_range(r));
