@@ -9,11 +9,9 @@
 
 #include <nlohmann/json.hpp>
 
-namespace metrack::io {
+#include "io/json_text.h"  // parse_json_text, kMaxJsonDepth
 
-// Parses text; a syntax error or a number JSON cannot hold (1e400) names the
-// origin and the line.
-nlohmann::json parse_json_text(const std::string& text, const std::string& origin);
+namespace metrack::io {
 
 class JsonReader {
  public:

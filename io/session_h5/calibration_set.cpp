@@ -6,6 +6,7 @@
 
 #include "core/error.h"
 #include "core/plausible_range.h"
+#include "io/json_text.h"
 #include "io/session_h5/h5_util.h"
 #include "io/session_h5/session_time.h"
 #include "io/version.h"
@@ -253,7 +254,7 @@ CalibrationSet read_calibration_set(const std::string& path) {
                 "\" (this metrack reads " + kCalibrationSetFormat + ")");
   json doc;
   try {
-    doc = json::parse(h5::read_string_dataset(f, kSetJson, path));
+    doc = parse_json_text(h5::read_string_dataset(f, kSetJson, path), path + ": /set_json");
   } catch (const json::exception& e) {
     throw Error(path + ": /set_json is not JSON (" + json_words(e) + ")");
   }
