@@ -16,8 +16,10 @@
 #include <nlohmann/json.hpp>
 
 #include "core/error.h"
+#include "core/plausible_range.h"
 #include "io/input_file.h"
 #include "io/json_reader.h"
+#include "io/number_text.h"
 #include "io/output_file.h"
 #include "io/session_h5/session_time.h"
 
@@ -125,8 +127,14 @@ bool read_sidecar(const std::string& path, Sidecar& out) {
     x.label = r.text(a, at, "label");
     x.author = r.text_or(a, at, "author");
     x.created_utc = r.text_or(a, at, "created_utc");
-    if (!(x.onset_s >= 0.0) || !(x.duration_s >= 0.0))
-      r.fail(at, "onset_s and duration_s must be >= 0");
+    // Times within a session: 0 to a week (core/plausible_range.h, duration_s).
+    const double week_s = range::kDurationS.max;
+    if (!(x.onset_s >= 0.0 && x.onset_s <= week_s))
+      r.fail(at + ".onset_s", format_number(x.onset_s) + " s is outside [0, " +
+                                  format_number(week_s) + "] s (a time within a session)");
+    if (!(x.duration_s >= 0.0 && x.duration_s <= week_s))
+      r.fail(at + ".duration_s", format_number(x.duration_s) + " s is outside [0, " +
+                                     format_number(week_s) + "] s");
     out.annotations.push_back(std::move(x));
   }
   return true;

@@ -18,7 +18,7 @@ endif()
 find_package(HDF5 REQUIRED COMPONENTS C)
 
 set(METRACK_FUZZ_TARGETS rig calibration reference distances audio session
-    characterization_session calibration_set session_exports)
+    characterization_session calibration_set session_exports annotations)
 
 foreach(name IN LISTS METRACK_FUZZ_TARGETS)
   set(libs metrack_io)
