@@ -278,6 +278,33 @@ ProcessReport run_process(const ProcessOptions& o, const JobContext& job) {
       writer.write(series_time[k], row);
     }
   }
+  // A recording in which no pair ever gave an estimate is no result: its
+  // channel map, its channel count or the rig file is most likely not this
+  // recording's. Refused, so that no table of n/a passes for one (the
+  // temporary output is removed).
+  {
+    std::int64_t estimates = 0, valid = 0;
+    std::array<std::int64_t, kInvalidReasonCount> why{};
+    for (const auto& p : report.pairs) {
+      valid += p.valid;
+      estimates += p.valid;
+      for (int k = 0; k < kInvalidReasonCount; ++k) {
+        why[static_cast<std::size_t>(k)] += p.invalid_by_reason[static_cast<std::size_t>(k)];
+        estimates += p.invalid_by_reason[static_cast<std::size_t>(k)];
+      }
+    }
+    if (estimates > 0 && valid == 0) {
+      int most = 0;
+      for (int k = 1; k < kInvalidReasonCount; ++k)
+        if (why[static_cast<std::size_t>(k)] > why[static_cast<std::size_t>(most)]) most = k;
+      throw Error(audio.origin() + ": no pair gave a valid estimate (" + std::to_string(estimates) +
+                  " estimates, mostly \"" + to_string(static_cast<InvalidReason>(most)) +
+                  "\"); the recording has " + std::to_string(options.input_channel_count) +
+                  " channels and " + rig_origin + " uses " +
+                  std::to_string(rig.required_input_channels()) +
+                  ": check that the rig file and its channel map are this recording's");
+    }
+  }
   writer.close();
   if (poses) poses->close();
   out.commit();

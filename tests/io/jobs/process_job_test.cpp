@@ -16,6 +16,7 @@
 #include <Eigen/Geometry>
 
 #include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
 
 #include "core/error.h"
 #include "core/estimator/spectral_wiener.h"
@@ -116,6 +117,30 @@ TEST_F(ProcessJob, OutputsAreCheckedBeforeAnyWork) {
 
 // Issue 9: "--phases offline and --phases live gave byte-identical TSVs". They
 // must: an uncalibrated distance is sign-free, so learned phases cannot change it.
+// A rig file that is not the recording's (here: every carrier 1 kHz off, so
+// no coil current is found): every estimate is n/a, which is no result. The
+// run is refused naming the recording, and no table of n/a is left behind.
+TEST_F(ProcessJob, ARecordingInWhichNoPairIsEverValidIsRefused) {
+  nlohmann::json rig = nlohmann::json::parse(test::file_bytes(dir_.file("rec/rig.json")));
+  for (auto& a : rig["actuators"])
+    for (auto& c : a["coils"]) c["frequency_hz"] = c["frequency_hz"].get<double>() + 1000.0;
+  std::ofstream(dir_.file("other-rig.json")) << rig.dump(2);
+  ProcessOptions o = options(dir_.file("d.tsv"));
+  o.rig_path = dir_.file("other-rig.json");
+  try {
+    run_process(o);
+    FAIL() << "an all-n/a run was accepted";
+  } catch (const Error& e) {
+    const std::string msg = e.what();
+    EXPECT_NE(msg.find("raw.wav"), std::string::npos) << msg;
+    EXPECT_NE(msg.find("no pair gave a valid estimate"), std::string::npos) << msg;
+    EXPECT_NE(msg.find("coil silent"), std::string::npos) << msg;
+  }
+  EXPECT_FALSE(fs::exists(dir_.file("d.tsv")));
+  // The recording with its own rig gives estimates.
+  EXPECT_NO_THROW(run_process(options(dir_.file("d.tsv"))));
+}
+
 TEST_F(ProcessJob, PhasesChangeNoOutput) {
   ProcessOptions a = options(dir_.file("offline.tsv"));
   ProcessOptions b = options(dir_.file("live.tsv"));
