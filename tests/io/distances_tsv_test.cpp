@@ -39,13 +39,26 @@ TEST(DistancesTsv, RoundTripWithNa) {
   EXPECT_DOUBLE_EQ(t.distance_m[1][1], 0.2);
 }
 
-// Issue 9: -1e308 was accepted (and broke evaluate's table); a shuffled table
-// would break the reference interpolation, which needs ascending times.
+// A table whose third line is `row` (after a header and a valid line) is
+// refused, the message naming the file and then `expected`.
+struct RowCase {
+  const char* row;
+  const char* expected;
+};
+template <std::size_t N>
+void expect_rows_refused(const test::TempDir& dir, const RowCase (&cases)[N]) {
+  for (const auto& c : cases) {
+    std::ofstream(dir.file("d.tsv")) << "time_s\tA0-S0\tA0-S1\n0.05\t0.3\t0.2\n" << c.row << "\n";
+    const std::string msg = test::error_message([&] { read_distances_tsv(dir.file("d.tsv")); });
+    EXPECT_NE(msg.find(dir.file("d.tsv") + ": " + c.expected), std::string::npos)
+        << c.row << ": " << msg;
+  }
+}
+
+// -1e308 was accepted (and broke evaluate's table); a shuffled table would
+// break the reference interpolation, which needs ascending times.
 TEST(DistancesTsv, NegativeNonFiniteAndUnorderedValuesAreRefusedByLineAndColumn) {
-  const struct {
-    const char* row;
-    const char* expected;
-  } cases[] = {
+  const RowCase cases[] = {
       {"0.1\t-1e308\t0.2", "line 3, column A0-S0: -1e308 is negative, not a distance"},
       {"0.1\t-0.001\t0.2", "line 3, column A0-S0: -0.001 is negative"},
       {"0.1\t0.3\tinf", "line 3, column A0-S1: inf is not a finite number"},
@@ -55,12 +68,7 @@ TEST(DistancesTsv, NegativeNonFiniteAndUnorderedValuesAreRefusedByLineAndColumn)
       {"n/a\t0.3\t0.2", "line 3: time_s is n/a"},
   };
   test::TempDir dir;
-  for (const auto& c : cases) {
-    std::ofstream(dir.file("d.tsv")) << "time_s\tA0-S0\tA0-S1\n0.05\t0.3\t0.2\n" << c.row << "\n";
-    const std::string msg = test::error_message([&] { read_distances_tsv(dir.file("d.tsv")); });
-    EXPECT_NE(msg.find(dir.file("d.tsv") + ": " + c.expected), std::string::npos)
-        << c.row << ": " << msg;
-  }
+  expect_rows_refused(dir, cases);
   std::ofstream(dir.file("twice.tsv")) << "time_s\tA0-S0\tA0-S0\n";
   EXPECT_NE(
       test::error_message([&] { read_distances_tsv(dir.file("twice.tsv")); }).find("appears twice"),
@@ -71,10 +79,7 @@ TEST(DistancesTsv, NegativeNonFiniteAndUnorderedValuesAreRefusedByLineAndColumn)
 // table is a distance of core/plausible_range.h's (0, 10] m, and every time
 // lies in its time_s range.
 TEST(DistancesTsv, DistancesAndTimesOutsideThePlausibleRangeAreRefused) {
-  const struct {
-    const char* row;
-    const char* expected;
-  } cases[] = {
+  const RowCase cases[] = {
       {"0.1\t1e308\t0.2",
        "line 3, column A0-S0: 1e+308 is outside the plausible range of "
        "distance_m, (0, 10] m"},
@@ -83,12 +88,7 @@ TEST(DistancesTsv, DistancesAndTimesOutsideThePlausibleRangeAreRefused) {
       {"1e300\t0.3\t0.2", "line 3: time_s: 1e+300 is outside the plausible range of time_s"},
   };
   test::TempDir dir;
-  for (const auto& c : cases) {
-    std::ofstream(dir.file("d.tsv")) << "time_s\tA0-S0\tA0-S1\n0.05\t0.3\t0.2\n" << c.row << "\n";
-    const std::string msg = test::error_message([&] { read_distances_tsv(dir.file("d.tsv")); });
-    EXPECT_NE(msg.find(dir.file("d.tsv") + ": " + c.expected), std::string::npos)
-        << c.row << ": " << msg;
-  }
+  expect_rows_refused(dir, cases);
   std::ofstream(dir.file("ok.tsv")) << "time_s\tA0-S0\n0.05\t10\n0.1\tn/a\n";
   EXPECT_EQ(read_distances_tsv(dir.file("ok.tsv")).distance_m[0].size(), 2u);
 }
