@@ -3,7 +3,8 @@
 #
 #   packaging/fuzz.sh [SECONDS_PER_TARGET (default 60)] [TARGET...]
 #   targets: rig calibration reference distances audio session
-#            characterization_session calibration_set (default: all)
+#            characterization_session calibration_set session_exports annotations
+#            (default: all)
 #
 # Builds ./build-fuzz with clang: everything with -fsanitize=address,undefined
 # and coverage instrumentation (fuzzer-no-link), the fuzz_<name> binaries with
@@ -28,7 +29,8 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 root=$PWD
 
-all=(rig calibration reference distances audio session characterization_session calibration_set)
+all=(rig calibration reference distances audio session characterization_session calibration_set
+     session_exports annotations)
 seconds=${1:-60}
 [ $# -gt 0 ] && shift
 if ! [[ $seconds =~ ^[0-9]+$ ]] || [ "$seconds" -lt 1 ]; then

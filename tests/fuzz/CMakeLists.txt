@@ -45,6 +45,7 @@ foreach(name IN LISTS METRACK_FUZZ_TARGETS)
     target_include_directories(fuzz_${name} PRIVATE ${PROJECT_SOURCE_DIR} ${HDF5_INCLUDE_DIRS})
     target_link_libraries(fuzz_${name} PRIVATE ${libs})
     target_compile_options(fuzz_${name} PRIVATE -fsanitize=fuzzer,address,undefined)
+    target_compile_definitions(fuzz_${name} PRIVATE METRACK_LIBFUZZER)
     target_link_options(fuzz_${name} PRIVATE -fsanitize=fuzzer,address,undefined)
   endif()
 endforeach()
@@ -52,3 +53,9 @@ endforeach()
 # The seed writer of fuzz_characterization_session (tests/fuzz/make_seeds.sh).
 add_executable(fuzz_seed_characterization_session seed_characterization_session.cpp)
 target_link_libraries(fuzz_seed_characterization_session PRIVATE metrack_session_h5)
+
+# The structure-aware JSON mutator (json_mutator.h) and the readers' contract
+# on its documents, in every ctest run.
+metrack_add_test(metrack_fuzz_mutator_tests SOURCES json_mutator_test.cpp LIBS metrack_io LABEL fuzz)
+target_compile_definitions(metrack_fuzz_mutator_tests PRIVATE
+  METRACK_FUZZ_CORPUS="${CMAKE_CURRENT_SOURCE_DIR}/corpus")

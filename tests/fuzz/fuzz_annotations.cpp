@@ -9,6 +9,7 @@
 #include "core/error.h"
 #include "io/review/annotations.h"
 #include "tests/fuzz/fuzz_common.h"
+#include "tests/fuzz/json_mutator.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   // The sidecar of "<temp>-session.h5" is "<temp>-session.h5.annotations.json".

@@ -10,6 +10,7 @@
 #include "core/sim/hardware.h"
 #include "io/calibration_json.h"
 #include "tests/fuzz/fuzz_common.h"
+#include "tests/fuzz/json_mutator.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   static const std::string origin = "fuzz-calibration.json";
