@@ -23,7 +23,7 @@ trap 'rm -f "$tmp"' EXIT
   echo "these commands: [live](live.md), [characterize](characterize.md),"
   echo "[calibrate](calibrate.md), [review and export](review-and-export.md). Exit status:"
   echo "0 on success, non-zero with one line on stderr naming the file, key or option on"
-  echo "error, 130 when interrupted (Ctrl-C), and no half-written file in any case"
+  echo "error, 130 when interrupted (Ctrl-C, SIGTERM, SIGHUP), and no half-written file in any case"
   echo "([your files](your-files.md))."
   echo
   echo '```text'
