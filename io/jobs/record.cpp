@@ -1,15 +1,84 @@
 #include "io/jobs/record.h"
 
 #include <chrono>
+#include <cstdio>
 #include <cmath>
 #include <filesystem>
 
 #include "core/error.h"
 #include "core/estimator/field_smoother.h"
+#include "core/live/coil_monitor.h"
 #include "io/acquisition/acquisition.h"
 #include "io/output_file.h"
 
 namespace metrack::io {
+
+namespace {
+
+// The studio's coil alarm (core/live/coil_monitor.h) for the command line:
+// each start and end of a coil's alarm becomes a line (told at once and
+// marked in the session as an event), and a summary per coil at the end.
+class CoilAlarms {
+ public:
+  explicit CoilAlarms(const Rig& rig)
+      : rig_(rig), monitor_(rig), in_alarm_(rig.coil_count(), 0), alarm_frames_(rig.coil_count(), 0),
+        last_state_(rig.coil_count(), live::CoilState::kOk) {}
+
+  void push(const FrameResult& r, Engine& engine, const std::function<void(const std::string&)>& tell) {
+    if (!r.window_full) return;
+    monitor_.push(r);
+    ++frames_;
+    for (int c = 0; c < monitor_.coil_count(); ++c) {
+      const live::CoilReading& reading = monitor_.reading(c);
+      const bool alarm = reading.alarm();
+      if (alarm) {
+        ++alarm_frames_[static_cast<std::size_t>(c)];
+        last_state_[static_cast<std::size_t>(c)] = reading.state;
+      }
+      if (alarm == (in_alarm_[static_cast<std::size_t>(c)] != 0)) continue;
+      in_alarm_[static_cast<std::size_t>(c)] = alarm;
+      char at[32];
+      std::snprintf(at, sizeof at, "%.2f s: ", r.time_s);
+      const std::string line = std::string(at) +
+                               (alarm ? "coil alarm: " + where(c) + ": " + monitor_.describe(c)
+                                      : "coil " + where(c) + " back to normal: " + monitor_.describe(c));
+      engine.add_event(line.substr(std::string(at).size()));
+      if (tell) tell(line);
+    }
+  }
+
+  std::vector<std::string> summary() const {
+    std::vector<std::string> out;
+    for (int c = 0; c < monitor_.coil_count(); ++c) {
+      const std::int64_t n = alarm_frames_[static_cast<std::size_t>(c)];
+      if (n == 0) continue;
+      out.push_back("coil " + where(c) + ": in alarm in " + std::to_string(n) + " of " +
+                    std::to_string(frames_) + " frames (" +
+                    (last_state_[static_cast<std::size_t>(c)] == live::CoilState::kSilent
+                         ? "open or silent"
+                         : "off its nominal current") +
+                    ")");
+    }
+    return out;
+  }
+
+ private:
+  // "A0.x (output 0, shunt input 12)"
+  std::string where(int c) const {
+    const Coil& coil = rig_.actuators[static_cast<std::size_t>(c / 3)].coils[static_cast<std::size_t>(c % 3)];
+    return monitor_.coil_name(c) + " (output " + std::to_string(coil.output_channel) +
+           ", shunt input " + std::to_string(coil.current_channel) + ")";
+  }
+
+  const Rig& rig_;
+  live::CoilMonitor monitor_;
+  std::vector<char> in_alarm_;
+  std::vector<std::int64_t> alarm_frames_;
+  std::vector<live::CoilState> last_state_;
+  std::int64_t frames_ = 0;
+};
+
+}  // namespace
 
 RecordReport run_record(const RecordOptions& o, const RecordStatus& status) {
   if (o.out_path.empty()) throw Error("record: --out is required");
@@ -41,8 +110,15 @@ RecordReport run_record(const RecordOptions& o, const RecordStatus& status) {
     return static_cast<double>(frames) * rig.frame_size / rig.sample_rate_hz;
   };
   Engine& engine = *acquisition.engine();
+  CoilAlarms alarms(rig);
+  const auto poll = [&] {
+    engine.poll_results([&](const FrameResult& fr, const std::vector<double>&) {
+      alarms.push(fr, engine, o.on_alarm);
+    });
+  };
   auto last = std::chrono::steady_clock::now();
   while (!engine.wait_stopped(std::chrono::milliseconds(100))) {
+    poll();
     const auto now = std::chrono::steady_clock::now();
     if (status && now - last >= std::chrono::milliseconds(500)) {
       last = now;
@@ -50,7 +126,9 @@ RecordReport run_record(const RecordOptions& o, const RecordStatus& status) {
       if (!status(st, seconds(st.frames_in))) break;  // Ctrl-C
     }
   }
+  poll();
   acquisition.stop();  // closes the session in every case
+  r.coil_alarms = alarms.summary();
   const RecordingSummary& s = *acquisition.last_recording();
   r.path = s.path;
   r.stats = engine.stats();

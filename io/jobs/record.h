@@ -5,6 +5,7 @@
 #include <cstdint>
 #include <functional>
 #include <string>
+#include <vector>
 
 #include "io/acquisition/source.h"
 #include "io/engine/engine.h"
@@ -26,6 +27,11 @@ struct RecordOptions {
   SessionMetadata metadata;
   double flush_interval_s = 0.5;
   std::uint64_t min_free_bytes = 64ull << 20;
+  // Called (on the calling thread) as each coil alarm starts and ends, with
+  // one line naming the coil, its output and its shunt input, e.g.
+  //   "1.25 s: coil alarm: A0.x (output 0, shunt input 12): A0.x open or silent: 0.0 mA (< 1 mA)".
+  // The same lines are marked in the session as events.
+  std::function<void(const std::string&)> on_alarm;
 };
 
 // What the session file holds once closed (read back from it), which after
@@ -46,6 +52,11 @@ struct RecordReport {
   EngineStats stats;        // the engine's figures (frames it handled, overruns)
   double duration_s = 0.0;  // audio in the file
   std::uint64_t bytes = 0;
+  // One line per coil that was in alarm at some time (the studio's coil
+  // alarm, core/live/coil_monitor.h): "coil A0.x (output 0, shunt input 12):
+  // in alarm in 469 of 469 frames (open or silent)". Empty when every coil
+  // was fine.
+  std::vector<std::string> coil_alarms;
 };
 
 // status: called about twice a second with the engine's figures; returning

@@ -1,0 +1,80 @@
+// `record`'s coil alarms: a recording whose shunt input is unconnected (the
+// interface reads digital zero there) tells the alarm as it starts, naming
+// the coil, its output and its shunt input, marks it in the session, and
+// sums it up per coil; a healthy recording has none.
+#include "io/jobs/record.h"
+
+#include <gtest/gtest.h>
+
+#include <string>
+#include <vector>
+
+#include "io/audio_file.h"
+#include "io/jobs/simulate.h"
+#include "io/session_h5/session_reader.h"
+#include "tests/support/temp_dir.h"
+
+namespace metrack::io {
+namespace {
+
+// A replay of `audio` with `rig` into `out`, as fast as the engine takes it.
+RecordReport replay(const std::string& rig, const std::string& audio, const std::string& out,
+                    std::vector<std::string>* told) {
+  RecordOptions o;
+  o.source.kind = SourceKind::kReplay;
+  o.source.replay_path = audio;
+  o.source.rig_path = rig;
+  o.raw = false;
+  o.out_path = out;
+  o.on_alarm = [told](const std::string& line) { told->push_back(line); };
+  return run_record(o);
+}
+
+TEST(RecordJob, AnUnconnectedShuntIsToldNamedMarkedAndSummedUp) {
+  test::TempDir dir;
+  SimulateOptions s;
+  s.duration_s = 3.0;
+  s.out_dir = dir.file("rec");
+  const SimulateResult sim = run_simulate(s);
+
+  // Input 12 carries coil A0.x's shunt (the simulated rig's wiring): zero it.
+  constexpr int kShunt = 12;
+  AudioReader in(sim.audio_path);
+  const int channels = in.info().channels;
+  std::vector<float> samples(static_cast<std::size_t>(in.info().frames) * channels);
+  ASSERT_EQ(in.read(samples.data(), in.info().frames), in.info().frames);
+  for (std::size_t i = kShunt; i < samples.size(); i += static_cast<std::size_t>(channels))
+    samples[i] = 0.0f;
+  {
+    AudioWriter out(dir.file("open-shunt.wav"), channels, in.info().sample_rate_hz);
+    out.write(samples.data(), in.info().frames);
+    out.close();
+  }
+
+  std::vector<std::string> told;
+  const RecordReport r =
+      replay(sim.rig_path, dir.file("open-shunt.wav"), dir.file("open-shunt.h5"), &told);
+  ASSERT_TRUE(r.closed_cleanly) << r.end_reason;
+  ASSERT_FALSE(told.empty());
+  EXPECT_NE(told.front().find("coil alarm: A0.x (output 0, shunt input 12)"), std::string::npos)
+      << told.front();
+  EXPECT_NE(told.front().find("open or silent"), std::string::npos) << told.front();
+  ASSERT_EQ(r.coil_alarms.size(), 1u);  // the other five coils are fine
+  EXPECT_NE(r.coil_alarms[0].find("coil A0.x (output 0, shunt input 12): in alarm in"),
+            std::string::npos)
+      << r.coil_alarms[0];
+  const auto events = SessionReader(dir.file("open-shunt.h5")).read_events();
+  bool marked = false;
+  for (const auto& e : events) marked |= e.label.find("coil alarm: A0.x") != std::string::npos;
+  EXPECT_TRUE(marked) << events.size() << " events";
+
+  // The same recording as simulated: no alarm at all.
+  told.clear();
+  const RecordReport healthy =
+      replay(sim.rig_path, sim.audio_path, dir.file("healthy.h5"), &told);
+  EXPECT_TRUE(told.empty()) << told.front();
+  EXPECT_TRUE(healthy.coil_alarms.empty()) << healthy.coil_alarms.front();
+}
+
+}  // namespace
+}  // namespace metrack::io
