@@ -1,4 +1,18 @@
-add_executable(metrack cli_main.cpp)
+add_executable(metrack
+  cli_main.cpp
+  cli/common.cpp
+  cli/simulate.cpp
+  cli/process.cpp
+  cli/characterize.cpp
+  cli/calibrate.cpp
+  cli/study.cpp
+  cli/devices.cpp
+  cli/record.cpp
+  cli/export_audio.cpp
+  cli/gait.cpp
+  cli/annotate.cpp
+  cli/export.cpp
+  cli/evaluate.cpp)
 target_link_libraries(metrack PRIVATE metrack_io CLI11::CLI11)
 # --version: io/version.h (metrack_version, through metrack_io).
 
