@@ -110,6 +110,10 @@ void add_record(CLI::App& app, Commands& run) {
     if (s->fail_after_s >= 0.0) rec.source.sim_fail_after_s = s->fail_after_s;
     if (s->helmholtz_channel >= 0) rec.source.helmholtz_output_channel = s->helmholtz_channel;
     rec.min_free_bytes = static_cast<std::uint64_t>(std::max(0.0, s->min_free_mb) * 1048576.0);
+    // Coil alarms as they happen (and, below, per coil at the end).
+    rec.on_alarm = [](const std::string& line) {
+      std::fprintf(stderr, "record: %s\n", line.c_str());
+    };
     const auto r = io::run_record(rec, [&](const io::EngineStats& st, double t) {
       std::fprintf(stderr, "record: %7.1f s, %lld frames, %lld overruns\n", t,
                    static_cast<long long>(st.frames_in), static_cast<long long>(st.overruns));
@@ -124,6 +128,7 @@ void add_record(CLI::App& app, Commands& run) {
                 static_cast<long long>(r.frames), r.duration_s,
                 static_cast<long long>(r.stats.overruns), r.bytes / 1e6, r.end_reason.c_str());
     for (const auto& w : r.warnings) std::fprintf(stderr, "warning: %s\n", w.c_str());
+    for (const auto& a : r.coil_alarms) std::fprintf(stderr, "warning: %s\n", a.c_str());
     if (!r.closed_cleanly) {
       std::fprintf(stderr,
                    "metrack: error: %s was not closed cleanly (%s); it holds what was flushed\n",

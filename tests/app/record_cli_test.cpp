@@ -15,6 +15,7 @@
 #include <sstream>
 #include <string>
 #include <thread>
+#include <vector>
 
 #include <fcntl.h>
 #include <signal.h>
@@ -25,6 +26,7 @@
 #include <gtest/gtest.h>
 
 #include "core/sim/hardware.h"
+#include "io/audio_file.h"
 #include "io/rig_json.h"
 #include "io/session_h5/session_reader.h"
 #include "tests/io/device/pulse_server.h"
@@ -634,6 +636,35 @@ TEST_F(PulseRecordCli, AudioServerDyingMidSessionEndsItCleanly) {
   EXPECT_EQ(reader.end_reason().rfind("portaudio:pulse: stream stopped", 0), 0u)
       << reader.end_reason();
   EXPECT_GT(reader.frame_count(), static_cast<std::int64_t>(1.0 * kFrameRateHz));
+}
+
+// Unconnected shunt inputs: `record` used to write 5 s with exit 0 and no
+// word. Now each coil alarm is printed as it starts, naming the coil, its
+// output and its shunt input, and summed up per coil at the end.
+TEST(RecordCli, AnUnconnectedShuntIsPrintedAsItHappensAndSummedUp) {
+  TempDir dir;
+  const auto sim = run("simulate --scenario gait --duration 3 --out " + dir.file("rec"));
+  ASSERT_EQ(sim.exit_code, 0) << sim.output;
+  metrack::io::AudioReader in(dir.file("rec/raw.wav"));
+  const int channels = in.info().channels;
+  std::vector<float> x(static_cast<std::size_t>(in.info().frames) * channels);
+  ASSERT_EQ(in.read(x.data(), in.info().frames), in.info().frames);
+  for (std::size_t i = 13; i < x.size(); i += static_cast<std::size_t>(channels)) x[i] = 0.0f;
+  {
+    metrack::io::AudioWriter out(dir.file("open.wav"), channels, in.info().sample_rate_hz);
+    out.write(x.data(), in.info().frames);
+    out.close();
+  }
+  const auto r = run("record --device replay:" + dir.file("open.wav") + " --rig " +
+                     dir.file("rec/rig.json") + " --out " + dir.file("open.h5"));
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("record: "), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("coil alarm: A0.y (output 1, shunt input 13)"), std::string::npos)
+      << r.output;
+  EXPECT_NE(r.output.find("warning: coil A0.y (output 1, shunt input 13): in alarm in"),
+            std::string::npos)
+      << r.output;
+  EXPECT_EQ(r.output.find("A0.x"), std::string::npos) << r.output;  // only the open one
 }
 
 }  // namespace
