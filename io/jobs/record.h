@@ -30,7 +30,8 @@ struct RecordOptions {
   // Called (on the calling thread) as each coil alarm starts and ends, with
   // one line naming the coil, its output and its shunt input, e.g.
   //   "1.25 s: coil alarm: A0.x (output 0, shunt input 12): A0.x open or silent: 0.0 mA (< 1 mA)".
-  // The same lines are marked in the session as events.
+  // The same lines are marked in the session as events while it records (a
+  // replay as fast as possible may end first: docs/dev/decisions/0030).
   std::function<void(const std::string&)> on_alarm;
 };
 

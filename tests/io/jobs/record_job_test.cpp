@@ -17,11 +17,14 @@
 namespace metrack::io {
 namespace {
 
-// A replay of `audio` with `rig` into `out`, as fast as the engine takes it.
+// A replay of `audio` with `rig` into `out`: at 1x (as a live recording
+// runs: the job sees every frame while the session records), or as fast as
+// the engine takes it.
 RecordReport replay(const std::string& rig, const std::string& audio, const std::string& out,
-                    std::vector<std::string>* told) {
+                    std::vector<std::string>* told, bool real_time) {
   RecordOptions o;
   o.source.kind = SourceKind::kReplay;
+  o.source.real_time = real_time;
   o.source.replay_path = audio;
   o.source.rig_path = rig;
   o.raw = false;
@@ -53,7 +56,7 @@ TEST(RecordJob, AnUnconnectedShuntIsToldNamedMarkedAndSummedUp) {
 
   std::vector<std::string> told;
   const RecordReport r =
-      replay(sim.rig_path, dir.file("open-shunt.wav"), dir.file("open-shunt.h5"), &told);
+      replay(sim.rig_path, dir.file("open-shunt.wav"), dir.file("open-shunt.h5"), &told, true);
   ASSERT_TRUE(r.closed_cleanly) << r.end_reason;
   ASSERT_FALSE(told.empty());
   EXPECT_NE(told.front().find("coil alarm: A0.x (output 0, shunt input 12)"), std::string::npos)
@@ -71,7 +74,7 @@ TEST(RecordJob, AnUnconnectedShuntIsToldNamedMarkedAndSummedUp) {
   // The same recording as simulated: no alarm at all.
   told.clear();
   const RecordReport healthy =
-      replay(sim.rig_path, sim.audio_path, dir.file("healthy.h5"), &told);
+      replay(sim.rig_path, sim.audio_path, dir.file("healthy.h5"), &told, false);
   EXPECT_TRUE(told.empty()) << told.front();
   EXPECT_TRUE(healthy.coil_alarms.empty()) << healthy.coil_alarms.front();
 }
