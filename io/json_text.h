@@ -18,6 +18,16 @@ namespace metrack::io {
 // document nested 100,000 levels deep would overflow the stack.
 inline constexpr int kMaxJsonDepth = 256;
 
+// nlohmann's exception text as a user reads it: "[json.exception.parse_error.101]
+// parse error at line 3, column 5: ..." without its tag; other text as it is.
+inline std::string json_library_words(const std::string& what) {
+  if (what.rfind("[json.exception.", 0) == 0) {
+    const auto close = what.find("] ");
+    if (close != std::string::npos) return what.substr(close + 2);
+  }
+  return what;
+}
+
 namespace json_text_detail {
 
 // 1-based line of byte offset `pos` in text.
@@ -26,12 +36,6 @@ inline std::size_t line_of(const std::string& text, std::size_t pos) {
   return 1 + static_cast<std::size_t>(std::count(text.begin(), text.begin() + pos, '\n'));
 }
 
-// nlohmann's messages start "[json.exception.parse_error.101] parse error at
-// line 3, column 5: ..."; keep what a user can read.
-inline std::string plain(const std::string& what) {
-  const auto close = what.find("] ");
-  return close == std::string::npos ? what : what.substr(close + 2);
-}
 
 // Refuses nesting deeper than kMaxJsonDepth before the (recursive) parser
 // sees the text. Brackets inside strings do not count; a malformed text is
@@ -73,11 +77,11 @@ inline nlohmann::json parse_json_text(const std::string& text, const std::string
   } catch (const nlohmann::json::parse_error& e) {
     if (text.find_first_not_of(" \t\r\n") == std::string::npos)
       throw Error(origin + ": empty file, expected a JSON document");
-    throw Error(origin + ": not valid JSON (" + plain(e.what()) + ")");
+    throw Error(origin + ": not valid JSON (" + json_library_words(e.what()) + ")");
   } catch (const nlohmann::json::exception& e) {
     // out_of_range.406 "number overflow parsing '1e400'" has no position:
     // find the number in the text.
-    std::string msg = plain(e.what());
+    std::string msg = json_library_words(e.what());
     const auto q1 = msg.find('\''), q2 = msg.rfind('\'');
     if (q1 != std::string::npos && q2 > q1 + 1) {
       const auto at = text.find(msg.substr(q1 + 1, q2 - q1 - 1));

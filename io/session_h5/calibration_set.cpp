@@ -39,7 +39,7 @@ std::string g_text(double v) {
   return buf;
 }
 
-std::string json_words(const json::exception& e) { return h5::library_words(e.what()); }
+std::string json_words(const json::exception& e) { return json_library_words(e.what()); }
 
 // Per-frame series of one pair: times finite and strictly increasing, stored
 // references (NaN = none at that frame) in the distance_m range.

@@ -479,7 +479,7 @@ CharacterizationSessionReader::CharacterizationSessionReader(const std::string& 
     try {
       doc = parse_json_text(text, path + ": /setup_json");
     } catch (const json::exception& e) {
-      throw Error(path + ": /setup_json is not JSON (" + h5::library_words(e.what()) + ")");
+      throw Error(path + ": /setup_json is not JSON (" + json_library_words(e.what()) + ")");
     }
     if (!doc.is_object()) throw Error(path + ": /setup_json is not a JSON object");
     for (const auto& fld : kNumbers) {

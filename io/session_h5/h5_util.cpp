@@ -774,14 +774,6 @@ Handle open_rows(hid_t file, const char* name, const std::vector<hsize_t>& row_d
   return ds;
 }
 
-std::string library_words(const std::string& what) {
-  if (what.rfind("[json.exception.", 0) == 0) {
-    const auto close = what.find("] ");
-    if (close != std::string::npos) return what.substr(close + 2);
-  }
-  return what;
-}
-
 void check_rows_stored(hid_t ds, const std::vector<hsize_t>& dims, const std::string& path,
                        const char* name) {
   if (dims.empty() || dims[0] == 0) return;

@@ -236,9 +236,6 @@ void check_global_heaps(const std::string& path);
 // file, so not a <noun>". Throws metrack::Error naming the file.
 Handle open_for_reading(const std::string& path, const std::string& noun, bool* recovered);
 
-// A library's exception text as a user reads it: nlohmann's
-// "[json.exception.out_of_range.403] key 'x' not found" without its tag.
-std::string library_words(const std::string& what);
 
 // "<path>: truncated or damaged (<detail>)".
 [[noreturn]] void damaged(const std::string& path, const std::string& detail);
