@@ -20,16 +20,34 @@ target_include_directories(metrack_version PUBLIC ${PROJECT_SOURCE_DIR}
                            PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
 target_compile_definitions(metrack_version PUBLIC METRACK_VERSION="${PROJECT_VERSION}")
 
-add_subdirectory(device)
-add_subdirectory(session_h5)
-add_library(metrack_io STATIC
+# io/ is libraries in dependency order (docs/dev/layers.md); each folder's CMakeLists
+# opens with what it holds and what it may use, and links exactly the libraries below
+# it that tests/structure/check_include_graph.py allows it to include:
+#
+#   metrack_formats       io/*.cpp            JSON, TSV, audio, input/output files   -> core
+#   metrack_session_h5    io/session_h5/      HDF5 session files                     -> formats
+#   metrack_devices       io/device/          PortAudio, simulated, replay, bench    -> formats
+#   metrack_engine        io/engine/          the real-time frame engine, threads    -> devices
+#   metrack_record        io/record/          sessions recorded and replayed         -> engine, session_h5
+#   metrack_acquisition   io/acquisition/     where samples come from                -> record
+#   metrack_review_io     io/review/          session overview, annotations          -> session_h5
+#   metrack_jobs          io/jobs/            the CLI's and the studio's jobs        -> acquisition, review_io
+#   metrack_export        io/export/          CSV, Motion-BIDS, report numbers       -> jobs
+#
+# metrack_io names all of them (an INTERFACE library) for the CLI, the studio and tests.
+
+# metrack_formats: the top-level io files (the io/formats layer): file formats, input and
+# output files, number text, simulation options, signal handling. May use core only.
+find_package(Threads REQUIRED)
+# OpenSSL's libcrypto: SHA-256 of the recordings a calibration set names (file_digest).
+find_package(OpenSSL REQUIRED COMPONENTS Crypto)
+add_library(metrack_formats STATIC
   input_file.cpp
   output_file.cpp
   json_reader.cpp
   rig_json.cpp
   calibration_json.cpp
   pose_tsv.cpp
-  recording_source.cpp
   tsv.cpp
   audio_file.cpp
   reference_tsv.cpp
@@ -37,35 +55,21 @@ add_library(metrack_io STATIC
   file_digest.cpp
   number_text.cpp
   simulate_options.cpp
-  jobs/simulate.cpp
-  jobs/process.cpp
-  jobs/process_batch.cpp
-  jobs/evaluate.cpp
-  jobs/characterize.cpp
-  jobs/calibrate.cpp
-  jobs/study.cpp
-  acquisition/source.cpp
-  acquisition/acquisition.cpp
-  acquisition/bench.cpp
-  jobs/record.cpp
-  jobs/export_audio.cpp
-  export/csv_export.cpp export/bids_export.cpp export/clinician_report.cpp
-  jobs/gait.cpp
-  jobs/job_runner.cpp
-  record/session_record.cpp
-  record/session_replay.cpp
-  device/sim_device.cpp
-  device/bench_device.cpp
-  device/replay_device.cpp
-  engine/engine.cpp
-  review/session_overview.cpp
-  review/annotations.cpp
   interrupt_signals.cpp
 )
-target_include_directories(metrack_io PUBLIC ${PROJECT_SOURCE_DIR})
-find_package(Threads REQUIRED)
-# OpenSSL's libcrypto: SHA-256 of the recordings a calibration set names.
-find_package(OpenSSL REQUIRED COMPONENTS Crypto)
-target_link_libraries(metrack_io PUBLIC metrack_core metrack_version metrack_session_h5 metrack_portaudio
-                      nlohmann_json::nlohmann_json PkgConfig::SNDFILE Threads::Threads
+target_include_directories(metrack_formats PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(metrack_formats PUBLIC metrack_core metrack_version nlohmann_json::nlohmann_json
+                      PkgConfig::SNDFILE Threads::Threads
                       PRIVATE OpenSSL::Crypto)
+
+add_subdirectory(session_h5)
+add_subdirectory(device)
+add_subdirectory(engine)
+add_subdirectory(record)
+add_subdirectory(acquisition)
+add_subdirectory(review)
+add_subdirectory(jobs)
+add_subdirectory(export)
+
+add_library(metrack_io INTERFACE)
+target_link_libraries(metrack_io INTERFACE metrack_export)

@@ -1,5 +1,6 @@
-# The PortAudio device and the device listing (docs/dev/architecture.md#layers). A library of its
-# own so that builds and tools without sound libraries can skip it.
+# metrack_devices (io/device): every device the engine can run on: PortAudio (with the device
+# listing and the carrier output), the simulated rig, a replayed session and the Helmholtz
+# bench (docs/dev/architecture.md#layers). May use io/formats and core; not the session files.
 pkg_check_modules(PORTAUDIO REQUIRED IMPORTED_TARGET GLOBAL portaudio-2.0)
 # snd_lib_error_set_handler: silences ALSA's probing noise in Pa_Initialize.
 pkg_check_modules(ALSA REQUIRED IMPORTED_TARGET GLOBAL alsa)
@@ -7,16 +8,19 @@ pkg_check_modules(ALSA REQUIRED IMPORTED_TARGET GLOBAL alsa)
 # its "cannot connect to server" lines too. Optional.
 pkg_check_modules(JACK IMPORTED_TARGET GLOBAL jack)
 
-add_library(metrack_portaudio STATIC
+add_library(metrack_devices STATIC
   device_list.cpp
   carrier_output.cpp
   portaudio_device.cpp
+  sim_device.cpp
+  bench_device.cpp
+  replay_device.cpp
 )
-target_include_directories(metrack_portaudio PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(metrack_portaudio
-  PUBLIC metrack_core
+target_include_directories(metrack_devices PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(metrack_devices
+  PUBLIC metrack_formats Threads::Threads
   PRIVATE PkgConfig::PORTAUDIO PkgConfig::ALSA)
 if(JACK_FOUND)
-  target_link_libraries(metrack_portaudio PRIVATE PkgConfig::JACK)
-  target_compile_definitions(metrack_portaudio PRIVATE METRACK_HAVE_JACK=1)
+  target_link_libraries(metrack_devices PRIVATE PkgConfig::JACK)
+  target_compile_definitions(metrack_devices PRIVATE METRACK_HAVE_JACK=1)
 endif()

@@ -14,8 +14,8 @@ add_library(metrack_session_h5 STATIC
 target_include_directories(metrack_session_h5 PUBLIC ${PROJECT_SOURCE_DIR})
 target_include_directories(metrack_session_h5 PRIVATE ${HDF5_INCLUDE_DIRS})
 target_compile_definitions(metrack_session_h5 PRIVATE ${HDF5_C_DEFINITIONS})
-# metrack_core: core/error.h, and the InvalidReason names written into the file.
-# metrack_version: the software_version the files record.
+# metrack_formats (and through it core and the version): core/error.h, the InvalidReason names
+# written into the file, the software_version the files record. Nothing else of io.
 # nlohmann_json: the characterization session's /setup_json.
-target_link_libraries(metrack_session_h5 PUBLIC metrack_core metrack_version
+target_link_libraries(metrack_session_h5 PUBLIC metrack_formats
                       PRIVATE ${HDF5_C_LIBRARIES} nlohmann_json::nlohmann_json)

@@ -1,12 +1,12 @@
 # The PortAudio device. metrack_device_tests needs no sound server;
-# metrack_portaudio_loopback_tests starts a private PulseAudio server per test
+# metrack_devices_loopback_tests starts a private PulseAudio server per test
 # (tests/support/pulse_loopback.sh) and skips if pulseaudio is not installed.
 metrack_add_test(metrack_device_tests
   SOURCES carrier_output_test.cpp
-  LIBS metrack_portaudio)
+  LIBS metrack_devices)
 
-metrack_add_test(metrack_portaudio_loopback_tests
+metrack_add_test(metrack_devices_loopback_tests
   SOURCES portaudio_loopback_test.cpp
-  LIBS metrack_portaudio LABEL loopback)
-target_compile_definitions(metrack_portaudio_loopback_tests PRIVATE
+  LIBS metrack_devices LABEL loopback)
+target_compile_definitions(metrack_devices_loopback_tests PRIVATE
   METRACK_PULSE_LOOPBACK_SCRIPT="${PROJECT_SOURCE_DIR}/tests/support/pulse_loopback.sh")
