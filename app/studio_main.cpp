@@ -13,7 +13,7 @@
 #include <memory>
 
 #include "io/version.h"
-#include "ui/main_window.h"
+#include "ui/live/live_workspace.h"
 #include "ui/shell/shell_window.h"
 #include "ui/shell/soak_stats.h"
 

@@ -13,7 +13,7 @@ add_library(metrack_core STATIC
   pose.cpp
   phase_estimator.cpp
   pipeline.cpp
-  stream.cpp
+  stream_processor.cpp
   reference.cpp
   live/spectrum_monitor.cpp
   live/coil_monitor.cpp

@@ -7,7 +7,7 @@ add_library(metrack_ui STATIC
   plots/plot_widget.h
   live/distance_grid.cpp
   live/distance_grid.h
-  live/elided_label.h
+  widgets/elided_label.h
   live/spectrum_view.cpp
   live/spectrum_view.h
   live/coil_panel.cpp
@@ -16,14 +16,15 @@ add_library(metrack_ui STATIC
   live/health_panel.h
   live/pose_panel.cpp
   live/pose_panel.h
-  rig_view.cpp
-  rig_view.h
-  record_dialog.cpp
-  record_dialog.h
-  source_panel.cpp
-  source_panel.h
-  main_window.cpp
-  main_window.h
+  live/rig_view.cpp
+  live/rig_view.h
+  live/record_dialog.cpp
+  live/record_dialog.h
+  live/source_panel.cpp
+  live/source_panel.h
+  live/live_workspace.cpp
+  live/live_workspace.h
+  widgets/fixed_size.h
   shell/workspace.h
   shell/shell_window.cpp
   shell/shell_window.h

@@ -7,7 +7,7 @@
 #include "app/cli/common.h"
 #include "core/error.h"
 #include "core/plausible_range.h"
-#include "io/jobs/characterize.h"
+#include "io/jobs/characterize_job.h"
 #include "io/session_h5/characterization_session.h"
 
 namespace metrack::app {

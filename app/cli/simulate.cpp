@@ -5,7 +5,7 @@
 
 #include "app/cli/common.h"
 #include "core/plausible_range.h"
-#include "io/jobs/characterize.h"
+#include "io/jobs/characterize_job.h"
 #include "io/jobs/simulate.h"
 
 namespace metrack::app {

@@ -6,7 +6,7 @@ add_library(metrack_jobs STATIC
   process.cpp
   process_batch.cpp
   evaluate.cpp
-  characterize.cpp
+  characterize_job.cpp
   calibrate.cpp
   study.cpp
   record.cpp

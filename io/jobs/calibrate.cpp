@@ -18,12 +18,12 @@
 #include "core/estimator/spectral_wiener.h"
 #include "core/pair_distance.h"
 #include "core/pipeline.h"
-#include "core/stream.h"
+#include "core/stream_processor.h"
 #include "io/audio_file.h"
 #include "io/distances_tsv.h"
 #include "io/file_digest.h"
 #include "io/output_file.h"
-#include "io/recording_source.h"
+#include "io/record/raw_sample_reader.h"
 #include "io/reference_tsv.h"
 #include "io/rig_json.h"
 #include "io/session_h5/session_reader.h"
@@ -129,7 +129,7 @@ RecordingFields read_recording(const std::string& rig_path, const std::string& a
   // The audio: an audio file with the given rig, or an acquisition session's
   // raw samples with its own rig (recorded on hardware, whose optical
   // reference comes as a file).
-  RecordingSource source(is_session_spec(audio_path) ? std::string() : audio_path,
+  RawSampleReader source(is_session_spec(audio_path) ? std::string() : audio_path,
                          is_session_spec(audio_path) ? audio_path : std::string(), "calibrate");
   const Rig rig = source.is_session() ? source.session_rig() : read_rig_file(rig_path);
   if (!source.is_session()) check_audio_matches_rig(source.info(), audio_path, rig, rig_path);
@@ -239,7 +239,7 @@ std::string most_moving_pair(const RecordingFields& rec) {
 
 RecordingFields read_session_recording(const std::string& session_path, const JobContext& job,
                                        bool slope_fit) {
-  RecordingSource source({}, session_path, "calibrate");
+  RawSampleReader source({}, session_path, "calibrate");
   if (!source.is_session())
     throw Error(session_path +
                 ": not an acquisition session (calibrate trains on metrack-session "

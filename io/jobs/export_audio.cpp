@@ -5,7 +5,7 @@
 #include "core/error.h"
 #include "io/audio_file.h"
 #include "io/output_file.h"
-#include "io/recording_source.h"
+#include "io/record/raw_sample_reader.h"
 
 namespace metrack::io {
 
@@ -13,7 +13,7 @@ ExportAudioReport run_export_audio(const ExportAudioOptions& o, const JobContext
   if (o.session_path.empty()) throw Error("export-audio: give --session (an HDF5 session)");
   OutputFile out(o.out_path, {o.session_path}, o.force, FileKind::kAudio, "--out");
   const AudioContainer container = audio_container_for(o.out_path);
-  RecordingSource session("", o.session_path, "export");
+  RawSampleReader session("", o.session_path, "export");
   const int K = session.info().channels;
   std::vector<int> channels = o.channels;
   if (channels.empty())

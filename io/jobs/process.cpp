@@ -15,14 +15,14 @@
 #include "core/frame_time.h"
 #include "core/pair_distance.h"
 #include "core/pose.h"
-#include "core/stream.h"
+#include "core/stream_processor.h"
 #include "io/audio_file.h"
 #include "io/calibration_json.h"
 #include "io/distances_tsv.h"
 #include "io/output_file.h"
 #include "io/pose_tsv.h"
 #include "io/record/session_replay.h"
-#include "io/recording_source.h"
+#include "io/record/raw_sample_reader.h"
 #include "io/rig_json.h"
 #include "io/session_h5/session_reader.h"
 
@@ -36,7 +36,7 @@ ProcessReport run_process(const ProcessOptions& o, const JobContext& job) {
   ProcessReport report;
   if (o.phases != "offline" && o.phases != "live")
     throw Error("--phases " + o.phases + ": must be offline or live");
-  RecordingSource audio(o.audio_path, o.session_path, "re-process");
+  RawSampleReader audio(o.audio_path, o.session_path, "re-process");
   if (audio.is_characterization_session())
     throw Error(audio.origin() +
                 ": a characterization session (one element's Helmholtz-coil sweep), not a "

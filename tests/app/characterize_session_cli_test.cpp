@@ -15,7 +15,7 @@
 #include "core/error.h"
 #include "core/units.h"
 #include "io/audio_file.h"
-#include "io/jobs/characterize.h"
+#include "io/jobs/characterize_job.h"
 #include "io/rig_json.h"
 #include "io/session_h5/characterization_session.h"
 #include "tests/support/cli_runner.h"

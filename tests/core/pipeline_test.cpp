@@ -6,7 +6,7 @@
 #include <gtest/gtest.h>
 
 #include "core/frame_time.h"
-#include "core/stream.h"
+#include "core/stream_processor.h"
 #include "tests/support/sim_fixture.h"
 
 namespace metrack {

@@ -20,9 +20,7 @@ import tempfile
 # prefixes come first.
 LAYERS = [
     ("core", ["core/"], []),
-    # io/recording_source.* reads raw samples of a session or a recording
-    # (io/record, io/session_h5): it sits with io/record, not with the formats.
-    ("io/record", ["io/record/", "io/recording_source."], ["io/engine", "io/session_h5"]),
+    ("io/record", ["io/record/"], ["io/engine", "io/session_h5"]),
     ("io/session_h5", ["io/session_h5/"], ["io/formats"]),
     ("io/device", ["io/device/"], ["io/formats"]),
     ("io/engine", ["io/engine/"], ["io/device"]),

@@ -1,7 +1,7 @@
 find_package(Qt6 REQUIRED COMPONENTS Test)
 metrack_add_test(metrack_ui_tests
-  SOURCES main_window_test.cpp characterize_workspace_test.cpp calibrate_workspace_test.cpp
-    review_workspace_test.cpp soak_stats_test.cpp
+  SOURCES live/live_workspace_test.cpp characterize/characterize_workspace_test.cpp
+    calibrate/calibrate_workspace_test.cpp review/review_workspace_test.cpp shell/soak_stats_test.cpp
   LIBS metrack_ui Qt6::Test LABEL gui
   ALSO slow "^CalibrateWorkspace\\.TheWholeWizardOnTheSimulatedRig$")
 find_program(METRACK_PDFTOTEXT pdftotext)
@@ -17,7 +17,7 @@ target_include_directories(studio_screenshots PRIVATE ${PROJECT_SOURCE_DIR})
 # library; reads the PDFs back with poppler-utils (packaging/install-deps.sh).
 find_program(METRACK_PDFINFO pdfinfo)
 metrack_add_test(metrack_report_tests
-  SOURCES report_test.cpp
+  SOURCES report/report_test.cpp
   LIBS metrack_report Qt6::Test LABEL gui)
 target_compile_definitions(metrack_report_tests PRIVATE
   METRACK_PDFTOTEXT="${METRACK_PDFTOTEXT}" METRACK_PDFINFO="${METRACK_PDFINFO}")

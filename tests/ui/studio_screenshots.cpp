@@ -24,8 +24,8 @@
 #include "ui/calibrate/calibrate_workspace.h"
 #include "ui/characterize/bench_setup_panel.h"
 #include "ui/characterize/characterize_workspace.h"
-#include "ui/main_window.h"
-#include "ui/record_dialog.h"
+#include "ui/live/live_workspace.h"
+#include "ui/live/record_dialog.h"
 #include "ui/review/review_workspace.h"
 #include "ui/shell/shell_window.h"
 
@@ -33,7 +33,7 @@ namespace {
 
 using metrack::test::shift_reference;
 
-void show_only(metrack::ui::MainWindow& w, const QString& name) {
+void show_only(metrack::ui::LiveWorkspace& w, const QString& name) {
   for (const char* d : {"distanceDock", "spectrumDock", "coilDock", "healthDock", "rigDock"}) {
     QDockWidget* dock = w.dock(d);
     dock->setVisible(name == d);
@@ -213,7 +213,7 @@ int main(int argc, char** argv) {
   if (argc > 2 && QString(argv[2]) == "calibrate")
     return calibrate_shots(out, config.path()) ? 0 : 1;
   if (argc > 2 && QString(argv[2]) == "review") return review_shots(out, config.path()) ? 0 : 1;
-  metrack::ui::MainWindow w;
+  metrack::ui::LiveWorkspace w;
   w.resize(1600, 1000);
   w.show();
   if (!w.start()) return 1;

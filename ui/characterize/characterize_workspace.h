@@ -38,7 +38,7 @@
 
 #include "core/rig.h"
 #include "io/acquisition/bench.h"
-#include "io/jobs/characterize.h"
+#include "io/jobs/characterize_job.h"
 #include "io/jobs/job_runner.h"
 #include "ui/shell/workspace.h"
 

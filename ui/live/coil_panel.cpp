@@ -5,7 +5,7 @@
 #include <QGridLayout>
 #include <QVBoxLayout>
 
-#include "ui/live/elided_label.h"
+#include "ui/widgets/elided_label.h"
 #include "ui/plots/on_screen.h"
 
 namespace metrack::ui {

@@ -7,8 +7,8 @@
 #include <QHBoxLayout>
 #include <QVBoxLayout>
 
-#include "ui/live/elided_label.h"
-#include "ui/live/fixed_size.h"
+#include "ui/widgets/elided_label.h"
+#include "ui/widgets/fixed_size.h"
 
 namespace metrack::ui {
 

@@ -8,7 +8,7 @@
 #include <QSplitter>
 #include <QVBoxLayout>
 
-#include "ui/live/elided_label.h"
+#include "ui/widgets/elided_label.h"
 
 namespace metrack::ui {
 

@@ -7,9 +7,9 @@
 
 #include "ui/calibrate/calibrate_workspace.h"
 #include "ui/characterize/characterize_workspace.h"
-#include "ui/main_window.h"
+#include "ui/live/live_workspace.h"
 #include "ui/review/review_workspace.h"
-#include "ui/source_panel.h"
+#include "ui/live/source_panel.h"
 
 namespace metrack::ui {
 
@@ -17,7 +17,7 @@ ShellWindow::ShellWindow(QWidget* parent) : QMainWindow(parent) {
   setWindowTitle("metrack-studio");
   stack_ = new QStackedWidget(this);
   setCentralWidget(stack_);
-  live_ = new MainWindow;
+  live_ = new LiveWorkspace;
   characterize_ = new CharacterizeWorkspace;
   calibrate_ = new CalibrateWorkspace;
   review_ = new ReviewWorkspace;

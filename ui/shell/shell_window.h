@@ -21,7 +21,7 @@
 
 namespace metrack::ui {
 
-class MainWindow;
+class LiveWorkspace;
 class CharacterizeWorkspace;
 class CalibrateWorkspace;
 class ReviewWorkspace;
@@ -36,7 +36,7 @@ class ShellWindow : public QMainWindow {
   // False when the user kept the current workspace (it records).
   bool switchTo(int index);
   int currentIndex() const { return stack_->currentIndex(); }
-  MainWindow* live() const { return live_; }
+  LiveWorkspace* live() const { return live_; }
   CharacterizeWorkspace* characterize() const { return characterize_; }
   CalibrateWorkspace* calibrate() const { return calibrate_; }
   ReviewWorkspace* review() const { return review_; }
@@ -51,7 +51,7 @@ class ShellWindow : public QMainWindow {
  private:
   void showMenusOf(int index);
 
-  MainWindow* live_ = nullptr;
+  LiveWorkspace* live_ = nullptr;
   CharacterizeWorkspace* characterize_ = nullptr;
   CalibrateWorkspace* calibrate_ = nullptr;
   ReviewWorkspace* review_ = nullptr;

@@ -14,7 +14,7 @@
 
 #include "core/units.h"
 #include "io/audio_file.h"
-#include "io/jobs/characterize.h"
+#include "io/jobs/characterize_job.h"
 #include "io/session_h5/characterization_session.h"
 #include "tests/support/files.h"
 #include "tests/support/temp_dir.h"

@@ -1,4 +1,4 @@
-#include "core/stream.h"
+#include "core/stream_processor.h"
 
 #include <algorithm>
 #include <cassert>

@@ -25,14 +25,14 @@
 #include "ui/live/coil_panel.h"
 #include "ui/live/distance_grid.h"
 #include "ui/live/spectrum_view.h"
-#include "ui/main_window.h"
+#include "ui/live/live_workspace.h"
 #include "ui/plots/plot_widget.h"
-#include "ui/record_dialog.h"
+#include "ui/live/record_dialog.h"
 
 namespace {
 
 using metrack::FrameResult;
-using metrack::ui::MainWindow;
+using metrack::ui::LiveWorkspace;
 
 constexpr double kShownToleranceM = 1e-3;  // the brief: the tile matches the engine within 1 mm
 constexpr double kFrameRateHz = 48000.0 / 512.0;
@@ -48,7 +48,7 @@ struct Observed {
   std::int64_t count = 0;
 };
 
-void observe(MainWindow& w, Observed& o) {
+void observe(LiveWorkspace& w, Observed& o) {
   w.setResultObserver([&o](const FrameResult& r, const std::vector<double>& ref) {
     o.last = r;
     o.reference = ref;
@@ -63,7 +63,7 @@ double parse_cm(const QString& text) {
 }
 
 // Records `seconds` of the simulated rig; returns false on failure.
-bool record_sim(MainWindow& w, const std::string& path, double seconds,
+bool record_sim(LiveWorkspace& w, const std::string& path, double seconds,
                 const std::string& subject) {
   metrack::io::SessionMetadata m;
   m.subject = subject;
@@ -78,8 +78,8 @@ bool record_sim(MainWindow& w, const std::string& path, double seconds,
 
 // ---- live view -------------------------------------------------------------
 
-TEST(MainWindow, SimulatedRigFillsEveryPairPlotAndEveryViewWithTheEnginesValues) {
-  MainWindow w;
+TEST(LiveWorkspace, SimulatedRigFillsEveryPairPlotAndEveryViewWithTheEnginesValues) {
+  LiveWorkspace w;
   w.show();
   w.tileViews();  // every live view visible: they draw only when shown
   Observed seen;
@@ -132,9 +132,9 @@ TEST(MainWindow, SimulatedRigFillsEveryPairPlotAndEveryViewWithTheEnginesValues)
 // The redraw rates the README promises (issue 15): distance plots at the
 // tick rate (~30 Hz, never more), coil plots ~10 Hz, spectra ~3 Hz; and a
 // view hidden behind another tab draws nothing.
-TEST(MainWindow, ViewsRedrawAtThePromisedRatesAndHiddenViewsNotAtAll) {
+TEST(LiveWorkspace, ViewsRedrawAtThePromisedRatesAndHiddenViewsNotAtAll) {
   using metrack::ui::PlotWidget;
-  MainWindow w;
+  LiveWorkspace w;
   w.show();
   ASSERT_TRUE(w.start()) << w.lastError().toStdString();
   QTest::qWait(1500);  // the spectra need a full segment first
@@ -189,9 +189,9 @@ TEST(MainWindow, ViewsRedrawAtThePromisedRatesAndHiddenViewsNotAtAll) {
 // Qt does not hide a dock behind another dock's tab (it moves it out of the
 // window, and isVisible() stays true): such a view must not be drawn either,
 // and must be drawn as soon as its tab is chosen.
-TEST(MainWindow, AViewBehindADockTabIsNotDrawnUntilItsTabIsChosen) {
+TEST(LiveWorkspace, AViewBehindADockTabIsNotDrawnUntilItsTabIsChosen) {
   using metrack::ui::PlotWidget;
-  MainWindow w;
+  LiveWorkspace w;
   w.show();
   ASSERT_TRUE(w.start()) << w.lastError().toStdString();
   auto* coil_dock = w.findChild<QDockWidget*>("coilDock");
@@ -222,10 +222,10 @@ TEST(MainWindow, AViewBehindADockTabIsNotDrawnUntilItsTabIsChosen) {
 
 // ---- recording -------------------------------------------------------------
 
-TEST(MainWindow, RecordsFiveSecondsIntoAValidSessionWithItsMetadataAndEvents) {
+TEST(LiveWorkspace, RecordsFiveSecondsIntoAValidSessionWithItsMetadataAndEvents) {
   metrack::test::TempDir dir;
   const std::string path = dir.file("walk.h5");
-  MainWindow w;
+  LiveWorkspace w;
   w.show();
   ASSERT_TRUE(w.start());
   QTest::qWait(300);
@@ -270,10 +270,10 @@ TEST(MainWindow, RecordsFiveSecondsIntoAValidSessionWithItsMetadataAndEvents) {
   w.stop();
 }
 
-TEST(MainWindow, ClosingWhileRecordingAsksFirstAndThenClosesTheSession) {
+TEST(LiveWorkspace, ClosingWhileRecordingAsksFirstAndThenClosesTheSession) {
   metrack::test::TempDir dir;
   const std::string path = dir.file("closing.h5");
-  auto w = std::make_unique<MainWindow>();
+  auto w = std::make_unique<LiveWorkspace>();
   w->show();
   ASSERT_TRUE(w->startRecording(QString::fromStdString(path), {}));
   QTest::qWait(600);
@@ -292,8 +292,8 @@ TEST(MainWindow, ClosingWhileRecordingAsksFirstAndThenClosesTheSession) {
 
 // ---- alarms and errors -----------------------------------------------------
 
-TEST(MainWindow, ASilentCoilInTheSimulatorRaisesThatCoilsAlarm) {
-  MainWindow w;
+TEST(LiveWorkspace, ASilentCoilInTheSimulatorRaisesThatCoilsAlarm) {
+  LiveWorkspace w;
   w.show();
   ASSERT_TRUE(w.start());
   auto* sim = dynamic_cast<metrack::io::SimDevice*>(w.device());
@@ -320,8 +320,8 @@ TEST(MainWindow, ASilentCoilInTheSimulatorRaisesThatCoilsAlarm) {
   w.stop();
 }
 
-TEST(MainWindow, AnErrorFromStartingASourceAppearsInADialogAndTheLog) {
-  MainWindow w;
+TEST(LiveWorkspace, AnErrorFromStartingASourceAppearsInADialogAndTheLog) {
+  LiveWorkspace w;
   w.show();
   w.sourcePanel()->setKind(metrack::ui::SourcePanel::kReplay);
   w.sourcePanel()->setReplay("/nonexistent/walk.h5", false);
@@ -335,7 +335,7 @@ TEST(MainWindow, AnErrorFromStartingASourceAppearsInADialogAndTheLog) {
   EXPECT_TRUE(dialog);
 }
 
-TEST(MainWindow, ACalibrationFileIsAppliedLiveAndStoredInTheRecording) {
+TEST(LiveWorkspace, ACalibrationFileIsAppliedLiveAndStoredInTheRecording) {
   metrack::test::TempDir dir;
   // Weights for one pair only: that pair's phases then come from the
   // calibration, every other pair stays uncalibrated (phases from the data).
@@ -344,7 +344,7 @@ TEST(MainWindow, ACalibrationFileIsAppliedLiveAndStoredInTheRecording) {
   cal.pairs["A0-S0"].calibration.weights = metrack::identity_weights();
   const std::string cal_path = dir.file("cal.json");
   metrack::io::write_calibration_file(cal_path, cal);
-  MainWindow w;
+  LiveWorkspace w;
   w.show();
   w.sourcePanel()->setCalibrationPath(QString::fromStdString(cal_path));
   Observed o;
@@ -376,9 +376,9 @@ TEST(MainWindow, ACalibrationFileIsAppliedLiveAndStoredInTheRecording) {
 // pipeline's slope fit, results 53 ms later), says so, and the recording
 // stores it; a bad combination (paper with a precise calibration) is refused
 // by name.
-TEST(MainWindow, ThePreciseEstimatorRunsLiveAndIsStoredInTheRecording) {
+TEST(LiveWorkspace, ThePreciseEstimatorRunsLiveAndIsStoredInTheRecording) {
   metrack::test::TempDir dir;
-  MainWindow w;
+  LiveWorkspace w;
   w.show();
   w.sourcePanel()->setEstimator("precise");
   Observed o;
@@ -412,14 +412,14 @@ TEST(MainWindow, ThePreciseEstimatorRunsLiveAndIsStoredInTheRecording) {
 
 // Issue 9: a calibration of another rig was applied silently; an empty file
 // showed its name while the log said "uncalibrated".
-TEST(MainWindow, AnotherRigsCalibrationIsAskedAboutAndAnEmptyOneRefused) {
+TEST(LiveWorkspace, AnotherRigsCalibrationIsAskedAboutAndAnEmptyOneRefused) {
   metrack::test::TempDir dir;
   metrack::io::CalibrationFile cal;
   cal.pairs["A0-S0"].calibration.weights = metrack::identity_weights();
   cal.rig_fingerprint = "fnv1a64:0000000000000000";  // not the simulated rig
   const std::string other = dir.file("other.json");
   metrack::io::write_calibration_file(other, cal);
-  MainWindow w;
+  LiveWorkspace w;
   w.show();
   QStringList asked;
   bool answer = false;
@@ -445,11 +445,11 @@ TEST(MainWindow, AnotherRigsCalibrationIsAskedAboutAndAnEmptyOneRefused) {
 }
 
 // A replayed session that is damaged fails at once with one message (issue 9).
-TEST(MainWindow, ADamagedSessionIsRefusedWithItsReason) {
+TEST(LiveWorkspace, ADamagedSessionIsRefusedWithItsReason) {
   metrack::test::TempDir dir;
   const std::string path = dir.file("flipped.h5");
   {
-    MainWindow w;
+    LiveWorkspace w;
     w.show();
     ASSERT_TRUE(record_sim(w, path, 0.5, "P01")) << w.lastError().toStdString();
     w.stop();
@@ -460,7 +460,7 @@ TEST(MainWindow, ADamagedSessionIsRefusedWithItsReason) {
   f.seekp(31);
   f.put(c);
   f.close();
-  MainWindow w;
+  LiveWorkspace w;
   w.show();
   w.sourcePanel()->setKind(metrack::ui::SourcePanel::kReplay);
   w.sourcePanel()->setReplay(QString::fromStdString(path), false);
@@ -472,8 +472,8 @@ TEST(MainWindow, ADamagedSessionIsRefusedWithItsReason) {
 }
 
 // Characterized sensors give every pair a full relative pose, shown live.
-TEST(MainWindow, ThePoseViewShowsTheEnginesPoseWhereThePhasesAreAbsolute) {
-  MainWindow w;
+TEST(LiveWorkspace, ThePoseViewShowsTheEnginesPoseWhereThePhasesAreAbsolute) {
+  LiveWorkspace w;
   w.show();
   w.sourcePanel()->setCharacterizedSensors(true);
   Observed o;
@@ -505,10 +505,10 @@ TEST(MainWindow, ThePoseViewShowsTheEnginesPoseWhereThePhasesAreAbsolute) {
   EXPECT_EQ(w.posePanel()->cellText(0, 0), "from the data: no pose");
 }
 
-TEST(MainWindow, ADeviceThatFailsWhileRunningIsReportedAndClosesTheRecording) {
+TEST(LiveWorkspace, ADeviceThatFailsWhileRunningIsReportedAndClosesTheRecording) {
   metrack::test::TempDir dir;
   const std::string path = dir.file("failing.h5");
-  MainWindow w;
+  LiveWorkspace w;
   w.show();
   w.sourcePanel()->setSimFailAfter(1.0);
   ASSERT_TRUE(w.startRecording(QString::fromStdString(path), {}));
@@ -524,10 +524,10 @@ TEST(MainWindow, ADeviceThatFailsWhileRunningIsReportedAndClosesTheRecording) {
 
 // The Stop button stops off the GUI thread (carriers fade out, the session is
 // closed and fsynced): the GUI goes on, and the timer notices the end.
-TEST(MainWindow, TheStopButtonDoesNotBlockAndClosesTheRecording) {
+TEST(LiveWorkspace, TheStopButtonDoesNotBlockAndClosesTheRecording) {
   metrack::test::TempDir dir;
   const std::string path = dir.file("stop-button.h5");
-  MainWindow w;
+  LiveWorkspace w;
   w.show();
   ASSERT_TRUE(w.startRecording(QString::fromStdString(path), {}));
   QTest::qWait(500);
@@ -542,10 +542,10 @@ TEST(MainWindow, TheStopButtonDoesNotBlockAndClosesTheRecording) {
 
 // ---- replay ----------------------------------------------------------------
 
-TEST(MainWindow, ReplayingARecordedSessionShowsTheDistancesItHolds) {
+TEST(LiveWorkspace, ReplayingARecordedSessionShowsTheDistancesItHolds) {
   metrack::test::TempDir dir;
   const std::string path = dir.file("replay-me.h5");
-  MainWindow w;
+  LiveWorkspace w;
   w.show();
   ASSERT_TRUE(w.start());
   ASSERT_TRUE(w.startRecording(QString::fromStdString(path), {})) << w.lastError().toStdString();
@@ -634,13 +634,13 @@ TEST(StudioRecordDialog, ProposesAUniqueNameAndRefusesExistingFiles) {
 
 TEST(StudioLayout, DockLayoutIsKeptBetweenRuns) {
   {
-    MainWindow w;
+    LiveWorkspace w;
     w.show();
     ASSERT_TRUE(w.dock("logDock")->isVisible());
     w.dock("logDock")->hide();
     w.close();
   }
-  MainWindow again;
+  LiveWorkspace again;
   again.show();
   EXPECT_FALSE(again.dock("logDock")->isVisible());
   again.dock("logDock")->show();

@@ -1,4 +1,4 @@
-#include "io/recording_source.h"
+#include "io/record/raw_sample_reader.h"
 
 #include "core/error.h"
 #include "io/record/session_replay.h"
@@ -7,7 +7,7 @@
 
 namespace metrack::io {
 
-RecordingSource::RecordingSource(const std::string& audio_path, const std::string& session_path,
+RawSampleReader::RawSampleReader(const std::string& audio_path, const std::string& session_path,
                                  const std::string& purpose) {
   if (!audio_path.empty() && !session_path.empty())
     throw Error(purpose + ": give --audio or --session, not both");
@@ -42,29 +42,29 @@ RecordingSource::RecordingSource(const std::string& audio_path, const std::strin
   origin_ = session_path;
 }
 
-RecordingSource::~RecordingSource() = default;
+RawSampleReader::~RawSampleReader() = default;
 
-Rig RecordingSource::session_rig() const {
+Rig RawSampleReader::session_rig() const {
   if (characterization_)
     throw Error(origin_ + ": a characterization session carries no rig (give --rig)");
   if (!session_) throw Error(origin_ + ": an audio file carries no rig (give --rig)");
   return rig_;
 }
 
-std::string RecordingSource::session_calibration_json() const {
+std::string RawSampleReader::session_calibration_json() const {
   return session_ ? session_->layout().calibration_json : std::string();
 }
 
-std::string RecordingSource::session_estimator() const {
+std::string RawSampleReader::session_estimator() const {
   return session_ ? session_->layout().estimator : std::string();
 }
 
-const CharacterizationSetup& RecordingSource::characterization_setup() const {
+const CharacterizationSetup& RawSampleReader::characterization_setup() const {
   if (!characterization_) throw Error(origin_ + ": not a characterization session");
   return characterization_->setup();
 }
 
-SampleIndex RecordingSource::read(float* interleaved, SampleIndex frames) {
+SampleIndex RawSampleReader::read(float* interleaved, SampleIndex frames) {
   if (audio_) return audio_->read(interleaved, frames);
   const std::int64_t got = characterization_
                                ? characterization_->read_raw(next_, frames, interleaved)
@@ -73,7 +73,7 @@ SampleIndex RecordingSource::read(float* interleaved, SampleIndex frames) {
   return got;
 }
 
-void RecordingSource::seek(SampleIndex frame) {
+void RawSampleReader::seek(SampleIndex frame) {
   if (frame < 0 || frame > info_.frames)
     throw Error(origin_ + ": cannot seek to sample " + std::to_string(frame) + " of " +
                 std::to_string(info_.frames));
@@ -81,7 +81,7 @@ void RecordingSource::seek(SampleIndex frame) {
   next_ = frame;
 }
 
-void RecordingSource::rewind() {
+void RawSampleReader::rewind() {
   if (audio_) audio_->rewind();
   next_ = 0;
 }

@@ -25,7 +25,7 @@
 #include "tests/support/temp_dir.h"
 #include "ui/characterize/bench_setup_panel.h"
 #include "ui/characterize/characterize_workspace.h"
-#include "ui/main_window.h"
+#include "ui/live/live_workspace.h"
 #include "ui/shell/shell_window.h"
 
 namespace {
@@ -174,7 +174,7 @@ TEST(Shell, OneWorkspaceAcquiresAtATimeAndLeavingARecordingAsks) {
   metrack::ui::ShellWindow shell;
   shell.show();
   ASSERT_TRUE(shell.switchTo(metrack::ui::ShellWindow::kLive));
-  metrack::ui::MainWindow& live = *shell.live();
+  metrack::ui::LiveWorkspace& live = *shell.live();
   ASSERT_TRUE(live.startRecording(QString::fromStdString(dir.file("s.h5")), {}));
   QTest::qWait(300);
   int asked = 0;

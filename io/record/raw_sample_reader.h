@@ -20,15 +20,15 @@ class SessionReader;
 class CharacterizationSessionReader;
 struct CharacterizationSetup;
 
-class RecordingSource {
+class RawSampleReader {
  public:
   // Exactly one of the two paths; `purpose` completes "... nothing to <purpose>"
   // for a session without raw samples.
-  RecordingSource(const std::string& audio_path, const std::string& session_path,
+  RawSampleReader(const std::string& audio_path, const std::string& session_path,
                   const std::string& purpose);
-  ~RecordingSource();
-  RecordingSource(const RecordingSource&) = delete;
-  RecordingSource& operator=(const RecordingSource&) = delete;
+  ~RawSampleReader();
+  RawSampleReader(const RawSampleReader&) = delete;
+  RawSampleReader& operator=(const RawSampleReader&) = delete;
 
   const AudioInfo& info() const { return info_; }
   const std::string& origin() const { return origin_; }  // the file's path

@@ -271,7 +271,7 @@ TEST(ClinicianReportPreview, ShowsThePagesAndSaves) {
 }  // namespace
 
 // One QApplication for the program (the plots are QCustomPlot widgets),
-// offscreen unless a platform is asked for, as tests/ui/main_window_test.cpp.
+// offscreen unless a platform is asked for, as tests/ui/live/live_workspace_test.cpp.
 int main(int argc, char** argv) {
   if (qEnvironmentVariableIsEmpty("QT_QPA_PLATFORM")) qputenv("QT_QPA_PLATFORM", "offscreen");
   QApplication application(argc, argv);

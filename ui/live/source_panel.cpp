@@ -1,4 +1,4 @@
-#include "ui/source_panel.h"
+#include "ui/live/source_panel.h"
 
 #include <algorithm>
 #include <set>

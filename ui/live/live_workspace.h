@@ -43,20 +43,20 @@
 #include "ui/live/health_panel.h"
 #include "ui/live/pose_panel.h"
 #include "ui/live/spectrum_view.h"
-#include "ui/rig_view.h"
+#include "ui/live/rig_view.h"
 #include "ui/shell/workspace.h"
-#include "ui/source_panel.h"
+#include "ui/live/source_panel.h"
 
 namespace metrack::ui {
 
-class MainWindow : public QMainWindow, public Workspace {
+class LiveWorkspace : public QMainWindow, public Workspace {
   Q_OBJECT
  public:
   using ResultObserver =
       std::function<void(const FrameResult&, const std::vector<double>& reference_m)>;
 
-  explicit MainWindow(QWidget* parent = nullptr);
-  ~MainWindow() override;
+  explicit LiveWorkspace(QWidget* parent = nullptr);
+  ~LiveWorkspace() override;
 
   // Opens the source chosen in the source panel and starts the engine.
   // False (with the error in a dialog and the log) if that fails.

@@ -1,4 +1,4 @@
-#include "ui/rig_view.h"
+#include "ui/live/rig_view.h"
 
 #include <cmath>
 

@@ -1,4 +1,4 @@
-#include "ui/main_window.h"
+#include "ui/live/live_workspace.h"
 
 #include <algorithm>
 #include <cmath>
@@ -22,7 +22,7 @@
 #include "io/record/session_replay.h"
 #include "io/rig_json.h"
 #include "ui/plots/on_screen.h"
-#include "ui/record_dialog.h"
+#include "ui/live/record_dialog.h"
 
 namespace metrack::ui {
 
@@ -50,7 +50,7 @@ QString format_duration(double s) {
 
 }  // namespace
 
-MainWindow::MainWindow(QWidget* parent) : QMainWindow(parent) {
+LiveWorkspace::LiveWorkspace(QWidget* parent) : QMainWindow(parent) {
   setWindowTitle("metrack-studio");
   setObjectName("metrackStudio");
   setDockNestingEnabled(true);
@@ -147,7 +147,7 @@ MainWindow::MainWindow(QWidget* parent) : QMainWindow(parent) {
                          rig_dock_, source_dock_, log_dock_})
     view->addAction(d->toggleViewAction());
   view->addSeparator();
-  view->addAction("Tile all live views", this, &MainWindow::tileViews);
+  view->addAction("Tile all live views", this, &LiveWorkspace::tileViews);
   menus_ = {file, acquisition, view};
 
   state_label_ = new QLabel(this);
@@ -165,12 +165,12 @@ MainWindow::MainWindow(QWidget* parent) : QMainWindow(parent) {
   statusBar()->addPermanentWidget(record_label_);
   statusBar()->addPermanentWidget(disk_label_);
 
-  connect(source_panel_, &SourcePanel::message, this, &MainWindow::log);
+  connect(source_panel_, &SourcePanel::message, this, &LiveWorkspace::log);
   connect(source_panel_, &SourcePanel::rigPathChanged, this, [this](const QString& p) {
     if (!p.isEmpty() && QFileInfo(p).isFile() && !running()) openRigFile(p);
   });
   timer_.setParent(this);  // in the object tree: `metrack-studio --stats` counts it
-  connect(&timer_, &QTimer::timeout, this, &MainWindow::tick);
+  connect(&timer_, &QTimer::timeout, this, &LiveWorkspace::tick);
 
   // The layout and choices of the last run (read here, not in the widgets).
   QSettings settings;
@@ -193,12 +193,12 @@ MainWindow::MainWindow(QWidget* parent) : QMainWindow(parent) {
   log("metrack-studio ready. Choose a source and press Start.");
 }
 
-MainWindow::~MainWindow() {
+LiveWorkspace::~LiveWorkspace() {
   timer_.stop();
   acquisition_.stop();  // closes a recording, if any
 }
 
-QDockWidget* MainWindow::addDock(const QString& title, const QString& name, QWidget* w,
+QDockWidget* LiveWorkspace::addDock(const QString& title, const QString& name, QWidget* w,
                                  Qt::DockWidgetArea area) {
   auto* d = new QDockWidget(title, this);
   d->setObjectName(name);
@@ -209,17 +209,17 @@ QDockWidget* MainWindow::addDock(const QString& title, const QString& name, QWid
   return d;
 }
 
-QDockWidget* MainWindow::dock(const QString& object_name) const {
+QDockWidget* LiveWorkspace::dock(const QString& object_name) const {
   return findChild<QDockWidget*>(object_name);
 }
 
-void MainWindow::replaceDockWidget(QDockWidget* dock, QWidget* w) {
+void LiveWorkspace::replaceDockWidget(QDockWidget* dock, QWidget* w) {
   QWidget* old = dock->widget();
   dock->setWidget(w);
   if (old) old->deleteLater();
 }
 
-void MainWindow::buildViews(const Rig& rig, int input_channels) {
+void LiveWorkspace::buildViews(const Rig& rig, int input_channels) {
   const double window_s = grid_ ? grid_->windowSeconds() : 10.0;
   const double average_s = spectrum_view_ ? spectrum_view_->averageSeconds() : 2.0;
   std::vector<int> chosen =
@@ -259,7 +259,7 @@ void MainWindow::buildViews(const Rig& rig, int input_channels) {
   spectrum_view_->setSelectedChannels(chosen);  // emits channelsChanged
 }
 
-void MainWindow::clearViews() {
+void LiveWorkspace::clearViews() {
   last_ = FrameResult{};
   grid_->clear();
   if (coil_monitor_) coil_monitor_->reset();
@@ -271,17 +271,17 @@ void MainWindow::clearViews() {
   if (health_spectrum_) health_spectrum_->clear();
 }
 
-bool MainWindow::ask(const QString& title, const QString& text) {
+bool LiveWorkspace::ask(const QString& title, const QString& text) {
   if (ask_) return ask_(title, text);
   return QMessageBox::question(this, title, text, QMessageBox::Yes | QMessageBox::No,
                                QMessageBox::No) == QMessageBox::Yes;
 }
 
-bool MainWindow::running() const {
+bool LiveWorkspace::running() const {
   return acquisition_.running();
 }
 
-bool MainWindow::start() {
+bool LiveWorkspace::start() {
   if (running()) return true;
   stop();
   try {
@@ -337,7 +337,7 @@ bool MainWindow::start() {
   return true;
 }
 
-bool MainWindow::playSession(const QString& path, double from_s) {
+bool LiveWorkspace::playSession(const QString& path, double from_s) {
   if (recording()) {
     reportError("Cannot replay", "A recording is running: stop it first.");
     return false;
@@ -353,7 +353,7 @@ bool MainWindow::playSession(const QString& path, double from_s) {
   return start();
 }
 
-bool MainWindow::startEngine() {
+bool LiveWorkspace::startEngine() {
   try {
     acquisition_.start();
   } catch (const std::exception& e) {
@@ -365,13 +365,13 @@ bool MainWindow::startEngine() {
   return true;
 }
 
-void MainWindow::resetRate() {
+void LiveWorkspace::resetRate() {
   rate_since_ = std::chrono::steady_clock::now();
   rate_frames_ = 0;
   frame_rate_hz_ = 0.0;
 }
 
-void MainWindow::stop() {
+void LiveWorkspace::stop() {
   if (!acquisition_.engine()) return;
   const bool was = running() || acquisition_.stopping();
   const bool had_recording = recording();
@@ -384,14 +384,14 @@ void MainWindow::stop() {
   updateStatus();
 }
 
-void MainWindow::requestStop() {
+void LiveWorkspace::requestStop() {
   if (!running()) return;
   acquisition_.request_stop();  // fade-out and the session's close run off the GUI thread
   log("Stopping…");
   updateActions();
 }
 
-bool MainWindow::startRecording(const QString& path, const io::SessionMetadata& metadata,
+bool LiveWorkspace::startRecording(const QString& path, const io::SessionMetadata& metadata,
                                 bool raw) {
   if (recording()) {
     reportError("Record", "A recording is already running.");
@@ -422,7 +422,7 @@ bool MainWindow::startRecording(const QString& path, const io::SessionMetadata& 
   return true;
 }
 
-void MainWindow::stopRecording() {
+void LiveWorkspace::stopRecording() {
   if (!recording()) return;
   tick();
   const io::RecordingSummary summary = acquisition_.stop_recording();  // closed when it returns
@@ -433,7 +433,7 @@ void MainWindow::stopRecording() {
   updateStatus();
 }
 
-void MainWindow::logRecording(const io::RecordingSummary& r) {
+void LiveWorkspace::logRecording(const io::RecordingSummary& r) {
   log(QString("Recording closed: %1 — %2 frames (%3 s), %4, end reason '%5'%6")
           .arg(QString::fromStdString(r.path))
           .arg(r.frames)
@@ -449,7 +449,7 @@ void MainWindow::logRecording(const io::RecordingSummary& r) {
                  QString::fromStdString(r.close_error.empty() ? r.end_reason : r.close_error)));
 }
 
-void MainWindow::onAcquisitionEvent(const io::AcquisitionEvent& ev) {
+void LiveWorkspace::onAcquisitionEvent(const io::AcquisitionEvent& ev) {
   if (ev.recording) logRecording(*ev.recording);
   switch (ev.kind) {
     case io::AcquisitionEvent::Kind::kStopped:
@@ -468,7 +468,7 @@ void MainWindow::onAcquisitionEvent(const io::AcquisitionEvent& ev) {
   updateStatus();
 }
 
-void MainWindow::markEvent(const QString& label) {
+void LiveWorkspace::markEvent(const QString& label) {
   if (!recording() || !acquisition_.engine()) {
     log("Events go into a recording: start one first.");
     return;
@@ -478,7 +478,7 @@ void MainWindow::markEvent(const QString& label) {
   log(QString("Event '%1' at %2 s").arg(label).arg(last_.time_s, 0, 'f', 2));
 }
 
-void MainWindow::markReplayedEvents(double up_to_s) {
+void LiveWorkspace::markReplayedEvents(double up_to_s) {
   // A replayed session's own events, marked as the replay passes them.
   const auto& replay_events = acquisition_.source().replayed_events;
   while (next_replay_event_ < replay_events.size() &&
@@ -491,7 +491,7 @@ void MainWindow::markReplayedEvents(double up_to_s) {
   }
 }
 
-void MainWindow::tick() {
+void LiveWorkspace::tick() {
   io::Engine* engine = acquisition_.engine();
   if (!engine || !grid_) return;
   // An asynchronous stop owns the engine until it is done: poll() says when.
@@ -551,7 +551,7 @@ void MainWindow::tick() {
   }
 }
 
-QString MainWindow::statusText() const {
+QString LiveWorkspace::statusText() const {
   return QStringList{
       state_label_->text(),  alarm_label_->isVisible() ? alarm_label_->text() : QString(),
       rate_label_->text(),   drop_label_->text(),
@@ -559,7 +559,7 @@ QString MainWindow::statusText() const {
       .join(" | ");
 }
 
-void MainWindow::updateStatus() {
+void LiveWorkspace::updateStatus() {
   const auto now = std::chrono::steady_clock::now();
   io::EngineStats st;
   if (acquisition_.engine()) st = acquisition_.engine()->stats();
@@ -614,7 +614,7 @@ void MainWindow::updateStatus() {
   alarm_label_->setVisible(!alarms.isEmpty());
 }
 
-void MainWindow::updateActions() {
+void LiveWorkspace::updateActions() {
   const bool run = running(), busy = stopping();
   start_action_->setText(busy ? "Stopping…" : run ? "Stop" : "Start");
   start_action_->setEnabled(!busy);
@@ -625,14 +625,14 @@ void MainWindow::updateActions() {
   source_panel_->setLocked(run || busy);
 }
 
-void MainWindow::showRecordDialog() {
+void LiveWorkspace::showRecordDialog() {
   RecordDialog dialog(record_folder_, this);
   if (dialog.exec() != QDialog::Accepted) return;
   record_folder_ = dialog.folder();
   startRecording(dialog.path(), dialog.metadata(), dialog.recordRaw());
 }
 
-void MainWindow::openRigFile(const QString& path) {
+void LiveWorkspace::openRigFile(const QString& path) {
   try {
     const Rig rig = io::read_rig_file(path.toStdString());
     rig_view_->setRig(rig, path);
@@ -645,7 +645,7 @@ void MainWindow::openRigFile(const QString& path) {
   }
 }
 
-void MainWindow::tileViews() {
+void LiveWorkspace::tileViews() {
   for (QDockWidget* d : {distance_dock_, spectrum_dock_, coil_dock_, health_dock_}) {
     d->setFloating(false);
     d->show();
@@ -664,7 +664,7 @@ void MainWindow::tileViews() {
   resizeDocks({spectrum_dock_, coil_dock_, health_dock_}, {30, 35, 35}, Qt::Vertical);
 }
 
-void MainWindow::reportError(const QString& title, const QString& message) {
+void LiveWorkspace::reportError(const QString& title, const QString& message) {
   last_error_ = message;
   log("ERROR: " + title + ": " + message);
   // Non-modal: acquisition and the GUI go on while the message is shown.
@@ -678,11 +678,11 @@ void MainWindow::reportError(const QString& title, const QString& message) {
   error_box_->raise();
 }
 
-void MainWindow::log(const QString& line) {
+void LiveWorkspace::log(const QString& line) {
   log_->appendPlainText(QDateTime::currentDateTime().toString("HH:mm:ss  ") + line);
 }
 
-void MainWindow::closeEvent(QCloseEvent* event) {
+void LiveWorkspace::closeEvent(QCloseEvent* event) {
   if (recording()) {
     const bool ok =
         confirm_close_

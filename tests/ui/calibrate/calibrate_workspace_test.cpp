@@ -34,9 +34,9 @@
 #include "tests/support/sim_session.h"
 #include "tests/support/temp_dir.h"
 #include "ui/calibrate/calibrate_workspace.h"
-#include "ui/main_window.h"
+#include "ui/live/live_workspace.h"
 #include "ui/shell/shell_window.h"
-#include "ui/source_panel.h"
+#include "ui/live/source_panel.h"
 
 namespace {
 

@@ -40,7 +40,7 @@
 #include "tests/support/qt_wait.h"
 #include "tests/support/sim_session.h"
 #include "tests/support/temp_dir.h"
-#include "ui/main_window.h"
+#include "ui/live/live_workspace.h"
 #include "ui/plots/plot_widget.h"
 #include "ui/review/review_workspace.h"
 #include "ui/shell/shell_window.h"

@@ -1,4 +1,4 @@
-#include "io/jobs/characterize.h"
+#include "io/jobs/characterize_job.h"
 
 #include <unistd.h>
 
@@ -16,7 +16,7 @@
 #include "io/audio_file.h"
 #include "io/json_reader.h"
 #include "io/output_file.h"
-#include "io/recording_source.h"
+#include "io/record/raw_sample_reader.h"
 #include "io/rig_json.h"
 #include "io/session_h5/characterization_session.h"
 #include "io/session_h5/session_reader.h"
@@ -123,7 +123,7 @@ CharacterizeReport run_characterize(const CharacterizeOptions& o, const JobConte
     throw Error(std::string("--reference-sensitivity ") + v + ": must be a positive number of V/T");
   }
   if (!o.rig_out_path.empty() && !o.update) throw Error("--rig-out needs --update");
-  RecordingSource sweep(o.audio_path, o.session_path, "characterize");
+  RawSampleReader sweep(o.audio_path, o.session_path, "characterize");
   // A characterization session brings its setup: the defaults of what the
   // command line does not give, so that a refit reproduces the run that wrote it.
   const bool stored = sweep.is_characterization_session();

@@ -1,4 +1,4 @@
-#include "ui/record_dialog.h"
+#include "ui/live/record_dialog.h"
 
 #include <QDialogButtonBox>
 #include <QDir>
