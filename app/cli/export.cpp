@@ -154,7 +154,8 @@ void add_export(CLI::App& app, Commands& run) {
   export_cmd->add_option("--to", s->to, "CSV, gait CSV, report: to this session time, s")
       ->check(plausible(range::kTimeS));
   export_cmd->add_option("--name", s->name, "BIDS: the dataset's name");
-  export_cmd->add_option("--author", s->authors, "BIDS: an author of the dataset (repeat)");
+  export_cmd->add_option("--author,--authors", s->authors,
+                         "BIDS: the dataset's authors (one per value; repeat or list several)");
   export_cmd->add_flag("--force", s->force, "Replace existing output files");
 
   run.add(export_cmd, [s, program = run.program]() -> Outcome {

@@ -325,9 +325,35 @@ class CreatedFolders {
 }  // namespace
 
 std::string bids_label(const std::string& text) {
+  const auto ascii_alnum = [](unsigned char c) { return c < 128 && std::isalnum(c) != 0; };
+  const auto digit = [](unsigned char c) { return c < 128 && std::isdigit(c) != 0; };
+  const auto letter = [](unsigned char c) { return c < 128 && std::isalpha(c) != 0; };
   std::string out;
-  for (const unsigned char c : text)
-    if (c < 128 && std::isalnum(c)) out += static_cast<char>(c);
+  bool new_word = false;  // a separator since the last letter or digit kept
+  for (std::size_t i = 0; i < text.size(); ++i) {
+    const auto c = static_cast<unsigned char>(text[i]);
+    const auto prev = i > 0 ? static_cast<unsigned char>(text[i - 1]) : 0;
+    const auto next = i + 1 < text.size() ? static_cast<unsigned char>(text[i + 1]) : 0;
+    if (ascii_alnum(c)) {
+      // A word after a separator starts with a capital (camelCase, as BIDS's own
+      // examples write task labels): "treadmill walk" -> "treadmillWalk".
+      const bool capital = new_word && !out.empty() && letter(c);
+      out += static_cast<char>(capital ? std::toupper(c) : c);
+      new_word = false;
+    } else if ((c == '.' || c == ',') && digit(prev) && digit(next)) {
+      out += 'p';  // a decimal point: "1.0" -> "1p0", never "10"
+    } else if (c == '/' && letter(prev) && letter(next)) {
+      out += 'p';  // "per" between units: "m/s" -> "mps", "km/h" -> "kmph"
+    } else if (c == '%') {
+      out += "pct";
+    } else if (c == '+') {
+      out += "plus";
+    } else if (c >= 128) {
+      continue;  // a byte of a non-ASCII letter: dropped, inside its word ("Größe" -> "Gre")
+    } else {
+      new_word = true;  // spaces, dashes, underscores, other symbols
+    }
+  }
   return out;
 }
 

@@ -83,8 +83,12 @@ BidsExportResult export_bids(const BidsExportOptions& options);
 BidsSessionInput bids_session_input(const std::string& session_path,
                                     std::vector<std::string>* warnings = nullptr);
 
-// A BIDS label from free text: its ASCII letters and digits, in order
-// ("P 01/b" -> "P01b"); empty when there are none.
+// A BIDS label from free text (docs/user/formats/exports.md#labels): its ASCII letters
+// and digits in order, with what they mean kept where a symbol carries it: a decimal
+// point between digits becomes "p" ("1.0" -> "1p0"), "/" between letters "p" ("m/s" ->
+// "mps"), "%" "pct", "+" "plus"; a word after a separator starts with a capital
+// ("treadmill 1.0 m/s" -> "treadmill1p0Mps", "P-01" -> "P01"); everything else is
+// dropped. Empty when nothing is left.
 std::string bids_label(const std::string& text);
 
 }  // namespace metrack::io

@@ -75,9 +75,15 @@ TEST(GaitExportCli, AFolderOfSessionsBecomesOneBidsDatasetWithStrideEvents) {
                   dir.file("sessions/s" + std::to_string(k) + ".h5"))
                   .exit_code,
               0);
-  const auto r = run("export --session " + dir.file("sessions") + " --bids " + dir.file("bids"));
+  const auto r = run("export --session " + dir.file("sessions") + " --bids " + dir.file("bids") +
+                     " --name 'Gait study A' --authors 'Ada Lovelace' 'Alan Turing'");
   ASSERT_EQ(r.exit_code, 0) << r.output;
   EXPECT_NE(r.output.find("2 sessions"), std::string::npos) << r.output;
+  // The dataset's name and authors (the BIDS validator warns NO_AUTHORS without them).
+  const auto description =
+      nlohmann::json::parse(metrack::test::file_bytes(dir.file("bids/dataset_description.json")));
+  EXPECT_EQ(description["Name"], "Gait study A");
+  EXPECT_EQ(description["Authors"], (nlohmann::json{"Ada Lovelace", "Alan Turing"}));
   const std::string events =
       metrack::test::file_bytes(dir.file("bids/sub-P01/ses-1/motion/"
                                          "sub-P01_ses-1_task-walk_events.tsv"));

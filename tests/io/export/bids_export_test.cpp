@@ -7,6 +7,7 @@
 
 #include <sys/wait.h>
 
+#include <cctype>
 #include <charconv>
 #include <cmath>
 #include <cstdio>
@@ -135,7 +136,7 @@ TEST(BidsExport, TwoSubjectsTwoSessionsPassTheValidator) {
   ASSERT_EQ(result.sessions.size(), 4u);
   EXPECT_EQ(result.sessions[0].subject, "P01");
   EXPECT_EQ(result.sessions[2].subject, "P02");
-  EXPECT_EQ(result.sessions[0].task, "treadmillwalk");
+  EXPECT_EQ(result.sessions[0].task, "treadmillWalk");
   EXPECT_EQ(result.sessions[0].session, "1");
   EXPECT_EQ(result.sessions[1].session, "2");
   EXPECT_EQ(result.sessions[3].session, "2");
@@ -209,7 +210,7 @@ TEST(BidsExport, TwoSubjectsTwoSessionsPassTheValidator) {
     const auto& r = result.sessions[0];
     const SessionData s = SessionReader(r.session_path).read_all();
     const auto events = read_tsv(out +
-                                 "/sub-P01/ses-1/motion/sub-P01_ses-1_task-treadmillwalk"
+                                 "/sub-P01/ses-1/motion/sub-P01_ses-1_task-treadmillWalk"
                                  "_events.tsv");
     ASSERT_EQ(events.size(), 3u + s.events.size());
     EXPECT_EQ(events[0], (std::vector<std::string>{"onset", "duration", "trial_type"}));
@@ -217,7 +218,7 @@ TEST(BidsExport, TwoSubjectsTwoSessionsPassTheValidator) {
     EXPECT_EQ(events[1][2], "stride left");
     EXPECT_EQ(number(events[2][0]), 1.5 - s.time_s[0]);
   }
-  EXPECT_EQ(read_tsv(out + "/sub-P02/ses-2/motion/sub-P02_ses-2_task-treadmillwalk_events.tsv")
+  EXPECT_EQ(read_tsv(out + "/sub-P02/ses-2/motion/sub-P02_ses-2_task-treadmillWalk_events.tsv")
                 .at(1)
                 .at(2),
             "heel strike right");
@@ -291,9 +292,28 @@ TEST(BidsExport, DamagedSessionRefusedByNameNothingWritten) {
 }
 
 TEST(BidsExport, LabelsAreAlphanumeric) {
-  EXPECT_EQ(bids_label("P 01/b"), "P01b");
+  EXPECT_EQ(bids_label("P 01/b"), "P01B");
+  EXPECT_EQ(bids_label("P-01"), "P01");
   EXPECT_EQ(bids_label("Größe-3"), "Gre3");
   EXPECT_EQ(bids_label("--"), "");
+  EXPECT_EQ(bids_label("..."), "");
+}
+
+// The label keeps what a number or a unit means: "1.0 m/s" must not become "10ms"
+// (ten milliseconds).
+TEST(BidsExport, LabelsKeepTheMeaningOfNumbersAndUnits) {
+  EXPECT_EQ(bids_label("treadmill 1.0 m/s"), "treadmill1p0Mps");
+  EXPECT_EQ(bids_label("treadmill 0.5 m/s"), "treadmill0p5Mps");
+  EXPECT_NE(bids_label("treadmill 1.0 m/s"), bids_label("treadmill 10 ms"));
+  EXPECT_EQ(bids_label("walk 2,5 km/h"), "walk2p5Kmph");
+  EXPECT_EQ(bids_label("treadmill walk"), "treadmillWalk");
+  EXPECT_EQ(bids_label("incline 5%"), "incline5pct");
+  EXPECT_EQ(bids_label("dual-task + cognitive"), "dualTaskplusCognitive");
+  EXPECT_EQ(bids_label("v1.2.3"), "v1p2p3");
+  EXPECT_EQ(bids_label("end."), "end");  // a full stop is no decimal point
+  for (const char* text : {"treadmill 1.0 m/s", "walk 2,5 km/h", "incline 5%", "Größe-3"})
+    for (const char c : bids_label(text))
+      EXPECT_TRUE(std::isalnum(static_cast<unsigned char>(c))) << text;
 }
 
 }  // namespace
