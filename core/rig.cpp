@@ -1,4 +1,5 @@
 #include "core/rig.h"
+#include "core/rig_identity.h"
 
 #include <cmath>
 #include <map>
@@ -192,7 +193,22 @@ void put(std::string& out, const std::string& s) {
 }
 }  // namespace
 
-std::string rig_fingerprint(const Rig& rig) {
+namespace {
+std::string fnv1a64(const std::string& text) {
+  // FNV-1a, 64 bit: an identity check, not a security measure.
+  std::uint64_t h = 0xcbf29ce484222325ull;
+  for (unsigned char c : text) {
+    h ^= c;
+    h *= 0x100000001b3ull;
+  }
+  char out[32];
+  std::snprintf(out, sizeof out, "fnv1a64:%016llx", static_cast<unsigned long long>(h));
+  return out;
+}
+
+// The canonical text metrack before 0.5 hashed: the hardware fields and, for
+// characterized elements, their carrier phases.
+std::string fingerprint_text_v1(const Rig& rig, bool with_phases) {
   std::string text = "metrack-rig-hardware/1;";
   put(text, rig.rig_id);
   put(text, rig.sample_rate_hz);
@@ -219,22 +235,67 @@ std::string rig_fingerprint(const Rig& rig) {
       put(text, e.bandwidth_hz);
       put(text, e.gain_db);
       put(text, e.sensitivity_v_per_t);
-      if (e.carrier_phase_rad) {
+      if (with_phases && e.carrier_phase_rad) {
         text += "phases;";
         // Degrees rounded to 1e-6: what rig.json keeps, with margin.
         for (double p : *e.carrier_phase_rad) put(text, std::round(rad_to_deg(p) * 1e6) / 1e6);
       }
     }
   }
-  // FNV-1a, 64 bit: an identity check, not a security measure.
-  std::uint64_t h = 0xcbf29ce484222325ull;
-  for (unsigned char c : text) {
-    h ^= c;
-    h *= 0x100000001b3ull;
-  }
-  char out[32];
-  std::snprintf(out, sizeof out, "fnv1a64:%016llx", static_cast<unsigned long long>(h));
+  return text;
+}
+
+std::string number_text(double v) {
+  std::string out;
+  put(out, v);
+  out.pop_back();  // put's ';'
   return out;
+}
+}  // namespace
+
+std::vector<RigHardwareField> rig_hardware_fields(const Rig& rig) {
+  std::vector<RigHardwareField> f;
+  f.push_back({"rig_id", rig.rig_id});
+  f.push_back({"sample_rate_hz", number_text(rig.sample_rate_hz)});
+  f.push_back({"frame_size", number_text(rig.frame_size)});
+  f.push_back({"matched_filter_length", number_text(rig.matched_filter_length)});
+  f.push_back({"input_full_scale_v", number_text(rig.input_full_scale_v)});
+  f.push_back({"shunt_ohm", number_text(rig.shunt_ohm)});
+  for (const auto& a : rig.actuators)
+    for (const auto& c : a.coils) {
+      const std::string coil = "coil " + a.name + "." + std::string(1, c.axis) + " ";
+      f.push_back({coil + "frequency_hz", number_text(c.frequency_hz)});
+      f.push_back({coil + "output_channel", number_text(c.output_channel)});
+      f.push_back({coil + "current_channel", number_text(c.current_channel)});
+      f.push_back({coil + "moment_per_ampere_m2", number_text(c.moment_per_ampere_m2)});
+    }
+  for (const auto& s : rig.sensors)
+    for (const auto& e : s.elements) {
+      const std::string element = "element " + s.name + "." + std::string(1, e.axis) + " ";
+      f.push_back({element + "input_channel", number_text(e.input_channel)});
+      f.push_back({element + "center_frequency_hz", number_text(e.center_frequency_hz)});
+      f.push_back({element + "bandwidth_hz", number_text(e.bandwidth_hz)});
+      f.push_back({element + "gain_db", number_text(e.gain_db)});
+      f.push_back({element + "sensitivity_v_per_t", number_text(e.sensitivity_v_per_t)});
+    }
+  return f;
+}
+
+std::string rig_fingerprint(const Rig& rig) {
+  std::string text = "metrack-rig-hardware/2;";
+  for (const auto& [name, value] : rig_hardware_fields(rig)) {
+    put(text, name);
+    put(text, value);
+  }
+  return fnv1a64(text);
+}
+
+bool rig_fingerprint_matches(const std::string& fingerprint, const Rig& rig) {
+  if (fingerprint == rig_fingerprint(rig)) return true;
+  // Files written before metrack 0.5 hold the first version, which hashed the
+  // carrier phases too: accept it for the rig with or without its phases.
+  return fingerprint == fnv1a64(fingerprint_text_v1(rig, true)) ||
+         fingerprint == fnv1a64(fingerprint_text_v1(rig, false));
 }
 
 }  // namespace metrack

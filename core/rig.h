@@ -77,13 +77,11 @@ struct Rig {
 inline constexpr int kMaxMatchedFilterLength = 1 << 20;
 inline constexpr int kMaxChannels = 1024;
 
-// A short, stable identity of the physical rig a calibration was trained on:
-// a hash of the hardware fields (acquisition constants; every coil's axis,
-// carrier, channels and constant; every element's axis, channel, fc, fb, G, S
-// and carrier phases; the rig_id) in canonical text, "fnv1a64:0123456789abcdef". Names of
-// nodes count; placements, kinds, drive levels and unknown keys do not (they
-// do not change what a calibration corrects). Re-characterized sensors change
-// it: a calibration trained before no longer fits them.
+// A short, stable identity of the physical rig a calibration was trained on: a
+// hash of rig_hardware_fields() (core/rig_identity.h: the acquisition constants,
+// every coil's carrier, channels and constant, every element's channel, fc, fb,
+// G and S, the rig_id; not placements, kinds, drive levels or carrier phases) in
+// canonical text, "fnv1a64:0123456789abcdef". Re-characterized sensors change it.
 std::string rig_fingerprint(const Rig& rig);
 
 // Checks every impossible value; throws metrack::Error naming the key path

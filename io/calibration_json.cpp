@@ -81,6 +81,13 @@ CalibrationFile parse_calibration(const std::string& text, const std::string& or
     }
   }
   f.rig_fingerprint = r.text_or(doc, "", "rig_fingerprint");
+  if (r.has(doc, "", "rig_hardware")) {
+    const json& hw = r.object(doc, "", "rig_hardware");
+    for (const auto& [name, value] : hw.items()) {
+      if (!value.is_string()) r.fail("rig_hardware." + name, "expected a string");
+      f.rig_hardware.push_back({name, value.get<std::string>()});
+    }
+  }
   const json& pairs = r.object(doc, "", "pairs");
   if (pairs.empty()) r.fail("pairs", "empty: the file calibrates no pair");
   for (const auto& [name, p] : pairs.items()) {
@@ -142,6 +149,11 @@ std::string calibration_text(const CalibrationFile& f) {
               {"estimator", f.estimator},     {"max_distance_m", f.max_distance_m},
               {"training", f.training},       {"pairs", pairs}};
   if (!f.rig_fingerprint.empty()) doc["rig_fingerprint"] = f.rig_fingerprint;
+  if (!f.rig_hardware.empty()) {
+    json hw = json::object();
+    for (const auto& [name, value] : f.rig_hardware) hw[name] = value;
+    doc["rig_hardware"] = hw;
+  }
   // nlohmann writes 17 significant digits: the weights round-trip exactly.
   return doc.dump(2) + "\n";
 }
@@ -172,12 +184,32 @@ std::vector<std::optional<PairCalibration>> calibration_for_rig(
 
 std::string rig_mismatch(const CalibrationFile& file, const std::string& file_origin,
                          const Rig& rig, const std::string& rig_origin) {
-  if (file.rig_fingerprint.empty()) return {};
+  if (file.rig_fingerprint.empty() || rig_fingerprint_matches(file.rig_fingerprint, rig)) return {};
   const std::string here = rig_fingerprint(rig);
-  if (here == file.rig_fingerprint) return {};
+  std::string differs;
+  if (!file.rig_hardware.empty()) {
+    std::map<std::string, std::string> trained;
+    for (const auto& [name, value] : file.rig_hardware) trained[name] = value;
+    int named = 0, more = 0;
+    for (const auto& [name, value] : rig_hardware_fields(rig)) {
+      const auto it = trained.find(name);
+      const std::string was = it == trained.end() ? "absent" : "\"" + it->second + "\"";
+      if (it != trained.end() && it->second == value) continue;
+      if (named == 3) {
+        ++more;
+        continue;
+      }
+      differs += std::string(named++ ? "; " : "") + name + ": " + was + " in the calibration, \"" +
+                 value + "\" here";
+    }
+    if (!differs.empty() && more > 0) differs += "; and " + std::to_string(more) + " more";
+    if (differs.empty()) differs = "the rig has fewer nodes than the calibration's";
+  }
   return file_origin + " was trained on another rig (fingerprint " + file.rig_fingerprint +
-         ") than " + rig_origin + " (" + here +
-         "): another physical rig, or sensors re-characterized since; its weights may not fit";
+         ") than " + rig_origin + " (" + here + ")" +
+         (differs.empty() ? ": another physical rig, or sensors re-characterized since"
+                          : ": " + differs) +
+         "; its weights may not fit";
 }
 
 ResolvedCalibration resolve_calibration(const std::string& path, const std::string& stored_text,

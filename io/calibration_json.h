@@ -10,6 +10,7 @@
 
 #include "core/pipeline.h"
 #include "core/rig.h"
+#include "core/rig_identity.h"
 
 namespace metrack::io {
 
@@ -34,6 +35,9 @@ struct CalibrationFile {
   // rig_fingerprint() of the rig it was trained on; empty in files written
   // before metrack 0.2 (then no check is possible).
   std::string rig_fingerprint;
+  // rig_hardware_fields() of that rig (core/rig.h), so that a mismatch can name
+  // what differs; empty in files written before metrack 0.5.
+  std::vector<RigHardwareField> rig_hardware;
   std::map<std::string, PairCalibrationRecord> pairs;
 };
 
@@ -58,7 +62,9 @@ std::vector<std::optional<PairCalibration>> calibration_for_rig(
     const std::string& rig_path, std::vector<std::string>* uncalibrated = nullptr);
 
 // What to tell a user when `file` was trained on a rig other than `rig` (the
-// fingerprints differ); empty when they match or the file has none.
+// fingerprints differ, core/rig.h rig_fingerprint_matches); empty when they match
+// or the file has none. Names the hardware fields that differ where the file
+// records them ("element S1.y input_channel: 7 in the calibration, 8 here").
 std::string rig_mismatch(const CalibrationFile& file, const std::string& file_origin,
                          const Rig& rig, const std::string& rig_origin);
 

@@ -147,6 +147,7 @@ if(NOT METRACK_CORE_ONLY)
       io/jobs/gait_job_test.cpp
       io/jobs/record_job_test.cpp
     LIBS metrack_io)
+  target_compile_definitions(metrack_io_tests PRIVATE METRACK_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   metrack_add_test(metrack_engine_tests
     SOURCES io/engine/engine_test.cpp io/acquisition/acquisition_test.cpp
       io/acquisition/bench_test.cpp

@@ -362,7 +362,8 @@ ElementUpdate element_update(const std::string& element, const characterization:
 
 RigUpdateReport write_elements_into_rig(const std::string& rig_path,
                                         const std::vector<ElementUpdate>& updates,
-                                        const std::string& out_path, bool force) {
+                                        const std::string& out_path, bool force,
+                                        const std::string& out_name) {
   if (updates.empty()) throw Error(rig_path + ": no element to write");
   Rig rig = read_rig_file(rig_path);
   std::vector<double> rig_carriers;
@@ -424,7 +425,7 @@ RigUpdateReport write_elements_into_rig(const std::string& rig_path,
     report.rig_backup = out.commit_keeping_backup();
     report.rig_written = rig_path;
   } else {
-    write_text_output(out_path, text, inputs, force, FileKind::kJson, "--rig-out");
+    write_text_output(out_path, text, inputs, force, FileKind::kJson, out_name);
     report.rig_written = out_path;
   }
   return report;

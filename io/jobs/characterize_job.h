@@ -137,9 +137,11 @@ struct RigUpdateReport {
 // other key of the rig is kept. The new rig must read back valid, else
 // nothing is written. Throws metrack::Error (an unknown or repeated element,
 // carriers that are not the rig's, an invalid result), the rig then unchanged.
+// `out_name` names out_path in messages (the CLI's option; "the new rig" in the studio).
 RigUpdateReport write_elements_into_rig(const std::string& rig_path,
                                         const std::vector<ElementUpdate>& updates,
-                                        const std::string& out_path, bool force);
+                                        const std::string& out_path, bool force,
+                                        const std::string& out_name = "--rig-out");
 
 nlohmann::json characterization_to_json(const CharacterizeReport& report);
 

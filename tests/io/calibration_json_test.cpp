@@ -10,6 +10,7 @@
 #include "core/rig.h"
 #include "core/sim/hardware.h"
 #include "io/rig_json.h"
+#include "io/session_h5/calibration_set.h"
 #include "tests/support/temp_dir.h"
 
 namespace metrack::io {
@@ -180,6 +181,54 @@ TEST(CalibrationJson, FingerprintIgnoresPlacementsButNotHardware) {
     for (auto& e : s.elements) e.carrier_phase_rad = std::vector<double>(6, -1.2345678901234);
   EXPECT_EQ(rig_fingerprint(phased), rig_fingerprint(parse_rig(rig_text(phased), "r")));
   EXPECT_EQ(rig_fingerprint(rig).rfind("fnv1a64:", 0), 0u);
+  // The carrier phases are what a characterization learnt about the same
+  // hardware, not another rig: ticking "characterized sensors" keeps the rig.
+  EXPECT_EQ(rig_fingerprint(phased), rig_fingerprint(rig));
+  EXPECT_TRUE(rig_fingerprint_matches(rig_fingerprint(rig), phased));
+  EXPECT_FALSE(rig_fingerprint_matches(rig_fingerprint(rewired), rig));
+  EXPECT_FALSE(rig_fingerprint_matches("fnv1a64:0000000000000000", rig));
+}
+
+// A calibration set written by metrack 0.2 (the fuzz corpus's valid set) holds
+// the first fingerprint version beside its rig: it still names that rig.
+TEST(CalibrationJson, FingerprintsOfEarlierVersionsStillMatchTheirRig) {
+  const CalibrationSet set =
+      read_calibration_set(METRACK_SOURCE_DIR "/tests/fuzz/corpus/calibration_set/valid.h5");
+  ASSERT_EQ(set.software_version, "0.2.0");
+  const Rig rig = parse_rig(set.rig_json, "the set's rig");
+  EXPECT_NE(set.rig_fingerprint, rig_fingerprint(rig));  // the earlier version
+  EXPECT_TRUE(rig_fingerprint_matches(set.rig_fingerprint, rig));
+  Rig other = rig;
+  other.sensors[0].elements[0].gain_db += 1.0;
+  EXPECT_FALSE(rig_fingerprint_matches(set.rig_fingerprint, other));
+}
+
+TEST(CalibrationJson, AMismatchNamesWhatDiffers) {
+  test::TempDir dir;
+  const Rig rig = sim::default_rig();
+  Rig other = rig;
+  other.sensors[1].elements[2].sensitivity_v_per_t *= 1.05;
+  other.rig_id = "lab 2";
+  CalibrationFile f;
+  f.rig_fingerprint = rig_fingerprint(other);
+  f.rig_hardware = rig_hardware_fields(other);
+  f.pairs["A0-S0"] = PairCalibrationRecord{};
+  // Written and read back: the fields survive the file.
+  std::ofstream(dir.file("cal.json")) << calibration_text(f);
+  const CalibrationFile back = read_calibration_file(dir.file("cal.json"));
+  ASSERT_EQ(back.rig_hardware.size(), f.rig_hardware.size());
+  const std::string m = rig_mismatch(back, "cal.json", rig, "rig.json");
+  EXPECT_NE(m.find("rig_id: \"lab 2\" in the calibration, \"" + rig.rig_id + "\" here"),
+            std::string::npos)
+      << m;
+  EXPECT_NE(m.find("element " + rig.sensors[1].name + ".z sensitivity_v_per_t"), std::string::npos)
+      << m;
+  EXPECT_EQ(m.find("input_channel"), std::string::npos) << m;  // only what differs
+  // The same rig with its carrier phases: no mismatch at all.
+  Rig phased = other;
+  for (auto& s : phased.sensors)
+    for (auto& e : s.elements) e.carrier_phase_rad = std::vector<double>(6, 0.5);
+  EXPECT_EQ(rig_mismatch(back, "cal.json", phased, "rig.json"), "");
 }
 
 TEST(CalibrationJson, ResolveWarnsAboutAnotherRigsCalibration) {

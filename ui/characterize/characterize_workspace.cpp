@@ -192,7 +192,13 @@ CharacterizeWorkspace::CharacterizeWorkspace(QWidget* parent) : QMainWindow(pare
     if (box.clickedButton() == static_cast<QAbstractButton*>(replace)) {
       writeIntoRig({});
     } else if (box.clickedButton() == static_cast<QAbstractButton*>(as_new)) {
-      const QString out = QFileDialog::getSaveFileName(this, "New rig", rig_path_, "Rig (*.json)");
+      // A new name beside the rig, never the rig's own (that is "Replace").
+      const QFileInfo rig(rig_path_);
+      QString proposed = rig.dir().filePath(rig.completeBaseName() + "-characterized.json");
+      for (int n = 2; QFileInfo::exists(proposed); ++n)
+        proposed = rig.dir().filePath(rig.completeBaseName() + "-characterized-" +
+                                      QString::number(n) + ".json");
+      const QString out = QFileDialog::getSaveFileName(this, "New rig", proposed, "Rig (*.json)");
       if (!out.isEmpty()) writeIntoRig(out);
     }
   });
@@ -556,7 +562,8 @@ bool CharacterizeWorkspace::writeIntoRig(const QString& out_path, bool include_f
   }
   try {
     const io::RigUpdateReport r = io::write_elements_into_rig(
-        rig_path_.toStdString(), updates, out_path.toStdString(), !out_path.isEmpty());
+        rig_path_.toStdString(), updates, out_path.toStdString(), !out_path.isEmpty(),
+        "the new rig");
     for (const std::size_t k : rows) queue_[k].written = true;
     log(QString("wrote %1 element(s) into %2%3")
             .arg(updates.size())

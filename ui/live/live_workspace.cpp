@@ -4,6 +4,7 @@
 #include <cmath>
 #include <filesystem>
 #include <limits>
+#include <utility>
 
 #include <QApplication>
 #include <QCloseEvent>
@@ -106,6 +107,16 @@ LiveWorkspace::LiveWorkspace(QWidget* parent) : QMainWindow(parent) {
         QFileDialog::getOpenFileName(this, "Open rig", source_panel_->rigPath(), "Rig (*.json)");
     if (!f.isEmpty()) openRigFile(f);
   });
+  // The rig Live runs (or would run): the simulated rig too, so that a new
+  // user gets a rig file to edit without the command line.
+  auto* save_rig = file->addAction("Save rig as…");
+  save_rig->setObjectName("saveRigAs");
+  connect(save_rig, &QAction::triggered, this, [this] {
+    const QString f = QFileDialog::getSaveFileName(this, "Save rig as", record_folder_ + "/rig.json",
+                                                   "Rig (*.json)");
+    // The dialog asked before it returned an existing file: replacing it is the answer.
+    if (!f.isEmpty()) saveRigAs(f, QFileInfo::exists(f));
+  });
   file->addSeparator();
   // The top-level window: the shell when embedded in it.
   file->addAction("Quit", QKeySequence::Quit, this, [this] { window()->close(); });
@@ -184,6 +195,12 @@ LiveWorkspace::LiveWorkspace(QWidget* parent) : QMainWindow(parent) {
     record_folder_ = QDir::homePath();
   grid_->setWindowSeconds(settings.value("distances/window_s", 10.0).toDouble());
   spectrum_view_->setAverageSeconds(settings.value("spectra/average_s", 2.0).toDouble());
+  // The calibration Live ran with, if its file is still there.
+  const QString calibration = settings.value("live/calibration").toString();
+  if (!calibration.isEmpty() && QFileInfo(calibration).isFile()) {
+    source_panel_->setCalibrationPath(calibration);
+    source_panel_->setEstimator(settings.value("live/estimator").toString());
+  }
 
   // Precise: a coarse timer may fire up to 5 % early, above the 30 Hz promise.
   timer_.setTimerType(Qt::PreciseTimer);
@@ -284,11 +301,16 @@ bool LiveWorkspace::running() const {
 bool LiveWorkspace::start() {
   if (running()) return true;
   stop();
+  // A "Play from here" replay is this one run (playSession); any other start
+  // runs the source panel's choice.
+  const std::optional<io::SourceOptions> play = std::exchange(pending_play_, std::nullopt);
+  playing_session_ = play.has_value();
   try {
     // The chosen calibration; without one a replayed session's own is applied
     // again (as the CLI does), so the replay shows what was recorded.
-    acquisition_.open(source_panel_->options(), source_panel_->calibrationPath().toStdString());
-    const QString estimator = source_panel_->estimator();
+    acquisition_.open(play ? *play : source_panel_->options(),
+                      play ? std::string() : source_panel_->calibrationPath().toStdString());
+    const QString estimator = play ? QString() : source_panel_->estimator();
     if (!estimator.isEmpty())
       acquisition_.set_estimator(estimator::parse_estimator(estimator.toStdString()));
   } catch (const std::exception& e) {
@@ -343,14 +365,40 @@ bool LiveWorkspace::playSession(const QString& path, double from_s) {
     return false;
   }
   stop();
-  source_panel_->setKind(SourcePanel::kReplay);
-  source_panel_->setReplay(path, true, {}, {}, from_s);
-  // The session's own calibration, as it was recorded.
-  if (!source_panel_->calibrationPath().isEmpty())
-    log("Replaying with the session's own calibration instead of " +
-        source_panel_->calibrationPath());
-  source_panel_->setCalibrationPath({});
+  io::SourceOptions o;
+  o.kind = io::SourceKind::kReplay;
+  o.replay_path = path.toStdString();
+  o.real_time = true;
+  if (from_s > 0.0) o.replay_from_s = from_s;
+  pending_play_ = o;
+  // The session's own calibration, as it was recorded; Live's own stays chosen.
+  const QString own = source_panel_->calibrationPath();
+  log("Playing " + path + " from Review with the session's own calibration. Live's own source" +
+      (own.isEmpty() ? QString() : " and calibration (" + own + ")") +
+      " stay chosen: Start runs them again.");
   return start();
+}
+
+bool LiveWorkspace::applyCalibration(const QString& path) {
+  const QString before_path = source_panel_->calibrationPath();
+  const QString before_estimator = source_panel_->estimator();
+  const bool was_running = running() && !playing_session_;
+  if (recording()) {
+    reportError("Apply the calibration", "A recording is running: stop it first.");
+    return false;
+  }
+  stop();
+  source_panel_->setCalibrationPath(path);
+  source_panel_->setEstimator({});  // the calibration's own
+  if (start()) return true;
+  // Declined or not opened: Live as it was.
+  source_panel_->setCalibrationPath(before_path);
+  source_panel_->setEstimator(before_estimator);
+  log("Kept " + (before_path.isEmpty() ? QString("running uncalibrated")
+                                       : "the calibration " + before_path) +
+      (was_running ? QString() : QString(" (stopped, as before)")));
+  if (was_running) start();
+  return false;
 }
 
 bool LiveWorkspace::startEngine() {
@@ -645,6 +693,24 @@ void LiveWorkspace::openRigFile(const QString& path) {
   }
 }
 
+bool LiveWorkspace::saveRigAs(const QString& path, bool replace) {
+  try {
+    // The running source's rig; stopped, the one the source panel would open
+    // (opening a source starts nothing).
+    const Rig rig = acquisition_.is_open() ? acquisition_.source().rig
+                                           : io::open_source(source_panel_->options()).rig;
+    // Never over the rig file the source reads; over another file only when asked.
+    std::vector<std::string> inputs;
+    if (!source_panel_->rigPath().isEmpty()) inputs.push_back(source_panel_->rigPath().toStdString());
+    io::write_rig_file(path.toStdString(), rig, inputs, replace);
+    log("Rig saved to " + path);
+    return true;
+  } catch (const std::exception& e) {
+    reportError("Cannot save the rig", QString::fromUtf8(e.what()));
+    return false;
+  }
+}
+
 void LiveWorkspace::tileViews() {
   for (QDockWidget* d : {distance_dock_, spectrum_dock_, coil_dock_, health_dock_}) {
     d->setFloating(false);
@@ -703,6 +769,8 @@ void LiveWorkspace::closeEvent(QCloseEvent* event) {
   settings.setValue("record/folder", record_folder_);
   settings.setValue("distances/window_s", grid_->windowSeconds());
   settings.setValue("spectra/average_s", spectrum_view_->averageSeconds());
+  settings.setValue("live/calibration", source_panel_->calibrationPath());
+  settings.setValue("live/estimator", source_panel_->estimator());
   event->accept();
 }
 

@@ -20,6 +20,7 @@
 // stopRecording() -> stop() -> ... -> close (saves the layout).
 #include <chrono>
 #include <functional>
+#include <optional>
 #include <memory>
 #include <vector>
 
@@ -65,8 +66,16 @@ class LiveWorkspace : public QMainWindow, public Workspace {
   bool running() const;
   // Replays a session at 1x from `from_s` (its own rig and calibration:
   // what was recorded, from that moment; the Review workspace's "Play from
-  // here"). False (error shown) if it cannot be opened.
+  // here"). Live's own configuration (the source panel, its calibration and
+  // estimator) is not changed: the replay is this one run, and the next Start
+  // runs Live's own source again. False (error shown) if it cannot be opened.
   bool playSession(const QString& path, double from_s);
+  bool playingSession() const { return playing_session_; }
+  // Takes `path` as Live's calibration (with its own estimator) and runs with
+  // it. When it cannot be opened, or it was trained on another rig and the
+  // question is answered No, Live is left as it was: the calibration and
+  // estimator before, running again if it ran. Returns whether it was applied.
+  bool applyCalibration(const QString& path);
   // Restarts the engine with a session target (starting the source first if
   // needed). False (error shown) if the file exists or cannot be created.
   bool startRecording(const QString& path, const io::SessionMetadata& metadata, bool raw = true);
@@ -119,6 +128,10 @@ class LiveWorkspace : public QMainWindow, public Workspace {
   // Runs one timer tick now (tests; the timer does it live).
   void tick();
   void openRigFile(const QString& path);
+  // File > Save rig as…: the rig of the running source, or of the source the
+  // panel would open. Over an existing file only with `replace` (the file
+  // dialog asked), never over the rig the source reads (error shown).
+  bool saveRigAs(const QString& path, bool replace = false);
 
  protected:
   void closeEvent(QCloseEvent* event) override;
@@ -185,6 +198,10 @@ class LiveWorkspace : public QMainWindow, public Workspace {
   ResultObserver observer_;
   QString last_error_;
   QString record_folder_;
+  // playSession(): the options of the one run start() is asked for next, and
+  // whether the running source is such a replay.
+  std::optional<io::SourceOptions> pending_play_;
+  bool playing_session_ = false;
   std::function<bool()> confirm_close_;
   std::function<bool(const QString&, const QString&)> ask_;
   bool ask(const QString& title, const QString& text);

@@ -70,11 +70,10 @@ ShellWindow::ShellWindow(QWidget* parent) : QMainWindow(parent) {
   const int last = settings.value("shell/workspace", kLive).toInt();
   stack_->setCurrentIndex(last == kCharacterize || last == kCalibrate || last == kReview ? last
                                                                                          : kLive);
-  // Apply: the Live workspace takes the new calibration and runs with it.
+  // Apply: the Live workspace takes the new calibration and runs with it, or,
+  // declined or failed, stays as it was (LiveWorkspace::applyCalibration).
   connect(calibrate_, &CalibrateWorkspace::calibrationApplied, this, [this](const QString& path) {
-    live_->sourcePanel()->setCalibrationPath(path);
-    live_->sourcePanel()->setEstimator({});  // the calibration's own
-    if (switchTo(kLive)) live_->start();
+    if (switchTo(kLive)) live_->applyCalibration(path);
   });
   // Play from here: Live replays the reviewed session from that moment.
   connect(review_, &ReviewWorkspace::playRequested, this,

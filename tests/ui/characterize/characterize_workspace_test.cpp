@@ -8,6 +8,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
+#include <iterator>
 #include <sstream>
 
 #include <gtest/gtest.h>
@@ -84,6 +85,20 @@ TEST(CharacterizeWorkspace, TwoTableA1ElementsFitAsTheTruthSaysAndGoIntoTheRig) 
   ASSERT_EQ(ws.queue().size(), 2u);
   EXPECT_EQ(ws.queueTable()->rowCount(), 2);
   EXPECT_EQ(ws.queueTable()->item(0, 1)->text(), "fitted");
+
+  // "Save as a new rig" onto the rig itself is refused in the studio's words
+  // (not the CLI's --rig-out), and the rig stays as it was.
+  const std::string rig_text_before = [&] {
+    std::ifstream in(rig_path);
+    return std::string(std::istreambuf_iterator<char>(in), {});
+  }();
+  EXPECT_FALSE(ws.writeIntoRig(QString::fromStdString(rig_path)));
+  EXPECT_TRUE(ws.lastMessage().contains("the new rig")) << ws.lastMessage().toStdString();
+  EXPECT_FALSE(ws.lastMessage().contains("--rig-out")) << ws.lastMessage().toStdString();
+  {
+    std::ifstream in(rig_path);
+    EXPECT_EQ(std::string(std::istreambuf_iterator<char>(in), {}), rig_text_before);
+  }
 
   // Into a new rig file: each element equals its fit (as rounded for the file).
   const std::string out = dir.file("characterized.json");

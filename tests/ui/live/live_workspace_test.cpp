@@ -17,7 +17,9 @@
 #include <QTest>
 
 #include "core/pose.h"
+#include "core/rig_identity.h"
 #include "io/calibration_json.h"
+#include "io/rig_json.h"
 #include "io/device/sim_device.h"
 #include "io/session_h5/session_reader.h"
 #include "tests/support/qt_wait.h"
@@ -442,6 +444,118 @@ TEST(LiveWorkspace, AnotherRigsCalibrationIsAskedAboutAndAnEmptyOneRefused) {
   EXPECT_FALSE(w.start());
   EXPECT_TRUE(w.lastError().contains("empty.json: empty file")) << w.lastError().toStdString();
   EXPECT_EQ(asked.size(), 2);
+}
+
+// The carrier phases ("characterized sensors") are knowledge about the same
+// hardware: a calibration trained on the rig without them applies without a
+// question, and one of another rig that is declined leaves Live as it was.
+TEST(LiveWorkspace, TheSameRigWithItsPhasesIsNotAnotherRigAndADeclinedOneChangesNothing) {
+  metrack::test::TempDir dir;
+  LiveWorkspace w;
+  w.show();
+  QStringList asked;
+  bool answer = false;
+  w.setQuestionHandler([&](const QString& title, const QString& text) {
+    asked << title + ": " + text;
+    return answer;
+  });
+  ASSERT_TRUE(w.start()) << w.lastError().toStdString();
+  const metrack::Rig plain = w.acquisition().source().rig;
+  ASSERT_FALSE(plain.sensors[0].elements[0].carrier_phase_rad.has_value());
+  w.stop();
+  metrack::io::CalibrationFile cal;
+  cal.pairs["A0-S0"].calibration.weights = metrack::identity_weights();
+  cal.rig_fingerprint = metrack::rig_fingerprint(plain);
+  cal.rig_hardware = metrack::rig_hardware_fields(plain);
+  const std::string same = dir.file("same.json");
+  metrack::io::write_calibration_file(same, cal);
+  w.sourcePanel()->setCharacterizedSensors(true);
+  ASSERT_TRUE(w.applyCalibration(QString::fromStdString(same))) << w.lastError().toStdString();
+  EXPECT_TRUE(asked.isEmpty()) << asked.join("\n").toStdString();
+  ASSERT_TRUE(w.acquisition().source().rig.sensors[0].elements[0].carrier_phase_rad.has_value());
+  EXPECT_TRUE(w.running());
+  // Another rig's (one element's sensitivity differs), answered No: the same
+  // calibration, still running; the question named what differs.
+  metrack::Rig other = plain;
+  other.sensors[1].elements[0].sensitivity_v_per_t *= 1.1;
+  cal.rig_fingerprint = metrack::rig_fingerprint(other);
+  cal.rig_hardware = metrack::rig_hardware_fields(other);
+  const std::string foreign = dir.file("foreign.json");
+  metrack::io::write_calibration_file(foreign, cal);
+  EXPECT_FALSE(w.applyCalibration(QString::fromStdString(foreign)));
+  ASSERT_EQ(asked.size(), 1);
+  EXPECT_TRUE(asked[0].contains("element S1.x sensitivity_v_per_t")) << asked[0].toStdString();
+  EXPECT_TRUE(w.running());
+  EXPECT_EQ(w.sourcePanel()->calibrationPath(), QString::fromStdString(same));
+  EXPECT_TRUE(w.logText().contains("Kept the calibration " + QString::fromStdString(same)))
+      << w.logText().toStdString();
+  w.stop();
+}
+
+// Review's "Play from here" is one run of Live: Live's source panel, its
+// calibration and estimator stay chosen, and the next Start runs them; the
+// calibration Live ran with is there again after a restart.
+TEST(LiveWorkspace, PlayFromHereLeavesLivesOwnSourceAndCalibrationChosen) {
+  metrack::test::TempDir dir;
+  const std::string session = dir.file("played.h5");
+  metrack::io::CalibrationFile cal;
+  cal.estimator = "precise";
+  cal.pairs["A0-S0"].calibration.weights = metrack::identity_weights();
+  const std::string cal_path = dir.file("cal.json");
+  metrack::io::write_calibration_file(cal_path, cal);
+  {
+    LiveWorkspace w;
+    w.show();
+    ASSERT_TRUE(w.start());
+    ASSERT_TRUE(record_sim(w, session, 2.0, "P01")) << w.lastError().toStdString();
+    w.stop();
+    w.sourcePanel()->setCalibrationPath(QString::fromStdString(cal_path));
+    w.sourcePanel()->setEstimator("precise");
+    ASSERT_TRUE(w.playSession(QString::fromStdString(session), 0.5)) << w.lastError().toStdString();
+    EXPECT_TRUE(w.playingSession());
+    EXPECT_EQ(w.acquisition().source().label.find("played.h5") != std::string::npos, true)
+        << w.acquisition().source().label;
+    EXPECT_EQ(w.sourcePanel()->kind(), metrack::ui::SourcePanel::kSimulated);
+    EXPECT_EQ(w.sourcePanel()->calibrationPath(), QString::fromStdString(cal_path));
+    EXPECT_EQ(w.sourcePanel()->estimator(), QString("precise"));
+    w.stop();
+    ASSERT_TRUE(w.start()) << w.lastError().toStdString();
+    EXPECT_FALSE(w.playingSession());
+    EXPECT_EQ(w.acquisition().source().label.find("played.h5"), std::string::npos);
+    EXPECT_TRUE(w.acquisition().calibration().applied());
+    EXPECT_EQ(w.acquisition().calibration().origin, cal_path);
+    w.stop();
+    w.close();
+  }
+  LiveWorkspace again;
+  again.show();
+  EXPECT_EQ(again.sourcePanel()->calibrationPath(), QString::fromStdString(cal_path));
+  EXPECT_EQ(again.sourcePanel()->estimator(), QString("precise"));
+  // Leave the settings as the other tests expect them: no calibration.
+  again.sourcePanel()->setCalibrationPath({});
+  again.sourcePanel()->setEstimator({});
+  again.close();
+}
+
+// File > Save rig as…: the simulated rig, stopped or running, as a rig file
+// that reads back as the same rig; an existing file is not replaced unasked.
+TEST(LiveWorkspace, SaveRigAsWritesTheRigLiveRuns) {
+  metrack::test::TempDir dir;
+  LiveWorkspace w;
+  w.show();
+  const QString path = QString::fromStdString(dir.file("my-rig.json"));
+  ASSERT_TRUE(w.saveRigAs(path)) << w.lastError().toStdString();
+  ASSERT_TRUE(w.start());
+  const metrack::Rig running = w.acquisition().source().rig;
+  w.stop();
+  const metrack::Rig saved = metrack::io::read_rig_file(path.toStdString());
+  EXPECT_EQ(metrack::rig_fingerprint(saved), metrack::rig_fingerprint(running));
+  EXPECT_EQ(saved.pair_count(), running.pair_count());
+  std::ofstream(dir.file("mine.json")) << "{\"my\": 1}\n";
+  EXPECT_FALSE(w.saveRigAs(QString::fromStdString(dir.file("mine.json"))));
+  EXPECT_TRUE(w.lastError().contains("mine.json")) << w.lastError().toStdString();
+  std::ifstream in(dir.file("mine.json"));
+  EXPECT_EQ(std::string(std::istreambuf_iterator<char>(in), {}), "{\"my\": 1}\n");
 }
 
 // A replayed session that is damaged fails at once with one message (issue 9).
