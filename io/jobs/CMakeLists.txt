@@ -8,6 +8,10 @@ add_library(metrack_jobs STATIC
   evaluate.cpp
   characterize_job.cpp
   calibrate.cpp
+  calibrate_load.cpp
+  calibrate_train.cpp
+  calibrate_set.cpp
+  calibrate_report.cpp
   study.cpp
   record.cpp
   export_audio.cpp

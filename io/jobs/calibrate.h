@@ -8,6 +8,11 @@
 // pooled element phases, the signed field matrices, the training samples, and
 // the distances under any calibration, without reading the audio again and
 // bit-identical to what `process --calibration` computes.
+//
+// One file per step: calibrate_load.cpp (specs, recordings, reference
+// alignment), calibrate_train.cpp (training, distances, evaluation),
+// calibrate_set.cpp (calibration sets), calibrate_report.cpp (the text report),
+// calibrate.cpp (run_calibrate, the whole run).
 #include <functional>
 #include <map>
 #include <memory>
