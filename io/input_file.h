@@ -4,7 +4,7 @@
 // /dev/zero, a socket: reading one could block or never end), no permission,
 // larger than such a file can be, an I/O error.
 // Every reader of a user's file (rig, calibration, reference, distances,
-// audio, annotations; HDF5 files through io/session_h5/h5_util.h's
+// audio, annotations; HDF5 files through io/session_h5/h5_integrity.h's
 // open_for_reading, which makes the same checks) starts here, so none of
 // them can fail with a bare library message such as
 // "basic_filebuf::underflow", block on a FIFO or read /dev/zero forever.

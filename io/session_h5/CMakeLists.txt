@@ -4,7 +4,10 @@
 find_package(HDF5 REQUIRED COMPONENTS C)
 
 add_library(metrack_session_h5 STATIC
+  h5_handles.cpp
   h5_util.cpp
+  h5_column_writer.cpp
+  h5_integrity.cpp
   session_time.cpp
   session_writer.cpp
   session_reader.cpp

@@ -343,7 +343,7 @@ TEST(SessionWriterLifecycle, FlushMakesRowsDurableAndCountsThem) {
 // that fills up then leaves rows the file claims but never received
 // (SmallFilesystem.NoHeadroomStillLeavesAReadableFile). So the writer also
 // flushes by data: what is written but not flushed stays below what the
-// cache holds (12 chunks, io/session_h5/h5_util.cpp), whatever the clock says.
+// cache holds (12 chunks, io/session_h5/h5_column_writer.cpp), whatever the clock says.
 TEST(SessionWriterLifecycle, FasterThanRealTimeItFlushesBeforeItsChunkCacheFills) {
   TempDir dir;
   const SessionLayout layout = test_layout();
