@@ -19,6 +19,7 @@ add_library(metrack_core STATIC
   live/coil_monitor.cpp
   live/channel_health.cpp
   review/envelope_pyramid.cpp
+  review/range_statistics.cpp
   estimator/field_smoother.cpp
   estimator/live_precise.cpp
   estimator/spectral_wiener.cpp

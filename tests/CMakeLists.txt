@@ -115,6 +115,7 @@ metrack_add_test(metrack_core_tests
     core/sim/simulator_test.cpp
     core/review/envelope_pyramid_test.cpp
     core/review/frame_quality_test.cpp
+    core/review/range_statistics_test.cpp
     core/estimator/field_smoother_test.cpp
     core/estimator/live_precise_test.cpp
     core/estimator/spectral_wiener_test.cpp

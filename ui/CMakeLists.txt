@@ -38,8 +38,11 @@ add_library(metrack_ui STATIC
   calibrate/calibrate_workspace.cpp
   calibrate/calibrate_workspace.h
   calibrate/calibrate_pages.cpp
+  review/review_colors.h
   review/review_workspace.cpp
   review/review_workspace.h
+  review/review_range.cpp
+  review/review_jobs.cpp
 )
 target_include_directories(metrack_ui PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(metrack_ui PUBLIC metrack_io Qt6::Widgets Qt6::PrintSupport

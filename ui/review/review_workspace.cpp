@@ -2,17 +2,13 @@
 
 #include <algorithm>
 #include <cmath>
-#include <limits>
-#include <span>
 
 #include <QCloseEvent>
 #include <QComboBox>
-#include <QDir>
 #include <QDockWidget>
 #include <QDoubleSpinBox>
 #include <QDragEnterEvent>
 #include <QDropEvent>
-#include <QEventLoop>
 #include <QFileDialog>
 #include <QFileInfo>
 #include <QFormLayout>
@@ -29,9 +25,7 @@
 #include <QPlainTextEdit>
 #include <QProgressBar>
 #include <QPushButton>
-#include <QScrollArea>
 #include <QSettings>
-#include <QSplitter>
 #include <QStatusBar>
 #include <QTabWidget>
 #include <QTableWidget>
@@ -39,70 +33,15 @@
 #include <QUrl>
 #include <QVBoxLayout>
 
-#include "io/export/bids_export.h"
-#include "io/export/clinician_report.h"
-#include "io/export/csv_export.h"
-#include "io/jobs/gait.h"
 #include "io/review/session_overview.h"
 #include "ui/plots/plot_widget.h"
-#include "ui/report/report_preview_dialog.h"
-#include "ui/report/report_renderer.h"
+#include "ui/review/review_colors.h"
 
 namespace metrack::ui {
 
 namespace {
 
-constexpr int kOverviewColumns = 1000;
-constexpr std::size_t kMaxPointsPerCurve = 4000;
 constexpr int kRecentCount = 8;
-constexpr std::uint8_t kReasonCodes = 6;  // 0 valid, 1..5 (core/pipeline.h InvalidReason)
-
-const QColor kDistanceColor(0x1f, 0x77, 0xb4);
-const QColor kReferenceColor(0xd6, 0x27, 0x28);
-
-// Min and max per bucket, in the order they occur, so that a long range keeps
-// its extremes in at most kMaxPointsPerCurve points (drawing only: no DSP).
-void decimate(const std::vector<double>& t, const std::vector<double>& y, std::size_t first,
-              std::size_t last, std::vector<double>& xo, std::vector<double>& yo) {
-  xo.clear();
-  yo.clear();
-  const std::size_t n = last - first;
-  if (n <= kMaxPointsPerCurve) {
-    xo.assign(t.begin() + static_cast<std::ptrdiff_t>(first),
-              t.begin() + static_cast<std::ptrdiff_t>(last));
-    yo.assign(y.begin() + static_cast<std::ptrdiff_t>(first),
-              y.begin() + static_cast<std::ptrdiff_t>(last));
-    return;
-  }
-  const std::size_t buckets = kMaxPointsPerCurve / 2;
-  for (std::size_t b = 0; b < buckets; ++b) {
-    const std::size_t lo = first + n * b / buckets, hi = first + n * (b + 1) / buckets;
-    std::size_t imin = lo, imax = lo;
-    bool any = false;
-    for (std::size_t i = lo; i < hi; ++i) {
-      if (!std::isfinite(y[i])) continue;
-      if (!any || y[i] < y[imin]) imin = i;
-      if (!any || y[i] > y[imax]) imax = i;
-      any = true;
-    }
-    if (!any) {
-      xo.push_back(t[lo]);
-      yo.push_back(std::numeric_limits<double>::quiet_NaN());
-      continue;
-    }
-    const std::size_t a = std::min(imin, imax), c = std::max(imin, imax);
-    xo.push_back(t[a]);
-    yo.push_back(y[a]);
-    if (c != a) {
-      xo.push_back(t[c]);
-      yo.push_back(y[c]);
-    }
-  }
-}
-
-QString cm(double m) {
-  return std::isfinite(m) ? QString::number(m * 100.0, 'f', 2) : "n/a";
-}
 
 QString duration_text(double s) {
   if (!std::isfinite(s)) return "n/a";
@@ -239,8 +178,8 @@ void ReviewWorkspace::buildUi() {
   overview_plot_->setMaximumHeight(160);
   overview_plot_->setYLabel("m");
   overview_plot_->setYAuto(true, 0.02);
-  overview_min_ = overview_plot_->addStaticCurve(kDistanceColor, "min");
-  overview_max_ = overview_plot_->addStaticCurve(kDistanceColor.darker(140), "max");
+  overview_min_ = overview_plot_->addStaticCurve(review_colors::kDistance, "min");
+  overview_max_ = overview_plot_->addStaticCurve(review_colors::kDistance.darker(140), "max");
   v->addWidget(overview_plot_);
 
   auto* tabs = new QTabWidget;
@@ -357,52 +296,6 @@ bool ReviewWorkspace::playFromRangeStart() {
   message(QString("Playing %1 from %2 s in Live").arg(path_).arg(from_s_, 0, 'f', 2));
   emit playRequested(path_, from_s_);
   return true;
-}
-
-// ---------------------------------------------------------- background ---
-
-bool ReviewWorkspace::startJob(const QString& what, io::JobRunner::Job work,
-                               std::function<void(const io::JobOutcome&)> done) {
-  if (jobs_.busy()) {
-    message(QString("Busy with %1; wait for it or cancel it.")
-                .arg(QString::fromStdString(jobs_.name())),
-            true);
-    return false;
-  }
-  jobs_.start(what.toStdString(), std::move(work));
-  job_done_ = std::move(done);
-  job_ok_ = false;
-  job_progress_->setValue(0);
-  job_progress_->setVisible(true);
-  cancel_button_->setVisible(true);
-  status_->setText(what + "…");
-  job_timer_->start();
-  return true;
-}
-
-void ReviewWorkspace::pollJob() {
-  job_progress_->setValue(static_cast<int>(1000.0 * std::clamp(jobs_.progress(), 0.0, 1.0)));
-  std::optional<io::JobOutcome> outcome = jobs_.take_outcome();
-  if (!outcome) return;
-  job_timer_->stop();
-  job_progress_->setVisible(false);
-  cancel_button_->setVisible(false);
-  status_->clear();
-  job_ok_ = outcome->ok && !outcome->cancelled;
-  auto done = std::move(job_done_);
-  job_done_ = nullptr;
-  if (done) done(*outcome);
-  if (outcome->cancelled) message(QString::fromStdString(outcome->name) + ": cancelled");
-}
-
-bool ReviewWorkspace::waitForJob() {
-  while (jobs_.busy()) {
-    QEventLoop loop;
-    QTimer::singleShot(20, &loop, &QEventLoop::quit);
-    loop.exec();
-    if (!jobs_.running()) pollJob();
-  }
-  return job_ok_;
 }
 
 QLabel* ReviewWorkspace::metadataLabel(const QString& field) const {
@@ -568,374 +461,6 @@ bool ReviewWorkspace::addAnnotation(const QString& text, double onset_s, double 
     message("Annotation: " + QString::fromStdString(e.what()), true);
     return false;
   }
-}
-
-void ReviewWorkspace::rebuildGrid() {
-  for (PlotWidget* p : pair_plots_) delete p;
-  for (QLabel* l : pair_titles_) delete l;
-  pair_plots_.clear();
-  pair_titles_.clear();
-  const auto& names = overview_->reader().layout().pair_names;
-  const int cols = 4;
-  for (std::size_t p = 0; p < names.size(); ++p) {
-    const int row = static_cast<int>(p) / cols, col = static_cast<int>(p) % cols;
-    auto* title = new QLabel(QString::fromStdString(names[p]));
-    title->setAlignment(Qt::AlignCenter);
-    QFont f = title->font();
-    f.setBold(true);
-    title->setFont(f);
-    auto* plot = new PlotWidget;
-    plot->setObjectName("pairPlot" + QString::fromStdString(names[p]));
-    plot->addStaticCurve(kDistanceColor, "distance");
-    plot->addStaticCurve(kReferenceColor, "reference", true);
-    plot->setYAuto(true, 0.02);
-    plot->setYTickCount(4);
-    plot->setYLabel("m");
-    plot->setMinimumHeight(120);
-    grid_->addWidget(title, 2 * row, col);
-    grid_->addWidget(plot, 2 * row + 1, col);
-    grid_->setRowStretch(2 * row + 1, 1);
-    pair_plots_.push_back(plot);
-    pair_titles_.push_back(title);
-  }
-}
-
-void ReviewWorkspace::setOverviewPair(int pair) {
-  if (pair >= 0 && pair < pair_combo_->count()) pair_combo_->setCurrentIndex(pair);
-  refreshOverview();
-}
-
-void ReviewWorkspace::refreshOverview() {
-  if (!overview_) return;
-  const int pair = std::max(0, pair_combo_->currentIndex());
-  const std::int64_t n = overview_->frame_count();
-  const double t0 = overview_->first_time_s(), period = overview_->frame_period_s();
-  std::vector<double> x, lo, hi;
-  const auto e =
-      overview_->distance_envelope(static_cast<std::size_t>(pair), 0, n, kOverviewColumns);
-  if (!e.min.empty()) {
-    const std::size_t cols = e.min.size();
-    for (std::size_t c = 0; c < cols; ++c)
-      x.push_back(t0 + (static_cast<double>(c) + 0.5) * static_cast<double>(n) /
-                           static_cast<double>(cols) * period);
-    lo = e.min;
-    hi = e.max;
-  } else {
-    // Fewer than a pyramid block per column: the frames themselves, at
-    // most kOverviewColumns columns of their min and max (drawing only).
-    const auto w = overview_->reader().read_frames(0, n);
-    const auto& d = w.distance_m.at(static_cast<std::size_t>(pair));
-    const std::size_t frames = w.time_s.size();
-    const std::size_t cols = std::min<std::size_t>(frames, kOverviewColumns);
-    const double nan = std::numeric_limits<double>::quiet_NaN();
-    for (std::size_t c = 0; c < cols; ++c) {
-      const std::size_t a = frames * c / cols, b = frames * (c + 1) / cols;
-      double mn = nan, mx = nan;
-      for (std::size_t i = a; i < b; ++i) {
-        if (!std::isfinite(d[i])) continue;
-        mn = std::isnan(mn) ? d[i] : std::min(mn, d[i]);
-        mx = std::isnan(mx) ? d[i] : std::max(mx, d[i]);
-      }
-      x.push_back(0.5 * (w.time_s[a] + w.time_s[b - 1]));
-      lo.push_back(mn);
-      hi.push_back(mx);
-    }
-  }
-  overview_columns_ = static_cast<int>(x.size());
-  overview_plot_->setCurveData(overview_min_, x, lo);
-  overview_plot_->setCurveData(overview_max_, x, hi);
-  overview_plot_->setXRange(t0, t0 + std::max(overview_->duration_s(), 1e-3));
-  refreshMarkers();
-}
-
-void ReviewWorkspace::refreshMarkers() {
-  overview_plot_->clearMarkers();
-  overview_plot_->addVerticalMarker(from_s_, QColor(0x2c, 0xa0, 0x2c), "from", Qt::SolidLine);
-  overview_plot_->addVerticalMarker(to_s_, QColor(0x2c, 0xa0, 0x2c), "to", Qt::SolidLine);
-  overview_plot_->refresh();
-}
-
-void ReviewWorkspace::setRange(double from_s, double to_s) {
-  if (!overview_) {
-    from_s_ = from_s;
-    to_s_ = to_s;
-    return;
-  }
-  const double lo = std::min(0.0, overview_->first_time_s());
-  const double hi = overview_->first_time_s() + overview_->duration_s();
-  if (!std::isfinite(from_s)) from_s = lo;
-  if (!std::isfinite(to_s)) to_s = hi;
-  if (to_s < from_s) std::swap(from_s, to_s);
-  from_s = std::clamp(from_s, lo, hi);
-  to_s = std::clamp(to_s, lo, hi);
-  from_s_ = from_s;
-  to_s_ = to_s;
-  updating_ = true;
-  from_box_->setValue(from_s_);
-  to_box_->setValue(to_s_);
-  updating_ = false;
-  refreshRange();
-  refreshMarkers();
-}
-
-void ReviewWorkspace::refreshRange() {
-  const auto& layout = overview_->reader().layout();
-  const std::size_t pairs = layout.pair_names.size();
-  // Frames with from <= time_s <= to (as the CSV export and the gait job
-  // select them); one frame of margin either side, then filtered by time.
-  const std::int64_t first = std::max<std::int64_t>(0, overview_->frame_at(from_s_) - 1);
-  const std::int64_t last = std::min(overview_->frame_count(), overview_->frame_at(to_s_) + 2);
-  const io::SessionWindow w =
-      overview_->reader().read_frames(first, std::max<std::int64_t>(0, last - first));
-  const auto& t = w.time_s;
-  const std::size_t a =
-      static_cast<std::size_t>(std::lower_bound(t.begin(), t.end(), from_s_) - t.begin());
-  const std::size_t b =
-      static_cast<std::size_t>(std::upper_bound(t.begin(), t.end(), to_s_) - t.begin());
-  const std::size_t n = b > a ? b - a : 0;
-  range_frames_ = static_cast<std::int64_t>(n);
-
-  stats_.assign(pairs, {});
-  max_abs_error_.assign(pairs, std::numeric_limits<double>::quiet_NaN());
-  valid_frames_.assign(pairs, 0);
-  std::vector<std::vector<std::int64_t>> by_reason(pairs,
-                                                   std::vector<std::int64_t>(kReasonCodes + 1, 0));
-  const bool reference = overview_->has_reference();
-  std::vector<double> x, y;
-  for (std::size_t p = 0; p < pairs; ++p) {
-    const auto& d = w.distance_m[p];
-    const auto& r = w.reason[p];
-    for (std::size_t i = a; i < b; ++i) {
-      const std::uint8_t code = r[i];
-      by_reason[p][code < kReasonCodes ? code : kReasonCodes] += 1;
-      if (code == 0) ++valid_frames_[p];
-    }
-    if (reference && p < w.reference_distance_m.size() && !w.reference_distance_m[p].empty()) {
-      const auto& ref = w.reference_distance_m[p];
-      const std::span<const double> est(d.data() + a, n), truth(ref.data() + a, n);
-      stats_[p] = calibration::pair_error_stats(est, truth, calibration::kDefaultMaxDistance_m);
-      // max |error| over the samples pair_error_stats counts.
-      double m = -1.0;
-      for (std::size_t i = 0; i < n; ++i)
-        if (std::isfinite(est[i]) && std::isfinite(truth[i]) &&
-            truth[i] <= calibration::kDefaultMaxDistance_m)
-          m = std::max(m, std::abs(est[i] - truth[i]));
-      if (m >= 0.0) max_abs_error_[p] = m;
-    }
-    // The grid.
-    if (p < pair_plots_.size()) {
-      PlotWidget* plot = pair_plots_[p];
-      decimate(t, d, a, b, x, y);
-      plot->setCurveData(distanceCurve(), x, y);
-      if (reference && p < w.reference_distance_m.size() && !w.reference_distance_m[p].empty()) {
-        decimate(t, w.reference_distance_m[p], a, b, x, y);
-      } else {
-        x.clear();
-        y.clear();
-      }
-      plot->setCurveData(referenceCurve(), x, y);
-      plot->setXRange(from_s_, to_s_ > from_s_ ? to_s_ : from_s_ + 1e-3);
-      plot->refresh();
-    }
-  }
-
-  // The table.
-  QStringList header = {"Pair", "Frames", "Valid %"};
-  for (std::uint8_t c = 1; c < kReasonCodes; ++c)
-    header << QString("n/a: %1").arg(QString::fromStdString(io::reason_text(c)));
-  header << "n/a: other";
-  if (reference)
-    header << "Samples"
-           << "MAE cm"
-           << "Bias cm"
-           << "RMSE cm"
-           << "Max |error| cm";
-  stats_table_->clear();
-  stats_table_->setColumnCount(static_cast<int>(header.size()));
-  stats_table_->setHorizontalHeaderLabels(header);
-  stats_table_->setRowCount(static_cast<int>(pairs));
-  for (std::size_t p = 0; p < pairs; ++p) {
-    int col = 0;
-    auto put = [&](const QString& text) {
-      auto* item = new QTableWidgetItem(text);
-      if (col > 0) item->setTextAlignment(Qt::AlignRight | Qt::AlignVCenter);
-      stats_table_->setItem(static_cast<int>(p), col++, item);
-    };
-    put(QString::fromStdString(layout.pair_names[p]));
-    put(QString::number(n));
-    put(n ? QString::number(100.0 * static_cast<double>(valid_frames_[p]) / static_cast<double>(n),
-                            'f', 1)
-          : "n/a");
-    for (std::uint8_t c = 1; c <= kReasonCodes; ++c) put(QString::number(by_reason[p][c]));
-    if (reference) {
-      const auto& s = stats_[p];
-      put(QString::number(s.count));
-      put(cm(s.mae_m));
-      put(cm(s.mean_error_m));
-      put(cm(s.rmse_m));
-      put(cm(max_abs_error_[p]));
-    }
-  }
-  stats_table_->resizeColumnsToContents();
-  status_->setText(
-      QString("Range %1 – %2 s: %3 frames").arg(from_s_, 0, 'f', 2).arg(to_s_, 0, 'f', 2).arg(n));
-}
-
-bool ReviewWorkspace::computeGait() {
-  if (!overview_) {
-    message("No session open.", true);
-    return false;
-  }
-  io::GaitOptions o;
-  o.session_path = path_.toStdString();
-  o.from_s = from_s_;
-  o.to_s = to_s_;
-  auto text = std::make_shared<std::string>();
-  const double from = from_s_, to = to_s_;
-  if (!startJob(
-          "Gait parameters",
-          [o, text](const io::JobContext&) { *text = io::format_gait_report(io::run_gait(o)); },
-          [this, text, from, to](const io::JobOutcome& r) {
-            if (!r.ok) {
-              gait_text_->setPlainText("Gait parameters: " + QString::fromStdString(r.error));
-              message(QString::fromStdString(r.error), true);
-              return;
-            }
-            gait_text_->setPlainText(QString::fromStdString(*text));
-            message(
-                QString("Gait parameters of %1 – %2 s").arg(from, 0, 'f', 2).arg(to, 0, 'f', 2));
-          }))
-    return false;
-  return waitForJob();
-}
-
-bool ReviewWorkspace::exportCsv(const QString& path, bool force) {
-  if (!overview_) {
-    message("No session open.", true);
-    return false;
-  }
-  io::CsvExportOptions o;
-  o.session_path = path_.toStdString();
-  o.out_path = path.toStdString();
-  o.force = force;
-  o.from_s = from_s_;
-  o.to_s = to_s_;
-  auto result = std::make_shared<io::CsvExportResult>();
-  if (!startJob(
-          "CSV export", [o, result](const io::JobContext&) { *result = io::export_csv(o); },
-          [this, path, result](const io::JobOutcome& r) {
-            if (!r.ok) {
-              message("CSV export: " + QString::fromStdString(r.error), true);
-              return;
-            }
-            QString text = QString("Wrote %1 (%2 rows)").arg(path).arg(result->rows);
-            for (const auto& w : result->warnings) text += "; " + QString::fromStdString(w);
-            message(text);
-          }))
-    return false;
-  return waitForJob();
-}
-
-bool ReviewWorkspace::exportBids(const QString& dir, bool force) {
-  if (!overview_) {
-    message("No session open.", true);
-    return false;
-  }
-  const std::string session = path_.toStdString(), out = dir.toStdString();
-  auto result = std::make_shared<io::BidsExportResult>();
-  auto notes = std::make_shared<std::vector<std::string>>();
-  if (!startJob(
-          "BIDS export",
-          [session, out, force, result, notes](const io::JobContext&) {
-            // As `metrack export --bids`: the stride events and the
-            // annotations with the recorded events.
-            io::BidsExportOptions o;
-            o.sessions.push_back(io::bids_session_input(session, notes.get()));
-            o.out_dir = out;
-            o.force = force;
-            *result = io::export_bids(o);
-          },
-          [this, dir, result, notes](const io::JobOutcome& r) {
-            if (!r.ok) {
-              message("BIDS export: " + QString::fromStdString(r.error), true);
-              return;
-            }
-            QString text =
-                QString("Wrote the BIDS dataset %1 (%2 files)").arg(dir).arg(result->files.size());
-            for (const auto& w : *notes) text += "; " + QString::fromStdString(w);
-            for (const auto& w : result->warnings) text += "; " + QString::fromStdString(w);
-            message(text);
-          }))
-    return false;
-  return waitForJob();
-}
-
-io::ClinicianReportOptions ReviewWorkspace::reportOptions() const {
-  io::ClinicianReportOptions o;
-  o.session_path = path_.toStdString();
-  o.from_s = from_s_;
-  o.to_s = to_s_;
-  return o;
-}
-
-bool ReviewWorkspace::exportReport(const QString& path, bool force) {
-  if (!overview_) {
-    message("No session open.", true);
-    return false;
-  }
-  // The name is checked before the session is read: a refused name costs nothing.
-  try {
-    check_report_output(path.toStdString(), {path_.toStdString()}, force);
-  } catch (const std::exception& e) {
-    message("Clinician report: " + QString::fromStdString(e.what()), true);
-    return false;
-  }
-  const io::ClinicianReportOptions o = reportOptions();
-  auto report = std::make_shared<io::ClinicianReport>();
-  if (!startJob(
-          "Clinician report",
-          [o, report](const io::JobContext&) { *report = io::build_clinician_report(o); },
-          [this, path, force, report](const io::JobOutcome& r) {
-            if (!r.ok) {
-              message("Clinician report: " + QString::fromStdString(r.error), true);
-              job_ok_ = false;
-              return;
-            }
-            // Drawn on the GUI thread: the plots are widgets.
-            try {
-              write_report_pdf(*report, path.toStdString(), force);
-              message(QString("Wrote the clinician report %1 (%2 pages)")
-                          .arg(path)
-                          .arg(report_page_count(*report)));
-            } catch (const std::exception& e) {
-              message("Clinician report: " + QString::fromStdString(e.what()), true);
-              job_ok_ = false;
-            }
-          }))
-    return false;
-  return waitForJob();
-}
-
-void ReviewWorkspace::previewReport() {
-  if (!overview_) {
-    message("No session open.", true);
-    return;
-  }
-  const io::ClinicianReportOptions o = reportOptions();
-  auto report = std::make_shared<io::ClinicianReport>();
-  startJob(
-      "Clinician report",
-      [o, report](const io::JobContext&) { *report = io::build_clinician_report(o); },
-      [this, report](const io::JobOutcome& r) {
-        if (!r.ok) {
-          message("Clinician report: " + QString::fromStdString(r.error), true);
-          return;
-        }
-        auto* dialog = new ReportPreviewDialog(std::move(*report), this);
-        dialog->setObjectName("reportPreview");
-        dialog->setAttribute(Qt::WA_DeleteOnClose);
-        dialog->show();
-      });
 }
 
 QStringList ReviewWorkspace::recentFiles() const {

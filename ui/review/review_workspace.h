@@ -15,7 +15,8 @@
 //     reference (dashed)
 //   - statistics of the range per pair: frames, valid %, n/a by reason, and
 //     where the session has a reference MAE, bias, RMSE, max |error|
-//     (core/calibration/metrics.h: truth <= 0.6 m, both finite)
+//     (core/review/range_statistics.h over core/calibration/metrics.h:
+//     truth <= 0.6 m, both finite)
 //   - the gait parameters of the range (io::run_gait), exports: CSV of the
 //     range (io::export_csv), BIDS of the session (io::bids_session_input +
 //     io::export_bids, as `metrack export --bids`), the clinician report of
@@ -31,10 +32,14 @@
 // time. The public bool functions below start that work and wait for it
 // (processing events), so scripts and tests get its outcome.
 //
-// The statistics of a range are computed here, in refreshRange(): per pair
-// core's pair_error_stats (core/calibration/metrics.h), and the valid %, n/a
-// counts and max |error| of the range; they are to move into core. The
-// envelopes come from io.
+// No DSP or statistics here: the frames of a range and their statistics come
+// from core (core/review/range_statistics.h), the envelopes from io; this
+// class reads the frames, draws them and fills the table.
+//
+// One file per job: review_workspace.cpp (the window, the session, its
+// metadata, events and annotations), review_range.cpp (the overview strip,
+// the distance grid and the statistics of the range), review_jobs.cpp (the
+// background work: gait parameters, exports, the clinician report).
 //
 // Lifecycle: construct -> openSession (any number of times; a failed open
 // keeps the previous session) -> setRange ... -> close.
@@ -48,6 +53,7 @@
 #include <QStringList>
 
 #include "core/calibration/metrics.h"
+#include "core/review/range_statistics.h"
 #include "io/export/clinician_report.h"
 #include "io/jobs/job_runner.h"
 #include "io/review/annotations.h"
@@ -128,9 +134,9 @@ class ReviewWorkspace : public QMainWindow, public Workspace {
   QStringList recentFiles() const;
   QTableWidget* statisticsTable() const { return stats_table_; }
   // Per pair over the range (count 0 / NaN without a reference).
-  std::vector<calibration::PairErrorStats> rangeStatistics() const { return stats_; }
-  std::vector<double> rangeMaxAbsError() const { return max_abs_error_; }
-  std::vector<std::int64_t> rangeValidFrames() const { return valid_frames_; }
+  std::vector<calibration::PairErrorStats> rangeStatistics() const;
+  std::vector<double> rangeMaxAbsError() const;
+  std::vector<std::int64_t> rangeValidFrames() const;
   std::int64_t rangeFrames() const { return range_frames_; }
   PlotWidget* overviewPlot() const { return overview_plot_; }
   int overviewColumns() const { return overview_columns_; }
@@ -176,9 +182,7 @@ class ReviewWorkspace : public QMainWindow, public Workspace {
   std::unique_ptr<io::SessionOverview> overview_;
   QString path_;
   double from_s_ = 0.0, to_s_ = 10.0;
-  std::vector<calibration::PairErrorStats> stats_;
-  std::vector<double> max_abs_error_;
-  std::vector<std::int64_t> valid_frames_;
+  std::vector<review::PairRangeStatistics> range_stats_;  // per pair, of the range
   std::int64_t range_frames_ = 0;
   int overview_columns_ = 0;
   QString message_;

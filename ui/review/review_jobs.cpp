@@ -1,0 +1,225 @@
+// The Review workspace's background work (review_workspace.h): the job runner
+// with its progress and Cancel, and what runs on it besides opening: the gait
+// parameters of the range, the CSV and BIDS exports, the clinician report.
+#include "ui/review/review_workspace.h"
+
+#include <algorithm>
+#include <memory>
+
+#include <QEventLoop>
+#include <QLabel>
+#include <QPlainTextEdit>
+#include <QProgressBar>
+#include <QPushButton>
+#include <QTimer>
+
+#include "io/export/bids_export.h"
+#include "io/export/clinician_report.h"
+#include "io/export/csv_export.h"
+#include "io/jobs/gait.h"
+#include "ui/report/report_preview_dialog.h"
+#include "ui/report/report_renderer.h"
+
+namespace metrack::ui {
+
+bool ReviewWorkspace::startJob(const QString& what, io::JobRunner::Job work,
+                               std::function<void(const io::JobOutcome&)> done) {
+  if (jobs_.busy()) {
+    message(QString("Busy with %1; wait for it or cancel it.")
+                .arg(QString::fromStdString(jobs_.name())),
+            true);
+    return false;
+  }
+  jobs_.start(what.toStdString(), std::move(work));
+  job_done_ = std::move(done);
+  job_ok_ = false;
+  job_progress_->setValue(0);
+  job_progress_->setVisible(true);
+  cancel_button_->setVisible(true);
+  status_->setText(what + "…");
+  job_timer_->start();
+  return true;
+}
+
+void ReviewWorkspace::pollJob() {
+  job_progress_->setValue(static_cast<int>(1000.0 * std::clamp(jobs_.progress(), 0.0, 1.0)));
+  std::optional<io::JobOutcome> outcome = jobs_.take_outcome();
+  if (!outcome) return;
+  job_timer_->stop();
+  job_progress_->setVisible(false);
+  cancel_button_->setVisible(false);
+  status_->clear();
+  job_ok_ = outcome->ok && !outcome->cancelled;
+  auto done = std::move(job_done_);
+  job_done_ = nullptr;
+  if (done) done(*outcome);
+  if (outcome->cancelled) message(QString::fromStdString(outcome->name) + ": cancelled");
+}
+
+bool ReviewWorkspace::waitForJob() {
+  while (jobs_.busy()) {
+    QEventLoop loop;
+    QTimer::singleShot(20, &loop, &QEventLoop::quit);
+    loop.exec();
+    if (!jobs_.running()) pollJob();
+  }
+  return job_ok_;
+}
+bool ReviewWorkspace::computeGait() {
+  if (!overview_) {
+    message("No session open.", true);
+    return false;
+  }
+  io::GaitOptions o;
+  o.session_path = path_.toStdString();
+  o.from_s = from_s_;
+  o.to_s = to_s_;
+  auto text = std::make_shared<std::string>();
+  const double from = from_s_, to = to_s_;
+  if (!startJob(
+          "Gait parameters",
+          [o, text](const io::JobContext&) { *text = io::format_gait_report(io::run_gait(o)); },
+          [this, text, from, to](const io::JobOutcome& r) {
+            if (!r.ok) {
+              gait_text_->setPlainText("Gait parameters: " + QString::fromStdString(r.error));
+              message(QString::fromStdString(r.error), true);
+              return;
+            }
+            gait_text_->setPlainText(QString::fromStdString(*text));
+            message(
+                QString("Gait parameters of %1 – %2 s").arg(from, 0, 'f', 2).arg(to, 0, 'f', 2));
+          }))
+    return false;
+  return waitForJob();
+}
+
+bool ReviewWorkspace::exportCsv(const QString& path, bool force) {
+  if (!overview_) {
+    message("No session open.", true);
+    return false;
+  }
+  io::CsvExportOptions o;
+  o.session_path = path_.toStdString();
+  o.out_path = path.toStdString();
+  o.force = force;
+  o.from_s = from_s_;
+  o.to_s = to_s_;
+  auto result = std::make_shared<io::CsvExportResult>();
+  if (!startJob(
+          "CSV export", [o, result](const io::JobContext&) { *result = io::export_csv(o); },
+          [this, path, result](const io::JobOutcome& r) {
+            if (!r.ok) {
+              message("CSV export: " + QString::fromStdString(r.error), true);
+              return;
+            }
+            QString text = QString("Wrote %1 (%2 rows)").arg(path).arg(result->rows);
+            for (const auto& w : result->warnings) text += "; " + QString::fromStdString(w);
+            message(text);
+          }))
+    return false;
+  return waitForJob();
+}
+
+bool ReviewWorkspace::exportBids(const QString& dir, bool force) {
+  if (!overview_) {
+    message("No session open.", true);
+    return false;
+  }
+  const std::string session = path_.toStdString(), out = dir.toStdString();
+  auto result = std::make_shared<io::BidsExportResult>();
+  auto notes = std::make_shared<std::vector<std::string>>();
+  if (!startJob(
+          "BIDS export",
+          [session, out, force, result, notes](const io::JobContext&) {
+            // As `metrack export --bids`: the stride events and the
+            // annotations with the recorded events.
+            io::BidsExportOptions o;
+            o.sessions.push_back(io::bids_session_input(session, notes.get()));
+            o.out_dir = out;
+            o.force = force;
+            *result = io::export_bids(o);
+          },
+          [this, dir, result, notes](const io::JobOutcome& r) {
+            if (!r.ok) {
+              message("BIDS export: " + QString::fromStdString(r.error), true);
+              return;
+            }
+            QString text =
+                QString("Wrote the BIDS dataset %1 (%2 files)").arg(dir).arg(result->files.size());
+            for (const auto& w : *notes) text += "; " + QString::fromStdString(w);
+            for (const auto& w : result->warnings) text += "; " + QString::fromStdString(w);
+            message(text);
+          }))
+    return false;
+  return waitForJob();
+}
+
+io::ClinicianReportOptions ReviewWorkspace::reportOptions() const {
+  io::ClinicianReportOptions o;
+  o.session_path = path_.toStdString();
+  o.from_s = from_s_;
+  o.to_s = to_s_;
+  return o;
+}
+
+bool ReviewWorkspace::exportReport(const QString& path, bool force) {
+  if (!overview_) {
+    message("No session open.", true);
+    return false;
+  }
+  // The name is checked before the session is read: a refused name costs nothing.
+  try {
+    check_report_output(path.toStdString(), {path_.toStdString()}, force);
+  } catch (const std::exception& e) {
+    message("Clinician report: " + QString::fromStdString(e.what()), true);
+    return false;
+  }
+  const io::ClinicianReportOptions o = reportOptions();
+  auto report = std::make_shared<io::ClinicianReport>();
+  if (!startJob(
+          "Clinician report",
+          [o, report](const io::JobContext&) { *report = io::build_clinician_report(o); },
+          [this, path, force, report](const io::JobOutcome& r) {
+            if (!r.ok) {
+              message("Clinician report: " + QString::fromStdString(r.error), true);
+              job_ok_ = false;
+              return;
+            }
+            // Drawn on the GUI thread: the plots are widgets.
+            try {
+              write_report_pdf(*report, path.toStdString(), force);
+              message(QString("Wrote the clinician report %1 (%2 pages)")
+                          .arg(path)
+                          .arg(report_page_count(*report)));
+            } catch (const std::exception& e) {
+              message("Clinician report: " + QString::fromStdString(e.what()), true);
+              job_ok_ = false;
+            }
+          }))
+    return false;
+  return waitForJob();
+}
+
+void ReviewWorkspace::previewReport() {
+  if (!overview_) {
+    message("No session open.", true);
+    return;
+  }
+  const io::ClinicianReportOptions o = reportOptions();
+  auto report = std::make_shared<io::ClinicianReport>();
+  startJob(
+      "Clinician report",
+      [o, report](const io::JobContext&) { *report = io::build_clinician_report(o); },
+      [this, report](const io::JobOutcome& r) {
+        if (!r.ok) {
+          message("Clinician report: " + QString::fromStdString(r.error), true);
+          return;
+        }
+        auto* dialog = new ReportPreviewDialog(std::move(*report), this);
+        dialog->setObjectName("reportPreview");
+        dialog->setAttribute(Qt::WA_DeleteOnClose);
+        dialog->show();
+      });
+}
+
+}  // namespace metrack::ui
