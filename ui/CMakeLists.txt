@@ -37,7 +37,12 @@ add_library(metrack_ui STATIC
   calibrate/gated_page.h
   calibrate/calibrate_workspace.cpp
   calibrate/calibrate_workspace.h
-  calibrate/calibrate_pages.cpp
+  calibrate/calibrate_rig_page.cpp
+  calibrate/calibrate_collect_page.cpp
+  calibrate/calibrate_align_page.cpp
+  calibrate/calibrate_train_page.cpp
+  calibrate/calibrate_results_page.cpp
+  calibrate/calibrate_save_page.cpp
   review/review_colors.h
   review/review_workspace.cpp
   review/review_workspace.h

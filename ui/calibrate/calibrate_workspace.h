@@ -27,6 +27,11 @@
 //
 // Lifecycle: construct -> the pages in order -> Finish (the wizard restarts
 // with the recordings kept) -> close (stops a recording, cancels a job).
+//
+// One file per page: calibrate_rig_page.cpp, calibrate_collect_page.cpp,
+// calibrate_align_page.cpp, calibrate_train_page.cpp,
+// calibrate_results_page.cpp, calibrate_save_page.cpp; the wizard, the shared
+// state and the job outcomes in calibrate_workspace.cpp.
 #include <deque>
 #include <functional>
 #include <memory>
