@@ -115,6 +115,7 @@ metrack_add_test(metrack_core_tests
     core/sim/simulator_test.cpp
     core/review/envelope_pyramid_test.cpp
     core/review/frame_quality_test.cpp
+    core/review/range_statistics_test.cpp
     core/estimator/field_smoother_test.cpp
     core/estimator/live_precise_test.cpp
     core/estimator/spectral_wiener_test.cpp
@@ -145,6 +146,7 @@ if(NOT METRACK_CORE_ONLY)
       io/jobs/process_job_test.cpp
       io/jobs/job_runner_test.cpp
       io/jobs/gait_job_test.cpp
+      io/jobs/calibrate_test.cpp
       io/jobs/record_job_test.cpp
     LIBS metrack_io)
   target_compile_definitions(metrack_io_tests PRIVATE METRACK_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
