@@ -9,6 +9,7 @@
 
 #include "core/error.h"
 #include "core/estimator/field_smoother.h"
+#include "core/rig_identity.h"
 #include "io/distances_tsv.h"
 #include "io/output_file.h"
 #include "io/rig_json.h"
@@ -56,10 +57,16 @@ CalibrateReport run_calibrate(const CalibrateOptions& o, const JobContext& job) 
     if (train.empty()) throw Error(o.set_path + ": holds no training recording");
     fingerprint = set.rig_fingerprint;
     rig_json = set.rig_json;
+    // A set of metrack before 0.5 holds the fingerprint's earlier version: the
+    // calibration gets today's, of the same rig.
+    if (!rig_json.empty()) {
+      const Rig set_rig = parse_rig(rig_json, o.set_path + ": its rig");
+      if (rig_fingerprint_matches(fingerprint, set_rig)) fingerprint = rig_fingerprint(set_rig);
+    }
     topt.phases = set.phases_rad;
     if (!o.rig_path.empty()) {
       const Rig rig = read_rig_file(o.rig_path);
-      if (rig_fingerprint(rig) != set.rig_fingerprint)
+      if (!rig_fingerprint_matches(set.rig_fingerprint, rig))
         throw Error(o.set_path + ": was recorded with another rig than " + o.rig_path +
                     " (fingerprints " + set.rig_fingerprint + " and " + rig_fingerprint(rig) + ")");
     }

@@ -16,6 +16,8 @@
 #include "core/estimator/field_smoother.h"
 #include "core/estimator/spectral_wiener.h"
 #include "core/pair_distance.h"
+#include "core/rig_identity.h"
+#include "io/rig_json.h"
 
 namespace metrack::io {
 
@@ -252,6 +254,15 @@ CalibrateReport calibrate_recordings(const std::vector<const RecordingFields*>& 
   };
   report.calibration = train_calibration(tr, topt, &report.warnings, &report.trace);
   report.calibration.rig_fingerprint = fingerprint;
+  // The hardware fields of that rig, so that applying the calibration to
+  // another rig can say what differs (core/rig_identity.h).
+  for (const RecordingFields* r : tr) {
+    if (fingerprint.empty() || r->rig_json.empty()) continue;
+    const Rig rig = parse_rig(r->rig_json, r->label + ": its rig");
+    if (rig_fingerprint(rig) != fingerprint) continue;
+    report.calibration.rig_hardware = rig_hardware_fields(rig);
+    break;
+  }
   report.cancelled = topt.stop.stop_requested();
   report.training = evaluate_recordings(tr, &report.calibration, topt.max_distance_m);
   report.validation = evaluate_recordings(va, &report.calibration, topt.max_distance_m);

@@ -4,6 +4,7 @@
 #include "ui/review/review_workspace.h"
 
 #include <algorithm>
+#include <cmath>
 #include <memory>
 
 #include <QEventLoop>
@@ -81,16 +82,40 @@ bool ReviewWorkspace::computeGait() {
           [o, text](const io::JobContext&) { *text = io::format_gait_report(io::run_gait(o)); },
           [this, text, from, to](const io::JobOutcome& r) {
             if (!r.ok) {
+              gait_range_.reset();
               gait_text_->setPlainText("Gait parameters: " + QString::fromStdString(r.error));
               message(QString::fromStdString(r.error), true);
               return;
             }
-            gait_text_->setPlainText(QString::fromStdString(*text));
+            gait_body_ = QString::fromStdString(*text);
+            gait_range_ = {from, to};
+            showGaitText();
             message(
                 QString("Gait parameters of %1 – %2 s").arg(from, 0, 'f', 2).arg(to, 0, 'f', 2));
           }))
     return false;
   return waitForJob();
+}
+
+void ReviewWorkspace::showGaitText() {
+  if (!gait_range_) return;
+  const auto [from, to] = *gait_range_;
+  const auto range = [](double a, double b) {
+    return QString("%1 – %2 s").arg(a, 0, 'f', 2).arg(b, 0, 'f', 2);
+  };
+  // The results always say which range they belong to, and say it loudly
+  // when the range has moved on since.
+  const bool stale = std::abs(from - from_s_) > 1e-9 || std::abs(to - to_s_) > 1e-9;
+  const QString head =
+      stale ? "⚠ Gait parameters of " + range(from, to) + ", not of the range now (" +
+                  range(from_s_, to_s_) + "): press Gait to recompute."
+            : "Gait parameters of " + range(from, to) + ".";
+  gait_text_->setPlainText(head + "\n\n" + gait_body_);
+}
+
+bool ReviewWorkspace::gaitResultsStale() const {
+  return gait_range_ && (std::abs(gait_range_->first - from_s_) > 1e-9 ||
+                         std::abs(gait_range_->second - to_s_) > 1e-9);
 }
 
 bool ReviewWorkspace::exportCsv(const QString& path, bool force) {

@@ -179,6 +179,7 @@ void ReviewWorkspace::setRange(double from_s, double to_s) {
   updating_ = false;
   refreshRange();
   refreshMarkers();
+  showGaitText();  // marks results of another range as such
 }
 
 void ReviewWorkspace::refreshRange() {

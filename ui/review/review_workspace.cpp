@@ -87,6 +87,8 @@ void ReviewWorkspace::buildUi() {
   play->setShortcut(QKeySequence(Qt::CTRL | Qt::Key_P));
   QAction* annotate = review->addAction("&Annotate the range…");
   annotate->setShortcut(QKeySequence(Qt::CTRL | Qt::Key_M));
+  session_actions_ = {csv, bids, report, annotate};
+  play_action_ = play;
   menus_ = {file, review};
   menuBar()->addMenu(file);
   menuBar()->addMenu(review);
@@ -221,11 +223,18 @@ void ReviewWorkspace::buildUi() {
   connect(pair_combo_, &QComboBox::currentIndexChanged, this, [this](int) {
     if (!updating_) refreshOverview();
   });
-  auto range_changed = [this] {
-    if (!updating_) setRange(from_box_->value(), to_box_->value());
-  };
-  connect(from_box_, &QDoubleSpinBox::valueChanged, this, range_changed);
-  connect(to_box_, &QDoubleSpinBox::valueChanged, this, range_changed);
+  // A typed start past the end (or end before the start) moves the other end
+  // and keeps the range's width: 0-10 s with 20 typed as start becomes 20-30 s.
+  connect(from_box_, &QDoubleSpinBox::valueChanged, this, [this](double from_s) {
+    if (updating_) return;
+    const double width_s = to_s_ - from_s_;
+    setRange(from_s, from_s >= to_s_ ? from_s + width_s : to_s_);
+  });
+  connect(to_box_, &QDoubleSpinBox::valueChanged, this, [this](double to_s) {
+    if (updating_) return;
+    const double width_s = to_s_ - from_s_;
+    setRange(to_s <= from_s_ ? to_s - width_s : from_s_, to_s);
+  });
   connect(gait_button_, &QPushButton::clicked, this, [this] {
     computeGait();
     tabs_->setCurrentWidget(gait_text_);
@@ -273,7 +282,9 @@ void ReviewWorkspace::buildUi() {
 void ReviewWorkspace::setSessionButtonsEnabled(bool on) {
   for (QPushButton* b : {gait_button_, csv_button_, bids_button_, report_button_, annotate_button_})
     b->setEnabled(on);
+  for (QAction* a : session_actions_) a->setEnabled(on);
   play_button_->setEnabled(on && canPlay());
+  play_action_->setEnabled(on && canPlay());
   play_button_->setToolTip(on && !canPlay()
                                ? "This session was recorded without raw samples (--no-raw): "
                                  "there is nothing to replay"
@@ -357,6 +368,7 @@ void ReviewWorkspace::finishOpen(const QString& path, std::unique_ptr<io::Sessio
   updating_ = false;
   setSessionButtonsEnabled(true);
   gait_text_->clear();
+  gait_range_.reset();
   refreshOverview();
   setRange(0.0, 10.0);
   QString note;

@@ -47,6 +47,7 @@
 #include <functional>
 #include <memory>
 #include <optional>
+#include <utility>
 #include <vector>
 
 #include <QMainWindow>
@@ -62,6 +63,7 @@
 class QComboBox;
 class QDoubleSpinBox;
 class QLabel;
+class QAction;
 class QListWidget;
 class QPlainTextEdit;
 class QPushButton;
@@ -146,6 +148,9 @@ class ReviewWorkspace : public QMainWindow, public Workspace {
   int referenceCurve() const { return 1; }
   QListWidget* eventsList() const { return events_; }
   QPlainTextEdit* gaitText() const { return gait_text_; }
+  // The Gait tab holds results of another range than the one selected now
+  // (its text says so until Gait runs again).
+  bool gaitResultsStale() const;
   QLabel* metadataLabel(const QString& field) const;
 
  signals:
@@ -206,12 +211,18 @@ class ReviewWorkspace : public QMainWindow, public Workspace {
   std::vector<QLabel*> pair_titles_;
   QTableWidget* stats_table_ = nullptr;
   QPlainTextEdit* gait_text_ = nullptr;
+  QString gait_body_;                                // the last gait report's text
+  std::optional<std::pair<double, double>> gait_range_;  // the range it is of, s
+  void showGaitText();
   QPushButton* gait_button_ = nullptr;
   QPushButton* csv_button_ = nullptr;
   QPushButton* bids_button_ = nullptr;
   QPushButton* report_button_ = nullptr;
   QPushButton* play_button_ = nullptr;
   QPushButton* annotate_button_ = nullptr;
+  // The File and Review menu items that need an open session (enabled with the buttons).
+  QList<QAction*> session_actions_;
+  QAction* play_action_ = nullptr;
   QProgressBar* job_progress_ = nullptr;
   QPushButton* cancel_button_ = nullptr;
 

@@ -17,7 +17,9 @@
 
 #include "core/calibration/calibration_model.h"
 #include "core/error.h"
+#include "core/rig_identity.h"
 #include "io/jobs/simulate.h"
+#include "io/rig_json.h"
 #include "io/session_h5/calibration_set.h"
 #include "tests/support/reference_shift.h"
 #include "tests/support/temp_dir.h"
@@ -167,6 +169,15 @@ TEST_F(CalibrateJob, ACalibrationSetConvertedAndReadBackIsEqualAndRetrainsTheSam
   TrainOptions o;
   o.method = "lm";
   const CalibrateReport report = calibrate_recordings({&tr}, {&va}, o, tr.rig_fingerprint);
+  // The calibration names the hardware it was trained on, field by field.
+  {
+    const auto expected = rig_hardware_fields(parse_rig(tr.rig_json, "the recording's rig"));
+    ASSERT_EQ(report.calibration.rig_hardware.size(), expected.size());
+    for (std::size_t k = 0; k < expected.size(); ++k) {
+      EXPECT_EQ(report.calibration.rig_hardware[k].name, expected[k].name);
+      EXPECT_EQ(report.calibration.rig_hardware[k].value, expected[k].value);
+    }
+  }
   const CalibrationSet made =
       make_calibration_set(report, {&tr}, {&va}, o, tr.rig_json, "Operator");
   const std::string path = dir_->file("set.h5");

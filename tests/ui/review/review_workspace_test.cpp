@@ -15,6 +15,8 @@
 
 #include <gtest/gtest.h>
 #include <QAction>
+#include <QDoubleSpinBox>
+#include <QMenu>
 #include <QApplication>
 #include <QDragEnterEvent>
 #include <QDropEvent>
@@ -183,6 +185,26 @@ TEST(ReviewWorkspace, StatisticsGridOverviewAndCsvOfARange) {
   EXPECT_FALSE(ws.gaitText()->toPlainText().isEmpty());
   EXPECT_TRUE(ws.gaitText()->toPlainText().contains("cadence", Qt::CaseInsensitive))
       << ws.gaitText()->toPlainText().toStdString();
+  // The results say the range they are of; once the range moves on they say so
+  // (and are no longer those of the range shown) until Gait runs again.
+  EXPECT_TRUE(ws.gaitText()->toPlainText().startsWith("Gait parameters of 0.00 – 30.00 s"))
+      << ws.gaitText()->toPlainText().toStdString();
+  EXPECT_FALSE(ws.gaitResultsStale());
+  ws.setRange(15.36, 25.36);
+  EXPECT_TRUE(ws.gaitResultsStale());
+  EXPECT_TRUE(ws.gaitText()->toPlainText().contains("not of the range now (15.36 – 25.36 s)"))
+      << ws.gaitText()->toPlainText().toStdString();
+  EXPECT_TRUE(ws.computeGait());
+  EXPECT_FALSE(ws.gaitResultsStale());
+  EXPECT_TRUE(ws.gaitText()->toPlainText().startsWith("Gait parameters of 15.36 – 25.36 s"));
+  // A typed start past the end moves the end and keeps the width (not clamped).
+  ws.setRange(0.0, 5.0);
+  ws.findChild<QDoubleSpinBox*>("rangeFrom")->setValue(12.0);
+  EXPECT_DOUBLE_EQ(ws.rangeFrom(), 12.0);
+  EXPECT_DOUBLE_EQ(ws.rangeTo(), 17.0);
+  ws.findChild<QDoubleSpinBox*>("rangeTo")->setValue(3.0);
+  EXPECT_DOUBLE_EQ(ws.rangeFrom(), 0.0);  // 3 - 5 s, held at the session's start
+  EXPECT_DOUBLE_EQ(ws.rangeTo(), 3.0);
   // Too short for a stride: an error or a report, as text; nothing throws.
   ws.setRange(5.0, 5.2);
   ws.computeGait();
@@ -311,6 +333,25 @@ TEST(ReviewWorkspace, ADroppedSessionOpens) {
   // A 5 s session: the default range is all of it.
   EXPECT_LE(ws.rangeTo(), 5.1);
   EXPECT_GT(ws.rangeFrames(), 400);
+}
+
+// Every menu item that works on a session is disabled until one is open (they
+// did nothing before), and enabled once one is.
+TEST(ReviewWorkspace, SessionMenuItemsNeedAnOpenSession) {
+  const metrack::test::TempDir dir;
+  const std::string path = record_gait(dir, 5.0);
+  ReviewWorkspace ws;
+  const auto session_items = [&] {
+    QList<QAction*> items;
+    for (QMenu* m : ws.workspaceMenus())
+      for (QAction* a : m->actions())
+        if (!a->isSeparator() && !a->menu() && !a->text().contains("Open")) items << a;
+    return items;
+  };
+  ASSERT_GE(session_items().size(), 5);  // CSV, BIDS, report, play, annotate
+  for (QAction* a : session_items()) EXPECT_FALSE(a->isEnabled()) << a->text().toStdString();
+  ASSERT_TRUE(ws.openSession(QString::fromStdString(path))) << ws.lastMessage().toStdString();
+  for (QAction* a : session_items()) EXPECT_TRUE(a->isEnabled()) << a->text().toStdString();
 }
 
 TEST(ReviewWorkspace, IsTheShellsFourthMode) {
