@@ -34,7 +34,7 @@ target_link_libraries(metrack_core PUBLIC Eigen3::Eigen PkgConfig::FFTW)
 target_compile_options(metrack_core PRIVATE -O3 -fopenmp-simd)
 
 # Feature folders add their sources to metrack_core.
-foreach(sub characterization calibration gait)
+foreach(sub characterization calibration gait wiring)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${sub}/CMakeLists.txt)
     add_subdirectory(${sub})
   endif()
