@@ -123,7 +123,7 @@ metrack_add_test(metrack_core_tests
 target_compile_definitions(metrack_core_tests PRIVATE
   METRACK_FORMATS_DOC="${PROJECT_SOURCE_DIR}/docs/user/formats/formats.md")
 
-foreach(sub core/characterization core/calibration core/live core/gait)
+foreach(sub core/characterization core/calibration core/live core/gait core/wiring)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${sub}/CMakeLists.txt)
     add_subdirectory(${sub})
   endif()
@@ -157,6 +157,16 @@ if(NOT METRACK_CORE_ONLY)
     SOURCES io/acquisition/bench_loopback_test.cpp
     LIBS metrack_io LABEL loopback)
   target_compile_definitions(metrack_bench_loopback_tests PRIVATE
+    METRACK_PULSE_LOOPBACK_SCRIPT="${PROJECT_SOURCE_DIR}/tests/support/pulse_loopback.sh")
+  # The wiring check (io/jobs/check_wiring.h): on the simulated rig, and through PortAudio and a
+  # private PulseAudio server (skips without pulseaudio).
+  metrack_add_test(metrack_wiring_tests
+    SOURCES io/jobs/check_wiring_job_test.cpp
+    LIBS metrack_io)
+  metrack_add_test(metrack_wiring_loopback_tests
+    SOURCES io/jobs/check_wiring_loopback_test.cpp
+    LIBS metrack_io LABEL loopback)
+  target_compile_definitions(metrack_wiring_loopback_tests PRIVATE
     METRACK_PULSE_LOOPBACK_SCRIPT="${PROJECT_SOURCE_DIR}/tests/support/pulse_loopback.sh")
   add_subdirectory(io/session_h5)
   add_subdirectory(io/export)

@@ -15,6 +15,7 @@ add_library(metrack_devices STATIC
   sim_device.cpp
   bench_device.cpp
   replay_device.cpp
+  rig_channel_check.cpp
 )
 target_include_directories(metrack_devices PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(metrack_devices

@@ -12,6 +12,7 @@ add_library(metrack_jobs STATIC
   record.cpp
   export_audio.cpp
   gait.cpp
-  job_runner.cpp)
+  job_runner.cpp
+  check_wiring.cpp)
 target_include_directories(metrack_jobs PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(metrack_jobs PUBLIC metrack_acquisition metrack_review_io)
