@@ -8,6 +8,7 @@ add_executable(metrack
   cli/study.cpp
   cli/devices.cpp
   cli/record.cpp
+  cli/check_wiring.cpp
   cli/export_audio.cpp
   cli/gait.cpp
   cli/annotate.cpp

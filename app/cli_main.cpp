@@ -28,6 +28,7 @@ int main(int argc, char** argv) {
   add_study(app, run);
   add_devices(app, run);
   add_record(app, run);
+  add_check_wiring(app, run);
   add_export_audio(app, run);
   add_gait(app, run);
   add_annotate(app, run);

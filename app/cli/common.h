@@ -67,5 +67,6 @@ void add_gait(CLI::App& app, Commands& run);
 void add_annotate(CLI::App& app, Commands& run);
 void add_export(CLI::App& app, Commands& run);
 void add_evaluate(CLI::App& app, Commands& run);
+void add_check_wiring(CLI::App& app, Commands& run);
 
 }  // namespace metrack::app
