@@ -74,6 +74,7 @@ void add_check_wiring(CLI::App& app, Commands& run) {
                   r.rig_path.empty() ? "of the simulator" : r.rig_path.c_str());
       for (const auto& line : r.report.lines()) std::printf("  %s\n", line.c_str());
     }
+    std::fflush(stdout);  // the report before stderr's "wrote" line
     if (!s->out_path.empty()) {
       std::vector<std::string> inputs;
       if (!o.source.rig_path.empty()) inputs.push_back(o.source.rig_path);

@@ -3,9 +3,9 @@ metrack_add_test(metrack_cli_tests
   SOURCES cli_test.cpp characterize_cli_test.cpp calibrate_cli_test.cpp record_cli_test.cpp
     file_safety_cli_test.cpp characterize_session_cli_test.cpp gait_export_cli_test.cpp
     study_workflow_test.cpp session_check_cli_test.cpp interrupt_cli_test.cpp
-    concurrent_cli_test.cpp options_cli_test.cpp
+    concurrent_cli_test.cpp options_cli_test.cpp check_wiring_cli_test.cpp
   LIBS metrack_io LABEL cli
-  ALSO loopback "^PulseRecordCli\\."
+  ALSO loopback "^PulseRecordCli\\." loopback "^PulseWiringCli\\."
        # Over 20 s each (docs/dev/building.md).
        slow "^RecordCli\\.(TenMinuteSimulatedSessionHoldsEveryFrame|CalibratedSessionCarriesItsCalibrationIntoReplay)$"
        slow "^StudyCli\\.Table1OnTheSimulatedRig$"
