@@ -22,6 +22,8 @@ add_library(metrack_ui STATIC
   live/record_dialog.h
   live/source_panel.cpp
   live/source_panel.h
+  live/wiring_dialog.cpp
+  live/wiring_dialog.h
   live/live_workspace.cpp
   live/live_workspace.h
   widgets/fixed_size.h

@@ -1,7 +1,7 @@
 // Writes the README's screenshots of metrack-studio (not a test): runs the
 // simulated rig for a while, then grabs each main view at 1600 x 1000.
 //   DISPLAY=:99 studio_screenshots OUT_DIR [calibrate]   (or QT_QPA_PLATFORM=offscreen)
-// "calibrate" / "review": only those workspaces.
+// "calibrate" / "review" / "wiring": only those workspaces (or the wiring check's dialog).
 #include <QApplication>
 #include <QComboBox>
 #include <QDialog>
@@ -18,6 +18,8 @@
 
 #include "io/device/sim_device.h"
 #include "io/jobs/simulate.h"
+#include "io/rig_json.h"
+#include "io/simulate_options.h"
 #include "tests/support/qt_wait.h"
 #include "tests/support/reference_shift.h"
 #include "tests/support/sim_session.h"
@@ -26,6 +28,7 @@
 #include "ui/characterize/characterize_workspace.h"
 #include "ui/live/live_workspace.h"
 #include "ui/live/record_dialog.h"
+#include "ui/live/wiring_dialog.h"
 #include "ui/review/review_workspace.h"
 #include "ui/shell/shell_window.h"
 
@@ -200,6 +203,36 @@ bool review_shots(const QString& out, const QString& work) {
   return ok;
 }
 
+// The wiring check's dialog at 1366 x 768: the simulated rig with its own rig file (agrees),
+// then with two shunt inputs crossed in the rig file (the swap named).
+bool wiring_shots(const QString& out_dir, const QString& work) {
+  const QString out = QDir(out_dir).absolutePath();
+  const QString cwd = QDir::currentPath();
+  metrack::io::SimDeviceOptions d;
+  d.simulation = metrack::io::simulation_config(metrack::io::SimulateOptions{});
+  metrack::Rig rig = metrack::io::SimDevice(d).rig();
+  bool ok = true;
+  for (const bool crossed : {false, true}) {
+    metrack::io::CheckWiringOptions o;
+    o.source.kind = metrack::io::SourceKind::kSimulated;
+    if (crossed) {
+      std::swap(rig.actuators[0].coils[1].current_channel,
+                rig.actuators[1].coils[1].current_channel);
+      QDir::setCurrent(work);  // the dialog names the rig as given: "rig-crossed.json"
+      o.source.rig_path = "rig-crossed.json";
+      metrack::io::write_rig_file(o.source.rig_path, rig);
+    }
+    metrack::ui::WiringDialog dialog(o);
+    dialog.resize(1366, 768);
+    dialog.show();
+    if (!wait_until([&] { return dialog.done(); }, 60000)) return false;
+    QTest::qWait(300);
+    ok &= save(dialog, out + (crossed ? "/wiring-check-swap.png" : "/wiring-check.png"));
+  }
+  QDir::setCurrent(cwd);
+  return ok;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -213,6 +246,7 @@ int main(int argc, char** argv) {
   if (argc > 2 && QString(argv[2]) == "calibrate")
     return calibrate_shots(out, config.path()) ? 0 : 1;
   if (argc > 2 && QString(argv[2]) == "review") return review_shots(out, config.path()) ? 0 : 1;
+  if (argc > 2 && QString(argv[2]) == "wiring") return wiring_shots(out, config.path()) ? 0 : 1;
   metrack::ui::LiveWorkspace w;
   w.resize(1600, 1000);
   w.show();
@@ -261,5 +295,6 @@ int main(int argc, char** argv) {
   ok &= characterize_shots(out, config.path());
   ok &= calibrate_shots(out, config.path());
   ok &= review_shots(out, config.path());
+  ok &= wiring_shots(out, config.path());
   return ok ? 0 : 1;
 }

@@ -9,6 +9,7 @@
 #include <QVBoxLayout>
 
 #include "io/rig_json.h"
+#include "ui/live/wiring_dialog.h"
 
 namespace metrack::ui {
 
@@ -66,6 +67,13 @@ SourcePanel::SourcePanel(QWidget* parent) : QWidget(parent) {
       "with; the recording stores the estimator.");
   cf->addRow("Estimator:", estimator_);
   v->addWidget(cal_row);
+  wiring_ = new QPushButton("Check wiring…", this);
+  wiring_->setObjectName("checkWiring");
+  wiring_->setToolTip(
+      "Plays a short tone on each coil's output in turn and measures every input: says where "
+      "each coil is heard and whether that is what the rig file says (metrack check-wiring).");
+  v->addWidget(wiring_);
+  connect(wiring_, &QPushButton::clicked, this, &SourcePanel::checkWiring);
   v->addStretch(1);
 
   // -- simulated rig
@@ -177,6 +185,22 @@ SourcePanel::SourcePanel(QWidget* parent) : QWidget(parent) {
   pages_->addWidget(replay);
 
   connect(kind_, &QComboBox::currentIndexChanged, pages_, &QStackedWidget::setCurrentIndex);
+  connect(kind_, &QComboBox::currentIndexChanged, this, [this] { setLocked(locked_); });
+}
+
+void SourcePanel::checkWiring() {
+  if (kind() == kReplay) return;
+  io::CheckWiringOptions o;
+  o.source = options();
+  o.source.sim_fail_after_s.reset();
+  if (wiring_dialog_ != nullptr) wiring_dialog_->deleteLater();
+  wiring_dialog_ = new WiringDialog(o, this);
+  wiring_dialog_->setAttribute(Qt::WA_DeleteOnClose, false);
+  connect(wiring_dialog_, &WiringDialog::finished, this, [this](bool agrees) {
+    emit message(agrees ? "wiring check: the wiring agrees with the rig"
+                        : "wiring check: " + wiring_dialog_->summary());
+  });
+  wiring_dialog_->open();
 }
 
 io::SourceOptions SourcePanel::options() const {
@@ -240,6 +264,9 @@ void SourcePanel::setRigPath(const QString& path) {
 }
 
 void SourcePanel::setLocked(bool locked) {
+  locked_ = locked;
+  // A running source holds the device; a replay plays nothing.
+  wiring_->setEnabled(!locked && kind() != kReplay);
   kind_->setEnabled(!locked);
   pages_->setEnabled(!locked);
   calibration_->setEnabled(!locked);

@@ -24,6 +24,8 @@
 
 namespace metrack::ui {
 
+class WiringDialog;
+
 class SourcePanel : public QWidget {
   Q_OBJECT
  public:
@@ -55,6 +57,11 @@ class SourcePanel : public QWidget {
   // PortAudio's devices (probes; a fraction of a second) and the channel check.
   void refreshDevices();
   QString checkText() const { return check_->text(); }
+  // Opens the wiring check's dialog for the chosen source (simulated rig or audio interface;
+  // ui/live/wiring_dialog.h); the button does this while the source is stopped.
+  void checkWiring();
+  // The last wiring check's dialog (null before the first).
+  WiringDialog* wiringDialog() const { return wiring_dialog_; }
   // Fault injection (tests): the simulated rig fails after this much audio.
   void setSimFailAfter(std::optional<double> seconds) { sim_fail_after_s_ = seconds; }
 
@@ -90,6 +97,9 @@ class SourcePanel : public QWidget {
   QLineEdit* calibration_ = nullptr;
   QComboBox* estimator_ = nullptr;
   std::optional<double> sim_fail_after_s_;
+  QPushButton* wiring_ = nullptr;
+  WiringDialog* wiring_dialog_ = nullptr;
+  bool locked_ = false;
 };
 
 }  // namespace metrack::ui
