@@ -48,8 +48,12 @@ QWizardPage* CalibrateWorkspace::buildTrainPage() {
   auto* layout = new QVBoxLayout(page);
   auto* form_row = new QHBoxLayout;
   method_ = new QComboBox(page);
+  method_->setObjectName("calibrationMethod");
+  // The default is metrack calibrate's (io::TrainOptions): the paper's descent
+  // generalizes better to poses outside the training (docs/results/accuracy.md).
+  method_->addItem("the paper's gradient descent (default)", "paper-gd");
   method_->addItem("Levenberg–Marquardt (fast)", "lm");
-  method_->addItem("the paper's gradient descent", "paper-gd");
+  method_->setCurrentIndex(method_->findData(QString::fromStdString(io::TrainOptions{}.method)));
   estimator_ = new QComboBox(page);
   estimator_->setObjectName("calibrationEstimator");
   estimator_->addItem("the paper's", "paper");

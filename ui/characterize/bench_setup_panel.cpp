@@ -120,6 +120,15 @@ BenchSetupPanel::BenchSetupPanel(QWidget* parent) : QWidget(parent) {
   element_->addItems(table_a1_names());
   element_->setToolTip("The element's name in the rig (S0-X …) or any name for a new sensor");
   form->addRow("Element", element_);
+  // One element choice: the simulated coil holds the element being
+  // characterized (a name of Table A1), and choosing the coil's element names it.
+  connect(element_, &QComboBox::currentTextChanged, this, [this](const QString& name) {
+    const int i = sim_element_->findText(name.trimmed());
+    if (i >= 0 && i != sim_element_->currentIndex()) sim_element_->setCurrentIndex(i);
+  });
+  connect(sim_element_, &QComboBox::currentTextChanged, this, [this](const QString& name) {
+    if (name != "new" && element_->currentText().trimmed() != name) element_->setCurrentText(name);
+  });
   coil_ = spin(0.0, 1e6, 500.0, 1, " µT/A", bench_box);
   coil_->setToolTip("Helmholtz coil constant (field at the centre per ampere); 0 if unknown");
   driver_ = spin(0.0, 100.0, 0.1, 4, " A/V", bench_box);
@@ -225,6 +234,10 @@ void BenchSetupPanel::setElement(const QString& name) {
 
 QString BenchSetupPanel::element() const {
   return element_->currentText().trimmed();
+}
+
+QString BenchSetupPanel::simulatedElement() const {
+  return sim_element_->currentText();
 }
 
 void BenchSetupPanel::setElementNames(const QStringList& names) {

@@ -30,6 +30,9 @@ class BenchSetupPanel : public QWidget {
   // a Table A1 name also puts that element into the simulated coil.
   void setElement(const QString& name);
   QString element() const;
+  // The simulated bench's element in the coil (a Table A1 name or "new"); it
+  // follows element() and element() follows it, so the two never differ.
+  QString simulatedElement() const;
   // Names offered for the element (a rig's elements, else Table A1's).
   void setElementNames(const QStringList& names);
   void setSourceKind(io::BenchSourceKind kind);

@@ -360,6 +360,15 @@ bool CharacterizeWorkspace::start() {
   if (bench_.running() || jobs_.busy()) return false;
   const io::BenchSourceOptions source = setup_->sourceOptions();
   const io::BenchSetup setup = setup_->setup();
+  // A sweep of one element saved and fitted under another's name would go into
+  // the rig as the wrong element.
+  if (source.kind == io::BenchSourceKind::kSimulated && setup_->simulatedElement() != "new" &&
+      setup_->simulatedElement() != setup_->element()) {
+    message("The simulated coil holds " + setup_->simulatedElement() + " but the element is " +
+                setup_->element() + ": choose one element",
+            true);
+    return false;
+  }
   try {
     bench_.open(source, setup);
     if (bench_.setup().element != setup.element) {

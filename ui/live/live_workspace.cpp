@@ -675,9 +675,20 @@ void LiveWorkspace::updateActions() {
 
 void LiveWorkspace::showRecordDialog() {
   RecordDialog dialog(record_folder_, this);
+  // The last recording's subject, task and operator, also after a restart.
+  QSettings settings;
+  io::SessionMetadata last;
+  last.subject = settings.value("record/subject").toString().toStdString();
+  last.task = settings.value("record/task").toString().toStdString();
+  last.operator_name = settings.value("record/operator").toString().toStdString();
+  dialog.setRemembered(last);
   if (dialog.exec() != QDialog::Accepted) return;
   record_folder_ = dialog.folder();
-  startRecording(dialog.path(), dialog.metadata(), dialog.recordRaw());
+  const io::SessionMetadata chosen = dialog.metadata();
+  settings.setValue("record/subject", QString::fromStdString(chosen.subject));
+  settings.setValue("record/task", QString::fromStdString(chosen.task));
+  settings.setValue("record/operator", QString::fromStdString(chosen.operator_name));
+  startRecording(dialog.path(), chosen, dialog.recordRaw());
 }
 
 void LiveWorkspace::openRigFile(const QString& path) {

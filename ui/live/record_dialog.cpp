@@ -99,6 +99,12 @@ io::SessionMetadata RecordDialog::metadata() const {
   return m;
 }
 
+void RecordDialog::setRemembered(const io::SessionMetadata& last) {
+  subject_->setText(QString::fromStdString(last.subject));
+  task_->setText(QString::fromStdString(last.task));
+  operator_->setText(QString::fromStdString(last.operator_name));
+}
+
 void RecordDialog::accept() {
   const QString why = problem();
   if (!why.isEmpty()) {

@@ -31,6 +31,9 @@ class RecordDialog : public QDialog {
 
   void setFileName(const QString& name) { name_->setText(name); }
   void setSubject(const QString& s) { subject_->setText(s); }
+  // Subject, task and operator of the last recording (the notes are each
+  // recording's own and start empty).
+  void setRemembered(const io::SessionMetadata& last);
 
   void accept() override;
 

@@ -18,6 +18,7 @@
 
 #include <gtest/gtest.h>
 #include <QAbstractButton>
+#include <QComboBox>
 #include <QLabel>
 #include <QMenuBar>
 #include <QTableWidget>
@@ -224,6 +225,14 @@ std::string simulate(const metrack::test::TempDir& dir, const std::string& name,
   sim.out_dir = dir.file(name);
   metrack::io::run_simulate(sim);
   return dir.file(name);
+}
+
+// One default training method, the command line's (metrack calibrate).
+TEST(CalibrateWorkspace, TheWizardTrainsWithTheCommandLinesDefaultMethod) {
+  CalibrateWorkspace ws;
+  auto* method = ws.findChild<QComboBox*>("calibrationMethod");
+  ASSERT_NE(method, nullptr);
+  EXPECT_EQ(method->currentData().toString().toStdString(), metrack::io::TrainOptions{}.method);
 }
 
 TEST(CalibrateWorkspace, ReferencesAreAlignedAndBadInputKeepsNextDisabled) {

@@ -13,6 +13,7 @@
 
 #include <gtest/gtest.h>
 #include <QApplication>
+#include <QComboBox>
 #include <QDockWidget>
 #include <QElapsedTimer>
 #include <QMenuBar>
@@ -155,6 +156,30 @@ TEST(CharacterizeWorkspace, TwoTableA1ElementsFitAsTheTruthSaysAndGoIntoTheRig) 
             before.sensors[0].elements[0].center_frequency_hz);
   EXPECT_EQ(metrack::io::read_rig_file(rig_path).sensors[1].elements[1].center_frequency_hz,
             before.sensors[1].elements[1].center_frequency_hz);
+}
+
+// One element choice: the simulated coil's element and the element being
+// characterized follow each other, and where they still differ (a name that is
+// not in Table A1) the sweep is refused instead of saved under the wrong name.
+TEST(CharacterizeWorkspace, TheCoilsElementAndTheElementAreOneChoice) {
+  CharacterizeWorkspace ws;
+  ws.show();
+  auto* sim = ws.findChild<QComboBox*>("simElement");
+  auto* element = ws.findChild<QComboBox*>("benchElement");
+  ASSERT_NE(sim, nullptr);
+  ASSERT_NE(element, nullptr);
+  sim->setCurrentText("S1-Y");
+  EXPECT_EQ(ws.setupPanel()->element(), "S1-Y");
+  element->setCurrentText("S0-X");
+  EXPECT_EQ(ws.setupPanel()->simulatedElement(), "S0-X");
+  element->setCurrentText("my new sensor");
+  EXPECT_EQ(ws.setupPanel()->simulatedElement(), "S0-X");
+  EXPECT_FALSE(ws.start());
+  EXPECT_TRUE(ws.lastMessage().contains("holds S0-X but the element is my new sensor"))
+      << ws.lastMessage().toStdString();
+  // "new" in the coil: a new sensor, named as the user likes.
+  sim->setCurrentText("new");
+  EXPECT_EQ(ws.setupPanel()->element(), "my new sensor");
 }
 
 TEST(CharacterizeWorkspace, ProblemsAreMessagesNeverFits) {

@@ -744,6 +744,18 @@ TEST(StudioRecordDialog, ProposesAUniqueNameAndRefusesExistingFiles) {
   EXPECT_EQ(dialog.metadata().subject, "P09");
   metrack::ui::RecordDialog elsewhere(folder + "/missing");
   EXPECT_TRUE(elsewhere.problem().contains("does not exist"));
+  // The last recording's subject, task and operator come back; the notes do not.
+  metrack::io::SessionMetadata last;
+  last.subject = "P09";
+  last.task = "treadmill 1.0 m/s";
+  last.operator_name = "A. Operator";
+  last.notes = "first visit";
+  metrack::ui::RecordDialog next(folder);
+  next.setRemembered(last);
+  EXPECT_EQ(next.metadata().subject, "P09");
+  EXPECT_EQ(next.metadata().task, "treadmill 1.0 m/s");
+  EXPECT_EQ(next.metadata().operator_name, "A. Operator");
+  EXPECT_EQ(next.metadata().notes, "");
 }
 
 TEST(StudioLayout, DockLayoutIsKeptBetweenRuns) {
