@@ -1,9 +1,11 @@
 #include "core/rig.h"
 
 #include <cmath>
+#include <iomanip>
 #include <map>
 #include <sstream>
 
+#include "core/drive_level.h"
 #include "core/error.h"
 #include "core/plausible_range.h"
 #include "core/units.h"
@@ -235,6 +237,28 @@ std::string rig_fingerprint(const Rig& rig) {
   char out[32];
   std::snprintf(out, sizeof out, "fnv1a64:%016llx", static_cast<unsigned long long>(h));
   return out;
+}
+
+std::string drive_clipping_problem(const Rig& rig) {
+  for (std::size_t a = 0; a < rig.actuators.size(); ++a) {
+    const Actuator& act = rig.actuators[a];
+    const double peak_v = std::sqrt(2.0) * act.drive_rms_v;
+    if (peak_v <= rig.output_full_scale_v) continue;
+    std::ostringstream s;
+    s << std::setprecision(4) << "actuators[" << a << "].drive_rms_v = " << act.drive_rms_v
+      << " V rms (" << act.name << ": coils ";
+    for (std::size_t j = 0; j < act.coils.size(); ++j)
+      s << (j ? ", " : "") << act.name << "." << act.coils[j].axis;
+    s << " on outputs ";
+    for (std::size_t j = 0; j < act.coils.size(); ++j)
+      s << (j ? ", " : "") << act.coils[j].output_channel;
+    s << ") is a " << peak_v << " V peak, above output_full_scale_v = " << rig.output_full_scale_v
+      << " V: the output would clip; lower drive_rms_v to at most "
+      << rig.output_full_scale_v / std::sqrt(2.0)
+      << " V rms or set output_full_scale_v to the interface's full-scale output in volts";
+    return s.str();
+  }
+  return "";
 }
 
 }  // namespace metrack

@@ -12,9 +12,12 @@ namespace metrack::characterization {
 namespace {
 constexpr std::size_t kBlock = 4096;  // samples converted to volts per Welch push
 
-std::string dbfs(double rms) {
+// "RMS -87.3 dBFS", or for a channel of zeros "silence (digital zero)"
+// (20 log10 of 0 has no value: -6000 dBFS was printed before).
+std::string rms_text(double rms) {
+  if (!(rms > 0.0)) return "silence (digital zero)";
   char buf[48];
-  std::snprintf(buf, sizeof buf, "%.1f dBFS", 20.0 * std::log10(std::max(rms, 1e-300)));
+  std::snprintf(buf, sizeof buf, "RMS %.1f dBFS", 20.0 * std::log10(rms));
   return buf;
 }
 
@@ -100,10 +103,10 @@ CharacterizationResult characterize(const CharacterizationSnapshot& s,
                                     const CharacterizerConfig& config) {
   if (s.frames == 0) throw Error("characterization: no samples");
   if (s.reference_rms < config.silent_rms)
-    throw Error("characterization: the reference channel is silent (RMS " + dbfs(s.reference_rms) +
+    throw Error("characterization: the reference channel is silent (" + rms_text(s.reference_rms) +
                 "): no stimulus, or the wrong channel");
   if (s.sensor_rms < config.silent_rms)
-    throw Error("characterization: the ME sensor channel is silent (RMS " + dbfs(s.sensor_rms) +
+    throw Error("characterization: the ME sensor channel is silent (" + rms_text(s.sensor_rms) +
                 "): sensor not connected, or the wrong channel");
   if (s.clipped_reference_samples > 0)
     throw Error("characterization: the reference channel is clipped (" +

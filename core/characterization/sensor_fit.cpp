@@ -569,7 +569,24 @@ SensorFit fit_sensor(const TransferEstimate& transfer, const FitConfig& config,
       residual.push_back(20.0 * std::log10(magnitude[k]) -
                          20.0 * std::log10(dsp::sensor_model_magnitude(s, f)));
   }
-  if (residual.empty()) throw Error("characterization: no bins to fit the sensitivity level");
+  if (residual.empty()) {
+    // Say where the level was looked for and what would give it bins there.
+    char where[160];
+    if (config.level_fit == LevelFit::kFitBand)
+      std::snprintf(where, sizeof where, "between %.1f and %.1f Hz", config.fit_low_hz,
+                    config.fit_high_hz);
+    else
+      std::snprintf(where, sizeof where, "within +-%.3g Hz of fc = %.1f Hz (%.3g x fb = %.2f Hz)",
+                    config.level_half_width_bandwidths * s.bandwidth_hz, s.center_frequency_hz,
+                    config.level_half_width_bandwidths, s.bandwidth_hz);
+    char bins[96];
+    std::snprintf(bins, sizeof bins, "the spectra's bins are %.3g Hz apart", transfer.bin_hz);
+    throw Error(std::string("characterization: no bins to fit the sensitivity level ") + where +
+                ": " + bins +
+                " and none there has a measured response; use a longer Welch segment (finer bins: "
+                "1 / segment, e.g. 4 s for 0.25 Hz), or, if the ME channel heard nothing near its "
+                "resonance, check its input channel and raise the Helmholtz noise level");
+  }
   const double level_db = median(residual);
   out.sensitivity_v_per_t = std::pow(10.0, level_db / 20.0);
   double level_err = 0.0;

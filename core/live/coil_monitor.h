@@ -25,6 +25,13 @@
 
 namespace metrack::live {
 
+// The first frames of a run that a coil monitor's users (the studio, `record`)
+// do not push: an audio interface's carriers start only once its input has
+// delivered, then fade in over 50 ms (docs/user/real-rig.md#the-first-samples-of-a-recording),
+// so every coil reads silent for the first ~0.1-0.2 s of every run; that is
+// no alarm. A coil still silent after this is one.
+inline constexpr double kCoilStartupS = 0.5;
+
 struct CoilMonitorOptions {
   double learn_s = 2.0;
   double band_fraction = 0.10;

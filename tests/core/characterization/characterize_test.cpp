@@ -67,7 +67,20 @@ TEST(Characterizer, SilentReference) {
   sim::CharacterizationSim s(sc);
   std::vector<float> frames = render(s, 12.0);
   for (std::size_t i = 1; i < frames.size(); i += 2) frames[i] = 0.0f;
-  EXPECT_TRUE(contains(error_of(config_for(sc), frames), "reference channel is silent"));
+  const std::string msg = error_of(config_for(sc), frames);
+  EXPECT_TRUE(contains(msg, "reference channel is silent")) << msg;
+  // Digital zero has no level in dBFS: it is said in words, not "-6000.0 dBFS".
+  EXPECT_TRUE(contains(msg, "silence (digital zero)")) << msg;
+  EXPECT_FALSE(contains(msg, "dBFS")) << msg;
+}
+
+TEST(Characterizer, AQuietReferenceIsGivenInDbfs) {
+  sim::CharacterizationScenario sc;
+  sim::CharacterizationSim s(sc);
+  std::vector<float> frames = render(s, 12.0);
+  for (std::size_t i = 1; i < frames.size(); i += 2) frames[i] = (i / 2) % 2 ? 1e-7f : -1e-7f;
+  const std::string msg = error_of(config_for(sc), frames);
+  EXPECT_TRUE(contains(msg, "reference channel is silent (RMS -140.0 dBFS)")) << msg;
 }
 
 TEST(Characterizer, ClippedReference) {

@@ -299,6 +299,24 @@ TEST(SensorFit, NoResonanceThrows) {
   }
 }
 
+// Too few bins around the peak for the level: the message says where it
+// looked, how far apart the bins are and what to change.
+TEST(SensorFit, NoBinsForTheLevelSaysWhatToChange) {
+  const TransferEstimate t = physical_transfer(0, 0.0);
+  FitConfig config;
+  config.level_half_width_bandwidths = 1e-6;  // +-9 uHz: between two 0.25 Hz bins
+  try {
+    fit_sensor(t, config, kCarriers);
+    FAIL() << "no error";
+  } catch (const Error& e) {
+    const std::string m = e.what();
+    EXPECT_NE(m.find("no bins to fit the sensitivity level within +-"), std::string::npos) << m;
+    EXPECT_NE(m.find("the spectra's bins are 0.25 Hz apart"), std::string::npos) << m;
+    EXPECT_NE(m.find("use a longer Welch segment"), std::string::npos) << m;
+    EXPECT_NE(m.find("raise the Helmholtz noise level"), std::string::npos) << m;
+  }
+}
+
 TEST(SensorFit, SilentReferenceInBandThrows) {
   TransferEstimate t = physical_transfer(0, 0.0);
   for (double& a : t.asd_v_t_per_rthz) a = 0.0;
