@@ -40,6 +40,9 @@ void add_record(CLI::App& app, Commands& run) {
       ->add_option("--helmholtz-noise-rms", rec.source.helmholtz_noise_rms_v,
                    "portaudio: that noise's RMS in volts")
       ->capture_default_str();
+  record->add_flag("--coils-on", rec.source.coils_on,
+                   "portaudio, with --helmholtz-output: keep driving the rig's coils during the "
+                   "sweep (default: off, so that their carriers stay out of the spectra)");
   record->add_option(
       "--rig", rec.source.rig_path,
       "rig.json (sim: the simulated rig's own by default; replay of a session: the session's)");
@@ -52,6 +55,9 @@ void add_record(CLI::App& app, Commands& run) {
       ->required();
   record->add_flag(
       "--no-raw", [&rec](std::int64_t) { rec.raw = false; }, "Do not record the raw samples");
+  record->add_flag("--all-channels", rec.all_channels,
+                   "Store every input channel of the device (default: channels 0 to the "
+                   "highest the rig reads; a Helmholtz sweep stores every one)");
   auto* fast_opt =
       record->add_flag("--fast", rec.source.fast, "sim: as fast as possible instead of real time");
   auto* real_time_opt = record->add_flag("--real-time", rec.source.real_time,
@@ -127,6 +133,18 @@ void add_record(CLI::App& app, Commands& run) {
     std::printf("wrote %s: %lld frames (%.1f s), %lld overruns, %.1f MB; end: %s\n", r.path.c_str(),
                 static_cast<long long>(r.frames), r.duration_s,
                 static_cast<long long>(r.stats.overruns), r.bytes / 1e6, r.end_reason.c_str());
+    if (r.stimulus && r.stimulus->helmholtz_output_channel >= 0)
+      std::printf("stimulus: Helmholtz noise %.3g V rms on output %d; the rig's coils %s\n",
+                  r.stimulus->helmholtz_noise_rms_v, r.stimulus->helmholtz_output_channel,
+                  r.stimulus->coils_driven ? "driven (--coils-on)" : "off");
+    // The device's own figures, also stored in the session's /device group.
+    std::printf("device: %s\n", r.device.to_string().c_str());
+    if (r.device.input_overflows > 0 || r.device.output_underflows > 0)
+      std::fprintf(stderr,
+                   "warning: the audio host lost blocks during the recording (%llu input "
+                   "overflows, %llu output underflows): raise --latency\n",
+                   static_cast<unsigned long long>(r.device.input_overflows),
+                   static_cast<unsigned long long>(r.device.output_underflows));
     for (const auto& w : r.warnings) std::fprintf(stderr, "warning: %s\n", w.c_str());
     for (const auto& a : r.coil_alarms) std::fprintf(stderr, "warning: %s\n", a.c_str());
     if (!r.closed_cleanly) {

@@ -37,6 +37,11 @@ Rig default_rig() {
                          {7708.3, 8.5, -53, 28.1},  {7712.9, 16.5, -48, 20.5}};
   const char axes[3] = {'x', 'y', 'z'};
   Rig rig;
+  // The paper's 1.2 V rms drive is a 1.70 V peak: the outputs of this rig
+  // (the template of docs/user/real-rig.md) reach 2 V, so that the template
+  // itself does not clip. A user's interface sets its own value, and a drive
+  // above it is refused by name (core/rig.h drive_clipping_problem).
+  rig.output_full_scale_v = 2.0;
   const char* act_place[2] = {"right shank", "left shank"};
   for (int a = 0; a < 2; ++a) {
     Actuator act;

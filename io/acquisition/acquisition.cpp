@@ -95,8 +95,10 @@ void Acquisition::start_recording(const RecordingRequest& r) {
   was_running_ = false;
   SessionRecordOptions ro;
   ro.raw = r.raw;
+  ro.all_channels = r.all_channels || options_.helmholtz_output_channel.has_value();
   ro.calibration_json = calibration_.text;
   ro.estimator = estimator::estimator_name(estimator());
+  ro.stimulus = source_.stimulus;
   ro.metadata = session_metadata(source_, r.metadata);
   ro.writer.flush_interval =
       std::chrono::milliseconds(std::max<long long>(10, std::llround(1000.0 * r.flush_interval_s)));
@@ -137,6 +139,7 @@ RecordingSummary Acquisition::finalize_recording(bool stopped_by_user) {
                  : stopped_by_user              ? std::string("stopped")
                                                 : es.message;
   s.created = target_->created();
+  if (engine_) s.device = engine_->device_health();  // the device has stopped: final counts
   if (!s.created) {
     s.close_error = target_->create_error();
     s.end_reason = "nothing recorded: " + s.close_error;

@@ -46,6 +46,10 @@ struct RecordingRequest {
   std::string path;  // a new .h5 (never replaces a file, never an input of the source)
   SessionMetadata metadata;
   bool raw = true;
+  // Store every device channel (default: the rig's, stored_input_channels;
+  // a Helmholtz sweep always stores every one: its reference magnetometer
+  // sits on an input the rig does not name).
+  bool all_channels = false;
   double duration_s = 0.0;  // > 0: stop after exactly round(duration x frame rate) frames
   double flush_interval_s = 0.5;
   std::uint64_t min_free_bytes = 64ull << 20;
@@ -65,6 +69,9 @@ struct RecordingSummary {
   // appeared after the name was checked): it wrote nothing, bytes is 0 and
   // close_error says why; the file there is someone else's.
   bool created = false;
+  // What the device said about the run (latency, lost blocks), as stored in
+  // the session's /device group.
+  DeviceHealth device;
 };
 
 // What poll() noticed.

@@ -204,6 +204,7 @@ void Bench::start(const std::string& record_path) {
     s.noise_high_hz = setup_.noise_high_hz;
     s.noise_rms_v = setup_.noise_rms_v;
     s.fade_s = setup_.fade_s;
+    s.coils_driven = false;  // the bench's rig has no actuators: only the Helmholtz coil plays
     s.operator_name = setup_.operator_name;
     s.notes = setup_.notes;
     s.start_utc = session::utc_now_iso8601();

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <sstream>
 
+#include "core/drive_level.h"
 #include "core/error.h"
 #include "core/frame_time.h"
 #include "io/audio_file.h"
@@ -37,6 +38,8 @@ void refuse_unused(const SourceOptions& o, bool portaudio, bool replay, bool aud
     throw Error(dev + ": --helmholtz-output applies to an audio interface (--device portaudio)");
   if (o.helmholtz_noise_rms_v != 0.0 && !o.helmholtz_output_channel)
     throw Error("--helmholtz-noise-rms needs --helmholtz-output");
+  if (o.coils_on && !o.helmholtz_output_channel)
+    throw Error("--coils-on needs --helmholtz-output (without a sweep the coils always drive)");
   if (!o.host_api.empty() && !portaudio)
     throw Error(dev + ": --host-api applies to an audio interface (--device portaudio)");
   if (!o.reference_path.empty() && !audio_replay)
@@ -62,12 +65,39 @@ Source open_sim(const SourceOptions& o) {
       << " Hz";
     throw Error(m.str());
   }
+  // A channel the simulator does not have: name the rig file's key (the
+  // device alone could only say how many it has).
+  if (!o.rig_path.empty()) {
+    const int have = device->info().input_channels;
+    const auto beyond = [&](const std::string& key, int channel) {
+      if (channel >= have)
+        throw Error(o.rig_path + ": " + key + " = " + std::to_string(channel) +
+                    ": the simulated rig (--device sim) has input channels 0-" +
+                    std::to_string(have - 1));
+    };
+    for (std::size_t a = 0; a < s.rig.actuators.size(); ++a)
+      for (std::size_t j = 0; j < s.rig.actuators[a].coils.size(); ++j)
+        beyond(
+            "actuators[" + std::to_string(a) + "].coils[" + std::to_string(j) + "].current_channel",
+            s.rig.actuators[a].coils[j].current_channel);
+    for (std::size_t n = 0; n < s.rig.sensors.size(); ++n)
+      for (std::size_t i = 0; i < s.rig.sensors[n].elements.size(); ++i)
+        beyond(
+            "sensors[" + std::to_string(n) + "].elements[" + std::to_string(i) + "].input_channel",
+            s.rig.sensors[n].elements[i].input_channel);
+  }
+  // The check of a new rig file (docs/user/real-rig.md, step 2) catches what
+  // the audio interface would refuse: a drive above the outputs' full scale.
+  if (!o.rig_path.empty())
+    if (const std::string clip = drive_clipping_problem(s.rig); !clip.empty())
+      throw Error(o.rig_path + ": " + clip + " (an audio interface refuses this rig)");
   std::ostringstream label;
   label << "sim (" << o.simulation.scenario;
   if (o.simulation.scenario == "gait") label << " " << o.simulation.speed_m_per_s << " m/s";
   label << ", seed " << o.simulation.seed << ", rig seed " << o.simulation.rig_seed << ")";
   s.label = label.str();
   s.device = std::move(device);
+  s.stimulus = SessionStimulus{};  // the simulated coils always drive
   return s;
 }
 
@@ -83,7 +113,13 @@ Source open_portaudio(const SourceOptions& o) {
   p.suggested_latency_s = o.latency_s;
   p.helmholtz_output_channel = o.helmholtz_output_channel;
   p.helmholtz_noise_rms_v = o.helmholtz_noise_rms_v;
+  p.drive_coils = o.coils_driven();
   Source s;
+  SessionStimulus stimulus;
+  stimulus.coils_driven = o.coils_driven();
+  stimulus.helmholtz_output_channel = o.helmholtz_output_channel.value_or(-1);
+  stimulus.helmholtz_noise_rms_v = o.helmholtz_output_channel ? o.helmholtz_noise_rms_v : 0.0;
+  s.stimulus = stimulus;
   s.rig = read_rig_file(o.rig_path);
   s.device = std::make_unique<PortAudioDevice>(p);
   s.label = "portaudio" + (name.empty() ? std::string() : ":" + name);
@@ -124,6 +160,7 @@ Source open_replay(const SourceOptions& o) {
     s.replayed_metadata = device->reader().metadata();
     s.replayed_estimator = device->reader().layout().estimator;
     s.replayed_events = device->reader().read_events();
+    s.stimulus = device->reader().layout().stimulus;
     std::stable_sort(s.replayed_events.begin(), s.replayed_events.end(),
                      [](const auto& a, const auto& b) { return a.time_s < b.time_s; });
     check_long_enough(device->recording_info(), path, s.rig);

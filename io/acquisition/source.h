@@ -41,6 +41,9 @@ struct SourceOptions {
   // coil, for characterizing sensors live), at this RMS voltage.
   std::optional<int> helmholtz_output_channel;
   double helmholtz_noise_rms_v = 0.0;
+  // With the Helmholtz noise: keep driving the rig's coils (their carriers
+  // then lie in the sweep). Default off: a sweep drives the Helmholtz coil only.
+  bool coils_on = false;
   bool fast = false;           // simulated rig: as fast as the engine takes it
   bool real_time = false;      // replay: at 1x
   std::string reference_path;  // replay of an audio file: its optical reference
@@ -52,6 +55,8 @@ struct SourceOptions {
   std::optional<double>
       sim_fail_after_s;  // fault injection: the simulator fails after this much audio
 
+  // Whether the rig's coils are driven: not during a Helmholtz sweep unless coils_on.
+  bool coils_driven() const { return !helmholtz_output_channel || coils_on; }
   // How a user would name this source: "sim", "portaudio:NAME", "replay:FILE".
   std::string spec() const;
 };
@@ -79,6 +84,9 @@ struct Source {
   std::string replayed_estimator;
   // A replayed session's own events (time order), to show as the replay passes them.
   std::vector<SessionEvent> replayed_events;
+  // What drove the coils: known for live sources and a replayed session that
+  // stored it; a recording of this source stores it (/stimulus).
+  std::optional<SessionStimulus> stimulus;
 
   // A live source keeps running between recordings; a replay ends with its file.
   bool live() const { return kind != SourceKind::kReplay; }

@@ -9,6 +9,7 @@ pkg_check_modules(ALSA REQUIRED IMPORTED_TARGET GLOBAL alsa)
 pkg_check_modules(JACK IMPORTED_TARGET GLOBAL jack)
 
 add_library(metrack_devices STATIC
+  device.cpp
   device_list.cpp
   carrier_output.cpp
   portaudio_device.cpp

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <sstream>
 
+#include "core/drive_level.h"
 #include "core/error.h"
 
 namespace metrack::io {
@@ -35,19 +36,12 @@ CarrierOutput::CarrierOutput(const Rig& rig, int output_channels, double fade_s,
   fade_samples_ = static_cast<int>(std::lround(fade_s * rig.sample_rate_hz));
   const auto period_limit = static_cast<SampleIndex>(std::ceil(rig.sample_rate_hz));
 
+  if (const std::string clip = drive_clipping_problem(rig); !clip.empty()) throw Error(clip);
   std::vector<int> used(static_cast<std::size_t>(std::max(output_channels, 0)), 0);
   for (std::size_t a = 0; a < rig.actuators.size(); ++a) {
     const Actuator& act = rig.actuators[a];
-    // sqrt(2) * rms is the peak of a sinusoid: above full scale the DAC clips,
-    // which puts harmonics and intermodulation next to the other carriers.
+    // sqrt(2) * rms is the peak of a sinusoid (core/rig.h drive_clipping_problem).
     const double amplitude = std::sqrt(2.0) * act.drive_rms_v / rig.output_full_scale_v;
-    if (!(amplitude <= 1.0)) {
-      std::ostringstream s;
-      s << "actuators[" << a << "].drive_rms_v: " << act.drive_rms_v << " V rms is a "
-        << std::sqrt(2.0) * act.drive_rms_v << " V peak, above output_full_scale_v = "
-        << rig.output_full_scale_v << " V: the output would clip";
-      throw Error(s.str());
-    }
     for (std::size_t j = 0; j < act.coils.size(); ++j) {
       const Coil& coil = act.coils[j];
       if (coil.output_channel < 0 || coil.output_channel >= output_channels)

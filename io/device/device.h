@@ -17,6 +17,8 @@
 //
 // Real time: on_input must not allocate, lock, log or do I/O; implementations
 // must not either on the path that calls it.
+#include <cstdint>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -36,6 +38,28 @@ struct DeviceInfo {
 struct StopReason {
   enum class Kind { kRequested, kEndOfInput, kDeviceFailed } kind = Kind::kRequested;
   std::string message;
+};
+
+// What the device itself says about a run (docs/user/live.md#latency-and-xruns):
+// the latency its host reports and the blocks the host lost. Read from any
+// thread (lock-free in every implementation); the counters start at 0 with
+// each start() and keep their values after stop() until the next start().
+struct DeviceHealth {
+  // The host's figures for the opened streams, seconds; absent for a device
+  // without a host (the simulated rig, a replay).
+  std::optional<double> input_latency_s, output_latency_s;
+  // From the streams' time stamps: output sample n comes back through a
+  // cable from output to input as input sample n + this. Absent until both
+  // streams have run (and for devices without a host).
+  std::optional<double> loopback_offset_samples;
+  // Callbacks the host flagged as input overflow (samples lost before metrack
+  // saw them) and output underflow (a gap played on the coils). Always 0 for
+  // a device that cannot lose samples (simulated, replay).
+  std::uint64_t input_overflows = 0;
+  std::uint64_t output_underflows = 0;
+  // "input latency 21.3 ms, output latency 100.0 ms; 0 input overflows,
+  // 0 output underflows", or "no latency (no audio host); ..." without them.
+  std::string to_string() const;
 };
 
 class DeviceSink {
@@ -68,6 +92,9 @@ class Device {
     (void)out;
     return false;
   }
+  // Latency and lost blocks of the current (or last) run; any thread, never
+  // blocks. A device without a host has none of either: the default.
+  virtual DeviceHealth health() const { return {}; }
 };
 
 }  // namespace metrack::io

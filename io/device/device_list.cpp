@@ -1,7 +1,9 @@
 #include "io/device/device_list.h"
 
 #include <alsa/asoundlib.h>
+#include <fcntl.h>
 #include <portaudio.h>
+#include <unistd.h>
 #ifdef METRACK_HAVE_JACK
 #include <jack/jack.h>
 #endif
@@ -34,11 +36,15 @@ void quiet_alsa(const char*, int, const char*, int, const char*, ...) {}
 void quiet_jack(const char*) {}
 #endif
 
+bool audio_debug() {
+  const char* debug = std::getenv("METRACK_AUDIO_DEBUG");
+  return debug != nullptr && std::string(debug) != "0";
+}
+
 void install_quiet_handlers() {
   static std::once_flag once;
   std::call_once(once, [] {
-    const char* debug = std::getenv("METRACK_AUDIO_DEBUG");
-    if (debug != nullptr && std::string(debug) != "0") return;
+    if (audio_debug()) return;
     snd_lib_error_set_handler(quiet_alsa);
 #ifdef METRACK_HAVE_JACK
     jack_set_error_function(quiet_jack);
@@ -50,6 +56,13 @@ void install_quiet_handlers() {
   // or opening an ALSA device should do. A user who wants that sets it to 0.
   setenv("JACK_NO_START_SERVER", "1", /*overwrite=*/0);
 }
+
+std::mutex& stderr_mutex() {
+  static std::mutex m;
+  return m;
+}
+int stderr_depth = 0;      // guarded by stderr_mutex()
+int saved_stderr_fd = -1;  // the real stderr while redirected
 
 std::string lower(std::string s) {
   std::transform(s.begin(), s.end(), s.begin(),
@@ -82,7 +95,7 @@ std::string check_format(int device, const PaDeviceInfo& d, StreamDirection dir,
   const int channels = wanted > 0 ? wanted : have;
   if (channels > have) {
     std::ostringstream s;
-    s << "needs " << channels << ", has " << have;
+    s << "needs " << channels << " channels, has " << have;
     return s.str();
   }
   PaStreamParameters p{};
@@ -99,10 +112,31 @@ std::string check_format(int device, const PaDeviceInfo& d, StreamDirection dir,
 
 }  // namespace
 
+QuietStderr::QuietStderr() {
+  std::lock_guard lock(stderr_mutex());
+  if (stderr_depth++ > 0 || audio_debug()) return;
+  std::fflush(stderr);
+  const int null_fd = ::open("/dev/null", O_WRONLY | O_CLOEXEC);
+  if (null_fd < 0) return;
+  saved_stderr_fd = ::fcntl(2, F_DUPFD_CLOEXEC, 3);
+  if (saved_stderr_fd >= 0) ::dup2(null_fd, 2);
+  ::close(null_fd);
+}
+
+QuietStderr::~QuietStderr() {
+  std::lock_guard lock(stderr_mutex());
+  if (--stderr_depth > 0 || saved_stderr_fd < 0) return;
+  std::fflush(stderr);
+  ::dup2(saved_stderr_fd, 2);
+  ::close(saved_stderr_fd);
+  saved_stderr_fd = -1;
+}
+
 PortAudioSession::PortAudioSession() {
   std::lock_guard lock(session_mutex());
   if (session_count == 0) {
     install_quiet_handlers();
+    const QuietStderr quiet;
     const PaError e = Pa_Initialize();
     if (e != paNoError) throw Error(std::string("portaudio: cannot start: ") + Pa_GetErrorText(e));
   }
@@ -136,6 +170,7 @@ int PortAudioSession::active_count() {
 
 std::vector<AudioDeviceEntry> list_audio_devices(const DeviceQuery& query) {
   const PortAudioSession session;
+  const QuietStderr quiet;  // probing opens every device
   std::vector<AudioDeviceEntry> out;
   const int count = Pa_GetDeviceCount();
   for (int i = 0; i < count; ++i) {

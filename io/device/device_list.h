@@ -35,6 +35,26 @@ class PortAudioSession {
   bool owns_ = false;
 };
 
+// While one exists, the process's stderr (fd 2) goes to /dev/null, unless
+// METRACK_AUDIO_DEBUG is set (and not 0). For the Pa_* calls that open ALSA
+// devices (probing, Pa_IsFormatSupported, Pa_OpenStream): PortAudio's ALSA
+// host API reports a failed snd_pcm_open itself ("Expression 'ret' failed in
+// 'src/hostapi/alsa/pa_linux_alsa.c', line: 1736") through PaUtil_DebugPrint,
+// which writes to stderr; ALSA's error handler never sees it, and the setter
+// of PortAudio's print function (PaUtil_SetDebugPrintFunction) is not exported
+// by libportaudio2 19.6. What matters comes back as a PortAudio error code.
+// Another thread's stderr output in that window (a few ms) is lost too.
+//
+// Lifecycle: construct (flushes stderr, redirects) -> the Pa_* calls ->
+// destroy (flushes, restores). Nests and may be held from several threads.
+class QuietStderr {
+ public:
+  QuietStderr();
+  ~QuietStderr();
+  QuietStderr(const QuietStderr&) = delete;
+  QuietStderr& operator=(const QuietStderr&) = delete;
+};
+
 struct AudioDeviceEntry {
   int index = -1;            // PortAudio device index (valid for this session only)
   std::string host_api;      // "ALSA", "JACK Audio Connection Kit", ...

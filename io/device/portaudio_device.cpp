@@ -115,7 +115,11 @@ std::string LatencyReport::to_string() const {
 }
 
 PortAudioDevice::PortAudioDevice(PortAudioOptions options)
-    : options_(std::move(options)), input_epoch_s_(kNaN), output_epoch_s_(kNaN) {
+    : options_(std::move(options)),
+      input_epoch_s_(kNaN),
+      output_epoch_s_(kNaN),
+      input_latency_s_(kNaN),
+      output_latency_s_(kNaN) {
   if (!(options_.suggested_latency_s > 0.0))
     throw Error("portaudio: suggested latency must be positive");
   if (!(options_.stall_timeout_s > 0.0) || !(options_.start_timeout_s > 0.0))
@@ -142,6 +146,8 @@ void PortAudioDevice::close_streams() {
   if (input_stream_ != nullptr) Pa_CloseStream(pa(input_stream_));
   if (output_stream_ != nullptr) Pa_CloseStream(pa(output_stream_));
   input_stream_ = output_stream_ = nullptr;
+  input_latency_s_ = kNaN;
+  output_latency_s_ = kNaN;
   info_ = DeviceInfo{};
 }
 
@@ -153,6 +159,8 @@ void PortAudioDevice::open(const Rig& rig, DeviceSink& sink) {
   join_monitor();
   close_streams();
   if (!session_) session_.emplace();
+  // Opening ALSA devices: PortAudio's own failure lines (device_list.h QuietStderr).
+  const QuietStderr quiet;
 
   const std::string in_name =
       options_.input_device_name.empty() ? options_.device_name : options_.input_device_name;
@@ -177,8 +185,9 @@ void PortAudioDevice::open(const Rig& rig, DeviceSink& sink) {
   const int out_ch =
       channel_count(out_label, "output", options_.output_channels, out_info->maxOutputChannels);
   require_channels(in_label, "input", in_ch, input_uses(rig));
-  require_channels(out_label, "output", out_ch,
-                   output_uses(rig, options_.helmholtz_output_channel));
+  require_channels(
+      out_label, "output", out_ch,
+      output_uses(options_.drive_coils ? rig : Rig{}, options_.helmholtz_output_channel));
   if (in_ch <= 0) throw Error(in_label + " has no input channels");
   if (out_ch <= 0) throw Error(out_label + " has no output channels");
 
@@ -203,7 +212,10 @@ void PortAudioDevice::open(const Rig& rig, DeviceSink& sink) {
     n.seed = options_.noise_seed;
     noise = n;
   }
-  auto output = std::make_unique<CarrierOutput>(rig, out_ch, options_.fade_s, noise);
+  // Coils off: the output renders no carrier (a rig without actuators).
+  Rig played = rig;
+  if (!options_.drive_coils) played.actuators.clear();
+  auto output = std::make_unique<CarrierOutput>(played, out_ch, options_.fade_s, noise);
 
   // Dither off: dither would add noise next to the carriers when the host
   // format is integer. Clipping stays on (it only acts beyond full scale).
@@ -241,6 +253,8 @@ void PortAudioDevice::open(const Rig& rig, DeviceSink& sink) {
       throw Error(m.str());
     }
   }
+  if (const PaStreamInfo* si = Pa_GetStreamInfo(in_s)) input_latency_s_ = si->inputLatency;
+  if (const PaStreamInfo* si = Pa_GetStreamInfo(out_s)) output_latency_s_ = si->outputLatency;
   name_ = name;
   info_.name = name;
   info_.input_channels = in_ch;
@@ -267,9 +281,12 @@ void PortAudioDevice::start() {
   output_epoch_s_ = kNaN;
   input_finished_ = false;
   output_finished_ = false;
+  output_started_ = false;
   deliver_.store(true, std::memory_order_release);
-  // Input first and output right after: the input then already runs when
-  // output sample 0 is played, so a loopback sees the whole fade-in.
+  const QuietStderr quiet;
+  // Input first and output right after; the output's callback holds the
+  // carriers back until the input delivers (on_output_callback), so a
+  // loopback sees the whole fade-in.
   PaError e = Pa_StartStream(pa(input_stream_));
   if (e != paNoError) {
     deliver_ = false;
@@ -302,7 +319,8 @@ void PortAudioDevice::stop() {
       const PaStreamInfo* si = Pa_GetStreamInfo(pa(output_stream_));
       const double latency = si != nullptr ? si->outputLatency : options_.suggested_latency_s;
       const double deadline = steady_seconds() + options_.fade_s + 2.0 * latency + 0.5;
-      while (!output_->faded_out() && steady_seconds() < deadline)
+      // Carriers that never started (no input came) have nothing to fade.
+      while (output_started_.load() && !output_->faded_out() && steady_seconds() < deadline)
         std::this_thread::sleep_for(std::chrono::milliseconds(2));
       Pa_StopStream(pa(output_stream_));
       Pa_StopStream(pa(input_stream_));
@@ -339,6 +357,19 @@ LatencyReport PortAudioDevice::latency_report() const {
     r.loopback_offset_samples = (out0 - in0) * sample_rate_hz_;
   }
   return r;
+}
+
+DeviceHealth PortAudioDevice::health() const {
+  DeviceHealth h;
+  const double in_s = input_latency_s_.load(), out_s = output_latency_s_.load();
+  if (std::isfinite(in_s)) h.input_latency_s = in_s;
+  if (std::isfinite(out_s)) h.output_latency_s = out_s;
+  const double in0 = input_epoch_s_.load(), out0 = output_epoch_s_.load();
+  if (std::isfinite(in0) && std::isfinite(out0) && sample_rate_hz_ > 0.0)
+    h.loopback_offset_samples = (out0 - in0) * sample_rate_hz_;
+  h.input_overflows = input_overflows_.load();
+  h.output_underflows = output_underflows_.load();
+  return h;
 }
 
 std::string PortAudioDevice::check_streams() const {
@@ -440,6 +471,20 @@ int PortAudioDevice::on_output_callback(float* output, unsigned long frames,
                                         const PaStreamCallbackTimeInfo* time,
                                         unsigned long flags) {
   if (flags & paOutputUnderflow) output_underflows_.fetch_add(1, std::memory_order_relaxed);
+  // The carriers wait for the input: until the first input block reached the
+  // sink the output plays silence and output sample 0 (the fade-in's start)
+  // has not come. An input that starts late (PulseAudio's null sink: up to
+  // 2 s; interfaces that open capture after playback) would otherwise miss the
+  // fade-in and begin the recording at full carrier amplitude
+  // (docs/user/real-rig.md#the-first-samples-of-a-recording).
+  if (!output_started_.load(std::memory_order_relaxed)) {
+    if (input_frames_.load(std::memory_order_acquire) == 0) {
+      std::fill(output, output + frames * static_cast<unsigned long>(output_->output_channels()),
+                0.0f);
+      return paContinue;
+    }
+    output_started_.store(true, std::memory_order_release);
+  }
   const std::uint64_t before = output_frames_.load(std::memory_order_relaxed);
   if (time != nullptr && time->outputBufferDacTime > 0.0)
     output_epoch_s_.store(time->outputBufferDacTime - static_cast<double>(before) / sample_rate_hz_,

@@ -23,7 +23,9 @@
 // Lifecycle: construct (cheap, no PortAudio yet) -> open(rig, sink): starts a
 // PortAudio session, finds the devices, checks channels and the rate, opens
 // both streams, throws metrack::Error naming the mismatch -> start(): both
-// streams run, output sample 0 is the start of the fade-in -> stop() [any
+// streams run; the output plays silence until the first input block reached
+// the sink, and then output sample 0, the start of the fade-in, so every
+// recording holds the fade-in -> stop() [any
 // thread, also from sink.on_stopped; never from sink.on_input]: plays the
 // fade-out (fade_s plus the output latency), stops both streams, returns when
 // no callback runs -> start() again (a new run from sample 0) or open() again
@@ -60,6 +62,9 @@ struct PortAudioOptions {
   std::optional<int> helmholtz_output_channel;
   double helmholtz_noise_rms_v = 0.0;  // band-limited noise on that channel
   double helmholtz_noise_low_hz = 6000.0, helmholtz_noise_high_hz = 9000.0;
+  // false: the rig's coil outputs stay silent (a Helmholtz sweep whose
+  // spectra must not hold the carriers); the Helmholtz noise still plays.
+  bool drive_coils = true;
   std::uint64_t noise_seed = 1;
   double fade_s = 0.05;  // raised-cosine fade-in at start, fade-out at stop
   // The monitor reports a failure when no input arrived for this long.
@@ -98,6 +103,9 @@ class PortAudioDevice final : public Device {
   void stop() override;
 
   LatencyReport latency_report() const;
+  // The figures of latency_report() and the counters below, lock-free (the
+  // studio's status bar reads it while a stop() fades out).
+  DeviceHealth health() const override;
   // Blocks the host reported as input overflow / output underflow (samples
   // lost or a gap played) in this run.
   std::uint64_t input_overflows() const { return input_overflows_.load(); }
@@ -149,12 +157,16 @@ class PortAudioDevice final : public Device {
   // Shared with the callbacks.
   std::atomic<bool> deliver_{false};  // false: the input callback drops its block
   std::atomic<bool> input_finished_{false}, output_finished_{false};
+  // The output callback began the carriers (after the first input block).
+  std::atomic<bool> output_started_{false};
   std::atomic<std::uint64_t> input_overflows_{0}, output_underflows_{0};
   std::atomic<std::uint64_t> input_frames_{0}, output_frames_{0};
   std::atomic<std::uint64_t> input_callbacks_{0};
   // Stream time of input sample 0 at the ADC / output sample 0 at the DAC,
   // re-estimated in every callback; NaN until the first one.
   std::atomic<double> input_epoch_s_, output_epoch_s_;
+  // The opened streams' latencies (Pa_GetStreamInfo), NaN while none is open.
+  std::atomic<double> input_latency_s_, output_latency_s_;
 };
 
 }  // namespace metrack::io

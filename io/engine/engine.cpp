@@ -377,7 +377,7 @@ void Engine::write_gap(int frames, SampleIndex first_end) {
 
 void Engine::writer_loop() {
   name_this_thread("mt-writer");
-  std::string label;
+  std::pair<double, std::string> event;
   auto fail = [&](const std::string& why) {
     if (!record_failed_.exchange(true)) set_end_reason(why, true);
   };
@@ -402,7 +402,7 @@ void Engine::writer_loop() {
       try {
         {
           std::lock_guard lock(events_mutex_);
-          while (events_.try_dequeue(label)) record_->add_event(newest_time_s_.load(), label);
+          while (events_.try_dequeue(event)) record_->add_event(event.first, event.second);
         }
         std::string why;
         if (!record_->poll(why)) fail(why);
@@ -422,6 +422,8 @@ void Engine::writer_loop() {
   }
   if (record_) {
     try {
+      // The device has stopped (finish() stops it before stopping_ is set).
+      record_->device_health(device_->health(), overruns_.load());
       record_->close(end_reason());
     } catch (const std::exception&) {
       // close() leaves a valid file or reports nothing more to do; the reason
@@ -453,9 +455,12 @@ int Engine::poll_raw(const std::function<void(const float*, int, int)>& f) {
   return n;
 }
 
-void Engine::add_event(const std::string& label) {
+double Engine::add_event(const std::string& label) {
+  // The time of the call, not of the writer's next turn (up to 50 ms later).
+  const double t = newest_time_s_.load();
   std::lock_guard lock(events_mutex_);
-  events_.enqueue(label);
+  events_.enqueue({t, label});
+  return t;
 }
 
 EngineStats Engine::stats() const {

@@ -113,10 +113,14 @@ class Engine : private DeviceSink {
   // only during the call. The consumer thread of poll_results(), never
   // concurrently with start(). Returns how many frames were delivered.
   int poll_raw(const std::function<void(const float* interleaved, int frames, int channels)>& f);
-  // Marks an event in the recording (e.g. "speed change"), at the newest frame's time.
-  void add_event(const std::string& label);
+  // Marks an event in the recording (e.g. "speed change"), at the newest
+  // processed frame's time now; returns that time, the one the session stores.
+  double add_event(const std::string& label);
 
   EngineStats stats() const;
+  // The device's latency and lost blocks (Device::health()) of this run;
+  // empty before the first start(). Any thread.
+  DeviceHealth device_health() const { return device_ ? device_->health() : DeviceHealth{}; }
   EngineStatus status() const;
   const Rig& rig() const { return rig_; }
   // Latencies of the last frames (microseconds), for the benchmark.
@@ -205,7 +209,7 @@ class Engine : private DeviceSink {
   std::string end_reason() const;
   bool end_reason_set_ = false;
   std::thread worker_, writer_, watchdog_;
-  moodycamel::ReaderWriterQueue<std::string> events_{16};
+  moodycamel::ReaderWriterQueue<std::pair<double, std::string>> events_{16};
   std::mutex events_mutex_;  // several GUI callers may add events
 };
 

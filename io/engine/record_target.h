@@ -5,10 +5,11 @@
 // Lifecycle: constructed and opened by the caller before Engine::start();
 // the writer thread then owns it: write() per frame, poll() after each frame
 // (flushes when due; false = the recording must end, e.g. the disk is
-// nearly full), close(reason) once at the end. All calls from that one thread.
+// nearly full), device_health() and close(reason) once at the end. All calls from that one thread.
 #include <string>
 
 #include "core/pipeline.h"
+#include "io/device/device.h"
 
 namespace metrack::io {
 
@@ -23,6 +24,12 @@ class RecordTarget {
   virtual void add_event(double time_s, const std::string& label) = 0;
   // Returns false (with a reason) when the recording cannot go on.
   virtual bool poll(std::string& why_not) = 0;
+  // Once, just before close(), after the device stopped: what the device
+  // reported about the run and the frames the engine dropped (overruns).
+  virtual void device_health(const DeviceHealth& health, std::int64_t dropped_frames) {
+    (void)health;
+    (void)dropped_frames;
+  }
   virtual void close(const std::string& end_reason) = 0;
 };
 

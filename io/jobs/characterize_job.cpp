@@ -136,6 +136,11 @@ CharacterizeReport run_characterize(const CharacterizeOptions& o, const JobConte
   if (o.update && (o.rig_path.empty() || element.empty()))
     throw Error("--update needs --rig and --element");
   const double full_scale_v = sweep.is_session() ? sweep.session_rig().input_full_scale_v : 1.0;
+  // What drove the coils during the sweep, where the input says (a session's
+  // /stimulus, a characterization session's setup).
+  const std::optional<SessionStimulus> stimulus = sweep.session_stimulus();
+  const std::optional<bool> coils_driven =
+      stimulus ? std::optional<bool>(stimulus->coils_driven) : setup_in.coils_driven;
   const std::vector<std::string> inputs = {sweep.origin(), o.rig_path};
   // Outputs are checked before the work, so a bad name costs nothing.
   std::optional<OutputFile> json_out;
@@ -220,6 +225,10 @@ CharacterizeReport run_characterize(const CharacterizeOptions& o, const JobConte
     setup.sensor_full_scale_v = config.sensor_full_scale_v;
     setup.reference_full_scale_v = config.reference_full_scale_v;
     setup.carriers_hz = config.carriers_hz;
+    if (stimulus) {
+      setup.coils_driven = stimulus->coils_driven;
+      setup.noise_rms_v = stimulus->helmholtz_noise_rms_v;
+    }
     if (o.operator_name) setup.operator_name = *o.operator_name;
     if (o.notes) setup.notes = *o.notes;
     // The writer creates its file itself (and refuses an existing one): it
@@ -262,6 +271,11 @@ CharacterizeReport run_characterize(const CharacterizeOptions& o, const JobConte
     if (!writer_error.empty() || msg.rfind(sweep.origin(), 0) == 0) throw;
     throw Error(sweep.origin() + ": " + msg);
   }
+  if (coils_driven.value_or(false))
+    report.result.fit.warnings.push_back(
+        sweep.origin() +
+        ": the rig's coils were driven during this sweep (recorded with --coils-on): their "
+        "carriers lie in the spectra next to the resonance; record it again without --coils-on");
   if (rig && !element.empty())
     report.quality = characterization::assess_fit(report.result.fit, previous, element);
   report.characterized_utc =

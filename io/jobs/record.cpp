@@ -25,7 +25,7 @@ class CoilAlarms {
         last_state_(rig.coil_count(), live::CoilState::kOk) {}
 
   void push(const FrameResult& r, Engine& engine, const std::function<void(const std::string&)>& tell) {
-    if (!r.window_full) return;
+    if (!r.window_full || r.time_s < live::kCoilStartupS) return;
     monitor_.push(r);
     ++frames_;
     for (int c = 0; c < monitor_.coil_count(); ++c) {
@@ -100,6 +100,7 @@ RecordReport run_record(const RecordOptions& o, const RecordStatus& status) {
   request.path = o.out_path;
   request.metadata = o.metadata;
   request.raw = o.raw;
+  request.all_channels = o.all_channels;
   request.duration_s = o.duration_s;
   request.flush_interval_s = o.flush_interval_s;
   request.min_free_bytes = o.min_free_bytes;
@@ -111,9 +112,13 @@ RecordReport run_record(const RecordOptions& o, const RecordStatus& status) {
   };
   Engine& engine = *acquisition.engine();
   CoilAlarms alarms(rig);
+  // Coils switched off for a Helmholtz sweep are silent by choice: no alarm.
+  const auto& stimulus = acquisition.source().stimulus;
+  const bool coils_driven = !stimulus || stimulus->coils_driven;
+  r.stimulus = stimulus;
   const auto poll = [&] {
     engine.poll_results([&](const FrameResult& fr, const std::vector<double>&) {
-      alarms.push(fr, engine, o.on_alarm);
+      if (coils_driven) alarms.push(fr, engine, o.on_alarm);
     });
   };
   auto last = std::chrono::steady_clock::now();
@@ -145,6 +150,7 @@ RecordReport run_record(const RecordOptions& o, const RecordStatus& status) {
                         "recording: choose another name)"
                   : o.out_path + ": this recording wrote nothing: " + s.close_error;
   }
+  r.device = s.device;
   r.frames = s.frames;
   r.duration_s = s.duration_s;
   r.bytes = s.bytes;

@@ -18,6 +18,7 @@ struct RecordOptions {
   double duration_s = 0.0;  // 0 = until the source ends or cancel
   std::string out_path;     // session .h5, never overwritten, never an input
   bool raw = true;
+  bool all_channels = false;  // RecordingRequest::all_channels
   std::string calibration_path;
   // "paper", "precise" (the causal one: results 53 ms later), or empty: the
   // calibration's, else paper.
@@ -51,6 +52,10 @@ struct RecordReport {
   std::string error;
   std::int64_t frames = 0;  // frame rows in the file
   EngineStats stats;        // the engine's figures (frames it handled, overruns)
+  DeviceHealth device;      // the device's latency and lost blocks (also in /device)
+  // What drove the coils (also in /stimulus); empty when not known (the
+  // replay of an audio file).
+  std::optional<SessionStimulus> stimulus;
   double duration_s = 0.0;  // audio in the file
   std::uint64_t bytes = 0;
   // One line per coil that was in alarm at some time (the studio's coil

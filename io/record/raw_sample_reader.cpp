@@ -59,6 +59,10 @@ std::string RawSampleReader::session_estimator() const {
   return session_ ? session_->layout().estimator : std::string();
 }
 
+std::optional<SessionStimulus> RawSampleReader::session_stimulus() const {
+  return session_ ? session_->layout().stimulus : std::nullopt;
+}
+
 const CharacterizationSetup& RawSampleReader::characterization_setup() const {
   if (!characterization_) throw Error(origin_ + ": not a characterization session");
   return characterization_->setup();

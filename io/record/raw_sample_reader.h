@@ -9,10 +9,12 @@
 // Lifecycle: construct (opens and checks the file; throws metrack::Error naming
 // it) -> read() blocks in order -> rewind() to read again -> destructor closes.
 #include <memory>
+#include <optional>
 #include <string>
 
 #include "core/rig.h"
 #include "io/audio_file.h"
+#include "io/session_h5/session_types.h"
 
 namespace metrack::io {
 
@@ -44,6 +46,9 @@ class RawSampleReader {
   // The acquisition session's estimator ("paper" or "precise"); empty for
   // other inputs.
   std::string session_estimator() const;
+  // What drove the coils in an acquisition session (/stimulus); empty for
+  // other inputs and for sessions written before metrack 0.3.
+  std::optional<SessionStimulus> session_stimulus() const;
 
   // Up to `frames` interleaved frames; 0 at the end.
   SampleIndex read(float* interleaved, SampleIndex frames);

@@ -25,6 +25,15 @@ SessionLayout session_layout(const Rig& rig, int input_channels, bool raw) {
   return l;
 }
 
+int stored_input_channels(const Rig& rig, int device_channels, bool all_channels) {
+  if (all_channels) return device_channels;
+  return std::min(device_channels, rig.required_input_channels());
+}
+
+double raw_data_rate_mb_per_s(const Rig& rig, int stored_channels) {
+  return rig.sample_rate_hz * static_cast<double>(stored_channels) * sizeof(float) / 1e6;
+}
+
 SessionRecordTarget::SessionRecordTarget(const std::string& path, const Rig& rig,
                                          int input_channels_hint, SessionRecordOptions options)
     : path_(path),
@@ -59,9 +68,12 @@ void SessionRecordTarget::create(int input_channels) {
 }
 
 void SessionRecordTarget::create_writer(int input_channels) {
-  SessionLayout layout = session_layout(rig_, input_channels, raw_);
+  stored_channels_ = stored_input_channels(rig_, input_channels, options_.all_channels);
+  SessionLayout layout = session_layout(rig_, stored_channels_, raw_);
+  layout.device_input_channels = input_channels;
   layout.calibration_json = options_.calibration_json;
   layout.estimator = options_.estimator;
+  layout.stimulus = options_.stimulus;
   writer_ = std::make_unique<SessionWriter>(path_, layout, options_.metadata, options_.writer);
   for (const auto& [t, label] : pending_events_) writer_->add_event(t, label);
   pending_events_.clear();
@@ -70,7 +82,18 @@ void SessionRecordTarget::create_writer(int input_channels) {
 void SessionRecordTarget::write(const float* raw, int frames, int channels,
                                 const FrameResult& result, const std::vector<double>& reference_m) {
   if (!writer_) create(channels);  // the writer checks later shapes against its layout
-  if (raw_) writer_->append_raw(raw, frames);
+  if (raw_ && stored_channels_ == channels) {
+    writer_->append_raw(raw, frames);
+  } else if (raw_) {
+    // The first stored_channels_ columns of every row (sized once; the frame
+    // size is fixed for the session).
+    const auto k = static_cast<std::size_t>(stored_channels_);
+    stored_frame_.resize(static_cast<std::size_t>(frames) * k);
+    for (int f = 0; f < frames; ++f)
+      std::copy_n(raw + static_cast<std::size_t>(f) * static_cast<std::size_t>(channels), k,
+                  stored_frame_.data() + static_cast<std::size_t>(f) * k);
+    writer_->append_raw(stored_frame_.data(), frames);
+  }
   if (static_cast<int>(result.pairs.size()) != pairs_)
     throw Error("session " + path_ + ": a frame with " + std::to_string(result.pairs.size()) +
                 " pairs, the rig has " + std::to_string(pairs_));
@@ -125,6 +148,17 @@ bool SessionRecordTarget::poll(std::string& why_not) {
   return false;
 }
 
+void SessionRecordTarget::device_health(const DeviceHealth& h, std::int64_t dropped_frames) {
+  SessionDeviceStats d;
+  if (h.input_latency_s) d.input_latency_s = *h.input_latency_s;
+  if (h.output_latency_s) d.output_latency_s = *h.output_latency_s;
+  if (h.loopback_offset_samples) d.loopback_offset_samples = *h.loopback_offset_samples;
+  d.input_overflows = static_cast<std::int64_t>(h.input_overflows);
+  d.output_underflows = static_cast<std::int64_t>(h.output_underflows);
+  d.dropped_frames = dropped_frames;
+  device_stats_ = d;
+}
+
 void SessionRecordTarget::close(const std::string& end_reason) {
   if (!writer_) {
     try {
@@ -134,6 +168,7 @@ void SessionRecordTarget::close(const std::string& end_reason) {
       return;
     }
   }
+  if (device_stats_) writer_->set_device_stats(*device_stats_);
   writer_->close(end_reason.empty() ? "stopped" : end_reason);
   end_reason_ = writer_->end_reason();
   // The summary says what the file holds, not what was handed to the writer.

@@ -21,6 +21,7 @@
 // filling (distance NaN, reason kWindowFilling), so a session of D seconds
 // holds D x fs / frame_size rows and row k ends at sample (k + 1) x frame_size.
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -33,14 +34,28 @@ namespace metrack::io {
 
 struct SessionRecordOptions {
   bool raw = true;                  // record /raw/samples
+  // Store every channel the device delivers; default: the device's channels
+  // 0 .. rig.required_input_channels() - 1 only (stored_input_channels).
+  bool all_channels = false;
   std::string calibration_json;     // the applied calibration's text, stored verbatim
   std::string estimator = "paper";  // of the per-frame results (EngineOptions::precise)
+  std::optional<SessionStimulus> stimulus;  // what drove the coils (/stimulus), if known
   SessionMetadata metadata;
   SessionWriter::Options writer;
 };
 
 // The layout a session of this rig and channel count has.
 SessionLayout session_layout(const Rig& rig, int input_channels, bool raw);
+
+// The device channels a session stores (docs/user/formats/session-format.md,
+// "Which channels"): with all_channels every one the device delivers, else
+// channels 0 .. rig.required_input_channels() - 1 (every channel the rig
+// reads; a channel below the rig's highest that the rig does not name is
+// stored too). Column k of /raw/samples is always device input k, so the
+// session's rig (verbatim) and every reader need no channel map.
+int stored_input_channels(const Rig& rig, int device_channels, bool all_channels);
+// The raw samples' data rate of that many channels, MB/s (1e6 bytes, float32).
+double raw_data_rate_mb_per_s(const Rig& rig, int stored_channels);
 
 class SessionRecordTarget final : public RecordTarget {
  public:
@@ -53,6 +68,7 @@ class SessionRecordTarget final : public RecordTarget {
              const std::vector<double>& reference_m) override;
   void add_event(double time_s, const std::string& label) override;
   bool poll(std::string& why_not) override;
+  void device_health(const DeviceHealth& health, std::int64_t dropped_frames) override;
   void close(const std::string& end_reason) override;
 
   // Writer-thread figures, read after the engine stopped (or, for the status
@@ -87,6 +103,7 @@ class SessionRecordTarget final : public RecordTarget {
   SessionRecordOptions options_;
   std::unique_ptr<SessionWriter> writer_;
   std::vector<std::pair<double, std::string>> pending_events_;
+  std::optional<SessionDeviceStats> device_stats_;
   std::string end_reason_;
   std::string create_error_;  // why the file could not be created
   std::int64_t frames_in_file_ = 0;
@@ -98,6 +115,8 @@ class SessionRecordTarget final : public RecordTarget {
   std::vector<double> distance_m_, field_, residual_rad_, reference_m_, pose_position_m_,
       pose_rotation_;
   std::vector<std::uint8_t> reason_;
+  int stored_channels_ = 0;          // columns of /raw/samples (fixed at the first frame)
+  std::vector<float> stored_frame_;  // a frame's stored columns, when fewer than delivered
 };
 
 }  // namespace metrack::io

@@ -81,6 +81,7 @@ constexpr TextField kTexts[] = {
     {"start_utc", &CharacterizationSetup::start_utc},
 };
 constexpr const char* kCarriers = "carriers_hz";
+constexpr const char* kCoilsDriven = "coils_driven";  // optional (metrack 0.3 on)
 
 // "" when the setup is usable, else what is wrong with it.
 std::string setup_problem(const CharacterizationSetup& s) {
@@ -103,6 +104,7 @@ json setup_to_json(const CharacterizationSetup& s) {
   for (const auto& f : kTexts) j[f.key] = s.*f.member;
   for (const auto& f : kNumbers) j[f.key] = s.*f.member;
   j[kCarriers] = s.carriers_hz;
+  if (s.coils_driven) j[kCoilsDriven] = *s.coils_driven;
   return j;
 }
 
@@ -504,6 +506,10 @@ CharacterizationSessionReader::CharacterizationSessionReader(const std::string& 
       setup_.*fld.member = it->get<std::string>();
       if (str(fld.key) != setup_.*fld.member)
         throw Error(path + ": attribute " + fld.key + " disagrees with /setup_json");
+    }
+    if (const auto it = doc.find(kCoilsDriven); it != doc.end()) {
+      if (!it->is_boolean()) throw Error(path + ": /setup_json: coils_driven is not true or false");
+      setup_.coils_driven = it->get<bool>();
     }
     if (const auto it = doc.find(kCarriers); it != doc.end()) {
       if (!it->is_array()) throw Error(path + ": /setup_json: carriers_hz is not a list");

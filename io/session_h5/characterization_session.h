@@ -31,6 +31,7 @@
 // in SWMR read mode with every flushed frame (recovered() = true).
 #include <cstdint>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -58,6 +59,11 @@ struct CharacterizationSetup {
   // The carriers the fit evaluates the element's phases at (the rig's coils in
   // rig order); empty = the default rig's six (7425 ... 7675 Hz).
   std::vector<double> carriers_hz;
+  // Whether the rig's coils were driven during the sweep (their carriers then
+  // lie in the spectra): false for the workbench, which drives only the
+  // Helmholtz coil; a sweep recorded by `record` stores its /stimulus. Empty:
+  // not known (sessions written before metrack 0.3). JSON key coils_driven.
+  std::optional<bool> coils_driven;
 };
 
 // Names of the layout (docs/user/formats/characterization-session-format.md).

@@ -8,6 +8,8 @@
 //   /                       attrs: format = "metrack-session/1", software_version,
 //                           created_utc, sample_rate_hz (f64), frame_size (i64),
 //                           input_channels (i64), coil_count (i64),
+//                           device_input_channels (i64, 0.3: the device's
+//                           channels; /raw/samples holds the first K),
 //                           pair_names (string[P]);
 //                           written at close only: end_reason, closed_utc.
 //                           A file without end_reason was not closed cleanly.
@@ -16,6 +18,13 @@
 //   /calibration_json       scalar string, only when a calibration was applied
 //   /metadata               group, string attrs: subject, task, operator, notes,
 //                           start_time_utc, software_version, source (0.2)
+//   /device                 group (0.3), attrs written at close: input_latency_s,
+//                           output_latency_s, loopback_offset_samples (f64, NaN =
+//                           the device reports none), input_overflows,
+//                           output_underflows, dropped_frames (i64, -1 = unknown)
+//   /stimulus               group (0.3), attrs: coils_driven (i64 0/1),
+//                           helmholtz_output_channel (i64, -1 = none),
+//                           helmholtz_noise_rms_v (f64)
 //   /raw/samples            f32 [N, K]  (only when raw samples were recorded)
 //   /frames/end_sample      i64 [F]     one past the frame window's last sample
 //   /frames/time_s          f64 [F]
@@ -53,6 +62,9 @@ inline constexpr const char* kAttrEndReason = "end_reason";
 inline constexpr const char* kAttrClosedUtc = "closed_utc";
 // Optional (metrack 0.3 on): absent means "paper".
 inline constexpr const char* kAttrEstimator = "estimator";
+// Optional (metrack 0.3 on): the device's channel count; /raw/samples holds
+// its first input_channels (column k = device input k). Absent: all of them.
+inline constexpr const char* kAttrDeviceInputChannels = "device_input_channels";
 
 inline constexpr const char* kRigJson = "/rig_json";
 inline constexpr const char* kCalibrationJson = "/calibration_json";
@@ -67,6 +79,23 @@ inline constexpr const char* kMetaSoftwareVersion = "software_version";
 // Where the samples came from ("sim (gait 1 m/s, ...)", "portaudio:UMC1820",
 // "replay:walk1.h5"); absent in files written before metrack 0.2.
 inline constexpr const char* kMetaSource = "source";
+
+// The device's figures of the recording (metrack 0.3; absent in older files).
+inline constexpr const char* kDeviceGroup = "/device";
+inline constexpr const char* kDevInputLatency = "input_latency_s";
+inline constexpr const char* kDevOutputLatency = "output_latency_s";
+inline constexpr const char* kDevLoopbackOffset = "loopback_offset_samples";
+inline constexpr const char* kDevInputOverflows = "input_overflows";
+inline constexpr const char* kDevOutputUnderflows = "output_underflows";
+inline constexpr const char* kDevDroppedFrames = "dropped_frames";
+
+// What drove the coils (metrack 0.3; absent in older files): attributes
+// coils_driven (i64 0/1), helmholtz_output_channel (i64, -1 = none),
+// helmholtz_noise_rms_v (f64, V rms at the output), written at creation.
+inline constexpr const char* kStimulusGroup = "/stimulus";
+inline constexpr const char* kStimCoilsDriven = "coils_driven";
+inline constexpr const char* kStimHelmholtzChannel = "helmholtz_output_channel";
+inline constexpr const char* kStimHelmholtzRms = "helmholtz_noise_rms_v";
 
 inline constexpr const char* kRawGroup = "/raw";
 inline constexpr const char* kRawSamples = "/raw/samples";

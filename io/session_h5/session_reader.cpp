@@ -148,6 +148,61 @@ SessionReader::SessionReader(SessionReader&&) noexcept = default;
 SessionReader& SessionReader::operator=(SessionReader&&) noexcept = default;
 SessionReader::~SessionReader() = default;
 
+namespace {
+
+// /device (docs/user/formats/session-format.md): every attribute present,
+// latencies NaN or 0 to 60 s, counts -1 (unknown) or more.
+SessionDeviceStats read_device_stats(hid_t f, const std::string& path) {
+  const Handle dev =
+      h5::own_group(H5Gopen2(f, session::kDeviceGroup, H5P_DEFAULT), path, "opening /device");
+  SessionDeviceStats d;
+  const auto latency = [&](const char* name) {
+    const double v = h5::read_double_attr(dev.get(), name, path);
+    if (!std::isnan(v) && !(v >= 0.0 && v <= 60.0))
+      throw Error(path + ": /device attribute " + std::string(name) + " is " + std::to_string(v) +
+                  " s (NaN or 0 to 60 s)");
+    return v;
+  };
+  const auto count = [&](const char* name) {
+    const std::int64_t v = h5::read_int_attr(dev.get(), name, path);
+    if (v < -1)
+      throw Error(path + ": /device attribute " + std::string(name) + " is " + std::to_string(v) +
+                  " (-1 = unknown, else a count)");
+    return v;
+  };
+  d.input_latency_s = latency(session::kDevInputLatency);
+  d.output_latency_s = latency(session::kDevOutputLatency);
+  d.loopback_offset_samples = h5::read_double_attr(dev.get(), session::kDevLoopbackOffset, path);
+  d.input_overflows = count(session::kDevInputOverflows);
+  d.output_underflows = count(session::kDevOutputUnderflows);
+  d.dropped_frames = count(session::kDevDroppedFrames);
+  return d;
+}
+
+// /stimulus: coils_driven 0 or 1, a channel of -1 (none) to 1023, an RMS of
+// 0 to 100 V (core/plausible_range.h's drive_rms_v).
+SessionStimulus read_stimulus(hid_t f, const std::string& path) {
+  const Handle st =
+      h5::own_group(H5Gopen2(f, session::kStimulusGroup, H5P_DEFAULT), path, "opening /stimulus");
+  SessionStimulus s;
+  const std::int64_t driven = h5::read_int_attr(st.get(), session::kStimCoilsDriven, path);
+  const std::int64_t channel = h5::read_int_attr(st.get(), session::kStimHelmholtzChannel, path);
+  const double rms = h5::read_double_attr(st.get(), session::kStimHelmholtzRms, path);
+  if (driven != 0 && driven != 1)
+    throw Error(path + ": /stimulus attribute coils_driven is " + std::to_string(driven) +
+                " (0 or 1)");
+  if (channel < -1 || channel >= kMaxInputChannels)
+    throw Error(path + ": /stimulus attribute helmholtz_output_channel is " +
+                std::to_string(channel) + " (-1 = none, else 0 to 1023)");
+  check_range(range::kDriveRmsV, rms, path + ": /stimulus attribute helmholtz_noise_rms_v");
+  s.coils_driven = driven == 1;
+  s.helmholtz_output_channel = static_cast<int>(channel);
+  s.helmholtz_noise_rms_v = rms;
+  return s;
+}
+
+}  // namespace
+
 SessionReader::SessionReader(const std::string& path)
     : path_(path), file_(std::make_unique<File>()) {
   file_->file = h5::open_for_reading(path, "a metrack session", &recovered_);
@@ -189,6 +244,12 @@ SessionReader::SessionReader(const std::string& path)
                                          session::kAttrInputChannels, 1, kMaxInputChannels, path);
     layout_.coils = check_count(h5::read_int_attr(f, session::kAttrCoilCount, path),
                                 session::kAttrCoilCount, 1, kMaxCoils, path);
+    layout_.device_input_channels =
+        h5::has_attr(f, session::kAttrDeviceInputChannels)
+            ? check_count(h5::read_int_attr(f, session::kAttrDeviceInputChannels, path),
+                          session::kAttrDeviceInputChannels, layout_.input_channels,
+                          kMaxInputChannels, path)
+            : layout_.input_channels;
     layout_.pair_names = h5::read_string_array_attr(f, session::kAttrPairNames, path);
     check_pair_names(layout_.pair_names, path);
     layout_.raw = h5::link_exists(f, session::kRawSamples);
@@ -212,6 +273,8 @@ SessionReader::SessionReader(const std::string& path)
     metadata_.start_time_utc = str(meta.get(), session::kMetaStartTime);
     metadata_.software_version = str(meta.get(), session::kMetaSoftwareVersion);
     metadata_.source = str(meta.get(), session::kMetaSource);
+    if (h5::link_exists(f, session::kDeviceGroup)) device_stats_ = read_device_stats(f, path);
+    if (h5::link_exists(f, session::kStimulusGroup)) layout_.stimulus = read_stimulus(f, path);
 
     const auto P = static_cast<hsize_t>(layout_.pairs());
     const auto C = static_cast<hsize_t>(layout_.coils);

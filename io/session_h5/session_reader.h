@@ -35,6 +35,7 @@
 // (one global lock), so const methods may be called from any thread.
 #include <cstdint>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -92,6 +93,9 @@ class SessionReader {
   bool recovered() const { return recovered_; }
   // The file has the pose datasets (metrack 0.2 and later).
   bool has_pose() const { return has_pose_; }
+  // The device's latency and lost blocks (group /device, metrack 0.3 on);
+  // absent in older files. Latencies are NaN or 0 to 60 s, counts -1 or more.
+  const std::optional<SessionDeviceStats>& device_stats() const { return device_stats_; }
 
  private:
   // The constructor's last step: frame times, frame ends and event times.
@@ -109,6 +113,7 @@ class SessionReader {
   std::int64_t frame_count_ = 0, raw_frame_count_ = 0, event_count_ = 0;
   bool recovered_ = false;
   bool has_pose_ = false;
+  std::optional<SessionDeviceStats> device_stats_;
 };
 
 }  // namespace metrack::io

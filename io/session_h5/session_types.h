@@ -2,17 +2,31 @@
 // Plain values shared by SessionWriter and SessionReader.
 #include <complex>
 #include <cstdint>
+#include <limits>
+#include <optional>
 #include <span>
 #include <string>
 #include <vector>
 
 namespace metrack::io {
 
+// The stimulus of the recording (group /stimulus, metrack 0.3 on): whether
+// the rig's coils were driven, and a Helmholtz coil's noise (a sensor sweep).
+struct SessionStimulus {
+  bool coils_driven = true;
+  int helmholtz_output_channel = -1;  // -1 = no Helmholtz noise
+  double helmholtz_noise_rms_v = 0.0;
+};
+
 // What is fixed for the whole session; sizes every per-frame dataset.
 struct SessionLayout {
   double sample_rate_hz = 0.0;
   int frame_size = 0;                   // samples per pipeline frame
   int input_channels = 0;               // columns of /raw/samples
+  // Channels the device delivered (root attribute device_input_channels,
+  // metrack 0.3); the session stores its first input_channels. 0 = not
+  // recorded (older files): the same as input_channels.
+  int device_input_channels = 0;
   int coils = 0;                        // C
   std::vector<std::string> pair_names;  // P, rig order ("A0-S0", ...)
   bool raw = true;                      // record /raw/samples
@@ -23,8 +37,25 @@ struct SessionLayout {
   // The estimator of the per-frame results: "paper" or "precise" (the causal
   // one, core/estimator/live_precise.h). Files without it are "paper".
   std::string estimator = "paper";
+  // What drove the coils; absent in files written before metrack 0.3 (and in
+  // the re-recording of an audio file, which cannot know it).
+  std::optional<SessionStimulus> stimulus;
 
   int pairs() const { return static_cast<int>(pair_names.size()); }
+};
+
+// What the device said about the recording (docs/user/formats/session-format.md,
+// group /device): the latency its host reported and the blocks it lost.
+// NaN: the device reports no latency (the simulated rig, a replay); -1: not
+// known (the writer was not closed, or the file predates metrack 0.3).
+struct SessionDeviceStats {
+  double input_latency_s = std::numeric_limits<double>::quiet_NaN();
+  double output_latency_s = std::numeric_limits<double>::quiet_NaN();
+  // Output sample n returns (through a cable) as input sample n + this.
+  double loopback_offset_samples = std::numeric_limits<double>::quiet_NaN();
+  std::int64_t input_overflows = -1;    // host-flagged input overflows (samples lost)
+  std::int64_t output_underflows = -1;  // host-flagged output underflows (gaps on the coils)
+  std::int64_t dropped_frames = -1;     // frames the engine dropped (no free slot)
 };
 
 struct SessionMetadata {

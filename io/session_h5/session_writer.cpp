@@ -111,6 +111,8 @@ struct SessionWriter::State {
   std::vector<double> nan_row;  // NaNs for rows a frame does not give (reference, pose)
   std::vector<char> label_buf;  // one fixed-length label
 
+  SessionDeviceStats device;  // written into /device at close
+
   bool closed = false;
   bool close_ok = false;
   std::string failure;  // first write error; the writer then only closes
@@ -192,6 +194,30 @@ struct SessionWriter::State {
     h5::create_fixed_string_attr(file.get(), name, type, bytes, path);
   }
 
+  // /device's attributes: created (at creation) or given new values (at
+  // close; same types and sizes, so allowed while SWMR writing).
+  void write_device_attrs(hid_t group, const SessionDeviceStats& d, bool create) {
+    const auto put = [&](const char* name, hid_t file_type, hid_t mem_type, const void* value) {
+      if (create) {
+        if (file_type == H5T_IEEE_F64LE)
+          h5::write_attr(group, name, *static_cast<const double*>(value), path);
+        else
+          h5::write_attr(group, name, *static_cast<const std::int64_t*>(value), path);
+        return;
+      }
+      const Handle a = h5::own_attr(H5Aopen(group, name, H5P_DEFAULT), path,
+                                    std::string("opening /device attribute ") + name);
+      h5::check_status(H5Awrite(a.get(), mem_type, value), path,
+                       std::string("writing /device attribute ") + name);
+    };
+    put(session::kDevInputLatency, H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, &d.input_latency_s);
+    put(session::kDevOutputLatency, H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, &d.output_latency_s);
+    put(session::kDevLoopbackOffset, H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, &d.loopback_offset_samples);
+    put(session::kDevInputOverflows, H5T_STD_I64LE, H5T_NATIVE_INT64, &d.input_overflows);
+    put(session::kDevOutputUnderflows, H5T_STD_I64LE, H5T_NATIVE_INT64, &d.output_underflows);
+    put(session::kDevDroppedFrames, H5T_STD_I64LE, H5T_NATIVE_INT64, &d.dropped_frames);
+  }
+
   void create_contents(const SessionMetadata& metadata_in) {
     const std::string& p = path;
     SessionMetadata metadata = metadata_in;
@@ -210,6 +236,8 @@ struct SessionWriter::State {
     h5::write_attr(root, session::kAttrCoilCount, std::int64_t{layout.coils}, p);
     h5::write_attr(root, session::kAttrPairNames, layout.pair_names, p);
     h5::write_attr(root, session::kAttrEstimator, layout.estimator, p);
+    h5::write_attr(root, session::kAttrDeviceInputChannels,
+                   std::int64_t{std::max(layout.device_input_channels, layout.input_channels)}, p);
     end_reason_type = h5::fixed_string_type(kEndReasonBytes, p);
     utc_type = h5::fixed_string_type(kUtcBytes, p);
     create_fixed_root_attr(session::kAttrEndReason, end_reason_type.get(), kEndReasonBytes);
@@ -229,6 +257,26 @@ struct SessionWriter::State {
       h5::write_attr(meta.get(), session::kMetaStartTime, metadata.start_time_utc, p);
       h5::write_attr(meta.get(), session::kMetaSoftwareVersion, metadata.software_version, p);
       h5::write_attr(meta.get(), session::kMetaSource, metadata.source, p);
+    }
+    {
+      // Created with "not known" values: SWMR allows no new attributes later,
+      // only new values of fixed-size ones (close()).
+      const Handle dev = h5::own_group(
+          H5Gcreate2(root, session::kDeviceGroup, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), p,
+          "creating /device");
+      const SessionDeviceStats unknown;
+      write_device_attrs(dev.get(), unknown, /*create=*/true);
+    }
+    if (layout.stimulus) {
+      const Handle st = h5::own_group(
+          H5Gcreate2(root, session::kStimulusGroup, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), p,
+          "creating /stimulus");
+      h5::write_attr(st.get(), session::kStimCoilsDriven,
+                     std::int64_t{layout.stimulus->coils_driven ? 1 : 0}, p);
+      h5::write_attr(st.get(), session::kStimHelmholtzChannel,
+                     std::int64_t{layout.stimulus->helmholtz_output_channel}, p);
+      h5::write_attr(st.get(), session::kStimHelmholtzRms, layout.stimulus->helmholtz_noise_rms_v,
+                     p);
     }
     for (const char* g : {session::kFramesGroup, session::kEventsGroup}) {
       h5::own_group(H5Gcreate2(root, g, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), p,
@@ -437,6 +485,10 @@ void SessionWriter::flush() {
   s.guarded([&] { s.flush_now(Column::Tail::kAll); });
 }
 
+void SessionWriter::set_device_stats(const SessionDeviceStats& stats) {
+  s_->device = stats;
+}
+
 bool SessionWriter::close(const std::string& end_reason) {
   State& s = *s_;
   if (s.closed) return s.close_ok;
@@ -476,6 +528,11 @@ bool SessionWriter::close(const std::string& end_reason) {
                             end_reason);
     s.write_fixed_root_attr(session::kAttrClosedUtc, s.utc_type.get(), kUtcBytes,
                             session::utc_now_iso8601());
+  });
+  attempt([&] {
+    const Handle dev = h5::own_group(H5Gopen2(s.file.get(), session::kDeviceGroup, H5P_DEFAULT),
+                                     s.path, "opening /device");
+    s.write_device_attrs(dev.get(), s.device, /*create=*/false);
   });
   if (!s.close_handles()) {
     note(plain_write_error(

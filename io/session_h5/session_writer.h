@@ -80,6 +80,9 @@ class SessionWriter {
   // Writes every staged row (raw samples too, partial chunk included) and
   // flushes now.
   void flush();
+  // The device's figures (group /device), written at close(); until then,
+  // and if never called, the file says "not known".
+  void set_device_stats(const SessionDeviceStats& stats);
   // Final flush, then close; writes end_reason. Idempotent (a second call does
   // nothing and returns the first call's result) and never throws. Returns
   // true when the file was closed cleanly with its end_reason; false after a

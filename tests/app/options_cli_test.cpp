@@ -189,6 +189,51 @@ TEST(RigCli, RecordRefusesAFrameOfOneSampleAndRecordsWithSixteen) {
   EXPECT_TRUE(has(r.output, ": 6000 frames (")) << r.output;
 }
 
+// The guide's step-2 check (docs/user/real-rig.md): the template's 1.2 V rms
+// drive into an interface of 1 V full scale would clip, and the audio
+// interface refuses it; the simulated check must refuse it first, naming the
+// actuator, its coils and outputs, the drive and the full scale. The template
+// itself passes.
+TEST(RigCli, TheSimulatedCheckRefusesADriveAboveTheOutputsFullScale) {
+  TempDir dir;
+  const std::string rig = edited_sim_rig(dir, "one-volt.json", "output_full_scale_v", 1.0);
+  auto r =
+      run("record --device sim --fast --duration 1 --rig " + rig + " --out " + dir.file("s.h5"));
+  expect_refused(r,
+                 rig +
+                     ": actuators[0].drive_rms_v = 1.2 V rms (A0: coils A0.x, A0.y, A0.z on "
+                     "outputs 0, 1, 2) is a 1.697 V peak, above output_full_scale_v = 1 V",
+                 "lower drive_rms_v to at most 0.7071 V rms");
+  EXPECT_FALSE(std::filesystem::exists(dir.file("s.h5")));
+  r = run("record --device sim --fast --duration 1 --rig " + dir.file("sim/rig.json") + " --out " +
+          dir.file("t.h5"));
+  EXPECT_EQ(r.exit_code, 0) << r.output;
+}
+
+// A channel the simulator does not have is named by the rig file's key, not
+// only counted ("the simulated rig has 18").
+TEST(RigCli, AChannelBeyondTheSimulatedRigNamesTheRigFilesKey) {
+  TempDir dir;
+  edited_sim_rig(dir, "unused.json", "rig_id", "x");  // writes sim/rig.json
+  std::ifstream in(dir.file("sim/rig.json"));
+  nlohmann::json rig = nlohmann::json::parse(in);
+  rig["sensors"][3]["elements"][2]["input_channel"] = 20;
+  std::ofstream(dir.file("wide.json")) << rig.dump(1);
+  const auto r = run("record --device sim --fast --duration 1 --rig " + dir.file("wide.json") +
+                     " --out " + dir.file("s.h5"));
+  expect_refused(r, dir.file("wide.json") + ": sensors[3].elements[2].input_channel = 20",
+                 "the simulated rig (--device sim) has input channels 0-17");
+}
+
+TEST(RecordOptionsCli, CoilsOnNeedsAHelmholtzSweep) {
+  TempDir dir;
+  const auto r =
+      run("record --device sim --fast --duration 1 --coils-on --out " + dir.file("s.h5"));
+  expect_refused(r, "--coils-on needs --helmholtz-output",
+                 "without a sweep the coils always drive");
+  EXPECT_FALSE(std::filesystem::exists(dir.file("s.h5")));
+}
+
 TEST(RigCli, ASimRecordingWithARigOfAnotherRateNamesTheRigFile) {
   TempDir dir;
   const std::string rig = edited_sim_rig(dir, "cd.json", "sample_rate_hz", 44100);

@@ -217,6 +217,73 @@ TEST(RecordCli, ReplayingASessionGivesBitIdenticalDistances) {
   EXPECT_LT(worst, 1e-7);
 }
 
+// A device with more channels than the rig reads (a 32-channel recording of
+// the 18-channel simulated rig): the session stores only the rig's 18 (3.5
+// instead of 6.1 MB/s of raw samples) and says the device had 32;
+// --all-channels stores all 32. Both give the same distances live, replayed
+// and processed, bit for bit.
+TEST(RecordCli, OnlyTheRigsChannelsAreStoredAndReplayAndProcessIdentically) {
+  TempDir dir;
+  auto r = run("simulate --scenario gait --duration 3 --seed 5 --out " + dir.file("rec"));
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  metrack::io::AudioReader in(dir.file("rec/raw.wav"));
+  const int channels = in.info().channels;
+  ASSERT_EQ(channels, 18);
+  const auto frames = static_cast<std::size_t>(in.info().frames);
+  std::vector<float> x(frames * channels);
+  ASSERT_EQ(in.read(x.data(), in.info().frames), in.info().frames);
+  constexpr int kWide = 32;
+  std::vector<float> wide(frames * kWide);
+  for (std::size_t f = 0; f < frames; ++f)
+    for (int c = 0; c < kWide; ++c)  // channels 18-31: something else on the interface
+      wide[f * kWide + c] = c < channels ? x[f * channels + c] : 0.25f * std::sin(0.01f * f * c);
+  {
+    metrack::io::AudioWriter out(dir.file("wide.wav"), kWide, in.info().sample_rate_hz);
+    out.write(wide.data(), in.info().frames);
+    out.close();
+  }
+  const std::string rig = dir.file("rec/rig.json");
+  const std::string narrow = dir.file("narrow.h5"), all = dir.file("all.h5");
+  r = run("record --device replay:" + dir.file("wide.wav") + " --rig " + rig + " --out " + narrow);
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  r = run("record --device replay:" + dir.file("wide.wav") + " --rig " + rig +
+          " --all-channels --out " + all);
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const metrack::io::SessionReader n(narrow), w(all);
+  EXPECT_EQ(n.layout().input_channels, 18);
+  EXPECT_EQ(n.layout().device_input_channels, kWide);
+  EXPECT_EQ(w.layout().input_channels, kWide);
+  EXPECT_EQ(w.layout().device_input_channels, kWide);
+  ASSERT_EQ(n.raw_frame_count(), w.raw_frame_count());
+  // The stored columns are the device's first 18, sample for sample.
+  std::vector<float> a(static_cast<std::size_t>(n.raw_frame_count()) * 18);
+  ASSERT_EQ(n.read_raw(0, n.raw_frame_count(), a.data()), n.raw_frame_count());
+  for (std::size_t f = 0; f < frames; f += 997)
+    for (int c = 0; c < 18; ++c) ASSERT_EQ(a[f * 18 + c], wide[f * kWide + c]) << f << " " << c;
+
+  // Replays of both, and process --session of both: the distances of the live run.
+  const std::string narrow_re = dir.file("narrow-re.h5"), all_re = dir.file("all-re.h5");
+  ASSERT_EQ(run("record --device replay:" + narrow + " --out " + narrow_re).exit_code, 0);
+  ASSERT_EQ(run("record --device replay:" + all + " --out " + all_re).exit_code, 0);
+  const auto live = n.read_all();
+  for (const std::string& other : {all, narrow_re, all_re}) {
+    const auto b = metrack::io::SessionReader(other).read_all();
+    ASSERT_EQ(live.frame_count(), b.frame_count()) << other;
+    for (std::size_t p = 0; p < live.distance_m.size(); ++p)
+      EXPECT_EQ(std::memcmp(live.distance_m[p].data(), b.distance_m[p].data(),
+                            live.distance_m[p].size() * sizeof(double)),
+                0)
+          << other << " " << live.layout.pair_names[p];
+  }
+  ASSERT_EQ(run("process --session " + narrow + " --out " + dir.file("n.tsv")).exit_code, 0);
+  ASSERT_EQ(run("process --session " + all + " --out " + dir.file("w.tsv")).exit_code, 0);
+  EXPECT_EQ(metrack::test::file_bytes(dir.file("n.tsv")),
+            metrack::test::file_bytes(dir.file("w.tsv")));
+  std::printf("  raw samples: %.2f MB (18 channels) against %.2f MB (32)\n",
+              std::filesystem::file_size(narrow) / 1e6, std::filesystem::file_size(all) / 1e6);
+  EXPECT_LT(std::filesystem::file_size(narrow), 0.7 * std::filesystem::file_size(all));
+}
+
 // The CLI twins of the Review workspace's "Play from here" and annotations:
 // process --from/--to reads a session from part-way and writes the rows it
 // recorded for those times; annotate adds a note beside the session (never
@@ -567,7 +634,7 @@ class PulseRecordCli : public ::testing::Test {
 
 TEST_F(PulseRecordCli, PortAudioLoopbackSessionMeasuresTheCommandedCurrents) {
   metrack::Rig rig = metrack::sim::default_rig();
-  const double drive_rms_v[2] = {0.5, 0.3};  // below the 1 V full scale
+  const double drive_rms_v[2] = {0.5, 0.3};  // below the outputs' full scale
   for (int a = 0; a < 2; ++a) {
     rig.actuators[a].drive_rms_v = drive_rms_v[a];
     for (int j = 0; j < 3; ++j) rig.actuators[a].coils[j].output_channel = 12 + 3 * a + j;
@@ -609,6 +676,132 @@ TEST_F(PulseRecordCli, PortAudioLoopbackSessionMeasuresTheCommandedCurrents) {
     EXPECT_GE(frames, static_cast<std::int64_t>(2.0 * kFrameRateHz));
     EXPECT_NEAR(lo / want_a, 1.0, 0.01) << "coil " << c;
     EXPECT_NEAR(hi / want_a, 1.0, 0.01) << "coil " << c;
+  }
+}
+
+// The device's own figures reach the summary and the session (/device): the
+// latency PulseAudio reports for both streams (the suggested 0.1 s, give or
+// take what the host rounds to), the loopback offset from the streams' time
+// stamps, and the overflow / underflow counts (known, whatever they are on a
+// loaded machine). And the recording holds the carriers' fade-in: silence at
+// its first sample, then a raised cosine (the output waits for the input,
+// io/device/portaudio_device.cpp on_output_callback).
+TEST_F(PulseRecordCli, TheSessionStoresTheLatencyTheLostBlocksAndTheFadeIn) {
+  metrack::Rig rig = metrack::sim::default_rig();
+  for (int a = 0; a < 2; ++a) {
+    rig.actuators[a].drive_rms_v = 0.5;
+    for (int j = 0; j < 3; ++j) rig.actuators[a].coils[j].output_channel = 12 + 3 * a + j;
+  }
+  const std::string rig_path = dir.file("loopback-rig.json");
+  metrack::io::write_rig_file(rig_path, rig);
+  const std::string out = dir.file("latency.h5");
+  const auto rec = run("record --device portaudio:pulse --host-api ALSA --rig " + rig_path +
+                       " --duration 4 --out " + out);
+  ASSERT_EQ(rec.exit_code, 0) << rec.output;
+  EXPECT_NE(rec.output.find("device: input latency "), std::string::npos) << rec.output;
+  EXPECT_NE(rec.output.find(" input overflows, "), std::string::npos) << rec.output;
+
+  const metrack::io::SessionReader reader(out);
+  ASSERT_TRUE(reader.device_stats().has_value());
+  const auto& d = *reader.device_stats();
+  std::printf(
+      "  latency in %.4f s, out %.4f s, loopback offset %.1f samples, %lld overflows, "
+      "%lld underflows, %lld dropped frames\n",
+      d.input_latency_s, d.output_latency_s, d.loopback_offset_samples,
+      static_cast<long long>(d.input_overflows), static_cast<long long>(d.output_underflows),
+      static_cast<long long>(d.dropped_frames));
+  // Plausible: positive, and within a few times the 0.1 s asked for.
+  EXPECT_GT(d.input_latency_s, 0.0);
+  EXPECT_LT(d.input_latency_s, 1.0);
+  EXPECT_GT(d.output_latency_s, 0.0);
+  EXPECT_LT(d.output_latency_s, 1.0);
+  ASSERT_TRUE(std::isfinite(d.loopback_offset_samples));
+  EXPECT_GT(d.loopback_offset_samples, 0.0);
+  EXPECT_LT(d.loopback_offset_samples, 2.0 * 48000.0);
+  EXPECT_GE(d.input_overflows, 0);
+  EXPECT_GE(d.output_underflows, 0);
+  EXPECT_GE(d.dropped_frames, 0);
+
+  // Coil 0's carrier on its shunt input (12): silent at sample 0, then the
+  // 50 ms raised cosine: it reaches half the amplitude 25 ms after it starts
+  // (a step would within a carrier period, 7 samples). The null sink drops
+  // the first few hundred samples a stream plays (seen: the captured fade-in
+  // begins 300-500 samples in), so more than 5 ms is asked; later full amplitude.
+  const std::int64_t n = reader.raw_frame_count();
+  const int K = reader.layout().input_channels;
+  ASSERT_GT(n, 48000);
+  std::vector<float> raw(static_cast<std::size_t>(n) * K);
+  ASSERT_EQ(reader.read_raw(0, n, raw.data()), n);
+  const auto x = [&](std::int64_t i) {
+    return std::abs(raw[static_cast<std::size_t>(i) * K + 12]);
+  };
+  const double amp = std::sqrt(2.0) * 0.5 / rig.output_full_scale_v;
+  EXPECT_LT(x(0), 1e-3 * amp) << "the recording starts with the carrier on";
+  std::int64_t onset = -1;
+  for (std::int64_t i = 0; i < n && onset < 0; ++i)
+    if (x(i) > 1e-3 * amp) onset = i;
+  ASSERT_GT(onset, 0);
+  std::int64_t half = -1;
+  for (std::int64_t i = onset; i < n && half < 0; ++i)
+    if (x(i) > 0.5 * amp) half = i;
+  float later = 0.0f;
+  for (std::int64_t i = onset + 4800; i < std::min(n, onset + 9600); ++i)
+    later = std::max(later, x(i));
+  std::printf("  fade-in: onset at sample %lld, half the amplitude %lld samples later, %.4f "
+              "100 ms on (amplitude %.4f)\n",
+              static_cast<long long>(onset), static_cast<long long>(half - onset), later, amp);
+  ASSERT_GT(half, onset);
+  EXPECT_GT(half - onset, 240) << "a step, not a fade-in";
+  EXPECT_NEAR(later / amp, 1.0, 0.01);
+}
+
+// A Helmholtz sweep on an audio interface: by default only the Helmholtz coil
+// plays (the rig's coil outputs are silent, no coil alarm is raised) and the
+// session says so in /stimulus; --coils-on keeps the carriers on and says that.
+TEST_F(PulseRecordCli, AHelmholtzSweepSwitchesTheCoilsOffUnlessAskedAndStoresItsStimulus) {
+  metrack::Rig rig = metrack::sim::default_rig();
+  for (int a = 0; a < 2; ++a) {
+    rig.actuators[a].drive_rms_v = 0.5;
+    for (int j = 0; j < 3; ++j) rig.actuators[a].coils[j].output_channel = 12 + 3 * a + j;
+  }
+  const std::string rig_path = dir.file("loopback-rig.json");
+  metrack::io::write_rig_file(rig_path, rig);
+  const double shunt_amp = std::sqrt(2.0) * 0.5 / rig.output_full_scale_v;
+  for (const bool coils_on : {false, true}) {
+    const std::string out = dir.file(coils_on ? "on.h5" : "off.h5");
+    const auto rec = run("record --device portaudio:pulse --host-api ALSA --rig " + rig_path +
+                         " --helmholtz-output 18 --helmholtz-noise-rms 0.1" +
+                         (coils_on ? " --coils-on" : "") + " --duration 3 --out " + out);
+    ASSERT_EQ(rec.exit_code, 0) << rec.output;
+    EXPECT_NE(
+        rec.output.find(coils_on ? "the rig's coils driven (--coils-on)" : "the rig's coils off"),
+        std::string::npos)
+        << rec.output;
+    EXPECT_EQ(rec.output.find("coil alarm"), std::string::npos) << rec.output;
+    const metrack::io::SessionReader reader(out);
+    ASSERT_TRUE(reader.layout().stimulus.has_value());
+    EXPECT_EQ(reader.layout().stimulus->coils_driven, coils_on);
+    EXPECT_EQ(reader.layout().stimulus->helmholtz_output_channel, 18);
+    EXPECT_EQ(reader.layout().stimulus->helmholtz_noise_rms_v, 0.1);
+    // A sweep keeps every device channel: the reference magnetometer sits on
+    // an input the rig does not name.
+    const int K = reader.layout().input_channels;
+    ASSERT_GE(K, 19);
+    const std::int64_t n = reader.raw_frame_count();
+    std::vector<float> raw(static_cast<std::size_t>(n) * K);
+    ASSERT_EQ(reader.read_raw(0, n, raw.data()), n);
+    float shunt = 0.0f, noise = 0.0f;
+    for (std::int64_t i = 0; i < n; ++i) {
+      shunt = std::max(shunt, std::abs(raw[static_cast<std::size_t>(i) * K + 12]));
+      noise = std::max(noise, std::abs(raw[static_cast<std::size_t>(i) * K + 18]));
+    }
+    std::printf("  coils %s: largest sample on shunt input 12 %.4f, on input 18 %.4f\n",
+                coils_on ? "on" : "off", shunt, noise);
+    EXPECT_GT(noise, 0.05f) << "the Helmholtz noise did not come back on input 18";
+    if (coils_on)
+      EXPECT_NEAR(shunt / shunt_amp, 1.0, 0.01);
+    else
+      EXPECT_EQ(shunt, 0.0f);
   }
 }
 

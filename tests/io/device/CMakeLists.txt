@@ -2,7 +2,7 @@
 # metrack_devices_loopback_tests starts a private PulseAudio server per test
 # (tests/support/pulse_loopback.sh) and skips if pulseaudio is not installed.
 metrack_add_test(metrack_device_tests
-  SOURCES carrier_output_test.cpp
+  SOURCES carrier_output_test.cpp quiet_stderr_test.cpp
   LIBS metrack_devices)
 
 metrack_add_test(metrack_devices_loopback_tests

@@ -22,8 +22,11 @@ constexpr double kFs = 48000.0;
 // reduced double phase adds nothing visible.
 constexpr double kFloatTol = 2e-7;
 
+// Outputs of 1 V full scale, so drive volts are full-scale units (the
+// simulated rig's own outputs reach 2 V).
 Rig quiet_rig() {
   Rig rig = sim::default_rig();
+  rig.output_full_scale_v = 1.0;
   rig.actuators[0].drive_rms_v = 0.5;
   rig.actuators[1].drive_rms_v = 0.25;
   return rig;
@@ -178,10 +181,14 @@ TEST(CarrierOutput, HelmholtzNoiseIsSeededBandLimitedAndScaled) {
 
 TEST(CarrierOutput, RefusesWhatTheOutputCannotPlay) {
   using test::error_message;
-  // default_rig's 1.2 V rms at 1 V full scale clips.
-  EXPECT_NE(error_message([] { CarrierOutput(sim::default_rig(), 6, 0.05); })
-                .find("actuators[0].drive_rms_v: 1.2 V rms is a 1.69706 V peak, above "
-                      "output_full_scale_v = 1 V"),
+  // default_rig's 1.2 V rms at 1 V full scale clips (at its own 2 V it does not).
+  EXPECT_NO_THROW(CarrierOutput(sim::default_rig(), 6, 0.05));
+  EXPECT_NE(error_message([] {
+              Rig one_volt = sim::default_rig();
+              one_volt.output_full_scale_v = 1.0;
+              CarrierOutput(one_volt, 6, 0.05);
+            }).find("actuators[0].drive_rms_v = 1.2 V rms (A0: coils A0.x, A0.y, A0.z on outputs "
+                    "0, 1, 2) is a 1.697 V peak, above output_full_scale_v = 1 V"),
             std::string::npos);
   EXPECT_NE(error_message([] { CarrierOutput(quiet_rig(), 5, 0.05); })
                 .find("actuators[1].coils[2].output_channel = 5"),

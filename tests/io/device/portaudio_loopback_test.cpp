@@ -87,7 +87,7 @@ class CollectingSink : public DeviceSink {
 // default_rig()'s carriers, wired so that coil k's output k comes back on
 // input k: the sensor elements of S0/S1 sit on inputs 0-5; the current
 // channels (6-11) stay silent. Drives below full scale (default_rig's 1.2 V
-// rms would clip at output_full_scale_v = 1 V).
+// rms fits its 2 V outputs, not an interface of 1 V).
 Rig loopback_rig() {
   Rig rig = sim::default_rig();
   const double drive[2] = {0.5, 0.3};  // peaks 0.707 and 0.424 of full scale
@@ -341,10 +341,12 @@ TEST_F(PortAudioLoopback, HelmholtzNoiseComesBackOnItsChannelOnly) {
     for (int ch : {11, 13}) other = std::max(other, static_cast<double>(std::abs(sink.at(n, ch))));
   }
   const double rms = std::sqrt(sum2 / static_cast<double>(count));
-  std::printf("  Helmholtz noise: rms %.5f on input 12 (commanded 0.1), neighbours peak %.2g\n",
-              rms, other);
+  // In full-scale units: 0.1 V at the rig's output_full_scale_v (unity loopback).
+  const double commanded = 0.1 / rig.output_full_scale_v;
+  std::printf("  Helmholtz noise: rms %.5f on input 12 (commanded %.5f), neighbours peak %.2g\n",
+              rms, commanded, other);
   // 1 s of 3 kHz-wide noise: the RMS estimate scatters by ~1/sqrt(2 B T) = 1.3 %.
-  EXPECT_NEAR(rms, 0.1, 0.006);
+  EXPECT_NEAR(rms / commanded, 1.0, 0.06);
   EXPECT_LT(other, 1e-6);
 }
 
@@ -400,9 +402,11 @@ TEST_F(PortAudioLoopback, ClippingDriveIsRefused) {
   CollectingSink sink;
   PortAudioDevice device(pulse_options());
   Rig rig = loopback_rig();
+  rig.output_full_scale_v = 1.0;
   rig.actuators[1].drive_rms_v = 1.2;  // 1.70 V peak at 1 V full scale
   const std::string msg = test::error_message([&] { device.open(rig, sink); });
-  EXPECT_NE(msg.find("actuators[1].drive_rms_v"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("actuators[1].drive_rms_v = 1.2 V rms"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("output_full_scale_v = 1 V"), std::string::npos) << msg;
   EXPECT_NE(msg.find("clip"), std::string::npos) << msg;
 }
 
@@ -428,9 +432,9 @@ TEST_F(PortAudioLoopback, ListsDevicesWithChannelsAndRate) {
   ASSERT_NE(lab2, devices.end()) << table;
   EXPECT_EQ(lab2->max_input_channels, 2);
   EXPECT_FALSE(lab2->input_rate_supported);
-  EXPECT_EQ(lab2->input_note, "needs 18, has 2");
+  EXPECT_EQ(lab2->input_note, "needs 18 channels, has 2");
   EXPECT_NE(table.find("lab2"), std::string::npos);
-  EXPECT_NE(table.find("no (needs 18, has 2)"), std::string::npos) << table;
+  EXPECT_NE(table.find("no (needs 18 channels, has 2)"), std::string::npos) << table;
   EXPECT_EQ(PortAudioSession::active_count(), 0);
 }
 

@@ -6,6 +6,7 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <string>
 #include <vector>
 
@@ -77,6 +78,41 @@ TEST(RecordJob, AnUnconnectedShuntIsToldNamedMarkedAndSummedUp) {
       replay(sim.rig_path, sim.audio_path, dir.file("healthy.h5"), &told, false);
   EXPECT_TRUE(told.empty()) << told.front();
   EXPECT_TRUE(healthy.coil_alarms.empty()) << healthy.coil_alarms.front();
+}
+
+// The simulated rig has no audio host: the session and the report say so
+// (no latency, NaN in /device) and count nothing lost; a file written before
+// /device existed is still read (device_stats() absent: checked in
+// tests/io/session_h5/session_roundtrip_test.cpp by the older layout).
+TEST(RecordJob, TheSimulatedRigRecordsNoLatencyAndNoLostBlocks) {
+  test::TempDir dir;
+  RecordOptions o;
+  o.source.kind = SourceKind::kSimulated;
+  o.source.fast = true;
+  o.duration_s = 1.0;
+  o.raw = false;
+  o.out_path = dir.file("sim.h5");
+  const RecordReport r = run_record(o);
+  ASSERT_TRUE(r.closed_cleanly) << r.end_reason;
+  EXPECT_FALSE(r.device.input_latency_s.has_value());
+  EXPECT_FALSE(r.device.output_latency_s.has_value());
+  EXPECT_FALSE(r.device.loopback_offset_samples.has_value());
+  EXPECT_EQ(r.device.input_overflows, 0u);
+  EXPECT_EQ(r.device.output_underflows, 0u);
+  EXPECT_NE(r.device.to_string().find("no latency (no audio host)"), std::string::npos)
+      << r.device.to_string();
+  EXPECT_NE(r.device.to_string().find("0 input overflows, 0 output underflows"), std::string::npos)
+      << r.device.to_string();
+
+  const SessionReader back(o.out_path);
+  ASSERT_TRUE(back.device_stats().has_value());
+  const SessionDeviceStats& d = *back.device_stats();
+  EXPECT_TRUE(std::isnan(d.input_latency_s));
+  EXPECT_TRUE(std::isnan(d.output_latency_s));
+  EXPECT_TRUE(std::isnan(d.loopback_offset_samples));
+  EXPECT_EQ(d.input_overflows, 0);
+  EXPECT_EQ(d.output_underflows, 0);
+  EXPECT_EQ(d.dropped_frames, r.stats.overruns);
 }
 
 }  // namespace

@@ -12,6 +12,7 @@
 #include <vector>
 
 #include <gtest/gtest.h>
+#include <hdf5.h>
 
 #include "core/error.h"
 #include "io/session_h5/session_format.h"
@@ -191,6 +192,61 @@ TEST(SessionRoundTrip, WithoutRawSamples) {
   EXPECT_THROW(r.read_raw(0, 1, &x), Error);
   SessionWriter w(dir.file("t.h5"), layout, test_metadata());
   EXPECT_THROW(w.append_raw(&x, 1), Error);
+}
+
+// /device: the figures given before close come back exactly; a writer told
+// nothing leaves "not known" (-1, NaN); a file without the group (written
+// before metrack 0.3) is read as before, without device_stats().
+TEST(SessionRoundTrip, DeviceStatsComeBackAndOlderFilesHaveNone) {
+  TempDir dir;
+  const SessionLayout layout = test_layout(/*raw=*/false);
+  const std::string given = dir.file("given.h5");
+  {
+    SessionWriter w(given, layout, test_metadata());
+    w.append_frame(make_frame(layout, 0, true).record());
+    SessionDeviceStats d;
+    d.input_latency_s = 0.0213;
+    d.output_latency_s = 0.1;
+    d.loopback_offset_samples = 5321.25;
+    d.input_overflows = 3;
+    d.output_underflows = 7;
+    d.dropped_frames = 2;
+    w.set_device_stats(d);
+    ASSERT_TRUE(w.close("user stop"));
+  }
+  const SessionReader r(given);
+  ASSERT_TRUE(r.device_stats().has_value());
+  EXPECT_EQ(r.device_stats()->input_latency_s, 0.0213);
+  EXPECT_EQ(r.device_stats()->output_latency_s, 0.1);
+  EXPECT_EQ(r.device_stats()->loopback_offset_samples, 5321.25);
+  EXPECT_EQ(r.device_stats()->input_overflows, 3);
+  EXPECT_EQ(r.device_stats()->output_underflows, 7);
+  EXPECT_EQ(r.device_stats()->dropped_frames, 2);
+
+  const std::string untold = dir.file("untold.h5");
+  {
+    SessionWriter w(untold, layout, test_metadata());
+    w.append_frame(make_frame(layout, 0, true).record());
+    ASSERT_TRUE(w.close("user stop"));
+  }
+  {
+    const SessionReader u(untold);
+    ASSERT_TRUE(u.device_stats().has_value());
+    EXPECT_TRUE(std::isnan(u.device_stats()->input_latency_s));
+    EXPECT_TRUE(std::isnan(u.device_stats()->output_latency_s));
+    EXPECT_EQ(u.device_stats()->input_overflows, -1);
+    EXPECT_EQ(u.device_stats()->dropped_frames, -1);
+  }
+
+  // An older file: the same session without the group.
+  const hid_t f = H5Fopen(untold.c_str(), H5F_ACC_RDWR, H5P_DEFAULT);
+  ASSERT_GE(f, 0);
+  ASSERT_GE(H5Ldelete(f, session::kDeviceGroup, H5P_DEFAULT), 0);
+  H5Fclose(f);
+  const SessionReader old(untold);
+  EXPECT_FALSE(old.device_stats().has_value());
+  EXPECT_EQ(old.frame_count(), 1);
+  EXPECT_TRUE(old.closed_cleanly());
 }
 
 TEST(SessionRoundTrip, CalibrationTextIsStoredVerbatimAndOnlyWhenGiven) {
