@@ -20,6 +20,16 @@ const QColor kEstimateColor(0, 90, 181);
 const QColor kReferenceColor(
     213, 94, 0);  // vermillion: tells apart from the blue estimate where they overlap
 const QColor kEventColor(200, 110, 0);
+// A distance as the tiles show it: cm with one decimal up to 9999.9 cm (valid
+// estimates end at 10 m, core/plausible_range.h; a reference may lie beyond),
+// metres past that. The labels are sized for the widest ("0000.0 cm"), so no
+// digit is cut off.
+QString distance_text(double m) {
+  const double cm = 100.0 * m;
+  if (std::abs(cm) < 9999.95) return QString::number(cm, 'f', 1) + " cm";
+  return QString::number(m, 'f', 1) + " m";
+}
+constexpr const char* kWidestDistance = "-0000.0 cm";
 }  // namespace
 
 DistanceGrid::DistanceGrid(const Rig& rig, QWidget* parent) : QWidget(parent) {
@@ -55,7 +65,7 @@ DistanceGrid::DistanceGrid(const Rig& rig, QWidget* parent) : QWidget(parent) {
   const int sensors = static_cast<int>(rig.sensors.size());
   // What a tile's second value can show: the reference, or why there is no
   // estimate.
-  QStringList reference_texts{"ref 000.0 cm"};
+  QStringList reference_texts{QString("ref ") + kWidestDistance};
   for (int code = 0; code < 256; ++code) {
     const QString name = QString::fromUtf8(to_string(static_cast<InvalidReason>(code)));
     if (name == "?") break;
@@ -88,7 +98,7 @@ DistanceGrid::DistanceGrid(const Rig& rig, QWidget* parent) : QWidget(parent) {
       big.setBold(true);
       t.value->setFont(big);
       t.value->setAlignment(Qt::AlignRight | Qt::AlignVCenter);
-      fix_label_size(t.value, {"000.0 cm", "n/a"});
+      fix_label_size(t.value, {kWidestDistance, "n/a"});
       t.reference_value = new QLabel(box);
       t.reference_value->setAlignment(Qt::AlignRight | Qt::AlignVCenter);
       t.reference_value->setStyleSheet("color: gray");
@@ -141,7 +151,7 @@ void DistanceGrid::append(const FrameResult& r, const std::vector<double>& refer
 void DistanceGrid::refresh() {
   for (auto& t : tiles_) {
     if (std::isfinite(t.shown_m)) {
-      t.value->setText(QString::number(100.0 * t.shown_m, 'f', 1) + " cm");
+      t.value->setText(distance_text(t.shown_m));
       t.value->setToolTip({});
     } else {
       t.value->setText(t.reason == InvalidReason::kWindowFilling ? QStringLiteral("—")
@@ -150,7 +160,7 @@ void DistanceGrid::refresh() {
     }
     t.reference_value->setText(
         std::isfinite(t.reference_m)
-            ? QString("ref %1 cm").arg(100.0 * t.reference_m, 0, 'f', 1)
+            ? "ref " + distance_text(t.reference_m)
             : (std::isfinite(t.shown_m) || t.reason == InvalidReason::kWindowFilling
                    ? QString()
                    : QString::fromUtf8(to_string(t.reason))));
@@ -229,6 +239,13 @@ double DistanceGrid::shownDistanceM(int pair) const {
 
 QString DistanceGrid::shownText(int pair) const {
   return tiles_.at(pair).value->text();
+}
+
+bool DistanceGrid::shownTextFits(int pair) const {
+  const QLabel* label = tiles_.at(pair).value;
+  const QMargins m = label->contentsMargins();
+  return label->fontMetrics().horizontalAdvance(label->text()) <=
+         label->width() - m.left() - m.right() - 2 * label->margin();
 }
 
 int DistanceGrid::plottedPoints(int pair) const {

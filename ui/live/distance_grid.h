@@ -44,6 +44,8 @@ class DistanceGrid : public QWidget {
   // and the value label's text.
   double shownDistanceM(int pair) const;
   QString shownText(int pair) const;
+  // Whether the value label is wide enough for the text it shows (in its font).
+  bool shownTextFits(int pair) const;
   int plottedPoints(int pair) const;
   int pairCount() const { return static_cast<int>(tiles_.size()); }
   PlotWidget* plot(int pair) const { return tiles_.at(static_cast<std::size_t>(pair)).plot; }

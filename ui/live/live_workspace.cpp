@@ -153,6 +153,11 @@ LiveWorkspace::LiveWorkspace(QWidget* parent) : QMainWindow(parent) {
   state_label_ = new QLabel(this);
   rate_label_ = new QLabel(this);
   drop_label_ = new QLabel(this);
+  device_label_ = new QLabel(this);
+  device_label_->setToolTip(
+      "The latency the audio host reports for its input and output streams, and the blocks "
+      "it lost (input overflows: samples never seen; output underflows: gaps on the coils). "
+      "Also stored in every session (/device) and printed by metrack record.");
   record_label_ = new QLabel(this);
   disk_label_ = new QLabel(this);
   alarm_label_ = new QLabel(this);
@@ -162,6 +167,7 @@ LiveWorkspace::LiveWorkspace(QWidget* parent) : QMainWindow(parent) {
   statusBar()->addPermanentWidget(alarm_label_);
   statusBar()->addPermanentWidget(rate_label_);
   statusBar()->addPermanentWidget(drop_label_);
+  statusBar()->addPermanentWidget(device_label_);
   statusBar()->addPermanentWidget(record_label_);
   statusBar()->addPermanentWidget(disk_label_);
 
@@ -392,7 +398,7 @@ void LiveWorkspace::requestStop() {
 }
 
 bool LiveWorkspace::startRecording(const QString& path, const io::SessionMetadata& metadata,
-                                bool raw) {
+                                   bool raw, bool all_channels) {
   if (recording()) {
     reportError("Record", "A recording is already running.");
     return false;
@@ -403,6 +409,7 @@ bool LiveWorkspace::startRecording(const QString& path, const io::SessionMetadat
   request.path = path.toStdString();
   request.metadata = metadata;
   request.raw = raw;
+  request.all_channels = all_channels;
   try {
     acquisition_.start_recording(request);
   } catch (const std::exception& e) {
@@ -414,7 +421,8 @@ bool LiveWorkspace::startRecording(const QString& path, const io::SessionMetadat
   clearViews();
   resetRate();
   record_folder_ = QFileInfo(path).absolutePath();
-  log(QString("Recording to %1 (subject '%2', task '%3')")
+  log(QString("Recording to %1 (subject '%2', task '%3'); the streams restarted so that the "
+              "session starts at sample 0: the views start again")
           .arg(path, QString::fromStdString(metadata.subject),
                QString::fromStdString(metadata.task)));
   updateActions();
@@ -427,7 +435,10 @@ void LiveWorkspace::stopRecording() {
   tick();
   const io::RecordingSummary summary = acquisition_.stop_recording();  // closed when it returns
   logRecording(summary);
-  if (running()) clearViews();  // a live source runs on, from sample 0 again
+  if (running()) {
+    clearViews();  // a live source runs on, from sample 0 again
+    log("The streams restarted without a recording: the views start again.");
+  }
   resetRate();
   updateActions();
   updateStatus();
@@ -473,9 +484,11 @@ void LiveWorkspace::markEvent(const QString& label) {
     log("Events go into a recording: start one first.");
     return;
   }
-  acquisition_.engine()->add_event(label.toStdString());
-  grid_->addEventMarker(last_.time_s, label);
-  log(QString("Event '%1' at %2 s").arg(label).arg(last_.time_s, 0, 'f', 2));
+  // The time the session stores (the engine's newest frame, a little ahead
+  // of the last one drawn).
+  const double t = acquisition_.engine()->add_event(label.toStdString());
+  grid_->addEventMarker(t, label);
+  log(QString("Event '%1' at %2 s").arg(label).arg(t, 0, 'f', 3));
 }
 
 void LiveWorkspace::markReplayedEvents(double up_to_s) {
@@ -503,7 +516,8 @@ void LiveWorkspace::tick() {
   const int got =
       engine->poll_results([this](const FrameResult& r, const std::vector<double>& reference) {
         grid_->append(r, reference);
-        if (coil_monitor_) {
+        // Not the streams' start: the carriers are still coming (kCoilStartupS).
+        if (coil_monitor_ && r.time_s >= live::kCoilStartupS) {
           coil_monitor_->push(r);
           if (r.window_full) coil_panel_->append(r.time_s, *coil_monitor_);
         }
@@ -555,7 +569,8 @@ QString LiveWorkspace::statusText() const {
   return QStringList{
       state_label_->text(),  alarm_label_->isVisible() ? alarm_label_->text() : QString(),
       rate_label_->text(),   drop_label_->text(),
-      record_label_->text(), disk_label_->text()}
+      device_label_->text(), record_label_->text(),
+      disk_label_->text()}
       .join(" | ");
 }
 
@@ -581,11 +596,22 @@ void LiveWorkspace::updateStatus() {
                                   (precise ? QString(" · precise estimator, 53 ms later")
                                            : QString(" · paper estimator"))
                             : QStringLiteral("■ stopped"));
-  rate_label_->setText(QString("%1 frames/s").arg(frame_rate_hz_, 0, 'f', 1));
+  // A (re)start has delivered nothing yet: an audio interface takes 1-3 s
+  // (docs/dev/decisions/0002-recording-restarts-the-engine.md).
+  const bool waiting = run && st.frames_processed == 0;
+  rate_label_->setText(waiting ? QStringLiteral("waiting for the first frames…")
+                               : QString("%1 frames/s").arg(frame_rate_hz_, 0, 'f', 1));
+  rate_label_->setToolTip(
+      waiting ? QStringLiteral("The streams (re)started: a recording starts and ends by restarting "
+                               "them, so that the session begins at sample 0 and its replay "
+                               "reproduces it. An audio interface takes 1-3 s to deliver again; "
+                               "the views start afresh.")
+              : QString());
   drop_label_->setText(QString("dropped: %1 frames · %2 results not drawn")
                            .arg(st.overruns)
                            .arg(st.results_dropped));
   drop_label_->setStyleSheet(st.overruns > 0 ? "color: #c81e1e" : "");
+  updateDeviceLabel();
   if (recording()) {
     const double rec_s =
         static_cast<double>(st.frames_recorded) * source.rig.frame_size / source.rig.sample_rate_hz;
@@ -614,6 +640,28 @@ void LiveWorkspace::updateStatus() {
   alarm_label_->setVisible(!alarms.isEmpty());
 }
 
+void LiveWorkspace::updateDeviceLabel() {
+  const io::Source& source = acquisition_.source();
+  if (!source.device) {
+    device_label_->clear();
+    return;
+  }
+  const io::DeviceHealth h = source.device->health();
+  const auto ms = [](const std::optional<double>& s) {
+    return s ? QString::number(1e3 * *s, 'f', 1) + " ms" : QStringLiteral("?");
+  };
+  const QString latency =
+      h.input_latency_s || h.output_latency_s
+          ? QString("latency in %1 / out %2").arg(ms(h.input_latency_s), ms(h.output_latency_s))
+          : QStringLiteral("no audio host latency");
+  const std::uint64_t lost = h.input_overflows + h.output_underflows;
+  device_label_->setText(QString("%1 · xruns %2 in / %3 out")
+                             .arg(latency)
+                             .arg(h.input_overflows)
+                             .arg(h.output_underflows));
+  device_label_->setStyleSheet(lost > 0 ? "color: #c81e1e" : "");
+}
+
 void LiveWorkspace::updateActions() {
   const bool run = running(), busy = stopping();
   start_action_->setText(busy ? "Stopping…" : run ? "Stop" : "Start");
@@ -627,9 +675,11 @@ void LiveWorkspace::updateActions() {
 
 void LiveWorkspace::showRecordDialog() {
   RecordDialog dialog(record_folder_, this);
+  const io::Source& source = acquisition_.source();
+  if (source.device) dialog.setChannels(source.rig, source.device->info().input_channels);
   if (dialog.exec() != QDialog::Accepted) return;
   record_folder_ = dialog.folder();
-  startRecording(dialog.path(), dialog.metadata(), dialog.recordRaw());
+  startRecording(dialog.path(), dialog.metadata(), dialog.recordRaw(), dialog.allChannels());
 }
 
 void LiveWorkspace::openRigFile(const QString& path) {

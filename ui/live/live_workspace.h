@@ -69,7 +69,9 @@ class LiveWorkspace : public QMainWindow, public Workspace {
   bool playSession(const QString& path, double from_s);
   // Restarts the engine with a session target (starting the source first if
   // needed). False (error shown) if the file exists or cannot be created.
-  bool startRecording(const QString& path, const io::SessionMetadata& metadata, bool raw = true);
+  // all_channels: store every device channel, not only the rig's (RecordingRequest).
+  bool startRecording(const QString& path, const io::SessionMetadata& metadata, bool raw = true,
+                      bool all_channels = false);
   void stopRecording();
   bool recording() const { return acquisition_.recording(); }
   // The Stop button: the engine stops (carriers fade out, a session is
@@ -132,6 +134,7 @@ class LiveWorkspace : public QMainWindow, public Workspace {
   void logRecording(const io::RecordingSummary& summary);
   void onAcquisitionEvent(const io::AcquisitionEvent& event);
   void updateStatus();
+  void updateDeviceLabel();
   void updateActions();
   void clearViews();
   void reportError(const QString& title, const QString& message);
@@ -174,6 +177,7 @@ class LiveWorkspace : public QMainWindow, public Workspace {
   QLabel* state_label_ = nullptr;
   QLabel* rate_label_ = nullptr;
   QLabel* drop_label_ = nullptr;
+  QLabel* device_label_ = nullptr;  // the device's latency and lost blocks
   QLabel* record_label_ = nullptr;
   QLabel* disk_label_ = nullptr;
   QLabel* alarm_label_ = nullptr;

@@ -11,6 +11,10 @@
 #include <QPushButton>
 #include <QVBoxLayout>
 
+#include <algorithm>
+
+#include "io/record/session_record.h"
+
 namespace metrack::ui {
 
 RecordDialog::RecordDialog(const QString& folder, QWidget* parent) : QDialog(parent) {
@@ -52,6 +56,15 @@ RecordDialog::RecordDialog(const QString& folder, QWidget* parent) : QDialog(par
   raw_ = new QCheckBox("record raw samples (needed for replay and re-processing)", this);
   raw_->setChecked(true);
   form->addRow("", raw_);
+  all_channels_ =
+      new QCheckBox("store every channel of the device (default: the rig's channels)", this);
+  all_channels_->setObjectName("recordAllChannels");
+  form->addRow("", all_channels_);
+  rate_ = new QLabel(this);
+  rate_->setObjectName("recordDataRate");
+  form->addRow("Data rate:", rate_);
+  connect(raw_, &QCheckBox::toggled, this, &RecordDialog::updateRate);
+  connect(all_channels_, &QCheckBox::toggled, this, &RecordDialog::updateRate);
   v->addLayout(form);
   auto* buttons = new QDialogButtonBox(QDialogButtonBox::Ok | QDialogButtonBox::Cancel, this);
   buttons->button(QDialogButtonBox::Ok)->setText("Start recording");
@@ -65,6 +78,31 @@ RecordDialog::RecordDialog(const QString& folder, QWidget* parent) : QDialog(par
     name_->setText(proposeName(d, QDateTime::currentDateTime()));
   });
   resize(560, sizeHint().height());
+}
+
+void RecordDialog::setChannels(const Rig& rig, int device_channels) {
+  rig_ = rig;
+  device_channels_ = std::max(device_channels, rig.required_input_channels());
+  updateRate();
+}
+
+void RecordDialog::updateRate() {
+  all_channels_->setEnabled(raw_->isChecked());
+  if (!raw_->isChecked()) {
+    rate_->setText("no raw samples: only the per-frame results (< 0.2 MB/s)");
+    return;
+  }
+  if (!rig_) {
+    rate_->setText("raw samples of the rig's channels");
+    return;
+  }
+  const int stored = io::stored_input_channels(*rig_, device_channels_, allChannels());
+  const double mb_s = io::raw_data_rate_mb_per_s(*rig_, stored);
+  rate_->setText(QString("%1 MB/s of raw samples (%2 GB per hour): %3 of the device's %4 channels")
+                     .arg(mb_s, 0, 'f', 1)
+                     .arg(mb_s * 3600.0 / 1000.0, 0, 'f', 1)
+                     .arg(stored)
+                     .arg(device_channels_));
 }
 
 QString RecordDialog::proposeName(const QString& folder, const QDateTime& when) {

@@ -338,35 +338,40 @@ void SourcePanel::updateCheck() {
             .arg(devices_.empty() ? "Refresh the devices to check one." : "Pick a device."));
     return;
   }
+  check_->setText(checkLines(*rig, *dev).join("<br>"));
+}
+
+QStringList SourcePanel::checkLines(const Rig& rig, const io::AudioDeviceEntry& dev) {
   QStringList lines;
-  bool ok = true;
-  auto line = [&](bool good, const QString& text) {
-    ok &= good;
-    lines << QString("<span style='color:%1'>%2 %3</span>")
-                 .arg(good ? "#0b7d2b" : "#c81e1e", good ? "✓" : "✗", text);
+  auto line = [&](const char* colour, const char* mark, const QString& text) {
+    lines << QString("<span style='color:%1'>%2 %3</span>").arg(colour, mark, text);
   };
-  line(dev->max_input_channels >= rig->required_input_channels(),
-       QString("%1 inputs (rig needs %2)")
-           .arg(dev->max_input_channels)
-           .arg(rig->required_input_channels()));
-  line(dev->max_output_channels >= rig->required_output_channels(),
-       QString("%1 outputs (rig needs %2)")
-           .arg(dev->max_output_channels)
-           .arg(rig->required_output_channels()));
-  line(dev->input_rate_supported,
-       QString("%1 Hz input%2")
-           .arg(rig->sample_rate_hz, 0, 'f', 0)
-           .arg(dev->input_note.empty()
-                    ? QString()
-                    : ": " + QString::fromStdString(dev->input_note).toHtmlEscaped()));
-  line(dev->output_rate_supported,
-       QString("%1 Hz output%2")
-           .arg(rig->sample_rate_hz, 0, 'f', 0)
-           .arg(dev->output_note.empty()
-                    ? QString()
-                    : ": " + QString::fromStdString(dev->output_note).toHtmlEscaped()));
-  check_->setText(lines.join("<br>"));
-  (void)ok;
+  auto pass = [&](bool good, const QString& text) {
+    line(good ? "#0b7d2b" : "#c81e1e", good ? "✓" : "✗", text);
+  };
+  const int need_in = rig.required_input_channels(), need_out = rig.required_output_channels();
+  pass(dev.max_input_channels >= need_in,
+       QString("%1 inputs (rig needs %2)").arg(dev.max_input_channels).arg(need_in));
+  pass(dev.max_output_channels >= need_out,
+       QString("%1 outputs (rig needs %2)").arg(dev.max_output_channels).arg(need_out));
+  // The rate is checked with the rig's channel count: with too few channels
+  // there is no rate to report (the channel line above says why).
+  const QString rate = QString::number(rig.sample_rate_hz, 'f', 0) + " Hz";
+  const auto rate_line = [&](const char* direction, bool enough, bool supported,
+                             const std::string& note) {
+    if (!enough) {
+      line("gray", "–", QString("%1 %2: not checked (too few %2 channels)").arg(rate, direction));
+      return;
+    }
+    pass(supported,
+         QString("%1 %2%3")
+             .arg(rate, direction)
+             .arg(note.empty() ? QString() : ": " + QString::fromStdString(note).toHtmlEscaped()));
+  };
+  rate_line("input", dev.max_input_channels >= need_in, dev.input_rate_supported, dev.input_note);
+  rate_line("output", dev.max_output_channels >= need_out, dev.output_rate_supported,
+            dev.output_note);
+  return lines;
 }
 
 }  // namespace metrack::ui

@@ -55,6 +55,11 @@ class SourcePanel : public QWidget {
   // PortAudio's devices (probes; a fraction of a second) and the channel check.
   void refreshDevices();
   QString checkText() const { return check_->text(); }
+  // The check's lines (HTML) of `device` against `rig`: the channel counts
+  // and, apart from them, whether the rig's rate works. A rate that could not
+  // be checked because the device has too few channels says so, not "needs
+  // 18, has 2" after the rate.
+  static QStringList checkLines(const Rig& rig, const io::AudioDeviceEntry& device);
   // Fault injection (tests): the simulated rig fails after this much audio.
   void setSimFailAfter(std::optional<double> seconds) { sim_fail_after_s_ = seconds; }
 

@@ -17,6 +17,7 @@
 #include <QTest>
 
 #include "core/pose.h"
+#include "core/sim/hardware.h"
 #include "io/calibration_json.h"
 #include "io/device/sim_device.h"
 #include "io/session_h5/session_reader.h"
@@ -24,10 +25,11 @@
 #include "tests/support/temp_dir.h"
 #include "ui/live/coil_panel.h"
 #include "ui/live/distance_grid.h"
-#include "ui/live/spectrum_view.h"
 #include "ui/live/live_workspace.h"
-#include "ui/plots/plot_widget.h"
 #include "ui/live/record_dialog.h"
+#include "ui/live/source_panel.h"
+#include "ui/live/spectrum_view.h"
+#include "ui/plots/plot_widget.h"
 
 namespace {
 
@@ -125,6 +127,9 @@ TEST(LiveWorkspace, SimulatedRigFillsEveryPairPlotAndEveryViewWithTheEnginesValu
   const QString status = w.statusText();
   EXPECT_TRUE(status.contains("dropped: 0 frames")) << status.toStdString();
   EXPECT_TRUE(status.contains("free: ")) << status.toStdString();
+  // The simulated rig has no audio host: no latency, nothing lost.
+  EXPECT_TRUE(status.contains("no audio host latency · xruns 0 in / 0 out"))
+      << status.toStdString();
   w.stop();
   EXPECT_FALSE(w.running());
 }
@@ -258,6 +263,10 @@ TEST(LiveWorkspace, RecordsFiveSecondsIntoAValidSessionWithItsMetadataAndEvents)
   ASSERT_EQ(events.size(), 1u);
   EXPECT_EQ(events[0].label, "speed change");
   EXPECT_NEAR(events[0].time_s, 2.5, 0.5);
+  // The log says the time the session stores (11.60 s was logged for 11.649 s).
+  const QString logged = QString("Event 'speed change' at %1 s").arg(events[0].time_s, 0, 'f', 3);
+  EXPECT_TRUE(w.logText().contains(logged)) << logged.toStdString() << "\n"
+                                            << w.logText().toStdString();
   EXPECT_TRUE(w.logText().contains("Recording closed")) << w.logText().toStdString();
 
   // Never overwritten: the same name again is refused and the file stays.
@@ -609,6 +618,55 @@ TEST(LiveWorkspace, ReplayingARecordedSessionShowsTheDistancesItHolds) {
   }
 }
 
+// A tile's value keeps every digit: 4618.3 cm was shown as "·618.3 cm" (the
+// label was sized for three digits before the point).
+TEST(DistanceTiles, LargeValuesKeepEveryDigit) {
+  const metrack::Rig rig = metrack::sim::default_rig();
+  metrack::ui::DistanceGrid grid(rig);
+  grid.resize(900, 500);
+  grid.show();
+  metrack::PipelineOptions po;
+  po.input_channel_count = rig.required_input_channels();
+  const metrack::FramePipeline pipeline(rig, po);
+  metrack::FrameResult r = pipeline.make_result();
+  r.window_full = true;
+  r.time_s = 1.0;
+  const double m[4] = {0.1234, 4.6183, 46.183, 123.44};
+  const QString want[4] = {"12.3 cm", "461.8 cm", "4618.3 cm", "123.4 m"};
+  for (std::size_t p = 0; p < r.pairs.size(); ++p) {
+    r.pairs[p].valid = true;
+    r.pairs[p].distance_m = m[p % 4];
+  }
+  grid.append(r, std::vector<double>(r.pairs.size(), std::nan("")));
+  grid.refresh();
+  for (int p = 0; p < grid.pairCount(); ++p) {
+    EXPECT_EQ(grid.shownText(p), want[p % 4]) << p;
+    EXPECT_TRUE(grid.shownTextFits(p)) << grid.shownText(p).toStdString();
+  }
+}
+
+// The check line keeps the channel counts and the rate apart: a device of two
+// inputs has no rate to check with the rig's 18 ("48000 Hz input: needs 18,
+// has 2" mixed them).
+TEST(SourcePanelCheck, SaysTheChannelCountsAndTheRateApart) {
+  const metrack::Rig rig = metrack::sim::default_rig();
+  metrack::io::AudioDeviceEntry two;
+  two.name = "lab2";
+  two.max_input_channels = 2;
+  two.max_output_channels = 8;
+  two.input_rate_supported = false;
+  two.input_note = "needs 18 channels, has 2";
+  two.output_rate_supported = true;
+  const QString lines = metrack::ui::SourcePanel::checkLines(rig, two).join("\n");
+  EXPECT_TRUE(lines.contains("✗ 2 inputs (rig needs 18)")) << lines.toStdString();
+  EXPECT_TRUE(lines.contains("✓ 8 outputs (rig needs 6)")) << lines.toStdString();
+  EXPECT_TRUE(lines.contains("48000 Hz input: not checked (too few input channels)"))
+      << lines.toStdString();
+  EXPECT_FALSE(lines.contains("needs 18, has 2")) << lines.toStdString();
+  EXPECT_FALSE(lines.contains("Hz input: needs")) << lines.toStdString();
+  EXPECT_TRUE(lines.contains("✓ 48000 Hz output")) << lines.toStdString();
+}
+
 // ---- record dialog and layout ----------------------------------------------
 
 TEST(StudioRecordDialog, ProposesAUniqueNameAndRefusesExistingFiles) {
@@ -630,6 +688,22 @@ TEST(StudioRecordDialog, ProposesAUniqueNameAndRefusesExistingFiles) {
   EXPECT_EQ(dialog.metadata().subject, "P09");
   metrack::ui::RecordDialog elsewhere(folder + "/missing");
   EXPECT_TRUE(elsewhere.problem().contains("does not exist"));
+}
+
+// The data rate of the raw samples: 48 kHz x 4 bytes per channel, the rig's
+// 18 channels of a 32-channel device by default, all 32 when asked.
+TEST(StudioRecordDialog, SaysTheDataRateOfTheRigsChannelsOrOfAll) {
+  metrack::test::TempDir dir;
+  metrack::ui::RecordDialog dialog(QString::fromStdString(dir.path().string()));
+  dialog.setChannels(metrack::sim::default_rig(), 32);
+  EXPECT_TRUE(dialog.dataRateText().startsWith("3.5 MB/s")) << dialog.dataRateText().toStdString();
+  EXPECT_TRUE(dialog.dataRateText().contains("18 of the device's 32 channels"))
+      << dialog.dataRateText().toStdString();
+  EXPECT_FALSE(dialog.allChannels());
+  dialog.findChild<QCheckBox*>("recordAllChannels")->setChecked(true);
+  EXPECT_TRUE(dialog.allChannels());
+  EXPECT_TRUE(dialog.dataRateText().startsWith("6.1 MB/s")) << dialog.dataRateText().toStdString();
+  EXPECT_TRUE(dialog.dataRateText().contains("32 of the device's 32"));
 }
 
 TEST(StudioLayout, DockLayoutIsKeptBetweenRuns) {
