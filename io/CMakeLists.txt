@@ -31,7 +31,8 @@ target_compile_definitions(metrack_version PUBLIC METRACK_VERSION="${PROJECT_VER
 #   metrack_record        io/record/          sessions recorded and replayed         -> engine, session_h5
 #   metrack_acquisition   io/acquisition/     where samples come from                -> record
 #   metrack_review_io     io/review/          session overview, annotations          -> session_h5
-#   metrack_jobs          io/jobs/            the CLI's and the studio's jobs        -> acquisition, review_io
+#   metrack_lsl           io/lsl/             Lab Streaming Layer outlets and inlets -> formats
+#   metrack_jobs          io/jobs/            the CLI's and the studio's jobs        -> acquisition, review_io, lsl
 #   metrack_export        io/export/          CSV, Motion-BIDS, report numbers       -> jobs
 #
 # metrack_io names all of them (an INTERFACE library) for the CLI, the studio and tests.
@@ -68,6 +69,7 @@ add_subdirectory(engine)
 add_subdirectory(record)
 add_subdirectory(acquisition)
 add_subdirectory(review)
+add_subdirectory(lsl)
 add_subdirectory(jobs)
 add_subdirectory(export)
 

@@ -26,7 +26,8 @@ LAYERS = [
     ("io/engine", ["io/engine/"], ["io/device"]),
     ("io/acquisition", ["io/acquisition/"], ["io/record"]),
     ("io/review", ["io/review/"], ["io/session_h5"]),
-    ("io/jobs", ["io/jobs/"], ["io/acquisition", "io/review"]),
+    ("io/lsl", ["io/lsl/"], ["io/formats"]),
+    ("io/jobs", ["io/jobs/"], ["io/acquisition", "io/review", "io/lsl"]),
     ("io/export", ["io/export/"], ["io/jobs"]),
     # The top-level io files: file formats, input and output files, version.
     # Last of io's prefixes: it claims what the folders above do not.
