@@ -4,6 +4,7 @@
 #   packaging/fuzz.sh [SECONDS_PER_TARGET (default 60)] [TARGET...]
 #   targets: rig calibration reference distances audio session
 #            characterization_session calibration_set session_exports annotations
+#            lsl_query lsl_stream_info lsl_feed_headers lsl_samples lsl_timedata
 #            (default: all)
 #
 # Builds ./build-fuzz with clang: everything with -fsanitize=address,undefined
@@ -30,7 +31,7 @@ cd "$(dirname "$0")/.."
 root=$PWD
 
 all=(rig calibration reference distances audio session characterization_session calibration_set
-     session_exports annotations)
+     session_exports annotations lsl_query lsl_stream_info lsl_feed_headers lsl_samples lsl_timedata)
 seconds=${1:-60}
 [ $# -gt 0 ] && shift
 if ! [[ $seconds =~ ^[0-9]+$ ]] || [ "$seconds" -lt 1 ]; then

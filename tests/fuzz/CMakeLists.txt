@@ -18,13 +18,16 @@ endif()
 find_package(HDF5 REQUIRED COMPONENTS C)
 
 set(METRACK_FUZZ_TARGETS rig calibration reference distances audio session
-    characterization_session calibration_set session_exports annotations)
+    characterization_session calibration_set session_exports annotations
+    lsl_query lsl_stream_info lsl_feed_headers lsl_samples lsl_timedata)
 
 foreach(name IN LISTS METRACK_FUZZ_TARGETS)
   set(libs metrack_io)
   if(name STREQUAL "session" OR name STREQUAL "characterization_session" OR
      name STREQUAL "calibration_set")
     set(libs metrack_session_h5 ${HDF5_C_LIBRARIES})
+  elseif(name MATCHES "^lsl_")
+    set(libs metrack_lsl)  # the parsers of LSL network input (io/lsl)
   endif()
 
   add_executable(fuzz_replay_${name} fuzz_${name}.cpp replay_main.cpp)
