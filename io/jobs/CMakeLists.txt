@@ -1,6 +1,6 @@
 # metrack_jobs (io/jobs): the jobs the CLI and the studio share (simulate, process, calibrate,
 # characterize, record, gait, study, ...), each a function with progress and cancel.
-# May use io/acquisition and io/review (and everything below them).
+# May use io/acquisition, io/review and io/lsl (and everything below them).
 add_library(metrack_jobs STATIC
   simulate.cpp
   process.cpp
@@ -12,6 +12,7 @@ add_library(metrack_jobs STATIC
   record.cpp
   export_audio.cpp
   gait.cpp
+  lsl_stream.cpp
   job_runner.cpp)
 target_include_directories(metrack_jobs PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(metrack_jobs PUBLIC metrack_acquisition metrack_review_io)
+target_link_libraries(metrack_jobs PUBLIC metrack_acquisition metrack_review_io metrack_lsl)
