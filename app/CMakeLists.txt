@@ -12,7 +12,9 @@ add_executable(metrack
   cli/gait.cpp
   cli/annotate.cpp
   cli/export.cpp
-  cli/evaluate.cpp)
+  cli/evaluate.cpp
+  cli/lsl.cpp
+  cli/stream.cpp)
 target_link_libraries(metrack PRIVATE metrack_io CLI11::CLI11)
 # --version: io/version.h (metrack_version, through metrack_io).
 

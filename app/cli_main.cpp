@@ -33,6 +33,8 @@ int main(int argc, char** argv) {
   add_annotate(app, run);
   add_export(app, run);
   add_evaluate(app, run);
+  add_lsl(app, run);
+  add_stream(app, run);
 
   try {
     app.parse(argc, argv);

@@ -67,5 +67,7 @@ void add_gait(CLI::App& app, Commands& run);
 void add_annotate(CLI::App& app, Commands& run);
 void add_export(CLI::App& app, Commands& run);
 void add_evaluate(CLI::App& app, Commands& run);
+void add_lsl(CLI::App& app, Commands& run);
+void add_stream(CLI::App& app, Commands& run);
 
 }  // namespace metrack::app

@@ -43,3 +43,14 @@ if(METRACK_BUILD_GUI)
                        PROPERTIES LABELS cli)
 endif()
 set_tests_properties(Version.metrack PROPERTIES LABELS cli)
+
+# `metrack lsl` and `metrack stream` (app/cli/lsl.cpp, stream.cpp) open discovery and
+# data sockets: each test runs in a private network namespace, as tests/io/lsl's.
+add_executable(metrack_lsl_cli_tests lsl_cli_test.cpp)
+target_link_libraries(metrack_lsl_cli_tests PRIVATE metrack_io GTest::gtest GTest::gtest_main)
+target_include_directories(metrack_lsl_cli_tests PRIVATE ${PROJECT_SOURCE_DIR})
+target_compile_definitions(metrack_lsl_cli_tests PRIVATE METRACK_CLI="$<TARGET_FILE:metrack>")
+add_dependencies(metrack_lsl_cli_tests metrack)
+set_target_properties(metrack_lsl_cli_tests PROPERTIES
+  CROSSCOMPILING_EMULATOR ${PROJECT_SOURCE_DIR}/tests/support/in_private_netns.sh)
+gtest_discover_tests(metrack_lsl_cli_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS cli TIMEOUT 120)
