@@ -7,6 +7,7 @@
 #include <string>
 
 #include "app/cli/common.h"
+#include "app/cli/lsl_options.h"
 #include "core/error.h"
 #include "core/plausible_range.h"
 #include "io/jobs/record.h"
@@ -21,6 +22,8 @@ void add_record(CLI::App& app, Commands& run) {
     int helmholtz_channel = -1;
     double min_free_mb = 64.0;
     double fail_after_s = -1.0;
+    bool lsl = false;
+    io::LslLiveOptions lsl_options;
   };
   const auto s = std::make_shared<State>();
   auto& rec = s->rec;
@@ -98,8 +101,19 @@ void add_record(CLI::App& app, Commands& run) {
                    "sim: the device fails after this many seconds (fault injection)")
       ->group("");
 
+  record->add_flag("--lsl", s->lsl,
+                   "Also serve the distances as Lab Streaming Layer streams while recording (docs/user/lsl.md)");
+  record->add_option("--lsl-name", s->lsl_options.names.prefix, "--lsl: stream name prefix (PREFIX-distances)")
+      ->capture_default_str();
+  add_lsl_network_options(record, s->lsl_options.network);
+
   run.add(record, [s, record]() -> Outcome {
     auto& rec = s->rec;
+    if (s->lsl)
+      rec.lsl = s->lsl_options;
+    else
+      for (const char* name : {"--lsl-name", "--lsl-scope", "--lsl-address"})
+        if (record->count(name) > 0) throw Error(std::string(name) + " applies with --lsl");
     io::parse_device_spec(s->device_spec, rec.source);
     // Simulator options with another source would be ignored: refuse them.
     if (rec.source.kind != io::SourceKind::kSimulated)

@@ -7,6 +7,7 @@
 #include <thread>
 
 #include "core/error.h"
+#include "core/pipeline.h"
 #include "core/rig.h"
 #include "io/lsl/clock.h"
 #include "io/record/session_replay.h"
@@ -16,6 +17,9 @@ namespace metrack::io {
 namespace {
 
 constexpr std::int64_t kReadFrames = 1024;  // frames read from the file at a time
+// A live recording's t0 is the earliest (seen - end / fs) over its first second of
+// frames, then fixed: later stamps are exactly t0 + time_s.
+constexpr double kAnchorSeconds = 1.0;
 
 void sleep_until_lsl(double when_s, const JobContext& ctx) {
   while (!ctx.stop_requested()) {
@@ -124,26 +128,47 @@ StreamSessionReport stream_session(const StreamSessionOptions& options, const Jo
     report.events += markers.push({events[next_event].label}, at);
   }
   report.cancelled = ctx.stop_requested();
-  // Let the network thread hand the last samples to the consumers.
-  std::this_thread::sleep_for(std::chrono::milliseconds(200));
   report.dropped = distances.dropped() + markers.dropped();
   report.notes = server.take_notes();
   return report;
 }
 
-LiveLslStreams::LiveLslStreams(const Rig& rig, const SessionLayout& layout, const LslStreamNames& names,
-                               const lsl::NetworkOptions& network)
-    : server_(std::make_unique<lsl::Server>(result_stream_infos(rig, layout, names), network)),
-      scratch_(static_cast<std::size_t>(layout.pairs())) {}
+namespace {
 
-void LiveLslStreams::push_frame(double time_s, const double* distance_m, const std::uint8_t* reason) {
-  for (std::size_t p = 0; p < scratch_.size(); ++p)
-    scratch_[p] = reason[p] == 0 && std::isfinite(distance_m[p]) ? static_cast<float>(distance_m[p]) : NAN;
-  (void)server_->outlet(0).push(scratch_.data(), start_lsl_s_ + time_s);
+SessionLayout live_layout(const Rig& rig, const std::string& estimator, const std::string& calibration_json) {
+  SessionLayout l;
+  l.sample_rate_hz = rig.sample_rate_hz;
+  l.frame_size = rig.frame_size;
+  for (std::size_t a = 0; a < rig.actuators.size(); ++a)
+    for (std::size_t s = 0; s < rig.sensors.size(); ++s)
+      l.pair_names.push_back(rig.pair_name(static_cast<int>(a), static_cast<int>(s)));
+  l.estimator = estimator;
+  l.calibration_json = calibration_json;
+  return l;
+}
+
+}  // namespace
+
+LiveLslStreams::LiveLslStreams(const Rig& rig, const std::string& estimator, const std::string& calibration_json,
+                               const LslLiveOptions& options)
+    : server_(std::make_unique<lsl::Server>(
+          result_stream_infos(rig, live_layout(rig, estimator, calibration_json), options.names), options.network)),
+      scratch_(static_cast<std::size_t>(rig.pair_count())),
+      sample_rate_hz_(rig.sample_rate_hz) {}
+
+void LiveLslStreams::push_result(const FrameResult& result) {
+  const double t0 = lsl::local_clock_s() - static_cast<double>(result.end) / sample_rate_hz_;
+  if (!anchored_ || (t0 < t0_ && result.time_s < kAnchorSeconds)) t0_ = t0;
+  anchored_ = true;
+  for (std::size_t p = 0; p < scratch_.size() && p < result.pairs.size(); ++p) {
+    const PairResult& r = result.pairs[p];
+    scratch_[p] = result.window_full && r.valid && std::isfinite(r.distance_m) ? static_cast<float>(r.distance_m) : NAN;
+  }
+  (void)server_->outlet(0).push(scratch_.data(), t0_ + result.time_s);
 }
 
 void LiveLslStreams::push_event(double time_s, const std::string& label) {
-  (void)server_->outlet(1).push({label}, start_lsl_s_ + time_s);
+  (void)server_->outlet(1).push({label}, t0_ + time_s);
 }
 
 std::uint64_t LiveLslStreams::dropped() const {

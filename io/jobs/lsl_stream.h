@@ -16,6 +16,7 @@
 
 namespace metrack {
 struct Rig;
+struct FrameResult;
 }
 
 namespace metrack::io {
@@ -61,23 +62,33 @@ struct StreamSessionReport {
 StreamSessionReport stream_session(const StreamSessionOptions& options, const JobContext& ctx,
                                    const std::function<void(const std::vector<lsl::StreamInfo>&)>& started = {});
 
-// The streams of a live recording: one push per frame, from the thread that delivers
-// frames (no allocation, lock or system call on the distances path).
+// What `record --lsl` asks for: the streams' names and where they are served.
+struct LslLiveOptions {
+  LslStreamNames names;
+  lsl::NetworkOptions network;
+};
+
+// The streams of a live recording, fed with the engine's results as the record job
+// polls them (its control thread, not the audio callback; no allocation or lock on
+// the distances path). A frame's stamp is its centre on the LSL clock: t0 + time_s,
+// with t0 = min over the first second's frames of (LSL time the result was seen -
+// end / fs): the latest estimate of when the recording's sample 0 was captured that
+// no frame contradicts; fixed after that second (docs/user/lsl.md#time-stamps).
 class LiveLslStreams {
  public:
-  LiveLslStreams(const Rig& rig, const SessionLayout& layout, const LslStreamNames& names,
-                 const lsl::NetworkOptions& network);
-  // time_s: the frame's time in the recording (core/frame_time.h); its LSL stamp is
-  // start_lsl_s + time_s, start_lsl_s the LSL clock at the recording's first sample.
-  void push_frame(double time_s, const double* distance_m, const std::uint8_t* reason);
+  LiveLslStreams(const Rig& rig, const std::string& estimator, const std::string& calibration_json,
+                 const LslLiveOptions& options);
+  void push_result(const FrameResult& result);
   void push_event(double time_s, const std::string& label);
-  void set_start(double start_lsl_s) { start_lsl_s_ = start_lsl_s; }
   std::uint64_t dropped() const;
+  std::vector<std::string> take_notes() { return server_->take_notes(); }
 
  private:
   std::unique_ptr<lsl::Server> server_;
   std::vector<float> scratch_;
-  double start_lsl_s_ = 0.0;
+  double sample_rate_hz_ = 0.0;
+  double t0_ = 0.0;
+  bool anchored_ = false;
 };
 
 }  // namespace metrack::io

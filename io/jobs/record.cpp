@@ -111,9 +111,15 @@ RecordReport run_record(const RecordOptions& o, const RecordStatus& status) {
   };
   Engine& engine = *acquisition.engine();
   CoilAlarms alarms(rig);
+  // LSL streams, a second consumer of the polled results (io/jobs/lsl_stream.h).
+  const std::unique_ptr<LiveLslStreams> lsl =
+      o.lsl ? std::make_unique<LiveLslStreams>(rig, estimator::estimator_name(acquisition.estimator()),
+                                               acquisition.calibration().text, *o.lsl)
+            : nullptr;
   const auto poll = [&] {
     engine.poll_results([&](const FrameResult& fr, const std::vector<double>&) {
       alarms.push(fr, engine, o.on_alarm);
+      if (lsl) lsl->push_result(fr);
     });
   };
   auto last = std::chrono::steady_clock::now();

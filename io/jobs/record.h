@@ -4,11 +4,13 @@
 // studio uses too (docs/dev/architecture.md#data-flow).
 #include <cstdint>
 #include <functional>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "io/acquisition/source.h"
 #include "io/engine/engine.h"
+#include "io/jobs/lsl_stream.h"
 #include "io/session_h5/session_types.h"
 
 namespace metrack::io {
@@ -33,6 +35,8 @@ struct RecordOptions {
   // The same lines are marked in the session as events while it records (a
   // replay as fast as possible may end first: docs/dev/decisions/0030).
   std::function<void(const std::string&)> on_alarm;
+  // Also serve the distances as LSL streams while recording (docs/user/lsl.md); off when empty.
+  std::optional<LslLiveOptions> lsl;
 };
 
 // What the session file holds once closed (read back from it), which after

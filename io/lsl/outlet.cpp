@@ -26,6 +26,7 @@ namespace {
 
 constexpr std::size_t kWireChunkBytes = 64 * 1024;  // what one send() is offered at most
 constexpr int kPollTimeoutMs = 2;                    // how often the hand-over queues drain
+constexpr double kCloseFlushSeconds = 1.0;           // Server::~Server waits at most this
 
 struct Block {
   double time_s = 0.0;
@@ -195,7 +196,20 @@ void Server::Impl::run() {
   io::name_this_thread("lsl-outlet");
   std::vector<pollfd> fds;
   std::vector<std::size_t> polled;  // sessions polled per outlet (accept adds more)
-  while (!stop.load(std::memory_order_relaxed)) {
+  double closing_since = -1.0;
+  for (;;) {
+    // On stop, what the producer pushed is still handed to the consumers, for up to
+    // kCloseFlushSeconds; then every connection closes.
+    if (stop.load(std::memory_order_relaxed)) {
+      const double now = local_clock_s();
+      if (closing_since < 0) closing_since = now;
+      bool pending = false;
+      for (auto& s : states) {
+        pending = pending || s->filled.peek() != nullptr;
+        for (auto& c : s->sessions) pending = pending || c->wire_sent < c->wire.size() || !c->backlog.empty();
+      }
+      if (!pending || now - closing_since > kCloseFlushSeconds) break;
+    }
     fds.clear();
     polled.clear();
     fds.push_back({responder.get(), POLLIN, 0});

@@ -57,6 +57,8 @@ class Server {
   // network thread. Each info needs name, type, channel_count, nominal rate, format and
   // source_id; uid, created_at, session_id "default", hostname and ports are filled in.
   Server(std::vector<StreamInfo> infos, const NetworkOptions& network, const ServerOptions& options = {});
+  // Sends what was pushed to the consumers that keep reading (at most 1 s), then
+  // closes every connection and socket.
   ~Server();
   Server(const Server&) = delete;
   Server& operator=(const Server&) = delete;
