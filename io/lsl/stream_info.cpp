@@ -178,6 +178,21 @@ StreamInfo parse_stream_info(const std::string& xml, const std::string& origin) 
 bool matches_query(const StreamInfo& info, const std::string& query) {
   if (query.empty()) return true;
   if (query.size() > kMaxQueryBytes) return false;
+  // Predicates nested deeper than kMaxQueryNesting could cost (nodes)^depth to
+  // evaluate: a query from anyone on the network must not stall the outlet's thread.
+  int depth = 0;
+  char quote = 0;  // inside a string literal: brackets there are text
+  for (char c : query) {
+    if (quote) {
+      if (c == quote) quote = 0;
+    } else if (c == '\'' || c == '"') {
+      quote = c;
+    } else if (c == '[') {
+      if (++depth > kMaxQueryNesting) return false;
+    } else if (c == ']') {
+      --depth;
+    }
+  }
   const std::string xml = to_xml(info, true);
   pugi::xml_document doc;
   if (!doc.load_buffer(xml.data(), xml.size())) return false;

@@ -62,9 +62,11 @@ std::string to_xml(const StreamInfo& info, bool with_desc);
 StreamInfo parse_stream_info(const std::string& xml, const std::string& origin);
 
 // True when the XPath predicate `query` holds for `info` (evaluated on <info>, as
-// liblsl does); an empty query matches everything. A malformed query, or one longer
-// than kMaxQueryBytes, matches nothing.
-inline constexpr std::size_t kMaxQueryBytes = 4096;
+// liblsl does); an empty query matches everything. A malformed query, one longer than
+// kMaxQueryBytes or with predicates ([...]) nested deeper than kMaxQueryNesting matches
+// nothing (liblsl's own queries have none; a deep one could take hours to evaluate).
+inline constexpr std::size_t kMaxQueryBytes = 1024;
+inline constexpr int kMaxQueryNesting = 2;
 bool matches_query(const StreamInfo& info, const std::string& query);
 
 // A new random UID in liblsl's form (8-4-4-4-12 hex digits).

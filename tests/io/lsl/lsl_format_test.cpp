@@ -97,6 +97,10 @@ TEST(LslQuery, XPathPredicatesAsLiblslSendsThem) {
   EXPECT_TRUE(matches_query(s, "desc/channels/channel[1]/label='A0-S0'"));
   EXPECT_FALSE(matches_query(s, "name='unterminated"));
   EXPECT_FALSE(matches_query(s, std::string(kMaxQueryBytes + 1, 'a')));
+  EXPECT_TRUE(matches_query(s, "desc/channels/channel[label=//channel[2]/label]/unit='metres'"));
+  EXPECT_FALSE(matches_query(s, "count(//*[//*[//*[1]]])>0"));  // nested past kMaxQueryNesting
+  EXPECT_FALSE(matches_query(s, "name=']]]]' or count(//*[//*[//*[1]]])>0"));  // quoted brackets do not count
+  EXPECT_TRUE(matches_query(s, "name!='[[[[' and type='Distances'"));
 }
 
 TEST(LslProtocol, ShortinfoRequestRoundTripsAndBadPortsAreRefused) {
