@@ -5,6 +5,9 @@
 // of stream_info.h, or a stream that breaks its own info (a bad sample tag, a wrong
 // test pattern or uid, a string past kMaxStringBytes, a non-finite time stamp),
 // throws metrack::Error naming the stream: the caller drops it with that message.
+// Memory is bounded too: the inlet reads the socket only when it lacks a whole sample
+// (64 KiB at a time), so what waits beyond that stays in the kernel's TCP window, and
+// the outlet (liblsl's or metrack's) drops its oldest samples past Max-Buffer-Length.
 #include <optional>
 #include <string>
 

@@ -383,7 +383,14 @@ void Server::Impl::start_feed(Outlet::State& s, Session& c, std::size_t head_byt
 void Server::Impl::drain(Outlet::State& s) {
   Block* b = nullptr;
   std::string encoded;
+  const bool any = std::any_of(s.sessions.begin(), s.sessions.end(), [](const std::unique_ptr<Session>& c) {
+    return c->phase == Session::Phase::kStreaming && !c->dead;
+  });
   while (s.filled.try_dequeue(b)) {
+    if (!any) {  // nobody to send to: the block goes straight back
+      s.empties.try_enqueue(b);
+      continue;
+    }
     encoded.clear();
     if (s.info.format == ChannelFormat::kFloat32)
       append_float_sample(encoded, b->time_s, b->values.data(), s.info.channel_count);

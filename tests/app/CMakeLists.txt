@@ -53,4 +53,4 @@ target_compile_definitions(metrack_lsl_cli_tests PRIVATE METRACK_CLI="$<TARGET_F
 add_dependencies(metrack_lsl_cli_tests metrack)
 set_target_properties(metrack_lsl_cli_tests PROPERTIES
   CROSSCOMPILING_EMULATOR ${PROJECT_SOURCE_DIR}/tests/support/in_private_netns.sh)
-gtest_discover_tests(metrack_lsl_cli_tests DISCOVERY_TIMEOUT 60 PROPERTIES LABELS cli TIMEOUT 120)
+gtest_discover_tests(metrack_lsl_cli_tests DISCOVERY_TIMEOUT 60 DISCOVERY_MODE PRE_TEST PROPERTIES LABELS cli TIMEOUT 120)

@@ -15,9 +15,10 @@ target_link_libraries(metrack_lsl_liblsl_tests PRIVATE metrack_io pugixml::pugix
                       GTest::gtest GTest::gtest_main)
 target_include_directories(metrack_lsl_liblsl_tests PRIVATE ${PROJECT_SOURCE_DIR})
 target_compile_definitions(metrack_lsl_liblsl_tests PRIVATE METRACK_LIBLSL="${METRACK_LIBLSL}")
-# GoogleTest's discovery and ctest's runs both go through the emulator.
+# GoogleTest's discovery and ctest's runs both go through the emulator; discovery at
+# test time (PRE_TEST), so that a build as a user without namespaces still links.
 set_target_properties(metrack_lsl_liblsl_tests PROPERTIES
   CROSSCOMPILING_EMULATOR ${PROJECT_SOURCE_DIR}/tests/support/in_private_netns.sh)
-gtest_discover_tests(metrack_lsl_liblsl_tests DISCOVERY_TIMEOUT 60
+gtest_discover_tests(metrack_lsl_liblsl_tests DISCOVERY_TIMEOUT 60 DISCOVERY_MODE PRE_TEST
   PROPERTIES LABELS loopback ENVIRONMENT "LSLAPICFG=${CMAKE_CURRENT_SOURCE_DIR}/lsl_api.cfg"
              TIMEOUT 120)
