@@ -42,6 +42,8 @@ endif()
 
 add_subdirectory(core)
 if(NOT METRACK_CORE_ONLY)
+  # metrack_add_plugin(): the libraries the command line loads on first use.
+  include(cmake/metrack_plugins.cmake)
   add_subdirectory(io)
   add_subdirectory(app)
   if(METRACK_BUILD_GUI)

@@ -13,20 +13,30 @@ add_executable(metrack
   cli/annotate.cpp
   cli/export.cpp
   cli/evaluate.cpp)
-target_link_libraries(metrack PRIVATE metrack_io CLI11::CLI11)
-# --version: io/version.h (metrack_version, through metrack_io).
+# --version: io/version.h (metrack_version, through metrack_export).
+#
+# Start-up cost (docs/dev/decisions/0033-plugins-for-qt-and-portaudio.md): the
+# command line links no Qt and no PortAudio. It links metrack_export (io without
+# metrack_portaudio) and loads the plugins metrack-portaudio.so (a command that
+# opens or lists an audio interface) and metrack-report.so (`export --report`)
+# on first use; Startup.CliLinksNoQtOrPortAudio checks its NEEDED list.
+target_link_libraries(metrack PRIVATE metrack_export CLI11::CLI11)
+add_dependencies(metrack metrack-portaudio)
 
 if(METRACK_BUILD_GUI)
   add_executable(metrack-studio studio_main.cpp)
   target_link_libraries(metrack-studio PRIVATE metrack_ui)
-  # `metrack export --report`: the PDF is drawn with Qt (ui/report), so the
-  # CLI links it only in a GUI build; without it --report is refused.
-  target_link_libraries(metrack PRIVATE metrack_report)
+  # `metrack export --report`: the PDF is drawn with Qt (ui/report), in the
+  # plugin metrack-report.so, built only in a GUI build; without it --report is
+  # refused. The CLI uses the plugin's header only.
   target_compile_definitions(metrack PRIVATE METRACK_HAVE_REPORT=1)
+  add_dependencies(metrack metrack-report)
 endif()
 
 # `cmake --install` and the Debian package (packaging/make-deb.sh): the two
-# programs; the libraries are static and private, tests and headers stay out.
+# programs and the plugins (${METRACK_PLUGIN_INSTALL_DIR}, installed by
+# metrack_add_plugin, cmake/metrack_plugins.cmake); the libraries are static
+# and private, tests and headers stay out.
 include(GNUInstallDirs)
 install(TARGETS metrack RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 if(METRACK_BUILD_GUI)

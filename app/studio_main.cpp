@@ -12,6 +12,7 @@
 #include <cstring>
 #include <memory>
 
+#include "io/device/portaudio_backend.h"
 #include "io/version.h"
 #include "ui/live/live_workspace.h"
 #include "ui/shell/shell_window.h"
@@ -60,6 +61,9 @@ bool asks_help_or_version(int argc, char** argv) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  // The studio links PortAudio (its device picker lists the interfaces): its
+  // sources open them with the same code, not through the plugin.
+  metrack::io::use_portaudio_backend(metrack::io::linked_portaudio_backend());
   if (asks_help_or_version(argc, argv)) {
     QCoreApplication core(argc, argv);
     set_identity();

@@ -26,7 +26,9 @@ target_compile_definitions(metrack_version PUBLIC METRACK_VERSION="${PROJECT_VER
 #
 #   metrack_formats       io/*.cpp            JSON, TSV, audio, input/output files   -> core
 #   metrack_session_h5    io/session_h5/      HDF5 session files                     -> formats
-#   metrack_devices       io/device/          PortAudio, simulated, replay, bench    -> formats
+#   metrack_devices       io/device/          simulated, replay, bench; PortAudio    -> formats
+#                                             through portaudio_backend.h
+#   metrack_portaudio     io/device/          PortAudio devices and their listing    -> devices
 #   metrack_engine        io/engine/          the real-time frame engine, threads    -> devices
 #   metrack_record        io/record/          sessions recorded and replayed         -> engine, session_h5
 #   metrack_acquisition   io/acquisition/     where samples come from                -> record
@@ -34,7 +36,8 @@ target_compile_definitions(metrack_version PUBLIC METRACK_VERSION="${PROJECT_VER
 #   metrack_jobs          io/jobs/            the CLI's and the studio's jobs        -> acquisition, review_io
 #   metrack_export        io/export/          CSV, Motion-BIDS, report numbers       -> jobs
 #
-# metrack_io names all of them (an INTERFACE library) for the CLI, the studio and tests.
+# metrack_io names all of them (an INTERFACE library) for the studio and the tests; the
+# command line links metrack_export and loads metrack_portaudio as a plugin (app/CMakeLists.txt).
 
 # metrack_formats: the top-level io files (the io/formats layer): file formats, input and
 # output files, number text, simulation options, signal handling. May use core only.
@@ -56,11 +59,16 @@ add_library(metrack_formats STATIC
   number_text.cpp
   simulate_options.cpp
   interrupt_signals.cpp
+  plugin_library.cpp
 )
+# Where the installed plugins are, relative to the installed programs
+# (cmake/metrack_plugins.cmake).
+set_source_files_properties(plugin_library.cpp PROPERTIES
+  COMPILE_DEFINITIONS "METRACK_PLUGIN_RELATIVE_DIR=\"${METRACK_PLUGIN_RELATIVE_DIR}\"")
 target_include_directories(metrack_formats PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(metrack_formats PUBLIC metrack_core metrack_version nlohmann_json::nlohmann_json
                       PkgConfig::SNDFILE Threads::Threads
-                      PRIVATE OpenSSL::Crypto)
+                      PRIVATE OpenSSL::Crypto ${CMAKE_DL_LIBS})
 
 add_subdirectory(session_h5)
 add_subdirectory(device)
@@ -72,4 +80,4 @@ add_subdirectory(jobs)
 add_subdirectory(export)
 
 add_library(metrack_io INTERFACE)
-target_link_libraries(metrack_io INTERFACE metrack_export)
+target_link_libraries(metrack_io INTERFACE metrack_export metrack_portaudio)

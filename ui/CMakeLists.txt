@@ -46,7 +46,7 @@ target_link_libraries(metrack_ui PUBLIC metrack_io Qt6::Widgets Qt6::PrintSuppor
                       PRIVATE QCustomPlotQt6::QCustomPlotQt6)
 
 # The clinician report (docs/user/formats/exports.md): the PDF renderer and its preview dialog, a
-# library of its own so that the command line (`metrack export --report`)
+# library of its own so that the command line's plugin (`metrack export --report`)
 # links it without the studio's widgets.
 add_library(metrack_report STATIC
   report/report_renderer.cpp
@@ -55,6 +55,12 @@ add_library(metrack_report STATIC
   report/report_preview_dialog.h
 )
 target_include_directories(metrack_report PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(metrack_report PUBLIC metrack_io Qt6::Widgets Qt6::PrintSupport
+# The report's types are a header (io/export/clinician_report.h); the renderer
+# calls io/output_file alone, so the plugin below links no more of io.
+target_link_libraries(metrack_report PUBLIC metrack_formats Qt6::Widgets Qt6::PrintSupport
                       PRIVATE QCustomPlotQt6::QCustomPlotQt6)
 target_link_libraries(metrack_ui PUBLIC metrack_report)
+
+# metrack-report.so: the PDF writer the command line loads for `export --report`
+# (report/report_plugin.h), so that no other command loads Qt.
+metrack_add_plugin(metrack-report SOURCES report/report_plugin.cpp LIBS metrack_report)

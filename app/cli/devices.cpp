@@ -4,7 +4,7 @@
 
 #include "app/cli/common.h"
 #include "core/plausible_range.h"
-#include "io/device/device_list.h"
+#include "io/device/portaudio_backend.h"
 
 namespace metrack::app {
 
@@ -26,7 +26,9 @@ void add_devices(CLI::App& app, Commands& run) {
       ->capture_default_str();
 
   run.add(devices, [dq]() -> Outcome {
-    std::fputs(io::format_device_list(io::list_audio_devices(*dq), *dq).c_str(), stdout);
+    // PortAudio is loaded here, not at start (io/device/portaudio_backend.h).
+    const io::PortAudioBackend& portaudio = io::portaudio_backend();
+    std::fputs(portaudio.format_devices(portaudio.list_devices(*dq), *dq).c_str(), stdout);
     return Outcome::kOk;
   });
 }

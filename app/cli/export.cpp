@@ -18,10 +18,10 @@
 #include "io/jobs/gait.h"
 
 #ifdef METRACK_HAVE_REPORT
-// The clinician report is drawn with Qt (ui/report): a GUI build only.
-#include <QApplication>
-
-#include "ui/report/report_renderer.h"
+// The clinician report is drawn with Qt (ui/report), in a plugin loaded only by
+// --report: a GUI build only.
+#include "io/plugin_library.h"
+#include "ui/report/report_plugin.h"
 #endif
 
 namespace metrack::app {
@@ -89,24 +89,27 @@ void export_gait_csv(const ExportState& s, const std::string& session) {
 }
 
 #ifdef METRACK_HAVE_REPORT
+// The plugin metrack-report.so (ui/report/report_plugin.h), loaded once.
+const ui::ReportPlugin& report_plugin() {
+  using Entry = const ui::ReportPlugin* (*)();
+  static const ui::ReportPlugin* const plugin = reinterpret_cast<Entry>(io::load_plugin_entry(
+      ui::kReportPluginFile, ui::kReportPluginEntry, "metrack export --report"))();
+  return *plugin;
+}
+
 void export_report(const ExportState& s, const std::string& session, char* program) {
   io::ClinicianReportOptions ro;
   ro.session_path = session;
   if (std::isfinite(s.from)) ro.from_s = s.from;
   if (std::isfinite(s.to)) ro.to_s = s.to;
-  // A refused output costs no reading: the rules before the session.
-  ui::check_report_output(s.report, {ro.session_path}, s.force);
+  // A missing plugin or a refused output costs no reading: both before the
+  // session.
+  const ui::ReportPlugin& plugin = report_plugin();
+  plugin.check_output(s.report, {ro.session_path}, s.force);
   const auto report = io::build_clinician_report(ro);
-  // QPdfWriter's text needs a QGuiApplication, the plots (QCustomPlot
-  // widgets) a QApplication: one for this export only, off screen
-  // unless the user asked for a platform, so a headless machine runs it.
-  if (qEnvironmentVariableIsEmpty("QT_QPA_PLATFORM")) qputenv("QT_QPA_PLATFORM", "offscreen");
-  int qt_argc = 1;
-  char* qt_argv[] = {program, nullptr};
-  const QApplication qt(qt_argc, qt_argv);
-  ui::write_report_pdf(report, s.report, s.force);
+  const int pages = plugin.write_pdf(report, s.report, s.force, program);
   for (const auto& w : report.warnings) std::fprintf(stderr, "warning: %s\n", w.c_str());
-  std::printf("wrote %s: %d pages\n", s.report.c_str(), ui::report_page_count(report));
+  std::printf("wrote %s: %d pages\n", s.report.c_str(), pages);
 }
 #endif
 

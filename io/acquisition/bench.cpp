@@ -6,7 +6,7 @@
 
 #include "core/error.h"
 #include "io/device/bench_device.h"
-#include "io/device/portaudio_device.h"
+#include "io/device/portaudio_backend.h"
 #include "io/device/replay_device.h"
 #include "io/session_h5/session_time.h"
 
@@ -130,7 +130,7 @@ void Bench::open(const BenchSourceOptions& source, const BenchSetup& setup) {
       o.helmholtz_noise_low_hz = setup.noise_low_hz;
       o.helmholtz_noise_high_hz = setup.noise_high_hz;
       o.fade_s = setup.fade_s;
-      device = std::make_unique<PortAudioDevice>(o);
+      device = make_portaudio_device(o);
       label_ =
           "portaudio:" + (source.device_name.empty() ? std::string("default") : source.device_name);
       sensor_channel_ = source.sensor_input_channel;

@@ -7,7 +7,7 @@
 #include "core/error.h"
 #include "core/frame_time.h"
 #include "io/audio_file.h"
-#include "io/device/portaudio_device.h"
+#include "io/device/portaudio_backend.h"
 #include "io/device/replay_device.h"
 #include "io/device/sim_device.h"
 #include "io/input_file.h"
@@ -85,7 +85,7 @@ Source open_portaudio(const SourceOptions& o) {
   p.helmholtz_noise_rms_v = o.helmholtz_noise_rms_v;
   Source s;
   s.rig = read_rig_file(o.rig_path);
-  s.device = std::make_unique<PortAudioDevice>(p);
+  s.device = make_portaudio_device(p);
   s.label = "portaudio" + (name.empty() ? std::string() : ":" + name);
   return s;
 }

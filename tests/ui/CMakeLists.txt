@@ -13,11 +13,11 @@ add_executable(studio_screenshots studio_screenshots.cpp)
 target_link_libraries(studio_screenshots PRIVATE metrack_ui Qt6::Test)
 target_include_directories(studio_screenshots PRIVATE ${PROJECT_SOURCE_DIR})
 
-# The clinician report (ui/report): its own program, linking only the report
-# library; reads the PDFs back with poppler-utils (packaging/install-deps.sh).
+# The clinician report (ui/report): its own program, linking the report
+# library and io (for the sessions it reports; not the studio); reads the PDFs back with poppler-utils (packaging/install-deps.sh).
 find_program(METRACK_PDFINFO pdfinfo)
 metrack_add_test(metrack_report_tests
   SOURCES report/report_test.cpp
-  LIBS metrack_report Qt6::Test LABEL gui)
+  LIBS metrack_report metrack_io Qt6::Test LABEL gui)
 target_compile_definitions(metrack_report_tests PRIVATE
   METRACK_PDFTOTEXT="${METRACK_PDFTOTEXT}" METRACK_PDFINFO="${METRACK_PDFINFO}")

@@ -11,6 +11,7 @@
 #include <gtest/gtest.h>
 
 #include "io/acquisition/bench.h"
+#include "io/device/portaudio_backend.h"
 #include "tests/io/device/pulse_server.h"
 
 namespace metrack::io {
@@ -22,6 +23,8 @@ TEST(BenchLoopback, NoiseLoopedToBothInputsIsFlatWithFullCoherence) {
   test::PulseLoopbackServer server(24);
   if (server.unavailable()) GTEST_SKIP() << server.problem();
   ASSERT_TRUE(server.running()) << server.problem();
+  // This program links PortAudio (metrack_io): the bench opens it directly.
+  use_portaudio_backend(linked_portaudio_backend());
 
   BenchSourceOptions source;
   source.kind = BenchSourceKind::kAudioInterface;
