@@ -17,6 +17,10 @@ option(METRACK_CORE_ONLY "Build only core/ and its tests" OFF)
 # The frame engine's inner loops are vectorized by the compiler; tuning for the
 # build machine roughly doubles throughput. Turn off for redistributable packages.
 option(METRACK_NATIVE_ARCH "Compile for the build machine's CPU (-march=native)" ON)
+# Debian's shared libhdf5 loads libcurl and ~30 libraries behind it (its S3
+# driver, which metrack never uses): ~14 ms of every command's start. Its static
+# archive brings only what is called (docs/dev/decisions/0033-plugins-for-qt-and-portaudio.md).
+option(METRACK_STATIC_HDF5 "Link HDF5's static library (faster start of every program)" ON)
 
 add_compile_options(-Wall -Wextra)
 if(METRACK_NATIVE_ARCH)
@@ -44,6 +48,8 @@ add_subdirectory(core)
 if(NOT METRACK_CORE_ONLY)
   # metrack_add_plugin(): the libraries the command line loads on first use.
   include(cmake/metrack_plugins.cmake)
+  # Read by FindHDF5 (io/session_h5/CMakeLists.txt).
+  set(HDF5_USE_STATIC_LIBRARIES ${METRACK_STATIC_HDF5})
   add_subdirectory(io)
   add_subdirectory(app)
   if(METRACK_BUILD_GUI)

@@ -21,6 +21,9 @@ add_executable(metrack
 # opens or lists an audio interface) and metrack-report.so (`export --report`)
 # on first use; Startup.CliLinksNoQtOrPortAudio checks its NEEDED list.
 target_link_libraries(metrack PRIVATE metrack_export CLI11::CLI11)
+# -O1: the dynamic linker's hash tables optimized; --as-needed: no NEEDED entry
+# for a library the program does not call.
+target_link_options(metrack PRIVATE LINKER:-O1 LINKER:--as-needed)
 add_dependencies(metrack metrack-portaudio)
 
 if(METRACK_BUILD_GUI)
