@@ -3,7 +3,7 @@ metrack_add_test(metrack_cli_tests
   SOURCES cli_test.cpp characterize_cli_test.cpp calibrate_cli_test.cpp record_cli_test.cpp
     file_safety_cli_test.cpp characterize_session_cli_test.cpp gait_export_cli_test.cpp
     study_workflow_test.cpp session_check_cli_test.cpp interrupt_cli_test.cpp
-    concurrent_cli_test.cpp options_cli_test.cpp
+    concurrent_cli_test.cpp options_cli_test.cpp plugin_cli_test.cpp
   LIBS metrack_io LABEL cli
   ALSO loopback "^PulseRecordCli\\."
        # Over 20 s each (docs/dev/building.md).
@@ -13,6 +13,14 @@ metrack_add_test(metrack_cli_tests
        slow "^CalibrateCli\\.(CalibrationSetStoresTheTrainingAndRetrainsItExactly|TrainsOnRecordedSessionsWithTheirStoredReference|AlignAutoFindsTheOffsetOfAShiftedReference)$")
 target_compile_definitions(metrack_cli_tests PRIVATE METRACK_CLI="$<TARGET_FILE:metrack>")
 add_dependencies(metrack_cli_tests metrack)
+# The plugins the command line loads (plugin_cli_test.cpp; decision 0033).
+target_compile_definitions(metrack_cli_tests PRIVATE
+  METRACK_PORTAUDIO_PLUGIN="$<TARGET_FILE:metrack-portaudio>"
+  METRACK_PLUGIN_RELATIVE_DIR="${METRACK_PLUGIN_RELATIVE_DIR}")
+if(TARGET metrack-report)
+  target_compile_definitions(metrack_cli_tests PRIVATE
+    METRACK_REPORT_PLUGIN="$<TARGET_FILE:metrack-report>")
+endif()
 target_compile_definitions(metrack_cli_tests PRIVATE
   METRACK_PULSE_LOOPBACK_SCRIPT="${PROJECT_SOURCE_DIR}/tests/support/pulse_loopback.sh")
 target_compile_definitions(metrack_cli_tests PRIVATE METRACK_H5PY_PYTHON="${METRACK_H5PY_PYTHON}"
@@ -43,3 +51,24 @@ if(METRACK_BUILD_GUI)
                        PROPERTIES LABELS cli)
 endif()
 set_tests_properties(Version.metrack PROPERTIES LABELS cli)
+
+# Start-up cost (decision 0033): the command line links no Qt and no PortAudio
+# (nor ALSA, JACK, PulseAudio or QCustomPlot), neither directly nor through
+# another library; the plugins that do are loaded by the commands that need
+# them, and the checks see those libraries in the plugins' NEEDED lists.
+find_program(METRACK_READELF NAMES readelf ${CMAKE_READELF})
+set(check_needed ${CMAKE_CURRENT_SOURCE_DIR}/check_needed.cmake)
+add_test(NAME Startup.CliLinksNoQtOrPortAudio
+  COMMAND ${CMAKE_COMMAND} -DFILE=$<TARGET_FILE:metrack> -DREADELF=${METRACK_READELF}
+          "-DFORBID=Qt6|QCustomPlot|portaudio|asound|jack|pulse" -P ${check_needed})
+add_test(NAME Startup.PortAudioPluginLinksPortAudio
+  COMMAND ${CMAKE_COMMAND} -DFILE=$<TARGET_FILE:metrack-portaudio> -DREADELF=${METRACK_READELF}
+          "-DREQUIRE=^libportaudio" "-DFORBID=Qt6" -P ${check_needed})
+set_tests_properties(Startup.CliLinksNoQtOrPortAudio Startup.PortAudioPluginLinksPortAudio
+                     PROPERTIES LABELS unit)
+if(TARGET metrack-report)
+  add_test(NAME Startup.ReportPluginLinksQt
+    COMMAND ${CMAKE_COMMAND} -DFILE=$<TARGET_FILE:metrack-report> -DREADELF=${METRACK_READELF}
+            "-DREQUIRE=^libQt6Gui" "-DFORBID=portaudio" -P ${check_needed})
+  set_tests_properties(Startup.ReportPluginLinksQt PROPERTIES LABELS unit)
+endif()

@@ -1,0 +1,57 @@
+# ctest Startup.*: the shared libraries a program or plugin loads
+# (decision 0033: the command line loads no Qt and no PortAudio at start).
+#   cmake -DFILE=<elf> -DREADELF=<readelf> [-DFORBID=<regex>] [-DREQUIRE=<regex>]
+#         -P check_needed.cmake
+# FORBID: no NEEDED entry of FILE and no library ldd resolves for it (what the
+# dynamic linker loads, transitively) may match. REQUIRE: some NEEDED entry
+# must match (a check that the parsing sees the libraries at all).
+execute_process(COMMAND ${READELF} -d ${FILE} RESULT_VARIABLE rc OUTPUT_VARIABLE dynamic
+                ERROR_VARIABLE err)
+if(NOT rc EQUAL 0)
+  message(FATAL_ERROR "${READELF} -d ${FILE}: exit ${rc}\n${err}")
+endif()
+string(REGEX MATCHALL "\\(NEEDED\\)[^\n]*\\[[^]\n]+\\]" lines "${dynamic}")
+set(needed "")
+foreach(line IN LISTS lines)
+  string(REGEX REPLACE ".*\\[([^]]+)\\]" "\\1" lib "${line}")
+  list(APPEND needed "${lib}")
+endforeach()
+list(LENGTH needed count)
+message(STATUS "${FILE}: ${count} NEEDED: ${needed}")
+if(count EQUAL 0)
+  message(FATAL_ERROR "${FILE}: no NEEDED entry found in readelf -d's output:\n${dynamic}")
+endif()
+
+if(DEFINED REQUIRE)
+  set(found "")
+  foreach(lib IN LISTS needed)
+    if(lib MATCHES "${REQUIRE}")
+      set(found "${lib}")
+    endif()
+  endforeach()
+  if(NOT found)
+    message(FATAL_ERROR "${FILE}: no NEEDED library matches ${REQUIRE}: ${needed}")
+  endif()
+endif()
+
+if(DEFINED FORBID)
+  foreach(lib IN LISTS needed)
+    if(lib MATCHES "${FORBID}")
+      message(FATAL_ERROR "${FILE} links ${lib} (NEEDED), which matches ${FORBID}")
+    endif()
+  endforeach()
+  execute_process(COMMAND ldd ${FILE} RESULT_VARIABLE rc OUTPUT_VARIABLE loaded ERROR_VARIABLE err)
+  if(NOT rc EQUAL 0)
+    message(FATAL_ERROR "ldd ${FILE}: exit ${rc}\n${err}")
+  endif()
+  string(REGEX MATCHALL "[^\n]+" loaded_lines "${loaded}")
+  list(LENGTH loaded_lines loaded_count)
+  message(STATUS "${FILE}: ldd resolves ${loaded_count} shared objects")
+  foreach(line IN LISTS loaded_lines)
+    string(STRIP "${line}" line)
+    string(REGEX REPLACE " .*" "" lib "${line}")
+    if(lib MATCHES "${FORBID}")
+      message(FATAL_ERROR "${FILE} loads ${lib} (ldd: ${line}), which matches ${FORBID}")
+    endif()
+  endforeach()
+endif()
