@@ -34,7 +34,8 @@ ldflags="$(dpkg-buildflags --get LDFLAGS)"
 cmake --preset package -B "$build" \
   "-DCMAKE_C_FLAGS=$cflags" \
   "-DCMAKE_CXX_FLAGS=$cxxflags" \
-  "-DCMAKE_EXE_LINKER_FLAGS=$ldflags"
+  "-DCMAKE_EXE_LINKER_FLAGS=$ldflags" \
+  "-DCMAKE_MODULE_LINKER_FLAGS=$ldflags"
 cmake --build "$build" -j "$(nproc)"
 
 # Exactly one package in the build folder: the one made now.

@@ -61,9 +61,15 @@ case "$(pwd -P)" in "$src"*) fail "the temporary folder $work is inside the sour
 
 [ "$(command -v metrack)" = /usr/bin/metrack ] || fail "metrack on PATH is $(command -v metrack)"
 [ "$(command -v metrack-studio)" = /usr/bin/metrack-studio ] || fail "metrack-studio on PATH is $(command -v metrack-studio)"
-for p in /usr/bin/metrack /usr/bin/metrack-studio; do
+# The plugins the command line loads on first use (decision 0033).
+plugins=(/usr/lib/metrack/metrack-report.so /usr/lib/metrack/metrack-portaudio.so)
+for p in /usr/bin/metrack /usr/bin/metrack-studio "${plugins[@]}"; do
+  [ -f "$p" ] || fail "no $p"
   if ldd "$p" | grep -q "not found"; then fail "$p: a shared library is missing: $(ldd "$p" | grep 'not found')"; fi
 done
+if ldd /usr/bin/metrack | grep -E -q "Qt6|portaudio"; then
+  fail "/usr/bin/metrack links Qt or PortAudio: $(ldd /usr/bin/metrack | grep -E 'Qt6|portaudio')"
+fi
 
 v="$(/usr/bin/metrack --version)" || fail "metrack --version exited $?"
 say "metrack --version: $v"
@@ -84,6 +90,14 @@ say "d/dist.tsv: $rows rows"
 [ "$rows" -ge 400 ] || fail "d/dist.tsv has $rows rows (5 s at 93.75 frames/s: about 468)"
 metrack evaluate --rig d/rig.json --distances d/dist.tsv --reference d/reference.tsv >d/eval.txt 2>&1 \
   || fail "metrack evaluate: $(cat d/eval.txt)"
+
+say "the plugins: devices, record and export --report"
+devices="$(metrack devices 2>&1)" || true
+if grep -q "needs the plugin" <<<"$devices"; then fail "metrack devices: $devices"; fi
+metrack record --device sim --fast --duration 40 --subject P01 --task walk --out walk.h5 >/dev/null 2>&1 \
+  || fail "metrack record --device sim"
+metrack export --session walk.h5 --report walk.pdf >report.txt 2>&1 || fail "metrack export --report: $(cat report.txt)"
+[ -s walk.pdf ] || fail "export --report wrote no walk.pdf"
 
 say "the installed example recording"
 ex=/usr/share/metrack/examples/gait
