@@ -7,7 +7,7 @@
 
 #define METRACK_PLUGIN_EXPORT extern "C" __attribute__((visibility("default")))
 
-#define METRACK_DEFINE_PLUGIN_BUILD()                    \
+#define METRACK_DEFINE_PLUGIN_BUILD()                        \
   METRACK_PLUGIN_EXPORT const char* metrack_plugin_build() { \
-    return ::metrack::io::version_string();             \
+    return ::metrack::io::version_string();                  \
   }

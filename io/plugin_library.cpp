@@ -73,8 +73,7 @@ void* open_plugin(const std::string& file, const std::string& needed_for) {
     return handle;
   }
   throw Error(needed_for + " needs the plugin " + file + ", which is not in " + joined(dirs) +
-              " (reinstall metrack, or build the target " + fs::path(file).stem().string() +
-              ")");
+              " (reinstall metrack, or build the target " + fs::path(file).stem().string() + ")");
 }
 
 }  // namespace
@@ -85,8 +84,7 @@ std::vector<std::string> plugin_search_dirs() {
   return {dir.string(), (dir / METRACK_PLUGIN_RELATIVE_DIR).lexically_normal().string()};
 }
 
-void* load_plugin_entry(const std::string& file, const char* entry,
-                        const std::string& needed_for) {
+void* load_plugin_entry(const std::string& file, const char* entry, const std::string& needed_for) {
   const std::lock_guard lock(loaded_mutex());
   void*& handle = loaded()[file];
   if (handle == nullptr) handle = open_plugin(file, needed_for);

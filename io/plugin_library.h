@@ -25,8 +25,7 @@ std::vector<std::string> plugin_search_dirs();
 // `entry`. Throws metrack::Error naming the file, the folders searched and
 // `needed_for` (what the caller wanted it for) when the file is missing, does
 // not load, lacks the entry, or comes from another build.
-void* load_plugin_entry(const std::string& file, const char* entry,
-                        const std::string& needed_for);
+void* load_plugin_entry(const std::string& file, const char* entry, const std::string& needed_for);
 
 }  // namespace metrack::io
 

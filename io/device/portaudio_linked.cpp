@@ -17,8 +17,7 @@ std::vector<AudioDeviceEntry> list_devices(const DeviceQuery& query) {
   return list_audio_devices(query);
 }
 
-std::string format_devices(const std::vector<AudioDeviceEntry>& devices,
-                           const DeviceQuery& query) {
+std::string format_devices(const std::vector<AudioDeviceEntry>& devices, const DeviceQuery& query) {
   return format_device_list(devices, query);
 }
 

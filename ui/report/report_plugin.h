@@ -17,8 +17,7 @@ namespace metrack::ui {
 
 struct ReportPlugin {
   // check_report_output(path, inputs, force)
-  void (*check_output)(const std::string& path, const std::vector<std::string>& inputs,
-                       bool force);
+  void (*check_output)(const std::string& path, const std::vector<std::string>& inputs, bool force);
   // write_report_pdf(report, path, force) inside a QApplication made for this
   // call (off screen unless QT_QPA_PLATFORM names a platform; `program` is its
   // argv[0]); returns report_page_count(report).
