@@ -8,7 +8,7 @@
 #include "core/error.h"
 #include "core/plausible_range.h"
 #include "io/acquisition/source.h"
-#include "io/device/device_list.h"
+#include "io/device/portaudio_backend.h"
 #include "io/device/rig_channel_check.h"
 #include "io/jobs/check_wiring.h"
 #include "io/rig_json.h"
@@ -49,10 +49,12 @@ void add_devices(CLI::App& app, Commands& run) {
                       "channels to name");
 
   run.add(devices, [s, devices]() -> Outcome {
+    // PortAudio is loaded here, not at start (io/device/portaudio_backend.h).
+    const io::PortAudioBackend& portaudio = io::portaudio_backend();
     if (s->rig_path.empty()) {
       for (const char* name : {"--device", "--host-api", "--wiring"})
         if (devices->count(name) > 0) throw Error(std::string(name) + " needs --rig");
-      std::fputs(io::format_device_list(io::list_audio_devices(s->query), s->query).c_str(),
+      std::fputs(portaudio.format_devices(portaudio.list_devices(s->query), s->query).c_str(),
                  stdout);
       return Outcome::kOk;
     }
@@ -64,8 +66,8 @@ void add_devices(CLI::App& app, Commands& run) {
     const Rig r = io::read_rig_file(s->rig_path);
     io::DeviceQuery q = s->query;
     q.sample_rate_hz = r.sample_rate_hz;
-    const auto list = io::list_audio_devices(q);
-    std::fputs(io::format_device_list(list, q).c_str(), stdout);
+    const auto list = portaudio.list_devices(q);
+    std::fputs(portaudio.format_devices(list, q).c_str(), stdout);
     const io::AudioDeviceEntry& d = io::pick_listed_device(list, s->host_api, spec.device_name);
     const io::RigDeviceCheck check = io::check_rig_on_device(r, d);
     std::printf("\n%s against portaudio:%s (%s; %d in, %d out):\n", s->rig_path.c_str(),

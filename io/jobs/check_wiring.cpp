@@ -10,6 +10,7 @@
 #include <nlohmann/json.hpp>
 
 #include "core/error.h"
+#include "io/device/portaudio_backend.h"
 #include "io/device/portaudio_device.h"
 #include "io/device/rig_channel_check.h"
 #include "io/device/sim_device.h"
@@ -218,7 +219,8 @@ CheckWiringResult run_portaudio(const CheckWiringOptions& o, const JobContext& j
   p.host_api = o.source.host_api;
   p.device_name = o.source.device_name;
   p.suggested_latency_s = o.source.latency_s;
-  PortAudioDevice device(p);
+  // Through the backend: the command line loads PortAudio only here (decision 0033).
+  const std::unique_ptr<Device> device = make_portaudio_device(p);
   CheckWiringResult r;
   r.rig_path = o.source.rig_path;
   r.rig = read_rig_file(o.source.rig_path);
@@ -231,22 +233,22 @@ CheckWiringResult run_portaudio(const CheckWiringOptions& o, const JobContext& j
   const int steps = r.rig.coil_count() + 1;
 
   auto record = [&](const Rig& probe, wiring::Capture& into, const std::string& step) {
-    device.open(probe, sink);
-    into = reserve(device.info().input_channels, frames);
+    device->open(probe, sink);
+    into = reserve(device->info().input_channels, frames);
     sink.arm(into, 0);
-    device.start();
+    device->start();
     try {
-      wait_full(sink, r.device.empty() ? device.info().name : r.device, step, timeout_s);
+      wait_full(sink, r.device->empty() ? device->info().name : r.device, step, timeout_s);
     } catch (...) {
-      device.stop();
+      device->stop();
       throw;
     }
-    device.stop();
+    device->stop();
   };
 
   wiring::Capture silence;
   record(probe_rig(r.rig, nullptr, 0.0), silence, "noise floor");
-  r.info = device.info();
+  r.info = device->info();
   r.device = r.info.name;
   require_rig_channels(r.rig, r.info);
   r.plan = wiring::wiring_plan(r.rig, r.info.input_channels);

@@ -11,6 +11,7 @@
 
 #include "core/rig.h"
 #include "core/sim/hardware.h"
+#include "io/device/portaudio_backend.h"
 #include "io/jobs/check_wiring.h"
 #include "io/rig_json.h"
 #include "tests/io/device/pulse_server.h"
@@ -42,6 +43,8 @@ class WiringLoopback : public ::testing::Test {
     server_ = std::make_unique<test::PulseLoopbackServer>(24);
     if (server_->unavailable()) GTEST_SKIP() << server_->problem();
     ASSERT_TRUE(server_->running()) << server_->problem();
+    // This program links PortAudio (metrack_io): the check opens it directly.
+    use_portaudio_backend(linked_portaudio_backend());
   }
   void TearDown() override { server_.reset(); }
 
