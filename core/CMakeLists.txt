@@ -22,6 +22,9 @@ add_library(metrack_core STATIC
   estimator/field_smoother.cpp
   estimator/live_precise.cpp
   estimator/spectral_wiener.cpp
+  estimator/pose_fit.cpp
+  estimator/pose_smoother.cpp
+  pose_bound.cpp
   sim/random.cpp
   sim/motion.cpp
   sim/hardware.cpp

@@ -3,6 +3,7 @@
 #include <cmath>
 #include <limits>
 
+#include "core/estimator/pose_fit.h"
 #include "core/dsp/resonator.h"
 #include "core/dsp/sensor_model.h"
 #include "core/error.h"
@@ -236,6 +237,7 @@ FramePipeline::FramePipeline(const Rig& rig, PipelineOptions options)
         p.channels[3 + j] = act.coils[j].current_channel;
       }
       p.scale = pair_scale(rig_, a, s);
+      p.noise_shape = estimator::entry_noise_shape(rig_, a, s, noise_probes_hz(rig_));
       p.prior_rad = pair_phase_prior(rig_, a, s);
       const int index = static_cast<int>(pairs_.size());
       const auto& cal = options_.calibration[index];
@@ -542,7 +544,16 @@ void FramePipeline::set_estimates(const PairSetup& p, const PairRatios& z,
   r.distance_m = p.weights ? calibrated_distance(r.field.theta, *p.weights) : unsigned_distance_m;
   r.pose_valid = false;
   if (p.source == PhaseSource::kRig) {
-    r.pose = pose_from_field(r.field.theta);
+    if (options_.weighted_pose) {
+      Eigen::Matrix3d sigma;
+      for (int i = 0; i < 3; ++i)
+        for (int j = 0; j < 3; ++j)
+          sigma(i, j) = std::sqrt(noise_power_v2_[p.element_slot[i]] * p.noise_shape(i, j) /
+                                  std::norm(bank_.shunt_phasor(p.coil_slot[j])));
+      r.pose = estimator::fit_pose(estimator::projected_field(z, p.scale, p.rotation), sigma).pose;
+    } else {
+      r.pose = pose_from_field(r.field.theta);
+    }
     r.pose_valid = r.pose.rotation_valid;
   }
   r.valid = std::isfinite(r.distance_m);

@@ -83,6 +83,11 @@ struct PipelineOptions {
   // that fit in PairResult::ratio_fit: the precise estimator's input. The
   // paper's ratios and every distance are unchanged.
   bool amplitude_slopes = false;
+  // The pose of a pair with absolute phases (from the rig): false, the closed form from the
+  // signed magnitudes (core/pose.h); true, the noise-weighted fit of the in-phase field, each
+  // entry weighted by its own noise from the probes (core/estimator/pose_fit.h,
+  // docs/dev/architecture.md#pose-bound). Distances are unchanged.
+  bool weighted_pose = false;
   // Validity (docs/dev/architecture.md#validity): a pair's field matrix must
   // stand this far above its noise (signal plus noise over noise), measured by
   // two noise probes beside the carrier band.
@@ -183,6 +188,7 @@ class FramePipeline {
     PhaseSource source = PhaseSource::kData;
     bool learning = false;  // phi from the data and not yet held
     std::optional<PairWeights> weights;
+    Eigen::Matrix3d noise_shape;  // sigma_ij^2 = probe power_i * shape_ij / |I_j|^2
   };
 
   template <typename Sample>

@@ -118,6 +118,14 @@ metrack_add_test(metrack_core_tests
     core/estimator/field_smoother_test.cpp
     core/estimator/live_precise_test.cpp
     core/estimator/spectral_wiener_test.cpp
+    core/pose_bound_test.cpp
+    core/estimator/pose_fit_test.cpp
+    core/estimator/pose_smoother_test.cpp
+  LIBS metrack_core)
+# The pose estimators against the simulator's truth and the Cramér–Rao bound (seconds of
+# simulated gait per preset: a program of its own, so the core tests stay quick).
+metrack_add_test(metrack_pose_accuracy_tests
+  SOURCES core/estimator/pose_accuracy_test.cpp
   LIBS metrack_core)
 # The range table's documentation, which plausible_range_test checks.
 target_compile_definitions(metrack_core_tests PRIVATE
