@@ -75,7 +75,7 @@ double gaussian_norm_median(const Eigen::Matrix3d& c) {
   // x = A z with A = diag(sd) in the eigenbasis; |x| <= s  <=>  |z| <= s / |A u| along
   // the unit direction u of z: P(|x| <= s) = mean over the sphere of chi3_cdf(s / |A u|).
   // Gauss-Legendre in cos(theta) (the integrand is smooth) times the trapezoid in phi.
-  static constexpr int kNodes = 24;
+  static constexpr int kNodes = 16;
   static const auto legendre = [] {
     std::array<std::pair<double, double>, kNodes> nodes{};
     for (int i = 0; i < kNodes; ++i) {
@@ -97,7 +97,7 @@ double gaussian_norm_median(const Eigen::Matrix3d& c) {
     }
     return nodes;
   }();
-  constexpr int kPhi = 48;
+  constexpr int kPhi = 32;
   const auto cdf = [&](double s) {
     double sum = 0.0;
     for (const auto& [ct, w] : legendre) {
@@ -111,7 +111,7 @@ double gaussian_norm_median(const Eigen::Matrix3d& c) {
     return sum / (2.0 * kPhi);
   };
   double lo = 0.0, hi = 3.0 * sd.norm();
-  for (int it = 0; it < 60; ++it) {
+  for (int it = 0; it < 40; ++it) {  // 3 sd / 2^40: round-off
     const double mid = 0.5 * (lo + hi);
     (cdf(mid) < 0.5 ? lo : hi) = mid;
   }

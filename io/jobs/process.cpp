@@ -81,6 +81,9 @@ ProcessReport run_process(const ProcessOptions& o, const JobContext& job) {
   PipelineOptions options;
   options.input_channel_count = audio.info().channels;
   options.amplitude_slopes = precise;  // precise smooths the slope fit's ratios
+  // Precise poses are the noise-weighted fit of the smoothed in-phase field
+  // (docs/dev/architecture.md#pose-bound); the paper's stay the closed form.
+  options.weighted_pose = precise;
   const double from_s = o.from_s.value_or(-std::numeric_limits<double>::infinity());
   const double to_s = o.to_s.value_or(std::numeric_limits<double>::infinity());
   if (std::isnan(from_s) || std::isnan(to_s) || (o.from_s && *o.from_s < 0.0))
@@ -141,7 +144,7 @@ ProcessReport run_process(const ProcessOptions& o, const JobContext& job) {
   // Precise poses: from the smoothed ratios, for the pairs whose phases are
   // the rig's (absolute signs), as the pipeline poses a frame.
   std::vector<std::optional<PairRatios>> pose_rotations(static_cast<std::size_t>(n_pairs));
-  std::vector<RelativePose> smoothed_poses(static_cast<std::size_t>(n_pairs));
+  std::vector<PairResult> smoothed_poses(static_cast<std::size_t>(n_pairs));
   if (precise && pose_out)
     for (int p = 0; p < n_pairs; ++p) {
       const int a = p / static_cast<int>(rig.sensors.size());
@@ -167,9 +170,12 @@ ProcessReport run_process(const ProcessOptions& o, const JobContext& job) {
     // A pair posed with its rig phases is only posed so here (a calibration's
     // phases are not absolute): as FramePipeline::evaluate.
     if (valid && rotation && report.pairs[p].phase_source == PhaseSource::kRig) {
-      RelativePose& pose = smoothed_poses[static_cast<std::size_t>(p)];
-      pose = pose_from_field(signed_field_rotated(z, scales[p], *rotation).theta);
-      if (pose.rotation_valid) pose_row[p] = &pose;
+      // The pipeline's pose of these ratios: the weighted fit, each entry weighted by
+      // the noise the probes measure now (it changes over seconds, the smoothing's
+      // delay is 0.43 s).
+      PairResult& pose = smoothed_poses[static_cast<std::size_t>(p)];
+      pipeline.evaluate_ratios(p, z, pose);
+      if (pose.pose_valid) pose_row[p] = &pose.pose;
     }
     series[static_cast<std::size_t>(p)].push_back(row[p]);
     if (p + 1 < n_pairs) return;
