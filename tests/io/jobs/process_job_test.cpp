@@ -11,6 +11,7 @@
 #include <optional>
 #include <sstream>
 #include <stop_token>
+#include <tuple>
 #include <vector>
 
 #include <Eigen/Geometry>
@@ -429,6 +430,65 @@ TEST_F(ProcessJob, PrecisePosesAreCloserToTheTruthThanThePapers) {
     EXPECT_GE(posed[1], posed[0]) << imperfections;
     EXPECT_LT(error_m[1], (std::string(imperfections) == "none" ? 0.5 : 0.8) * error_m[0])
         << imperfections << ": paper " << error_m[0] << " m, precise " << error_m[1] << " m";
+  }
+}
+
+// The knee pairs' precise poses through the job (the noise-weighted fit of the smoothed ratios,
+// docs/dev/architecture.md#pose-bound) against the reference's positions and quaternions: with
+// noise only, median angle <= 2 degrees, median position error <= 5 mm, posed in >= 99 % of frames.
+TEST_F(ProcessJob, PrecisePosesOfTheKneePairsMeetTheNoiseTargets) {
+  SimulateOptions s;
+  s.duration_s = 20.0;
+  s.imperfections = "noise-only";
+  s.rig_phases = true;
+  s.out_dir = dir_.file("knee");
+  const auto sim = run_simulate(s);
+  ProcessOptions o = estimator_options(sim, "knee", "precise");
+  o.pose_out_path = dir_.file("knee-pose.tsv");
+  run_process(o);
+  const ReferenceTrack ref = read_reference_tsv(sim.reference_path);
+  std::ifstream in(o.pose_out_path);
+  std::string line;
+  std::getline(in, line);
+  std::vector<std::vector<double>> rows;
+  while (std::getline(in, line)) {
+    std::vector<double> v;
+    std::istringstream fields(line);
+    for (std::string f; std::getline(fields, f, '\t');) v.push_back(f == "n/a" ? std::nan("") : std::stod(f));
+    rows.push_back(v);
+  }
+  std::vector<double> times;
+  for (const auto& r : rows) times.push_back(r[0]);
+  const auto orientation = [&](int node, double t) {
+    const auto& ts = ref.time_s;
+    const auto k = static_cast<std::size_t>(std::upper_bound(ts.begin(), ts.end(), t) - ts.begin());
+    const std::size_t hi = std::min(k, ts.size() - 1), lo = hi == 0 ? 0 : hi - 1;
+    const double u = hi == lo ? 0.0 : (t - ts[lo]) / (ts[hi] - ts[lo]);
+    return ref.orientations[node][lo].slerp(u, ref.orientations[node][hi]).toRotationMatrix();
+  };
+  const auto median = [](std::vector<double> v) {
+    std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2), v.end());
+    return v[v.size() / 2];
+  };
+  // A0 on the right shank with S1 on the right thigh (pair 1), A1 with S0 (pair 4).
+  for (const auto& [p, a, sn] : {std::tuple{1, "A0", "S1"}, std::tuple{4, "A1", "S0"}}) {
+    const int na = ref.node_index(a), ns = ref.node_index(sn);
+    const auto pa = interpolate_positions(ref, na, times), ps = interpolate_positions(ref, ns, times);
+    std::vector<double> angle_deg, position_mm;
+    for (std::size_t k = 0; k < rows.size(); ++k) {
+      const Eigen::Vector3d got(rows[k][1 + 8 * p], rows[k][2 + 8 * p], rows[k][3 + 8 * p]);
+      if (!got.allFinite()) continue;
+      const Eigen::Matrix3d ra = orientation(na, times[k]);
+      Eigen::Vector3d truth = ra.transpose() * (ps[k] - pa[k]);
+      if (truth.x() < 0) truth = -truth;
+      position_mm.push_back(1e3 * (got - truth).norm());
+      const Eigen::Quaterniond q(rows[k][4 + 8 * p], rows[k][5 + 8 * p], rows[k][6 + 8 * p], rows[k][7 + 8 * p]);
+      const Eigen::Matrix3d want = ra.transpose() * orientation(ns, times[k]);
+      angle_deg.push_back(Eigen::AngleAxisd(q.toRotationMatrix().transpose() * want).angle() * 180.0 / 3.14159265358979);
+    }
+    ASSERT_GE(angle_deg.size(), 0.99 * rows.size()) << a << "-" << sn;
+    EXPECT_LE(median(angle_deg), 2.0) << a << "-" << sn;
+    EXPECT_LE(median(position_mm), 5.0) << a << "-" << sn;
   }
 }
 
