@@ -48,7 +48,10 @@ void Engine::start(Device& device, RecordTarget* record) {
 
   PipelineOptions popt = options_.pipeline;
   popt.input_channel_count = channels_;
-  if (options_.precise) popt.amplitude_slopes = true;  // the precise estimator's ratios
+  if (options_.precise) {
+    popt.amplitude_slopes = true;  // the precise estimator's ratios
+    popt.weighted_pose = true;     // and its pose: the noise-weighted fit of each frame
+  }
   pipeline_ = std::make_unique<FramePipeline>(rig_, popt);
   precise_.reset();
   int hold = 0;
