@@ -25,6 +25,7 @@ add_library(metrack_ui STATIC
   live/wiring_dialog.cpp
   live/wiring_dialog.h
   live/live_workspace.cpp
+  live/live_recording.cpp
   live/live_workspace.h
   widgets/fixed_size.h
   shell/workspace.h

@@ -238,7 +238,7 @@ CheckWiringResult run_portaudio(const CheckWiringOptions& o, const JobContext& j
     sink.arm(into, 0);
     device->start();
     try {
-      wait_full(sink, r.device->empty() ? device->info().name : r.device, step, timeout_s);
+      wait_full(sink, r.device.empty() ? device->info().name : r.device, step, timeout_s);
     } catch (...) {
       device->stop();
       throw;
