@@ -207,6 +207,10 @@ ClinicianReport build(const ClinicianReportOptions& o) {
   r.gait_header = table.header;
   r.gait_rows = table.rows;
   r.gait_display_rows = gait_display_table(gait_result).rows;
+  r.uncalibrated_distances = !r.calibrated && r.distances == "measured";
+  for (const auto& row : r.gait_rows)
+    r.gait_row_not_comparable.push_back(
+        gait_row_biased_by_calibration(row.size() > 1 ? row[1] : "", r.uncalibrated_distances));
 
   // ---- the knee pairs' curves, each over its own leg's strides.
   for (const Leg leg : gait::kLegs) {
@@ -250,6 +254,13 @@ std::string speed_in_text(const std::string& text) {
   std::smatch match;
   if (!std::regex_search(text, match, kSpeed)) return {};
   return match[1].str() + " " + lower(match[2].str());
+}
+
+bool gait_row_biased_by_calibration(const std::string& csv_unit, bool uncalibrated_distances) {
+  // A pair's calibration error is an offset and a gain on its distance: it
+  // enters every distance and range of that pair, not the times of its
+  // minima (docs/user/formats/exports.md#clinician-report-pdf).
+  return uncalibrated_distances && csv_unit == "m";
 }
 
 ClinicianReport build_clinician_report(const ClinicianReportOptions& options) {

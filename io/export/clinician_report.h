@@ -102,6 +102,15 @@ struct ClinicianReport {
   // The same rows as `metrack gait` shows them (gait_display_table): what the
   // report prints; each value the CSV's, rounded.
   std::vector<std::vector<std::string>> gait_display_rows;
+  // Per gait row: true where an uncalibrated rig biases it, so that the
+  // report marks it "uncalibrated: not comparable" beside its values
+  // (docs/user/formats/exports.md#clinician-report-pdf): the session's measured
+  // distances are uncalibrated and the row is a distance (unit "m": absolute
+  // distances, knee-pair ranges, and the SI of those, since each pair's own
+  // bias enters them). Timing rows (s, steps/min) and counts never are. The
+  // values stay the CSV's.
+  std::vector<bool> gait_row_not_comparable;
+  bool uncalibrated_distances = false;  // !calibrated and distances == "measured"
 
   // ---- stride-normalized curves: [0] left knee pair over the left strides,
   // [1] right knee pair over the right strides.
@@ -129,5 +138,10 @@ inline constexpr double kReportTraceSeconds = 10.0;
 // The first "<number> m/s" or "<number> km/h" in `text` ("sim (gait 1 m/s,
 // seed 1)" -> "1 m/s"); empty when there is none.
 std::string speed_in_text(const std::string& text);
+
+// The rule of gait_row_not_comparable for one row: its unit in the gait CSV
+// ("m", "s", "steps/min", "" ...) of a session with or without uncalibrated
+// measured distances.
+bool gait_row_biased_by_calibration(const std::string& csv_unit, bool uncalibrated_distances);
 
 }  // namespace metrack::io

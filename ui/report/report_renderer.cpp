@@ -497,12 +497,33 @@ void draw_page_1(QPainter& p, const ClinicianReport& r, int pages) {
   // body size) at which every entry fits. The numbers are the CSV's rounded
   // as `metrack gait` rounds them (gait_display_table): a clinician reads
   // 1.056 s, and the CSV keeps every digit for those who compute with it.
+  //
+  // An uncalibrated session: the rows its rig biases (distances, knee-pair
+  // ranges and their SI; ClinicianReport::gait_row_not_comparable) carry a
+  // dagger after their name and grey values, and the line above the table
+  // says why, on this page beside the numbers rather than only in the notes.
+  const auto not_comparable = [&r](std::size_t i) {
+    return i < r.gait_row_not_comparable.size() && r.gait_row_not_comparable[i];
+  };
+  const auto cell_text = [&](std::size_t i, std::size_t c) {
+    const QString t = qs(r.gait_display_rows[i][c]);
+    return c == 0 && not_comparable(i) ? t + QStringLiteral(" \u2020") : t;
+  };
+  if (r.uncalibrated_distances) {
+    y = sheet.paragraph(kMarginPt, y, kContentWidthPt,
+                        "\u2020 uncalibrated: not comparable. This session has no calibration: "
+                        "each pair's own bias enters its distances and ranges, so these values "
+                        "and their left-right SI reflect the two pairs' errors as much as the "
+                        "gait. Timing (stride and step times, cadence) is not affected.",
+                        kSmallPt, kWarn) +
+        4;
+  }
   const std::array<QString, 5> heads = {"parameter", "unit", "left", "right", "SI (%)"};
   std::array<double, 5> natural{};  // at kBodyPt
   for (std::size_t c = 0; c < 5; ++c) natural[c] = sheet.width(heads[c], kBodyPt, true);
-  for (const auto& row : r.gait_display_rows)
-    for (std::size_t c = 0; c < 5 && c < row.size(); ++c)
-      natural[c] = std::max(natural[c], sheet.width(qs(row[c]), kBodyPt));
+  for (std::size_t i = 0; i < r.gait_display_rows.size(); ++i)
+    for (std::size_t c = 0; c < 5 && c < r.gait_display_rows[i].size(); ++c)
+      natural[c] = std::max(natural[c], sheet.width(cell_text(i, c), kBodyPt));
   constexpr double kCellPadPt = 9.0;
   double natural_sum = 0;
   for (const double w : natural) natural_sum += w;
@@ -533,9 +554,9 @@ void draw_page_1(QPainter& p, const ClinicianReport& r, int pages) {
     cx = kMarginPt;
     for (std::size_t c = 0; c < 5 && c < row.size(); ++c) {
       const QRectF cell(cx + kCellPadPt / 2, y, cw[c] - kCellPadPt, row_h);
-      sheet.fitted(cell, qs(row[c]), table_pt, 6.0,
+      sheet.fitted(cell, cell_text(i, c), table_pt, 6.0,
                    (c >= 2 ? Qt::AlignRight : Qt::AlignLeft) | Qt::AlignVCenter, false,
-                   c == 1 ? kMuted : kInk);
+                   c == 1 || (c >= 2 && not_comparable(i)) ? kMuted : kInk);
       cx += cw[c];
     }
     y += row_h;
@@ -608,10 +629,15 @@ void draw_page_2(QPainter& p, const ClinicianReport& r, int pages) {
            "frames without samples (every pair \u201cNaN or Inf input\u201d: how the recorder "
            "writes a frame lost to an overrun). Coil alarms = stretches of frames in which a "
            "pair reports a silent coil.";
-  if (!r.calibrated && r.distances == "measured")
+  if (r.uncalibrated_distances)
     notes << "The distances are uncalibrated: each pair's own bias enters the distances and "
              "ranges, so a left-right SI of a distance reflects the two pairs' errors as much as "
              "the gait.";
+  notes << "Calibration rule: in a session recorded without a calibration, every parameter in "
+           "metres (absolute distances, knee-pair ranges) and its SI is marked \u2020 "
+           "\u201cuncalibrated: not comparable\u201d on page 1; its value is still the one "
+           "`metrack gait` computes. Timing parameters (stride and step times, cadence and "
+           "their SI) and counts are never marked.";
   QStringList warnings;
   for (const auto& w : r.warnings) warnings << qs(w);
   const double note_w = kContentWidthPt;

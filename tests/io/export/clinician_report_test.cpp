@@ -128,6 +128,35 @@ TEST(ClinicianReport, GaitRowsAreTheGaitCsvStrings) {
   }
 }
 
+// The simulated gait is symmetric by construction, yet its uncalibrated
+// pairs give the knee pairs different ranges: every row in metres (the
+// distances, the knee-pair ranges and their SI) is marked not comparable,
+// the timing rows and counts are not, and the values stay the CSV's.
+TEST(ClinicianReport, AnUncalibratedSessionMarksItsDistanceRowsNotComparable) {
+  const ClinicianReport r = build_clinician_report({.session_path = walk_session()});
+  ASSERT_FALSE(r.calibrated);
+  EXPECT_TRUE(r.uncalibrated_distances);
+  ASSERT_EQ(r.gait_row_not_comparable.size(), r.gait_rows.size());
+  int marked = 0;
+  for (std::size_t i = 0; i < r.gait_rows.size(); ++i) {
+    const std::string& name = r.gait_rows[i][0];
+    const bool distance =
+        name.starts_with("knee-pair distance") || name.ends_with("range of motion");
+    const bool timing = name.find("time") != std::string::npos || name.starts_with("cadence") ||
+                        name.starts_with("strides");
+    if (distance) EXPECT_TRUE(r.gait_row_not_comparable[i]) << name;
+    if (timing) EXPECT_FALSE(r.gait_row_not_comparable[i]) << name;
+    marked += r.gait_row_not_comparable[i] ? 1 : 0;
+  }
+  EXPECT_GE(marked, 3);  // distance min, max, range of motion
+  // The rule itself: only measured, uncalibrated distances.
+  EXPECT_TRUE(metrack::io::gait_row_biased_by_calibration("m", true));
+  EXPECT_FALSE(metrack::io::gait_row_biased_by_calibration("m", false));
+  EXPECT_FALSE(metrack::io::gait_row_biased_by_calibration("s", true));
+  EXPECT_FALSE(metrack::io::gait_row_biased_by_calibration("steps/min", true));
+  EXPECT_FALSE(metrack::io::gait_row_biased_by_calibration("", true));
+}
+
 TEST(ClinicianReport, CadenceIsTheSimulatorsStrideFrequency) {
   const ClinicianReport r = build_clinician_report({.session_path = walk_session()});
   const double truth_steps_per_min = 120.0 * true_stride_hz();

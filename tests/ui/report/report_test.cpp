@@ -13,6 +13,7 @@
 #include <filesystem>
 #include <fstream>
 #include <regex>
+#include <sstream>
 #include <string>
 
 #include <sys/wait.h>
@@ -170,6 +171,43 @@ TEST(ClinicianReportPdf, TextHoldsTheSubjectAndEveryGaitValueAsTheCsvHasThem) {
   EXPECT_GE(values, 20);  // a real table, not one of n/a
   // The cadence as the CSV has it, and its row's name.
   EXPECT_NE(text.find("cadence, both legs"), std::string::npos);
+}
+
+// Page 1 of an uncalibrated session says so beside the numbers: the line
+// "uncalibrated: not comparable" and a dagger on every distance row (the
+// knee-pair range of motion among them), none on the timing rows; page 2's
+// definitions state the rule.
+TEST(ClinicianReportPdf, PageOneMarksUncalibratedDistancesNotComparable) {
+  const metrack::test::TempDir dir;
+  const std::string pdf = dir.file("report.pdf");
+  metrack::ui::write_report_pdf(walk_report(), pdf, false);
+  const auto page1 =
+      run_program(std::string(METRACK_PDFTOTEXT) + " -layout -f 1 -l 1 '" + pdf + "' -");
+  ASSERT_EQ(page1.exit_code, 0) << page1.output;
+  const std::string& text = page1.output;
+  EXPECT_NE(text.find("uncalibrated: not comparable"), std::string::npos) << text;
+  const auto line_of = [&text](const std::string& start) {
+    std::istringstream in(text);
+    for (std::string line; std::getline(in, line);) {
+      const auto p = line.find_first_not_of(' ');
+      if (p != std::string::npos && line.compare(p, start.size(), start) == 0) return line;
+    }
+    return std::string();
+  };
+  const std::string dagger = "\u2020";
+  for (const std::string row :
+       {"knee-pair range of motion", "knee-pair distance min", "knee-pair distance max"}) {
+    const std::string line = line_of(row);
+    ASSERT_FALSE(line.empty()) << row << " not on page 1:\n" << text;
+    EXPECT_NE(line.find(row + " " + dagger), std::string::npos) << line;
+  }
+  for (const std::string row : {"stride time", "cadence", "step time"}) {
+    const std::string line = line_of(row);
+    ASSERT_FALSE(line.empty()) << row << " not on page 1:\n" << text;
+    EXPECT_EQ(line.find(dagger), std::string::npos) << line;
+  }
+  const std::string all = pdf_text(pdf);
+  EXPECT_NE(all.find("Calibration rule"), std::string::npos) << all;
 }
 
 TEST(ClinicianReportPdf, OneOrTwoA4PortraitPages) {
