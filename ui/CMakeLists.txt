@@ -45,6 +45,8 @@ add_library(metrack_ui STATIC
   calibrate/calibrate_train_page.cpp
   calibrate/calibrate_results_page.cpp
   calibrate/calibrate_save_page.cpp
+  review/bids_export_dialog.cpp
+  review/bids_export_dialog.h
   review/review_colors.h
   review/review_workspace.cpp
   review/review_workspace.h

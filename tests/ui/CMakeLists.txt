@@ -6,7 +6,9 @@ metrack_add_test(metrack_ui_tests
   ALSO slow "^CalibrateWorkspace\\.TheWholeWizardOnTheSimulatedRig$")
 find_program(METRACK_PDFTOTEXT pdftotext)
 target_compile_definitions(metrack_ui_tests PRIVATE METRACK_H5PY_PYTHON="${METRACK_H5PY_PYTHON}"
-  METRACK_SOURCE_DIR="${PROJECT_SOURCE_DIR}" METRACK_PDFTOTEXT="${METRACK_PDFTOTEXT}")
+  METRACK_SOURCE_DIR="${PROJECT_SOURCE_DIR}" METRACK_PDFTOTEXT="${METRACK_PDFTOTEXT}"
+  METRACK_CLI="$<TARGET_FILE:metrack>")
+add_dependencies(metrack_ui_tests metrack)  # Review's exports against the CLI's files
 
 # The README's screenshots (a tool, not a test): studio_screenshots OUT_DIR.
 add_executable(studio_screenshots studio_screenshots.cpp)

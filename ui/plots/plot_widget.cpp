@@ -385,6 +385,35 @@ int PlotWidget::pointCount(int curve) const {
   return d_->curves.at(static_cast<std::size_t>(curve)).graph->dataCount();
 }
 
+QString PlotWidget::yLabel() const {
+  return d_->plot->yAxis->label();
+}
+
+std::vector<double> PlotWidget::curveValues(int curve) const {
+  std::vector<double> out;
+  const auto data = d_->curves.at(static_cast<std::size_t>(curve)).graph->data();
+  for (auto it = data->constBegin(); it != data->constEnd(); ++it) out.push_back(it->value);
+  return out;
+}
+
+std::vector<QString> PlotWidget::legendNames() const {
+  std::vector<QString> out;
+  if (!d_->plot->legend->visible()) return out;
+  for (int i = 0; i < d_->plot->legend->itemCount(); ++i)
+    if (auto* item = qobject_cast<QCPPlottableLegendItem*>(d_->plot->legend->item(i)))
+      out.push_back(item->plottable()->name());
+  return out;
+}
+
+bool PlotWidget::drawnAbove(int upper, int lower) const {
+  // QCustomPlot draws the layers bottom to top, each in its children's order.
+  const QCPGraph* u = d_->curves.at(static_cast<std::size_t>(upper)).graph;
+  const QCPGraph* l = d_->curves.at(static_cast<std::size_t>(lower)).graph;
+  if (u->layer() != l->layer()) return u->layer()->index() > l->layer()->index();
+  const auto& order = u->layer()->children();
+  return order.indexOf(const_cast<QCPGraph*>(u)) > order.indexOf(const_cast<QCPGraph*>(l));
+}
+
 std::pair<double, double> PlotWidget::xRange() const {
   return {d_->plot->xAxis->range().lower, d_->plot->xAxis->range().upper};
 }

@@ -76,6 +76,13 @@ class PlotWidget : public QWidget {
   int pointCount(int curve) const;
   // Visible x range (for tests).
   std::pair<double, double> xRange() const;
+  // The y axis' label, the curves' values, the names the legend shows (none
+  // while hidden), top to bottom (for tests).
+  QString yLabel() const;
+  std::vector<double> curveValues(int curve) const;
+  std::vector<QString> legendNames() const;
+  // Whether `upper` is drawn above `lower` (for tests).
+  bool drawnAbove(int upper, int lower) const;
 
  protected:
   void showEvent(QShowEvent* event) override;

@@ -6,6 +6,12 @@
 namespace metrack::ui::review_colors {
 
 inline const QColor kDistance(0x1f, 0x77, 0xb4);
-inline const QColor kReference(0xd6, 0x27, 0x28);
+// Lighter than the estimate (translucent), and drawn below it: over a long
+// range its dashes would otherwise hide the estimate.
+inline const QColor kReference(0xd6, 0x27, 0x28, 0x8c);
+
+// Review shows distances in cm, as Live and the statistics do; the files
+// keep metres.
+inline constexpr double kCmPerM = 100.0;
 
 }  // namespace metrack::ui::review_colors

@@ -7,8 +7,11 @@
 #include <cmath>
 #include <memory>
 
+#include <QDir>
 #include <QEventLoop>
+#include <QFileInfo>
 #include <QLabel>
+#include <QMessageBox>
 #include <QPlainTextEdit>
 #include <QProgressBar>
 #include <QPushButton>
@@ -20,6 +23,7 @@
 #include "io/jobs/gait.h"
 #include "ui/report/report_preview_dialog.h"
 #include "ui/report/report_renderer.h"
+#include "ui/review/bids_export_dialog.h"
 
 namespace metrack::ui {
 
@@ -145,23 +149,94 @@ bool ReviewWorkspace::exportCsv(const QString& path, bool force) {
   return waitForJob();
 }
 
-bool ReviewWorkspace::exportBids(const QString& dir, bool force) {
+bool ReviewWorkspace::exportGaitCsv(const QString& path, bool force) {
   if (!overview_) {
     message("No session open.", true);
     return false;
   }
+  io::GaitOptions g;
+  g.session_path = path_.toStdString();
+  g.from_s = from_s_;
+  g.to_s = to_s_;
+  const std::string out = path.toStdString();
+  auto rows = std::make_shared<std::size_t>(0);
+  if (!startJob(
+          "Gait CSV export",
+          [g, out, force, rows](const io::JobContext&) {
+            // As `metrack export --gait-csv` (app/cli/export.cpp): the same
+            // table through the same writer, so the same bytes.
+            const auto table = io::gait_parameter_table(io::run_gait(g));
+            io::write_csv_table(out, table.header, table.rows, {{g.session_path}, force});
+            *rows = table.rows.size();
+          },
+          [this, path, rows](const io::JobOutcome& r) {
+            if (!r.ok) {
+              message("Gait CSV export: " + QString::fromStdString(r.error), true);
+              return;
+            }
+            message(QString("Wrote %1 (%2 gait parameters)").arg(path).arg(*rows));
+          }))
+    return false;
+  return waitForJob();
+}
+
+void ReviewWorkspace::askBidsExport() {
+  if (!hasSession()) return;
+  const QFileInfo fi(path_);
+  BidsExportDialog dialog(fi.dir().filePath(fi.completeBaseName() + "_bids"), this);
+  if (dialog.exec() != QDialog::Accepted) return;
+  const QString dir = dialog.folder();
+  const QDir d(dir);
+  bool force = false;
+  if (d.exists() &&
+      !d.isEmpty(QDir::AllEntries | QDir::NoDotAndDotDot | QDir::Hidden | QDir::System)) {
+    const auto answer = QMessageBox::question(
+        this, "Export BIDS",
+        QString("Replace the dataset's files in %1?\n\nFiles of the same names are replaced; "
+                "other files in the folder stay as they are.")
+            .arg(dir),
+        QMessageBox::Yes | QMessageBox::Cancel, QMessageBox::Cancel);
+    if (answer != QMessageBox::Yes) return;
+    force = true;
+  }
+  exportBids(dir, force, dialog.datasetName(), dialog.authors());
+}
+
+bool ReviewWorkspace::exportBids(const QString& dir, bool force, const QString& dataset_name,
+                                 const QStringList& authors) {
+  if (!overview_) {
+    message("No session open.", true);
+    return false;
+  }
+  // io's own refusal names the CLI's --force; the studio asks instead
+  // (askBidsExport), so a refused folder is worded for it here.
+  const QDir d(dir);
+  if (!force && d.exists() &&
+      !d.isEmpty(QDir::AllEntries | QDir::NoDotAndDotDot | QDir::Hidden | QDir::System)) {
+    message("BIDS export: " + dir +
+                " holds files already. Choose a new or empty folder, or confirm replacing the "
+                "dataset's files in it.",
+            true);
+    return false;
+  }
   const std::string session = path_.toStdString(), out = dir.toStdString();
+  const std::string name = dataset_name.trimmed().toStdString();
+  std::vector<std::string> author_list;
+  for (const QString& a : authors)
+    if (!a.trimmed().isEmpty()) author_list.push_back(a.trimmed().toStdString());
   auto result = std::make_shared<io::BidsExportResult>();
   auto notes = std::make_shared<std::vector<std::string>>();
   if (!startJob(
           "BIDS export",
-          [session, out, force, result, notes](const io::JobContext&) {
+          [session, out, force, name, author_list, result, notes](const io::JobContext&) {
             // As `metrack export --bids`: the stride events and the
             // annotations with the recorded events.
             io::BidsExportOptions o;
             o.sessions.push_back(io::bids_session_input(session, notes.get()));
             o.out_dir = out;
             o.force = force;
+            o.dataset_name = name;
+            o.authors = author_list;
             *result = io::export_bids(o);
           },
           [this, dir, result, notes](const io::JobOutcome& r) {

@@ -67,6 +67,11 @@ void decimate(const std::vector<double>& t, const std::vector<double>& y, std::s
   }
 }
 
+std::vector<double>& in_cm(std::vector<double>& v) {
+  for (double& x : v) x *= review_colors::kCmPerM;
+  return v;
+}
+
 QString cm(double m) {
   return std::isfinite(m) ? QString::number(m * 100.0, 'f', 2) : "n/a";
 }
@@ -89,11 +94,11 @@ void ReviewWorkspace::rebuildGrid() {
     title->setFont(f);
     auto* plot = new PlotWidget;
     plot->setObjectName("pairPlot" + QString::fromStdString(names[p]));
-    plot->addStaticCurve(review_colors::kDistance, "distance");
-    plot->addStaticCurve(review_colors::kReference, "reference", true);
-    plot->setYAuto(true, 0.02);
+    plot->addStaticCurve(review_colors::kReference, "reference", true);  // referenceCurve()
+    plot->addStaticCurve(review_colors::kDistance, "estimate");          // distanceCurve()
+    plot->setYAuto(true, 0.02 * review_colors::kCmPerM);
     plot->setYTickCount(4);
-    plot->setYLabel("m");
+    plot->setYLabel("cm");
     plot->setMinimumHeight(120);
     grid_->addWidget(title, 2 * row, col);
     grid_->addWidget(plot, 2 * row + 1, col);
@@ -145,8 +150,8 @@ void ReviewWorkspace::refreshOverview() {
     }
   }
   overview_columns_ = static_cast<int>(x.size());
-  overview_plot_->setCurveData(overview_min_, x, lo);
-  overview_plot_->setCurveData(overview_max_, x, hi);
+  overview_plot_->setCurveData(overview_min_, x, in_cm(lo));
+  overview_plot_->setCurveData(overview_max_, x, in_cm(hi));
   overview_plot_->setXRange(t0, t0 + std::max(overview_->duration_s(), 1e-3));
   refreshMarkers();
 }
@@ -213,30 +218,35 @@ void ReviewWorkspace::refreshRange() {
     if (p < pair_plots_.size()) {
       PlotWidget* plot = pair_plots_[p];
       decimate(t, d, a, b, x, y);
-      plot->setCurveData(distanceCurve(), x, y);
+      plot->setCurveData(distanceCurve(), x, in_cm(y));
       if (has_ref) {
         decimate(t, w.reference_distance_m[p], a, b, x, y);
       } else {
         x.clear();
         y.clear();
       }
-      plot->setCurveData(referenceCurve(), x, y);
+      plot->setCurveData(referenceCurve(), x, in_cm(y));
+      // The legend on the first plot only: the grid's plots are small, and
+      // every one has the same two curves.
+      plot->setLegendVisible(p == 0 && has_ref);
       plot->setXRange(from_s_, to_s_ > from_s_ ? to_s_ : from_s_ + 1e-3);
       plot->refresh();
     }
   }
 
   // The table.
+  // The error against the reference right after the pair's validity: at the
+  // default window size the n/a-by-reason columns would push it off-screen.
   QStringList header = {"Pair", "Frames", "Valid %"};
-  for (std::uint8_t c = 1; c < review::kRangeReasonCodes; ++c)
-    header << QString("n/a: %1").arg(QString::fromStdString(io::reason_text(c)));
-  header << "n/a: other";
   if (reference)
     header << "Samples"
            << "MAE cm"
            << "Bias cm"
            << "RMSE cm"
            << "Max |error| cm";
+  for (std::uint8_t c = 1; c < review::kRangeReasonCodes; ++c)
+    header << QString("n/a: %1").arg(QString::fromStdString(io::reason_text(c)));
+  header << "n/a: other";
   stats_table_->clear();
   stats_table_->setColumnCount(static_cast<int>(header.size()));
   stats_table_->setHorizontalHeaderLabels(header);
@@ -254,8 +264,6 @@ void ReviewWorkspace::refreshRange() {
     put(n ? QString::number(100.0 * static_cast<double>(r.valid_frames) / static_cast<double>(n),
                             'f', 1)
           : "n/a");
-    for (std::uint8_t c = 1; c <= review::kRangeReasonCodes; ++c)
-      put(QString::number(r.frames_by_reason[c]));
     if (reference) {
       const auto& s = r.error;
       put(QString::number(s.count));
@@ -264,6 +272,8 @@ void ReviewWorkspace::refreshRange() {
       put(cm(s.rmse_m));
       put(cm(r.max_abs_error_m));
     }
+    for (std::uint8_t c = 1; c <= review::kRangeReasonCodes; ++c)
+      put(QString::number(r.frames_by_reason[c]));
   }
   stats_table_->resizeColumnsToContents();
   status_->setText(

@@ -80,6 +80,7 @@ void ReviewWorkspace::buildUi() {
   recent_menu_ = file->addMenu("Open &recent");
   file->addSeparator();
   QAction* csv = file->addAction("Export the range as &CSV…");
+  QAction* gait_csv = file->addAction("Export the range's &gait CSV…");
   QAction* bids = file->addAction("Export the session as &BIDS…");
   QAction* report = file->addAction("Clinician &report of the range…");
   QMenu* review = new QMenu("&Review", this);
@@ -87,7 +88,7 @@ void ReviewWorkspace::buildUi() {
   play->setShortcut(QKeySequence(Qt::CTRL | Qt::Key_P));
   QAction* annotate = review->addAction("&Annotate the range…");
   annotate->setShortcut(QKeySequence(Qt::CTRL | Qt::Key_M));
-  session_actions_ = {csv, bids, report, annotate};
+  session_actions_ = {csv, gait_csv, bids, report, annotate};
   play_action_ = play;
   menus_ = {file, review};
   menuBar()->addMenu(file);
@@ -163,6 +164,10 @@ void ReviewWorkspace::buildUi() {
   gait_button_->setToolTip("Stride times, cadence, ranges and symmetry of the range");
   csv_button_ = new QPushButton("Export CSV…");
   csv_button_->setToolTip("The range's distances (and reference, error) as CSV");
+  gait_csv_button_ = new QPushButton("Export gait CSV…");
+  gait_csv_button_->setObjectName("gaitCsvButton");
+  gait_csv_button_->setToolTip(
+      "The range's gait parameters as CSV, every digit (as metrack export --gait-csv)");
   bids_button_ = new QPushButton("Export BIDS…");
   bids_button_->setToolTip("The whole session as a Motion-BIDS dataset");
   report_button_ = new QPushButton("Clinician report…");
@@ -170,7 +175,7 @@ void ReviewWorkspace::buildUi() {
   report_button_->setToolTip("A one- or two-page PDF of the range, previewed before saving");
   for (QPushButton* b : {play_button_, annotate_button_}) actions->addWidget(b);
   actions->addStretch(1);
-  for (QPushButton* b : {gait_button_, csv_button_, bids_button_, report_button_})
+  for (QPushButton* b : {gait_button_, csv_button_, gait_csv_button_, bids_button_, report_button_})
     actions->addWidget(b);
   v->addLayout(actions);
 
@@ -178,8 +183,8 @@ void ReviewWorkspace::buildUi() {
   overview_plot_->setObjectName("overviewPlot");
   overview_plot_->setMinimumHeight(110);
   overview_plot_->setMaximumHeight(160);
-  overview_plot_->setYLabel("m");
-  overview_plot_->setYAuto(true, 0.02);
+  overview_plot_->setYLabel("cm");
+  overview_plot_->setYAuto(true, 0.02 * review_colors::kCmPerM);
   overview_min_ = overview_plot_->addStaticCurve(review_colors::kDistance, "min");
   overview_max_ = overview_plot_->addStaticCurve(review_colors::kDistance.darker(140), "max");
   v->addWidget(overview_plot_);
@@ -250,15 +255,22 @@ void ReviewWorkspace::buildUi() {
     // The dialog asked about replacing an existing file already.
     if (!p.isEmpty()) exportCsv(p, QFileInfo::exists(p));
   };
-  auto ask_bids = [this] {
+  auto ask_gait_csv = [this] {
     if (!hasSession()) return;
-    const QString d = QFileDialog::getExistingDirectory(this, "BIDS dataset folder (new or empty)");
-    if (!d.isEmpty()) exportBids(d);
+    const QFileInfo fi(path_);
+    const QString suggestion = fi.dir().filePath(
+        fi.completeBaseName() +
+        QString("_gait_%1-%2s.csv").arg(from_s_, 0, 'f', 0).arg(to_s_, 0, 'f', 0));
+    const QString p = QFileDialog::getSaveFileName(this, "Export the range's gait parameters",
+                                                   suggestion, "CSV (*.csv)");
+    if (!p.isEmpty()) exportGaitCsv(p, QFileInfo::exists(p));
   };
+  connect(gait_csv_button_, &QPushButton::clicked, this, ask_gait_csv);
+  connect(gait_csv, &QAction::triggered, this, ask_gait_csv);
   connect(csv_button_, &QPushButton::clicked, this, ask_csv);
   connect(csv, &QAction::triggered, this, ask_csv);
-  connect(bids_button_, &QPushButton::clicked, this, ask_bids);
-  connect(bids, &QAction::triggered, this, ask_bids);
+  connect(bids_button_, &QPushButton::clicked, this, &ReviewWorkspace::askBidsExport);
+  connect(bids, &QAction::triggered, this, &ReviewWorkspace::askBidsExport);
   connect(report_button_, &QPushButton::clicked, this, &ReviewWorkspace::previewReport);
   connect(report, &QAction::triggered, this, &ReviewWorkspace::previewReport);
   connect(play_button_, &QPushButton::clicked, this, &ReviewWorkspace::playFromRangeStart);
@@ -280,7 +292,8 @@ void ReviewWorkspace::buildUi() {
 }
 
 void ReviewWorkspace::setSessionButtonsEnabled(bool on) {
-  for (QPushButton* b : {gait_button_, csv_button_, bids_button_, report_button_, annotate_button_})
+  for (QPushButton* b : {gait_button_, csv_button_, gait_csv_button_, bids_button_, report_button_,
+                         annotate_button_})
     b->setEnabled(on);
   for (QAction* a : session_actions_) a->setEnabled(on);
   play_button_->setEnabled(on && canPlay());

@@ -113,7 +113,18 @@ class ReviewWorkspace : public QMainWindow, public Workspace {
   bool computeGait();
   // False + message on errors (an existing file without force, ...).
   bool exportCsv(const QString& path, bool force = false);
-  bool exportBids(const QString& dir, bool force = false);
+  // The gait parameters of the range as `metrack export --gait-csv --from
+  // --to` writes them (io::gait_parameter_table + io::write_csv_table): the
+  // same bytes.
+  bool exportGaitCsv(const QString& path, bool force = false);
+  // name/authors: dataset_description.json's (empty = io's defaults). A
+  // non-empty folder without force is refused here, before any work, with a
+  // message that does not talk about options the studio does not show.
+  bool exportBids(const QString& dir, bool force = false, const QString& dataset_name = {},
+                  const QStringList& authors = {});
+  // Review's "Export BIDS…": the dialog (ui/review/bids_export_dialog.h),
+  // then for a non-empty folder "Replace the dataset's files in <folder>?".
+  void askBidsExport();
   // The clinician report of the range, written without a preview.
   bool exportReport(const QString& path, bool force = false);
   // The report of the range in its preview dialog (Save PDF… there).
@@ -144,8 +155,9 @@ class ReviewWorkspace : public QMainWindow, public Workspace {
   int overviewColumns() const { return overview_columns_; }
   int overviewMinCurve() const { return overview_min_; }
   PlotWidget* pairPlot(int pair) const;
-  int distanceCurve() const { return 0; }
-  int referenceCurve() const { return 1; }
+  // The reference is added first, so that the estimate is drawn above it.
+  int distanceCurve() const { return 1; }
+  int referenceCurve() const { return 0; }
   QListWidget* eventsList() const { return events_; }
   QPlainTextEdit* gaitText() const { return gait_text_; }
   // The Gait tab holds results of another range than the one selected now
@@ -216,6 +228,7 @@ class ReviewWorkspace : public QMainWindow, public Workspace {
   void showGaitText();
   QPushButton* gait_button_ = nullptr;
   QPushButton* csv_button_ = nullptr;
+  QPushButton* gait_csv_button_ = nullptr;
   QPushButton* bids_button_ = nullptr;
   QPushButton* report_button_ = nullptr;
   QPushButton* play_button_ = nullptr;

@@ -9,26 +9,34 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <functional>
+#include <limits>
 #include <sstream>
 #include <string>
 #include <vector>
 
 #include <gtest/gtest.h>
 #include <QAction>
-#include <QDoubleSpinBox>
-#include <QMenu>
 #include <QApplication>
+#include <QDialogButtonBox>
+#include <QDoubleSpinBox>
 #include <QDragEnterEvent>
 #include <QDropEvent>
 #include <QFileInfo>
 #include <QLabel>
+#include <QLineEdit>
 #include <QListWidget>
+#include <QMenu>
 #include <QMenuBar>
+#include <QMessageBox>
 #include <QMimeData>
 #include <QPlainTextEdit>
+#include <QPushButton>
 #include <QTableWidget>
+#include <QTimer>
 #include <QToolBar>
 #include <QUrl>
+#include <nlohmann/json.hpp>
 
 #include "core/calibration/metrics.h"
 #include "io/jobs/evaluate.h"
@@ -44,6 +52,7 @@
 #include "tests/support/temp_dir.h"
 #include "ui/live/live_workspace.h"
 #include "ui/plots/plot_widget.h"
+#include "ui/review/bids_export_dialog.h"
 #include "ui/review/review_workspace.h"
 #include "ui/shell/shell_window.h"
 
@@ -57,6 +66,22 @@ std::string record_gait(const metrack::test::TempDir& dir, double seconds) {
       {.path = path, .seconds = seconds, .subject = "P01", .task = "walk"});
   EXPECT_TRUE(r.closed_cleanly) << r.end_reason;
   return path;
+}
+
+// Runs `act` on the first modal dialog of type W once it is open (polled
+// from the event loop that the dialog's exec() runs).
+template <class W>
+void when_modal(std::function<void(W*)> act) {
+  auto* poll = new QTimer;
+  poll->setInterval(20);
+  QObject::connect(poll, &QTimer::timeout, [poll, act] {
+    if (auto* w = qobject_cast<W*>(QApplication::activeModalWidget())) {
+      poll->stop();
+      poll->deleteLater();
+      act(w);
+    }
+  });
+  poll->start();
 }
 
 bool same(double a, double b) {
@@ -151,10 +176,42 @@ TEST(ReviewWorkspace, StatisticsGridOverviewAndCsvOfARange) {
     EXPECT_EQ(plot->pointCount(ws.referenceCurve()), static_cast<int>(in_range.size()));
     EXPECT_DOUBLE_EQ(plot->xRange().first, 5.0);
     EXPECT_DOUBLE_EQ(plot->xRange().second, 15.0);
+    // In cm, as Live and the statistics (the session keeps metres); the
+    // estimate drawn above the reference; the first plot's legend names both.
+    EXPECT_EQ(plot->yLabel(), "cm");
+    const std::vector<double> shown = plot->curveValues(ws.distanceCurve());
+    const std::vector<double> shown_ref = plot->curveValues(ws.referenceCurve());
+    ASSERT_EQ(shown.size(), in_range.size());
+    ASSERT_EQ(shown_ref.size(), in_range.size());
+    for (std::size_t i = 0; i < in_range.size(); ++i) {
+      EXPECT_TRUE(same(shown[i], 100.0 * est[i])) << p << " frame " << i;
+      EXPECT_TRUE(same(shown_ref[i], 100.0 * truth[i])) << p << " frame " << i;
+    }
+    EXPECT_TRUE(plot->drawnAbove(ws.distanceCurve(), ws.referenceCurve())) << p;
+    if (p == 0) {
+      const auto names = plot->legendNames();
+      EXPECT_EQ(std::count(names.begin(), names.end(), QString("estimate")), 1);
+      EXPECT_EQ(std::count(names.begin(), names.end(), QString("reference")), 1);
+    }
   }
-  // The overview: the envelope of the whole session.
+  // The error columns come before the n/a-by-reason ones (on screen at the
+  // default size, not after a dozen counts).
+  for (int c = 0; c < mae_column; ++c)
+    EXPECT_FALSE(table->horizontalHeaderItem(c)->text().startsWith("n/a"))
+        << table->horizontalHeaderItem(c)->text().toStdString();
+  // The overview: the envelope of the whole session, in cm too.
   EXPECT_GT(ws.overviewColumns(), 100);
   EXPECT_EQ(ws.overviewPlot()->pointCount(ws.overviewMinCurve()), ws.overviewColumns());
+  EXPECT_EQ(ws.overviewPlot()->yLabel(), "cm");
+  {
+    double lowest_m = std::numeric_limits<double>::infinity();
+    for (const double d : all.distance_m[0])
+      if (std::isfinite(d)) lowest_m = std::min(lowest_m, d);
+    double lowest_shown = std::numeric_limits<double>::infinity();
+    for (const double v : ws.overviewPlot()->curveValues(ws.overviewMinCurve()))
+      if (std::isfinite(v)) lowest_shown = std::min(lowest_shown, v);
+    EXPECT_NEAR(lowest_shown, 100.0 * lowest_m, 1e-9);
+  }
 
   // CSV of the range: one data row per frame in range, same times.
   const std::string csv = dir.file("range.csv");
@@ -493,6 +550,133 @@ TEST(ReviewWorkspace, AnnotatesAndExportsTheRangeInAllThreeFormats) {
   ASSERT_EQ(again.annotations().size(), 1u);
   EXPECT_EQ(again.annotations()[0].label, "subject stumbled");
   EXPECT_DOUBLE_EQ(again.annotations()[0].onset_s, 7.5);
+}
+
+}  // namespace
+
+namespace {
+
+// Review's "Export BIDS…": a dialog of its own that takes a folder that does
+// not exist yet, the dataset's name and authors (into dataset_description.json,
+// as `export --bids --name --author`), and for a folder with files in it an
+// explicit "Replace the dataset's files in <folder>?" before it writes.
+TEST(ReviewWorkspace, BidsExportDialogTakesANewFolderNameAndAuthors) {
+  using metrack::ui::BidsExportDialog;
+  const metrack::test::TempDir dir;
+  // The folder's checks, by name.
+  EXPECT_TRUE(BidsExportDialog::folderProblem(QString::fromStdString(dir.file("new"))).isEmpty());
+  EXPECT_TRUE(
+      BidsExportDialog::folderProblem(QString::fromStdString(dir.path().string())).isEmpty());
+  const QString orphan = QString::fromStdString(dir.file("missing/new"));
+  EXPECT_TRUE(
+      BidsExportDialog::folderProblem(orphan).contains(QString::fromStdString(dir.file("missing"))))
+      << BidsExportDialog::folderProblem(orphan).toStdString();
+  std::ofstream(dir.file("a_file")) << "x\n";
+  EXPECT_TRUE(BidsExportDialog::folderProblem(QString::fromStdString(dir.file("a_file")))
+                  .contains("is a file"));
+  {
+    BidsExportDialog d(orphan);
+    EXPECT_FALSE(d.windowTitle().contains("new or empty"));
+    EXPECT_FALSE(d.exportButton()->isEnabled());
+    d.folderEdit()->setText(QString::fromStdString(dir.file("new")));
+    EXPECT_TRUE(d.exportButton()->isEnabled());
+    d.authorsEdit()->setPlainText("  J. Doe \n\nA. Roe\n");
+    EXPECT_EQ(d.authors(), (QStringList{"J. Doe", "A. Roe"}));
+  }
+
+  const std::string path = record_gait(dir, 20.0);
+  ReviewWorkspace ws;
+  ws.show();
+  ASSERT_TRUE(ws.openSession(QString::fromStdString(path))) << ws.lastMessage().toStdString();
+  const QString out = QString::fromStdString(dir.file("study/bids"));
+  std::filesystem::create_directory(dir.file("study"));
+  auto fill = [out](BidsExportDialog* d) {
+    d->folderEdit()->setText(out);
+    d->nameEdit()->setText("Treadmill study");
+    d->authorsEdit()->setPlainText("J. Doe\nA. Roe");
+    d->exportButton()->click();
+  };
+  when_modal<BidsExportDialog>(fill);
+  ws.askBidsExport();
+  const std::string description_path = out.toStdString() + "/dataset_description.json";
+  ASSERT_TRUE(std::filesystem::exists(description_path)) << ws.lastMessage().toStdString();
+  const auto description = nlohmann::json::parse(metrack::test::file_bytes(description_path));
+  EXPECT_EQ(description.value("Name", ""), "Treadmill study");
+  EXPECT_EQ(description["Authors"], (nlohmann::json{"J. Doe", "A. Roe"}));
+
+  // Not empty now: without a yes nothing is written, and the refusal does not
+  // talk about a "force" the studio has no control for.
+  std::ofstream(out.toStdString() + "/lab_notes.txt") << "kept\n";
+  EXPECT_FALSE(ws.exportBids(out));
+  EXPECT_TRUE(ws.lastMessage().contains(out)) << ws.lastMessage().toStdString();
+  EXPECT_FALSE(ws.lastMessage().contains("force", Qt::CaseInsensitive))
+      << ws.lastMessage().toStdString();
+
+  // Through the dialog: the question names the folder; Cancel leaves it, Yes replaces the
+  // dataset's files (a new name here) and leaves the other files.
+  QString question;
+  auto answer = [&question](QMessageBox::StandardButton b) {
+    return [&question, b](QMessageBox* box) {
+      question = box->text();
+      box->button(b)->click();
+    };
+  };
+  when_modal<BidsExportDialog>(fill);
+  when_modal<QMessageBox>(answer(QMessageBox::Cancel));
+  ws.askBidsExport();
+  EXPECT_TRUE(question.contains("Replace the dataset's files in " + out)) << question.toStdString();
+  EXPECT_EQ(nlohmann::json::parse(metrack::test::file_bytes(description_path)), description);
+
+  question.clear();
+  when_modal<BidsExportDialog>([out](BidsExportDialog* d) {
+    d->folderEdit()->setText(out);
+    d->nameEdit()->setText("Second study");
+    d->exportButton()->click();
+  });
+  when_modal<QMessageBox>(answer(QMessageBox::Yes));
+  ws.askBidsExport();
+  EXPECT_TRUE(question.contains(out)) << question.toStdString();
+  EXPECT_EQ(nlohmann::json::parse(metrack::test::file_bytes(description_path)).value("Name", ""),
+            "Second study")
+      << ws.lastMessage().toStdString();
+  EXPECT_EQ(metrack::test::file_bytes(out.toStdString() + "/lab_notes.txt"), "kept\n");
+}
+
+}  // namespace
+
+namespace {
+
+// Review's "Export gait CSV…" writes what `metrack export --gait-csv --from
+// --to` writes for the same range: the same bytes.
+TEST(ReviewWorkspace, GaitCsvIsTheCliGaitCsvByteForByte) {
+  const metrack::test::TempDir dir;
+  const std::string path = record_gait(dir, 30.0);
+  ReviewWorkspace ws;
+  ws.show();
+  ASSERT_TRUE(ws.openSession(QString::fromStdString(path))) << ws.lastMessage().toStdString();
+  ws.setRange(5.0, 25.0);
+  const QString gui = QString::fromStdString(dir.file("gui_gait.csv"));
+  ASSERT_TRUE(ws.exportGaitCsv(gui)) << ws.lastMessage().toStdString();
+  const auto cli = metrack::test::run("export --session '" + path + "' --gait-csv '" +
+                                      dir.file("cli_gait.csv") + "' --from 5 --to 25");
+  ASSERT_EQ(cli.exit_code, 0) << cli.output;
+  const std::string bytes = metrack::test::file_bytes(gui.toStdString());
+  EXPECT_EQ(bytes, metrack::test::file_bytes(dir.file("cli_gait.csv")));
+  EXPECT_NE(bytes.find("cadence"), std::string::npos) << bytes;
+  // An existing file: refused without force and left as it was; replaced with it.
+  EXPECT_FALSE(ws.exportGaitCsv(gui));
+  EXPECT_EQ(metrack::test::file_bytes(gui.toStdString()), bytes);
+  ws.setRange(0.0, 30.0);
+  EXPECT_TRUE(ws.exportGaitCsv(gui, true)) << ws.lastMessage().toStdString();
+  EXPECT_NE(metrack::test::file_bytes(gui.toStdString()), bytes);
+  // The button and the File menu's action are there.
+  EXPECT_NE(ws.findChild<QPushButton*>("gaitCsvButton"), nullptr);
+  bool in_menu = false;
+  for (QAction* a : ws.menuBar()->actions())
+    if (a->menu())
+      for (QAction* b : a->menu()->actions())
+        in_menu |= b->text().remove(QLatin1Char('&')).contains("gait CSV");
+  EXPECT_TRUE(in_menu);
 }
 
 }  // namespace
