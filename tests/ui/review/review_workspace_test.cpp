@@ -260,7 +260,9 @@ TEST(ReviewWorkspace, StatisticsGridOverviewAndCsvOfARange) {
   EXPECT_DOUBLE_EQ(ws.rangeFrom(), 12.0);
   EXPECT_DOUBLE_EQ(ws.rangeTo(), 17.0);
   ws.findChild<QDoubleSpinBox*>("rangeTo")->setValue(3.0);
-  EXPECT_DOUBLE_EQ(ws.rangeFrom(), 0.0);  // 3 - 5 s, held at the session's start
+  // 3 - 5 s, held at the session's start: its first frame's time (the end of
+  // the first window, a few ms before or after the first sample) or 0.
+  EXPECT_DOUBLE_EQ(ws.rangeFrom(), std::min(0.0, all.time_s.front()));
   EXPECT_DOUBLE_EQ(ws.rangeTo(), 3.0);
   // Too short for a stride: an error or a report, as text; nothing throws.
   ws.setRange(5.0, 5.2);
@@ -396,7 +398,11 @@ TEST(ReviewWorkspace, ADroppedSessionOpens) {
 // did nothing before), and enabled once one is.
 TEST(ReviewWorkspace, SessionMenuItemsNeedAnOpenSession) {
   const metrack::test::TempDir dir;
-  const std::string path = record_gait(dir, 5.0);
+  // Raw samples, so that Play from here may be enabled too (a --no-raw
+  // session keeps it disabled, ReviewWorkspace::canPlay).
+  const std::string path = dir.file("walk.h5");
+  ASSERT_TRUE(metrack::test::record_sim_session({.path = path, .seconds = 5.0, .raw = true})
+                  .closed_cleanly);
   ReviewWorkspace ws;
   const auto session_items = [&] {
     QList<QAction*> items;
