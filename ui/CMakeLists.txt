@@ -63,6 +63,8 @@ target_link_libraries(metrack_ui PUBLIC metrack_io Qt6::Widgets Qt6::PrintSuppor
 # links it without the studio's widgets.
 add_library(metrack_report STATIC
   report/report_renderer.cpp
+  report/report_pdf.cpp
+  report/report_text.h
   report/report_renderer.h
   report/report_preview_dialog.cpp
   report/report_preview_dialog.h
