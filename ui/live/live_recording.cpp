@@ -11,17 +11,10 @@
 #include <QFileInfo>
 #include <QSettings>
 
+#include "ui/live/byte_text.h"
 #include "ui/live/record_dialog.h"
 
 namespace metrack::ui {
-
-namespace {
-QString format_bytes(double b) {
-  if (b >= 1e9) return QString("%1 GB").arg(b / 1e9, 0, 'f', 1);
-  if (b >= 1e6) return QString("%1 MB").arg(b / 1e6, 0, 'f', 1);
-  return QString("%1 kB").arg(b / 1e3, 0, 'f', 0);
-}
-}  // namespace
 
 void LiveWorkspace::showRecordDialog() {
   RecordDialog dialog(record_folder_, this);

@@ -22,6 +22,7 @@
 #include "core/sim/hardware.h"
 #include "io/record/session_replay.h"
 #include "io/rig_json.h"
+#include "ui/live/byte_text.h"
 #include "ui/plots/on_screen.h"
 #include "ui/live/record_dialog.h"
 
@@ -34,12 +35,6 @@ constexpr int kCoilEvery = 3;          // ticks: coil view at ~10 Hz
 constexpr int kSpectrumEvery = 10;     // ~3 Hz: a Welch run per shown channel each time
 constexpr int kHealthEvery = 30;       // ~1 Hz
 constexpr int kStatusEvery = 15;       // ~2 Hz
-
-QString format_bytes(double b) {
-  if (b >= 1e9) return QString("%1 GB").arg(b / 1e9, 0, 'f', 1);
-  if (b >= 1e6) return QString("%1 MB").arg(b / 1e6, 0, 'f', 1);
-  return QString("%1 kB").arg(b / 1e3, 0, 'f', 0);
-}
 
 QString format_duration(double s) {
   const int t = static_cast<int>(s);

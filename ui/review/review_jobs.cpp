@@ -109,9 +109,8 @@ void ReviewWorkspace::showGaitText() {
   };
   // The results always say which range they belong to, and say it loudly
   // when the range has moved on since.
-  const bool stale = std::abs(from - from_s_) > 1e-9 || std::abs(to - to_s_) > 1e-9;
   const QString head =
-      stale ? "⚠ Gait parameters of " + range(from, to) + ", not of the range now (" +
+      gaitResultsStale() ? "⚠ Gait parameters of " + range(from, to) + ", not of the range now (" +
                   range(from_s_, to_s_) + "): press Gait to recompute."
             : "Gait parameters of " + range(from, to) + ".";
   gait_text_->setPlainText(head + "\n\n" + gait_body_);
