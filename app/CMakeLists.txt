@@ -13,6 +13,8 @@ add_executable(metrack
   cli/gait.cpp
   cli/annotate.cpp
   cli/export.cpp
+  cli/compare.cpp
+  cli/report_loader.cpp
   cli/evaluate.cpp
   cli/lsl.cpp
   cli/stream.cpp)

@@ -33,6 +33,7 @@ int main(int argc, char** argv) {
   add_gait(app, run);
   add_annotate(app, run);
   add_export(app, run);
+  add_compare(app, run);
   add_evaluate(app, run);
   add_lsl(app, run);
   add_stream(app, run);

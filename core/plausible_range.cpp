@@ -16,7 +16,8 @@ constexpr std::array kTable{
     range::kDriveRmsV,         range::kCenterFrequencyHz,  range::kBandwidthHz,
     range::kGainDb,            range::kSensitivityVPerT,   range::kPhaseDeg,
     range::kCalibrationWeight, range::kDistanceM,          range::kPositionM,
-    range::kTimeS,             range::kDurationS,
+    range::kTimeS,             range::kDurationS,          range::kStrideTimeS,
+    range::kCadenceStepsPerMin, range::kStrideTimeCvPercent, range::kKneeFlexionDeg,
 };
 
 // %g with enough digits that a bound reads as written in the table.

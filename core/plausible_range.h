@@ -80,6 +80,19 @@ inline constexpr PlausibleRange kTimeS{
     "session times from 0; mocap clocks may count Unix seconds (about 1.8e9)"};
 inline constexpr PlausibleRange kDurationS{"duration_s", "s", 0.0, 7.0 * 86400.0, true,
                                            "a recording of up to a week"};
+// Gait parameters and their normative bands (resources/normative/*.json).
+inline constexpr PlausibleRange kStrideTimeS{
+    "stride_time_s", "s", 0.3, 4.0, false,
+    "a running stride lasts about 0.7 s, the slowest assisted walking a few seconds"};
+inline constexpr PlausibleRange kCadenceStepsPerMin{
+    "cadence_steps_per_min", "steps/min", 20.0, 300.0, false,
+    "120 / stride time over the stride times above, rounded outwards"};
+inline constexpr PlausibleRange kStrideTimeCvPercent{
+    "stride_time_cv_percent", "%", 0.0, 100.0, false,
+    "an SD as large as the mean is no stride rhythm any more"};
+inline constexpr PlausibleRange kKneeFlexionDeg{
+    "knee_flexion_deg", "deg", -45.0, 160.0, false,
+    "hyperextension to full flexion of the human knee, with room for an offset"};
 }  // namespace range
 
 // Every row above, in order (for the documentation test and for listings).

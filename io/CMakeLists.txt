@@ -45,6 +45,15 @@ target_compile_definitions(metrack_version PUBLIC METRACK_VERSION="${PROJECT_VER
 find_package(Threads REQUIRED)
 # OpenSSL's libcrypto: SHA-256 of the recordings a calibration set names (file_digest).
 find_package(OpenSSL REQUIRED COMPONENTS Crypto)
+# The normative bands (io/normative_band.h): resources/normative/*.json compiled in.
+file(GLOB METRACK_NORMATIVE_FILES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/resources/normative/*.json)
+list(SORT METRACK_NORMATIVE_FILES)
+set(METRACK_NORMATIVE_CPP ${CMAKE_CURRENT_BINARY_DIR}/generated/normative_band_files.cpp)
+add_custom_command(OUTPUT ${METRACK_NORMATIVE_CPP}
+  COMMAND ${CMAKE_COMMAND} -DOUTPUT=${METRACK_NORMATIVE_CPP} "-DINPUTS=${METRACK_NORMATIVE_FILES}"
+          -DFUNCTION=normative_band_files -P ${PROJECT_SOURCE_DIR}/cmake/metrack_embed_files.cmake
+  DEPENDS ${METRACK_NORMATIVE_FILES} ${PROJECT_SOURCE_DIR}/cmake/metrack_embed_files.cmake
+  VERBATIM)
 add_library(metrack_formats STATIC
   input_file.cpp
   output_file.cpp
@@ -61,6 +70,8 @@ add_library(metrack_formats STATIC
   simulate_options.cpp
   interrupt_signals.cpp
   plugin_library.cpp
+  normative_band.cpp
+  ${METRACK_NORMATIVE_CPP}
 )
 # Where the installed plugins are, relative to the installed programs
 # (cmake/metrack_plugins.cmake).

@@ -47,6 +47,8 @@ add_library(metrack_ui STATIC
   calibrate/calibrate_train_page.cpp
   calibrate/calibrate_results_page.cpp
   calibrate/calibrate_save_page.cpp
+  review/compare_dialog.cpp
+  review/compare_dialog.h
   review/bids_export_dialog.cpp
   review/bids_export_dialog.h
   review/review_colors.h
@@ -64,6 +66,10 @@ target_link_libraries(metrack_ui PUBLIC metrack_io Qt6::Widgets Qt6::PrintSuppor
 # links it without the studio's widgets.
 add_library(metrack_report STATIC
   report/report_renderer.cpp
+  report/report_paint.cpp
+  report/report_paint.h
+  report/report_compare.cpp
+  report/report_compare.h
   report/report_pdf.cpp
   report/report_text.h
   report/report_renderer.h

@@ -66,6 +66,7 @@ void add_export_audio(CLI::App& app, Commands& run);
 void add_gait(CLI::App& app, Commands& run);
 void add_annotate(CLI::App& app, Commands& run);
 void add_export(CLI::App& app, Commands& run);
+void add_compare(CLI::App& app, Commands& run);
 void add_evaluate(CLI::App& app, Commands& run);
 void add_check_wiring(CLI::App& app, Commands& run);
 void add_lsl(CLI::App& app, Commands& run);

@@ -20,8 +20,7 @@
 #ifdef METRACK_HAVE_REPORT
 // The clinician report is drawn with Qt (ui/report), in a plugin loaded only by
 // --report: a GUI build only.
-#include "io/plugin_library.h"
-#include "ui/report/report_plugin.h"
+#include "app/cli/report_loader.h"
 #endif
 
 namespace metrack::app {
@@ -29,7 +28,7 @@ namespace {
 
 struct ExportState {
   std::vector<std::string> sessions, authors;
-  std::string csv_path, gait_csv, bids_dir, name, report;
+  std::string csv_path, gait_csv, bids_dir, name, report, band;
   std::vector<std::string> pairs;
   double from = std::nan(""), to = std::nan("");
   bool force = false;
@@ -89,22 +88,15 @@ void export_gait_csv(const ExportState& s, const std::string& session) {
 }
 
 #ifdef METRACK_HAVE_REPORT
-// The plugin metrack-report.so (ui/report/report_plugin.h), loaded once.
-const ui::ReportPlugin& report_plugin() {
-  using Entry = const ui::ReportPlugin* (*)();
-  static const ui::ReportPlugin* const plugin = reinterpret_cast<Entry>(io::load_plugin_entry(
-      ui::kReportPluginFile, ui::kReportPluginEntry, "metrack export --report"))();
-  return *plugin;
-}
-
 void export_report(const ExportState& s, const std::string& session, char* program) {
   io::ClinicianReportOptions ro;
   ro.session_path = session;
   if (std::isfinite(s.from)) ro.from_s = s.from;
   if (std::isfinite(s.to)) ro.to_s = s.to;
+  if (!s.band.empty()) ro.band = s.band;
   // A missing plugin or a refused output costs no reading: both before the
   // session.
-  const ui::ReportPlugin& plugin = report_plugin();
+  const ui::ReportPlugin& plugin = report_plugin("metrack export --report");
   plugin.check_output(s.report, {ro.session_path}, s.force);
   const auto report = io::build_clinician_report(ro);
   const int pages = plugin.write_pdf(report, s.report, s.force, program);
@@ -150,6 +142,9 @@ void add_export(CLI::App& app, Commands& run) {
   export_cmd->add_option(
       "--report", s->report,
       "Clinician report to write: a PDF of the gait session (docs/user/formats/exports.md)");
+  export_cmd->add_option("--band", s->band,
+                         "Report: the normative band beside the parameters, a built-in name or a "
+                         "band .json file (default: default)");
   export_cmd->add_option("--pairs", s->pairs, "Pairs of the CSV, in this order (default: all)")
       ->delimiter(',');
   export_cmd->add_option("--from", s->from, "CSV, gait CSV, report: from this session time, s")

@@ -17,7 +17,7 @@ void add_gait(CLI::App& app, Commands& run) {
   namespace range = metrack::range;
   struct State {
     io::GaitOptions gait;
-    std::string json;
+    std::string json, band;
     bool force = false;
     double from = std::nan(""), to = std::nan("");
   };
@@ -36,6 +36,9 @@ void add_gait(CLI::App& app, Commands& run) {
       ->check(plausible(range::kTimeS));
   gait_cmd->add_flag("--reference", gait.reference,
                      "Analyse the stored reference distances instead of the measured ones");
+  gait_cmd->add_option("--band", s->band,
+                       "Mark the parameters against a normative band: a built-in name "
+                       "(default, terrier2011-treadmill, schwartz2008-free) or a band .json file");
   gait_cmd->add_option("--json", s->json, "Write everything (per stride, curves) as JSON");
   gait_cmd->add_flag("--force", s->force, "Replace an existing --json");
 
@@ -48,10 +51,14 @@ void add_gait(CLI::App& app, Commands& run) {
     if (!s->json.empty())
       json_out.emplace(s->json, std::vector<std::string>{gait.session_path}, s->force,
                        io::FileKind::kJson, "--json");
+    // A band that does not load is refused before the session is read too.
+    std::optional<io::BandFile> band;
+    if (!s->band.empty()) band = io::load_band(s->band);
+    const io::BandFile* b = band ? &*band : nullptr;
     const auto r = io::run_gait(gait);
-    std::fputs(io::format_gait_report(r).c_str(), stdout);
+    std::fputs(io::format_gait_report(r, b).c_str(), stdout);
     if (json_out) {
-      io::write_text(*json_out, io::gait_report_json(r));
+      io::write_text(*json_out, io::gait_report_json(r, b));
       json_out->commit();
       std::printf("wrote %s\n", s->json.c_str());
     }

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <array>
 #include <cctype>
+#include <charconv>
 #include <cmath>
 #include <cstdio>
 #include <ctime>
@@ -15,6 +16,7 @@
 #include "core/rig.h"
 #include "io/calibration_json.h"
 #include "io/jobs/gait.h"
+#include "io/normative_band.h"
 #include "io/review/annotations.h"
 #include "io/rig_json.h"
 #include "io/record/session_replay.h"
@@ -76,7 +78,51 @@ std::string pair_nodes(const Rig& rig, int pair_index) {
          node(rig.sensors[n].name, rig.sensors[n].placement);
 }
 
+// The band beside each gait row: the symmetry rows by name and unit (the
+// cadence of both legs takes the cadence band), as gait_display_table shows
+// their values.
+void add_band(ClinicianReport& r, const BandFile& band) {
+  r.band_name = band.band.name;
+  r.band_title = band.band.title;
+  const auto cite = [&r](const gait::BandSource& s) {
+    if (std::find(r.band_citations.begin(), r.band_citations.end(), s.citation) ==
+        r.band_citations.end())
+      r.band_citations.push_back(s.citation);
+  };
+  for (const gait::ParameterBand& p : band.band.parameters) cite(p.source);
+  for (const gait::CurveBand& c : band.band.curves) cite(c.source);
+  if (const gait::CurveBand* knee = band.band.curve("knee flexion")) {
+    r.knee_flexion_band_mean_deg = knee->mean;
+    r.knee_flexion_band_sd_deg = knee->sd;
+  }
+  for (const auto& row : r.gait_rows) {
+    const std::string name = row.empty() ? "" : row[0];
+    const std::string unit = row.size() > 1 ? row[1] : "";
+    const gait::ParameterBand* b =
+        band.band.parameter(name == "cadence, both legs" ? "cadence" : name, unit);
+    if (!b) {
+      r.gait_row_band.emplace_back();
+      r.gait_row_left_mark.push_back(gait::BandMark::kNoValue);
+      r.gait_row_right_mark.push_back(gait::BandMark::kNoValue);
+      continue;
+    }
+    r.gait_row_band.push_back(gait_display_number(b->low(), unit) + " to " +
+                              gait_display_number(b->high(), unit));
+    // The CSV's text back to its number: from_chars reads '.' whatever the
+    // locale (the studio runs in the user's); "n/a" gives NaN (no mark).
+    const auto value = [](const std::string& text) {
+      double v = NAN;
+      const auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), v);
+      return ec == std::errc() && end == text.data() + text.size() ? v : NAN;
+    };
+    r.gait_row_left_mark.push_back(gait::mark_value(*b, value(row.size() > 2 ? row[2] : "")));
+    r.gait_row_right_mark.push_back(gait::mark_value(*b, value(row.size() > 3 ? row[3] : "")));
+  }
+}
+
 ClinicianReport build(const ClinicianReportOptions& o) {
+  // A band that does not load costs no reading of the session.
+  const BandFile band = load_band(o.band.empty() ? std::string(kDefaultBand) : o.band);
   const SessionReader reader(o.session_path);  // throws naming the file
   (void)session_rig(reader);                   // the one session check (session_replay.h)
   GaitOptions g;
@@ -211,6 +257,8 @@ ClinicianReport build(const ClinicianReportOptions& o) {
   for (const auto& row : r.gait_rows)
     r.gait_row_not_comparable.push_back(
         gait_row_biased_by_calibration(row.size() > 1 ? row[1] : "", r.uncalibrated_distances));
+
+  add_band(r, band);
 
   // ---- the knee pairs' curves, each over its own leg's strides.
   for (const Leg leg : gait::kLegs) {

@@ -16,6 +16,8 @@
 #include <string>
 #include <vector>
 
+#include "core/gait/normative_band.h"
+
 namespace metrack::io {
 
 // Every member has an initializer, so that designated initializers may
@@ -27,6 +29,9 @@ struct ClinicianReportOptions {
   std::optional<double> from_s = {}, to_s = {};
   // Knee pairs by name ("A1-S0"); empty = from the rig's placements.
   std::string left_pair = {}, right_pair = {};
+  // The normative band drawn beside the parameters (io/normative_band.h: a
+  // built-in name or a band file); "default" unless chosen.
+  std::string band = "default";
 };
 
 struct ReportEvent {
@@ -111,6 +116,18 @@ struct ClinicianReport {
   // values stay the CSV's.
   std::vector<bool> gait_row_not_comparable;
   bool uncalibrated_distances = false;  // !calibrated and distances == "measured"
+
+  // ---- the normative band (core/gait/normative_band.h): its name and
+  // title, each source once, and per gait row its band ("1.030 to 1.170",
+  // display units; "" for a row the band has none for) and where the left
+  // and right values lie.
+  std::string band_name, band_title;
+  std::vector<std::string> band_citations;
+  std::vector<std::string> gait_row_band;
+  std::vector<gait::BandMark> gait_row_left_mark, gait_row_right_mark;
+  // The band's knee flexion curve (gait::kCurvePoints points), drawn behind
+  // knee flexion curves; empty mean when the band has none.
+  std::vector<double> knee_flexion_band_mean_deg, knee_flexion_band_sd_deg;
 
   // ---- stride-normalized curves: [0] left knee pair over the left strides,
   // [1] right knee pair over the right strides.

@@ -71,6 +71,63 @@ nlohmann::json stats_json(const gait::Stats& s) {
   return {{"count", s.count}, {"mean", s.mean}, {"sd", s.sd}, {"cv_percent", s.cv_percent}};
 }
 
+// The parameters against the band: "stride time (s)  1.050 inside  1.048 inside  band 1.030 to 1.170".
+std::string format_band_marks(const gait::GaitReport& g, const BandFile& band) {
+  std::string out = "\nnormative band \"" + band.band.name + "\": " + band.band.title +
+                    "\n(mean +- 1 SD; outside = below or above)\n";
+  char buf[512];
+  for (const gait::ParameterMark& m : gait::mark_parameters(g, band.band)) {
+    if (!m.band) continue;
+    const Display d = display_of(m.unit);
+    std::snprintf(buf, sizeof buf, "%-30s %s %-7s %s %-7s band %s to %s\n",
+                  (m.parameter + " (" + d.unit + ")").c_str(), num(d.scale * m.left, d.decimals).c_str(),
+                  gait::to_string(m.left_mark), num(d.scale * m.right, d.decimals).c_str(),
+                  gait::to_string(m.right_mark), num(d.scale * m.band->low(), d.decimals, 0).c_str(),
+                  num(d.scale * m.band->high(), d.decimals, 0).c_str());
+    out += buf;
+  }
+  std::vector<std::string> cited;
+  const auto cite = [&](const gait::BandSource& s) {
+    if (std::find(cited.begin(), cited.end(), s.citation) != cited.end()) return;
+    cited.push_back(s.citation);
+    out += "  source: " + s.citation + "; " + s.population + "; " + s.speed + "\n";
+  };
+  for (const gait::ParameterBand& p : band.band.parameters) cite(p.source);
+  for (const gait::CurveBand& c : band.band.curves) cite(c.source);
+  return out;
+}
+
+nlohmann::json source_json(const gait::BandSource& s) {
+  return {{"citation", s.citation}, {"population", s.population}, {"speed", s.speed},
+          {"data_file", s.data_file}, {"derivation", s.derivation}};
+}
+
+nlohmann::json band_marks_json(const gait::GaitReport& g, const BandFile& band) {
+  using nlohmann::json;
+  json params = json::array();
+  for (const gait::ParameterMark& m : gait::mark_parameters(g, band.band)) {
+    if (!m.band) continue;
+    params.push_back({{"parameter", m.parameter},
+                      {"unit", m.unit},
+                      {"mean", m.band->mean},
+                      {"sd", m.band->sd},
+                      {"low", m.band->low()},
+                      {"high", m.band->high()},
+                      {"left", gait::to_string(m.left_mark)},
+                      {"right", gait::to_string(m.right_mark)},
+                      {"source", source_json(m.band->source)}});
+  }
+  json curves = json::array();
+  for (const gait::CurveBand& c : band.band.curves)
+    curves.push_back({{"curve", c.curve}, {"unit", c.unit}, {"mean", c.mean}, {"sd", c.sd},
+                      {"source", source_json(c.source)}});
+  return {{"name", band.band.name},
+          {"title", band.band.title},
+          {"rule", "outside = below mean - 1 SD or above mean + 1 SD"},
+          {"parameters", params},
+          {"curves", curves}};
+}
+
 }  // namespace
 
 GaitJobResult run_gait(const GaitOptions& options) {
@@ -142,7 +199,7 @@ GaitJobResult run_gait(const GaitOptions& options, const SessionData& data) {
   return out;
 }
 
-std::string format_gait_report(const GaitJobResult& r) {
+std::string format_gait_report(const GaitJobResult& r, const BandFile* band) {
   const gait::GaitReport& g = r.report;
   const gait::LegReport& L = g.leg(Leg::kLeft);
   const gait::LegReport& R = g.leg(Leg::kRight);
@@ -229,11 +286,12 @@ std::string format_gait_report(const GaitJobResult& r) {
       out += buf;
     }
   }
+  if (band) out += format_band_marks(g, *band);
   for (const std::string& w : g.warnings) out += "warning: " + w + "\n";
   return out;
 }
 
-std::string gait_report_json(const GaitJobResult& r) {
+std::string gait_report_json(const GaitJobResult& r, const BandFile* band) {
   using nlohmann::json;
   const gait::GaitReport& g = r.report;
   json legs = json::object();
@@ -312,7 +370,10 @@ std::string gait_report_json(const GaitJobResult& r) {
       {"symmetry_definition", "(R - L) / (0.5 (R + L)) x 100"},
       {"trends", trends},
       {"warnings", g.warnings}};
-  return doc.dump(2) + "\n";
+  if (!band) return doc.dump(2) + "\n";
+  json with_band = doc;
+  with_band["band"] = band_marks_json(g, *band);
+  return with_band.dump(2) + "\n";
 }
 
 GaitTable gait_parameter_table(const GaitJobResult& r) {
@@ -363,6 +424,21 @@ GaitTable gait_display_table(const GaitJobResult& r) {
     row[4] = shown(row[4], 1.0, 2, true);
   }
   return t;
+}
+
+std::string gait_display_unit(const std::string& csv_unit) {
+  return display_of(csv_unit).unit;
+}
+
+std::string gait_display_number(double value, const std::string& csv_unit, bool sign) {
+  if (!std::isfinite(value)) return "n/a";
+  const Display d = display_of(csv_unit);
+  char buf[64];
+  char* p = buf;
+  const double v = value * d.scale;
+  if (sign && v >= 0.0) *p++ = '+';
+  p = std::to_chars(p, buf + sizeof buf, v, std::chars_format::fixed, d.decimals).ptr;
+  return std::string(buf, p);
 }
 
 std::vector<std::pair<double, std::string>> gait_stride_events(const GaitJobResult& r) {

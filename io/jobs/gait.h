@@ -10,6 +10,7 @@
 
 #include "core/gait/gait_analysis.h"
 #include "core/gait/knee_pairs.h"
+#include "io/normative_band.h"
 #include "io/session_h5/session_types.h"
 
 namespace metrack::io {
@@ -50,11 +51,14 @@ GaitJobResult run_gait(const GaitOptions& options, const SessionData& session);
 
 // The table `metrack gait` prints: left vs right with symmetry indices, then
 // every pair's range of motion and the per-minute trends; units stated.
-std::string format_gait_report(const GaitJobResult& result);
+// With a band (`--band`): then each parameter's band and where the left and
+// right values lie (core/gait/normative_band.h), and the band's citations.
+std::string format_gait_report(const GaitJobResult& result, const BandFile* band = nullptr);
 
 // Everything in the report, curves and per-stride values included, as JSON
 // text (`metrack gait --json`); n/a values are null.
-std::string gait_report_json(const GaitJobResult& result);
+// With a band: a "band" object with its name, sources and the marks.
+std::string gait_report_json(const GaitJobResult& result, const BandFile* band = nullptr);
 
 // The gait parameters as a table (the export's second CSV, `metrack export
 // --gait-csv`): one row per parameter with its unit, left, right and SI, the
@@ -69,6 +73,11 @@ GaitTable gait_parameter_table(const GaitJobResult& result);
 // steps/min with 1, counts with none, SI signed with 2; each the CSV's value
 // rounded, "n/a" as there.
 GaitTable gait_display_table(const GaitJobResult& result);
+// One value of a gait CSV unit ("m", "s", "%", "steps/min", "") as that table
+// shows it, and the unit it shows ("cm" for "m"); "n/a" for NaN. `sign`: a
+// leading '+' on values >= 0 (differences, SI).
+std::string gait_display_unit(const std::string& csv_unit);
+std::string gait_display_number(double value, const std::string& csv_unit, bool sign = false);
 
 // Every stride event of both legs as (time in session seconds, label), in
 // time order: "stride left" / "stride right" (the knee pair's swing-phase

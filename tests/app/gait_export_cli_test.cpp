@@ -148,3 +148,40 @@ TEST(GaitExportCli, ReportPdfHoldsTheGaitParametersGaitPrints) {
 }
 
 }  // namespace
+
+namespace {
+
+// `metrack gait --band` and `metrack compare` as a user runs them (decision
+// 0046): the band's marks and sources printed and in the JSON; an unknown band
+// refused with the built-in names before any session is read; compare refuses
+// one session.
+TEST(GaitBandCli, MarksTheParametersAgainstTheBandAndRefusesAnUnknownOne) {
+  const metrack::test::TempDir dir;
+  const std::string s = dir.file("walk.h5");
+  ASSERT_EQ(run("record --device sim --fast --duration 30 --subject P01 --out " + s).exit_code, 0);
+  const auto g = run("gait --session " + s + " --band default --json " + dir.file("g.json"));
+  ASSERT_EQ(g.exit_code, 0) << g.output;
+  EXPECT_NE(g.output.find("normative band \"default\""), std::string::npos) << g.output;
+  EXPECT_NE(g.output.find("Terrier"), std::string::npos);
+  const auto doc = nlohmann::json::parse(std::ifstream(dir.file("g.json")));
+  ASSERT_TRUE(doc.contains("band"));
+  EXPECT_EQ(doc["band"]["name"], "default");
+  bool stride = false;
+  for (const auto& p : doc["band"]["parameters"])
+    if (p["parameter"] == "stride time") {
+      stride = true;
+      EXPECT_DOUBLE_EQ(p["low"].get<double>(), 1.10 - 0.07);
+      const double left = doc["legs"]["left"]["stride_time_s"]["mean"].get<double>();
+      EXPECT_EQ(p["left"], left < 1.03 ? "below" : left > 1.17 ? "above" : "inside");
+    }
+  EXPECT_TRUE(stride);
+  const auto bad = run("gait --session " + dir.file("missing.h5") + " --band adults");
+  EXPECT_NE(bad.exit_code, 0);
+  EXPECT_NE(bad.output.find("terrier2011-treadmill"), std::string::npos) << bad.output;
+  EXPECT_EQ(bad.output.find("missing.h5"), std::string::npos) << bad.output;
+  const auto one = run("compare --session " + s);
+  EXPECT_NE(one.exit_code, 0);
+  EXPECT_NE(one.output.find("two or more sessions"), std::string::npos) << one.output;
+}
+
+}  // namespace

@@ -1,7 +1,8 @@
 // Writes the README's screenshots of metrack-studio (not a test): runs the
 // simulated rig for a while, then grabs each main view at 1600 x 1000.
 //   DISPLAY=:99 studio_screenshots OUT_DIR [calibrate]   (or QT_QPA_PLATFORM=offscreen)
-// "calibrate" / "review" / "wiring": only those workspaces (or the wiring check's dialog).
+// "calibrate" / "review" / "wiring" / "compare": only those workspaces (or the wiring check's
+// dialog, or the comparison of two visits and its PDF page).
 #include <QApplication>
 #include <QComboBox>
 #include <QDialog>
@@ -29,6 +30,8 @@
 #include "ui/live/live_workspace.h"
 #include "ui/live/record_dialog.h"
 #include "ui/live/wiring_dialog.h"
+#include "ui/report/report_compare.h"
+#include "ui/review/compare_dialog.h"
 #include "ui/review/review_workspace.h"
 #include "ui/shell/shell_window.h"
 
@@ -203,6 +206,37 @@ bool review_shots(const QString& out, const QString& work) {
   return ok;
 }
 
+// Two visits of one subject (1.0 and then 1.2 m/s) compared at 1366 x 768, and the PDF's
+// comparison page.
+bool compare_shots(const QString& out, const QString& work) {
+  QStringList visits;
+  for (const auto& [name, speed] : {std::pair{"visit-1.h5", 1.0}, {"visit-2.h5", 1.2}}) {
+    metrack::io::RecordOptions o;
+    o.source.kind = metrack::io::SourceKind::kSimulated;
+    o.source.fast = true;
+    o.source.simulation.scenario = "gait";
+    o.source.simulation.speed_m_per_s = speed;
+    o.source.simulation.duration_s = 3600;
+    o.duration_s = 45;
+    o.raw = false;
+    o.metadata.subject = "P01";
+    o.metadata.task = "treadmill walk " + std::to_string(speed).substr(0, 3) + " m/s";
+    o.out_path = (work + "/" + name).toStdString();
+    if (!metrack::io::run_record(o).closed_cleanly) return false;
+    visits << QString::fromStdString(o.out_path);
+  }
+  metrack::ui::CompareDialog dialog(visits);
+  dialog.resize(1366, 768);
+  dialog.show();
+  if (!dialog.compare()) return false;
+  QTest::qWait(400);
+  bool ok = save(dialog, out + "/compare-visits.png");
+  const QImage page = metrack::ui::render_compare_page(*dialog.result(), 1240);
+  ok &= page.save(out + "/report-compare.png");
+  qInfo("wrote %s", qPrintable(out + "/report-compare.png"));
+  return ok;
+}
+
 // The wiring check's dialog at 1366 x 768: the simulated rig with its own rig file (agrees),
 // then with two shunt inputs crossed in the rig file (the swap named).
 bool wiring_shots(const QString& out_dir, const QString& work) {
@@ -247,6 +281,7 @@ int main(int argc, char** argv) {
     return calibrate_shots(out, config.path()) ? 0 : 1;
   if (argc > 2 && QString(argv[2]) == "review") return review_shots(out, config.path()) ? 0 : 1;
   if (argc > 2 && QString(argv[2]) == "wiring") return wiring_shots(out, config.path()) ? 0 : 1;
+  if (argc > 2 && QString(argv[2]) == "compare") return compare_shots(out, config.path()) ? 0 : 1;
   metrack::ui::LiveWorkspace w;
   w.resize(1600, 1000);
   w.show();
@@ -296,5 +331,6 @@ int main(int argc, char** argv) {
   ok &= calibrate_shots(out, config.path());
   ok &= review_shots(out, config.path());
   ok &= wiring_shots(out, config.path());
+  ok &= compare_shots(out, config.path());
   return ok ? 0 : 1;
 }

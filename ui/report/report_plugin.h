@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "io/export/clinician_report.h"
+#include "io/jobs/compare.h"
 
 namespace metrack::ui {
 
@@ -23,6 +24,10 @@ struct ReportPlugin {
   // argv[0]); returns report_page_count(report).
   int (*write_pdf)(const io::ClinicianReport& report, const std::string& path, bool force,
                    const char* program);
+  // write_compare_pdf(compare, latest, path, force) as write_pdf does
+  // (ui/report/report_compare.h); returns its page count.
+  int (*write_compare_pdf)(const io::CompareResult& compare, const io::ClinicianReport& latest,
+                           const std::string& path, bool force, const char* program);
 };
 
 // The plugin's file and its extern "C" entry, which returns the table:

@@ -11,6 +11,7 @@
 #include <QPicture>
 
 #include "core/error.h"
+#include "ui/report/report_paint.h"
 #include "ui/report/report_text.h"
 
 namespace metrack::ui {
@@ -22,234 +23,12 @@ using report_text::readable_utc;
 
 using io::ClinicianReport;
 
-// ---- page geometry, in points (A4: 595 x 842) ------------------------------
-constexpr double kMarginPt = 42.0;  // ~15 mm left and right, room for a punch
-constexpr double kContentWidthPt = kA4WidthPt - 2 * kMarginPt;
-constexpr double kFooterRulePt = kA4HeightPt - 38.0;
+using namespace report_paint;  // the pages' shared geometry, fonts and plots
+
 // The stride-curve plot sits at a fixed place on page 1 (whatever the table
 // above holds), so that report_curve_plot_rect() can say where without a report.
 const QRectF kCurvePlotOuter(kMarginPt, 492.0, kContentWidthPt, 272.0);
-// Fixed plot margins (QCustomPlot's auto margins would move the data area
-// with the tick labels' widths): left fits a label like "27.5" and the y label.
-const QMargins kPlotMargins(48, 8, 12, 32);
 const QRectF kTracePlotOuter(kMarginPt, 94.0, kContentWidthPt, 262.0);
-
-// Fonts are set in pixels on a grid of 1/kFontGrid pt, then drawn under a
-// 1/kFontGrid scale: point sizes of QFont would be resolved against the
-// device's resolution (300 dpi PDF, 96 dpi image) and come out at different
-// sizes on the two, while pixel sizes follow the painter's transform. The
-// grid gives quarter-point sizes (QFont pixel sizes are whole numbers).
-constexpr double kFontGrid = 4.0;
-
-// Gait-report convention: left red, right blue. Saturated enough that the
-// line's core pixels stay clearly red or blue after antialiasing.
-const QColor kLeftColor(214, 39, 40);
-const QColor kRightColor(31, 78, 200);
-const QColor kInk(25, 25, 25);
-const QColor kMuted(105, 105, 105);
-const QColor kRule(175, 180, 188);
-const QColor kBoxFill(245, 247, 250);
-const QColor kHeadFill(228, 233, 241);
-const QColor kStripe(247, 248, 250);
-const QColor kWarn(170, 60, 0);
-
-constexpr double kBodyPt = 8.5;
-constexpr double kSmallPt = 7.5;
-
-QFont report_font(double size_pt, bool bold = false) {
-  QFont f;
-  f.setFamilies({"DejaVu Sans", "Liberation Sans", "Arial", "Helvetica"});
-  f.setStyleHint(QFont::SansSerif);
-  f.setPixelSize(std::max(1, static_cast<int>(std::lround(size_pt * kFontGrid))));
-  f.setBold(bold);
-  return f;
-}
-
-// A font for QCustomPlot, which draws in the page's points directly.
-QFont plot_font(int size_pt, bool bold = false) {
-  QFont f = report_font(1.0, bold);
-  f.setPixelSize(size_pt);
-  return f;
-}
-
-QString fixed(double v, int decimals) {
-  return std::isfinite(v) ? QString::number(v, 'f', decimals) : QStringLiteral("n/a");
-}
-
-// Draws on one page in points. Every text goes through here (the font grid).
-class Sheet {
- public:
-  explicit Sheet(QPainter& p) : p_(p) {}
-
-  void text(const QRectF& r, const QString& s, double size_pt,
-            int flags = Qt::AlignLeft | Qt::AlignVCenter, bool bold = false,
-            const QColor& color = kInk) const {
-    p_.save();
-    p_.scale(1.0 / kFontGrid, 1.0 / kFontGrid);
-    p_.setFont(report_font(size_pt, bold));
-    p_.setPen(color);
-    p_.drawText(grid(r), flags, s);
-    p_.restore();
-  }
-  // As text(), shrunk (down to min_pt) until it fits the rectangle's width;
-  // then elided in the middle if it still does not.
-  void fitted(const QRectF& r, const QString& s, double size_pt, double min_pt, int flags,
-              bool bold = false, const QColor& color = kInk) const {
-    double size = size_pt;
-    const double w = width(s, size_pt, bold);
-    if (w > r.width()) {
-      // Onto the font grid (pixel sizes are whole), then down a step at a
-      // time: rounding may have made it a little wider than the estimate.
-      size = std::max(min_pt, std::floor(size_pt * r.width() / w * kFontGrid) / kFontGrid);
-      while (size > min_pt && width(s, size, bold) > r.width()) size -= 1.0 / kFontGrid;
-    }
-    QString shown = s;
-    if (width(s, size, bold) > r.width())
-      shown = QFontMetricsF(report_font(size, bold))
-                  .elidedText(s, Qt::ElideMiddle, r.width() * kFontGrid);
-    text(r, shown, size, flags, bold, color);
-  }
-  double width(const QString& s, double size_pt, bool bold = false) const {
-    return QFontMetricsF(report_font(size_pt, bold)).horizontalAdvance(s) / kFontGrid;
-  }
-  // Height of `s` wrapped into `width_pt`.
-  double wrapped_height(const QString& s, double width_pt, double size_pt) const {
-    const QRectF r = QFontMetricsF(report_font(size_pt))
-                         .boundingRect(QRectF(0, 0, width_pt * kFontGrid, 1e6),
-                                       Qt::TextWordWrap | Qt::AlignLeft, s);
-    return r.height() / kFontGrid;
-  }
-  // A wrapped paragraph at (x, y); returns the y below it.
-  double paragraph(double x, double y, double width_pt, const QString& s, double size_pt,
-                   const QColor& color = kInk) const {
-    const double h = wrapped_height(s, width_pt, size_pt);
-    text(QRectF(x, y, width_pt, h + 1), s, size_pt, Qt::TextWordWrap | Qt::AlignLeft | Qt::AlignTop,
-         false, color);
-    return y + h;
-  }
-  void rule(double y, double x0 = kMarginPt, double x1 = kA4WidthPt - kMarginPt,
-            const QColor& color = kRule, double width_pt = 0.6) const {
-    p_.setPen(QPen(color, width_pt));
-    p_.drawLine(QPointF(x0, y), QPointF(x1, y));
-  }
-  void box(const QRectF& r, const QColor& fill, const QColor& border = kRule) const {
-    p_.setPen(border.isValid() ? QPen(border, 0.6) : QPen(Qt::NoPen));
-    p_.setBrush(fill);
-    p_.drawRect(r);
-    p_.setBrush(Qt::NoBrush);
-  }
-  // Section title with a short coloured bar before it.
-  void section(double y, const QString& title) const {
-    p_.fillRect(QRectF(kMarginPt, y + 2, 3, 11), QColor(60, 72, 96));
-    text(QRectF(kMarginPt + 8, y, kContentWidthPt - 8, 15), title, 10.5,
-         Qt::AlignLeft | Qt::AlignVCenter, true);
-  }
-  QPainter& painter() const { return p_; }
-
- private:
-  static QRectF grid(const QRectF& r) {
-    return {r.x() * kFontGrid, r.y() * kFontGrid, r.width() * kFontGrid, r.height() * kFontGrid};
-  }
-  QPainter& p_;
-};
-
-// ---- plots ----------------------------------------------------------------
-
-// A QCustomPlot set up for print: white, thin grey grid, page fonts, fixed
-// margins so the data area is where report_curve_plot_rect() says.
-void style_plot(QCustomPlot& plot, const QString& x_label, const QString& y_label) {
-  plot.setBackground(Qt::white);
-  plot.setAntialiasedElements(QCP::aeAll);
-  plot.axisRect()->setAutoMargins(QCP::msNone);
-  plot.axisRect()->setMargins(kPlotMargins);
-  for (QCPAxis* axis : {plot.xAxis, plot.yAxis}) {
-    axis->setTickLabelFont(plot_font(8));
-    axis->setLabelFont(plot_font(9));
-    axis->setBasePen(QPen(kInk, 0.7));
-    axis->setTickPen(QPen(kInk, 0.7));
-    axis->setSubTickPen(QPen(kInk, 0.5));
-    axis->setTickLengthIn(0);
-    axis->setTickLengthOut(3);
-    axis->setSubTickLengthIn(0);
-    axis->setSubTickLengthOut(1.5);
-    axis->setTickLabelColor(kInk);
-    axis->setLabelColor(kInk);
-    axis->setLabelPadding(3);
-    axis->setTickLabelPadding(2);
-    axis->grid()->setPen(QPen(QColor(222, 224, 228), 0.5));
-    axis->grid()->setZeroLinePen(Qt::NoPen);
-    axis->grid()->setSubGridVisible(false);
-  }
-  plot.xAxis->setLabel(x_label);
-  plot.yAxis->setLabel(y_label);
-  // A frame on the top and right too, without ticks.
-  for (QCPAxis* axis : {plot.xAxis2, plot.yAxis2}) {
-    axis->setVisible(true);
-    axis->setTicks(false);
-    axis->setTickLabels(false);
-    axis->setBasePen(QPen(kInk, 0.7));
-  }
-  plot.legend->setVisible(true);
-  plot.legend->setFont(plot_font(8));
-  plot.legend->setBrush(QColor(255, 255, 255, 225));
-  plot.legend->setBorderPen(QPen(kRule, 0.5));
-  plot.legend->setIconSize(18, 8);
-  plot.legend->setRowSpacing(0);
-  plot.legend->setMargins(QMargins(5, 3, 6, 3));
-  plot.axisRect()->insetLayout()->setInsetAlignment(0, Qt::AlignTop | Qt::AlignRight);
-  plot.axisRect()->insetLayout()->setMargins(QMargins(6, 6, 6, 6));
-}
-
-// The plot drawn into `outer` (points) of the page as vector graphics and
-// text. QCustomPlot::toPainter() needs a QCPPainter, which cannot share the
-// page's QPainter (one painter per device, and ending the PDF's painter
-// would end the document), so the plot is recorded into a QPicture with a
-// QCPPainter and the picture is played onto the page: still vectors and
-// text in the PDF. QPicture plays back scaled by the device's resolution
-// over its own (300/96 on the PDF writer); that factor is undone here so the
-// plot lands in points like everything else.
-void draw_plot(QPainter& p, QCustomPlot& plot, const QRectF& outer) {
-  QPicture picture;
-  {
-    QCPPainter cp(&picture);
-    cp.setMode(QCPPainter::pmVectorized);
-    cp.setMode(QCPPainter::pmNoCaching);
-    plot.toPainter(&cp, static_cast<int>(std::lround(outer.width())),
-                   static_cast<int>(std::lround(outer.height())));
-  }
-  p.save();
-  p.translate(outer.topLeft());
-  if (p.device()) {
-    p.scale(static_cast<double>(picture.logicalDpiX()) / p.device()->logicalDpiX(),
-            static_cast<double>(picture.logicalDpiY()) / p.device()->logicalDpiY());
-  }
-  p.drawPicture(QPointF(0, 0), picture);
-  p.restore();
-}
-
-QVector<double> to_vector(const std::vector<double>& v, double k = 1.0) {
-  QVector<double> out;
-  out.reserve(static_cast<qsizetype>(v.size()));
-  for (const double x : v) out.push_back(k * x);
-  return out;
-}
-
-// The y range of the finite values of `series` (cm), widened by 8 % and to
-// at least `min_span`; {0, 1} when none is finite.
-std::pair<double, double> y_range(const std::vector<QVector<double>>& series, double min_span) {
-  double lo = std::numeric_limits<double>::infinity(), hi = -lo;
-  for (const auto& s : series)
-    for (const double v : s)
-      if (std::isfinite(v)) lo = std::min(lo, v), hi = std::max(hi, v);
-  if (!(lo <= hi)) return {0.0, 1.0};
-  const double span = std::max(hi - lo, min_span);
-  const double mid = 0.5 * (lo + hi);
-  return {mid - 0.58 * span, mid + 0.58 * span};
-}
-
-const QColor& leg_color(const std::string& leg) {
-  return leg == "left" ? kLeftColor : kRightColor;
-}
 
 void draw_curve_plot(QPainter& p, const ClinicianReport& r) {
   QCustomPlot plot;
@@ -487,8 +266,17 @@ void draw_page_1(QPainter& p, const ClinicianReport& r, int pages) {
   const auto not_comparable = [&r](std::size_t i) {
     return i < r.gait_row_not_comparable.size() && r.gait_row_not_comparable[i];
   };
+  // The band column (ClinicianReport::gait_row_band): a value outside its
+  // band carries an arrow (above / below) and is drawn in the warning colour.
+  const auto mark_of = [&r](std::size_t i, std::size_t c) {
+    const auto& marks = c == 2 ? r.gait_row_left_mark : r.gait_row_right_mark;
+    return (c == 2 || c == 3) && i < marks.size() ? marks[i] : gait::BandMark::kNoValue;
+  };
   const auto cell_text = [&](std::size_t i, std::size_t c) {
+    if (c == 5) return i < r.gait_row_band.size() ? qs(r.gait_row_band[i]) : QString();
     const QString t = qs(r.gait_display_rows[i][c]);
+    if (mark_of(i, c) == gait::BandMark::kAbove) return QStringLiteral("\u25b2 ") + t;
+    if (mark_of(i, c) == gait::BandMark::kBelow) return QStringLiteral("\u25bc ") + t;
     return c == 0 && not_comparable(i) ? t + QStringLiteral(" \u2020") : t;
   };
   if (r.uncalibrated_distances) {
@@ -500,30 +288,32 @@ void draw_page_1(QPainter& p, const ClinicianReport& r, int pages) {
                         kSmallPt, kWarn) +
         4;
   }
-  const std::array<QString, 5> heads = {"parameter", "unit", "left", "right", "SI (%)"};
-  std::array<double, 5> natural{};  // at kBodyPt
-  for (std::size_t c = 0; c < 5; ++c) natural[c] = sheet.width(heads[c], kBodyPt, true);
+  constexpr std::size_t kCols = 6;
+  const std::array<QString, kCols> heads = {"parameter", "unit", "left", "right", "SI (%)",
+                                            "band"};
+  std::array<double, kCols> natural{};  // at kBodyPt
+  for (std::size_t c = 0; c < kCols; ++c) natural[c] = sheet.width(heads[c], kBodyPt, true);
   for (std::size_t i = 0; i < r.gait_display_rows.size(); ++i)
-    for (std::size_t c = 0; c < 5 && c < r.gait_display_rows[i].size(); ++c)
+    for (std::size_t c = 0; c < kCols; ++c)
       natural[c] = std::max(natural[c], sheet.width(cell_text(i, c), kBodyPt));
   constexpr double kCellPadPt = 9.0;
   double natural_sum = 0;
   for (const double w : natural) natural_sum += w;
-  const double room = kContentWidthPt - 5 * kCellPadPt;
+  const double room = kContentWidthPt - kCols * kCellPadPt;
   const double table_pt =
       std::clamp(std::floor(kBodyPt * std::min(1.0, room / natural_sum) * kFontGrid) / kFontGrid,
                  6.0, kBodyPt);
-  std::array<double, 5> cw{};
+  std::array<double, kCols> cw{};
   const double scale = table_pt / kBodyPt;
   const double spare = std::max(0.0, room - natural_sum * scale);
-  for (std::size_t c = 0; c < 5; ++c)
-    cw[c] = natural[c] * scale + kCellPadPt + (c >= 2 ? spare / 3.0 : 0.0);  // spare to numbers
-  const double table_bottom = kCurvePlotOuter.top() - 40;
+  for (std::size_t c = 0; c < kCols; ++c)
+    cw[c] = natural[c] * scale + kCellPadPt + (c >= 2 ? spare / 4.0 : 0.0);  // spare to numbers
+  const double table_bottom = kCurvePlotOuter.top() - 52;
   const double row_h = std::clamp(
       (table_bottom - y) / static_cast<double>(r.gait_display_rows.size() + 1), 9.0, 13.0);
   sheet.box(QRectF(kMarginPt, y, kContentWidthPt, row_h), kHeadFill, QColor());
   double cx = kMarginPt;
-  for (std::size_t c = 0; c < 5; ++c) {
+  for (std::size_t c = 0; c < kCols; ++c) {
     const int align = (c >= 2 ? Qt::AlignRight : Qt::AlignLeft) | Qt::AlignVCenter;
     sheet.fitted(QRectF(cx + kCellPadPt / 2, y, cw[c] - kCellPadPt, row_h), heads[c], table_pt, 6.0,
                  align, true);
@@ -534,11 +324,14 @@ void draw_page_1(QPainter& p, const ClinicianReport& r, int pages) {
     const auto& row = r.gait_display_rows[i];
     if (i % 2 == 1) sheet.box(QRectF(kMarginPt, y, kContentWidthPt, row_h), kStripe, QColor());
     cx = kMarginPt;
-    for (std::size_t c = 0; c < 5 && c < row.size(); ++c) {
+    for (std::size_t c = 0; c < kCols && (c < row.size() || c == 5); ++c) {
       const QRectF cell(cx + kCellPadPt / 2, y, cw[c] - kCellPadPt, row_h);
+      const bool outside = mark_of(i, c) == gait::BandMark::kAbove ||
+                           mark_of(i, c) == gait::BandMark::kBelow;
       sheet.fitted(cell, cell_text(i, c), table_pt, 6.0,
-                   (c >= 2 ? Qt::AlignRight : Qt::AlignLeft) | Qt::AlignVCenter, false,
-                   c == 1 || (c >= 2 && not_comparable(i)) ? kMuted : kInk);
+                   (c >= 2 ? Qt::AlignRight : Qt::AlignLeft) | Qt::AlignVCenter, outside,
+                   outside ? kWarn
+                           : (c == 1 || c == 5 || (c >= 2 && not_comparable(i)) ? kMuted : kInk));
       cx += cw[c];
     }
     y += row_h;
@@ -548,6 +341,11 @@ void draw_page_1(QPainter& p, const ClinicianReport& r, int pages) {
              "SI = (R \u2212 L) / (0.5 (R + L)) \u00d7 100, positive: the right value is larger. "
              "Distances in cm. Definitions on page 2.",
              kSmallPt, Qt::AlignLeft | Qt::AlignVCenter, false, kMuted);
+
+  sheet.fitted(QRectF(kMarginPt, y + 13, kContentWidthPt, 11),
+               QString("Band \u201c%1\u201d: mean \u00b1 1 SD of %2. \u25b2 above, \u25bc below it.")
+                   .arg(or_na(r.band_name), or_na(r.band_title)),
+               kSmallPt, 5.5, Qt::AlignLeft | Qt::AlignVCenter, false, kMuted);
 
   // Stride curves.
   const double cy = kCurvePlotOuter.top() - 20;
@@ -620,6 +418,14 @@ void draw_page_2(QPainter& p, const ClinicianReport& r, int pages) {
            "\u201cuncalibrated: not comparable\u201d on page 1; its value is still the one "
            "`metrack gait` computes. Timing parameters (stride and step times, cadence and "
            "their SI) and counts are never marked.";
+  if (!r.band_name.empty()) {
+    QStringList sources;
+    for (const auto& c : r.band_citations) sources << qs(c);
+    notes << QString("Normative band \u201c%1\u201d (page 1, beside the parameters): %2; the "
+                     "band is the published mean \u00b1 1 SD, a value outside it is marked "
+                     "\u25b2 above or \u25bc below. Sources: %3.")
+                 .arg(qs(r.band_name), qs(r.band_title), sources.join("; "));
+  }
   QStringList warnings;
   for (const auto& w : r.warnings) warnings << qs(w);
   const double note_w = kContentWidthPt;

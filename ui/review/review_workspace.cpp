@@ -35,6 +35,7 @@
 
 #include "io/review/session_overview.h"
 #include "ui/plots/plot_widget.h"
+#include "ui/review/compare_dialog.h"
 #include "ui/review/review_colors.h"
 
 namespace metrack::ui {
@@ -88,6 +89,13 @@ void ReviewWorkspace::buildUi() {
   play->setShortcut(QKeySequence(Qt::CTRL | Qt::Key_P));
   QAction* annotate = review->addAction("&Annotate the range…");
   annotate->setShortcut(QKeySequence(Qt::CTRL | Qt::Key_M));
+  // Visits compared (ui/review/compare_dialog.h): the open session listed first.
+  QAction* compare = review->addAction("&Compare visits…");
+  compare->setObjectName("compareVisits");
+  connect(compare, &QAction::triggered, this, [this] {
+    CompareDialog dialog(hasSession() ? QStringList{path_} : QStringList{}, this);
+    dialog.exec();
+  });
   session_actions_ = {csv, gait_csv, bids, report, annotate};
   play_action_ = play;
   menus_ = {file, review};

@@ -132,6 +132,41 @@ TEST(ClinicianReport, GaitRowsAreTheGaitCsvStrings) {
 // pairs give the knee pairs different ranges: every row in metres (the
 // distances, the knee-pair ranges and their SI) is marked not comparable,
 // the timing rows and counts are not, and the values stay the CSV's.
+// The band beside the parameters (decision 0046): the default band's stride
+// time 1.10 +- 0.07 s, each value marked by where it lies; rows without a band
+// (distances, counts) carry none.
+TEST(ClinicianReport, NamesItsBandAndMarksEachParameterAgainstIt) {
+  const ClinicianReport r = build_clinician_report({.session_path = walk_session()});
+  EXPECT_EQ(r.band_name, "default");
+  ASSERT_EQ(r.gait_row_band.size(), r.gait_rows.size());
+  ASSERT_EQ(r.gait_row_left_mark.size(), r.gait_rows.size());
+  EXPECT_GE(r.band_citations.size(), 2u);  // Terrier & Deriaz, Schwartz et al.
+  EXPECT_EQ(r.knee_flexion_band_mean_deg.size(), 101u);
+  int banded = 0;
+  for (std::size_t i = 0; i < r.gait_rows.size(); ++i) {
+    const auto& row = r.gait_rows[i];
+    if (row[0] == "stride time") {
+      EXPECT_EQ(r.gait_row_band[i], "1.030 to 1.170");
+      const double left = std::stod(row[2]);
+      EXPECT_EQ(r.gait_row_left_mark[i], left < 1.03   ? gait::BandMark::kBelow
+                                         : left > 1.17 ? gait::BandMark::kAbove
+                                                       : gait::BandMark::kInside);
+    }
+    if (row[1] == "m" || row[1].empty()) {
+      EXPECT_EQ(r.gait_row_band[i], "") << row[0];
+      EXPECT_EQ(r.gait_row_left_mark[i], gait::BandMark::kNoValue);
+    }
+    banded += !r.gait_row_band[i].empty();
+  }
+  EXPECT_EQ(banded, 4);  // stride time, cadence, stride time CV, cadence of both legs
+  const ClinicianReport t =
+      build_clinician_report({.session_path = walk_session(), .band = "schwartz2008-free"});
+  EXPECT_EQ(t.band_name, "schwartz2008-free");
+  for (const auto& b : t.gait_row_band) EXPECT_EQ(b, "");  // a curve band only
+  EXPECT_THROW(build_clinician_report({.session_path = walk_session(), .band = "none"}),
+               metrack::Error);
+}
+
 TEST(ClinicianReport, AnUncalibratedSessionMarksItsDistanceRowsNotComparable) {
   const ClinicianReport r = build_clinician_report({.session_path = walk_session()});
   ASSERT_FALSE(r.calibrated);

@@ -171,6 +171,10 @@ TEST(ClinicianReportPdf, TextHoldsTheSubjectAndEveryGaitValueAsTheCsvHasThem) {
   EXPECT_GE(values, 20);  // a real table, not one of n/a
   // The cadence as the CSV has it, and its row's name.
   EXPECT_NE(text.find("cadence, both legs"), std::string::npos);
+  // The band, named beside the table and cited on page 2 (decision 0046).
+  EXPECT_NE(text.find("Band \u201cdefault\u201d"), std::string::npos) << text;
+  EXPECT_NE(text.find("1.030 to 1.170"), std::string::npos);
+  EXPECT_NE(text.find("Terrier"), std::string::npos);
 }
 
 // Page 1 of an uncalibrated session says so beside the numbers: the line
