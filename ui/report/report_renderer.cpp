@@ -343,8 +343,9 @@ void draw_page_1(QPainter& p, const ClinicianReport& r, int pages) {
              kSmallPt, Qt::AlignLeft | Qt::AlignVCenter, false, kMuted);
 
   sheet.fitted(QRectF(kMarginPt, y + 13, kContentWidthPt, 11),
-               QString("Band \u201c%1\u201d: mean \u00b1 1 SD of %2. \u25b2 above, \u25bc below it.")
-                   .arg(or_na(r.band_name), or_na(r.band_title)),
+               QString("Band \u201c%1\u201d: the published mean \u00b1 1 SD (sources on page 2); "
+                       "\u25b2 above, \u25bc below it.")
+                   .arg(or_na(r.band_name)),
                kSmallPt, 5.5, Qt::AlignLeft | Qt::AlignVCenter, false, kMuted);
 
   // Stride curves.
