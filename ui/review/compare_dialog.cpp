@@ -76,6 +76,7 @@ CompareDialog::CompareDialog(const QStringList& sessions, QWidget* parent) : QDi
   table_->setObjectName("compareTable");
   table_->setEditTriggers(QAbstractItemView::NoEditTriggers);
   table_->verticalHeader()->setVisible(false);
+  table_->verticalHeader()->setDefaultSectionSize(22);
   split->addWidget(table_);
   plot_ = new QCustomPlot;
   plot_->setObjectName("comparePlot");
@@ -83,6 +84,9 @@ CompareDialog::CompareDialog(const QStringList& sessions, QWidget* parent) : QDi
   plot_->xAxis->setLabel("% of stride");
   plot_->yAxis->setLabel("knee-pair distance (cm)");
   plot_->legend->setVisible(true);
+  // The curves are high mid-stride and dip at 0 and 100 %: the legend goes
+  // bottom centre, where it hides none of them.
+  plot_->axisRect()->insetLayout()->setInsetAlignment(0, Qt::AlignBottom | Qt::AlignHCenter);
   split->addWidget(plot_);
   split->setStretchFactor(0, 3);
   split->setStretchFactor(1, 2);
