@@ -89,14 +89,16 @@ void ReviewWorkspace::buildUi() {
   play->setShortcut(QKeySequence(Qt::CTRL | Qt::Key_P));
   QAction* annotate = review->addAction("&Annotate the range…");
   annotate->setShortcut(QKeySequence(Qt::CTRL | Qt::Key_M));
-  // Visits compared (ui/review/compare_dialog.h): the open session listed first.
+  // Visits compared (ui/review/compare_dialog.h): the open session listed
+  // first, the others added in the dialog; like every session item it needs
+  // an open session.
   QAction* compare = review->addAction("&Compare visits…");
   compare->setObjectName("compareVisits");
   connect(compare, &QAction::triggered, this, [this] {
-    CompareDialog dialog(hasSession() ? QStringList{path_} : QStringList{}, this);
+    CompareDialog dialog(QStringList{path_}, this);
     dialog.exec();
   });
-  session_actions_ = {csv, gait_csv, bids, report, annotate};
+  session_actions_ = {csv, gait_csv, bids, report, annotate, compare};
   play_action_ = play;
   menus_ = {file, review};
   menuBar()->addMenu(file);
