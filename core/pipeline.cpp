@@ -241,13 +241,23 @@ FramePipeline::FramePipeline(const Rig& rig, PipelineOptions options)
       p.prior_rad = pair_phase_prior(rig_, a, s);
       const int index = static_cast<int>(pairs_.size());
       const auto& cal = options_.calibration[index];
+      const auto rig_phi = rig_phases(rig_, a, s);
       if (cal) {
         p.source = PhaseSource::kCalibration;
         p.phase_rad = cal->phase_rad;
         p.weights = cal->weights;
-      } else if (auto phi = rig_phases(rig_, a, s)) {
+        // A calibration's own phases are known up to a sign per entry: its pose map is for
+        // the field of the rig's absolute phases (docs/dev/architecture.md#pose-calibration).
+        if (cal->pose_map && rig_phi) {
+          p.pose_absolute = true;
+          p.pose_rotation = phase_rotation(*rig_phi);
+          p.pose_map = cal->pose_map;
+        }
+      } else if (rig_phi) {
         p.source = PhaseSource::kRig;
-        p.phase_rad = *phi;
+        p.phase_rad = *rig_phi;
+        p.pose_absolute = true;
+        p.pose_rotation = phase_rotation(*rig_phi);
       } else if (const auto& d = options_.data_phases_rad[index]) {
         p.source = PhaseSource::kData;
         p.phase_rad = *d;
@@ -543,18 +553,33 @@ void FramePipeline::set_estimates(const PairSetup& p, const PairRatios& z,
   r.distance_uncalibrated_m = unsigned_distance_m;
   r.distance_m = p.weights ? calibrated_distance(r.field.theta, *p.weights) : unsigned_distance_m;
   r.pose_valid = false;
-  if (p.source == PhaseSource::kRig) {
+  r.pose_calibrated = false;
+  r.pose_quality = {};
+  if (p.pose_absolute) {
+    Eigen::Matrix3d sigma;
+    for (int i = 0; i < 3; ++i)
+      for (int j = 0; j < 3; ++j)
+        sigma(i, j) = std::sqrt(noise_power_v2_[p.element_slot[i]] * p.noise_shape(i, j) /
+                                std::norm(bank_.shunt_phasor(p.coil_slot[j])));
+    Eigen::Matrix3d y = estimator::projected_field(z, p.scale, p.pose_rotation);
+    if (p.pose_map) {
+      y = calibration::apply(*p.pose_map, y);
+      sigma = calibration::map_noise(*p.pose_map, sigma);
+      r.pose_calibrated = true;
+    }
+    Eigen::Vector3d offset_m;
     if (options_.weighted_pose) {
-      Eigen::Matrix3d sigma;
-      for (int i = 0; i < 3; ++i)
-        for (int j = 0; j < 3; ++j)
-          sigma(i, j) = std::sqrt(noise_power_v2_[p.element_slot[i]] * p.noise_shape(i, j) /
-                                  std::norm(bank_.shunt_phasor(p.coil_slot[j])));
-      r.pose = estimator::fit_pose(estimator::projected_field(z, p.scale, p.rotation), sigma).pose;
+      const auto fit = estimator::fit_pose(y, sigma);
+      r.pose = fit.pose;
+      offset_m = fit.offset_m;
     } else {
-      r.pose = pose_from_field(r.field.theta);
+      const Eigen::Matrix3d theta =
+          p.source == PhaseSource::kRig ? r.field.theta : signed_field_rotated(z, p.scale, p.pose_rotation).theta;
+      r.pose = pose_from_field(p.pose_map ? calibration::apply(*p.pose_map, theta) : theta);
+      offset_m = r.pose.distance_m * r.pose.direction;
     }
     r.pose_valid = r.pose.rotation_valid;
+    if (r.pose_valid) r.pose_quality = pose_quality(y, sigma, offset_m, r.pose.rotation);
   }
   r.valid = std::isfinite(r.distance_m);
   if (!r.valid) r.reason = InvalidReason::kNoSignal;

@@ -29,7 +29,9 @@
 #include "core/dsp/matched_filter_bank.h"
 #include "core/field.h"
 #include "core/phase_estimator.h"
+#include "core/calibration/pose_calibration.h"
 #include "core/pose.h"
+#include "core/pose_bound.h"
 #include "core/rig.h"
 #include "core/units.h"
 
@@ -63,6 +65,10 @@ const char* to_string(InvalidReason r);
 struct PairCalibration {
   PairWeights weights = identity_weights();
   Eigen::Matrix3d phase_rad = Eigen::Matrix3d::Zero();  // [element][coil]
+  // The orientation calibration (core/calibration/pose_calibration.h), learnt against the
+  // reference's poses: applied to the field before the pose where the rig's phases are
+  // absolute (then the pose is the rig's, and the distance stays this calibration's).
+  std::optional<calibration::PoseMap> pose_map;
 };
 
 struct PipelineOptions {
@@ -125,6 +131,8 @@ struct PairResult {
   bool phase_settled = false;  // false while phi is still being learned
   bool pose_valid = false;     // only with absolute phases (rig)
   RelativePose pose;
+  bool pose_calibrated = false;  // the calibration's pose map was applied
+  PoseQuality pose_quality;      // where pose_valid: the bound and the error estimate
 };
 
 struct FrameResult {
@@ -188,6 +196,11 @@ class FramePipeline {
     PhaseSource source = PhaseSource::kData;
     bool learning = false;  // phi from the data and not yet held
     std::optional<PairWeights> weights;
+    // The pose: with the rig's absolute phases (pose_rotation = exp(-j phi_rig)), mapped by
+    // the calibration's pose map where it has one.
+    bool pose_absolute = false;
+    PairRatios pose_rotation{};
+    std::optional<calibration::PoseMap> pose_map;
     Eigen::Matrix3d noise_shape;  // sigma_ij^2 = probe power_i * shape_ij / |I_j|^2
   };
 

@@ -9,6 +9,8 @@
 #include <Eigen/Cholesky>
 #include <Eigen/Eigenvalues>
 
+#include "core/pose.h"
+
 namespace metrack {
 
 namespace {
@@ -146,6 +148,26 @@ PoseBound pose_bound(const Eigen::Vector3d& offset_m, const Eigen::Matrix3d& rot
   b.valid = true;
   fill_figures(b, offset_m);
   return b;
+}
+
+PoseQuality pose_quality(const Eigen::Matrix3d& field, const Eigen::Matrix3d& sigma_field,
+                         const Eigen::Vector3d& offset_m, const Eigen::Matrix3d& rotation) {
+  PoseQuality q;
+  if (!((sigma_field.array() > 0.0).all() && sigma_field.allFinite()) || !(offset_m.norm() > 0.0))
+    return q;
+  const PoseMatrix6 info = pose_fisher_information(offset_m, rotation, sigma_field);
+  const Eigen::LDLT<PoseMatrix6> ldlt(info);
+  if (ldlt.info() != Eigen::Success || !(ldlt.vectorD().array() > 0.0).all()) return q;
+  const PoseMatrix6 c = ldlt.solve(PoseMatrix6::Identity());
+  const Eigen::Matrix3d model = dipole_field_matrix(offset_m, rotation.transpose());
+  q.reduced_chi2 = (field - model).cwiseQuotient(sigma_field).squaredNorm() / 3.0;
+  q.bound_angle_rad = std::sqrt(c.topLeftCorner<3, 3>().trace());
+  q.bound_position_m = std::sqrt(c.bottomRightCorner<3, 3>().trace());
+  const double k = std::sqrt(q.reduced_chi2);
+  q.estimate_angle_rad = k * q.bound_angle_rad;
+  q.estimate_position_m = k * q.bound_position_m;
+  q.valid = std::isfinite(q.estimate_angle_rad) && std::isfinite(q.estimate_position_m);
+  return q;
 }
 
 PoseBound scaled_bound(const PoseBound& in, double variance_factor) {

@@ -43,6 +43,23 @@ PoseBound pose_bound(const Eigen::Vector3d& offset_m, const Eigen::Matrix3d& rot
 // averaged over frames: see smoothing_variance_factor).
 PoseBound scaled_bound(const PoseBound& b, double variance_factor);
 
+// One frame's pose quality where the pose was estimated (the live Pose view;
+// docs/dev/architecture.md#pose-bound): the bound is the CRB at the estimated pose with the
+// entries' noise as measured (root mean square angle and position error, radians and metres,
+// cheap enough for every frame); the estimate scales it by the fit's reduced chi-square,
+// chi2 / (9 - 6), chi2 = sum ((field - F(p, R)) / sigma)^2: where the field departs from the
+// dipole model by more than its noise (model error, uncalibrated hardware, a disturbance) the
+// estimate grows above the bound. It is an estimate of one frame's error, not a guarantee.
+struct PoseQuality {
+  bool valid = false;  // false without a usable noise estimate (sigma not positive)
+  double bound_angle_rad = 0.0, bound_position_m = 0.0;
+  double estimate_angle_rad = 0.0, estimate_position_m = 0.0;
+  double reduced_chi2 = 0.0;
+};
+
+PoseQuality pose_quality(const Eigen::Matrix3d& field, const Eigen::Matrix3d& sigma_field,
+                         const Eigen::Vector3d& offset_m, const Eigen::Matrix3d& rotation);
+
 // The median of |x| for x ~ N(0, C), C 3 x 3 symmetric positive semi-definite:
 // exact up to ~1e-4 relative (the distribution function of a weighted sum of
 // chi-squares, by numerical inversion of its characteristic function).

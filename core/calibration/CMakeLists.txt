@@ -6,4 +6,5 @@ target_sources(metrack_core PRIVATE
   metrics.cpp
   time_alignment.cpp
   coverage.cpp
+  pose_calibration.cpp
 )

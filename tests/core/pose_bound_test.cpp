@@ -184,5 +184,45 @@ TEST(PoseBound, WeightedFitOnAStaticPoseReachesTheBound) {
   EXPECT_GT(std::sqrt(closed), 1.3 * b.orientation_rms_rad);
 }
 
+// The live view's quality (pose_quality): at the fitted pose its bound is the CRB's root mean
+// square, its estimate follows the residual: on average the bound where the field is the
+// dipole's plus noise (reduced chi-square 1), well above it where one element's gain is 5 % off.
+TEST(PoseBound, QualityOfAFittedPoseIsTheBoundScaledByTheResidual) {
+  const Eigen::Vector3d p(0.24, 0.12, -0.14);
+  const Eigen::Matrix3d rot = rotation_about({0.3, -1, 0.6}, 0.8);
+  const Eigen::Matrix3d field = dipole_field_matrix(p, rot.transpose());
+  Eigen::Matrix3d sigma = Eigen::Matrix3d::Constant(5e-4 * field.norm());
+  sigma.row(2) *= 10.0;
+  const PoseBound b = pose_bound(p, rot, sigma);
+  std::mt19937 g(23);
+  std::normal_distribution<double> n;
+  const int trials = 2000;
+  double chi2 = 0.0, bound_rad = 0.0, estimate2 = 0.0, bound_m = 0.0, chi2_biased = 0.0;
+  for (int t = 0; t < trials; ++t) {
+    Eigen::Matrix3d y = field;
+    for (int i = 0; i < 3; ++i)
+      for (int j = 0; j < 3; ++j) y(i, j) += sigma(i, j) * n(g);
+    const auto fit = estimator::fit_pose(y, sigma);
+    const PoseQuality q = pose_quality(y, sigma, fit.offset_m, fit.pose.rotation);
+    ASSERT_TRUE(q.valid);
+    chi2 += q.reduced_chi2 / trials;
+    bound_rad += q.bound_angle_rad / trials;
+    bound_m += q.bound_position_m / trials;
+    estimate2 += q.estimate_angle_rad * q.estimate_angle_rad / trials;
+    Eigen::Matrix3d off = y;
+    off.row(0) *= 1.05;
+    const auto fit_off = estimator::fit_pose(off, sigma);
+    chi2_biased += pose_quality(off, sigma, fit_off.offset_m, fit_off.pose.rotation).reduced_chi2 / trials;
+  }
+  // Three degrees of freedom: the mean reduced chi-square is 1 (sd of the mean 0.018).
+  EXPECT_NEAR(chi2, 1.0, 0.08);
+  EXPECT_NEAR(bound_rad, b.orientation_rms_rad, 0.02 * b.orientation_rms_rad);
+  EXPECT_NEAR(bound_m, b.position_rms_m, 0.02 * b.position_rms_m);
+  EXPECT_NEAR(std::sqrt(estimate2), b.orientation_rms_rad, 0.1 * b.orientation_rms_rad);
+  EXPECT_GT(chi2_biased, 10.0);
+  // No noise estimate, no quality.
+  EXPECT_FALSE(pose_quality(field, Eigen::Matrix3d::Zero(), p, rot).valid);
+}
+
 }  // namespace
 }  // namespace metrack

@@ -12,6 +12,7 @@
 
 #include <Eigen/Geometry>
 
+#include "core/calibration/pose_calibration.h"
 #include "core/dsp/sensor_model.h"
 #include "core/estimator/field_smoother.h"
 #include "core/estimator/pose_fit.h"
@@ -37,6 +38,7 @@ struct PairSeries {
   int actuator = 0, sensor = 0;
   Eigen::Matrix3d scale, sigma_true;  // sigma_true: in-phase noise (1/m^3) at the nominal current
   PairRatios unit_rotation{};         // exp(-j phi) of the rig's phases
+  calibration::PoseMap pose_map;      // applied to every estimate's field (identity: none)
   std::vector<PoseFrame> frames;
 };
 
@@ -65,7 +67,7 @@ inline Eigen::Matrix3d true_field_noise(const sim::Simulator& s, int a, int sens
 }
 
 // `seconds` of `scenario` with the rig's (true) element phases, the slope fit on.
-inline std::vector<PairSeries> run_pose_study(const std::string& imperfections,
+inline std::vector<PairSeries> run_pose_study(const sim::Imperfections& imperfections,
                                               sim::Scenario scenario, double seconds,
                                               std::uint64_t seed = 1, double speed = 1.0,
                                               std::vector<std::pair<int, int>> pairs = knee_pairs()) {
@@ -74,8 +76,13 @@ inline std::vector<PairSeries> run_pose_study(const std::string& imperfections,
   c.motion.seed = seed;
   c.motion.speed_m_per_s = speed;
   c.rig_seed = 1;
-  c.imperfections = sim::Imperfections::preset(imperfections);
+  c.imperfections = imperfections;
   c.rig_carrier_phases = true;
+  if (scenario == sim::Scenario::kWand && !pairs.empty()) {  // the wand moves the first pair
+    c.motion.wand_actuator = pairs.front().first;
+    c.motion.wand_sensor = pairs.front().second;
+    pairs.resize(1);
+  }
   sim::Simulator simulator(c);
   PipelineOptions o;
   o.input_channel_count = simulator.channel_count();
@@ -143,6 +150,53 @@ inline std::vector<PairSeries> run_pose_study(const std::string& imperfections,
   return out;
 }
 
+inline std::vector<PairSeries> run_pose_study(const std::string& imperfections,
+                                              sim::Scenario scenario, double seconds,
+                                              std::uint64_t seed = 1, double speed = 1.0,
+                                              std::vector<std::pair<int, int>> pairs = knee_pairs()) {
+  return run_pose_study(sim::Imperfections::preset(imperfections), scenario, seconds, seed, speed,
+                        std::move(pairs));
+}
+
+// The precise estimator's smoothed slope-fit ratios of every frame (8 Hz, offline).
+inline std::vector<PairRatios> precise_ratios(const PairSeries& p) {
+  std::vector<PairRatios> z;
+  std::vector<std::uint8_t> valid;
+  for (const auto& f : p.frames) {
+    z.push_back(f.ratio_fit);
+    valid.push_back(f.valid ? 1 : 0);
+  }
+  return estimator::smooth_series(z, valid, estimator::offline_smoothing(93.75));
+}
+
+// The orientation calibration's training set of one recording: every valid frame's in-phase
+// field with the reference's pose. The field of each frame on its own (the slope fit's), not
+// the precise estimator's smoothed one: smoothing lags the motion, a model error the map
+// would learn (the map fits the field's noise without bias, not a filter's).
+inline std::vector<calibration::PoseTrainingSample> pose_training(const PairSeries& p, bool smoothed = false,
+                                                                 double max_rate_deg_per_s = 1e9) {
+  std::vector<PairRatios> z;
+  if (smoothed) {
+    z = precise_ratios(p);
+  } else {
+    for (const auto& f : p.frames) z.push_back(f.ratio_fit);
+  }
+  std::vector<calibration::PoseTrainingSample> out;
+  for (std::size_t k = 0; k < p.frames.size(); ++k) {
+    if (!p.frames[k].valid) continue;
+    if (k > 0 && k + 1 < p.frames.size()) {
+      const auto& f0 = p.frames[k - 1];
+      const auto& f1 = p.frames[k + 1];
+      const double rate = rad_to_deg(Eigen::AngleAxisd(f0.true_rotation.transpose() * f1.true_rotation).angle()) /
+                          (f1.time_s - f0.time_s);
+      if (rate > max_rate_deg_per_s) continue;
+    }
+    out.push_back({estimator::projected_field(z[k], p.scale, p.unit_rotation), p.frames[k].true_offset_m,
+                   p.frames[k].true_rotation, p.frames[k].sigma_probe});
+  }
+  return out;
+}
+
 // One estimate of one frame, and its errors against the truth.
 struct PoseError {
   bool posed = false;
@@ -203,16 +257,14 @@ inline std::vector<PoseError> estimate(const PairSeries& p, PoseMethod m,
                                        const estimator::PoseSmootherOptions& smoothing = {}) {
   std::vector<PoseError> out(p.frames.size());
   const auto weighted = [&](const PairRatios& z, const PoseFrame& f) {
-    return estimator::fit_pose(estimator::projected_field(z, p.scale, p.unit_rotation), f.sigma_probe);
+    return estimator::fit_pose(calibration::apply(p.pose_map, estimator::projected_field(z, p.scale, p.unit_rotation)),
+                               calibration::map_noise(p.pose_map, f.sigma_probe));
+  };
+  const auto closed = [&](const PairRatios& z) {
+    return pose_from_field(calibration::apply(p.pose_map, signed_field_rotated(z, p.scale, p.unit_rotation).theta));
   };
   if (m == PoseMethod::kPrecise || m == PoseMethod::kPreciseWeighted) {
-    std::vector<PairRatios> z;
-    std::vector<std::uint8_t> valid;
-    for (const auto& f : p.frames) {
-      z.push_back(f.ratio_fit);
-      valid.push_back(f.valid ? 1 : 0);
-    }
-    const auto smoothed = estimator::smooth_series(z, valid, estimator::offline_smoothing(93.75));
+    const auto smoothed = precise_ratios(p);
     for (std::size_t k = 0; k < out.size(); ++k) {
       if (m == PoseMethod::kPreciseWeighted) {
         const auto fit = weighted(smoothed[k], p.frames[k]);
@@ -220,7 +272,7 @@ inline std::vector<PoseError> estimate(const PairSeries& p, PoseMethod m,
                             p.frames[k]);
         continue;
       }
-      const RelativePose pose = pose_from_field(signed_field_rotated(smoothed[k], p.scale, p.unit_rotation).theta);
+      const RelativePose pose = closed(smoothed[k]);
       out[k] = pose_error(p.frames[k].valid && pose.rotation_valid, pose.rotation,
                           pose.distance_m * pose.direction, p.frames[k]);
     }
@@ -240,7 +292,7 @@ inline std::vector<PoseError> estimate(const PairSeries& p, PoseMethod m,
   for (std::size_t k = 0; k < out.size(); ++k) {
     const PoseFrame& f = p.frames[k];
     if (m == PoseMethod::kPaper) {
-      const RelativePose pose = pose_from_field(signed_field_rotated(f.ratio, p.scale, p.unit_rotation).theta);
+      const RelativePose pose = closed(f.ratio);
       out[k] = pose_error(f.valid && pose.rotation_valid, pose.rotation, pose.distance_m * pose.direction, f);
     } else {
       const auto fit = weighted(m == PoseMethod::kWeighted ? f.ratio : f.ratio_fit, f);

@@ -6,4 +6,5 @@ metrack_add_test(metrack_calibration_tests
     metrics_test.cpp
     time_alignment_test.cpp
     coverage_test.cpp
+    pose_calibration_test.cpp
   LIBS metrack_core)

@@ -1,8 +1,9 @@
 // The pose of the knee pairs against the simulator's truth and the Cramér–Rao bound
 // (tests/support/pose_study.h; docs/results/accuracy.md#pose-bound): 20 s of gait at 1 m/s,
 // the rig's (true) element phases. The targets: ideal hardware <= 0.5 degrees; noise only
-// <= 2 degrees and <= 5 mm (medians), posed in >= 99 % of the valid frames. The default
-// imperfections' target (<= 3 degrees after calibration) is not reached: no test for it.
+// <= 2 degrees and <= 5 mm (medians), posed in >= 99 % of the valid frames; the default
+// imperfections after the orientation calibration (core/calibration/pose_calibration.h,
+// trained on a wand recording of the pair, evaluated on an independent gait) <= 3 degrees.
 #include <gtest/gtest.h>
 
 #include <Eigen/Geometry>
@@ -84,6 +85,45 @@ TEST(PoseAccuracy, PipelinesWeightedPoseOnAStaticPoseReachesTheSingleFrameBound)
   // Frames 40 ms long every 10.7 ms: 830 frames are ~220 independent ones, a median good to ~7 %.
   EXPECT_NEAR(quantile(err_w, 0.5), b, 0.15 * b);
   EXPECT_GT(quantile(err_c, 0.5), quantile(err_w, 0.5));
+}
+
+// The orientation calibration: each knee pair's map learnt from a wand recording (30 s: the
+// slowest of its motions, 0.041 Hz in azimuth, covers most of a turn) with the rig seed of the
+// gait, evaluated on the gait of another subject (seed 2). Both estimators reach <= 3 degrees
+// with the default imperfections; on ideal hardware the map changes nothing (<= 0.5 degrees).
+std::vector<PairSeries> calibrated_gait(const std::string& preset, double wand_s, double gait_s) {
+  auto gait = run_pose_study(preset, sim::Scenario::kGait, gait_s, 2);
+  for (auto& p : gait) {
+    const auto wand = run_pose_study(preset, sim::Scenario::kWand, wand_s, 1, 1.0, {{p.actuator, p.sensor}});
+    p.pose_map = calibration::fit_pose_map(pose_training(wand.front())).map;
+  }
+  return gait;
+}
+
+TEST(PoseAccuracy, DefaultImperfectionsAfterTheOrientationCalibrationWithinThreeDegrees) {
+  for (auto& p : calibrated_gait("default", 30.0, 20.0)) {
+    const std::string name = "A" + std::to_string(p.actuator) + "-S" + std::to_string(p.sensor);
+    const auto precise = summarize(estimate(p, PoseMethod::kPreciseWeighted), p.frames);
+    const auto paper = summarize(estimate(p, PoseMethod::kPaper), p.frames);
+    EXPECT_LE(precise.angle_median_deg, 3.0) << name;
+    EXPECT_LE(paper.angle_median_deg, 3.0) << name;
+    EXPECT_GE(precise.posed_share, 0.99) << name;
+    EXPECT_GE(paper.posed_share, 0.99) << name;
+    // Without the map the same frames are far off (5 and 11 degrees): the map is what helps.
+    const calibration::PoseMap map = p.pose_map;
+    p.pose_map = {};
+    EXPECT_GT(summarize(estimate(p, PoseMethod::kPreciseWeighted), p.frames).angle_median_deg,
+              1.5 * precise.angle_median_deg) << name;
+    p.pose_map = map;
+  }
+}
+
+TEST(PoseAccuracy, IdealHardwareStaysWithinHalfADegreeAfterTheOrientationCalibration) {
+  for (const auto& p : calibrated_gait("none", 30.0, 10.0)) {
+    const auto s = summarize(estimate(p, PoseMethod::kPreciseWeighted), p.frames);
+    EXPECT_LE(s.angle_median_deg, 0.5) << "A" << p.actuator << "-S" << p.sensor;
+    EXPECT_GE(s.posed_share, 0.99);
+  }
 }
 
 }  // namespace
