@@ -56,15 +56,64 @@ void check_weight_blocks(const PairWeights& w, const JsonReader& r, const std::s
   }
 }
 
+Eigen::Matrix3d read_matrix(const json& parent, const JsonReader& r, const std::string& origin,
+                            const std::string& key, const char* name) {
+  const json& m = r.array(parent, key, name);
+  const std::string mkey = key + "." + name;
+  if (m.size() != 3) r.fail(mkey, "expected 3 rows of 3 numbers");
+  Eigen::Matrix3d out;
+  for (std::size_t i = 0; i < 3; ++i) {
+    const std::string row_key = JsonReader::index(mkey, i);
+    if (!m[i].is_array() || m[i].size() != 3) r.fail(row_key, "expected 3 numbers");
+    for (std::size_t j = 0; j < 3; ++j)
+      out(static_cast<int>(i), static_cast<int>(j)) =
+          check_range(range::kCalibrationWeight, r.number_at(m[i], row_key, j),
+                      origin + ": " + JsonReader::index(row_key, j));
+  }
+  // The map must keep every direction of the field: a singular side erases part of it.
+  const auto sv = Eigen::JacobiSVD<Eigen::Matrix3d>(out).singularValues();
+  if (!(sv(2) >= kMinBlockGain * sv(0)) || !(sv(0) >= kMinBlockGain)) {
+    char what[160];
+    std::snprintf(what, sizeof what,
+                  "singular values %g .. %g: it erases part of the field, it is not a calibration",
+                  sv(2), sv(0));
+    r.fail(mkey, what);
+  }
+  return out;
+}
+
+void read_pose_map(const json& m, const JsonReader& r, const std::string& origin, const std::string& key,
+                   PairCalibrationRecord& rec) {
+  calibration::PoseMap map;
+  map.left = read_matrix(m, r, origin, key, "left");
+  map.right = read_matrix(m, r, origin, key, "right");
+  rec.calibration.pose_map = map;
+  const int samples = r.integer_or(m, key, "train_samples", 0);
+  if (samples < 0) r.fail(key + ".train_samples", "must not be negative");
+  rec.pose_train_samples = static_cast<std::size_t>(samples);
+  if (r.has(m, key, "relative_rms")) {
+    const json& rms = r.object(m, key, "relative_rms");
+    rec.pose_rms_before = r.number_or(rms, key + ".relative_rms", "before", 0.0);
+    rec.pose_rms_after = r.number_or(rms, key + ".relative_rms", "after", 0.0);
+  }
+}
+
+json matrix_json(const Eigen::Matrix3d& m) {
+  json out = json::array();
+  for (int i = 0; i < 3; ++i) out.push_back({m(i, 0), m(i, 1), m(i, 2)});
+  return out;
+}
+
 }  // namespace
 
 CalibrationFile parse_calibration(const std::string& text, const std::string& origin) {
   const json doc = parse_json_text(text, origin);
   const JsonReader r(origin);
-  if (!doc.is_object()) r.fail("", "expected a JSON object (a metrack-calibration/1 file)");
+  if (!doc.is_object()) r.fail("", "expected a JSON object (a metrack-calibration file)");
   const std::string format = r.text(doc, "", "format");
-  if (format != kCalibrationFormat)
-    r.fail("format", "\"" + format + "\", expected \"" + kCalibrationFormat + "\"");
+  if (format != kCalibrationFormat && format != kCalibrationFormatPoseMap)
+    r.fail("format", "\"" + format + "\", expected \"" + kCalibrationFormat + "\" or \"" +
+                         kCalibrationFormatPoseMap + "\"");
   CalibrationFile f;
   if (r.has(doc, "", "method")) f.method = r.text(doc, "", "method");
   if (r.has(doc, "", "estimator")) f.estimator = r.text(doc, "", "estimator");
@@ -122,6 +171,7 @@ CalibrationFile parse_calibration(const std::string& text, const std::string& or
     rec.train_samples = static_cast<std::size_t>(samples);
     rec.iterations = r.integer_or(p, key, "iterations", 0);
     rec.stop_reason = r.text_or(p, key, "stop_reason");
+    if (r.has(p, key, "pose_map")) read_pose_map(r.object(p, key, "pose_map"), r, origin, key + ".pose_map", rec);
     f.pairs[name] = rec;
   }
   return f;
@@ -129,6 +179,7 @@ CalibrationFile parse_calibration(const std::string& text, const std::string& or
 
 std::string calibration_text(const CalibrationFile& f) {
   json pairs = json::object();
+  bool pose_maps = false;
   for (const auto& [name, r] : f.pairs) {
     json w = json::array(), ph = json::array();
     for (double v : r.calibration.weights) w.push_back(v);
@@ -144,8 +195,16 @@ std::string calibration_text(const CalibrationFile& f) {
         {"train_samples", r.train_samples},
         {"iterations", r.iterations},
         {"stop_reason", r.stop_reason}};
+    if (r.calibration.pose_map) {
+      pose_maps = true;
+      pairs[name]["pose_map"] = {
+          {"left", matrix_json(r.calibration.pose_map->left)},
+          {"right", matrix_json(r.calibration.pose_map->right)},
+          {"train_samples", r.pose_train_samples},
+          {"relative_rms", {{"before", r.pose_rms_before}, {"after", r.pose_rms_after}}}};
+    }
   }
-  json doc = {{"format", kCalibrationFormat}, {"method", f.method},
+  json doc = {{"format", pose_maps ? kCalibrationFormatPoseMap : kCalibrationFormat}, {"method", f.method},
               {"estimator", f.estimator},     {"max_distance_m", f.max_distance_m},
               {"training", f.training},       {"pairs", pairs}};
   if (!f.rig_fingerprint.empty()) doc["rig_fingerprint"] = f.rig_fingerprint;

@@ -1,9 +1,12 @@
 #pragma once
 // Calibration JSON (docs/user/formats/formats.md#calibration-json, "format":
-// "metrack-calibration/1"): per pair the 27 weights (weights[9k + 3r + c] = row r, column c of
+// "metrack-calibration/1" or "/2"): per pair the 27 weights (weights[9k + 3r + c] = row r, column c of
 // W_k), the element phases phi it was trained with (phase_deg[i][j]: element i, coil j), and the
-// training MAE before and after. Extra keys (iterations, stop reason, sample
-// counts) are informative; readers ignore unknown keys.
+// training MAE before and after. Version 2 adds, per pair that has one, the orientation
+// calibration "pose_map" (core/calibration/pose_calibration.h: "left" and "right", 3 rows of 3
+// numbers each); a file is written as version 2 only when a pair has a pose map, so files
+// without one stay readable by earlier versions. Both versions are read. Extra keys
+// (iterations, stop reason, sample counts) are informative; readers ignore unknown keys.
 #include <map>
 #include <string>
 #include <vector>
@@ -15,6 +18,7 @@
 namespace metrack::io {
 
 inline constexpr const char* kCalibrationFormat = "metrack-calibration/1";
+inline constexpr const char* kCalibrationFormatPoseMap = "metrack-calibration/2";
 
 struct PairCalibrationRecord {
   PairCalibration calibration;
@@ -22,6 +26,9 @@ struct PairCalibrationRecord {
   std::size_t train_samples = 0;
   int iterations = 0;
   std::string stop_reason;
+  // The pose map's training (informative): samples, relative field error before and after.
+  std::size_t pose_train_samples = 0;
+  double pose_rms_before = 0.0, pose_rms_after = 0.0;
 };
 
 struct CalibrationFile {

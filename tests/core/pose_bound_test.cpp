@@ -219,7 +219,30 @@ TEST(PoseBound, QualityOfAFittedPoseIsTheBoundScaledByTheResidual) {
   EXPECT_NEAR(bound_rad, b.orientation_rms_rad, 0.02 * b.orientation_rms_rad);
   EXPECT_NEAR(bound_m, b.position_rms_m, 0.02 * b.position_rms_m);
   EXPECT_NEAR(std::sqrt(estimate2), b.orientation_rms_rad, 0.1 * b.orientation_rms_rad);
-  EXPECT_GT(chi2_biased, 10.0);
+  // The gain error adds what the pose cannot absorb: for a small error, the weighted bias's
+  // part outside the Jacobian's column space, ||(I - P_J) b||^2 (linearized, noiseless).
+  PoseJacobian jw = pose_field_jacobian(p, rot);
+  Eigen::Matrix<double, 9, 1> bias;
+  Eigen::Matrix3d small = field;
+  small.row(0) *= 1.001;
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) {
+      jw.row(3 * i + j) /= sigma(i, j);
+      bias(3 * i + j) = (small(i, j) - field(i, j)) / sigma(i, j);
+    }
+  const Eigen::Matrix<double, 9, 1> unexplained =
+      bias - jw * (jw.transpose() * jw).ldlt().solve(jw.transpose() * bias);
+  const auto fit_small = estimator::fit_pose(small, sigma);
+  const PoseQuality q_small = pose_quality(small, sigma, fit_small.offset_m, fit_small.pose.rotation);
+  EXPECT_NEAR(3.0 * q_small.reduced_chi2, unexplained.squaredNorm(), 0.03 * unexplained.squaredNorm());
+  // With noise, noise and model error add: the mean reduced chi-square is 1 plus that of the
+  // noiseless biased field at its fit, and the estimate is that much above the bound.
+  Eigen::Matrix3d off = field;
+  off.row(0) *= 1.05;
+  const auto fit_off = estimator::fit_pose(off, sigma);
+  const double model = pose_quality(off, sigma, fit_off.offset_m, fit_off.pose.rotation).reduced_chi2;
+  EXPECT_GT(model, 1.0);  // the case tests something
+  EXPECT_NEAR(chi2_biased, 1.0 + model, 0.1 * (1.0 + model));
   // No noise estimate, no quality.
   EXPECT_FALSE(pose_quality(field, Eigen::Matrix3d::Zero(), p, rot).valid);
 }

@@ -45,6 +45,45 @@ TEST(CalibrationJson, RoundTripKeepsWeightsPhasesAndFingerprint) {
   EXPECT_NEAR(back.pairs.at("A1-S3").calibration.phase_rad(1, 2), 0.123456789, 1e-15);
 }
 
+// The orientation calibration's map: written as version 2 only where a pair has one (a file
+// without stays version 1, readable by earlier versions), read back exactly; version 1 files
+// still read; a map that erases part of the field is refused by key.
+TEST(CalibrationJson, PoseMapsRoundTripAsVersionTwoAndVersionOneStillReads) {
+  CalibrationFile f;
+  PairCalibrationRecord r;
+  calibration::PoseMap map;
+  map.left << 1.01, 0.02, -0.03, 0.0, 0.97, 0.01, 0.05, -0.02, 1.04;
+  map.right << 0.99, 0.0, 0.01, -0.02, 1.02, 0.0, 0.0, 0.03, 0.98;
+  map.left(0, 0) = 1.0 / 3.0;  // a number with all its digits
+  r.calibration.pose_map = map;
+  r.pose_train_samples = 2809;
+  r.pose_rms_before = 0.07;
+  r.pose_rms_after = 0.02;
+  f.pairs["A0-S1"] = r;
+  f.pairs["A1-S0"] = PairCalibrationRecord{};
+  const std::string text = calibration_text(f);
+  EXPECT_EQ(nlohmann::json::parse(text)["format"], "metrack-calibration/2");
+  const CalibrationFile back = parse_calibration(text, "x");
+  ASSERT_TRUE(back.pairs.at("A0-S1").calibration.pose_map.has_value());
+  EXPECT_EQ(back.pairs.at("A0-S1").calibration.pose_map->left, map.left);
+  EXPECT_EQ(back.pairs.at("A0-S1").calibration.pose_map->right, map.right);
+  EXPECT_EQ(back.pairs.at("A0-S1").pose_train_samples, 2809u);
+  EXPECT_DOUBLE_EQ(back.pairs.at("A0-S1").pose_rms_after, 0.02);
+  EXPECT_FALSE(back.pairs.at("A1-S0").calibration.pose_map.has_value());
+  // Without a pose map: version 1, as before.
+  const nlohmann::json v1 = valid_calibration();
+  EXPECT_EQ(v1["format"], "metrack-calibration/1");
+  EXPECT_FALSE(parse_calibration(v1.dump(), "v1.json").pairs.at("A0-S0").calibration.pose_map.has_value());
+  // A singular side is refused, naming it.
+  nlohmann::json bad = nlohmann::json::parse(text);
+  bad["pairs"]["A0-S1"]["pose_map"]["right"] = {{1, 0, 0}, {0, 1, 0}, {0, 0, 0}};
+  const std::string msg = parse_error(bad);
+  EXPECT_NE(msg.find("pairs.A0-S1.pose_map.right"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("erases part of the field"), std::string::npos) << msg;
+  bad["format"] = "metrack-calibration/3";
+  EXPECT_NE(parse_error(bad).find("metrack-calibration/3"), std::string::npos);
+}
+
 // Issue 13: the estimator a calibration was trained with travels with it;
 // files of metrack 0.2 (no key) were trained with the paper's; anything else
 // is named.

@@ -1,7 +1,8 @@
 // Writes the README's screenshots of metrack-studio (not a test): runs the
 // simulated rig for a while, then grabs each main view at 1600 x 1000.
 //   DISPLAY=:99 studio_screenshots OUT_DIR [calibrate]   (or QT_QPA_PLATFORM=offscreen)
-// "calibrate" / "review" / "wiring": only those workspaces (or the wiring check's dialog).
+// "calibrate" / "review" / "wiring" / "pose": only those workspaces (or the wiring check's
+// dialog, or the Live workspace's Pose view at 1366 x 768).
 #include <QApplication>
 #include <QComboBox>
 #include <QDialog>
@@ -27,6 +28,8 @@
 #include "ui/characterize/bench_setup_panel.h"
 #include "ui/characterize/characterize_workspace.h"
 #include "ui/live/live_workspace.h"
+#include "ui/live/pose_panel.h"
+#include "ui/live/source_panel.h"
 #include "ui/live/record_dialog.h"
 #include "ui/live/wiring_dialog.h"
 #include "ui/review/review_workspace.h"
@@ -233,6 +236,23 @@ bool wiring_shots(const QString& out_dir, const QString& work) {
   return ok;
 }
 
+// The Pose view at 1366 x 768: characterized sensors (absolute phases), every pair's pose with
+// its bound and error estimate.
+bool pose_shots(const QString& out_dir) {
+  metrack::ui::LiveWorkspace w;
+  w.resize(1366, 768);
+  w.show();
+  w.sourcePanel()->setCharacterizedSensors(true);
+  if (!w.start()) return false;
+  if (!wait_until([&] { return w.posePanel()->posedPairs() > 0; }, 20000)) return false;
+  QTest::qWait(1500);
+  w.dock("poseDock")->raise();
+  QTest::qWait(500);
+  const bool ok = save(w, QDir(out_dir).absolutePath() + "/pose.png");
+  w.stop();
+  return ok;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -247,6 +267,7 @@ int main(int argc, char** argv) {
     return calibrate_shots(out, config.path()) ? 0 : 1;
   if (argc > 2 && QString(argv[2]) == "review") return review_shots(out, config.path()) ? 0 : 1;
   if (argc > 2 && QString(argv[2]) == "wiring") return wiring_shots(out, config.path()) ? 0 : 1;
+  if (argc > 2 && QString(argv[2]) == "pose") return pose_shots(out) ? 0 : 1;
   metrack::ui::LiveWorkspace w;
   w.resize(1600, 1000);
   w.show();

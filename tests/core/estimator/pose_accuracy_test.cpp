@@ -126,5 +126,54 @@ TEST(PoseAccuracy, IdealHardwareStaysWithinHalfADegreeAfterTheOrientationCalibra
   }
 }
 
+// The pipeline applies a calibration's pose map: the pair keeps the calibration's distance and
+// phase source, gets the pose of the rig's absolute phases through the map, and carries its
+// quality. Standing still with the default imperfections (A0-S1), against the same pipeline
+// without the calibration.
+TEST(PoseAccuracy, PipelineAppliesACalibrationsPoseMap) {
+  const auto [a, s] = knee_pairs().front();
+  const auto wand = run_pose_study("default", sim::Scenario::kWand, 30.0, 1, 1.0, {{a, s}});
+  const calibration::PoseMap map = calibration::fit_pose_map(pose_training(wand.front())).map;
+  sim::SimulationConfig c = sim_config(sim::Scenario::kStatic, "default");
+  c.rig_carrier_phases = true;
+  sim::Simulator simulator(c);
+  PipelineOptions o = options_for(simulator);
+  o.weighted_pose = true;
+  FramePipeline plain(simulator.rig(), o);
+  const int index = a * static_cast<int>(simulator.rig().sensors.size()) + s;
+  PairCalibration cal;
+  cal.phase_rad = *rig_phases(simulator.rig(), a, s);
+  cal.pose_map = map;
+  o.calibration.assign(static_cast<std::size_t>(simulator.rig().pair_count()), std::nullopt);
+  o.calibration[static_cast<std::size_t>(index)] = cal;
+  FramePipeline mapped(simulator.rig(), o);
+  const int n = simulator.rig().frame_size;
+  std::vector<float> buffer(static_cast<std::size_t>(n) * simulator.channel_count());
+  FrameResult rp = plain.make_result(), rm = mapped.make_result();
+  std::vector<sim::NodePose> act, sen;
+  std::vector<double> err_plain, err_mapped;
+  PoseFrame truth;
+  for (int f = 0; f < 400; ++f) {
+    simulator.render(buffer.data(), n);
+    plain.process_frame(buffer.data(), rp);
+    mapped.process_frame(buffer.data(), rm);
+    if (f < 70) continue;  // the noise probes' mean settles over 64 frames
+    simulator.node_poses(rm.time_s, act, sen);
+    truth.true_offset_m = act[a].orientation.transpose() * (sen[s].position_m - act[a].position_m);
+    truth.true_rotation = (act[a].orientation.transpose() * sen[s].orientation).transpose();
+    const PairResult& pp = rp.pairs[static_cast<std::size_t>(index)];
+    const PairResult& pm = rm.pairs[static_cast<std::size_t>(index)];
+    ASSERT_EQ(pm.phase_source, PhaseSource::kCalibration);
+    ASSERT_TRUE(pm.pose_calibrated && pm.pose_valid && pm.pose_quality.valid);
+    ASSERT_FALSE(pp.pose_calibrated);
+    if (pp.pose_valid)
+      err_plain.push_back(rad_to_deg(pose_error(true, pp.pose.rotation, pp.pose.distance_m * pp.pose.direction, truth).angle_rad));
+    err_mapped.push_back(rad_to_deg(pose_error(true, pm.pose.rotation, pm.pose.distance_m * pm.pose.direction, truth).angle_rad));
+  }
+  EXPECT_LE(quantile(err_mapped, 0.5), 3.0);
+  ASSERT_FALSE(err_plain.empty());
+  EXPECT_LT(quantile(err_mapped, 0.5), quantile(err_plain, 0.5));
+}
+
 }  // namespace
 }  // namespace metrack::test
