@@ -1,6 +1,6 @@
 find_package(Qt6 REQUIRED COMPONENTS Test)
 metrack_add_test(metrack_ui_tests
-  SOURCES live/live_workspace_test.cpp live/wiring_dialog_test.cpp characterize/characterize_workspace_test.cpp
+  SOURCES live/live_workspace_test.cpp live/wiring_dialog_test.cpp live/pose_panel_test.cpp characterize/characterize_workspace_test.cpp
     calibrate/calibrate_workspace_test.cpp review/review_workspace_test.cpp shell/soak_stats_test.cpp
   LIBS metrack_ui Qt6::Test LABEL gui
   ALSO slow "^CalibrateWorkspace\\.TheWholeWizardOnTheSimulatedRig$")

@@ -615,27 +615,12 @@ TEST(LiveWorkspace, ThePoseViewShowsTheEnginesPoseWhereThePhasesAreAbsolute) {
     const Eigen::Vector3d pos = metrack::hemisphere_position(r.pose);
     EXPECT_NEAR(w.posePanel()->cellText(p, 2).toDouble(), 100.0 * pos(0), 0.051) << p;
     EXPECT_NEAR(w.posePanel()->cellText(p, 4).toDouble(), 100.0 * pos(2), 0.051) << p;
-    // The pose's quality: the bound and the error estimate, degrees / mm, from the engine's
-    // result (core/pose_bound.h); the estimate is the bound times sqrt(reduced chi-square).
-    const metrack::PoseQuality& q = r.pose_quality;
-    ASSERT_TRUE(q.valid) << p;
-    EXPECT_GT(q.bound_angle_rad, 0.0) << p;
-    EXPECT_NEAR(q.estimate_angle_rad, std::sqrt(q.reduced_chi2) * q.bound_angle_rad, 1e-12) << p;
-    const QStringList bound = w.posePanel()->cellText(p, 9).split(" / ");
-    ASSERT_EQ(bound.size(), 2) << w.posePanel()->cellText(p, 9).toStdString();
-    EXPECT_NEAR(bound[0].chopped(1).toDouble(), q.bound_angle_rad * 57.29577951308232, 0.0051) << p;
-    EXPECT_NEAR(bound[1].chopped(3).toDouble(), 1e3 * q.bound_position_m, 0.051) << p;
-    const QStringList estimate = w.posePanel()->cellText(p, 10).split(" / ");
-    ASSERT_EQ(estimate.size(), 2);
-    EXPECT_NEAR(estimate[0].chopped(1).toDouble(), q.estimate_angle_rad * 57.29577951308232, 0.0051) << p;
-    EXPECT_NEAR(estimate[1].chopped(3).toDouble(), 1e3 * q.estimate_position_m, 0.051) << p;
-    EXPECT_TRUE(w.posePanel()->cellToolTip(p, 9).contains("Cramér–Rao"));
-    EXPECT_TRUE(w.posePanel()->cellToolTip(p, 10).contains("reduced chi-square"));
+    // The pose's quality comes with the engine's result (formatting: pose_panel_test.cpp).
+    EXPECT_TRUE(r.pose_quality.valid) << p;
+    EXPECT_NE(w.posePanel()->cellText(p, 9), "—") << p;
     ++checked;
   }
   EXPECT_GT(checked, 0);
-  EXPECT_TRUE(w.posePanel()->headerToolTip(9).contains("bound"));
-  EXPECT_TRUE(w.posePanel()->headerToolTip(10).contains("error estimate"));
   // Without characterized sensors the view says why there is none.
   w.sourcePanel()->setCharacterizedSensors(false);
   ASSERT_TRUE(w.start());
@@ -644,8 +629,6 @@ TEST(LiveWorkspace, ThePoseViewShowsTheEnginesPoseWhereThePhasesAreAbsolute) {
   w.stop();
   EXPECT_EQ(w.posePanel()->posedPairs(), 0);
   EXPECT_EQ(w.posePanel()->cellText(0, 0), "from the data: no pose");
-  EXPECT_EQ(w.posePanel()->cellText(0, 9), "—");
-  EXPECT_EQ(w.posePanel()->cellText(0, 10), "—");
 }
 
 TEST(LiveWorkspace, ADeviceThatFailsWhileRunningIsReportedAndClosesTheRecording) {
