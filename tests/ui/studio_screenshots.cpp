@@ -14,6 +14,7 @@
 #include <QTest>
 #include <QWizard>
 
+#include <cstdio>
 #include <fstream>
 #include <string>
 
@@ -243,11 +244,16 @@ bool pose_shots(const QString& out_dir) {
   w.resize(1366, 768);
   w.show();
   w.sourcePanel()->setCharacterizedSensors(true);
-  if (!w.start()) return false;
-  if (!wait_until([&] { return w.posePanel()->posedPairs() > 0; }, 20000)) return false;
-  QTest::qWait(1500);
-  w.dock("poseDock")->raise();
-  QTest::qWait(500);
+  if (!w.start()) {
+    std::fprintf(stderr, "pose: the simulated rig does not start: %s\n", qPrintable(w.lastError()));
+    return false;
+  }
+  w.dock("poseDock")->raise();  // a hidden view is not updated
+  if (!wait_until([&] { return w.posePanel()->posedPairs() > 0; }, 20000)) {
+    std::fprintf(stderr, "pose: no pair posed within 20 s\n");
+    return false;
+  }
+  QTest::qWait(2000);
   const bool ok = save(w, QDir(out_dir).absolutePath() + "/pose.png");
   w.stop();
   return ok;

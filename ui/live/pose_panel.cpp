@@ -25,7 +25,8 @@ const char* kEstimateTip =
     "systematic errors that the dipole model can absorb do not show in it.";
 
 QString quality_text(double angle_rad, double position_m) {
-  return QString("%1° / %2 mm").arg(kDegPerRad * angle_rad, 0, 'f', 2).arg(1e3 * position_m, 0, 'f', 1);
+  // Two lines: the rows are tall enough, the columns narrow at 1366 pixels.
+  return QString("%1°\n%2 mm").arg(kDegPerRad * angle_rad, 0, 'f', 2).arg(1e3 * position_m, 0, 'f', 1);
 }
 }  // namespace
 
@@ -39,7 +40,7 @@ PosePanel::PosePanel(const Rig& rig, QWidget* parent) : QWidget(parent) {
   table_->setObjectName("poseTable");
   table_->setHorizontalHeaderLabels(
       {"phases", "distance", "x", "y", "z", "azimuth", "elevation", "roll", "fit error", "bound",
-       "error estimate"});
+       "est. error"});
   table_->horizontalHeaderItem(9)->setToolTip(kBoundTip);
   table_->horizontalHeaderItem(10)->setToolTip(kEstimateTip);
   QStringList rows;
@@ -71,7 +72,7 @@ void PosePanel::clear() {
       "Sensor centre in the actuator's frame (cm, hemisphere +x) and the sensor's orientation "
       "there "
       "(azimuth, elevation, roll), with the pose's quality: the bound (Cramér–Rao) and this "
-      "frame's error estimate, orientation / position, root mean square. Needs absolute element "
+      "frame's error estimate (est. error), orientation over position, root mean square. Needs absolute element "
       "phases: the rig's carrier_phase_deg from characterization (simulated rig: tick "
       "\"characterized sensors\").");
 }

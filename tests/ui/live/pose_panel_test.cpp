@@ -1,5 +1,5 @@
 // The Pose view's quality columns (ui/live/pose_panel.h): a frame result's bound and error
-// estimate shown per pair in degrees / mm, with tooltips that say what they are; a pair without
+// estimate shown per pair in degrees and mm, with tooltips that say what they are; a pair without
 // a pose shows none. The engine's wiring is in live_workspace_test.cpp.
 #include "ui/live/pose_panel.h"
 
@@ -35,8 +35,8 @@ TEST(PosePanel, ShowsEachPairsBoundAndErrorEstimateInDegreesAndMillimetres) {
   PosePanel panel(rig);
   panel.show(posed_result(rig));
   EXPECT_EQ(panel.posedPairs(), 1);
-  EXPECT_EQ(panel.cellText(1, 9), "1.70° / 4.4 mm");
-  EXPECT_EQ(panel.cellText(1, 10), "3.00° / 12.3 mm");
+  EXPECT_EQ(panel.cellText(1, 9), "1.70°\n4.4 mm");
+  EXPECT_EQ(panel.cellText(1, 10), "3.00°\n12.3 mm");
   // A pair without a pose has no quality either.
   EXPECT_EQ(panel.cellText(0, 9), "—");
   EXPECT_EQ(panel.cellText(0, 10), "—");
