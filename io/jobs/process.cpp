@@ -168,8 +168,9 @@ ProcessReport run_process(const ProcessOptions& o, const JobContext& job) {
     const auto& rotation = pose_rotations[static_cast<std::size_t>(p)];
     pose_row[p] = nullptr;
     // A pair posed with its rig phases is only posed so here (a calibration's
-    // phases are not absolute): as FramePipeline::evaluate.
-    if (valid && rotation && report.pairs[p].phase_source == PhaseSource::kRig) {
+    // phases are not absolute, unless it has a pose map for the rig's phases:
+    // docs/dev/architecture.md#pose-calibration): as FramePipeline::evaluate.
+    if (valid && rotation && (report.pairs[p].phase_source == PhaseSource::kRig || (pc && pc->pose_map))) {
       // The pipeline's pose of these ratios: the weighted fit, each entry weighted by
       // the noise the probes measure now (it changes over seconds, the smoothing's
       // delay is 0.43 s).

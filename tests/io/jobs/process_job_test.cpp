@@ -31,6 +31,7 @@
 #include "io/reference_tsv.h"
 #include "io/rig_json.h"
 #include "tests/support/files.h"
+#include "tests/support/pose_study.h"
 #include "tests/support/temp_dir.h"
 
 namespace metrack::io {
@@ -490,6 +491,64 @@ TEST_F(ProcessJob, PrecisePosesOfTheKneePairsMeetTheNoiseTargets) {
     EXPECT_LE(median(angle_deg), 2.0) << a << "-" << sn;
     EXPECT_LE(median(position_mm), 5.0) << a << "-" << sn;
   }
+}
+
+// A calibration's pose map (calibration JSON version 2) poses its pair in `process --pose-out`
+// although the pair's phases are the calibration's: the default imperfections' knee pair A0-S1,
+// its map learnt from a wand recording of the same simulated rig (rig seed 1), to <= 3 degrees
+// against the reference, where the same run without the map is far off.
+TEST_F(ProcessJob, ACalibrationsPoseMapPosesItsPairAgainstTheReference) {
+  SimulateOptions s;
+  s.duration_s = 10.0;
+  s.rig_phases = true;
+  s.seed = 2;
+  s.out_dir = dir_.file("mapped");
+  const auto sim = run_simulate(s);
+  const Rig rig = read_rig_file(sim.rig_path);
+  const auto wand = test::run_pose_study("default", sim::Scenario::kWand, 30.0, 1, 1.0, {{0, 1}});
+  CalibrationFile cal;
+  cal.estimator = "precise";
+  PairCalibrationRecord rec;
+  rec.calibration.phase_rad = *rig_phases(rig, 0, 1);
+  rec.calibration.pose_map = calibration::fit_pose_map(test::pose_training(wand.front())).map;
+  cal.pairs["A0-S1"] = rec;
+  const std::string cal_path = dir_.file("pose-map.json");
+  write_calibration_file(cal_path, cal);
+  const ReferenceTrack ref = read_reference_tsv(sim.reference_path);
+  const int na = ref.node_index("A0"), ns = ref.node_index("S1");
+  const auto median_angle = [&](const std::string& calibration_path, const std::string& name) {
+    ProcessOptions o = estimator_options(sim, name, "precise");
+    o.calibration_path = calibration_path;
+    o.pose_out_path = dir_.file(name + "-pose.tsv");
+    run_process(o);
+    std::ifstream in(o.pose_out_path);
+    std::string line;
+    std::getline(in, line);
+    std::vector<double> angles;
+    const int p = 1;  // A0-S1
+    while (std::getline(in, line)) {
+      std::vector<double> v;
+      std::istringstream fields(line);
+      for (std::string f; std::getline(fields, f, '\t');) v.push_back(f == "n/a" ? std::nan("") : std::stod(f));
+      if (!std::isfinite(v[4 + 8 * p])) continue;
+      const auto& ts = ref.time_s;
+      const auto k = static_cast<std::size_t>(std::upper_bound(ts.begin(), ts.end(), v[0]) - ts.begin());
+      const std::size_t hi = std::min(k, ts.size() - 1), lo = hi == 0 ? 0 : hi - 1;
+      const double u = hi == lo ? 0.0 : (v[0] - ts[lo]) / (ts[hi] - ts[lo]);
+      const Eigen::Matrix3d ra = ref.orientations[na][lo].slerp(u, ref.orientations[na][hi]).toRotationMatrix();
+      const Eigen::Matrix3d rs = ref.orientations[ns][lo].slerp(u, ref.orientations[ns][hi]).toRotationMatrix();
+      const Eigen::Quaterniond q(v[4 + 8 * p], v[5 + 8 * p], v[6 + 8 * p], v[7 + 8 * p]);
+      angles.push_back(Eigen::AngleAxisd(q.toRotationMatrix().transpose() * ra.transpose() * rs).angle() * 57.29577951308232);
+    }
+    EXPECT_GT(angles.size(), 800u) << name;  // 10 s at 93.75 frames per second, nearly all posed
+    if (angles.empty()) return std::nan("");
+    std::nth_element(angles.begin(), angles.begin() + static_cast<std::ptrdiff_t>(angles.size() / 2), angles.end());
+    return angles[angles.size() / 2];
+  };
+  const double mapped = median_angle(cal_path, "mapped");
+  const double plain = median_angle("", "plain");
+  EXPECT_LE(mapped, 3.0);
+  EXPECT_GT(plain, 1.5 * mapped);
 }
 
 // A paper training reads its recordings without the slope fit (it needs the
