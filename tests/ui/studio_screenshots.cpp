@@ -1,8 +1,9 @@
 // Writes the README's screenshots of metrack-studio (not a test): runs the
 // simulated rig for a while, then grabs each main view at 1600 x 1000.
 //   DISPLAY=:99 studio_screenshots OUT_DIR [calibrate]   (or QT_QPA_PLATFORM=offscreen)
-// "calibrate" / "review" / "wiring" / "compare": only those workspaces (or the wiring check's
-// dialog, or the comparison of two visits and its PDF page).
+// A second argument picks one set: "calibrate" / "review": those workspaces; "wiring": the
+// wiring check's dialog; "compare": two visits compared and its PDF page; "pose": the Live
+// workspace's Pose view at 1366 x 768.
 #include <QApplication>
 #include <QComboBox>
 #include <QDialog>
@@ -14,6 +15,7 @@
 #include <QTest>
 #include <QWizard>
 
+#include <cstdio>
 #include <fstream>
 #include <string>
 
@@ -28,6 +30,8 @@
 #include "ui/characterize/bench_setup_panel.h"
 #include "ui/characterize/characterize_workspace.h"
 #include "ui/live/live_workspace.h"
+#include "ui/live/pose_panel.h"
+#include "ui/live/source_panel.h"
 #include "ui/live/record_dialog.h"
 #include "ui/live/wiring_dialog.h"
 #include "ui/report/report_compare.h"
@@ -267,6 +271,28 @@ bool wiring_shots(const QString& out_dir, const QString& work) {
   return ok;
 }
 
+// The Pose view at 1366 x 768: characterized sensors (absolute phases), every pair's pose with
+// its bound and error estimate.
+bool pose_shots(const QString& out_dir) {
+  metrack::ui::LiveWorkspace w;
+  w.resize(1366, 768);
+  w.show();
+  w.sourcePanel()->setCharacterizedSensors(true);
+  if (!w.start()) {
+    std::fprintf(stderr, "pose: the simulated rig does not start: %s\n", qPrintable(w.lastError()));
+    return false;
+  }
+  w.dock("poseDock")->raise();  // a hidden view is not updated
+  if (!wait_until([&] { return w.posePanel()->posedPairs() > 0; }, 20000)) {
+    std::fprintf(stderr, "pose: no pair posed within 20 s\n");
+    return false;
+  }
+  QTest::qWait(2000);
+  const bool ok = save(w, QDir(out_dir).absolutePath() + "/pose.png");
+  w.stop();
+  return ok;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -282,6 +308,7 @@ int main(int argc, char** argv) {
   if (argc > 2 && QString(argv[2]) == "review") return review_shots(out, config.path()) ? 0 : 1;
   if (argc > 2 && QString(argv[2]) == "wiring") return wiring_shots(out, config.path()) ? 0 : 1;
   if (argc > 2 && QString(argv[2]) == "compare") return compare_shots(out, config.path()) ? 0 : 1;
+  if (argc > 2 && QString(argv[2]) == "pose") return pose_shots(out) ? 0 : 1;
   metrack::ui::LiveWorkspace w;
   w.resize(1600, 1000);
   w.show();

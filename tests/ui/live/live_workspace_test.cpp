@@ -615,6 +615,9 @@ TEST(LiveWorkspace, ThePoseViewShowsTheEnginesPoseWhereThePhasesAreAbsolute) {
     const Eigen::Vector3d pos = metrack::hemisphere_position(r.pose);
     EXPECT_NEAR(w.posePanel()->cellText(p, 2).toDouble(), 100.0 * pos(0), 0.051) << p;
     EXPECT_NEAR(w.posePanel()->cellText(p, 4).toDouble(), 100.0 * pos(2), 0.051) << p;
+    // The pose's quality comes with the engine's result (formatting: pose_panel_test.cpp).
+    EXPECT_TRUE(r.pose_quality.valid) << p;
+    EXPECT_NE(w.posePanel()->cellText(p, 9), "—") << p;
     ++checked;
   }
   EXPECT_GT(checked, 0);
