@@ -11,6 +11,7 @@
 #include "core/error.h"
 #include "core/plausible_range.h"
 #include "io/jobs/record.h"
+#include "io/lsl/rigid_body.h"
 
 namespace metrack::app {
 
@@ -24,6 +25,7 @@ void add_record(CLI::App& app, Commands& run) {
     double fail_after_s = -1.0;
     bool lsl = false;
     io::LslLiveOptions lsl_options;
+    std::string lsl_reference, lsl_map;
   };
   const auto s = std::make_shared<State>();
   auto& rec = s->rec;
@@ -112,6 +114,11 @@ void add_record(CLI::App& app, Commands& run) {
   record->add_option("--lsl-name", s->lsl_options.names.prefix, "--lsl: stream name prefix (PREFIX-distances)")
       ->capture_default_str();
   add_lsl_network_options(record, s->lsl_options.network);
+  record->add_option("--lsl-reference", s->lsl_reference,
+                     "Take the optical reference from this LSL motion-capture stream of rigid bodies "
+                     "and store it in the session (docs/user/lsl.md#reference-from-motion-capture)");
+  record->add_option("--lsl-map", s->lsl_map,
+                     "--lsl-reference: rigid bodies to rig nodes, BODY=NODE,... (e.g. RB1=A0,RB2=S0)");
 
   run.add(record, [s, record]() -> Outcome {
     auto& rec = s->rec;
@@ -119,7 +126,19 @@ void add_record(CLI::App& app, Commands& run) {
       rec.lsl = s->lsl_options;
     else
       for (const char* name : {"--lsl-name", "--lsl-scope", "--lsl-address"})
-        if (record->count(name) > 0) throw Error(std::string(name) + " applies with --lsl");
+        if (record->count(name) > 0 && (s->lsl_reference.empty() || std::string(name) == "--lsl-name"))
+          throw Error(std::string(name) + " applies with --lsl or --lsl-reference");
+    if (!s->lsl_reference.empty()) {
+      if (s->lsl_map.empty()) throw Error("--lsl-reference needs --lsl-map BODY=NODE,...");
+      lsl::ReferenceInletOptions ref;
+      ref.stream_name = s->lsl_reference;
+      ref.map = lsl::parse_rigid_body_map(s->lsl_map);
+      ref.network = s->lsl_options.network;  // --lsl-scope / --lsl-address reach it too
+      ref.max_duration_s = rec.duration_s > 0 ? rec.duration_s + 60.0 : ref.max_duration_s;
+      rec.lsl_reference = ref;
+    } else if (!s->lsl_map.empty()) {
+      throw Error("--lsl-map applies with --lsl-reference");
+    }
     io::parse_device_spec(s->device_spec, rec.source);
     // Simulator options with another source would be ignored: refuse them.
     if (rec.source.kind != io::SourceKind::kSimulated)
@@ -159,6 +178,7 @@ void add_record(CLI::App& app, Commands& run) {
                    "overflows, %llu output underflows): raise --latency\n",
                    static_cast<unsigned long long>(r.device.input_overflows),
                    static_cast<unsigned long long>(r.device.output_underflows));
+    for (const auto& line : r.reference_notes) std::printf("%s\n", line.c_str());
     for (const auto& w : r.warnings) std::fprintf(stderr, "warning: %s\n", w.c_str());
     for (const auto& a : r.coil_alarms) std::fprintf(stderr, "warning: %s\n", a.c_str());
     if (!r.closed_cleanly) {

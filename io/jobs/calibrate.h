@@ -64,6 +64,14 @@ struct RecordingFields {
   double reference_offset_s = 0.0;
   std::optional<calibration::AlignmentResult> alignment;  // --align auto
   bool reference_stored = false;  // a session's own per-frame reference: no alignment
+  // A session whose stored reference came live from an LSL stream (record
+  // --lsl-reference, io/session_h5/session_reference.h): its LSL time stamps put it on
+  // the session's clock, and cross-correlation (align_reference on the stored reference)
+  // runs as a check only: lsl_check->offset_s is how far it would move the reference,
+  // the disagreement. Without a check, lsl_check_error says why it could not run.
+  bool reference_from_lsl = false;
+  std::optional<calibration::AlignmentResult> lsl_check;
+  std::string lsl_check_error;
   // Where it came from (a calibration set names it).
   std::string audio_path;      // the session or audio file
   std::string reference_path;  // empty for a session's stored reference
@@ -251,7 +259,15 @@ struct RecordingAlignment {
   std::string recording;
   double offset_s = 0.0;
   std::optional<calibration::AlignmentResult> alignment;  // auto only
+  // A reference from LSL time stamps (RecordingFields::reference_from_lsl): offset_s is
+  // 0, `alignment` the cross-correlation check (or empty, check_error saying why).
+  bool from_lsl = false;
+  std::string check_error;
 };
+
+// Above this disagreement between an LSL reference's time stamps and cross-correlation
+// (about one frame) calibrate warns: a clock or a mapping may be wrong.
+inline constexpr double kLslAlignmentWarnS = 0.010;
 
 struct CalibrateReport {
   CalibrationFile calibration;

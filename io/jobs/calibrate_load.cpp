@@ -19,6 +19,7 @@
 #include "io/reference_tsv.h"
 #include "io/rig_json.h"
 #include "io/session_h5/session_reader.h"
+#include "io/session_h5/session_reference.h"
 
 namespace metrack::io {
 
@@ -274,6 +275,20 @@ RecordingFields read_session_recording(const std::string& session_path, const Jo
       if (it != stored.time_s.end() && std::abs(*it - p.time_s[n]) < 1e-6)
         p.truth_m[n] =
             stored.reference_distance_m[k][static_cast<std::size_t>(it - stored.time_s.begin())];
+    }
+  }
+  if (read_lsl_reference(session_path)) {
+    // The LSL time stamps aligned it; cross-correlation checks them (decision 0042).
+    rec.reference_from_lsl = true;
+    std::vector<calibration::TimeSeries> me, reference;
+    for (const PairSeries& p : rec.pairs) {
+      me.push_back({p.time_s, pair_distances(p, nullptr)});
+      reference.push_back({p.time_s, p.truth_m});
+    }
+    try {
+      rec.lsl_check = calibration::align_reference(me, reference);
+    } catch (const Error& e) {
+      rec.lsl_check_error = e.what();
     }
   }
   return rec;

@@ -23,7 +23,14 @@ std::string format_calibrate_report(const CalibrateReport& r) {
     out += line;
   }
   for (const auto& a : r.alignments) {
-    if (a.alignment)
+    if (a.from_lsl && a.alignment)
+      std::snprintf(line, sizeof line,
+                    "reference from LSL time stamps; cross-correlation check %+.1f ms (correlation %.4f): %s\n",
+                    a.alignment->offset_s * 1e3, a.alignment->correlation, a.recording.c_str());
+    else if (a.from_lsl)
+      std::snprintf(line, sizeof line, "reference from LSL time stamps; no cross-correlation check (%s): %s\n",
+                    a.check_error.c_str(), a.recording.c_str());
+    else if (a.alignment)
       std::snprintf(line, sizeof line,
                     "reference offset %+.4f s (auto: correlation %.4f, next best %.4f): %s\n",
                     a.offset_s, a.alignment->correlation, a.alignment->next_best_correlation,

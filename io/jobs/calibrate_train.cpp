@@ -235,8 +235,16 @@ CalibrateReport calibrate_recordings(const std::vector<const RecordingFields*>& 
   CalibrateReport report;
   for (const auto* list : {&tr, &va})
     for (const RecordingFields* r : *list) {
+      if (r->reference_from_lsl) {
+        report.alignments.push_back({r->label, 0.0, r->lsl_check, true, r->lsl_check_error});
+        if (r->lsl_check && std::abs(r->lsl_check->offset_s) > kLslAlignmentWarnS)
+          report.warnings.push_back(r->label + ": the LSL time stamps and cross-correlation disagree by " +
+                                    std::to_string(r->lsl_check->offset_s * 1e3) +
+                                    " ms: check the motion-capture clock and --lsl-map");
+        continue;
+      }
       if (r->reference_stored || (!r->alignment && r->reference_offset_s == 0.0)) continue;
-      report.alignments.push_back({r->label, r->reference_offset_s, r->alignment});
+      report.alignments.push_back({r->label, r->reference_offset_s, r->alignment, false, {}});
       // Periodic motion (gait) has near-equal peaks one stride apart.
       if (r->alignment && r->alignment->correlation - r->alignment->next_best_correlation < 0.002)
         report.warnings.push_back(r->label +

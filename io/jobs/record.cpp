@@ -9,6 +9,7 @@
 #include "core/estimator/field_smoother.h"
 #include "core/live/coil_monitor.h"
 #include "io/acquisition/acquisition.h"
+#include "io/jobs/lsl_reference.h"
 #include "io/output_file.h"
 
 namespace metrack::io {
@@ -104,6 +105,10 @@ RecordReport run_record(const RecordOptions& o, const RecordStatus& status) {
   request.duration_s = o.duration_s;
   request.flush_interval_s = o.flush_interval_s;
   request.min_free_bytes = o.min_free_bytes;
+  // The reference stream is resolved and checked before the recording starts.
+  const std::unique_ptr<LslReferenceRecorder> reference =
+      o.lsl_reference ? std::make_unique<LslReferenceRecorder>(*o.lsl_reference, acquisition.source().rig)
+                      : nullptr;
   acquisition.start_recording(request);
 
   const Rig& rig = acquisition.source().rig;
@@ -125,6 +130,7 @@ RecordReport run_record(const RecordOptions& o, const RecordStatus& status) {
     engine.poll_results([&](const FrameResult& fr, const std::vector<double>&) {
       if (coils_driven) alarms.push(fr, engine, o.on_alarm);
       if (lsl) lsl->push_result(fr);
+      if (reference) reference->push_result(fr);
     });
   };
   auto last = std::chrono::steady_clock::now();
@@ -155,6 +161,13 @@ RecordReport run_record(const RecordOptions& o, const RecordStatus& status) {
                         "this recording wrote nothing to it (metrack never overwrites a "
                         "recording: choose another name)"
                   : o.out_path + ": this recording wrote nothing: " + s.close_error;
+  }
+  if (reference && r.created) {
+    try {
+      r.reference_notes = reference->store(r.path, r.warnings);
+    } catch (const Error& e) {
+      r.warnings.push_back(std::string("reference: not stored: ") + e.what());
+    }
   }
   r.device = s.device;
   r.frames = s.frames;

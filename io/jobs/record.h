@@ -11,6 +11,7 @@
 #include "io/acquisition/source.h"
 #include "io/engine/engine.h"
 #include "io/jobs/lsl_stream.h"
+#include "io/lsl/reference_inlet.h"
 #include "io/session_h5/session_types.h"
 
 namespace metrack::io {
@@ -38,6 +39,9 @@ struct RecordOptions {
   std::function<void(const std::string&)> on_alarm;
   // Also serve the distances as LSL streams while recording (docs/user/lsl.md); off when empty.
   std::optional<LslLiveOptions> lsl;
+  // Take the optical reference from a motion-capture LSL stream of rigid bodies and
+  // store it in the session as its reference (io/jobs/lsl_reference.h); off when empty.
+  std::optional<lsl::ReferenceInletOptions> lsl_reference;
 };
 
 // What the session file holds once closed (read back from it), which after
@@ -67,6 +71,8 @@ struct RecordReport {
   // in alarm in 469 of 469 frames (open or silent)". Empty when every coil
   // was fine.
   std::vector<std::string> coil_alarms;
+  // With lsl_reference: what was stored ("reference: 1875 samples from LSL stream ...").
+  std::vector<std::string> reference_notes;
 };
 
 // status: called about twice a second with the engine's figures; returning

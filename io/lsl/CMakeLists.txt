@@ -10,6 +10,8 @@ add_library(metrack_lsl STATIC
   net.cpp
   outlet.cpp
   resolver.cpp
-  inlet.cpp)
+  inlet.cpp
+  rigid_body.cpp
+  reference_inlet.cpp)
 target_include_directories(metrack_lsl PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(metrack_lsl PUBLIC metrack_formats Threads::Threads PRIVATE pugixml::pugixml)

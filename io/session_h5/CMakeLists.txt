@@ -11,6 +11,7 @@ add_library(metrack_session_h5 STATIC
   session_time.cpp
   session_writer.cpp
   session_reader.cpp
+  session_reference.cpp
   characterization_session.cpp
   calibration_set.cpp
 )

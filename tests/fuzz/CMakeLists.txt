@@ -19,7 +19,7 @@ find_package(HDF5 REQUIRED COMPONENTS C)
 
 set(METRACK_FUZZ_TARGETS rig calibration reference distances audio session
     characterization_session calibration_set session_exports annotations
-    lsl_query lsl_stream_info lsl_feed_headers lsl_samples lsl_timedata)
+    lsl_query lsl_stream_info lsl_feed_headers lsl_samples lsl_timedata lsl_rigid_body)
 
 foreach(name IN LISTS METRACK_FUZZ_TARGETS)
   set(libs metrack_io)

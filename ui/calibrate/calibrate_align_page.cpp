@@ -176,23 +176,31 @@ void CalibrateWorkspace::refreshAlign() {
     const bool stored = e.fields->reference == nullptr;
     align_table_->setItem(
         rows, 1,
-        wizard::cell(stored
+        wizard::cell(e.fields->reference_from_lsl ? QString("stored, from LSL time stamps")
+                     : stored
                          ? QString("stored (same clock)")
                          : QFileInfo(QString::fromStdString(e.fields->reference_path)).fileName()));
     align_table_->setItem(
         rows, 2,
         wizard::cell(QString::number(1000.0 * e.fields->reference_offset_s, 'f', 1), true));
-    const auto& a = e.fields->alignment;
+    // An LSL reference: the time stamps aligned it; the cross-correlation check's
+    // figures fill the columns, its offset is the disagreement (decision 0042).
+    const auto& a = e.fields->reference_from_lsl ? e.fields->lsl_check : e.fields->alignment;
     align_table_->setItem(rows, 3,
                           wizard::cell(a ? QString::number(a->correlation, 'f', 4) : "", true));
     align_table_->setItem(
         rows, 4, wizard::cell(a ? QString::number(a->next_best_correlation, 'f', 4) : "", true));
-    QString state = stored                           ? "no alignment needed"
+    QString state = e.fields->reference_from_lsl
+                        ? (a ? QString("LSL time stamps; cross-correlation disagrees by %1 ms")
+                                   .arg(1000.0 * a->offset_s, 0, 'f', 1)
+                             : "LSL time stamps; no cross-correlation check: " +
+                                   QString::fromStdString(e.fields->lsl_check_error))
+                    : stored                         ? "no alignment needed"
                     : !e.alignment_message.isEmpty() ? "refused: " + e.alignment_message
                     : !e.offset_accepted             ? "not aligned yet"
                     : a                              ? "estimated"
                                                      : "given";
-    if (a && a->correlation - a->next_best_correlation < 0.002)
+    if (a && !e.fields->reference_from_lsl && a->correlation - a->next_best_correlation < 0.002)
       state += " — ambiguous (another offset fits almost as well: check the plot)";
     align_table_->setItem(rows, 5, wizard::cell(state));
     if (!e.alignment_message.isEmpty()) {

@@ -14,6 +14,7 @@ namespace metrack::lsl::test {
 using lsl_streaminfo = void*;
 using lsl_inlet = void*;
 using lsl_outlet = void*;
+using lsl_xml_ptr = void*;
 constexpr int cft_float32 = 1;
 constexpr int cft_string = 3;
 
@@ -46,6 +47,10 @@ struct LibLsl {
   int32_t (*push_sample_ftp)(lsl_outlet out, const float* data, double timestamp, int32_t pushthrough);
   int32_t (*push_sample_strtp)(lsl_outlet out, const char** data, double timestamp, int32_t pushthrough);
   int32_t (*wait_for_consumers)(lsl_outlet out, double timeout);
+  // A stream info's <desc> (the rigid-body outlets of reference_liblsl_test.cpp).
+  lsl_xml_ptr (*get_desc)(lsl_streaminfo info);
+  lsl_xml_ptr (*append_child)(lsl_xml_ptr e, const char* name);
+  lsl_xml_ptr (*append_child_value)(lsl_xml_ptr e, const char* name, const char* value);
 
   // Loads METRACK_LIBLSL (the path CMake gives); throws naming what is missing, so a
   // test without liblsl fails rather than skips.
@@ -91,6 +96,9 @@ struct LibLsl {
     sym(l.push_sample_ftp, "lsl_push_sample_ftp");
     sym(l.push_sample_strtp, "lsl_push_sample_strtp");
     sym(l.wait_for_consumers, "lsl_wait_for_consumers");
+    sym(l.get_desc, "lsl_get_desc");
+    sym(l.append_child, "lsl_append_child");
+    sym(l.append_child_value, "lsl_append_child_value");
     return l;
   }
 };
