@@ -281,12 +281,21 @@ RecordingFields read_session_recording(const std::string& session_path, const Jo
     // The LSL time stamps aligned it; cross-correlation checks them (decision 0042).
     rec.reference_from_lsl = true;
     std::vector<calibration::TimeSeries> me, reference;
+    // The pairs that have both an estimate and a reference in enough frames (a wand
+    // moves one pair; the others would only dilute the overlap the search requires).
+    const calibration::AlignmentOptions options;
     for (const PairSeries& p : rec.pairs) {
-      me.push_back({p.time_s, pair_distances(p, nullptr)});
+      std::vector<double> d = pair_distances(p, nullptr);
+      std::size_t both = 0;
+      for (std::size_t n = 0; n < d.size(); ++n) both += std::isfinite(d[n]) && std::isfinite(p.truth_m[n]);
+      if (both < options.min_overlap) continue;
+      me.push_back({p.time_s, std::move(d)});
       reference.push_back({p.time_s, p.truth_m});
     }
     try {
-      rec.lsl_check = calibration::align_reference(me, reference);
+      if (me.empty())
+        throw Error("no pair has an estimate and a reference in " + std::to_string(options.min_overlap) + " frames");
+      rec.lsl_check = calibration::align_reference(me, reference, options);
     } catch (const Error& e) {
       rec.lsl_check_error = e.what();
     }

@@ -242,7 +242,13 @@ TEST_F(LslReferenceWithLiblsl, AStreamThatIsNoRigidBodiesOrLacksAMappedBodyIsRef
 // clock with the offsets the session stores, is the session's reference.
 TEST_F(LslReferenceWithLiblsl, RecordStoresTheStreamedReferenceAndItsClockOffsets) {
   const LibLsl& lsl = LibLsl::get();
-  const ReferenceTrack file = read_reference_tsv(train_->reference_path);
+  // A wand's motion: not periodic as gait is, so that cross-correlation has one answer.
+  SimulateOptions wand;
+  wand.scenario = "wand";
+  wand.duration_s = 12.0;
+  wand.seed = 3;
+  wand.out_dir = dir_->file("wand");
+  const ReferenceTrack file = read_reference_tsv(run_simulate(wand).reference_path);
   RigidBodyOutlet out("mocap-live", file, rate_of(file));
   const double base = lsl.local_clock();
   std::atomic<bool> stop{false};
@@ -253,11 +259,13 @@ TEST_F(LslReferenceWithLiblsl, RecordStoresTheStreamedReferenceAndItsClockOffset
     }
   });
   RecordOptions r;
+  r.source.simulation = wand;  // the motion of the file streamed
   r.out_path = dir_->file("live.h5");
-  r.duration_s = 3.0;
+  r.duration_s = 6.0;
   lsl::ReferenceInletOptions ref;
   ref.stream_name = "mocap-live";
   ref.map = body_map(file);
+  ref.correction_interval_s = 60.0;  // one offset for the whole recording
   r.lsl_reference = ref;
   const RecordReport rep = run_record(r);
   stop = true;
@@ -276,7 +284,7 @@ TEST_F(LslReferenceWithLiblsl, RecordStoresTheStreamedReferenceAndItsClockOffset
   EXPECT_GT(stored->samples, 200);
   // The file's reference on the session's clock, from the stored figures alone.
   const double offset = stored->offset_s.front();
-  ASSERT_EQ(stored->offset_s.size(), 1u);  // a 3 s recording: one probe (every 5 s)
+  ASSERT_EQ(stored->offset_s.size(), 1u);
   ReferenceTrack expected = file;
   for (double& t : expected.time_s) t += base + offset - stored->session_start_lsl_s;
   const SessionReader reader(r.out_path);
@@ -292,9 +300,22 @@ TEST_F(LslReferenceWithLiblsl, RecordStoresTheStreamedReferenceAndItsClockOffset
       ++compared;
     }
   EXPECT_GT(compared, static_cast<int>(want.size() * d.time_s.size() / 2));
-  // calibrate's session recording takes it as the stored reference.
+  // calibrate's session recording takes it as the stored reference, from LSL stamps; the
+  // stream started `lead` before the session, so its reference runs that far ahead of
+  // the simulator's motion, and the cross-correlation check finds just that.
   const RecordingFields rec = read_session_recording(r.out_path, {}, false);
   EXPECT_TRUE(rec.reference_stored);
+  EXPECT_TRUE(rec.reference_from_lsl);
+  ASSERT_TRUE(rec.lsl_check) << rec.lsl_check_error;
+  const double lead = stored->session_start_lsl_s - base - offset;
+  EXPECT_GT(lead, 0.0);
+  EXPECT_NEAR(rec.lsl_check->offset_s, lead, 0.003) << "lead " << lead;
+  const CalibrateReport cal = calibrate_recordings({&rec}, {}, TrainOptions{}, "fp");
+  ASSERT_EQ(cal.alignments.size(), 1u);
+  EXPECT_TRUE(cal.alignments[0].from_lsl);
+  const std::string text = format_calibrate_report(cal);
+  EXPECT_NE(text.find("reference from LSL time stamps; cross-correlation check +"), std::string::npos) << text;
+  EXPECT_NE(text.find("disagree by"), std::string::npos) << text;  // more than 10 ms
 }
 
 }  // namespace
