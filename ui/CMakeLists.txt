@@ -25,6 +25,8 @@ add_library(metrack_ui STATIC
   live/wiring_dialog.cpp
   live/wiring_dialog.h
   live/live_workspace.cpp
+  live/lsl_reference_panel.cpp
+  live/lsl_reference_panel.h
   live/live_recording.cpp
   live/byte_text.h
   live/live_workspace.h

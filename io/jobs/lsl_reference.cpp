@@ -52,11 +52,10 @@ std::vector<std::string> rig_nodes(const Rig& rig) {
   return nodes;
 }
 
-LslReferenceRecorder::LslReferenceRecorder(const lsl::ReferenceInletOptions& options, const Rig& rig)
-    : anchor_(rig.sample_rate_hz), mapping_(lsl::format_rigid_body_map(options.map)) {
+void check_map_nodes(const lsl::RigidBodyMap& map, const Rig& rig) {
   const std::vector<std::string> nodes = rig_nodes(rig);
   bool actuator = false, sensor = false;
-  for (const auto& [body, node] : options.map) {
+  for (const auto& [body, node] : map) {
     const auto it = std::find(nodes.begin(), nodes.end(), node);
     if (it == nodes.end()) {
       std::string names;
@@ -66,9 +65,80 @@ LslReferenceRecorder::LslReferenceRecorder(const lsl::ReferenceInletOptions& opt
     (it - nodes.begin() < static_cast<long>(rig.actuators.size()) ? actuator : sensor) = true;
   }
   if (!actuator || !sensor)
-    throw Error("--lsl-map " + mapping_ + ": maps no " + (actuator ? "sensor" : "actuator") +
+    throw Error("--lsl-map " + lsl::format_rigid_body_map(map) + ": maps no " + (actuator ? "sensor" : "actuator") +
                 " node, so no pair gets a reference");
+}
+
+LslReferenceRecorder::LslReferenceRecorder(const lsl::ReferenceInletOptions& options, const Rig& rig)
+    : anchor_(rig.sample_rate_hz), mapping_(lsl::format_rigid_body_map(options.map)) {
+  check_map_nodes(options.map, rig);
   inlet_ = std::make_unique<lsl::ReferenceInlet>(options);
+}
+
+LiveReferenceFeed::LiveReferenceFeed(const lsl::ReferenceInletOptions& options, const Rig& rig)
+    : anchor_(rig.sample_rate_hz) {
+  check_map_nodes(options.map, rig);
+  for (std::size_t a = 0; a < rig.actuators.size(); ++a)
+    for (std::size_t s = 0; s < rig.sensors.size(); ++s)
+      pair_names_.push_back(rig.pair_name(static_cast<int>(a), static_cast<int>(s)));
+  inlet_ = std::make_unique<lsl::ReferenceInlet>(options);
+}
+
+void LiveReferenceFeed::push(const FrameResult& r) {
+  if (!r.window_full) return;
+  if (r.time_s < last_time_s_) {  // the engine started again (a recording): a new clock
+    anchor_ = SessionClockAnchor(anchor_.sample_rate_hz());
+    pending_.clear();
+  }
+  last_time_s_ = r.time_s;
+  anchor_.push(r);
+  Pending p{r.time_s, std::vector<double>(pair_names_.size(), std::numeric_limits<double>::quiet_NaN())};
+  for (std::size_t k = 0; k < p.estimate_m.size() && k < r.pairs.size(); ++k)
+    if (r.pairs[k].valid) p.estimate_m[k] = r.pairs[k].distance_m;
+  pending_.push_back(std::move(p));
+  constexpr std::size_t kMaxPending = 1024;  // ~11 s of frames: bounded if the stream stalls
+  while (pending_.size() > kMaxPending) pending_.pop_front();
+}
+
+std::vector<LiveReferenceFeed::Ready> LiveReferenceFeed::take() {
+  std::vector<Ready> out;
+  if (pending_.empty() || !anchor_.anchored()) return out;
+  const double t0 = anchor_.session_start_lsl_s();
+  // The stream's samples from a little before the oldest waiting frame (interpolation
+  // needs the one before it), on the session's time.
+  const ReferenceTrack track =
+      to_session_time(inlet_->snapshot(t0 + pending_.front().time_s - 2 * kMaxReferenceGapS).track, t0);
+  const double covered = track.time_s.empty() ? -1e300 : track.time_s.back();
+  const double newest = pending_.back().time_s;
+  std::vector<double> times;
+  std::size_t ready = 0;
+  while (ready < pending_.size() &&
+         (pending_[ready].time_s <= covered || newest - pending_[ready].time_s > 1.0)) {
+    times.push_back(pending_[ready].time_s);
+    ++ready;
+  }
+  if (ready == 0) return out;
+  const auto reference = pair_reference_distances(track, pair_names_, times);
+  for (std::size_t f = 0; f < ready; ++f) {
+    Ready r;
+    r.time_s = times[f];
+    for (std::size_t p = 0; p < pair_names_.size(); ++p) {
+      r.reference_m.push_back(reference[p][f]);
+      r.error_m.push_back(pending_[f].estimate_m[p] - reference[p][f]);
+    }
+    out.push_back(std::move(r));
+  }
+  pending_.erase(pending_.begin(), pending_.begin() + static_cast<long>(ready));
+  return out;
+}
+
+std::string LiveReferenceFeed::status() const {
+  const lsl::ReferenceCapture c = inlet_->snapshot(1e300);  // figures only, no samples
+  if (!c.dropped.empty()) return c.dropped;
+  char line[256];
+  std::snprintf(line, sizeof line, "%s: %zu samples, clock offset %+.3f ms", c.info.name.c_str(),
+                inlet_->samples(), c.offsets.offset_s.empty() ? 0.0 : c.offsets.offset_s.back() * 1e3);
+  return line;
 }
 
 std::vector<std::string> LslReferenceRecorder::store(const std::string& session_path,

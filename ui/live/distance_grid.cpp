@@ -65,7 +65,7 @@ DistanceGrid::DistanceGrid(const Rig& rig, QWidget* parent) : QWidget(parent) {
   const int sensors = static_cast<int>(rig.sensors.size());
   // What a tile's second value can show: the reference, or why there is no
   // estimate.
-  QStringList reference_texts{QString("ref ") + kWidestDistance};
+  QStringList reference_texts{QString("ref ") + kWidestDistance, "ref -000.0 · err -00.0 cm"};
   for (int code = 0; code < 256; ++code) {
     const QString name = QString::fromUtf8(to_string(static_cast<InvalidReason>(code)));
     if (name == "?") break;
@@ -141,10 +141,22 @@ void DistanceGrid::append(const FrameResult& r, const std::vector<double>& refer
     const double ref = p < reference_m.size() ? reference_m[p] : std::nan("");
     Tile& t = tiles_[p];
     t.estimate->append(r.time_s, 100.0 * d);
-    t.reference->append(r.time_s, 100.0 * ref);
     t.shown_m = d;
-    t.reference_m = ref;
     t.reason = pr.reason;
+    if (external_reference_) continue;
+    t.reference->append(r.time_s, 100.0 * ref);
+    t.reference_m = ref;
+    t.error_m = std::nan("");
+  }
+}
+
+void DistanceGrid::appendReference(double time_s, const std::vector<double>& reference_m,
+                                   const std::vector<double>& error_m) {
+  for (std::size_t p = 0; p < tiles_.size() && p < reference_m.size(); ++p) {
+    Tile& t = tiles_[p];
+    t.reference->append(time_s, 100.0 * reference_m[p]);
+    t.reference_m = reference_m[p];
+    t.error_m = p < error_m.size() ? error_m[p] : std::nan("");
   }
 }
 
@@ -158,8 +170,13 @@ void DistanceGrid::refresh() {
                                                                  : QStringLiteral("n/a"));
       t.value->setToolTip(QString("no estimate: %1").arg(to_string(t.reason)));
     }
+    const bool with_error = std::isfinite(t.error_m) && std::isfinite(t.reference_m) &&
+                            std::abs(t.reference_m) < 9.9995 && std::abs(t.error_m) < 0.9995;
     t.reference_value->setText(
-        std::isfinite(t.reference_m)
+        with_error ? QString("ref %1 · err %2 cm")
+                         .arg(100.0 * t.reference_m, 0, 'f', 1)
+                         .arg(QString::asprintf("%+.1f", 100.0 * t.error_m))
+        : std::isfinite(t.reference_m)
             ? "ref " + distance_text(t.reference_m)
             : (std::isfinite(t.shown_m) || t.reason == InvalidReason::kWindowFilling
                    ? QString()
@@ -195,7 +212,7 @@ void DistanceGrid::clear() {
   for (auto& t : tiles_) {
     t.estimate->clear();
     t.reference->clear();
-    t.shown_m = t.reference_m = std::nan("");
+    t.shown_m = t.reference_m = t.error_m = std::nan("");
     t.reason = InvalidReason::kWindowFilling;
     t.plot->clearMarkers();
     t.plot->refresh();

@@ -27,8 +27,17 @@ class DistanceGrid : public QWidget {
  public:
   explicit DistanceGrid(const Rig& rig, QWidget* parent = nullptr);
 
-  // Appends one frame's estimates (and the reference distances, NaN if none).
+  // Appends one frame's estimates (and the reference distances, NaN if none; ignored
+  // while the reference comes from elsewhere, see setExternalReference).
   void append(const FrameResult& result, const std::vector<double>& reference_m);
+  // The reference from an LSL motion-capture stream (io/jobs/lsl_reference.h): it arrives
+  // after its frames, so it is appended on its own, with the estimate's error, which the
+  // tile shows beside the reference ("ref 23.4 · err +0.4 cm").
+  void setExternalReference(bool on) { external_reference_ = on; }
+  void appendReference(double time_s, const std::vector<double>& reference_m,
+                       const std::vector<double>& error_m);
+  // The newest error shown (metres, NaN = none), for tests.
+  double shownErrorM(int pair) const { return tiles_.at(static_cast<std::size_t>(pair)).error_m; }
   // Redraws the values and, unless paused, the plots: these only once their
   // traces have moved by a pixel, or 100 ms have passed (see plotsDue).
   void refresh();
@@ -57,7 +66,7 @@ class DistanceGrid : public QWidget {
     QLabel* reference_value = nullptr;
     PlotWidget* plot = nullptr;
     std::unique_ptr<SeriesBuffer> estimate, reference;
-    double shown_m = 0.0, reference_m = 0.0;
+    double shown_m = 0.0, reference_m = 0.0, error_m = 0.0;
     InvalidReason reason = InvalidReason::kWindowFilling;
   };
   bool plotsDue();
@@ -66,6 +75,7 @@ class DistanceGrid : public QWidget {
   QComboBox* window_ = nullptr;
   QPushButton* pause_ = nullptr;
   bool paused_ = false;
+  bool external_reference_ = false;
   double drawn_until_s_ = std::numeric_limits<double>::quiet_NaN();  // newest time last drawn
   QElapsedTimer since_drawn_;
 };

@@ -18,6 +18,7 @@
 #include <QStandardPaths>
 #include <QStatusBar>
 #include <QToolBar>
+#include <QVBoxLayout>
 
 #include "core/sim/hardware.h"
 #include "io/record/session_replay.h"
@@ -72,7 +73,15 @@ LiveWorkspace::LiveWorkspace(QWidget* parent) : QMainWindow(parent) {
   pose_panel_ = new PosePanel(rig, this);
   rig_view_->setRig(rig, "the simulated rig (default; start to use it)");
 
-  source_dock_ = addDock("Source", "sourceDock", source_panel_, Qt::LeftDockWidgetArea);
+  // The reference from motion capture belongs to the source's choices: same dock.
+  lsl_reference_panel_ = new LslReferencePanel(this);
+  auto* source_box = new QWidget(this);
+  auto* source_layout = new QVBoxLayout(source_box);
+  source_layout->setContentsMargins(0, 0, 0, 0);
+  source_layout->addWidget(source_panel_);
+  source_layout->addWidget(lsl_reference_panel_);
+  source_layout->addStretch(1);
+  source_dock_ = addDock("Source", "sourceDock", source_box, Qt::LeftDockWidgetArea);
   rig_dock_ = addDock("Rig", "rigDock", rig_view_, Qt::LeftDockWidgetArea);
   log_dock_ = addDock("Log", "logDock", log_, Qt::LeftDockWidgetArea);
   distance_dock_ = addDock("Distances", "distanceDock", grid_, Qt::RightDockWidgetArea);
@@ -338,6 +347,7 @@ bool LiveWorkspace::start() {
   }
   const io::Source& source = acquisition_.source();
   buildViews(source.rig, source.device->info().input_channels);
+  startLslReference();
   rig_view_->setRig(source.rig, QString::fromStdString(source.label));
   setWindowTitle("metrack-studio — " + QString::fromStdString(source.label));
   const QString from =
@@ -460,7 +470,9 @@ void LiveWorkspace::tick() {
         if (health_) health_->push(r);
         last_ = r;
         if (observer_) observer_(r, reference);
+        if (lsl_reference_) lsl_reference_->push(r);
       });
+  pollLslReference();
   markReplayedEvents(last_.time_s);
   engine->poll_raw([this](const float* raw, int frames, int channels) {
     if (spectrum_) spectrum_->push(raw, frames, channels);
@@ -607,6 +619,39 @@ void LiveWorkspace::updateActions() {
   event_button_->setEnabled(recording() && !busy);
   event_label_->setEnabled(recording() && !busy);
   source_panel_->setLocked(run || busy);
+  lsl_reference_panel_->setEnabled(!(run || busy));
+}
+
+void LiveWorkspace::startLslReference() {
+  lsl_reference_.reset();
+  grid_->setExternalReference(false);
+  if (!lsl_reference_panel_->wanted()) return;
+  const Rig& rig = acquisition_.source().rig;
+  const std::string fingerprint = rig_fingerprint(rig);
+  if (lsl_reference_panel_->map().isEmpty())
+    lsl_reference_panel_->setMap(LslReferencePanel::rememberedMap(fingerprint));
+  try {
+    lsl_reference_ = std::make_unique<io::LiveReferenceFeed>(lsl_reference_panel_->options(), rig);
+  } catch (const std::exception& e) {
+    lsl_reference_panel_->setStatus(QString::fromUtf8(e.what()), true);
+    log("Reference from motion capture: " + QString::fromUtf8(e.what()) + " (the source's own is shown)");
+    return;
+  }
+  LslReferencePanel::rememberMap(fingerprint, lsl_reference_panel_->map());
+  grid_->setExternalReference(true);
+  log("Reference from LSL stream '" + QString::fromStdString(lsl_reference_->info().name) + "' (" +
+      lsl_reference_panel_->map() + ")");
+}
+
+void LiveWorkspace::pollLslReference() {
+  if (!lsl_reference_) return;
+  for (const io::LiveReferenceFeed::Ready& r : lsl_reference_->take())
+    grid_->appendReference(r.time_s, r.reference_m, r.error_m);
+  if (ticks_ % 30 == 0) {
+    const std::string status = lsl_reference_->status();
+    lsl_reference_panel_->setStatus(QString::fromStdString(status),
+                                    status.rfind(lsl_reference_->info().name + ":", 0) != 0);
+  }
 }
 
 void LiveWorkspace::openRigFile(const QString& path) {

@@ -47,6 +47,8 @@
 #include "ui/live/rig_view.h"
 #include "ui/shell/workspace.h"
 #include "ui/live/source_panel.h"
+#include "ui/live/lsl_reference_panel.h"
+#include "io/jobs/lsl_reference.h"
 
 namespace metrack::ui {
 
@@ -101,6 +103,9 @@ class LiveWorkspace : public QMainWindow, public Workspace {
 
   // For tests and tools.
   DistanceGrid* distanceGrid() const { return grid_; }
+  LslReferencePanel* lslReferencePanel() const { return lsl_reference_panel_; }
+  // The reference from motion capture Live shows (null: the source's own).
+  const io::LiveReferenceFeed* lslReference() const { return lsl_reference_.get(); }
   CoilPanel* coilPanel() const { return coil_panel_; }
   SpectrumView* spectrumView() const { return spectrum_view_; }
   HealthPanel* healthPanel() const { return health_panel_; }
@@ -171,6 +176,11 @@ class LiveWorkspace : public QMainWindow, public Workspace {
   std::vector<live::CoilState> logged_coil_state_;
 
   DistanceGrid* grid_ = nullptr;
+  LslReferencePanel* lsl_reference_panel_ = nullptr;
+  std::unique_ptr<io::LiveReferenceFeed> lsl_reference_;
+  // Connects the panel's stream (start()); on failure Live goes on with the source's own.
+  void startLslReference();
+  void pollLslReference();
   CoilPanel* coil_panel_ = nullptr;
   SpectrumView* spectrum_view_ = nullptr;
   HealthPanel* health_panel_ = nullptr;
