@@ -125,9 +125,11 @@ void add_record(CLI::App& app, Commands& run) {
     if (s->lsl)
       rec.lsl = s->lsl_options;
     else
-      for (const char* name : {"--lsl-name", "--lsl-scope", "--lsl-address"})
-        if (record->count(name) > 0 && (s->lsl_reference.empty() || std::string(name) == "--lsl-name"))
-          throw Error(std::string(name) + " applies with --lsl or --lsl-reference");
+      for (const char* name : {"--lsl-name", "--lsl-scope", "--lsl-address"}) {
+        const bool name_option = std::string(name) == "--lsl-name";
+        if (record->count(name) > 0 && (name_option || s->lsl_reference.empty()))
+          throw Error(std::string(name) + (name_option ? " applies with --lsl" : " applies with --lsl or --lsl-reference"));
+      }
     if (!s->lsl_reference.empty()) {
       if (s->lsl_map.empty()) throw Error("--lsl-reference needs --lsl-map BODY=NODE,...");
       lsl::ReferenceInletOptions ref;

@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <filesystem>
 #include <future>
 #include <string>
 
@@ -128,6 +129,37 @@ TEST(LslCli, RecordServesTheDistancesItRecords) {
   }
   // t0 is the LSL time of the recording's first sample: before the first sample arrived here.
   EXPECT_LT(t0, *got[0].time_s);
+}
+
+}  // namespace
+}  // namespace metrack
+
+namespace metrack {
+namespace {
+
+// record --lsl-reference's options as a user gets them wrong: each refused with one
+// message naming the option, the entry or the stream, before anything is recorded
+// (the reference itself: tests/io/lsl/reference_liblsl_test.cpp).
+TEST(LslCli, RecordRefusesABadReferenceStreamOrMapping) {
+  const test::TempDir dir;
+  const std::string out = dir.file("ref.h5");
+  const std::string base = "record --device sim --duration 1 --no-raw --out " + out + " ";
+  const std::pair<const char*, const char*> cases[] = {
+      {"--lsl-reference mocap", "--lsl-reference needs --lsl-map"},
+      {"--lsl-map RB1=A0", "--lsl-map applies with --lsl-reference"},
+      {"--lsl-reference mocap --lsl-map RB1", "'RB1' is not BODY=NODE"},
+      {"--lsl-reference mocap --lsl-map RB1=A0,RB2=A0", "node 'A0' is mapped twice"},
+      {"--lsl-reference mocap --lsl-map RB1=A0,RB2=Q7", "the rig has no node 'Q7'"},
+      {"--lsl-reference mocap --lsl-map RB1=A0,RB2=A1", "maps no sensor node"},
+      {"--lsl-reference nothing-here --lsl-map RB1=A0,RB2=S0", "LSL stream 'nothing-here': not found"},
+      {"--lsl-reference mocap --lsl-map RB1=A0,RB2=S0 --lsl-name x", "--lsl-name applies with --lsl"},
+  };
+  for (const auto& [options, message] : cases) {
+    const test::CommandResult r = test::run(base + options);
+    EXPECT_NE(r.exit_code, 0) << options;
+    EXPECT_NE(r.output.find(message), std::string::npos) << options << ": " << r.output;
+    EXPECT_FALSE(std::filesystem::exists(out)) << options;
+  }
 }
 
 }  // namespace
