@@ -56,10 +56,4 @@ void LslReferencePanel::setStatus(const QString& text, bool problem) {
   status_->setStyleSheet(problem ? "color: #b00020" : "color: gray");
 }
 
-void LslReferencePanel::setLocked(bool locked) {
-  stream_->setEnabled(!locked);
-  map_->setEnabled(!locked);
-  setCheckable(true);
-}
-
 }  // namespace metrack::ui

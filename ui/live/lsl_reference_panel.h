@@ -29,7 +29,6 @@ class LslReferencePanel : public QGroupBox {
   static QString rememberedMap(const std::string& rig_fingerprint);
   static void rememberMap(const std::string& rig_fingerprint, const QString& map);
   void setStatus(const QString& text, bool problem);
-  void setLocked(bool locked);
 
  private:
   QLineEdit* stream_ = nullptr;
