@@ -19,6 +19,7 @@
 #include "io/reference_tsv.h"
 #include "io/rig_json.h"
 #include "io/session_h5/session_reader.h"
+#include "io/session_h5/session_reference.h"
 
 namespace metrack::io {
 
@@ -274,6 +275,29 @@ RecordingFields read_session_recording(const std::string& session_path, const Jo
       if (it != stored.time_s.end() && std::abs(*it - p.time_s[n]) < 1e-6)
         p.truth_m[n] =
             stored.reference_distance_m[k][static_cast<std::size_t>(it - stored.time_s.begin())];
+    }
+  }
+  if (read_lsl_reference(session_path)) {
+    // The LSL time stamps aligned it; cross-correlation checks them (decision 0042).
+    rec.reference_from_lsl = true;
+    std::vector<calibration::TimeSeries> me, reference;
+    // The pairs that have both an estimate and a reference in enough frames (a wand
+    // moves one pair; the others would only dilute the overlap the search requires).
+    const calibration::AlignmentOptions options;
+    for (const PairSeries& p : rec.pairs) {
+      std::vector<double> d = pair_distances(p, nullptr);
+      std::size_t both = 0;
+      for (std::size_t n = 0; n < d.size(); ++n) both += std::isfinite(d[n]) && std::isfinite(p.truth_m[n]);
+      if (both < options.min_overlap) continue;
+      me.push_back({p.time_s, std::move(d)});
+      reference.push_back({p.time_s, p.truth_m});
+    }
+    try {
+      if (me.empty())
+        throw Error("no pair has an estimate and a reference in " + std::to_string(options.min_overlap) + " frames");
+      rec.lsl_check = calibration::align_reference(me, reference, options);
+    } catch (const Error& e) {
+      rec.lsl_check_error = e.what();
     }
   }
   return rec;
