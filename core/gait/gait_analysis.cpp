@@ -124,6 +124,18 @@ const char* to_string(Leg leg) {
   return leg == Leg::kLeft ? "left" : "right";
 }
 
+Leg leg_from_string(const std::string& word) {
+  for (Leg l : kLegs)
+    if (word == to_string(l)) return l;
+  throw Error("leg \"" + word + "\" is neither left nor right");
+}
+
+int GaitReport::events_edited() const {
+  int n = 0;
+  for (const LegReport& l : legs) n += l.events_added + l.events_deleted + l.events_moved;
+  return n;
+}
+
 Stats stats_of(const std::vector<double>& values) {
   Stats s;
   s.count = static_cast<int>(values.size());
@@ -230,7 +242,17 @@ GaitReport analyze_gait(const GaitInput& given, const GaitOptions& options) {
     const GaitSeries& knee = input.pairs[input.knee_pair[index(l)]];
     leg.knee_pair = knee.pair;
     const StrideEvents ev = detect_stride_events(t, knee.distance_m, options.events);
-    leg.event_times_s = ev.time_s;
+    leg.detected_event_times_s = ev.time_s;
+    EditedEvents edited =
+        t.empty() ? EditedEvents{ev.time_s}
+                  : apply_stride_edits(ev.time_s, input.edits[static_cast<std::size_t>(index(l))],
+                                       t.front(), t.back(), to_string(l));
+    leg.event_times_s = std::move(edited.time_s);
+    leg.events_added = edited.added;
+    leg.events_deleted = edited.deleted;
+    leg.events_moved = edited.moved;
+    for (std::string& w : edited.not_applied)
+      report.warnings.push_back("stride event edit not applied: " + std::move(w));
     leg.period_estimate_s = ev.period_s;
     build_strides(leg, t, options);
     std::vector<double> durations;

@@ -12,6 +12,7 @@
 #include <string>
 #include <vector>
 
+#include "core/gait/stride_edits.h"
 #include "core/gait/stride_events.h"
 
 namespace metrack::gait {
@@ -19,6 +20,8 @@ namespace metrack::gait {
 enum class Leg { kLeft = 0, kRight = 1 };
 inline constexpr std::array<Leg, 2> kLegs = {Leg::kLeft, Leg::kRight};
 const char* to_string(Leg leg);  // "left", "right"
+// "left", "right"; throws metrack::Error naming the word otherwise.
+Leg leg_from_string(const std::string& word);
 inline int index(Leg leg) {
   return static_cast<int>(leg);
 }
@@ -34,6 +37,9 @@ struct GaitInput {
   std::vector<double> time_s;               // ascending, uniformly spaced frame times
   std::vector<GaitSeries> pairs;            // every pair to summarize, the knee pairs among them
   std::array<int, 2> knee_pair = {-1, -1};  // index into pairs, per leg (index(Leg))
+  // Stride events edited by hand, per leg, in the order made (stride_edits.h): applied to
+  // the detected events before the strides are built.
+  std::array<std::vector<StrideEdit>, 2> edits;
 };
 
 struct GaitOptions {
@@ -80,7 +86,9 @@ struct PairStrides {
 struct LegReport {
   Leg leg = Leg::kLeft;
   std::string knee_pair;
-  std::vector<double> event_times_s;  // every event found
+  std::vector<double> event_times_s;  // every event used: detected, then edited by hand
+  std::vector<double> detected_event_times_s;  // as the detector found them
+  int events_added = 0, events_deleted = 0, events_moved = 0;  // edits applied
   std::vector<Stride> strides;        // used strides, ascending
   int strides_cut = 0;                // partial strides before the first and after the last event
   int strides_gap = 0;                // intervals that lost an event to an n/a gap (or too short)
@@ -120,7 +128,9 @@ struct GaitReport {
   Stats step_time_left_to_right_s, step_time_right_to_left_s;
   std::vector<Symmetry> symmetry;
   std::vector<TrendInterval> trends;
-  std::vector<std::string> warnings;
+  std::vector<std::string> warnings;  // the edits left unapplied among them
+  // Edits of stride events applied, both legs (0: the events are the detector's).
+  int events_edited() const;
   const LegReport& leg(Leg l) const { return legs[static_cast<std::size_t>(index(l))]; }
 };
 
