@@ -12,6 +12,7 @@ add_executable(metrack
   cli/export_audio.cpp
   cli/gait.cpp
   cli/annotate.cpp
+  cli/gait_events.cpp
   cli/export.cpp
   cli/evaluate.cpp
   cli/lsl.cpp

@@ -32,6 +32,7 @@ int main(int argc, char** argv) {
   add_export_audio(app, run);
   add_gait(app, run);
   add_annotate(app, run);
+  add_gait_events(app, run);
   add_export(app, run);
   add_evaluate(app, run);
   add_lsl(app, run);

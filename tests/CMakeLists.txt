@@ -151,6 +151,7 @@ if(NOT METRACK_CORE_ONLY)
       io/input_file_test.cpp
       io/review/session_overview_test.cpp
       io/review/annotations_test.cpp
+      io/review/stride_edits_test.cpp
       io/jobs/process_job_test.cpp
       io/jobs/job_runner_test.cpp
       io/jobs/gait_job_test.cpp

@@ -65,6 +65,7 @@ void add_record(CLI::App& app, Commands& run);
 void add_export_audio(CLI::App& app, Commands& run);
 void add_gait(CLI::App& app, Commands& run);
 void add_annotate(CLI::App& app, Commands& run);
+void add_gait_events(CLI::App& app, Commands& run);
 void add_export(CLI::App& app, Commands& run);
 void add_evaluate(CLI::App& app, Commands& run);
 void add_check_wiring(CLI::App& app, Commands& run);

@@ -18,7 +18,7 @@ void add_gait(CLI::App& app, Commands& run) {
   struct State {
     io::GaitOptions gait;
     std::string json;
-    bool force = false;
+    bool force = false, detected = false;
     double from = std::nan(""), to = std::nan("");
   };
   const auto s = std::make_shared<State>();
@@ -36,6 +36,9 @@ void add_gait(CLI::App& app, Commands& run) {
       ->check(plausible(range::kTimeS));
   gait_cmd->add_flag("--reference", gait.reference,
                      "Analyse the stored reference distances instead of the measured ones");
+  gait_cmd->add_flag("--detected", s->detected,
+                     "Use the detector's stride events alone, without the edits kept beside the "
+                     "session (metrack gait-events)");
   gait_cmd->add_option("--json", s->json, "Write everything (per stride, curves) as JSON");
   gait_cmd->add_flag("--force", s->force, "Replace an existing --json");
 
@@ -43,6 +46,7 @@ void add_gait(CLI::App& app, Commands& run) {
     auto& gait = s->gait;
     if (std::isfinite(s->from)) gait.from_s = s->from;
     if (std::isfinite(s->to)) gait.to_s = s->to;
+    if (s->detected) gait.stride_edits.emplace();
     // A bad --json is refused before the session is read.
     std::optional<io::OutputFile> json_out;
     if (!s->json.empty())

@@ -238,6 +238,9 @@ ClinicianReport build(const ClinicianReportOptions& o) {
     if (t >= r.trace_from_s && t <= r.trace_to_s) r.trace_strides.push_back({t, label});
   }
 
+  r.stride_events_edited = gr.events_edited();
+  if (r.stride_events_edited > 0 || !gait_result.stride_edits.empty())
+    r.stride_edits_note = stride_edits_line(gait_result);
   r.warnings = gr.warnings;
   if (!r.closed_cleanly)
     r.warnings.insert(r.warnings.begin(),

@@ -124,6 +124,10 @@ struct ClinicianReport {
   // ---- events
   std::vector<ReportEvent> events;  // the session's own, within the range, in time order
   int stride_events_left = 0, stride_events_right = 0;
+  // Stride events edited by hand and applied (io/review/stride_edits.h); when any, the
+  // sentence that says so (stride_edits_line), which the report prints beside the events.
+  int stride_events_edited = 0;
+  std::string stride_edits_note;
 
   std::vector<std::string> warnings;  // the gait analysis's, and an unclosed session
 };

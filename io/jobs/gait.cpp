@@ -73,6 +73,31 @@ nlohmann::json stats_json(const gait::Stats& s) {
 
 }  // namespace
 
+std::string stride_edits_line(const GaitJobResult& r) {
+  const gait::GaitReport& g = r.report;
+  std::string out = "stride events edited by hand: " + std::to_string(g.events_edited());
+  std::string legs;
+  for (const gait::LegReport& leg : g.legs) {
+    std::string parts;
+    const auto part = [&](int n, const char* what) {
+      if (n == 0) return;
+      if (!parts.empty()) parts += ", ";
+      parts += std::to_string(n) + " " + what;
+    };
+    part(leg.events_added, "added");
+    part(leg.events_deleted, "deleted");
+    part(leg.events_moved, "moved");
+    if (parts.empty()) continue;
+    if (!legs.empty()) legs += "; ";
+    legs += std::string(gait::to_string(leg.leg)) + ": " + parts;
+  }
+  if (!legs.empty()) out += " (" + legs + ")";
+  if (r.stride_edits.size() != static_cast<std::size_t>(g.events_edited()))
+    out += " of " + std::to_string(r.stride_edits.size()) + " kept";
+  if (!r.stride_edits_file.empty()) out += ", from " + r.stride_edits_file;
+  return out;
+}
+
 GaitJobResult run_gait(const GaitOptions& options) {
   if (options.from_s && options.to_s && !(*options.from_s < *options.to_s))
     throw Error("gait: --from must be before --to");
@@ -131,6 +156,13 @@ GaitJobResult run_gait(const GaitOptions& options, const SessionData& data) {
   input.time_s = sub(t);
   for (std::size_t p = 0; p < names.size(); ++p) input.pairs.push_back({names[p], sub(series[p])});
   input.knee_pair = out.knee_pairs.indices;
+  if (options.stride_edits) {
+    out.stride_edits = *options.stride_edits;
+  } else if (!options.session_path.empty()) {
+    out.stride_edits = read_stride_edits(options.session_path, data.created_utc);
+    if (!out.stride_edits.empty()) out.stride_edits_file = stride_edits_path(options.session_path);
+  }
+  input.edits = stride_edits_by_leg(out.stride_edits);
   out.frames = static_cast<std::int64_t>(b - a);
   out.from_s = input.time_s.front();
   out.to_s = input.time_s.back();
@@ -164,6 +196,7 @@ std::string format_gait_report(const GaitJobResult& r) {
   out +=
       "stride events: the knee-pair distance's minimum (swing-phase knee flexion), not heel "
       "strike\n";
+  if (g.events_edited() > 0 || !r.stride_edits.empty()) out += stride_edits_line(r) + "\n";
   if (!r.calibrated && r.distances == "measured")
     out +=
         "note: the distances are uncalibrated: each pair's own bias enters the ranges, so a "
@@ -255,6 +288,10 @@ std::string gait_report_json(const GaitJobResult& r) {
                        {"curve_sd_m", p.curve_sd_m}});
     legs[gait::to_string(leg.leg)] = {{"knee_pair", leg.knee_pair},
                                       {"event_times_s", leg.event_times_s},
+                                      {"detected_event_times_s", leg.detected_event_times_s},
+                                      {"events_added", leg.events_added},
+                                      {"events_deleted", leg.events_deleted},
+                                      {"events_moved", leg.events_moved},
                                       {"strides_s", strides},
                                       {"strides_used", leg.strides.size()},
                                       {"strides_cut", leg.strides_cut},
@@ -303,6 +340,10 @@ std::string gait_report_json(const GaitJobResult& r) {
         {"right", r.knee_pairs.names[1]},
         {"chosen", r.knee_pairs.chosen}}},
       {"stride_event", "minimum of the knee-pair distance (swing-phase knee flexion)"},
+      {"stride_events_edited",
+       {{"applied", g.events_edited()},
+        {"kept", r.stride_edits.size()},
+        {"file", r.stride_edits_file}}},
       {"curve_points", gait::kCurvePoints},
       {"cadence_steps_per_min", g.cadence_steps_per_min},
       {"step_time_left_to_right_s", stats_json(g.step_time_left_to_right_s)},
@@ -331,6 +372,8 @@ GaitTable gait_parameter_table(const GaitJobResult& r) {
       static_cast<double>(R.strides.size()), nan);
   add("strides cut by the recording's start or end", "", L.strides_cut, R.strides_cut, nan);
   add("strides left out at gaps", "", L.strides_gap, R.strides_gap, nan);
+  add("stride events edited by hand", "", L.events_added + L.events_deleted + L.events_moved,
+      R.events_added + R.events_deleted + R.events_moved, nan);
   for (const gait::Symmetry& s : g.symmetry)
     add(s.parameter, s.unit, s.left, s.right, s.si_percent);
   add("stride time SD", "s", L.stride_time_s.sd, R.stride_time_s.sd, nan);

@@ -10,6 +10,7 @@
 
 #include "core/gait/gait_analysis.h"
 #include "core/gait/knee_pairs.h"
+#include "io/review/stride_edits.h"
 #include "io/session_h5/session_types.h"
 
 namespace metrack::io {
@@ -24,6 +25,9 @@ struct GaitOptions {
   // Analyse the session's stored reference distances (the simulator's truth,
   // or an imported optical reference) instead of the measured ones.
   bool reference = false;
+  // Stride events edited by hand (io/review/stride_edits.h): unset = those kept beside
+  // session_path (none without its sidecar); set = these (empty: the detector's events alone).
+  std::optional<std::vector<StoredStrideEdit>> stride_edits;
   gait::GaitOptions analysis;
 };
 
@@ -36,6 +40,10 @@ struct GaitJobResult {
   bool calibrated = false;          // the session's distances were calibrated when recorded
   double from_s = 0.0, to_s = 0.0;  // first and last frame time analysed
   std::int64_t frames = 0;
+  // The stride event edits given to the analysis (report.events_edited() of them applied
+  // within from_s..to_s) and where they were read from (empty: given in the options).
+  std::vector<StoredStrideEdit> stride_edits;
+  std::string stride_edits_file;
 };
 
 // Throws metrack::Error naming the session, the pair or the option: a file
@@ -51,6 +59,9 @@ GaitJobResult run_gait(const GaitOptions& options, const SessionData& session);
 // The table `metrack gait` prints: left vs right with symmetry indices, then
 // every pair's range of motion and the per-minute trends; units stated.
 std::string format_gait_report(const GaitJobResult& result);
+// "stride events edited by hand: 3 (left: 1 added, 1 deleted; right: 1 moved), from F": the
+// line the table, the clinician report and the Gait tab show when edits exist.
+std::string stride_edits_line(const GaitJobResult& result);
 
 // Everything in the report, curves and per-stride values included, as JSON
 // text (`metrack gait --json`); n/a values are null.
@@ -72,7 +83,7 @@ GaitTable gait_display_table(const GaitJobResult& result);
 
 // Every stride event of both legs as (time in session seconds, label), in
 // time order: "stride left" / "stride right" (the knee pair's swing-phase
-// minimum), for the BIDS events file.
+// minimum), for the BIDS events file; the events edited by hand are among them.
 std::vector<std::pair<double, std::string>> gait_stride_events(const GaitJobResult& result);
 
 }  // namespace metrack::io

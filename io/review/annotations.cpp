@@ -1,17 +1,8 @@
 #include "io/review/annotations.h"
 
-#include <fcntl.h>
-#include <sys/file.h>
-#include <sys/stat.h>
-#include <unistd.h>
-
-#include <cerrno>
-#include <chrono>
 #include <cmath>
-#include <cstring>
 #include <filesystem>
 #include <fstream>
-#include <thread>
 
 #include <nlohmann/json.hpp>
 
@@ -21,6 +12,7 @@
 #include "io/json_reader.h"
 #include "io/number_text.h"
 #include "io/output_file.h"
+#include "io/review/sidecar_lock.h"
 #include "io/session_h5/session_time.h"
 
 namespace metrack::io {
@@ -31,8 +23,6 @@ constexpr const char* kFormat = "metrack-annotations/1";
 // An annotation takes about 200 bytes: 16 MB hold some 80,000 of them. A
 // larger "sidecar" is the wrong file and is not read in.
 constexpr std::size_t kMaxSidecarBytes = std::size_t{16} << 20;
-// How long an append waits for another one to finish (each takes milliseconds).
-constexpr auto kLockWait = std::chrono::seconds(10);
 
 std::string one_line(std::string text) {
   for (char& c : text)
@@ -49,55 +39,6 @@ std::string file_name(const std::string& path) {
 struct Sidecar {
   std::string session_name, session_created_utc;
   std::vector<Annotation> annotations;
-};
-
-// An exclusive flock(2) on ".NAME.lock" beside the sidecar, held from reading
-// the sidecar to renaming its new version into place, so that concurrent
-// appends (processes or threads) follow one another. The lock file exists
-// only while an append runs: its holder removes it before unlocking, and a
-// waiter that then gets the lock of a removed file sees that the name no
-// longer leads to the file it locked and starts over. One left by a crash
-// is simply locked and removed by the next append.
-class SidecarLock {
- public:
-  explicit SidecarLock(const std::string& sidecar) {
-    const std::filesystem::path p(sidecar);
-    path_ = (p.parent_path() / ("." + p.filename().string() + ".lock")).string();
-    const auto until = std::chrono::steady_clock::now() + kLockWait;
-    while (true) {
-      fd_ = ::open(path_.c_str(), O_RDWR | O_CREAT | O_CLOEXEC | O_NOFOLLOW, 0666);
-      if (fd_ < 0)
-        throw Error(sidecar + ": cannot create the lock file " + path_ + " (" +
-                    std::strerror(errno) + ")");
-      if (::flock(fd_, LOCK_EX | LOCK_NB) == 0) {
-        struct stat held {
-        }, named{};
-        if (::fstat(fd_, &held) == 0 && ::stat(path_.c_str(), &named) == 0 &&
-            held.st_dev == named.st_dev && held.st_ino == named.st_ino)
-          return;  // the lock of the file that the name leads to
-      } else if (errno != EWOULDBLOCK && errno != EINTR) {
-        const int e = errno;
-        ::close(fd_);
-        throw Error(sidecar + ": cannot lock " + path_ + " (" + std::strerror(e) + ")");
-      }
-      ::close(fd_);
-      fd_ = -1;
-      if (std::chrono::steady_clock::now() > until)
-        throw Error(sidecar + ": another program has been adding an annotation for " +
-                    std::to_string(kLockWait.count()) + " s (it holds " + path_ + "); try again");
-      std::this_thread::sleep_for(std::chrono::milliseconds(2));
-    }
-  }
-  ~SidecarLock() {
-    ::unlink(path_.c_str());  // before unlocking: see the class comment
-    ::close(fd_);
-  }
-  SidecarLock(const SidecarLock&) = delete;
-  SidecarLock& operator=(const SidecarLock&) = delete;
-
- private:
-  std::string path_;
-  int fd_ = -1;
 };
 
 // nullopt-like: false when there is no sidecar. Anything of that name that
