@@ -54,6 +54,8 @@ add_library(metrack_ui STATIC
   review/review_workspace.h
   review/review_range.cpp
   review/review_jobs.cpp
+  review/stride_event_editor.cpp
+  review/stride_event_editor.h
 )
 target_include_directories(metrack_ui PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(metrack_ui PUBLIC metrack_io Qt6::Widgets Qt6::PrintSupport

@@ -10,6 +10,7 @@
 #include <QPixmap>
 #include <QTableWidget>
 #include <QTemporaryDir>
+#include <QTabWidget>
 #include <QTest>
 #include <QWizard>
 
@@ -30,6 +31,7 @@
 #include "ui/live/record_dialog.h"
 #include "ui/live/wiring_dialog.h"
 #include "ui/review/review_workspace.h"
+#include "ui/review/stride_event_editor.h"
 #include "ui/shell/shell_window.h"
 
 namespace {
@@ -200,6 +202,28 @@ bool review_shots(const QString& out, const QString& work) {
   QTest::qWait(2500);
   ok &= save(shell, out + "/review-play.png");
   shell.live()->stop();
+
+  // Stride events edited by hand, at the smallest screen the studio is laid out for: one
+  // left event moved, one right event deleted, one added (not saved: the sidecar stays).
+  shell.switchTo(metrack::ui::ShellWindow::kReview);
+  shell.resize(1366, 768);
+  ws->setRange(20.0, 30.0);
+  metrack::ui::StrideEventEditor* ed = ws->strideEditor();
+  if (auto* tabs = ed->parentWidget() ? ed->parentWidget()->parentWidget() : nullptr)
+    if (auto* t = qobject_cast<QTabWidget*>(tabs)) t->setCurrentWidget(ed);
+  ws->computeGait();
+  const auto left = ed->events(metrack::gait::Leg::kLeft);
+  const auto right = ed->events(metrack::gait::Leg::kRight);
+  if (left.size() > 4 && right.size() > 6) {
+    ed->moveEvent(metrack::gait::Leg::kLeft, left[3], left[3] + 0.2);
+    ed->deleteEvent(metrack::gait::Leg::kRight, right[2]);
+    ed->addEvent(metrack::gait::Leg::kRight, 0.5 * (right[5] + right[6]));
+  } else {
+    ok = false;
+  }
+  QTest::qWait(500);
+  ok &= save(shell, out + "/review-stride-events.png");
+  shell.resize(1600, 1000);
   return ok;
 }
 

@@ -277,6 +277,22 @@ void PlotWidget::clearMarkers() {
   d_->markers.clear();
 }
 
+double PlotWidget::xAtPixel(double pixel_x) const {
+  return d_->plot->xAxis->pixelToCoord(pixel_x);
+}
+
+double PlotWidget::pixelAtX(double x) const {
+  return d_->plot->xAxis->coordToPixel(x);
+}
+
+QWidget* PlotWidget::canvas() const {
+  return d_->plot;
+}
+
+void PlotWidget::replotMarkers() {
+  d_->plot->replot(QCustomPlot::rpQueuedReplot);
+}
+
 void PlotWidget::setInteractive(bool on) {
   d_->plot->setInteractions(on ? (QCP::iRangeDrag | QCP::iRangeZoom) : QCP::Interactions());
   setFrozen(d_->frozen);

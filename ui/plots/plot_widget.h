@@ -58,6 +58,15 @@ class PlotWidget : public QWidget {
                            Qt::PenStyle style = Qt::DashLine);
   void clearMarkers();
 
+  // Between widget pixels (x, relative to canvas()) and plot x coordinates, for an
+  // interaction drawn on top of the plot (e.g. dragging a marker); canvas() is the child
+  // that receives the mouse events.
+  double xAtPixel(double pixel_x) const;
+  double pixelAtX(double x) const;
+  QWidget* canvas() const;
+  // Redraws the markers now (after clearMarkers / add...Marker, without new data).
+  void replotMarkers();
+
   // Mouse zoom and drag (wheel / drag; double-click resets). Live, only the
   // y axis zooms and the x axis keeps scrolling; frozen (paused), both zoom
   // and refresh() no longer moves the axes.

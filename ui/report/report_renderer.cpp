@@ -620,6 +620,9 @@ void draw_page_2(QPainter& p, const ClinicianReport& r, int pages) {
            "\u201cuncalibrated: not comparable\u201d on page 1; its value is still the one "
            "`metrack gait` computes. Timing parameters (stride and step times, cadence and "
            "their SI) and counts are never marked.";
+  if (!r.stride_edits_note.empty())
+    notes << qs(r.stride_edits_note.substr(0, 1)).toUpper() + qs(r.stride_edits_note.substr(1)) +
+                 ": the gait parameters and curves use the edited events.";
   QStringList warnings;
   for (const auto& w : r.warnings) warnings << qs(w);
   const double note_w = kContentWidthPt;
@@ -632,9 +635,12 @@ void draw_page_2(QPainter& p, const ClinicianReport& r, int pages) {
   sheet.section(y, "Events");
   y += 19;
   sheet.text(QRectF(kMarginPt, y, kContentWidthPt, 12),
-             QString("Stride events: %1 left, %2 right (every one is in the BIDS events export).")
+             QString("Stride events: %1 left, %2 right%3 (every one is in the BIDS events export).")
                  .arg(r.stride_events_left)
-                 .arg(r.stride_events_right),
+                 .arg(r.stride_events_right)
+                 .arg(r.stride_events_edited > 0
+                          ? QString(", %1 edited by hand").arg(r.stride_events_edited)
+                          : QString()),
              kBodyPt);
   y += 15;
   if (r.events.empty()) {

@@ -24,6 +24,7 @@
 #include "ui/report/report_preview_dialog.h"
 #include "ui/report/report_renderer.h"
 #include "ui/review/bids_export_dialog.h"
+#include "ui/review/stride_event_editor.h"
 
 namespace metrack::ui {
 
@@ -79,12 +80,19 @@ bool ReviewWorkspace::computeGait() {
   o.session_path = path_.toStdString();
   o.from_s = from_s_;
   o.to_s = to_s_;
+  // The stride events as the editor shows them: saved and unsaved edits.
+  o.stride_edits = stride_editor_->edits();
+  const int revision = stride_editor_->revision();
   auto text = std::make_shared<std::string>();
+  auto result = std::make_shared<io::GaitJobResult>();
   const double from = from_s_, to = to_s_;
   if (!startJob(
           "Gait parameters",
-          [o, text](const io::JobContext&) { *text = io::format_gait_report(io::run_gait(o)); },
-          [this, text, from, to](const io::JobOutcome& r) {
+          [o, text, result](const io::JobContext&) {
+            *result = io::run_gait(o);
+            *text = io::format_gait_report(*result);
+          },
+          [this, text, result, from, to, revision](const io::JobOutcome& r) {
             if (!r.ok) {
               gait_range_.reset();
               gait_text_->setPlainText("Gait parameters: " + QString::fromStdString(r.error));
@@ -93,6 +101,8 @@ bool ReviewWorkspace::computeGait() {
             }
             gait_body_ = QString::fromStdString(*text);
             gait_range_ = {from, to};
+            gait_edits_revision_ = revision;
+            if (revision == stride_editor_->revision()) stride_editor_->setGait(*result);
             showGaitText();
             message(
                 QString("Gait parameters of %1 – %2 s").arg(from, 0, 'f', 2).arg(to, 0, 'f', 2));
@@ -109,16 +119,21 @@ void ReviewWorkspace::showGaitText() {
   };
   // The results always say which range they belong to, and say it loudly
   // when the range has moved on since.
+  const bool edits_changed = gait_edits_revision_ != stride_editor_->revision();
   const QString head =
-      gaitResultsStale() ? "⚠ Gait parameters of " + range(from, to) + ", not of the range now (" +
-                  range(from_s_, to_s_) + "): press Gait to recompute."
-            : "Gait parameters of " + range(from, to) + ".";
+      gaitResultsStale()
+          ? "⚠ Gait parameters of " + range(from, to) +
+                (edits_changed ? ", before the latest stride event edits"
+                               : ", not of the range now (" + range(from_s_, to_s_) + ")") +
+                ": press Gait to recompute."
+          : "Gait parameters of " + range(from, to) + ".";
   gait_text_->setPlainText(head + "\n\n" + gait_body_);
 }
 
 bool ReviewWorkspace::gaitResultsStale() const {
   return gait_range_ && (std::abs(gait_range_->first - from_s_) > 1e-9 ||
-                         std::abs(gait_range_->second - to_s_) > 1e-9);
+                         std::abs(gait_range_->second - to_s_) > 1e-9 ||
+                         gait_edits_revision_ != stride_editor_->revision());
 }
 
 bool ReviewWorkspace::exportCsv(const QString& path, bool force) {

@@ -36,6 +36,7 @@
 #include "io/review/session_overview.h"
 #include "ui/plots/plot_widget.h"
 #include "ui/review/review_colors.h"
+#include "ui/review/stride_event_editor.h"
 
 namespace metrack::ui {
 
@@ -207,6 +208,12 @@ void ReviewWorkspace::buildUi() {
   mono.setStyleHint(QFont::Monospace);
   gait_text_->setFont(mono);
   tabs->addTab(gait_text_, "Gait");
+  stride_editor_ = new StrideEventEditor;
+  tabs->addTab(stride_editor_, "Stride events");
+  connect(stride_editor_, &StrideEventEditor::editsChanged, this, [this] { showGaitText(); });
+  connect(stride_editor_, &StrideEventEditor::findEventsRequested, this, [this] { computeGait(); });
+  connect(stride_editor_, &StrideEventEditor::messageChanged, this,
+          [this](const QString& text, bool error) { message(text, error); });
   v->addWidget(tabs, 1);
   setCentralWidget(central);
 
@@ -339,18 +346,25 @@ bool ReviewWorkspace::openSession(const QString& path) {
   auto opened = std::make_shared<std::unique_ptr<io::SessionOverview>>();
   auto notes = std::make_shared<std::vector<io::Annotation>>();
   auto notes_error = std::make_shared<QString>();
+  auto edits = std::make_shared<std::vector<io::StoredStrideEdit>>();
+  auto edits_error = std::make_shared<QString>();
   const std::string p = path.toStdString();
   const bool started = startJob(
       "Opening " + QFileInfo(path).fileName(),
-      [opened, notes, notes_error, p](const io::JobContext&) {
+      [opened, notes, notes_error, edits, edits_error, p](const io::JobContext&) {
         *opened = std::make_unique<io::SessionOverview>(p);
         try {
           *notes = io::read_annotations(p, (*opened)->reader().created_utc());
         } catch (const std::exception& e) {
           *notes_error = QString::fromStdString(e.what());
         }
+        try {
+          *edits = io::read_stride_edits(p, (*opened)->reader().created_utc());
+        } catch (const std::exception& e) {
+          *edits_error = QString::fromStdString(e.what());
+        }
       },
-      [this, path, opened, notes, notes_error](const io::JobOutcome& o) {
+      [this, path, opened, notes, notes_error, edits, edits_error](const io::JobOutcome& o) {
         if (!o.ok) {
           QString text = QString::fromStdString(o.error);
           if (!text.contains(path)) text = path + ": " + text;
@@ -358,6 +372,7 @@ bool ReviewWorkspace::openSession(const QString& path) {
           return;
         }
         finishOpen(path, std::move(*opened), std::move(*notes), *notes_error);
+        stride_editor_->setSession(path, overview_.get(), std::move(*edits), *edits_error);
       });
   return started && waitForJob() && path_ == path;
 }

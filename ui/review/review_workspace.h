@@ -26,6 +26,8 @@
 //     samples), so its spectra, coil and health views show that moment
 //   - annotations of the range (io/review/annotations.h, a sidecar file: the
 //     session is never written), listed with the events
+//   - the Stride events tab (stride_event_editor.h): move, delete or add a leg's
+//     stride event by hand, undo, save beside the session; Gait uses the edits
 //
 // Long work (opening, gait, exports, the report's data) runs on a JobRunner
 // off the GUI thread, with progress and Cancel in the status bar; one at a
@@ -39,7 +41,8 @@
 // One file per job: review_workspace.cpp (the window, the session, its
 // metadata, events and annotations), review_range.cpp (the overview strip,
 // the distance grid and the statistics of the range), review_jobs.cpp (the
-// background work: gait parameters, exports, the clinician report).
+// background work: gait parameters, exports, the clinician report),
+// stride_event_editor.cpp (the Stride events tab's editing).
 //
 // Lifecycle: construct -> openSession (any number of times; a failed open
 // keeps the previous session) -> setRange ... -> close.
@@ -81,6 +84,7 @@ class SessionOverview;
 namespace metrack::ui {
 
 class PlotWidget;
+class StrideEventEditor;
 
 class ReviewWorkspace : public QMainWindow, public Workspace {
   Q_OBJECT
@@ -160,8 +164,10 @@ class ReviewWorkspace : public QMainWindow, public Workspace {
   int referenceCurve() const { return 0; }
   QListWidget* eventsList() const { return events_; }
   QPlainTextEdit* gaitText() const { return gait_text_; }
-  // The Gait tab holds results of another range than the one selected now
-  // (its text says so until Gait runs again).
+  StrideEventEditor* strideEditor() const { return stride_editor_; }
+  // The Gait tab holds results of another range than the one selected now, or
+  // of other stride event edits than the editor's now (its text says so until
+  // Gait runs again).
   bool gaitResultsStale() const;
   QLabel* metadataLabel(const QString& field) const;
 
@@ -225,6 +231,8 @@ class ReviewWorkspace : public QMainWindow, public Workspace {
   QPlainTextEdit* gait_text_ = nullptr;
   QString gait_body_;                                // the last gait report's text
   std::optional<std::pair<double, double>> gait_range_;  // the range it is of, s
+  int gait_edits_revision_ = 0;  // the stride editor's revision it used
+  StrideEventEditor* stride_editor_ = nullptr;
   void showGaitText();
   QPushButton* gait_button_ = nullptr;
   QPushButton* csv_button_ = nullptr;
