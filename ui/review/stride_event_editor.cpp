@@ -60,7 +60,7 @@ StrideEventEditor::StrideEventEditor(QWidget* parent) : QWidget(parent) {
   v->addLayout(bar);
   auto* hint = new QLabel(
       "Drag a line to move that stride event, right-click a line to delete it, double-click to "
-      "add one. Solid: as detected; dashed: edited by hand; grey dotted: deleted.");
+      "add one. Solid: as detected; dashed: edited by hand; grey dash-dotted: deleted.");
   hint->setWordWrap(true);
   v->addWidget(hint);
   for (Leg leg : gait::kLegs) {
@@ -267,7 +267,7 @@ void StrideEventEditor::refresh() {
     };
     for (double t : detected_[l])
       if (std::find(shown.begin(), shown.end(), t) == shown.end())
-        plot->addVerticalMarker(t, QColor(150, 150, 150), {}, Qt::DotLine);
+        plot->addVerticalMarker(t, QColor(110, 110, 110), {}, Qt::DashDotDotLine);
     for (double t : shown) {
       const bool dragged = static_cast<int>(l) == drag_leg_ && t == drag_from_s_;
       plot->addVerticalMarker(dragged ? drag_to_s_ : t, leg_color(leg), {},
