@@ -26,6 +26,8 @@ add_library(metrack_ui STATIC
   live/wiring_dialog.h
   live/live_workspace.cpp
   live/live_recording.cpp
+  live/lsl_control.cpp
+  live/lsl_control.h
   live/byte_text.h
   live/live_workspace.h
   widgets/fixed_size.h

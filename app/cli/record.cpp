@@ -108,8 +108,15 @@ void add_record(CLI::App& app, Commands& run) {
       ->group("");
 
   record->add_flag("--lsl", s->lsl,
-                   "Also serve the distances as Lab Streaming Layer streams while recording (docs/user/lsl.md)");
-  record->add_option("--lsl-name", s->lsl_options.names.prefix, "--lsl: stream name prefix (PREFIX-distances)")
+                   "Also serve the distances, events and poses as Lab Streaming Layer streams while "
+                   "recording (docs/user/lsl.md)");
+  record->add_option("--lsl-name", s->lsl_options.names.prefix,
+                     "--lsl: stream name prefix (PREFIX-distances, PREFIX-events, PREFIX-poses)")
+      ->capture_default_str();
+  record
+      ->add_option("--lsl-wait", s->lsl_options.wait_for_consumer_s,
+                   "--lsl: seconds to wait for a first consumer of the distances before recording")
+      ->check(CLI::Range(0.0, 3600.0))
       ->capture_default_str();
   add_lsl_network_options(record, s->lsl_options.network);
 
@@ -118,7 +125,7 @@ void add_record(CLI::App& app, Commands& run) {
     if (s->lsl)
       rec.lsl = s->lsl_options;
     else
-      for (const char* name : {"--lsl-name", "--lsl-scope", "--lsl-address"})
+      for (const char* name : {"--lsl-name", "--lsl-wait", "--lsl-scope", "--lsl-address"})
         if (record->count(name) > 0) throw Error(std::string(name) + " applies with --lsl");
     io::parse_device_spec(s->device_spec, rec.source);
     // Simulator options with another source would be ignored: refuse them.
@@ -161,6 +168,10 @@ void add_record(CLI::App& app, Commands& run) {
                    static_cast<unsigned long long>(r.device.output_underflows));
     for (const auto& w : r.warnings) std::fprintf(stderr, "warning: %s\n", w.c_str());
     for (const auto& a : r.coil_alarms) std::fprintf(stderr, "warning: %s\n", a.c_str());
+    for (const auto& n : r.lsl_notes) std::fprintf(stderr, "metrack: lsl: %s\n", n.c_str());
+    if (r.lsl_dropped > 0)
+      std::fprintf(stderr, "warning: lsl: %llu samples not streamed (hand-over queue full); the session has them\n",
+                   static_cast<unsigned long long>(r.lsl_dropped));
     if (!r.closed_cleanly) {
       std::fprintf(stderr,
                    "metrack: error: %s was not closed cleanly (%s); it holds what was flushed\n",

@@ -18,6 +18,7 @@ add_library(metrack_jobs STATIC
   gait.cpp
   job_runner.cpp
   lsl_stream.cpp
+  lsl_live.cpp
   check_wiring.cpp)
 target_include_directories(metrack_jobs PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(metrack_jobs PUBLIC metrack_acquisition metrack_review_io metrack_lsl)

@@ -4,11 +4,13 @@
 #include <cstdio>
 #include <cmath>
 #include <filesystem>
+#include <thread>
 
 #include "core/error.h"
 #include "core/estimator/field_smoother.h"
 #include "core/live/coil_monitor.h"
 #include "io/acquisition/acquisition.h"
+#include "io/lsl/clock.h"
 #include "io/output_file.h"
 
 namespace metrack::io {
@@ -17,14 +19,16 @@ namespace {
 
 // The studio's coil alarm (core/live/coil_monitor.h) for the command line:
 // each start and end of a coil's alarm becomes a line (told at once and
-// marked in the session as an event), and a summary per coil at the end.
+// marked in the session as an event, and on the LSL events stream when streaming),
+// and a summary per coil at the end.
 class CoilAlarms {
  public:
   explicit CoilAlarms(const Rig& rig)
       : rig_(rig), monitor_(rig), in_alarm_(rig.coil_count(), 0), alarm_frames_(rig.coil_count(), 0),
         last_state_(rig.coil_count(), live::CoilState::kOk) {}
 
-  void push(const FrameResult& r, Engine& engine, const std::function<void(const std::string&)>& tell) {
+  void push(const FrameResult& r, Engine& engine, const std::function<void(const std::string&)>& tell,
+            LiveLslStreams* lsl) {
     if (!r.window_full || r.time_s < live::kCoilStartupS) return;
     monitor_.push(r);
     ++frames_;
@@ -42,7 +46,9 @@ class CoilAlarms {
       const std::string line = std::string(at) +
                                (alarm ? "coil alarm: " + where(c) + ": " + monitor_.describe(c)
                                       : "coil " + where(c) + " back to normal: " + monitor_.describe(c));
-      engine.add_event(line.substr(std::string(at).size()));
+      const std::string label = line.substr(std::string(at).size());
+      const double t = engine.add_event(label);
+      if (lsl) lsl->push_event(t, label);
       if (tell) tell(line);
     }
   }
@@ -96,6 +102,21 @@ RecordReport run_record(const RecordOptions& o, const RecordStatus& status) {
   r.warnings = acquisition.calibration().warnings;
   if (!acquisition.calibration().rig_mismatch.empty())
     r.warnings.push_back(acquisition.calibration().rig_mismatch);
+  // LSL streams, a second consumer of the polled results (io/jobs/lsl_live.h), served
+  // before the recording starts so that a consumer may connect first.
+  const std::unique_ptr<LiveLslStreams> lsl =
+      o.lsl ? std::make_unique<LiveLslStreams>(acquisition.source().rig,
+                                               estimator::estimator_name(acquisition.estimator()),
+                                               acquisition.calibration().text, *o.lsl)
+            : nullptr;
+  if (lsl && o.lsl->wait_for_consumer_s > 0) {
+    const double until = lsl::local_clock_s() + o.lsl->wait_for_consumer_s;
+    // The status callback (Ctrl-C) twice a second, as while recording.
+    for (int k = 1; lsl->consumers() == 0 && lsl::local_clock_s() < until; ++k) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(10));
+      if (status && k % 50 == 0 && !status(EngineStats{}, 0.0)) break;
+    }
+  }
   RecordingRequest request;
   request.path = o.out_path;
   request.metadata = o.metadata;
@@ -116,19 +137,18 @@ RecordReport run_record(const RecordOptions& o, const RecordStatus& status) {
   const auto& stimulus = acquisition.source().stimulus;
   const bool coils_driven = !stimulus || stimulus->coils_driven;
   r.stimulus = stimulus;
-  // LSL streams, a second consumer of the polled results (io/jobs/lsl_stream.h).
-  const std::unique_ptr<LiveLslStreams> lsl =
-      o.lsl ? std::make_unique<LiveLslStreams>(rig, estimator::estimator_name(acquisition.estimator()),
-                                               acquisition.calibration().text, *o.lsl)
-            : nullptr;
+  if (lsl) lsl->mark_start("session start: " + std::filesystem::path(o.out_path).filename().string());
   const auto poll = [&] {
     engine.poll_results([&](const FrameResult& fr, const std::vector<double>&) {
-      if (coils_driven) alarms.push(fr, engine, o.on_alarm);
+      if (coils_driven) alarms.push(fr, engine, o.on_alarm, lsl.get());
       if (lsl) lsl->push_result(fr);
     });
   };
   auto last = std::chrono::steady_clock::now();
-  while (!engine.wait_stopped(std::chrono::milliseconds(100))) {
+  // Streaming, the results go out within 5 ms of the engine's (docs/results/lsl.md);
+  // else ten polls a second are plenty (the engine keeps 64 results, 0.68 s).
+  const auto poll_interval = std::chrono::milliseconds(lsl ? 5 : 100);
+  while (!engine.wait_stopped(poll_interval)) {
     poll();
     const auto now = std::chrono::steady_clock::now();
     if (status && now - last >= std::chrono::milliseconds(500)) {
@@ -141,6 +161,11 @@ RecordReport run_record(const RecordOptions& o, const RecordStatus& status) {
   acquisition.stop();  // closes the session in every case
   r.coil_alarms = alarms.summary();
   const RecordingSummary& s = *acquisition.last_recording();
+  if (lsl) {
+    lsl->mark_stop("session stop: " + s.end_reason);
+    r.lsl_dropped = lsl->dropped();
+    r.lsl_notes = lsl->take_notes();
+  }
   r.path = s.path;
   r.stats = engine.stats();
   r.failed = s.failed;

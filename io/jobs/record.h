@@ -10,7 +10,7 @@
 
 #include "io/acquisition/source.h"
 #include "io/engine/engine.h"
-#include "io/jobs/lsl_stream.h"
+#include "io/jobs/lsl_live.h"
 #include "io/session_h5/session_types.h"
 
 namespace metrack::io {
@@ -36,7 +36,8 @@ struct RecordOptions {
   // The same lines are marked in the session as events while it records (a
   // replay as fast as possible may end first: docs/dev/decisions/0030).
   std::function<void(const std::string&)> on_alarm;
-  // Also serve the distances as LSL streams while recording (docs/user/lsl.md); off when empty.
+  // Also serve the distances, events (session start/stop, coil alarms) and poses as LSL
+  // streams while recording (docs/user/lsl.md); off when empty.
   std::optional<LslLiveOptions> lsl;
 };
 
@@ -67,6 +68,10 @@ struct RecordReport {
   // in alarm in 469 of 469 frames (open or silent)". Empty when every coil
   // was fine.
   std::vector<std::string> coil_alarms;
+  // --lsl: samples the outlets' hand-over queues refused, and the network side's notes
+  // (a consumer dropped for a malformed request, ...).
+  std::uint64_t lsl_dropped = 0;
+  std::vector<std::string> lsl_notes;
 };
 
 // status: called about twice a second with the engine's figures; returning

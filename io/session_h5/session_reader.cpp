@@ -543,6 +543,37 @@ SessionWindow SessionReader::read_frames(std::int64_t first_frame, std::int64_t 
   return w;
 }
 
+SessionPoseWindow SessionReader::read_poses(std::int64_t first_frame, std::int64_t frames) const {
+  const h5::QuietErrors quiet;
+  const hid_t f = file_->file.get();
+  const auto P = static_cast<std::size_t>(layout_.pairs());
+  const std::int64_t first = std::clamp<std::int64_t>(first_frame, 0, frame_count_);
+  const std::int64_t count = std::clamp<std::int64_t>(frames, 0, frame_count_ - first);
+  const auto n = static_cast<std::size_t>(count);
+  SessionPoseWindow w;
+  w.first_frame = first;
+  if (!has_pose_) return w;
+  const auto hP = static_cast<hsize_t>(P);
+  const auto per_pair = [&](const char* name, std::size_t width, std::vector<hsize_t> dims) {
+    std::vector<std::vector<double>> out(P, std::vector<double>(n * width));
+    if (n == 0) return out;
+    read_frame_major<double>(
+        f, name, dims, H5T_NATIVE_DOUBLE, static_cast<hsize_t>(count), path_,
+        [&](hsize_t i, const double* row) {
+          for (std::size_t p = 0; p < P; ++p) std::copy_n(row + width * p, width, out[p].begin() + width * i);
+        },
+        static_cast<hsize_t>(first));
+    return out;
+  };
+  try {
+    w.position_m = per_pair(session::kPosePosition, 3, {hP, 3});
+    w.rotation = per_pair(session::kPoseRotation, 9, {hP, 3, 3});
+  } catch (const Error& e) {
+    damaged(path_, detail_of(path_, e));
+  }
+  return w;
+}
+
 std::vector<SessionEvent> SessionReader::read_events() const {
   const h5::QuietErrors quiet;
   const hid_t f = file_->file.get();

@@ -76,6 +76,9 @@ class SessionReader {
   // file: time, distances, reasons and reference distances only (what the
   // review's views draw), so that a long session is never read whole.
   SessionWindow read_frames(std::int64_t first_frame, std::int64_t frames) const;
+  // The pose datasets of the same window (what an LSL pose stream replays); both
+  // empty when the file has none (has_pose() false).
+  SessionPoseWindow read_poses(std::int64_t first_frame, std::int64_t frames) const;
   // Every frame's results as the exports and the gait analysis use them: the
   // layout, metadata, events and end state with read_frames() of the whole
   // session (time, distances, reasons, reference distances); the field

@@ -124,4 +124,11 @@ struct SessionWindow {
   std::vector<std::vector<std::uint8_t>> reason;          // [pair][frame]
 };
 
+// A window of the pose datasets (SessionReader::read_poses), pair-major like SessionData's.
+struct SessionPoseWindow {
+  std::int64_t first_frame = 0;
+  std::vector<std::vector<double>> position_m;  // [pair][frame*3 + k]
+  std::vector<std::vector<double>> rotation;    // [pair][frame*9 + 3*row + col]
+};
+
 }  // namespace metrack::io

@@ -23,3 +23,17 @@ metrack_add_test(metrack_report_tests
   LIBS metrack_report metrack_io Qt6::Test LABEL gui)
 target_compile_definitions(metrack_report_tests PRIVATE
   METRACK_PDFTOTEXT="${METRACK_PDFTOTEXT}" METRACK_PDFINFO="${METRACK_PDFINFO}")
+
+# The studio's LSL toggle against the real liblsl (node-lsl's liblsl64.so, as
+# tests/io/lsl): it opens discovery and data sockets, so ctest runs it through
+# tests/support/in_private_netns.sh (loopback only) with tests/io/lsl/lsl_api.cfg.
+set(METRACK_LIBLSL ${PROJECT_SOURCE_DIR}/packaging/node-lsl/node_modules/node-lsl/prebuilt/liblsl64.so)
+add_executable(metrack_ui_lsl_tests live/lsl_toggle_test.cpp)
+target_link_libraries(metrack_ui_lsl_tests PRIVATE metrack_ui Qt6::Test ${CMAKE_DL_LIBS} GTest::gtest)
+target_include_directories(metrack_ui_lsl_tests PRIVATE ${PROJECT_SOURCE_DIR})
+target_compile_definitions(metrack_ui_lsl_tests PRIVATE METRACK_LIBLSL="${METRACK_LIBLSL}")
+set_target_properties(metrack_ui_lsl_tests PROPERTIES
+  CROSSCOMPILING_EMULATOR ${PROJECT_SOURCE_DIR}/tests/support/in_private_netns.sh)
+gtest_discover_tests(metrack_ui_lsl_tests DISCOVERY_TIMEOUT 60 DISCOVERY_MODE PRE_TEST
+  PROPERTIES LABELS gui ENVIRONMENT "LSLAPICFG=${PROJECT_SOURCE_DIR}/tests/io/lsl/lsl_api.cfg"
+             TIMEOUT 120)

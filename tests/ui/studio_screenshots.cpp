@@ -233,6 +233,22 @@ bool wiring_shots(const QString& out_dir, const QString& work) {
   return ok;
 }
 
+// Live at 1366 x 768 streaming to LSL (the status bar's label, the toolbar's toggle on).
+// It serves sockets: run it in a private network namespace,
+//   tests/support/in_private_netns.sh build/tests/ui/studio_screenshots OUT lsl
+bool lsl_shots(const QString& out) {
+  metrack::ui::LiveWorkspace w;
+  w.resize(1366, 768);
+  w.show();
+  w.lslControl()->setEnabled(true);
+  if (!w.start() || !w.lslControl()->streaming()) return false;
+  QTest::qWait(3000);
+  w.tick();
+  const bool ok = save(w, out + "/live-lsl.png");
+  w.stop();
+  return ok;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -247,6 +263,7 @@ int main(int argc, char** argv) {
     return calibrate_shots(out, config.path()) ? 0 : 1;
   if (argc > 2 && QString(argv[2]) == "review") return review_shots(out, config.path()) ? 0 : 1;
   if (argc > 2 && QString(argv[2]) == "wiring") return wiring_shots(out, config.path()) ? 0 : 1;
+  if (argc > 2 && QString(argv[2]) == "lsl") return lsl_shots(out) ? 0 : 1;  // not in the default run: sockets
   metrack::ui::LiveWorkspace w;
   w.resize(1600, 1000);
   w.show();

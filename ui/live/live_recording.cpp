@@ -59,6 +59,10 @@ bool LiveWorkspace::startRecording(const QString& path, const io::SessionMetadat
   }
   clearViews();
   resetRate();
+  // The engine restarted at sample 0: the LSL stamps anchor again, and the session's
+  // start goes out as a marker at its sample 0.
+  lsl_->engineRestarted();
+  lsl_->markStart("session start: " + QFileInfo(path).fileName().toStdString());
   record_folder_ = QFileInfo(path).absolutePath();
   log(QString("Recording to %1 (subject '%2', task '%3'); the streams restarted so that the "
               "session starts at sample 0: the views start again")
@@ -73,6 +77,8 @@ void LiveWorkspace::stopRecording() {
   if (!recording()) return;
   tick();
   const io::RecordingSummary summary = acquisition_.stop_recording();  // closed when it returns
+  lsl_->markStop("session stop: " + summary.end_reason);
+  lsl_->engineRestarted();
   logRecording(summary);
   if (running()) {
     clearViews();  // a live source runs on, from sample 0 again
@@ -100,7 +106,11 @@ void LiveWorkspace::logRecording(const io::RecordingSummary& r) {
 }
 
 void LiveWorkspace::onAcquisitionEvent(const io::AcquisitionEvent& ev) {
-  if (ev.recording) logRecording(*ev.recording);
+  if (ev.recording) {
+    lsl_->markStop("session stop: " + ev.recording->end_reason);
+    logRecording(*ev.recording);
+  }
+  if (ev.kind != io::AcquisitionEvent::Kind::kNone) lsl_->runStopped();
   switch (ev.kind) {
     case io::AcquisitionEvent::Kind::kStopped:
       log("Stopped.");
@@ -126,6 +136,7 @@ void LiveWorkspace::markEvent(const QString& label) {
   // The time the session stores (the engine's newest frame, a little ahead
   // of the last one drawn).
   const double t = acquisition_.engine()->add_event(label.toStdString());
+  lsl_->pushEvent(t, label.toStdString());
   grid_->addEventMarker(t, label);
   log(QString("Event '%1' at %2 s").arg(label).arg(t, 0, 'f', 3));
 }

@@ -128,6 +128,8 @@ LiveWorkspace::LiveWorkspace(QWidget* parent) : QMainWindow(parent) {
   record_action_->setObjectName("recordAction");
   connect(record_action_, &QAction::triggered, this,
           [this] { recording() ? stopRecording() : showRecordDialog(); });
+  lsl_ = new LslControl(this);
+  bar->addAction(lsl_->toggleAction());
   bar->addSeparator();
   bar->addWidget(new QLabel(" Event: ", this));
   event_label_ = new QLineEdit(this);
@@ -148,6 +150,9 @@ LiveWorkspace::LiveWorkspace(QWidget* parent) : QMainWindow(parent) {
   auto* acquisition = menuBar()->addMenu("&Acquisition");
   acquisition->addAction(start_action_);
   acquisition->addAction(record_action_);
+  acquisition->addSeparator();
+  acquisition->addAction(lsl_->toggleAction());
+  acquisition->addAction(lsl_->settingsAction());
   auto* view = menuBar()->addMenu("&View");
   for (QDockWidget* d : {distance_dock_, spectrum_dock_, coil_dock_, health_dock_, pose_dock_,
                          rig_dock_, source_dock_, log_dock_})
@@ -171,6 +176,7 @@ LiveWorkspace::LiveWorkspace(QWidget* parent) : QMainWindow(parent) {
   alarm_label_->hide();
   statusBar()->addWidget(state_label_, 1);
   statusBar()->addPermanentWidget(alarm_label_);
+  statusBar()->addPermanentWidget(lsl_->statusLabel());
   statusBar()->addPermanentWidget(rate_label_);
   statusBar()->addPermanentWidget(drop_label_);
   statusBar()->addPermanentWidget(device_label_);
@@ -178,6 +184,8 @@ LiveWorkspace::LiveWorkspace(QWidget* parent) : QMainWindow(parent) {
   statusBar()->addPermanentWidget(disk_label_);
 
   connect(source_panel_, &SourcePanel::message, this, &LiveWorkspace::log);
+  connect(lsl_, &LslControl::message, this, &LiveWorkspace::log);
+  connect(lsl_, &LslControl::failed, this, [this](const QString& why) { reportError("Stream to LSL", why); });
   connect(source_panel_, &SourcePanel::rigPathChanged, this, [this](const QString& p) {
     if (!p.isEmpty() && QFileInfo(p).isFile() && !running()) openRigFile(p);
   });
@@ -339,6 +347,7 @@ bool LiveWorkspace::start() {
   const io::Source& source = acquisition_.source();
   buildViews(source.rig, source.device->info().input_channels);
   rig_view_->setRig(source.rig, QString::fromStdString(source.label));
+  lsl_->runStarted(source.rig, estimator::estimator_name(acquisition_.estimator()), cal.text);
   setWindowTitle("metrack-studio — " + QString::fromStdString(source.label));
   const QString from =
       source.first_sample > 0
@@ -427,7 +436,11 @@ void LiveWorkspace::stop() {
   tick();  // what the engine published before it stops
   acquisition_.stop();
   tick();
-  if (had_recording && acquisition_.last_recording()) logRecording(*acquisition_.last_recording());
+  if (had_recording && acquisition_.last_recording()) {
+    lsl_->markStop("session stop: " + acquisition_.last_recording()->end_reason);
+    logRecording(*acquisition_.last_recording());
+  }
+  lsl_->runStopped();
   if (was) log("Stopped.");
   updateActions();
   updateStatus();
@@ -458,6 +471,7 @@ void LiveWorkspace::tick() {
           if (r.window_full) coil_panel_->append(r.time_s, *coil_monitor_);
         }
         if (health_) health_->push(r);
+        lsl_->pushResult(r);
         last_ = r;
         if (observer_) observer_(r, reference);
       });
@@ -476,9 +490,13 @@ void LiveWorkspace::tick() {
       const live::CoilState s = coil_monitor_->reading(j).state;
       auto& logged = logged_coil_state_[static_cast<std::size_t>(j)];
       if (s == logged) continue;
-      if (coil_monitor_->reading(j).alarm() || logged == live::CoilState::kSilent ||
-          logged == live::CoilState::kOffBand)
-        log(QString::fromStdString(coil_monitor_->describe(j)));
+      const bool alarm = coil_monitor_->reading(j).alarm();
+      const bool was_alarm = logged == live::CoilState::kSilent || logged == live::CoilState::kOffBand;
+      if (alarm || was_alarm) log(QString::fromStdString(coil_monitor_->describe(j)));
+      // On the LSL events stream as `record` words them, at the newest frame's time.
+      if (alarm != was_alarm)
+        lsl_->pushEvent(last_.time_s, (alarm ? "coil alarm: " : "coil back to normal: ") +
+                                          coil_monitor_->describe(j));
       logged = s;
     }
   }
@@ -504,6 +522,7 @@ void LiveWorkspace::tick() {
 QString LiveWorkspace::statusText() const {
   return QStringList{
       state_label_->text(),  alarm_label_->isVisible() ? alarm_label_->text() : QString(),
+      lsl_->statusText(),
       rate_label_->text(),   drop_label_->text(),
       device_label_->text(), record_label_->text(),
       disk_label_->text()}
@@ -572,6 +591,7 @@ void LiveWorkspace::updateStatus() {
     for (int j = 0; j < coil_monitor_->coil_count(); ++j)
       if (coil_monitor_->reading(j).alarm())
         alarms << QString::fromStdString(coil_monitor_->coil_name(j));
+  lsl_->refresh();
   alarm_label_->setText("COIL ALARM: " + alarms.join(", "));
   alarm_label_->setVisible(!alarms.isEmpty());
 }

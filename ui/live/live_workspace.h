@@ -42,6 +42,7 @@
 #include "ui/live/coil_panel.h"
 #include "ui/live/distance_grid.h"
 #include "ui/live/health_panel.h"
+#include "ui/live/lsl_control.h"
 #include "ui/live/pose_panel.h"
 #include "ui/live/spectrum_view.h"
 #include "ui/live/rig_view.h"
@@ -107,6 +108,7 @@ class LiveWorkspace : public QMainWindow, public Workspace {
   PosePanel* posePanel() const { return pose_panel_; }
   SourcePanel* sourcePanel() const { return source_panel_; }
   RigView* rigView() const { return rig_view_; }
+  LslControl* lslControl() const { return lsl_; }
   QDockWidget* dock(const QString& object_name) const;
   io::Engine* engine() { return acquisition_.engine(); }
   io::Device* device() { return acquisition_.source().device.get(); }
@@ -177,6 +179,7 @@ class LiveWorkspace : public QMainWindow, public Workspace {
   PosePanel* pose_panel_ = nullptr;
   SourcePanel* source_panel_ = nullptr;
   RigView* rig_view_ = nullptr;
+  LslControl* lsl_ = nullptr;  // the LSL toggle and, while on, the run's streams
   QPlainTextEdit* log_ = nullptr;
   QDockWidget *distance_dock_ = nullptr, *spectrum_dock_ = nullptr, *coil_dock_ = nullptr,
               *health_dock_ = nullptr, *rig_dock_ = nullptr, *source_dock_ = nullptr,

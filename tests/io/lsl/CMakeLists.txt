@@ -10,7 +10,7 @@ metrack_add_test(metrack_lsl_format_tests SOURCES lsl_format_test.cpp LIBS metra
 find_package(pugixml REQUIRED)
 set(METRACK_LIBLSL ${PROJECT_SOURCE_DIR}/packaging/node-lsl/node_modules/node-lsl/prebuilt/liblsl64.so)
 add_executable(metrack_lsl_liblsl_tests outlet_liblsl_test.cpp inlet_liblsl_test.cpp
-               stream_session_liblsl_test.cpp)
+               stream_session_liblsl_test.cpp live_record_liblsl_test.cpp)
 target_link_libraries(metrack_lsl_liblsl_tests PRIVATE metrack_io pugixml::pugixml ${CMAKE_DL_LIBS}
                       GTest::gtest GTest::gtest_main)
 target_include_directories(metrack_lsl_liblsl_tests PRIVATE ${PROJECT_SOURCE_DIR})

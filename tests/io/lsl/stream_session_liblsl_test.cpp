@@ -8,10 +8,12 @@
 #include <future>
 #include <thread>
 
+#include <Eigen/Geometry>
 #include <pugixml.hpp>
 
 #include "core/rig.h"
 #include "io/jobs/lsl_stream.h"
+#include "io/jobs/record.h"
 #include "io/record/session_replay.h"
 #include "io/session_h5/session_reader.h"
 #include "io/session_h5/session_writer.h"
@@ -154,6 +156,74 @@ TEST(LslStreamSession, LiblslReadsTheDistancesAndEventsOfAReplayedSession) {
   lsl.destroy_inlet(events);
   lsl.destroy_streaminfo(found[0]);
   lsl.destroy_streaminfo(found_events[0]);
+}
+
+// A session of characterized elements (absolute phases: a pose per pair) replays its
+// pose datasets as PREFIX-poses: positions bit for bit, the quaternion the rotation's.
+TEST(LslStreamSession, LiblslReadsThePosesOfAReplayedSession) {
+  const LibLsl& lsl = LibLsl::get();
+  const test::TempDir dir;
+  RecordOptions rec;
+  rec.source.kind = SourceKind::kSimulated;
+  rec.source.fast = true;
+  rec.source.simulation.rig_phases = true;
+  rec.source.simulation.duration_s = 60.0;
+  rec.duration_s = 2.0;
+  rec.raw = false;
+  rec.out_path = dir.file("poses.h5");
+  ASSERT_TRUE(run_record(rec).closed_cleanly);
+  const SessionReader reader(rec.out_path);
+  ASSERT_TRUE(reader.has_pose());
+  const SessionData want = reader.read_all();
+
+  StreamSessionOptions options;
+  options.session_path = rec.out_path;
+  options.rate = 4.0;
+  options.names.prefix = "posetest";
+  options.wait_for_consumer_s = 10.0;
+  std::promise<void> serving;
+  auto job = std::async(std::launch::async, [&] {
+    return stream_session(options, JobContext{}, [&](const std::vector<lsl::StreamInfo>&) { serving.set_value(); });
+  });
+  serving.get_future().wait();
+  lsl::test::lsl_streaminfo found[2] = {}, found_d[2] = {};
+  ASSERT_EQ(lsl.resolve_byprop(found, 2, "name", "posetest-poses", 1, 5.0), 1);
+  ASSERT_EQ(lsl.resolve_byprop(found_d, 2, "name", "posetest-distances", 1, 5.0), 1);
+  const int P = want.layout.pairs();
+  ASSERT_EQ(lsl.get_channel_count(found[0]), 7 * P);
+  EXPECT_STREQ(lsl.get_type(found[0]), "MoCap");
+  int32_t ec = 0;
+  lsl::test::lsl_inlet poses = lsl.create_inlet(found[0], 360, 0, 1);
+  lsl.open_stream(poses, 5.0, &ec);
+  lsl::test::lsl_inlet distances = lsl.create_inlet(found_d[0], 360, 0, 1);
+  lsl.open_stream(distances, 5.0, &ec);  // the replay starts
+  std::vector<float> got(7 * P);
+  int finite = 0;
+  for (std::int64_t f = 0; f < want.frame_count(); ++f) {
+    ASSERT_NE(lsl.pull_sample_f(poses, got.data(), 7 * P, 5.0, &ec), 0.0) << "frame " << f;
+    for (int p = 0; p < P; ++p) {
+      const double* x = want.pose_position_m[p].data() + 3 * f;
+      const float* g = got.data() + 7 * p;
+      if (!std::isfinite(x[0])) {
+        for (int k = 0; k < 7; ++k) EXPECT_TRUE(std::isnan(g[k])) << "frame " << f << " pair " << p;
+        continue;
+      }
+      ++finite;
+      for (int k = 0; k < 3; ++k) EXPECT_EQ(g[k], static_cast<float>(x[k])) << "frame " << f << " pair " << p;
+      EXPECT_GE(g[3], 0.0f);
+      const Eigen::Matrix3d m = Eigen::Quaterniond(g[3], g[4], g[5], g[6]).normalized().toRotationMatrix();
+      for (int i = 0; i < 3; ++i)
+        for (int j = 0; j < 3; ++j)
+          EXPECT_NEAR(m(i, j), want.pose_rotation[p][9 * f + 3 * i + j], 1e-6) << "frame " << f << " pair " << p;
+    }
+  }
+  EXPECT_GT(finite, P * want.frame_count() / 2);
+  const StreamSessionReport report = job.get();
+  EXPECT_EQ(report.poses, want.frame_count());
+  lsl.destroy_inlet(poses);
+  lsl.destroy_inlet(distances);
+  lsl.destroy_streaminfo(found[0]);
+  lsl.destroy_streaminfo(found_d[0]);
 }
 
 }  // namespace
