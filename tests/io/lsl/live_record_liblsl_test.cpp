@@ -120,16 +120,15 @@ TEST(LslLiveRecord, AStalledConsumerCostsTheSessionNothingAndThenGetsEveryFrameE
   }
   EXPECT_EQ(c, 7 * P);
 
-  double t0 = NAN;  // stamp - time_s: one value for the whole recording
   std::vector<float> d(P), q(7 * P);
+  std::vector<double> stamps;
   int poses_seen = 0;
   for (std::int64_t f = 0; f < want.frame_count(); ++f) {
     const double stamp = lsl.pull_sample_f(distances, d.data(), P, 2.0, &ec);
     ASSERT_NE(stamp, 0.0) << "frame " << f << " did not arrive";
     const double pose_stamp = lsl.pull_sample_f(poses, q.data(), 7 * P, 2.0, &ec);
     ASSERT_EQ(pose_stamp, stamp) << "frame " << f;
-    if (f == 0) t0 = stamp - want.time_s[0];
-    EXPECT_NEAR(stamp - want.time_s[f], t0, 1e-6) << "frame " << f;
+    stamps.push_back(stamp);
     for (int p = 0; p < P; ++p) {
       if (want.reason[p][f] == 0)
         EXPECT_EQ(d[p], static_cast<float>(want.distance_m[p][f])) << "frame " << f << " pair " << p;
@@ -154,6 +153,16 @@ TEST(LslLiveRecord, AStalledConsumerCostsTheSessionNothingAndThenGetsEveryFrameE
     }
   }
   EXPECT_GT(poses_seen, P * want.frame_count() / 3);  // the pairs of A1 keep theirs throughout
+  // t0 (stamp - time_s) is the earliest estimate of the first second, then fixed
+  // (lsl_live.h): one value from 1 s on, and never below it before.
+  const double t0 = stamps.back() - want.time_s.back();
+  for (std::int64_t f = 0; f < want.frame_count(); ++f) {
+    const double o = stamps[static_cast<std::size_t>(f)] - want.time_s[f];
+    if (want.time_s[f] >= 1.0)
+      EXPECT_NEAR(o, t0, 1e-6) << "frame " << f;
+    else
+      EXPECT_TRUE(o >= t0 - 1e-6 && o < t0 + 0.1) << "frame " << f << ": " << o - t0;
+  }
   // The stamps are the frames' capture times: t0 lies before the recording's end by
   // about its length (the replay paced the audio in real time).
   EXPECT_NEAR(lsl.local_clock() - t0, kSeconds, 3.0);
