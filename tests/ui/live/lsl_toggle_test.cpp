@@ -5,7 +5,6 @@
 // holds and stamps t0 + time_s, and its start, a marked event, a coil alarm and its stop
 // arrive as markers on the same clock; the prefix is remembered.
 #include <cmath>
-#include <map>
 #include <string>
 #include <vector>
 
@@ -107,23 +106,35 @@ TEST(LslToggle, OffByDefaultThenStreamsLiveAndARecordingAsTheSessionHoldsIt) {
   EXPECT_NEAR(markers[3].stamp, t0 + end_s, 1e-6);
 
   // Every frame of the session among the samples (before it, the monitoring run's;
-  // after it, the next run's), by its stamp, with the session's values bit for bit.
-  std::map<long long, std::vector<float>> by_stamp_us;
+  // after it, the next run's), in order, with the session's values bit for bit; found
+  // by the last frame's stamp. Stamps: t0 + time_s from 1 s on; before, t0 is still the
+  // earliest estimate so far, never below the final one (lsl_live.h).
+  std::vector<std::pair<double, std::vector<float>>> samples;
   const int P = want.layout.pairs();
   for (;;) {
     std::vector<float> got(P);
     const double stamp = lsl.pull_sample_f(inlet, got.data(), P, 0.5, &ec);
     if (stamp == 0.0) break;
-    by_stamp_us[std::llround((stamp - t0) * 1e6)] = got;
+    samples.emplace_back(stamp, got);
   }
-  for (std::int64_t f = 0; f < want.frame_count(); ++f) {
-    const auto it = by_stamp_us.find(std::llround(want.time_s[f] * 1e6));
-    ASSERT_NE(it, by_stamp_us.end()) << "frame " << f << " at " << want.time_s[f] << " s did not arrive";
+  const std::int64_t F = want.frame_count();
+  std::size_t last = samples.size();
+  for (std::size_t k = 0; k < samples.size(); ++k)
+    if (std::abs(samples[k].first - (t0 + want.time_s[F - 1])) < 1e-6) last = k;
+  ASSERT_LT(last, samples.size()) << "the session's last frame did not arrive";
+  ASSERT_GE(last + 1, static_cast<std::size_t>(F));
+  for (std::int64_t f = 0; f < F; ++f) {
+    const auto& [stamp, values] = samples[last + 1 - static_cast<std::size_t>(F - f)];
+    const double offset = stamp - want.time_s[f] - t0;
+    if (want.time_s[f] >= 1.0)
+      EXPECT_NEAR(offset, 0.0, 1e-6) << "frame " << f;
+    else
+      EXPECT_TRUE(offset > -1e-6 && offset < 0.1) << "frame " << f << ": " << offset;
     for (int p = 0; p < P; ++p) {
       if (want.reason[p][f] == 0)
-        EXPECT_EQ(it->second[p], static_cast<float>(want.distance_m[p][f])) << "frame " << f << " pair " << p;
+        EXPECT_EQ(values[p], static_cast<float>(want.distance_m[p][f])) << "frame " << f << " pair " << p;
       else
-        EXPECT_TRUE(std::isnan(it->second[p])) << "frame " << f << " pair " << p;
+        EXPECT_TRUE(std::isnan(values[p])) << "frame " << f << " pair " << p;
     }
   }
   lsl.destroy_inlet(inlet);
