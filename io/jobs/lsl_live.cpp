@@ -27,13 +27,21 @@ SessionLayout live_layout(const Rig& rig, const std::string& estimator, const st
   return l;
 }
 
+// The pushing thread is a control or GUI thread: it may wake the network thread, so
+// that a sample leaves at once rather than at the next 2 ms poll (docs/results/lsl.md).
+lsl::ServerOptions server_options() {
+  lsl::ServerOptions o;
+  o.wake_on_push = true;
+  return o;
+}
+
 }  // namespace
 
 LiveLslStreams::LiveLslStreams(const Rig& rig, const std::string& estimator, const std::string& calibration_json,
                                const LslLiveOptions& options)
     : server_(std::make_unique<lsl::Server>(
           result_stream_infos(rig, live_layout(rig, estimator, calibration_json), options.names, rig_has_poses(rig)),
-          options.network)),
+          options.network, server_options())),
       scratch_(static_cast<std::size_t>(rig.pair_count())),
       pose_scratch_(static_cast<std::size_t>(kPoseChannels * rig.pair_count())),
       sample_rate_hz_(rig.sample_rate_hz) {

@@ -2,6 +2,7 @@
 
 #include <netinet/tcp.h>
 #include <poll.h>
+#include <sys/eventfd.h>
 #include <sys/socket.h>
 #include <unistd.h>
 
@@ -26,6 +27,7 @@ namespace {
 
 constexpr std::size_t kWireChunkBytes = 64 * 1024;  // what one send() is offered at most
 constexpr int kPollTimeoutMs = 2;                    // how often the hand-over queues drain
+constexpr int kWokenPollTimeoutMs = 50;              // the same when pushes wake the thread
 constexpr double kCloseFlushSeconds = 1.0;           // Server::~Server waits at most this
 
 struct Block {
@@ -48,6 +50,14 @@ struct Session {
   bool dead = false;
 };
 
+// Wakes the network thread's poll (eventfd; a full counter or an error only means it
+// is awake already).
+void wake(int fd) {
+  if (fd < 0) return;
+  const std::uint64_t one = 1;
+  (void)!write(fd, &one, sizeof one);
+}
+
 std::string host_name() {
   char name[256] = {0};
   if (gethostname(name, sizeof name - 1) != 0) return "localhost";
@@ -67,6 +77,7 @@ struct Outlet::State {
   Fd service, listener;
   std::vector<std::unique_ptr<Session>> sessions;
   std::size_t max_buffered_samples = 1;
+  int wake_fd = -1;  // the server's eventfd when pushes wake its thread (ServerOptions::wake_on_push)
 
   explicit State(std::size_t capacity) : pool(capacity), filled(capacity), empties(capacity) {}
 };
@@ -80,6 +91,7 @@ bool Outlet::push(const float* values, double time_s) {
   b->time_s = time_s;
   std::copy(values, values + state_->info.channel_count, b->values.begin());
   state_->filled.try_enqueue(b);  // cannot fail: the queue holds the whole pool
+  wake(state_->wake_fd);
   return true;
 }
 
@@ -94,6 +106,7 @@ bool Outlet::push(const std::vector<std::string>& values, double time_s) {
   b->time_s = time_s;
   b->strings = values;
   state_->filled.try_enqueue(b);
+  wake(state_->wake_fd);
   return true;
 }
 
@@ -105,6 +118,7 @@ struct Server::Impl {
   std::vector<std::unique_ptr<Outlet::State>> states;
   std::vector<Outlet> outlets;
   Fd responder;
+  Fd wake;  // eventfd, with ServerOptions::wake_on_push
   std::atomic<bool> stop{false};
   std::mutex notes_mutex;
   std::vector<std::string> notes;
@@ -176,11 +190,17 @@ Server::Server(std::vector<StreamInfo> infos, const NetworkOptions& network, con
         impl_->note("LSL: could not join multicast group " + group + ": " + std::strerror(errno));
     }
   }
+  if (options.wake_on_push) {
+    impl_->wake = Fd(eventfd(0, EFD_NONBLOCK | EFD_CLOEXEC));
+    if (!impl_->wake) throw Error(std::string("LSL outlet: cannot create an eventfd: ") + std::strerror(errno));
+    for (auto& s : impl_->states) s->wake_fd = impl_->wake.get();
+  }
   impl_->thread = std::thread([impl = impl_.get()] { impl->run(); });
 }
 
 Server::~Server() {
   impl_->stop.store(true);
+  wake(impl_->wake.get());
   if (impl_->thread.joinable()) impl_->thread.join();
 }
 
@@ -220,7 +240,12 @@ void Server::Impl::run() {
       for (auto& c : s->sessions)
         fds.push_back({c->fd.get(), static_cast<short>(POLLIN | (c->wire.size() > c->wire_sent ? POLLOUT : 0)), 0});
     }
-    (void)poll(fds.data(), fds.size(), kPollTimeoutMs);
+    if (wake) fds.push_back({wake.get(), POLLIN, 0});  // last: the indices below stay
+    (void)poll(fds.data(), fds.size(), wake ? kWokenPollTimeoutMs : kPollTimeoutMs);
+    if (wake && (fds.back().revents & POLLIN)) {
+      std::uint64_t count = 0;
+      (void)!read(wake.get(), &count, sizeof count);  // reset; the queues are drained below
+    }
     std::size_t k = 0;
     if (fds[k++].revents & POLLIN) answer_datagrams(responder.get(), nullptr);
     for (std::size_t o = 0; o < states.size(); ++o) {

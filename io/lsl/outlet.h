@@ -25,6 +25,11 @@ struct ServerOptions {
   // Hand-over queue between producer and network thread, in seconds of the nominal
   // rate (at least 256 samples). A full queue drops the new sample (Outlet::dropped).
   double handover_s = 2.0;
+  // Each push also wakes the network thread (an eventfd write: one system call, so not
+  // for a real-time thread), which then sends the sample at once instead of at its next
+  // 2 ms poll, and otherwise sleeps up to 50 ms: lower latency and fewer wake-ups
+  // (docs/results/lsl.md). Off: push() makes no system call.
+  bool wake_on_push = false;
 };
 
 class Server;
@@ -33,8 +38,9 @@ class Server;
 class Outlet {
  public:
   // Hands one sample (info().channel_count values) with its LSL-clock time stamp to
-  // the network thread. No allocation, no lock, no system call: safe in a real-time
-  // thread. Returns false (and counts a drop) when the hand-over queue is full.
+  // the network thread. No allocation, no lock, no system call (unless
+  // ServerOptions::wake_on_push): safe in a real-time thread. Returns false (and counts
+  // a drop) when the hand-over queue is full.
   bool push(const float* values, double time_s);
   // The same for a string stream; copies the strings (allocates: not for a
   // real-time thread).

@@ -2,18 +2,21 @@
 // (node-lsl's liblsl64.so, dlopen as tests/io/lsl): run in a private network namespace,
 //   LSLAPICFG=tests/io/lsl/lsl_api.cfg tests/support/in_private_netns.sh build/tests/bench/bench_lsl_latency
 //
-// BM_PushToInletReceipt: Outlet::push of one distances sample (8 float32 channels) at the
-//   frame rate (93.75 Hz) -> liblsl's pull_sample returns it. p50/p99 in microseconds.
+// BM_PushToInletReceipt/<wake>: Outlet::push of one distances sample (8 float32 channels)
+//   at the frame rate (93.75 Hz) -> liblsl's pull_sample returns it. p50/p99 in
+//   microseconds; wake 0: the network thread drains every 2 ms, 1: pushes wake it
+//   (ServerOptions::wake_on_push, what LiveLslStreams uses).
 // BM_FrameEndToInletReceipt/<poll ms>: the live path of record --lsl and the studio:
 //   the simulated rig in real time -> the engine -> poll_results every <poll ms> (record
 //   --lsl polls every 5 ms, the studio's GUI tick is 33 ms) -> LiveLslStreams -> liblsl.
 //   Latency = receipt - the frame's end on the LSL clock (its stamp + half a window;
 //   the stamp's t0 is the earliest result of the first second, so this is low by that
 //   result's own engine latency, tens of microseconds).
-// BM_StreamingCpu/<consumer>: CPU time of this process per second of streaming the
+// BM_StreamingCpu/<consumer>/<wake>: CPU time of this process per second of streaming the
 //   distances (8 ch), poses (56 ch) and events at the frame rate: metrack's producer and
-//   network thread alone (0), and with liblsl's inlet pulling in this process too (1):
-//   an upper bound of metrack's own share.
+//   network thread alone (consumer 0), and with liblsl's inlet pulling in this process too
+//   (1): an upper bound of metrack's own share. Run it by itself for consumer 0
+//   (--benchmark_filter=StreamingCpu/0): liblsl's own threads stay once loaded.
 #include <benchmark/benchmark.h>
 
 #include <time.h>
@@ -78,7 +81,9 @@ metrack::lsl::StreamInfo distances_info(const char* name, int channels) {
 
 void BM_PushToInletReceipt(benchmark::State& state) {
   const LibLsl& lsl = LibLsl::get();
-  metrack::lsl::Server server({distances_info("bench-push", 8)}, metrack::lsl::NetworkOptions{});
+  metrack::lsl::ServerOptions options;
+  options.wake_on_push = state.range(0) != 0;
+  metrack::lsl::Server server({distances_info("bench-push", 8)}, metrack::lsl::NetworkOptions{}, options);
   metrack::lsl::test::lsl_inlet in = open_inlet(lsl, "bench-push");
   if (!in) {
     state.SkipWithError("liblsl did not resolve or open the stream");
@@ -103,7 +108,7 @@ void BM_PushToInletReceipt(benchmark::State& state) {
   lsl.destroy_inlet(in);
   report(state, latency);
 }
-BENCHMARK(BM_PushToInletReceipt)->Iterations(1000)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_PushToInletReceipt)->Arg(0)->Arg(1)->Iterations(1000)->Unit(benchmark::kMicrosecond);
 
 void BM_FrameEndToInletReceipt(benchmark::State& state) {
   const LibLsl& lsl = LibLsl::get();
@@ -153,12 +158,14 @@ BENCHMARK(BM_FrameEndToInletReceipt)->Arg(1)->Arg(5)->Arg(33)->Iterations(1200)-
 void BM_StreamingCpu(benchmark::State& state) {
   const LibLsl& lsl = LibLsl::get();
   const bool consumer = state.range(0) != 0;
+  metrack::lsl::ServerOptions options;
+  options.wake_on_push = state.range(1) != 0;
   metrack::lsl::StreamInfo events = distances_info("bench-cpu-events", 1);
   events.format = metrack::lsl::ChannelFormat::kString;
   events.nominal_srate_hz = 0.0;
   metrack::lsl::Server server(
       {distances_info("bench-cpu-distances", 8), distances_info("bench-cpu-poses", 56), events},
-      metrack::lsl::NetworkOptions{});
+      metrack::lsl::NetworkOptions{}, options);
   std::atomic<bool> done{false};
   std::thread reader;
   if (consumer) {
@@ -201,7 +208,7 @@ void BM_StreamingCpu(benchmark::State& state) {
   if (reader.joinable()) reader.join();
   state.counters["cpu_percent_of_a_core"] = 100.0 * cpu_s / wall_s;
 }
-BENCHMARK(BM_StreamingCpu)->Arg(0)->Arg(1)->Iterations(1)->Unit(benchmark::kSecond);
+BENCHMARK(BM_StreamingCpu)->Args({0, 0})->Args({0, 1})->Args({1, 0})->Args({1, 1})->Iterations(1)->Unit(benchmark::kSecond);
 
 }  // namespace
 

@@ -127,17 +127,23 @@ void LslControl::refresh() {
   label_->setVisible(enabled());
   if (!enabled()) return;
   if (!streams_) {
-    label_->setText("LSL: on, streams start with the source");
+    label_->setText("LSL: on, starts with the source");
     return;
   }
   for (const std::string& note : streams_->take_notes()) emit message("LSL: " + QString::fromStdString(note));
   const int n = streams_->consumers();
-  label_->setText(QString("LSL: streaming %1 (%2 consumer%3)")
+  // Short: the status bar is full at 1366 pixels; the rest is in the tooltip.
+  label_->setText(QString("LSL: %1, %2 consumer%3")
                       .arg(QString::fromStdString(streams_->stream_names().front()))
                       .arg(n)
                       .arg(n == 1 ? "" : "s"));
-  label_->setToolTip(QString("Scope %1; %2 samples not streamed (hand-over full)")
-                         .arg(lsl::scope_name(options_.network.scope))
+  QStringList names;
+  for (const std::string& name : streams_->stream_names()) names << QString::fromStdString(name);
+  label_->setToolTip(QString("Streaming %1 to Lab Streaming Layer (scope %2); %3 consumer%4 of the "
+                             "distances; %5 samples not streamed (hand-over full)")
+                         .arg(names.join(", "), lsl::scope_name(options_.network.scope))
+                         .arg(n)
+                         .arg(n == 1 ? "" : "s")
                          .arg(streams_->dropped()));
 }
 

@@ -60,7 +60,7 @@ TEST(LslToggle, OffByDefaultThenStreamsLiveAndARecordingAsTheSessionHoldsIt) {
   metrack::lsl::test::lsl_inlet inlet = lsl.create_inlet(found[0], 360, 0, 1);
   lsl.open_stream(inlet, 5.0, &ec);
   ASSERT_EQ(ec, 0);
-  ASSERT_TRUE(wait_until([&] { return w.statusText().contains("LSL: streaming studiotest-distances (1 consumer)"); },
+  ASSERT_TRUE(wait_until([&] { return w.statusText().contains("LSL: studiotest-distances, 1 consumer"); },
                          5000))
       << w.statusText().toStdString();
 
