@@ -44,14 +44,14 @@ LiveLslStreams::LiveLslStreams(const Rig& rig, const std::string& estimator, con
           options.network, server_options())),
       scratch_(static_cast<std::size_t>(rig.pair_count())),
       pose_scratch_(static_cast<std::size_t>(kPoseChannels * rig.pair_count())),
-      sample_rate_hz_(rig.sample_rate_hz) {
+      sample_rate_hz_(rig.sample_rate_hz),
+      frame_size_(rig.frame_size) {
   for (std::size_t k = 0; k < server_->size(); ++k) names_.push_back(server_->outlet(k).info().name);
 }
 
 void LiveLslStreams::restart() {
   anchored_ = false;
   fixed_ = false;
-  last_end_s_ = 0.0;
 }
 
 void LiveLslStreams::push_result(const FrameResult& result) {
@@ -61,7 +61,6 @@ void LiveLslStreams::push_result(const FrameResult& result) {
     anchored_ = true;
     fixed_ = result.time_s >= kAnchorSeconds;
   }
-  last_end_s_ = static_cast<double>(result.end) / sample_rate_hz_;
   const double stamp = t0_ + result.time_s;
   const bool poses = has_poses();
   for (std::size_t p = 0; p < scratch_.size() && p < result.pairs.size(); ++p) {
@@ -102,9 +101,9 @@ void LiveLslStreams::push_pending_start() {
   push_event(0.0, pending_start_);
 }
 
-void LiveLslStreams::mark_stop(const std::string& label) {
+void LiveLslStreams::mark_stop(const std::string& label, std::int64_t frames) {
   push_pending_start();
-  if (anchored_) push_event(last_end_s_, label);
+  if (anchored_) push_event(static_cast<double>(frames) * frame_size_ / sample_rate_hz_, label);
   start_pending_ = false;
 }
 

@@ -45,9 +45,11 @@ class LiveLslStreams {
   // A marker at the run's sample 0 ("session start: s.h5"), pushed as soon as t0 is
   // fixed (or at the run's end when it is shorter than that).
   void mark_start(const std::string& label);
-  // A marker at the end of the newest frame seen ("session stop: duration reached");
+  // A marker at the end of the session's last frame ("session stop: duration reached"),
+  // a session of `frames` rows: frames x frame_size / fs (each row ends a frame size
+  // later, io/record/session_record.h), whether or not the poller saw that frame;
   // pushes a pending start marker first.
-  void mark_stop(const std::string& label);
+  void mark_stop(const std::string& label, std::int64_t frames);
 
   bool has_poses() const { return server_->size() > kPosesOutlet; }
   std::uint64_t dropped() const;
@@ -61,8 +63,8 @@ class LiveLslStreams {
   std::vector<std::string> names_;
   std::vector<float> scratch_, pose_scratch_;
   double sample_rate_hz_ = 0.0;
+  int frame_size_ = 0;
   double t0_ = 0.0;
-  double last_end_s_ = 0.0;  // end of the newest frame, session time
   bool anchored_ = false, fixed_ = false;
   std::string pending_start_;
   bool start_pending_ = false;

@@ -162,7 +162,7 @@ RecordReport run_record(const RecordOptions& o, const RecordStatus& status) {
   r.coil_alarms = alarms.summary();
   const RecordingSummary& s = *acquisition.last_recording();
   if (lsl) {
-    lsl->mark_stop("session stop: " + s.end_reason);
+    lsl->mark_stop("session stop: " + s.end_reason, s.frames);
     r.lsl_dropped = lsl->dropped();
     r.lsl_notes = lsl->take_notes();
   }

@@ -77,7 +77,7 @@ void LiveWorkspace::stopRecording() {
   if (!recording()) return;
   tick();
   const io::RecordingSummary summary = acquisition_.stop_recording();  // closed when it returns
-  lsl_->markStop("session stop: " + summary.end_reason);
+  lsl_->markStop("session stop: " + summary.end_reason, summary.frames);
   lsl_->engineRestarted();
   logRecording(summary);
   if (running()) {
@@ -107,7 +107,7 @@ void LiveWorkspace::logRecording(const io::RecordingSummary& r) {
 
 void LiveWorkspace::onAcquisitionEvent(const io::AcquisitionEvent& ev) {
   if (ev.recording) {
-    lsl_->markStop("session stop: " + ev.recording->end_reason);
+    lsl_->markStop("session stop: " + ev.recording->end_reason, ev.recording->frames);
     logRecording(*ev.recording);
   }
   if (ev.kind != io::AcquisitionEvent::Kind::kNone) lsl_->runStopped();

@@ -437,7 +437,8 @@ void LiveWorkspace::stop() {
   acquisition_.stop();
   tick();
   if (had_recording && acquisition_.last_recording()) {
-    lsl_->markStop("session stop: " + acquisition_.last_recording()->end_reason);
+    lsl_->markStop("session stop: " + acquisition_.last_recording()->end_reason,
+                   acquisition_.last_recording()->frames);
     logRecording(*acquisition_.last_recording());
   }
   lsl_->runStopped();

@@ -119,8 +119,8 @@ void LslControl::markStart(const std::string& label) {
   if (streams_) streams_->mark_start(label);
 }
 
-void LslControl::markStop(const std::string& label) {
-  if (streams_) streams_->mark_stop(label);
+void LslControl::markStop(const std::string& label, std::int64_t frames) {
+  if (streams_) streams_->mark_stop(label, frames);
 }
 
 void LslControl::refresh() {

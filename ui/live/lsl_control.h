@@ -51,7 +51,7 @@ class LslControl : public QObject {
   void pushResult(const FrameResult& result);
   void pushEvent(double time_s, const std::string& label);
   void markStart(const std::string& label);
-  void markStop(const std::string& label);
+  void markStop(const std::string& label, std::int64_t frames);  // LiveLslStreams::mark_stop
   // Updates the status label (consumer count); the workspace calls it with its status.
   void refresh();
   QString statusText() const { return label_->isVisible() ? label_->text() : QString(); }
