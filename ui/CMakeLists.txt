@@ -28,6 +28,8 @@ add_library(metrack_ui STATIC
   live/lsl_reference_panel.cpp
   live/lsl_reference_panel.h
   live/live_recording.cpp
+  live/lsl_control.cpp
+  live/lsl_control.h
   live/byte_text.h
   live/live_workspace.h
   widgets/fixed_size.h

@@ -12,6 +12,7 @@
 #include "io/engine/engine.h"
 #include "io/jobs/lsl_stream.h"
 #include "io/lsl/reference_inlet.h"
+#include "io/jobs/lsl_live.h"
 #include "io/session_h5/session_types.h"
 
 namespace metrack::io {
@@ -37,7 +38,8 @@ struct RecordOptions {
   // The same lines are marked in the session as events while it records (a
   // replay as fast as possible may end first: docs/dev/decisions/0030).
   std::function<void(const std::string&)> on_alarm;
-  // Also serve the distances as LSL streams while recording (docs/user/lsl.md); off when empty.
+  // Also serve the distances, events (session start/stop, coil alarms) and poses as LSL
+  // streams while recording (docs/user/lsl.md); off when empty.
   std::optional<LslLiveOptions> lsl;
   // Take the optical reference from a motion-capture LSL stream of rigid bodies and
   // store it in the session as its reference (io/jobs/lsl_reference.h); off when empty.
@@ -73,6 +75,10 @@ struct RecordReport {
   std::vector<std::string> coil_alarms;
   // With lsl_reference: what was stored ("reference: 1875 samples from LSL stream ...").
   std::vector<std::string> reference_notes;
+  // --lsl: samples the outlets' hand-over queues refused, and the network side's notes
+  // (a consumer dropped for a malformed request, ...).
+  std::uint64_t lsl_dropped = 0;
+  std::vector<std::string> lsl_notes;
 };
 
 // status: called about twice a second with the engine's figures; returning
