@@ -8,6 +8,7 @@ add_library(metrack_ui STATIC
   live/distance_grid.cpp
   live/distance_grid.h
   widgets/elided_label.h
+  widgets/tile_grid.h
   live/spectrum_view.cpp
   live/spectrum_view.h
   live/coil_panel.cpp

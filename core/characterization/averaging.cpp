@@ -1,6 +1,7 @@
 #include "core/characterization/averaging.h"
 
 #include <cmath>
+#include <cstdio>
 #include <limits>
 #include <string>
 
@@ -43,9 +44,11 @@ AveragingProgress averaging_progress(const dsp::TransferEstimate& t, double band
       p.coherence_at_resonance = g2;
     }
   }
-  if (bins == 0)
-    throw Error("characterization: no frequency bin between " + std::to_string(band_low_hz) +
-                " and " + std::to_string(band_high_hz) + " Hz");
+  if (bins == 0) {
+    char band[64];  // "10 and 2000 Hz", not std::to_string's "10.000000"
+    std::snprintf(band, sizeof band, "%g and %g", band_low_hz, band_high_hz);
+    throw Error(std::string("characterization: no frequency bin between ") + band + " Hz");
+  }
   p.mean_coherence = sum_coherence / static_cast<double>(bins);
   p.ready = p.worst_error < ready_error;
   return p;

@@ -476,10 +476,13 @@ double median(std::vector<double> v) {
 SensorFit fit_sensor(const TransferEstimate& transfer, const FitConfig& config,
                      std::span<const double> carriers_hz) {
   const std::size_t nb = transfer.frequency_hz.size();
-  if (transfer.segments < config.min_segments)
+  if (transfer.segments < config.min_segments) {
+    char bin[32];  // "0.25 Hz", not std::to_string's "0.250000"
+    std::snprintf(bin, sizeof bin, "%g", transfer.bin_hz);
     throw Error("characterization sweep too short: " + std::to_string(transfer.segments) +
                 " Welch segment(s), at least " + std::to_string(config.min_segments) +
-                " needed at this resolution (" + std::to_string(transfer.bin_hz) + " Hz bins)");
+                " needed at this resolution (" + bin + " Hz bins)");
+  }
   if (nb < 3 || transfer.h_v_per_t.size() != nb || transfer.asd_ratio_v_per_t.size() != nb ||
       transfer.coherence.size() != nb || !(transfer.bin_hz > 0.0))
     throw Error("characterization: malformed transfer estimate");

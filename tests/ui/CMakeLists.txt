@@ -10,6 +10,15 @@ target_compile_definitions(metrack_ui_tests PRIVATE METRACK_H5PY_PYTHON="${METRA
   METRACK_CLI="$<TARGET_FILE:metrack>")
 add_dependencies(metrack_ui_tests metrack)  # Review's exports against the CLI's files
 
+# The studio at the screen sizes labs have (docs/dev/decisions/0043-layout-at-lab-screen-sizes.md),
+# at device pixel ratio 1 and, a program of its own (QT_SCALE_FACTOR is read
+# once, by QApplication), 2.
+metrack_add_test(metrack_ui_layout_tests
+  SOURCES shell/layout_test.cpp LIBS metrack_ui Qt6::Test LABEL gui)
+metrack_add_test(metrack_ui_layout_dpr2_tests
+  SOURCES shell/layout_test.cpp LIBS metrack_ui Qt6::Test LABEL gui)
+target_compile_definitions(metrack_ui_layout_dpr2_tests PRIVATE METRACK_LAYOUT_SCALE=2)
+
 # The README's screenshots (a tool, not a test): studio_screenshots OUT_DIR.
 add_executable(studio_screenshots studio_screenshots.cpp)
 target_link_libraries(studio_screenshots PRIVATE metrack_ui Qt6::Test)

@@ -1,5 +1,6 @@
 // Writes the README's screenshots of metrack-studio (not a test): runs the
-// simulated rig for a while, then grabs each main view at 1600 x 1000.
+// simulated rig for a while, then grabs each main view at 1366 x 768 (the
+// laptop size labs have most; docs/dev/decisions/0043-layout-at-lab-screen-sizes.md).
 //   DISPLAY=:99 studio_screenshots OUT_DIR [calibrate]   (or QT_QPA_PLATFORM=offscreen)
 // "calibrate" / "review" / "wiring": only those workspaces (or the wiring check's dialog).
 #include <QApplication>
@@ -60,7 +61,7 @@ using metrack::test::wait_until;  // (predicate, timeout in ms)
 bool characterize_shots(const QString& out, const QString& work) {
   using metrack::ui::CharacterizeWorkspace;
   metrack::ui::ShellWindow shell;
-  shell.resize(1600, 1000);
+  shell.resize(1366, 768);
   shell.show();
   shell.switchTo(metrack::ui::ShellWindow::kLive);
   if (!shell.live()->start()) return false;
@@ -102,7 +103,7 @@ bool characterize_shots(const QString& out, const QString& work) {
 bool calibrate_shots(const QString& out, const QString& work) {
   using metrack::ui::CalibrateWorkspace;
   metrack::ui::ShellWindow shell;
-  shell.resize(1600, 1000);
+  shell.resize(1366, 768);
   shell.show();
   shell.switchTo(metrack::ui::ShellWindow::kCalibrate);
   CalibrateWorkspace* ws = shell.calibrate();
@@ -168,7 +169,7 @@ bool review_shots(const QString& out, const QString& work) {
                                      .task = "treadmill walk 1 m/s",
                                      .operator_name = "JD"});
   metrack::ui::ShellWindow shell;
-  shell.resize(1600, 1000);
+  shell.resize(1366, 768);
   shell.show();
   shell.switchTo(metrack::ui::ShellWindow::kReview);
   metrack::ui::ReviewWorkspace* ws = shell.review();
@@ -187,7 +188,7 @@ bool review_shots(const QString& out, const QString& work) {
     preview = ws->findChild<QDialog*>("reportPreview");
   }
   if (preview) {
-    preview->resize(900, 1000);
+    preview->resize(900, 768);
     QTest::qWait(300);
     ok &= preview->grab().save(out + "/report-preview.png");
     preview->close();
@@ -248,7 +249,7 @@ int main(int argc, char** argv) {
   if (argc > 2 && QString(argv[2]) == "review") return review_shots(out, config.path()) ? 0 : 1;
   if (argc > 2 && QString(argv[2]) == "wiring") return wiring_shots(out, config.path()) ? 0 : 1;
   metrack::ui::LiveWorkspace w;
-  w.resize(1600, 1000);
+  w.resize(1366, 768);
   w.show();
   if (!w.start()) return 1;
   QTest::qWait(12000);  // past phase learning (10 s) and the coils' nominal (2 s)

@@ -39,10 +39,9 @@ QWizardPage* CalibrateWorkspace::buildAlignPage() {
   auto* page = new GatedPage(this);
   page->setTitle("3  Align the references in time");
   page->setSubTitle(
-      "The optical system and the audio interface have separate clocks. For every imported "
-      "reference the offset is estimated from the uncalibrated distances of all pairs against "
-      "the reference distances (±2 s, then to 1 ms). Check the plot; accept or give the offset. "
-      "Recordings with a stored reference (the simulator's truth) need none.");
+      "The optical system and the audio interface have separate clocks: each imported "
+      "reference's offset is estimated from all pairs' uncalibrated distances (±2 s, then to "
+      "1 ms). Check the plot, then accept or give the offset; a stored reference needs none.");
   auto* layout = new QVBoxLayout(page);
   auto* split = new QSplitter(Qt::Vertical, page);
   align_table_ = wizard::make_table(

@@ -171,7 +171,9 @@ QWizardPage* CalibrateWorkspace::buildCollectPage() {
   coverage_table_->setObjectName("calibrationCoverage");
   histogram_ = new PlotWidget(bottom);
   histogram_->setXRange(5.0, 65.0);
+  histogram_->setObjectName("calibrationCoverageHistogram");
   histogram_->setYAuto(true, 10.0);
+  histogram_->setYFloor(0.0);  // counts: from 0 up, also with none yet
   histogram_->setXLabel("reference distance (cm)");
   histogram_->setYLabel("training samples");
   histogram_curve_ = histogram_->addStaticCurve(QColor(40, 90, 170), "training");

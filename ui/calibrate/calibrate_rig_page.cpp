@@ -44,10 +44,11 @@ QWizardPage* CalibrateWorkspace::buildRigPage() {
       "own truth, or the optical motion-capture system's reference files (one per recording).");
   auto* layout = new QVBoxLayout(page);
   sim_radio_ = new QRadioButton("Simulated rig — the simulator's truth is the reference", page);
-  file_radio_ = new QRadioButton(
-      "Rig file — an audio interface records; optical reference files (reference TSV) are "
-      "imported after each recording",
-      page);
+  // The second half as the tooltip: the whole line did not fit a 1024 px screen.
+  file_radio_ = new QRadioButton("Rig file — an audio interface records; optical references",
+                                 page);
+  file_radio_->setToolTip(
+      "The optical reference files (reference TSV) are imported after each recording");
   sim_radio_->setChecked(true);
   auto* sim_box = new QGroupBox("Simulated rig", page);
   auto* sim_form = new QFormLayout(sim_box);

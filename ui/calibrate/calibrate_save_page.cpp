@@ -43,10 +43,9 @@ QWizardPage* CalibrateWorkspace::buildSavePage() {
   auto* page = new GatedPage(this);
   page->setTitle("6  Save and apply");
   page->setSubTitle(
-      "The calibration JSON is what `metrack process --calibration`, `record` and the Live "
-      "workspace apply. The calibration set (HDF5) keeps what it was trained on — each "
-      "recording's file name and SHA-256, the offsets, every frame's field ratios and reference "
-      "distance, the tables — so it can be audited or retrained (`metrack calibrate --set`).");
+      "The calibration JSON is what `metrack process --calibration`, `record` and Live apply. "
+      "The calibration set (HDF5) keeps what it was trained on (files and SHA-256, offsets, "
+      "every frame's ratios and reference) for audits and retraining (`metrack calibrate --set`).");
   auto* layout = new QVBoxLayout(page);
   auto* form = new QFormLayout;
   calibration_path_ = new QLineEdit(page);

@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <string>
 
 #include <QComboBox>
 #include <QDoubleSpinBox>
@@ -33,6 +34,16 @@ namespace {
 using wizard::cm;
 using wizard::message_label;
 using wizard::show_message;
+
+// Why a pair's training stopped, in words: the report's key
+// (core/calibration/fit_result.h to_string) is for files, not for people.
+QString stop_reason_text(const std::string& key) {
+  if (key == "converged") return "converged";
+  if (key == "max_iterations") return "stopped at the iteration limit";
+  if (key == "line_search_failed") return "stopped: no step lowered the error";
+  if (key == "cancelled") return "cancelled (best weights kept)";
+  return QString::fromStdString(key);
+}
 
 }  // namespace
 
@@ -77,17 +88,21 @@ QWizardPage* CalibrateWorkspace::buildTrainPage() {
   form_row->addWidget(method_);
   form_row->addWidget(new QLabel("estimator", page));
   form_row->addWidget(estimator_);
-  form_row->addWidget(new QLabel("threads", page));
-  form_row->addWidget(threads_);
-  form_row->addWidget(new QLabel("range", page));
-  form_row->addWidget(max_distance_);
-  form_row->addWidget(train_button_);
-  form_row->addWidget(cancel_button_);
   form_row->addStretch(1);
+  // Two rows: in one, the controls needed ~990 px (decision 0043).
+  auto* run_row = new QHBoxLayout;
+  run_row->addWidget(new QLabel("threads", page));
+  run_row->addWidget(threads_);
+  run_row->addWidget(new QLabel("range", page));
+  run_row->addWidget(max_distance_);
+  run_row->addWidget(train_button_);
+  run_row->addWidget(cancel_button_);
+  run_row->addStretch(1);
   train_progress_ = new QProgressBar(page);
   train_progress_->setRange(0, 100);
   auto* split = new QSplitter(Qt::Horizontal, page);
   train_table_ = wizard::make_table({"pair", "iterations", "RMS error (mm)", "state"}, split);
+  train_table_->setObjectName("calibrationTrainTable");
   cost_plot_ = new PlotWidget(split);
   cost_plot_->setXLabel("iteration");
   cost_plot_->setYLabel("RMS error on the training data (mm)");
@@ -99,6 +114,7 @@ QWizardPage* CalibrateWorkspace::buildTrainPage() {
   split->setSizes({480, 1000});
   train_message_ = message_label(page);
   layout->addLayout(form_row);
+  layout->addLayout(run_row);
   layout->addWidget(train_progress_);
   layout->addWidget(split, 1);
   layout->addWidget(train_message_);
@@ -214,7 +230,7 @@ void CalibrateWorkspace::refreshTrain() {
     if (report_) {
       const auto p = report_->calibration.pairs.find(name);
       state = p == report_->calibration.pairs.end() ? "left uncalibrated (too few samples)"
-                                                    : QString::fromStdString(p->second.stop_reason);
+                                                    : stop_reason_text(p->second.stop_reason);
     }
     train_table_->setItem(i, 0, wizard::cell(QString::fromStdString(name)));
     train_table_->setItem(i, 1, wizard::cell(c ? QString::number(c->size()) : "", true));

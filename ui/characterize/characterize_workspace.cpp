@@ -58,7 +58,6 @@ PlotWidget* make_plot(const QString& y_label, QWidget* parent) {
   p->setYLabel(y_label);
   p->setInteractive(true);
   p->setLegendVisible(true);
-  p->setMinimumHeight(150);
   return p;
 }
 
@@ -94,14 +93,22 @@ CharacterizeWorkspace::CharacterizeWorkspace(QWidget* parent) : QMainWindow(pare
   coherence_plot_->setLegendVisible(false);
   for (PlotWidget* p : {magnitude_plot_, phase_plot_, coherence_plot_})
     for (const double f : kCarriers_hz) p->addVerticalMarker(f, kCarrier, {}, Qt::DotLine);
-  setCentralWidget(central);
+  // Four plots of at least PlotWidget's minimum height do not fit a 700 px
+  // screen beside the queue: the column scrolls there.
+  auto* central_scroll = new QScrollArea(this);
+  central_scroll->setObjectName("spectraScroll");
+  central_scroll->setFrameShape(QFrame::NoFrame);
+  central_scroll->setWidgetResizable(true);
+  central_scroll->setHorizontalScrollBarPolicy(Qt::ScrollBarAlwaysOff);
+  central_scroll->setWidget(central);
+  setCentralWidget(central_scroll);
 
   // -- docks
   setup_ = new BenchSetupPanel(this);
   auto* scroll = new QScrollArea(this);
   scroll->setWidget(setup_);
   scroll->setWidgetResizable(true);
-  scroll->setMinimumWidth(setup_->sizeHint().width() + 24);
+  scroll->setMinimumWidth(setup_->minimumSizeHint().width() + 24);
   scroll->setHorizontalScrollBarPolicy(Qt::ScrollBarAlwaysOff);
   QDockWidget* setup_dock = addDock("Setup", "setupDock", scroll, Qt::LeftDockWidgetArea);
 
@@ -120,7 +127,6 @@ CharacterizeWorkspace::CharacterizeWorkspace(QWidget* parent) : QMainWindow(pare
   residual_plot_->setYAuto(true, 1.0);
   residual_ = residual_plot_->addStaticCurve(kRefined, "refined − measured");
   residual_plot_->addHorizontalMarker(0.0, kCarrier, {}, Qt::SolidLine);
-  fit->setMinimumWidth(480);
   fit->setStretchFactor(0, 3);
   fit->setStretchFactor(1, 1);
   QDockWidget* fit_dock = addDock("Fit (Figure 3)", "fitDock", fit, Qt::RightDockWidgetArea);
@@ -134,7 +140,7 @@ CharacterizeWorkspace::CharacterizeWorkspace(QWidget* parent) : QMainWindow(pare
   table_->setEditTriggers(QAbstractItemView::NoEditTriggers);
   table_->setSelectionBehavior(QAbstractItemView::SelectRows);
   table_->verticalHeader()->hide();
-  table_->setMinimumHeight(150);
+  table_->setMinimumHeight(100);  // its header and three rows
   QDockWidget* queue_dock =
       addDock("Queue and results", "queueDock", table_, Qt::BottomDockWidgetArea);
 
@@ -144,7 +150,7 @@ CharacterizeWorkspace::CharacterizeWorkspace(QWidget* parent) : QMainWindow(pare
   QDockWidget* log_dock = addDock("Log", "logDock", log_, Qt::BottomDockWidgetArea);
   tabifyDockWidget(queue_dock, log_dock);
   queue_dock->raise();
-  resizeDocks({setup_dock, fit_dock}, {380, 560}, Qt::Horizontal);
+  resizeDocks({setup_dock, fit_dock}, {330, 420}, Qt::Horizontal);
   resizeDocks({queue_dock}, {230}, Qt::Vertical);
 
   // -- actions
@@ -500,6 +506,9 @@ void CharacterizeWorkspace::onFitDone(const io::JobOutcome& outcome) {
             .arg(r.result.fit.sensitivity_v_per_t / 1e3, 0, 'f', 2)
             .arg(r.result.fit.refined.error_db, 0, 'f', 3)
             .arg(r.quality.passed() ? QString(", passes the gates") : ", " + item.message));
+    // The fit's warnings, as `metrack characterize` prints them ("warning: ...").
+    for (const std::string& w : r.result.fit.warnings)
+      log(item.element + ": warning: " + QString::fromStdString(w));
     message(r.quality.passed() ? item.element + " fitted" : item.element + ": " + item.message,
             !r.quality.passed());
   } else {

@@ -1,11 +1,13 @@
 #include "ui/live/coil_panel.h"
 
+#include <algorithm>
 #include <cmath>
 
 #include <QGridLayout>
 #include <QVBoxLayout>
 
 #include "ui/widgets/elided_label.h"
+#include "ui/widgets/tile_grid.h"
 #include "ui/plots/on_screen.h"
 
 namespace metrack::ui {
@@ -26,14 +28,19 @@ CoilPanel::CoilPanel(const Rig& rig, QWidget* parent) : QWidget(parent) {
   banner_->setObjectName("coilBanner");
   banner_->setWordWrap(true);
   outer->addWidget(banner_);
-  auto* grid = new QGridLayout();
-  grid->setSpacing(6);
-  outer->addLayout(grid, 1);
+  // An actuator's coils as a row where they fit, fewer columns and a scroll
+  // bar on small screens (ui/widgets/tile_grid.h).
+  std::size_t coils_per_actuator = 1;
+  for (const auto& actuator : rig.actuators)
+    coils_per_actuator = std::max(coils_per_actuator, actuator.coils.size());
+  auto* grid = new TileGrid(static_cast<int>(coils_per_actuator), this);
+  grid->setObjectName("coilTiles");
+  outer->addWidget(grid, 1);
   for (int a = 0; a < static_cast<int>(rig.actuators.size()); ++a) {
     for (int j = 0; j < static_cast<int>(rig.actuators[a].coils.size()); ++j) {
       const Coil& c = rig.actuators[a].coils[j];
       Tile t;
-      t.box = new QWidget(this);
+      t.box = new QWidget(grid->content());
       t.box->setObjectName("coilTile");
       t.box->setStyleSheet(kTileStyle);
       auto* v = new QVBoxLayout(t.box);
@@ -65,9 +72,8 @@ CoilPanel::CoilPanel(const Rig& rig, QWidget* parent) : QWidget(parent) {
       t.plot->setInteractive(true);
       t.history = std::make_unique<SeriesBuffer>(kHistoryCapacity);
       t.plot->addCurve(t.history.get(), kCurrentColor, "RMS current");
-      t.plot->setMinimumHeight(90);
       v->addWidget(t.plot, 1);
-      grid->addWidget(t.box, a, j);
+      grid->addTile(t.box);
       tiles_.push_back(std::move(t));
     }
   }

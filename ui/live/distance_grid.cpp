@@ -9,6 +9,7 @@
 
 #include "ui/widgets/elided_label.h"
 #include "ui/widgets/fixed_size.h"
+#include "ui/widgets/tile_grid.h"
 
 namespace metrack::ui {
 
@@ -48,21 +49,24 @@ DistanceGrid::DistanceGrid(const Rig& rig, QWidget* parent) : QWidget(parent) {
       "Freeze the plots (acquisition and recording go on). "
       "While paused: mouse wheel zooms, drag pans, double-click resets.");
   bar->addWidget(pause_);
+  // The curves' key; how to zoom is its tooltip (the bar fits 1024 px screens).
   auto* legend = new QLabel(
       "<span style='color:#005ab5'>━ estimate</span>&nbsp;&nbsp;"
-      "<span style='color:#d55e00'>╌ reference</span>&nbsp;&nbsp;"
-      "<span style='color:gray'>wheel: zoom y · double-click: reset</span>",
+      "<span style='color:#d55e00'>╌ reference</span>",
       this);
   legend->setTextFormat(Qt::RichText);
+  legend->setToolTip("Mouse wheel: zoom the y axis · double-click: reset");
   bar->addSpacing(12);
   bar->addWidget(legend);
   bar->addStretch(1);
   outer->addLayout(bar);
 
-  auto* grid = new QGridLayout();
-  grid->setSpacing(6);
-  outer->addLayout(grid, 1);
   const int sensors = static_cast<int>(rig.sensors.size());
+  // Sensors as columns where they fit (the paper's Figure 5), fewer columns
+  // and a scroll bar on small screens (ui/widgets/tile_grid.h).
+  auto* grid = new TileGrid(sensors, this);
+  grid->setObjectName("distanceTiles");
+  outer->addWidget(grid, 1);
   // What a tile's second value can show: the reference, or why there is no
   // estimate.
   QStringList reference_texts{QString("ref ") + kWidestDistance};
@@ -74,7 +78,7 @@ DistanceGrid::DistanceGrid(const Rig& rig, QWidget* parent) : QWidget(parent) {
   for (int a = 0; a < static_cast<int>(rig.actuators.size()); ++a) {
     for (int s = 0; s < sensors; ++s) {
       Tile t;
-      auto* box = new QWidget(this);
+      auto* box = new QWidget(grid->content());
       box->setObjectName("pairTile");
       box->setStyleSheet(
           "#pairTile { background: palette(base); border: 1px solid palette(mid); border-radius: "
@@ -117,9 +121,8 @@ DistanceGrid::DistanceGrid(const Rig& rig, QWidget* parent) : QWidget(parent) {
       t.reference = std::make_unique<SeriesBuffer>(kSeriesCapacity);
       t.plot->addCurve(t.estimate.get(), kEstimateColor, "estimate");
       t.plot->addCurve(t.reference.get(), kReferenceColor, "reference", true);
-      t.plot->setMinimumHeight(110);
       v->addWidget(t.plot, 1);
-      grid->addWidget(box, a, s);
+      grid->addTile(box);
       tiles_.push_back(std::move(t));
     }
   }

@@ -24,6 +24,7 @@
 #include "io/rig_json.h"
 #include "ui/live/byte_text.h"
 #include "ui/plots/on_screen.h"
+#include "ui/widgets/elided_label.h"
 #include "ui/live/record_dialog.h"
 
 namespace metrack::ui {
@@ -156,7 +157,7 @@ LiveWorkspace::LiveWorkspace(QWidget* parent) : QMainWindow(parent) {
   view->addAction("Tile all live views", this, &LiveWorkspace::tileViews);
   menus_ = {file, acquisition, view};
 
-  state_label_ = new QLabel(this);
+  state_label_ = new ElidedLabel({}, this);  // the source's description: long on small screens
   rate_label_ = new QLabel(this);
   drop_label_ = new QLabel(this);
   device_label_ = new QLabel(this);
@@ -649,14 +650,16 @@ void LiveWorkspace::tileViews() {
   for (QDockWidget* d : {source_dock_, rig_dock_, log_dock_}) d->hide();
   addDockWidget(Qt::RightDockWidgetArea, distance_dock_);
   splitDockWidget(distance_dock_, spectrum_dock_, Qt::Horizontal);
+  // Coils and health side by side below the spectra: three views one above
+  // the other did not fit a 768 px screen (decision 0043).
   splitDockWidget(spectrum_dock_, coil_dock_, Qt::Vertical);
-  splitDockWidget(coil_dock_, health_dock_, Qt::Vertical);
+  splitDockWidget(coil_dock_, health_dock_, Qt::Horizontal);
   pose_dock_->setFloating(false);
   tabifyDockWidget(health_dock_, pose_dock_);
   health_dock_->raise();
   resizeDocks({distance_dock_, spectrum_dock_}, {width() * 48 / 100, width() * 52 / 100},
               Qt::Horizontal);
-  resizeDocks({spectrum_dock_, coil_dock_, health_dock_}, {30, 35, 35}, Qt::Vertical);
+  resizeDocks({spectrum_dock_, coil_dock_}, {40, 60}, Qt::Vertical);
 }
 
 void LiveWorkspace::reportError(const QString& title, const QString& message) {

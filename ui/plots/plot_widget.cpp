@@ -3,10 +3,16 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <optional>
+#include <utility>
 #include <vector>
 
 #include <qcustomplot.h>
 #include <QEvent>
+#include <QFontMetrics>
+#include <QHelpEvent>
+#include <QResizeEvent>
+#include <QToolTip>
 #include <QVBoxLayout>
 
 #include "ui/plots/on_screen.h"
@@ -15,6 +21,7 @@
 namespace metrack::ui {
 
 namespace {
+constexpr int kMarkerLabelMaxPx = 110;  // fits along a plot of PlotWidget::kMinHeightPx
 constexpr double kYMargin = 0.08;  // fraction of the span added above and below in auto range
 
 // A marker's label: small, in a darker shade of its line, clipped to the
@@ -45,6 +52,9 @@ struct PlotWidget::Impl {
   bool strip = true;  // scrolling time axis
   bool y_auto = false;
   double y_min_span = 0.0;
+  std::optional<double> y_floor;
+  std::vector<std::pair<QCPItemText*, QString>> marker_tips;  // elided labels, whole texts
+  QCPLayoutGrid* legend_row = nullptr;  // the legend's row above the axes (setLegendVisible)
   double y_lo = 0.0, y_hi = 1.0;  // the configured fixed range
   bool log_y = false;
   bool frozen = false;
@@ -58,6 +68,11 @@ PlotWidget::PlotWidget(QWidget* parent) : QWidget(parent), d_(std::make_unique<I
   auto* layout = new QVBoxLayout(this);
   layout->setContentsMargins(0, 0, 0, 0);
   d_->plot = new QCustomPlot(this);
+  // The plot's own minimum (its legend's width in one row, its labels) does
+  // not decide the layout: every plot gets at least kMinWidthPx x
+  // kMinHeightPx, and the legend wraps to its width (adaptLegend).
+  d_->plot->setMinimumSize(1, 1);
+  setMinimumSize(kMinWidthPx, kMinHeightPx);
   d_->plot->setNoAntialiasingOnDrag(true);
   d_->plot->setPlottingHint(QCP::phFastPolylines, true);
   // QCustomPlot's default repaints each plot at once, one flush to the window
@@ -80,8 +95,15 @@ PlotWidget::PlotWidget(QWidget* parent) : QWidget(parent), d_(std::make_unique<I
   // studio's GUI thread for the legends nobody saw).
   d_->plot->setAutoAddPlottableToLegend(false);
   d_->plot->legend->setVisible(false);
-  d_->plot->legend->setBrush(QColor(255, 255, 255, 220));
-  d_->plot->axisRect()->insetLayout()->setInsetAlignment(0, Qt::AlignTop | Qt::AlignRight);
+  // The legend in a row of its own above the axis rect (one line, items side
+  // by side): inside the axis rect it covered the curves of small plots
+  // (docs/dev/decisions/0043-layout-at-lab-screen-sizes.md).
+  d_->plot->legend->setFillOrder(QCPLegend::foColumnsFirst);
+  d_->plot->legend->setBorderPen(Qt::NoPen);
+  d_->plot->legend->setBrush(Qt::NoBrush);
+  d_->plot->legend->setMargins(QMargins(2, 0, 2, 0));
+  d_->plot->legend->setRowSpacing(0);
+  d_->plot->legend->setColumnSpacing(6);
   layout->addWidget(d_->plot);
   d_->plot->installEventFilter(this);
   connect(d_->plot, &QCustomPlot::mouseWheel, this, [this] { d_->user_y = true; });
@@ -107,6 +129,7 @@ int PlotWidget::addCurve(const SeriesBuffer* series, const QColor& color, const 
   g->setAdaptiveSampling(true);
   if (d_->plot->legend->visible()) g->addToLegend();
   d_->curves.push_back({series, g});
+  adaptLegend();
   return static_cast<int>(d_->curves.size()) - 1;
 }
 
@@ -161,6 +184,7 @@ void PlotWidget::setCurveVisible(int curve, bool visible) {
     g->addToLegend();
   else
     g->removeFromLegend();
+  adaptLegend();
 }
 
 void PlotWidget::setCurveName(int curve, const QString& name) {
@@ -207,6 +231,7 @@ void PlotWidget::setXWindow(double seconds) {
 void PlotWidget::setXRange(double lo, double hi) {
   d_->strip = false;
   d_->plot->xAxis->setRange(lo, hi);
+  adaptXTicks();
 }
 
 void PlotWidget::setYRange(double lo, double hi) {
@@ -220,12 +245,40 @@ void PlotWidget::setYAuto(bool on, double min_span) {
   d_->y_min_span = min_span;
 }
 
+void PlotWidget::setYFloor(double lo) {
+  d_->y_floor = lo;
+}
+
 void PlotWidget::setLegendVisible(bool visible) {
+  // A row of its own above the axis rect, holding the legend and a spacer:
+  // a layout column is no wider than its narrowest element's maximum, so the
+  // legend alone in the plot's column would make the axis rect as narrow.
+  QCPLayoutGrid* layout = d_->plot->plotLayout();
+  if (!d_->legend_row) {
+    d_->legend_row = new QCPLayoutGrid;
+    d_->plot->axisRect()->insetLayout()->take(d_->plot->legend);
+    d_->legend_row->addElement(0, 0, d_->plot->legend);
+    d_->legend_row->addElement(0, 1, new QCPLayoutElement(d_->plot));
+    d_->legend_row->setColumnStretchFactor(0, 1.0);
+    d_->legend_row->setColumnStretchFactor(1, 0.001);
+    d_->legend_row->setMargins(QMargins(0, 0, 0, 0));
+  }
+  const bool placed = layout->elementCount() > 1 && layout->element(0, 0) == d_->legend_row;
+  if (visible && !placed) {
+    layout->insertRow(0);
+    layout->addElement(0, 0, d_->legend_row);
+    layout->setRowStretchFactor(0, 0.001);  // as high as its text, no more
+    layout->setRowSpacing(0);
+  } else if (!visible && placed) {
+    layout->take(d_->legend_row);
+    layout->simplify();
+  }
   d_->plot->legend->setVisible(visible);
   d_->plot->legend->clearItems();
   if (!visible) return;
   for (const auto& c : d_->curves)
     if (c.graph->visible()) c.graph->addToLegend();
+  adaptLegend();
 }
 
 void PlotWidget::setBackground(const QColor& color) {
@@ -244,8 +297,13 @@ void PlotWidget::addVerticalMarker(double x, const QColor& color, const QString&
   d_->markers.push_back(line);
   if (label.isEmpty()) return;
   // Along the line, from the top of the plot, in plot x and axis-rect y.
-  QCPItemText* text = marker_label(d_->plot, font(), label, color);
+  // Along the line a long label (an event's annotation) would run out of
+  // the plot: elided, its whole text the label's tooltip (eventFilter).
+  const QString shown =
+      QFontMetrics(font()).elidedText(label, Qt::ElideRight, kMarkerLabelMaxPx);
+  QCPItemText* text = marker_label(d_->plot, font(), shown, color);
   d_->markers.push_back(text);
+  if (shown != label) d_->marker_tips.emplace_back(text, label);
   text->position->setTypeX(QCPItemPosition::ptPlotCoords);
   text->position->setTypeY(QCPItemPosition::ptAxisRectRatio);
   text->position->setCoords(x, 0.01);
@@ -275,6 +333,7 @@ void PlotWidget::addHorizontalMarker(double y, const QColor& color, const QStrin
 void PlotWidget::clearMarkers() {
   for (QCPAbstractItem* m : d_->markers) d_->plot->removeItem(m);
   d_->markers.clear();
+  d_->marker_tips.clear();
 }
 
 void PlotWidget::setInteractive(bool on) {
@@ -344,11 +403,19 @@ void PlotWidget::refresh() {
       if (d_->log_y && y_min > 0.0) {
         // A log axis: the margin as a factor.
         d_->plot->yAxis->setRange(y_min / 1.5, y_max * 1.5);
+      } else if (d_->y_floor) {
+        const double lo = std::min(*d_->y_floor, y_min);
+        const double span = std::max(y_max - lo, d_->y_min_span);
+        d_->plot->yAxis->setRange(lo, lo + (1.0 + kYMargin) * span);
       } else {
         const double mid = 0.5 * (y_min + y_max);
         const double span = std::max(y_max - y_min, d_->y_min_span);
         d_->plot->yAxis->setRange(mid - (0.5 + kYMargin) * span, mid + (0.5 + kYMargin) * span);
       }
+    } else if (d_->y_auto && !d_->user_y && d_->y_floor) {
+      // Nothing to show: from the floor up, not around zero.
+      d_->plot->yAxis->setRange(*d_->y_floor,
+                                *d_->y_floor + (d_->y_min_span > 0.0 ? d_->y_min_span : 1.0));
     }
   }
   if (!on_screen(this)) {
@@ -374,7 +441,20 @@ bool PlotWidget::eventFilter(QObject* watched, QEvent* event) {
     d_->stale = false;
     d_->plot->replot(QCustomPlot::rpQueuedRefresh);
   }
+  if (watched == d_->plot && event->type() == QEvent::ToolTip) {
+    const QString tip = markerTip(static_cast<QHelpEvent*>(event)->pos());
+    if (!tip.isEmpty()) {
+      QToolTip::showText(static_cast<QHelpEvent*>(event)->globalPos(), tip, this);
+      return true;
+    }
+  }
   return QWidget::eventFilter(watched, event);
+}
+
+QString PlotWidget::markerTip(const QPoint& pos) const {
+  for (const auto& [item, label] : d_->marker_tips)
+    if (item->selectTest(pos, false) >= 0.0 && item->selectTest(pos, false) < 3.0) return label;
+  return {};
 }
 
 int PlotWidget::drawCount() const {
@@ -416,6 +496,68 @@ bool PlotWidget::drawnAbove(int upper, int lower) const {
 
 std::pair<double, double> PlotWidget::xRange() const {
   return {d_->plot->xAxis->range().lower, d_->plot->xAxis->range().upper};
+}
+
+std::pair<double, double> PlotWidget::yRange() const {
+  return {d_->plot->yAxis->range().lower, d_->plot->yAxis->range().upper};
+}
+
+void PlotWidget::resizeEvent(QResizeEvent* event) {
+  QWidget::resizeEvent(event);
+  adaptXTicks();
+  adaptLegend();
+}
+
+void PlotWidget::adaptLegend() {
+  QCPLegend* legend = d_->plot->legend;
+  if (!legend->visible() || legend->itemCount() == 0) return;
+  int widest = 1;
+  for (int i = 0; i < legend->itemCount(); ++i)
+    if (const QCPAbstractLegendItem* item = legend->item(i))  // a wrapped grid has empty cells
+      widest = std::max(widest, item->minimumOuterSizeHint().width());
+  const int per_row = std::max(1, (width() - 10) / (widest + legend->columnSpacing()));
+  if (legend->wrap() != per_row) {
+    legend->setWrap(per_row);
+    legend->setFillOrder(QCPLegend::foColumnsFirst, true);  // re-flow the items
+  }
+}
+
+void PlotWidget::adaptXTicks() {
+  // A label's width: the wider of the range's ends as the axis prints them,
+  // at least four digits (a strip chart's seconds grow). Two labels' widths
+  // per tick leave a label's width between neighbours.
+  QCPAxis* x = d_->plot->xAxis;
+  const QFontMetrics fm(x->tickLabelFont());
+  const QCPRange r = x->range();
+  const int label_px = std::max({fm.horizontalAdvance(QString::number(r.lower, 'g', 6)),
+                                 fm.horizontalAdvance(QString::number(r.upper, 'g', 6)),
+                                 fm.horizontalAdvance("0000")});
+  // The axis is the widget's width less the y axis' labels (about 5 digits).
+  const int axis_px = std::max(1, width() - fm.horizontalAdvance("000000") - 20);
+  x->ticker()->setTickCount(std::clamp(axis_px / (2 * label_px), 2, 8));
+}
+
+int PlotWidget::xTickLabelGapPx() const {
+  d_->plot->replot(QCustomPlot::rpImmediateRefresh);  // the axes laid out at today's size
+  const QCPAxis* x = d_->plot->xAxis;
+  const QCPRange r = x->range();
+  QVector<double> ticks;
+  QVector<QString> labels;
+  x->ticker()->generate(r, d_->plot->locale(), x->numberFormat().at(0), x->numberPrecision(),
+                        ticks, nullptr, &labels);
+  const QFontMetrics fm(x->tickLabelFont());
+  double prev_right = 0.0;
+  bool first = true;
+  int gap = std::numeric_limits<int>::max();
+  for (int i = 0; i < ticks.size(); ++i) {
+    if (ticks[i] < r.lower || ticks[i] > r.upper) continue;
+    const double centre = x->coordToPixel(ticks[i]);
+    const double half = 0.5 * fm.horizontalAdvance(labels.value(i));
+    if (!first) gap = std::min(gap, static_cast<int>(std::floor(centre - half - prev_right)));
+    prev_right = centre + half;
+    first = false;
+  }
+  return gap;
 }
 
 }  // namespace metrack::ui

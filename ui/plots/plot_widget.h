@@ -18,6 +18,12 @@ class SeriesBuffer;
 class PlotWidget : public QWidget {
   Q_OBJECT
  public:
+  // The smallest plot that still reads, and every PlotWidget's minimum size
+  // (docs/dev/decisions/0043-layout-at-lab-screen-sizes.md): layouts that
+  // cannot give each plot that much put them in a scroll area.
+  static constexpr int kMinWidthPx = 240;
+  static constexpr int kMinHeightPx = 140;
+
   explicit PlotWidget(QWidget* parent = nullptr);
   ~PlotWidget() override;
 
@@ -48,6 +54,10 @@ class PlotWidget : public QWidget {
   // Fit the y axis to the visible data on every refresh (with a margin),
   // spanning at least min_span (linear axes).
   void setYAuto(bool on, double min_span = 0.0);
+  // The automatic y axis never goes below `lo` (counts, magnitudes), and with
+  // nothing to show it spans lo ... lo + min_span.
+  void setYFloor(double lo);
+  // The legend sits in one row above the plot, never over its curves.
   void setLegendVisible(bool visible);
   void setBackground(const QColor& color);
 
@@ -76,19 +86,33 @@ class PlotWidget : public QWidget {
   int pointCount(int curve) const;
   // Visible x range (for tests).
   std::pair<double, double> xRange() const;
+  std::pair<double, double> yRange() const;
+  // The narrowest space in pixels between two neighbouring x tick labels
+  // as the axis is laid out at the plot's size (it draws the plot first;
+  // negative: they overlap; a large number with fewer than two labels). For
+  // the layout tests: labels must not run together ("73007400").
+  int xTickLabelGapPx() const;
   // The y axis' label, the curves' values, the names the legend shows (none
   // while hidden), top to bottom (for tests).
   QString yLabel() const;
   std::vector<double> curveValues(int curve) const;
   std::vector<QString> legendNames() const;
+  // The whole text of the elided marker label at `pos` (plot pixels), if any:
+  // what its tooltip shows.
+  QString markerTip(const QPoint& pos) const;
   // Whether `upper` is drawn above `lower` (for tests).
   bool drawnAbove(int upper, int lower) const;
 
  protected:
   void showEvent(QShowEvent* event) override;
+  void resizeEvent(QResizeEvent* event) override;
   bool eventFilter(QObject* watched, QEvent* event) override;
 
  private:
+  // As many x ticks as labels of the axis' width fit with room between them,
+  // and as many legend items in a row as fit.
+  void adaptXTicks();
+  void adaptLegend();
   struct Impl;
   std::unique_ptr<Impl> d_;
 };

@@ -10,15 +10,16 @@
 
 #include <QComboBox>
 #include <QDoubleSpinBox>
-#include <QGridLayout>
 #include <QLabel>
 #include <QTableWidget>
+#include <QVBoxLayout>
 
 #include "core/review/range_statistics.h"
 #include "io/export/csv_export.h"
 #include "io/review/session_overview.h"
 #include "ui/plots/plot_widget.h"
 #include "ui/review/review_colors.h"
+#include "ui/widgets/tile_grid.h"
 
 namespace metrack::ui {
 
@@ -79,14 +80,14 @@ QString cm(double m) {
 }  // namespace
 
 void ReviewWorkspace::rebuildGrid() {
-  for (PlotWidget* p : pair_plots_) delete p;
-  for (QLabel* l : pair_titles_) delete l;
+  grid_->clearTiles();  // each pair's title and plot
   pair_plots_.clear();
   pair_titles_.clear();
   const auto& names = overview_->reader().layout().pair_names;
-  const int cols = 4;
   for (std::size_t p = 0; p < names.size(); ++p) {
-    const int row = static_cast<int>(p) / cols, col = static_cast<int>(p) % cols;
+    auto* tile = new QWidget(grid_->content());
+    auto* tile_layout = new QVBoxLayout(tile);
+    tile_layout->setContentsMargins(0, 0, 0, 0);
     auto* title = new QLabel(QString::fromStdString(names[p]));
     title->setAlignment(Qt::AlignCenter);
     QFont f = title->font();
@@ -99,10 +100,9 @@ void ReviewWorkspace::rebuildGrid() {
     plot->setYAuto(true, 0.02 * review_colors::kCmPerM);
     plot->setYTickCount(4);
     plot->setYLabel("cm");
-    plot->setMinimumHeight(120);
-    grid_->addWidget(title, 2 * row, col);
-    grid_->addWidget(plot, 2 * row + 1, col);
-    grid_->setRowStretch(2 * row + 1, 1);
+    tile_layout->addWidget(title);
+    tile_layout->addWidget(plot, 1);
+    grid_->addTile(tile);
     pair_plots_.push_back(plot);
     pair_titles_.push_back(title);
   }

@@ -25,6 +25,7 @@
 #include <QPlainTextEdit>
 #include <QProgressBar>
 #include <QPushButton>
+#include <QScrollArea>
 #include <QSettings>
 #include <QStatusBar>
 #include <QTabWidget>
@@ -36,6 +37,7 @@
 #include "io/review/session_overview.h"
 #include "ui/plots/plot_widget.h"
 #include "ui/review/review_colors.h"
+#include "ui/widgets/tile_grid.h"
 
 namespace metrack::ui {
 
@@ -120,7 +122,14 @@ void ReviewWorkspace::buildUi() {
   });
   auto* dock = new QDockWidget("Session", this);
   dock->setObjectName("reviewSessionDock");
-  dock->setWidget(meta_widget);
+  // In a scroll area: it gives the wrapped values the height their width
+  // needs (a dock does not), and scrolls on short screens.
+  auto* meta_scroll = new QScrollArea;
+  meta_scroll->setFrameShape(QFrame::NoFrame);
+  meta_scroll->setWidgetResizable(true);
+  meta_scroll->setHorizontalScrollBarPolicy(Qt::ScrollBarAlwaysOff);
+  meta_scroll->setWidget(meta_widget);
+  dock->setWidget(meta_scroll);
   addDockWidget(Qt::LeftDockWidgetArea, dock);
 
   // Centre: overview strip + range, then tabs (grid, statistics, gait).
@@ -173,15 +182,18 @@ void ReviewWorkspace::buildUi() {
   report_button_ = new QPushButton("Clinician report…");
   report_button_->setObjectName("reportButton");
   report_button_->setToolTip("A one- or two-page PDF of the range, previewed before saving");
-  for (QPushButton* b : {play_button_, annotate_button_}) actions->addWidget(b);
+  // Two rows: in one, the seven buttons needed ~760 px beside the session dock.
+  for (QPushButton* b : {play_button_, annotate_button_, gait_button_}) actions->addWidget(b);
   actions->addStretch(1);
-  for (QPushButton* b : {gait_button_, csv_button_, gait_csv_button_, bids_button_, report_button_})
-    actions->addWidget(b);
+  auto* exports = new QHBoxLayout;
+  exports->addStretch(1);
+  for (QPushButton* b : {csv_button_, gait_csv_button_, bids_button_, report_button_})
+    exports->addWidget(b);
   v->addLayout(actions);
+  v->addLayout(exports);
 
   overview_plot_ = new PlotWidget;
   overview_plot_->setObjectName("overviewPlot");
-  overview_plot_->setMinimumHeight(110);
   overview_plot_->setMaximumHeight(160);
   overview_plot_->setYLabel("cm");
   overview_plot_->setYAuto(true, 0.02 * review_colors::kCmPerM);
@@ -191,9 +203,8 @@ void ReviewWorkspace::buildUi() {
 
   auto* tabs = new QTabWidget;
   tabs_ = tabs;
-  grid_host_ = new QWidget;
-  grid_ = new QGridLayout(grid_host_);
-  tabs->addTab(grid_host_, "Distances");
+  grid_ = new TileGrid(4);  // the pair plots: four columns where they fit, else fewer
+  tabs->addTab(grid_, "Distances");
   stats_table_ = new QTableWidget;
   stats_table_->setObjectName("statisticsTable");
   stats_table_->setEditTriggers(QAbstractItemView::NoEditTriggers);
@@ -277,6 +288,15 @@ void ReviewWorkspace::buildUi() {
   connect(play, &QAction::triggered, this, &ReviewWorkspace::playFromRangeStart);
   auto ask_annotation = [this] {
     if (!hasSession()) return;
+    if (annotationAuthor().isEmpty() && !asked_author_) {
+      asked_author_ = true;
+      const QString name =
+          QInputDialog::getText(this, "Annotate",
+                                "Your name or initials, stored as the author of your "
+                                "annotations (asked once):")
+              .trimmed();
+      if (!name.isEmpty()) QSettings().setValue("review/author", name);
+    }
     const bool instant = to_s_ - from_s_ < 1e-9;
     bool ok = false;
     const QString text = QInputDialog::getText(
@@ -472,8 +492,7 @@ bool ReviewWorkspace::addAnnotation(const QString& text, double onset_s, double 
     a.onset_s = onset_s;
     a.duration_s = std::max(0.0, duration_s);
     a.label = text.toStdString();
-    a.author =
-        QSettings().value("review/author", qEnvironmentVariable("USER")).toString().toStdString();
+    a.author = annotationAuthor().toStdString();
     annotations_.push_back(
         io::append_annotation(path_.toStdString(), overview_->reader().created_utc(), a));
     fillEvents();
@@ -486,6 +505,13 @@ bool ReviewWorkspace::addAnnotation(const QString& text, double onset_s, double 
     message("Annotation: " + QString::fromStdString(e.what()), true);
     return false;
   }
+}
+
+QString ReviewWorkspace::annotationAuthor() const {
+  const QSettings settings;
+  const QString operator_name = settings.value("record/operator").toString().trimmed();
+  return operator_name.isEmpty() ? settings.value("review/author").toString().trimmed()
+                                 : operator_name;
 }
 
 QStringList ReviewWorkspace::recentFiles() const {

@@ -81,6 +81,7 @@ class SessionOverview;
 namespace metrack::ui {
 
 class PlotWidget;
+class TileGrid;
 
 class ReviewWorkspace : public QMainWindow, public Workspace {
   Q_OBJECT
@@ -135,6 +136,10 @@ class ReviewWorkspace : public QMainWindow, public Workspace {
   // an empty text or a sidecar that cannot be written.
   bool addAnnotation(const QString& text, double onset_s, double duration_s);
   const std::vector<io::Annotation>& annotations() const { return annotations_; }
+  // An annotation's author: the operator the record dialog remembers, else
+  // the name given when Annotate first asked (QSettings "review/author"),
+  // else empty.
+  QString annotationAuthor() const;
   // Whether Play from here can replay this session (it holds raw samples).
   bool canPlay() const;
   // Emits playRequested(session, range start); false when it cannot play.
@@ -204,6 +209,7 @@ class ReviewWorkspace : public QMainWindow, public Workspace {
   int overview_columns_ = 0;
   QString message_;
   bool updating_ = false;
+  bool asked_author_ = false;  // Annotate asks for a name once per run, at most
 
   QList<QMenu*> menus_;
   QMenu* recent_menu_ = nullptr;
@@ -217,8 +223,7 @@ class ReviewWorkspace : public QMainWindow, public Workspace {
   QDoubleSpinBox* from_box_ = nullptr;
   QDoubleSpinBox* to_box_ = nullptr;
   QTabWidget* tabs_ = nullptr;
-  QWidget* grid_host_ = nullptr;
-  QGridLayout* grid_ = nullptr;
+  TileGrid* grid_ = nullptr;
   std::vector<PlotWidget*> pair_plots_;
   std::vector<QLabel*> pair_titles_;
   QTableWidget* stats_table_ = nullptr;

@@ -273,6 +273,8 @@ TEST(SensorFit, TooFewSegmentsThrows) {
     FAIL() << "no error";
   } catch (const Error& e) {
     EXPECT_NE(std::string(e.what()).find("too short"), std::string::npos) << e.what();
+    // The resolution as a person writes it (the transfer's 0.25 Hz bins).
+    EXPECT_NE(std::string(e.what()).find("(0.25 Hz bins)"), std::string::npos) << e.what();
   }
 }
 

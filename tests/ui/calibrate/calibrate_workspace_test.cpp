@@ -18,6 +18,7 @@
 
 #include <gtest/gtest.h>
 #include <QAbstractButton>
+#include <QApplication>
 #include <QComboBox>
 #include <QLabel>
 #include <QMenuBar>
@@ -36,6 +37,7 @@
 #include "tests/support/temp_dir.h"
 #include "ui/calibrate/calibrate_workspace.h"
 #include "ui/live/live_workspace.h"
+#include "ui/plots/plot_widget.h"
 #include "ui/shell/shell_window.h"
 #include "ui/live/source_panel.h"
 
@@ -75,6 +77,23 @@ void expect_same_weights(const metrack::io::CalibrationFile& a,
     for (int k = 0; k < 27; ++k)
       EXPECT_NEAR(wb.at(name)[k], w[k], 1e-12 * std::max(1.0, std::abs(w[k])))
           << what << " " << name << " w" << k;
+}
+
+// The Train page's state column says why each pair stopped in words, never
+// the report's key ("max_iterations"); `contains`, if given, is in one.
+void expect_stop_reasons_in_words(const CalibrateWorkspace& ws, const QString& contains) {
+  auto* table = ws.findChild<QTableWidget*>("calibrationTrainTable");
+  ASSERT_NE(table, nullptr);
+  ASSERT_GT(table->rowCount(), 0);
+  QStringList states;
+  for (int r = 0; r < table->rowCount(); ++r) {
+    const QString state = table->item(r, 3) ? table->item(r, 3)->text() : QString();
+    EXPECT_FALSE(state.isEmpty()) << r;
+    EXPECT_FALSE(state.contains('_')) << state.toStdString();
+    states << state;
+  }
+  if (!contains.isEmpty())
+    EXPECT_TRUE(states.join('\n').contains(contains)) << states.join(" | ").toStdString();
 }
 
 TEST(CalibrateWorkspace, TheWholeWizardOnTheSimulatedRig) {
@@ -120,6 +139,7 @@ TEST(CalibrateWorkspace, TheWholeWizardOnTheSimulatedRig) {
   ASSERT_TRUE(wait_until([&] { return ws.report() && !ws.busy(); }, 120000))
       << ws.lastMessage().toStdString();
   ASSERT_TRUE(next_enabled(ws));
+  expect_stop_reasons_in_words(ws, {});
   wizard->next();
 
   // Page 5: the validation figure, against the uncalibrated one and the
@@ -233,6 +253,24 @@ TEST(CalibrateWorkspace, TheWizardTrainsWithTheCommandLinesDefaultMethod) {
   auto* method = ws.findChild<QComboBox*>("calibrationMethod");
   ASSERT_NE(method, nullptr);
   EXPECT_EQ(method->currentData().toString().toStdString(), metrack::io::TrainOptions{}.method);
+}
+
+// The coverage histogram counts samples: before any recording its y axis
+// runs from 0 up, not around zero (-5 ... 5).
+TEST(CalibrateWorkspace, TheEmptyCoverageHistogramStartsAtZero) {
+  CalibrateWorkspace ws;
+  ws.resize(1200, 800);
+  ws.show();
+  ASSERT_TRUE(ws.useSimulatedRig("default", 1, true)) << ws.lastMessage().toStdString();
+  ws.wizard()->next();
+  ASSERT_EQ(ws.wizard()->currentId(), CalibrateWorkspace::kCollectPage);
+  ws.tick();
+  QApplication::processEvents();
+  auto* histogram = ws.findChild<metrack::ui::PlotWidget*>("calibrationCoverageHistogram");
+  ASSERT_NE(histogram, nullptr);
+  const auto [lo, hi] = histogram->yRange();
+  EXPECT_EQ(lo, 0.0);
+  EXPECT_GT(hi, lo);
 }
 
 TEST(CalibrateWorkspace, ReferencesAreAlignedAndBadInputKeepsNextDisabled) {
@@ -352,6 +390,7 @@ TEST(CalibrateWorkspace, ReferencesAreAlignedAndBadInputKeepsNextDisabled) {
   ws.cancelTraining();
   ASSERT_TRUE(wait_until([&] { return ws.report() && !ws.busy(); }, 60000));
   EXPECT_TRUE(ws.report()->cancelled);
+  expect_stop_reasons_in_words(ws, "best weights kept");
   if (std::filesystem::exists(dir.file("cal")))
     for (const auto& entry : std::filesystem::directory_iterator(dir.file("cal")))
       ADD_FAILURE() << "a file after a cancelled training: " << entry.path();

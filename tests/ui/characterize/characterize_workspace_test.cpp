@@ -82,6 +82,9 @@ TEST(CharacterizeWorkspace, TwoTableA1ElementsFitAsTheTruthSaysAndGoIntoTheRig) 
                 3.0);
     }
     EXPECT_TRUE(ws.lastFit()->quality.passed());
+    // Each of the fit's warnings (as the CLI prints them) is in the log.
+    for (const std::string& w : fit.warnings)
+      EXPECT_TRUE(ws.logText().contains(QString::fromStdString(w))) << w;
   }
   ASSERT_EQ(ws.queue().size(), 2u);
   EXPECT_EQ(ws.queueTable()->rowCount(), 2);

@@ -32,6 +32,7 @@
 #include <QMimeData>
 #include <QPlainTextEdit>
 #include <QPushButton>
+#include <QSettings>
 #include <QTableWidget>
 #include <QTimer>
 #include <QToolBar>
@@ -495,6 +496,29 @@ TEST(ReviewWorkspace, PlayFromHereReplaysTheSessionInLiveFromThatMoment) {
   EXPECT_FALSE(ws->playFromRangeStart());
   EXPECT_TRUE(ws->lastMessage().contains("no raw samples")) << ws->lastMessage().toStdString();
   EXPECT_EQ(shell.currentIndex(), metrack::ui::ShellWindow::kReview);
+}
+
+// An annotation's author is the operator the record dialog remembers, else
+// the name Annotate asked for once; it is stored in the sidecar.
+TEST(ReviewWorkspace, AnAnnotationsAuthorIsTheOperator) {
+  const metrack::test::TempDir dir;
+  const std::string path = record_gait(dir, 5.0);
+  QSettings settings;
+  settings.remove("record/operator");
+  settings.setValue("review/author", "AB");  // answered once, earlier
+  ReviewWorkspace ws;
+  ASSERT_TRUE(ws.openSession(QString::fromStdString(path)));
+  ASSERT_TRUE(ws.addAnnotation("first", 1.0, 0.0));
+  settings.setValue("record/operator", "JD");  // the record dialog's operator
+  ASSERT_TRUE(ws.addAnnotation("second", 2.0, 0.0));
+  settings.remove("record/operator");
+  settings.remove("review/author");
+  ReviewWorkspace again;  // what the sidecar holds
+  ASSERT_TRUE(again.openSession(QString::fromStdString(path)));
+  const auto& stored = again.annotations();
+  ASSERT_EQ(stored.size(), 2u);
+  EXPECT_EQ(stored[0].author, "AB");
+  EXPECT_EQ(stored[1].author, "JD");
 }
 
 // Annotations and the three exports, as a user makes them from the
