@@ -252,6 +252,7 @@ int main(int argc, char** argv) {
   w.resize(1366, 768);
   w.show();
   if (!w.start()) return 1;
+  w.resize(1366, 768);  // again: shown, the window took the size it had before
   QTest::qWait(12000);  // past phase learning (10 s) and the coils' nominal (2 s)
   bool ok = true;
   show_only(w, "distanceDock");
