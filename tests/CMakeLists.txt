@@ -154,6 +154,7 @@ if(NOT METRACK_CORE_ONLY)
       io/jobs/process_job_test.cpp
       io/jobs/job_runner_test.cpp
       io/jobs/gait_job_test.cpp
+      io/jobs/knee_angles_job_test.cpp
       io/jobs/calibrate_test.cpp
       io/jobs/record_job_test.cpp
     LIBS metrack_io)

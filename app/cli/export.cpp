@@ -29,7 +29,7 @@ namespace {
 
 struct ExportState {
   std::vector<std::string> sessions, authors;
-  std::string csv_path, gait_csv, bids_dir, name, report;
+  std::string csv_path, gait_csv, bids_dir, name, report, static_path;
   std::vector<std::string> pairs;
   double from = std::nan(""), to = std::nan("");
   bool force = false;
@@ -82,9 +82,12 @@ void export_gait_csv(const ExportState& s, const std::string& session) {
   g.session_path = session;
   if (std::isfinite(s.from)) g.from_s = s.from;
   if (std::isfinite(s.to)) g.to_s = s.to;
+  g.static_path = s.static_path;
   const auto r = io::run_gait(g);
   const auto table = io::gait_parameter_table(r);
-  io::write_csv_table(s.gait_csv, table.header, table.rows, {{g.session_path}, s.force});
+  std::vector<std::string> inputs{g.session_path};
+  if (!g.static_path.empty()) inputs.push_back(g.static_path);
+  io::write_csv_table(s.gait_csv, table.header, table.rows, {inputs, s.force});
   std::printf("wrote %s: %zu gait parameters\n", s.gait_csv.c_str(), table.rows.size());
 }
 
@@ -102,10 +105,13 @@ void export_report(const ExportState& s, const std::string& session, char* progr
   ro.session_path = session;
   if (std::isfinite(s.from)) ro.from_s = s.from;
   if (std::isfinite(s.to)) ro.to_s = s.to;
+  ro.static_path = s.static_path;
   // A missing plugin or a refused output costs no reading: both before the
   // session.
   const ui::ReportPlugin& plugin = report_plugin();
-  plugin.check_output(s.report, {ro.session_path}, s.force);
+  std::vector<std::string> inputs{ro.session_path};
+  if (!ro.static_path.empty()) inputs.push_back(ro.static_path);
+  plugin.check_output(s.report, inputs, s.force);
   const auto report = io::build_clinician_report(ro);
   const int pages = plugin.write_pdf(report, s.report, s.force, program);
   for (const auto& w : report.warnings) std::fprintf(stderr, "warning: %s\n", w.c_str());
@@ -121,7 +127,8 @@ void export_bids(const ExportState& s, const std::vector<std::string>& sessions)
   o.authors = s.authors;
   // Each session read once: its frames, stride events and annotations.
   std::vector<std::string> notes;
-  for (const auto& path : sessions) o.sessions.push_back(io::bids_session_input(path, &notes));
+  for (const auto& path : sessions)
+    o.sessions.push_back(io::bids_session_input(path, &notes, s.static_path));
   for (const auto& w : notes) std::fprintf(stderr, "warning: %s\n", w.c_str());
   const auto r = io::export_bids(o);
   for (const auto& w : r.warnings) std::fprintf(stderr, "warning: %s\n", w.c_str());
@@ -159,6 +166,9 @@ void add_export(CLI::App& app, Commands& run) {
   export_cmd->add_option("--name", s->name, "BIDS: the dataset's name");
   export_cmd->add_option("--author,--authors", s->authors,
                          "BIDS: the dataset's authors (one per value; repeat or list several)");
+  export_cmd->add_option("--static", s->static_path,
+                         "Static trial (task \"static\", same subject and rig): knee angles in "
+                         "the gait CSV, the BIDS channels and the report");
   export_cmd->add_flag("--force", s->force, "Replace existing output files");
 
   run.add(export_cmd, [s, program = run.program]() -> Outcome {

@@ -36,6 +36,9 @@ void add_gait(CLI::App& app, Commands& run) {
       ->check(plausible(range::kTimeS));
   gait_cmd->add_flag("--reference", gait.reference,
                      "Analyse the stored reference distances instead of the measured ones");
+  gait_cmd->add_option("--static", gait.static_path,
+                       "Static trial (task \"static\", same subject and rig): adds the knee "
+                       "angles");
   gait_cmd->add_option("--json", s->json, "Write everything (per stride, curves) as JSON");
   gait_cmd->add_flag("--force", s->force, "Replace an existing --json");
 
@@ -45,9 +48,10 @@ void add_gait(CLI::App& app, Commands& run) {
     if (std::isfinite(s->to)) gait.to_s = s->to;
     // A bad --json is refused before the session is read.
     std::optional<io::OutputFile> json_out;
+    std::vector<std::string> inputs{gait.session_path};
+    if (!gait.static_path.empty()) inputs.push_back(gait.static_path);
     if (!s->json.empty())
-      json_out.emplace(s->json, std::vector<std::string>{gait.session_path}, s->force,
-                       io::FileKind::kJson, "--json");
+      json_out.emplace(s->json, inputs, s->force, io::FileKind::kJson, "--json");
     const auto r = io::run_gait(gait);
     std::fputs(io::format_gait_report(r).c_str(), stdout);
     if (json_out) {

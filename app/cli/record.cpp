@@ -73,7 +73,7 @@ void add_record(CLI::App& app, Commands& run) {
                      "paper, or precise (the carriers fitted with amplitude slopes, then smoothed "
                      "over frames: every result 53 ms later); stored in the session; default: "
                      "the calibration's, else paper");
-  record->add_option("--scenario", rec.source.simulation.scenario, "sim: gait, wand or static")
+  record->add_option("--scenario", rec.source.simulation.scenario, "sim: gait, wand, static or stand (standing still)")
       ->capture_default_str();
   record->add_option("--speed", rec.source.simulation.speed_m_per_s, "sim: treadmill speed in m/s")
       ->capture_default_str();

@@ -22,7 +22,10 @@ void add_simulate(CLI::App& app, Commands& run) {
   auto& csim = s->csim;
   auto* simulate = app.add_subcommand(
       "simulate", "Simulate a recording: DIR/rig.json, DIR/raw.wav, DIR/reference.tsv");
-  simulate->add_option("--scenario", sim.scenario, "gait, wand, static or characterization")
+  simulate
+      ->add_option("--scenario", sim.scenario,
+                   "gait, wand, static (a still rig), stand (standing still: a static trial) or "
+                   "characterization")
       ->capture_default_str();
   simulate->add_option("--speed", sim.speed_m_per_s, "Treadmill speed in m/s (gait)")
       ->capture_default_str();

@@ -85,6 +85,22 @@ KneePairs knee_pairs_from_placements(const Rig& rig) {
   return out;
 }
 
+bool actuator_on_thigh(const Rig& rig, int pair_index) {
+  const int sensors = static_cast<int>(rig.sensors.size());
+  const int pairs = static_cast<int>(rig.actuators.size()) * sensors;
+  if (pair_index < 0 || pair_index >= pairs)
+    throw Error("knee pair: the rig has no pair number " + std::to_string(pair_index));
+  const int a = pair_index / sensors, s = pair_index % sensors;
+  const Segment sa = segment_of(rig.actuators[a].placement);
+  const Segment ss = segment_of(rig.sensors[s].placement);
+  if (sa == Segment::kNone || ss == Segment::kNone || sa == ss)
+    throw Error("knee pair " + rig.pair_name(a, s) +
+                ": the placements do not put one node on a thigh and the other on a shank "
+                "(actuator \"" + rig.actuators[a].placement + "\", sensor \"" +
+                rig.sensors[s].placement + "\"), so its knee angles are unknown");
+  return sa == Segment::kThigh;
+}
+
 KneePairs choose_knee_pairs(const Rig& rig, const std::string& left, const std::string& right) {
   KneePairs out;
   if (left.empty() || right.empty()) out = knee_pairs_from_placements(rig);

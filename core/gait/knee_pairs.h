@@ -32,4 +32,10 @@ KneePairs knee_pairs_from_placements(const Rig& rig);
 KneePairs choose_knee_pairs(const Rig& rig, const std::string& left = {},
                             const std::string& right = {});
 
+// Which node of knee pair `pair_index` (rig pair order) is on the thigh, from
+// the placements: true when the actuator is on the thigh and the sensor on the
+// shank. Throws metrack::Error naming the pair when the placements do not put
+// one node on a thigh and the other on a shank (the knee angles need to know).
+bool actuator_on_thigh(const Rig& rig, int pair_index);
+
 }  // namespace metrack::gait

@@ -28,7 +28,8 @@ Scenario parse_scenario(const std::string& name) {
   if (name == "gait") return Scenario::kGait;
   if (name == "wand") return Scenario::kWand;
   if (name == "static") return Scenario::kStatic;
-  throw Error("scenario \"" + name + "\": expected gait, wand or static");
+  if (name == "stand") return Scenario::kStand;
+  throw Error("scenario \"" + name + "\": expected gait, wand, static or stand");
 }
 
 std::string to_string(Scenario s) {
@@ -36,6 +37,7 @@ std::string to_string(Scenario s) {
     case Scenario::kGait: return "gait";
     case Scenario::kWand: return "wand";
     case Scenario::kStatic: return "static";
+    case Scenario::kStand: return "stand";
   }
   return "?";
 }
@@ -106,14 +108,24 @@ void MotionModel::poses(double t, std::vector<NodePose>& act, std::vector<NodePo
   switch (config_.scenario) {
     case Scenario::kGait: gait(t, act, sen); break;
     case Scenario::kStatic: gait(0.0, act, sen); break;
+    case Scenario::kStand: gait(0.0, act, sen); break;
     case Scenario::kWand: wand(t, act, sen); break;
   }
+}
+
+double MotionModel::knee_flexion_rad(double t, int leg) const {
+  if (config_.scenario == Scenario::kStand) return 0.0;
+  const bool moving = config_.scenario == Scenario::kGait && stride_hz_ > 0;
+  const double ph = stride_phase(moving ? t : 0.0, leg);
+  return deg_to_rad(4.0) + knee_stance_rad_ * bump(ph, 0.13, 0.07) +
+         knee_swing_rad_ * bump(ph, 0.72, 0.12);
 }
 
 void MotionModel::gait(double t, std::vector<NodePose>& act, std::vector<NodePose>& sen) const {
   const Subject& s = subject_;
   const bool moving = config_.scenario == Scenario::kGait && stride_hz_ > 0;
   const double tt = moving ? t : 0.0;
+  const bool standing = config_.scenario == Scenario::kStand;
   // Pelvis: drift on the treadmill, vertical bounce at twice the stride rate,
   // lateral sway and yaw at the stride rate.
   const double phase_r = stride_phase(tt, 0);
@@ -131,11 +143,13 @@ void MotionModel::gait(double t, std::vector<NodePose>& act, std::vector<NodePos
     const double ph = stride_phase(tt, leg);
     // Sagittal hip flexion (forward positive) and knee flexion over the stride,
     // heel strike at phase 0: a loading bump in stance and the swing peak.
-    const double hip = hip_offset_rad_ + hip_amplitude_rad_ * std::cos(kTwoPi * ph) +
-                       0.1 * hip_amplitude_rad_ * std::cos(2 * kTwoPi * ph + 0.6);
-    const double knee = deg_to_rad(4.0) + knee_stance_rad_ * bump(ph, 0.13, 0.07) +
-                        knee_swing_rad_ * bump(ph, 0.72, 0.12);
-    const double abduction = side * deg_to_rad(3.0) * std::sin(kTwoPi * ph + 0.3);
+    // Standing (a static trial): hip and knee straight, no abduction.
+    const double hip = standing ? 0.0
+                                : hip_offset_rad_ + hip_amplitude_rad_ * std::cos(kTwoPi * ph) +
+                                      0.1 * hip_amplitude_rad_ * std::cos(2 * kTwoPi * ph + 0.6);
+    const double knee = knee_flexion_rad(tt, leg);
+    const double abduction =
+        standing ? 0.0 : side * deg_to_rad(3.0) * std::sin(kTwoPi * ph + 0.3);
     const Eigen::Vector3d hip_pos = pelvis + pelvis_rot * Eigen::Vector3d(0, side * s.hip_width_m / 2, 0);
     // Rotating about -y moves the knee forward for positive flexion.
     const Eigen::Matrix3d thigh_rot = pelvis_rot * rotation_x(abduction) * rotation_y(-hip);

@@ -16,7 +16,10 @@ struct NodePose {
   Eigen::Matrix3d orientation = Eigen::Matrix3d::Identity();  // columns: node axes in world
 };
 
-enum class Scenario { kGait, kWand, kStatic };
+// kStatic: the gait frozen at t = 0 (a still rig, for the pipeline's tests);
+// kStand: the subject standing still in the neutral posture (hip and knee
+// straight, a static trial for the knee angles, docs/dev/knee-angles.md).
+enum class Scenario { kGait, kWand, kStatic, kStand };
 Scenario parse_scenario(const std::string& name);  // throws metrack::Error
 std::string to_string(Scenario s);
 
@@ -57,6 +60,10 @@ class MotionModel {
   // Heel-strike phase (0..1 of the stride) of each leg at time t, for artefacts.
   double stride_phase(double t_s, int leg) const;
   const Subject& subject() const { return subject_; }
+  // The knee model's flexion of a leg (0 right, 1 left) at time t, radians:
+  // the shank turns by it about the thigh's medio-lateral (y) axis, with no
+  // ab/adduction or axial rotation at the knee. 0 when standing.
+  double knee_flexion_rad(double t_s, int leg) const;
 
  private:
   void gait(double t, std::vector<NodePose>& act, std::vector<NodePose>& sen) const;

@@ -150,7 +150,9 @@ std::string tsv_line(const std::vector<std::string>& cells) {
 
 // _motion.tsv: no header (Motion-BIDS); latency (s after the first row), then
 // one distance per pair; n/a where there is none.
-std::string motion_tsv(const SessionData& s, bool reference) {
+// The extra channels (BidsSessionInput::extra_channels) follow the pairs in
+// the magnetoelectric file.
+std::string motion_tsv(const SessionData& s, bool reference, const std::vector<BidsChannel>& extra) {
   std::string text;
   const double t0 = s.time_s.front();
   for (std::int64_t f = 0; f < s.frame_count(); ++f) {
@@ -161,13 +163,18 @@ std::string motion_tsv(const SessionData& s, bool reference) {
       text += '\t';
       text += format_number(v);
     }
+    if (!reference)
+      for (const BidsChannel& c : extra) {
+        text += '\t';
+        text += format_number(c.values[static_cast<std::size_t>(f)]);
+      }
     text += '\n';
   }
   return text;
 }
 
 std::string channels_tsv(const SessionData& s, const std::vector<std::string>& descriptions,
-                         bool reference) {
+                         bool reference, const std::vector<BidsChannel>& extra) {
   std::string text = tsv_line(
       {"name", "component", "type", "tracked_point", "units", "sampling_frequency", "description"});
   const std::string fs_hz = format_number(s.layout.sample_rate_hz / s.layout.frame_size);
@@ -180,6 +187,10 @@ std::string channels_tsv(const SessionData& s, const std::vector<std::string>& d
          tsv_cell((reference ? "optical reference " : "magnetoelectric ") + descriptions[p] +
                   (reference ? ", interpolated to the magnetoelectric frames" : ""))});
   }
+  if (!reference)
+    for (const BidsChannel& c : extra)
+      text += tsv_line({c.name, c.component, c.type, tsv_cell(c.tracked_point), c.units, fs_hz,
+                        tsv_cell(c.description)});
   return text;
 }
 
@@ -206,9 +217,20 @@ ordered_json motion_json(const Planned& pl, bool reference) {
   j["RecordingType"] = "continuous";
   j["RecordingDuration"] = s.time_s.back() - s.time_s.front() + 1.0 / rate_hz;
   j["MissingValues"] = "n/a";
-  j["TrackedPointsCount"] = pairs;
+  // Extra channels (magnetoelectric file only): their own tracked points and
+  // a count per channel type (JNTANGChannelCount, ...).
+  std::set<std::string> points;
+  std::map<std::string, int> by_type;
+  if (!reference)
+    for (const BidsChannel& c : pl.input->extra_channels) {
+      points.insert(c.tracked_point);
+      ++by_type[c.type];
+    }
+  j["TrackedPointsCount"] = pairs + static_cast<int>(points.size());
   j["LATENCYChannelCount"] = 1;
-  j["MISCChannelCount"] = pairs;
+  j["MISCChannelCount"] = pairs + (by_type.count("MISC") ? by_type["MISC"] : 0);
+  for (const auto& [type, n] : by_type)
+    if (type != "MISC") j[type + "ChannelCount"] = n;
   return j;
 }
 
@@ -228,11 +250,12 @@ std::vector<PlannedFile> session_files(const Planned& pl, const std::vector<Bids
     if (ref && !reference) continue;
     const std::string base = stem + "_tracksys-" + (ref ? kOpticalTracksys : kMeTracksys);
     files.push_back(
-        {folder + "/motion/" + base + "_motion.tsv", motion_tsv(s, ref), FileKind::kTsv});
+        {folder + "/motion/" + base + "_motion.tsv", motion_tsv(s, ref, pl.input->extra_channels),
+         FileKind::kTsv});
     files.push_back({folder + "/motion/" + base + "_motion.json", json_text(motion_json(pl, ref)),
                      FileKind::kJson});
     files.push_back({folder + "/motion/" + base + "_channels.tsv",
-                     channels_tsv(s, descriptions, ref), FileKind::kTsv});
+                     channels_tsv(s, descriptions, ref, pl.input->extra_channels), FileKind::kTsv});
     scans.push_back("motion/" + base + "_motion.tsv");
   }
 
@@ -322,6 +345,26 @@ class CreatedFolders {
   bool released_ = false;
 };
 
+// The knee angles of both legs as JNTANG channels (docs/dev/knee-angles.md).
+std::vector<BidsChannel> knee_angle_channels(const GaitJobResult& r) {
+  std::vector<BidsChannel> out;
+  const std::string ref = "referred to the static trial " + r.static_trial->path +
+                          " (joint coordinate system, Grood & Suntay 1983)";
+  for (const gait::LegKneeAngles& leg : r.knee_angles.legs) {
+    const std::string side = gait::to_string(leg.leg);
+    const std::string pair = r.knee_pairs.names[static_cast<std::size_t>(gait::index(leg.leg))];
+    const auto add = [&](const std::string& angle, const std::string& sign,
+                         const std::vector<double>& v) {
+      out.push_back({"knee_" + angle + "_" + side, "JNTANG", "n/a", side + " knee", "deg",
+                     side + " knee " + sign + " from the pose of pair " + pair + ", " + ref, v});
+    };
+    add("flexion", "flexion (+) / extension", leg.flexion_deg);
+    add("adduction", "adduction, varus (+) / abduction", leg.adduction_deg);
+    add("rotation", "internal (+) / external rotation", leg.internal_rotation_deg);
+  }
+  return out;
+}
+
 }  // namespace
 
 std::string bids_label(const std::string& text) {
@@ -383,6 +426,11 @@ BidsExportResult export_bids(const BidsExportOptions& o) {
     pl.data = in.data
                   ? in.data
                   : std::make_shared<const SessionData>(read_session_for_export(in.session_path));
+    for (const BidsChannel& c : in.extra_channels)
+      if (static_cast<std::int64_t>(c.values.size()) != pl.data->frame_count())
+        throw Error("BIDS export: channel " + c.name + " of " + in.session_path + " has " +
+                    std::to_string(c.values.size()) + " values for " +
+                    std::to_string(pl.data->frame_count()) + " frames");
     const SessionMetadata& m = pl.data->metadata;
     const auto label = [&](const std::string& given, const std::string& from_metadata,
                            const char* what) {
@@ -514,19 +562,31 @@ BidsExportResult export_bids(const BidsExportOptions& o) {
 }
 
 BidsSessionInput bids_session_input(const std::string& session_path,
-                                    std::vector<std::string>* warnings) {
+                                    std::vector<std::string>* warnings,
+                                    const std::string& static_path) {
   BidsSessionInput in;
   in.session_path = session_path;
-  in.data = std::make_shared<const SessionData>(read_session_for_export(session_path));
+  GaitOptions g;
+  g.session_path = session_path;
+  g.static_path = static_path;
+  auto data = std::make_shared<SessionData>(read_session_for_export(session_path));
+  add_knee_poses(g, *data);
+  in.data = data;
   // The stride events of a walking session; a session without gait
-  // (standing, too short) simply has none.
-  try {
-    GaitOptions g;
-    g.session_path = session_path;
-    for (const auto& [t, label] : gait_stride_events(run_gait(g, *in.data)))
+  // (standing, too short) simply has none. A static trial that does not fit
+  // is the caller's mistake, not a session without gait: it throws.
+  if (!static_path.empty()) {
+    const GaitJobResult r = run_gait(g, *in.data);
+    for (const auto& [t, label] : gait_stride_events(r))
       in.extra_events.push_back({t, 0.0, label});
-  } catch (const Error& e) {
-    if (warnings) warnings->push_back(session_path + ": no stride events (" + e.what() + ")");
+    in.extra_channels = knee_angle_channels(r);
+  } else {
+    try {
+      for (const auto& [t, label] : gait_stride_events(run_gait(g, *in.data)))
+        in.extra_events.push_back({t, 0.0, label});
+    } catch (const Error& e) {
+      if (warnings) warnings->push_back(session_path + ": no stride events (" + e.what() + ")");
+    }
   }
   for (const Annotation& a : read_annotations(session_path, in.data->created_utc))
     in.extra_events.push_back({a.onset_s, a.duration_s, "annotation: " + a.label});

@@ -33,6 +33,18 @@ struct BidsEvent {
   std::string trial_type;   // free text; tabs and line breaks become spaces
 };
 
+// A channel to add to a session's magnetoelectric _motion.tsv (the knee
+// angles, io/jobs/gait.h): one value per frame of the session.
+struct BidsChannel {
+  std::string name;           // column name, unique in the file ("knee_flexion_left")
+  std::string type;           // a Motion-BIDS channel type: JNTANG (joint angle), ...
+  std::string component;      // "n/a" for a joint angle
+  std::string tracked_point;  // "left knee"
+  std::string units;          // "deg"
+  std::string description;
+  std::vector<double> values;  // per frame (SessionData::time_s), NaN = n/a
+};
+
 struct BidsSessionInput {
   std::string session_path;
   // BIDS labels (letters and digits only). Empty = derived: subject and task
@@ -42,6 +54,7 @@ struct BidsSessionInput {
   std::string session_label;
   std::string task_label;
   std::vector<BidsEvent> extra_events;
+  std::vector<BidsChannel> extra_channels;
   // The session read already (read_session_for_export); null = read here.
   std::shared_ptr<const SessionData> data;
 };
@@ -78,10 +91,13 @@ BidsExportResult export_bids(const BidsExportOptions& options);
 // read once (read_session_for_export), with its stride events ("stride
 // left"/"stride right", io/jobs/gait.h) where it holds walking, and its
 // review annotations (io/review/annotations.h, "annotation: TEXT") as extra
-// events. A session without gait only gets a line in `warnings`; a damaged
-// session or annotation sidecar throws metrack::Error naming the file.
+// events. With a static trial (io/jobs/static_trial.h) the knee angles of both
+// legs become JNTANG channels in degrees. A session without gait only gets a
+// line in `warnings`; a damaged session or annotation sidecar, or a static
+// trial of another subject or rig, throws metrack::Error naming the file.
 BidsSessionInput bids_session_input(const std::string& session_path,
-                                    std::vector<std::string>* warnings = nullptr);
+                                    std::vector<std::string>* warnings = nullptr,
+                                    const std::string& static_path = {});
 
 // A BIDS label from free text (docs/user/formats/exports.md#labels): its ASCII letters
 // and digits in order, with what they mean kept where a symbol carries it: a decimal

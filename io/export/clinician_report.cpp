@@ -89,6 +89,7 @@ ClinicianReport build(const ClinicianReportOptions& o) {
   };
   g.from_s = end(o.from_s);
   g.to_s = end(o.to_s);
+  g.static_path = o.static_path;
   const GaitJobResult gait_result = run_gait(g);
   const gait::GaitReport& gr = gait_result.report;
   const SessionLayout& layout = reader.layout();
@@ -218,6 +219,14 @@ ClinicianReport build(const ClinicianReportOptions& o) {
     const gait::PairStrides& k = lr.knee();
     r.curves.push_back(
         {gait::to_string(leg), lr.knee_pair, k.range.count, k.curve_mean_m, k.curve_sd_m});
+  }
+  if (gait_result.has_knee_angles()) {
+    r.static_trial = gait_result.static_trial->path;
+    for (const Leg leg : gait::kLegs) {
+      const gait::AngleStrides& f = gait_result.knee_angles.leg(leg).flexion;
+      r.knee_flexion.push_back({gait::to_string(leg), f.range.count, f.curve_mean_deg,
+                                f.curve_sd_deg, f.range.count > 0 ? f.range.mean : NAN});
+    }
   }
 
   // ---- events: the session's own within the range, the strides as counts

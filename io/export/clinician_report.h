@@ -27,6 +27,9 @@ struct ClinicianReportOptions {
   std::optional<double> from_s = {}, to_s = {};
   // Knee pairs by name ("A1-S0"); empty = from the rig's placements.
   std::string left_pair = {}, right_pair = {};
+  // A static trial of the same subject and rig (io/jobs/static_trial.h):
+  // the knee flexion curves become the main figure. Empty = none.
+  std::string static_path = {};
 };
 
 struct ReportEvent {
@@ -48,6 +51,16 @@ struct ReportCurve {
   std::string pair;  // the knee pair of that leg
   int strides = 0;   // strides averaged
   std::vector<double> mean_m, sd_m;
+};
+
+// Knee flexion over one leg's strides (degrees, flexion positive), mean and
+// SD at 0, 1, ..., 100 % (NaN where no stride is valid), and its range of
+// motion (mean over strides).
+struct ReportAngleCurve {
+  std::string leg;  // "left" or "right"
+  int strides = 0;
+  std::vector<double> mean_deg, sd_deg;
+  double range_of_motion_deg = 0.0;
 };
 
 // One pair's distance over the trace window; NaN = n/a (a gap in the line).
@@ -115,6 +128,11 @@ struct ClinicianReport {
   // ---- stride-normalized curves: [0] left knee pair over the left strides,
   // [1] right knee pair over the right strides.
   std::vector<ReportCurve> curves;
+  // ---- knee flexion curves ([0] left, [1] right), with a static trial only:
+  // then they are the report's main figure and the distance curves are not
+  // drawn (docs/user/formats/exports.md#clinician-report-pdf).
+  std::vector<ReportAngleCurve> knee_flexion;
+  std::string static_trial;  // its path; empty = none
 
   // ---- 10 s trace of the knee pairs' distances (centred in the range)
   double trace_from_s = 0.0, trace_to_s = 0.0;

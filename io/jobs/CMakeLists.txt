@@ -16,6 +16,7 @@ add_library(metrack_jobs STATIC
   record.cpp
   export_audio.cpp
   gait.cpp
+  static_trial.cpp
   job_runner.cpp
   lsl_stream.cpp
   check_wiring.cpp)

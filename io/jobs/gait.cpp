@@ -71,6 +71,88 @@ nlohmann::json stats_json(const gait::Stats& s) {
   return {{"count", s.count}, {"mean", s.mean}, {"sd", s.sd}, {"cv_percent", s.cv_percent}};
 }
 
+// The knee angles of frames [a, b) referred to the static trial, and their
+// figures over each leg's strides (docs/dev/knee-angles.md).
+void add_knee_angles(GaitJobResult& out, const GaitOptions& options, const Rig& rig,
+                     const SessionData& data, std::size_t a, std::size_t b) {
+  out.static_trial = read_static_trial(options.static_path, rig, data.metadata,
+                                       options.session_path, out.knee_pairs);
+  gait::KneeAngleReport& ka = out.knee_angles;
+  ka.time_s.assign(data.time_s.begin() + static_cast<std::ptrdiff_t>(a),
+                   data.time_s.begin() + static_cast<std::ptrdiff_t>(b));
+  for (const Leg l : gait::kLegs) {
+    const auto i = static_cast<std::size_t>(gait::index(l));
+    const auto pair = static_cast<std::size_t>(out.knee_pairs.indices[i]);
+    if (pair >= data.pose_rotation.size() ||
+        data.pose_rotation[pair].size() != 9 * data.time_s.size())
+      throw Error(options.session_path + ": the pose rotations of " + out.knee_pairs.names[i] +
+                  " were not read (add_knee_poses)");
+    const std::vector<double>& all = data.pose_rotation[pair];
+    const std::vector<double> rot(all.begin() + static_cast<std::ptrdiff_t>(9 * a),
+                                  all.begin() + static_cast<std::ptrdiff_t>(9 * b));
+    gait::LegKneeAngles& leg = ka.legs[i];
+    leg = out.static_trial->legs[i];
+    gait::knee_angles_per_frame(leg, rot, gait::actuator_on_thigh(rig, out.knee_pairs.indices[i]));
+    const std::vector<gait::Stride>& strides = out.report.legs[i].strides;
+    leg.flexion = gait::summarize_angle(ka.time_s, leg.flexion_deg, strides);
+    leg.adduction = gait::summarize_angle(ka.time_s, leg.adduction_deg, strides);
+    leg.internal_rotation = gait::summarize_angle(ka.time_s, leg.internal_rotation_deg, strides);
+    if (leg.neutral_spread_deg > kStaticSpreadWarnDeg) {
+      char buf[256];
+      std::snprintf(buf, sizeof buf,
+                    "the static trial's %s knee pair moved (%.1f deg RMS about its mean): the "
+                    "subject did not stand still, so the neutral posture is uncertain",
+                    gait::to_string(l), leg.neutral_spread_deg);
+      out.report.warnings.push_back(buf);
+    }
+  }
+  const gait::LegKneeAngles& L = ka.leg(Leg::kLeft);
+  const gait::LegKneeAngles& R = ka.leg(Leg::kRight);
+  const auto add = [&](const char* name, double l, double r) {
+    out.report.symmetry.push_back({name, "deg", l, r, gait::symmetry_index_percent(l, r)});
+  };
+  add("knee flexion max", mean_or_nan(L.flexion.max), mean_or_nan(R.flexion.max));
+  add("knee flexion range of motion", mean_or_nan(L.flexion.range), mean_or_nan(R.flexion.range));
+}
+
+nlohmann::json angle_json(const gait::AngleStrides& a) {
+  return {{"min_deg", stats_json(a.min)},
+          {"max_deg", stats_json(a.max)},
+          {"range_deg", stats_json(a.range)},
+          {"strides_with_gaps", a.strides_with_gaps},
+          {"per_stride_min_deg", a.min_deg},
+          {"per_stride_max_deg", a.max_deg},
+          {"per_stride_range_deg", a.range_deg},
+          {"curve_mean_deg", a.curve_mean_deg},
+          {"curve_sd_deg", a.curve_sd_deg}};
+}
+
+// null without a static trial; else the static trial, the conventions and,
+// per leg, each angle over the strides (range of motion, 101-point curves).
+nlohmann::json knee_angles_json(const GaitJobResult& r) {
+  using nlohmann::json;
+  if (!r.static_trial) return nullptr;
+  const StaticTrial& st = *r.static_trial;
+  json legs = json::object();
+  for (const gait::LegKneeAngles& leg : r.knee_angles.legs)
+    legs[gait::to_string(leg.leg)] = {{"static_frames", leg.neutral_frames},
+                                      {"static_spread_deg", leg.neutral_spread_deg},
+                                      {"flexion", angle_json(leg.flexion)},
+                                      {"adduction", angle_json(leg.adduction)},
+                                      {"internal_rotation", angle_json(leg.internal_rotation)}};
+  return {{"static_trial",
+           {{"path", st.path},
+            {"created_utc", st.created_utc},
+            {"subject", st.subject},
+            {"rig_fingerprint", st.rig_fingerprint},
+            {"frames", st.frames}}},
+          {"convention",
+           "joint coordinate system (Grood & Suntay 1983), referred to the static trial: flexion "
+           "+ (about the thigh's medio-lateral axis), adduction (varus) + (floating axis), "
+           "internal rotation + (the shank's long axis); degrees"},
+          {"legs", legs}};
+}
+
 }  // namespace
 
 GaitJobResult run_gait(const GaitOptions& options) {
@@ -80,8 +162,28 @@ GaitJobResult run_gait(const GaitOptions& options) {
   (void)session_rig(reader);  // the one session check (session_replay.h)
   // Distances, references and reasons only (not the field matrices or the
   // coil currents): an hour of frames stays small.
-  const SessionData data = reader.read_frame_results();
+  SessionData data = reader.read_frame_results();
+  add_knee_poses(options, data);
   return run_gait(options, data);
+}
+
+void add_knee_poses(const GaitOptions& options, SessionData& data) {
+  if (options.static_path.empty()) return;
+  const Rig rig = parse_rig(data.layout.rig_json, options.session_path + ": /rig_json");
+  gait::KneePairs kp;
+  try {
+    kp = gait::choose_knee_pairs(rig, options.left_pair, options.right_pair);
+  } catch (const Error& e) {
+    throw Error(options.session_path + ": " + e.what());
+  }
+  const SessionReader reader(options.session_path);
+  if (!reader.has_pose())
+    throw Error(options.session_path +
+                ": holds no pose datasets (recorded before metrack 0.2), so no knee angles");
+  std::vector<std::vector<double>> r = reader.read_pose_rotations({kp.indices[0], kp.indices[1]});
+  data.pose_rotation.assign(static_cast<std::size_t>(data.layout.pairs()), {});
+  for (std::size_t i = 0; i < 2; ++i)
+    data.pose_rotation[static_cast<std::size_t>(kp.indices[i])] = std::move(r[i]);
 }
 
 GaitJobResult run_gait(const GaitOptions& options, const SessionData& data) {
@@ -139,6 +241,7 @@ GaitJobResult run_gait(const GaitOptions& options, const SessionData& data) {
   } catch (const Error& e) {
     throw Error(options.session_path + ": " + e.what());
   }
+  if (!options.static_path.empty()) add_knee_angles(out, options, rig, data, a, b);
   return out;
 }
 
@@ -212,6 +315,30 @@ std::string format_gait_report(const GaitJobResult& r) {
                     pm(p.range).c_str(), p.pair == leg.knee_pair ? "  (knee pair)" : "");
       out += buf;
     }
+
+  if (r.static_trial) {
+    out += "\nknee angles (deg, mean +- SD over strides; JCS, referred to the static trial " +
+           r.static_trial->path + ")\n";
+    std::snprintf(buf, sizeof buf, "%-6s %-18s %7s %16s %16s %16s\n", "leg", "angle", "strides",
+                  "min_deg", "max_deg", "range_deg");
+    out += buf;
+    const auto pmd = [](const gait::Stats& s) {
+      return num(mean_or_nan(s), 1, 7) + " +-" + num(s.sd, 1, 5);
+    };
+    for (const gait::LegKneeAngles& leg : r.knee_angles.legs) {
+      const std::pair<const char*, const gait::AngleStrides*> angles[] = {
+          {"flexion", &leg.flexion},
+          {"adduction", &leg.adduction},
+          {"internal rotation", &leg.internal_rotation}};
+      for (const auto& [name, a] : angles) {
+        std::snprintf(buf, sizeof buf, "%-6s %-18s %7d %s %s %s\n", gait::to_string(leg.leg),
+                      name, a->range.count, pmd(a->min).c_str(), pmd(a->max).c_str(),
+                      pmd(a->range).c_str());
+        out += buf;
+      }
+    }
+    out += "flexion +, adduction (varus) +, internal rotation +\n";
+  }
 
   if (g.trends.size() > 1) {
     out += "\nper-minute trends (left / right)\n";
@@ -312,7 +439,9 @@ std::string gait_report_json(const GaitJobResult& r) {
       {"symmetry_definition", "(R - L) / (0.5 (R + L)) x 100"},
       {"trends", trends},
       {"warnings", g.warnings}};
-  return doc.dump(2) + "\n";
+  json full = doc;
+  full["knee_angles"] = knee_angles_json(r);
+  return full.dump(2) + "\n";
 }
 
 GaitTable gait_parameter_table(const GaitJobResult& r) {

@@ -9,7 +9,9 @@
 #include <vector>
 
 #include "core/gait/gait_analysis.h"
+#include "core/gait/knee_angles.h"
 #include "core/gait/knee_pairs.h"
+#include "io/jobs/static_trial.h"
 #include "io/session_h5/session_types.h"
 
 namespace metrack::io {
@@ -24,6 +26,9 @@ struct GaitOptions {
   // Analyse the session's stored reference distances (the simulator's truth,
   // or an imported optical reference) instead of the measured ones.
   bool reference = false;
+  // A static trial of the same subject and rig (static_trial.h); empty = none,
+  // and the result has no knee angles.
+  std::string static_path;
   gait::GaitOptions analysis;
 };
 
@@ -36,6 +41,14 @@ struct GaitJobResult {
   bool calibrated = false;          // the session's distances were calibrated when recorded
   double from_s = 0.0, to_s = 0.0;  // first and last frame time analysed
   std::int64_t frames = 0;
+  // With GaitOptions::static_path: the static trial and the knee angles of
+  // both legs (per frame over the analysed frames, and over each leg's used
+  // strides: knee_angles.legs[i].flexion.curve_mean_deg / curve_sd_deg, 101
+  // points, and .range, the range of motion in degrees). Without one,
+  // static_trial is empty and knee_angles holds no frames.
+  std::optional<StaticTrial> static_trial;
+  gait::KneeAngleReport knee_angles;
+  bool has_knee_angles() const { return static_trial.has_value(); }
 };
 
 // Throws metrack::Error naming the session, the pair or the option: a file
@@ -44,9 +57,14 @@ struct GaitJobResult {
 GaitJobResult run_gait(const GaitOptions& options);
 // The same on a session read already (e.g. read_session_for_export, so that
 // an export reads each session once): its layout, metadata, time_s and
-// distance_m (reference_distance_m with options.reference) are used;
+// distance_m (reference_distance_m with options.reference) are used, and with
+// options.static_path its pose_rotation of the knee pairs (add_knee_poses);
 // options.session_path only names it in messages.
 GaitJobResult run_gait(const GaitOptions& options, const SessionData& session);
+// Reads the pose rotations of the knee pairs `options` chooses into
+// session.pose_rotation (the other pairs' stay empty), which
+// read_frame_results leaves out; nothing when options.static_path is empty.
+void add_knee_poses(const GaitOptions& options, SessionData& session);
 
 // The table `metrack gait` prints: left vs right with symmetry indices, then
 // every pair's range of motion and the per-minute trends; units stated.

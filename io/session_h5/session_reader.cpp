@@ -429,6 +429,31 @@ SessionData SessionReader::read_frame_results() const {
   return s;
 }
 
+std::vector<std::vector<double>> SessionReader::read_pose_rotations(
+    const std::vector<int>& pairs) const {
+  const int P = layout_.pairs();
+  for (const int p : pairs)
+    if (p < 0 || p >= P)
+      throw Error(path_ + ": no pair " + std::to_string(p) + " (the session has " +
+                  std::to_string(P) + ")");
+  std::vector<std::vector<double>> out(pairs.size());
+  if (!has_pose_) return out;
+  const h5::QuietErrors quiet;
+  const auto F = static_cast<hsize_t>(frame_count_);
+  for (auto& o : out) o.resize(static_cast<std::size_t>(F) * 9);
+  try {
+    read_frame_major<double>(file_->file.get(), session::kPoseRotation,
+                             {static_cast<hsize_t>(P), 3, 3}, H5T_NATIVE_DOUBLE, F, path_,
+                             [&](hsize_t i, const double* row) {
+                               for (std::size_t k = 0; k < pairs.size(); ++k)
+                                 std::copy_n(row + 9 * pairs[k], 9, out[k].begin() + 9 * i);
+                             });
+  } catch (const Error& e) {
+    damaged(path_, detail_of(path_, e));
+  }
+  return out;
+}
+
 SessionData SessionReader::read_all() const {
   const h5::QuietErrors quiet;
   const hid_t f = file_->file.get();

@@ -82,6 +82,10 @@ class SessionReader {
   // matrices, coil currents, poses and end samples stay empty (~200 MB less
   // than read_all() for an hour).
   SessionData read_frame_results() const;
+  // /frames/pose_rotation of the given pairs only, [pair][frame*9 + 3*row + col]
+  // (row-major, NaN = no pose), in the order given; empty vectors when the file
+  // has no pose datasets. Throws naming the pair index when out of range.
+  std::vector<std::vector<double>> read_pose_rotations(const std::vector<int>& pairs) const;
   // Streaming replay: up to `frames` sample instants from `first_frame` into
   // `interleaved` (frames * input_channels floats). Returns how many were
   // read: fewer at the end of the recording, 0 past it.

@@ -84,6 +84,7 @@ SourcePanel::SourcePanel(QWidget* parent) : QWidget(parent) {
   scenario_->addItem("gait (treadmill)", "gait");
   scenario_->addItem("wand around A0-S0", "wand");
   scenario_->addItem("static", "static");
+  scenario_->addItem("standing still (static trial)", "stand");
   sf->addRow("Scenario:", scenario_);
   speed_ = new QComboBox(sim);
   speed_->setObjectName("simSpeed");

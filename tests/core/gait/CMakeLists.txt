@@ -2,5 +2,6 @@ metrack_add_test(metrack_gait_tests
   SOURCES
     gait_analysis_test.cpp
     knee_pairs_test.cpp
+    knee_angles_test.cpp
     sim_motion_gait_test.cpp
   LIBS metrack_core)

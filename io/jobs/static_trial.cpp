@@ -1,0 +1,50 @@
+#include "io/jobs/static_trial.h"
+
+#include "core/error.h"
+#include "io/record/session_replay.h"
+#include "io/session_h5/session_reader.h"
+
+namespace metrack::io {
+
+StaticTrial read_static_trial(const std::string& path, const Rig& walk_rig,
+                              const SessionMetadata& walk_metadata, const std::string& walk_path,
+                              const gait::KneePairs& knee_pairs) {
+  const SessionReader reader(path);
+  const Rig rig = session_rig(reader);  // the one session check (session_replay.h)
+  StaticTrial out;
+  out.path = path;
+  out.created_utc = reader.created_utc();
+  out.subject = reader.metadata().subject;
+  out.task = reader.metadata().task;
+  out.rig_fingerprint = rig_fingerprint(rig);
+  out.frames = reader.frame_count();
+  const std::string what = "static trial " + path + ": ";
+  if (out.task != kStaticTask)
+    throw Error(what + "its task is \"" + out.task + "\", not \"" + kStaticTask +
+                "\" (record the subject standing still with --task static)");
+  if (out.subject != walk_metadata.subject)
+    throw Error(what + "subject \"" + out.subject + "\", but " + walk_path + " is of subject \"" +
+                walk_metadata.subject + "\"");
+  const std::string walk_fingerprint = rig_fingerprint(walk_rig);
+  if (out.rig_fingerprint != walk_fingerprint)
+    throw Error(what + "recorded with another rig (rig fingerprint " + out.rig_fingerprint +
+                ") than " + walk_path + " (" + walk_fingerprint + ")");
+  if (!reader.has_pose())
+    throw Error(what + "holds no pose datasets (recorded before metrack 0.2)");
+  const std::vector<std::vector<double>> rotations =
+      reader.read_pose_rotations({knee_pairs.indices[0], knee_pairs.indices[1]});
+  for (const gait::Leg leg : gait::kLegs) {
+    const auto i = static_cast<std::size_t>(gait::index(leg));
+    gait::LegKneeAngles& l = out.legs[i];
+    l.leg = leg;
+    try {
+      gait::neutral_from_static(l, rotations[i],
+                                gait::actuator_on_thigh(rig, knee_pairs.indices[i]));
+    } catch (const Error& e) {
+      throw Error(what + e.what() + " (" + knee_pairs.names[i] + ")");
+    }
+  }
+  return out;
+}
+
+}  // namespace metrack::io
