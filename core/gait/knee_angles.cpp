@@ -8,6 +8,7 @@
 #include <Eigen/SVD>
 
 #include "core/error.h"
+#include "core/estimator/pose_smoother.h"
 #include "core/units.h"
 
 namespace metrack::gait {
@@ -104,6 +105,28 @@ Eigen::Matrix3d shank_in_thigh(const double* m, bool actuator_on_thigh) {
   return actuator_on_thigh ? r : Eigen::Matrix3d(r.transpose());
 }
 
+std::vector<double> smoothed_rotations(const std::vector<double>& pose_rotation,
+                                       double frame_rate_hz) {
+  const std::size_t frames = pose_rotation.size() / 9;
+  std::vector<estimator::PoseSample> in(frames);
+  for (std::size_t f = 0; f < frames; ++f) {
+    const double* m = pose_rotation.data() + 9 * f;
+    if (!finite_rotation(m)) continue;
+    in[f].valid = true;
+    in[f].rotation << m[0], m[1], m[2], m[3], m[4], m[5], m[6], m[7], m[8];
+  }
+  estimator::PoseSmootherOptions o;
+  o.frame_rate_hz = frame_rate_hz;
+  const std::vector<estimator::PoseSample> out = estimator::smooth_poses(in, o);
+  std::vector<double> r(pose_rotation.size(), kNaN);
+  for (std::size_t f = 0; f < frames; ++f) {
+    if (!out[f].valid) continue;
+    for (int i = 0; i < 3; ++i)
+      for (int j = 0; j < 3; ++j) r[9 * f + 3 * i + j] = out[f].rotation(i, j);
+  }
+  return r;
+}
+
 AngleStrides summarize_angle(const std::vector<double>& time_s, const std::vector<double>& y,
                              const std::vector<Stride>& strides) {
   AngleStrides out;
@@ -155,6 +178,7 @@ void knee_angles_per_frame(LegKneeAngles& out, const std::vector<double>& pose_r
   out.flexion_deg.assign(frames, kNaN);
   out.adduction_deg.assign(frames, kNaN);
   out.internal_rotation_deg.assign(frames, kNaN);
+  if (out.neutral_frames == 0) return;  // no neutral orientation: no angles
   for (std::size_t f = 0; f < frames; ++f) {
     const double* m = pose_rotation.data() + 9 * f;
     if (!finite_rotation(m)) continue;

@@ -86,8 +86,17 @@ struct KneeAngleReport {
   const LegKneeAngles& leg(Leg l) const { return legs[static_cast<std::size_t>(index(l))]; }
 };
 
+// A knee pair's rotation series ([frame*9 + 3*row + col], NaN = n/a) smoothed
+// zero-phase on SO(3) by the pose smoother (core/estimator/pose_smoother.h,
+// 6 Hz: gait's knee motion lies below it), at `frame_rate_hz`. The per-frame
+// pose noise (a few degrees on noise-only hardware) would otherwise widen
+// every stride's range of motion: its max - min picks the noise's extremes.
+std::vector<double> smoothed_rotations(const std::vector<double>& pose_rotation,
+                                       double frame_rate_hz);
+
 // Per-frame angles of one leg from its knee pair's stored rotations
-// ([frame*9 + 3*row + col], NaN = n/a) and the neutral orientation.
+// ([frame*9 + 3*row + col], NaN = n/a) and the neutral orientation; all NaN
+// when out.neutral_frames is 0 (no static trial frame to refer to).
 void knee_angles_per_frame(LegKneeAngles& out, const std::vector<double>& pose_rotation,
                            bool actuator_on_thigh,
                            const Eigen::Matrix3d& thigh_axes = Eigen::Matrix3d::Identity());

@@ -77,6 +77,7 @@ void add_knee_angles(GaitJobResult& out, const GaitOptions& options, const Rig& 
                      const SessionData& data, std::size_t a, std::size_t b) {
   out.static_trial = read_static_trial(options.static_path, rig, data.metadata,
                                        options.session_path, out.knee_pairs);
+  for (const std::string& w : out.static_trial->warnings) out.report.warnings.push_back(w);
   gait::KneeAngleReport& ka = out.knee_angles;
   ka.time_s.assign(data.time_s.begin() + static_cast<std::ptrdiff_t>(a),
                    data.time_s.begin() + static_cast<std::ptrdiff_t>(b));
@@ -87,7 +88,10 @@ void add_knee_angles(GaitJobResult& out, const GaitOptions& options, const Rig& 
         data.pose_rotation[pair].size() != 9 * data.time_s.size())
       throw Error(options.session_path + ": the pose rotations of " + out.knee_pairs.names[i] +
                   " were not read (add_knee_poses)");
-    const std::vector<double>& all = data.pose_rotation[pair];
+    // Smoothed over the whole session, then cut: the range's first and
+    // last frames get their neighbours outside it, as the session has them.
+    const std::vector<double> all = gait::smoothed_rotations(
+        data.pose_rotation[pair], data.layout.sample_rate_hz / data.layout.frame_size);
     const std::vector<double> rot(all.begin() + static_cast<std::ptrdiff_t>(9 * a),
                                   all.begin() + static_cast<std::ptrdiff_t>(9 * b));
     gait::LegKneeAngles& leg = ka.legs[i];

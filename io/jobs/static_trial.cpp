@@ -37,13 +37,27 @@ StaticTrial read_static_trial(const std::string& path, const Rig& walk_rig,
     const auto i = static_cast<std::size_t>(gait::index(leg));
     gait::LegKneeAngles& l = out.legs[i];
     l.leg = leg;
+    const bool on_thigh = gait::actuator_on_thigh(rig, knee_pairs.indices[i]);
     try {
-      gait::neutral_from_static(l, rotations[i],
-                                gait::actuator_on_thigh(rig, knee_pairs.indices[i]));
+      // Smoothed as the walk's frames are (gait.cpp): the spread is then the
+      // subject's motion, not the pose's noise.
+      gait::neutral_from_static(
+          l,
+          gait::smoothed_rotations(rotations[i],
+                                   reader.layout().sample_rate_hz / reader.layout().frame_size),
+          on_thigh);
     } catch (const Error& e) {
-      throw Error(what + e.what() + " (" + knee_pairs.names[i] + ")");
+      // The pose is only valid where the field matrix is close to a dipole's
+      // (core/pose.h); a pair whose hardware errors keep it from that in
+      // every frame has no orientation to refer to.
+      out.warnings.push_back(what + e.what() + " (" + knee_pairs.names[i] +
+                             "): no knee angles for that leg");
     }
   }
+  if (out.legs[0].neutral_frames == 0 && out.legs[1].neutral_frames == 0)
+    throw Error(what + "neither knee pair (" + knee_pairs.names[0] + ", " + knee_pairs.names[1] +
+                ") has a frame with a valid pose rotation: no knee angles (the pose needs "
+                "characterized sensors, docs/dev/knee-angles.md#requirements)");
   return out;
 }
 
