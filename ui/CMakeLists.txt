@@ -50,6 +50,8 @@ add_library(metrack_ui STATIC
   review/bids_export_dialog.cpp
   review/bids_export_dialog.h
   review/review_colors.h
+  review/knee_angles_tab.cpp
+  review/knee_angles_tab.h
   review/review_workspace.cpp
   review/review_workspace.h
   review/review_range.cpp

@@ -1,7 +1,8 @@
 find_package(Qt6 REQUIRED COMPONENTS Test)
 metrack_add_test(metrack_ui_tests
   SOURCES live/live_workspace_test.cpp live/wiring_dialog_test.cpp characterize/characterize_workspace_test.cpp
-    calibrate/calibrate_workspace_test.cpp review/review_workspace_test.cpp shell/soak_stats_test.cpp
+    calibrate/calibrate_workspace_test.cpp review/review_workspace_test.cpp
+    review/knee_angles_tab_test.cpp shell/soak_stats_test.cpp
   LIBS metrack_ui Qt6::Test LABEL gui
   ALSO slow "^CalibrateWorkspace\\.TheWholeWizardOnTheSimulatedRig$")
 find_program(METRACK_PDFTOTEXT pdftotext)

@@ -1,12 +1,15 @@
 // Writes the README's screenshots of metrack-studio (not a test): runs the
 // simulated rig for a while, then grabs each main view at 1600 x 1000.
 //   DISPLAY=:99 studio_screenshots OUT_DIR [calibrate]   (or QT_QPA_PLATFORM=offscreen)
-// "calibrate" / "review" / "wiring": only those workspaces (or the wiring check's dialog).
+// "calibrate" / "review" / "wiring": only those workspaces (or the wiring check's dialog);
+// "knee": Review's Knee angles tab and the report's first page with a static trial.
 #include <QApplication>
 #include <QComboBox>
 #include <QDialog>
 #include <QDir>
 #include <QDockWidget>
+#include <QImage>
+#include <QPainter>
 #include <QPixmap>
 #include <QTableWidget>
 #include <QTemporaryDir>
@@ -17,6 +20,8 @@
 #include <string>
 
 #include "io/device/sim_device.h"
+#include "io/export/clinician_report.h"
+#include "io/jobs/record.h"
 #include "io/jobs/simulate.h"
 #include "io/rig_json.h"
 #include "io/simulate_options.h"
@@ -29,6 +34,8 @@
 #include "ui/live/live_workspace.h"
 #include "ui/live/record_dialog.h"
 #include "ui/live/wiring_dialog.h"
+#include "ui/report/report_renderer.h"
+#include "ui/review/knee_angles_tab.h"
 #include "ui/review/review_workspace.h"
 #include "ui/shell/shell_window.h"
 
@@ -233,6 +240,51 @@ bool wiring_shots(const QString& out_dir, const QString& work) {
   return ok;
 }
 
+// A static trial and a 60 s walk of one simulated subject (characterized
+// sensors, noise-only hardware: docs/results/knee-angles.md), at 1366 x 768:
+// the Knee angles tab of a 20 s range, and page 1 of its report.
+bool knee_shots(const QString& out, const QString& work) {
+  const auto record = [&](const std::string& scenario, const std::string& task, double s) {
+    metrack::io::RecordOptions o;
+    o.source.kind = metrack::io::SourceKind::kSimulated;
+    o.source.fast = true;
+    o.source.simulation.scenario = scenario;
+    o.source.simulation.duration_s = s;
+    o.source.simulation.rig_phases = true;
+    o.source.simulation.imperfections = "noise-only";
+    o.duration_s = s;
+    o.raw = false;
+    o.metadata.subject = "P01";
+    o.metadata.task = task;
+    o.out_path = (work + "/knee-" + QString::fromStdString(scenario) + ".h5").toStdString();
+    return metrack::io::run_record(o).closed_cleanly ? o.out_path : std::string();
+  };
+  const std::string still = record("stand", "static", 5.0);
+  const std::string walk = record("gait", "treadmill walk 1 m/s", 60.0);
+  if (still.empty() || walk.empty()) return false;
+  metrack::ui::ShellWindow shell;
+  shell.resize(1366, 768);
+  shell.show();
+  shell.switchTo(metrack::ui::ShellWindow::kReview);
+  metrack::ui::ReviewWorkspace* ws = shell.review();
+  if (!ws->openSession(QString::fromStdString(walk))) return false;
+  ws->setRange(20.0, 40.0);
+  ws->setStaticTrial(QString::fromStdString(still));
+  if (!ws->computeKneeAngles()) return false;
+  QTest::qWait(500);
+  bool ok = save(shell, out + "/review-knee-angles.png");
+  const metrack::io::ClinicianReport r = metrack::io::build_clinician_report(
+      {.session_path = walk, .from_s = 20.0, .to_s = 40.0, .static_path = still});
+  QImage page(1240, 1754, QImage::Format_RGB32);
+  page.fill(Qt::white);
+  QPainter painter(&page);
+  metrack::ui::paint_report_page(painter, QRectF(0, 0, page.width(), page.height()), r, 0);
+  painter.end();
+  ok &= page.save(out + "/report-knee-page-1.png");
+  qInfo("%s %s/report-knee-page-1.png", ok ? "wrote" : "FAILED", qPrintable(out));
+  return ok;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -247,6 +299,7 @@ int main(int argc, char** argv) {
     return calibrate_shots(out, config.path()) ? 0 : 1;
   if (argc > 2 && QString(argv[2]) == "review") return review_shots(out, config.path()) ? 0 : 1;
   if (argc > 2 && QString(argv[2]) == "wiring") return wiring_shots(out, config.path()) ? 0 : 1;
+  if (argc > 2 && QString(argv[2]) == "knee") return knee_shots(out, config.path()) ? 0 : 1;
   metrack::ui::LiveWorkspace w;
   w.resize(1600, 1000);
   w.show();

@@ -251,24 +251,54 @@ const QColor& leg_color(const std::string& leg) {
   return leg == "left" ? kLeftColor : kRightColor;
 }
 
+// One leg's mean +- SD over its strides, in the plot's unit.
+struct BandCurve {
+  std::string leg;
+  QString name;
+  std::vector<double> mean, sd;
+};
+
+// The main figure: the knee flexion curves when the report has a static
+// trial (degrees), else the knee-pair distance curves (cm).
 void draw_curve_plot(QPainter& p, const ClinicianReport& r) {
+  const bool angles = !r.knee_flexion.empty();
+  std::vector<BandCurve> curves;
+  if (angles) {
+    for (const io::ReportAngleCurve& c : r.knee_flexion)
+      curves.push_back({c.leg,
+                        QString("%1 knee flexion: mean \u00b1 SD, %2 strides")
+                            .arg(qs(c.leg))
+                            .arg(c.strides),
+                        c.mean_deg, c.sd_deg});
+  } else {
+    for (const io::ReportCurve& c : r.curves) {
+      BandCurve b{c.leg,
+                  QString("%1 knee %2: mean \u00b1 SD, %3 strides")
+                      .arg(qs(c.leg), qs(c.pair))
+                      .arg(c.strides),
+                  c.mean_m, c.sd_m};
+      for (double& v : b.mean) v *= 100.0;  // cm
+      for (double& v : b.sd) v *= 100.0;
+      curves.push_back(std::move(b));
+    }
+  }
   QCustomPlot plot;
-  style_plot(plot, "% of stride", "knee-pair distance (cm)");
+  style_plot(plot, "% of stride", angles ? "knee flexion (deg)" : "knee-pair distance (cm)");
   QVector<double> x;
   for (int k = 0; k < 101; ++k) x.push_back(k);
   std::vector<QVector<double>> all;
   // The bands first, both, then the means over them: QCustomPlot draws in
   // the order graphs are added, and a band over the other leg's mean would
   // tint it.
-  std::vector<std::pair<const io::ReportCurve*, QVector<double>>> means;
-  for (const io::ReportCurve& c : r.curves) {
-    const QVector<double> mean = to_vector(c.mean_m, 100.0);
+  std::vector<std::pair<const BandCurve*, QVector<double>>> means;
+  for (const BandCurve& c : curves) {
+    const QVector<double> mean = to_vector(c.mean);
     if (mean.size() != x.size() ||
         std::none_of(mean.begin(), mean.end(), [](double v) { return std::isfinite(v); }))
       continue;
     QVector<double> hi = mean, lo = mean;
     for (qsizetype k = 0; k < mean.size(); ++k) {
-      const double sd = k < static_cast<qsizetype>(c.sd_m.size()) ? 100.0 * c.sd_m[k] : NAN;
+      const double sd = k < static_cast<qsizetype>(c.sd.size()) ? c.sd[k] : NAN;
       hi[k] = mean[k] + (std::isfinite(sd) ? sd : 0.0);
       lo[k] = mean[k] - (std::isfinite(sd) ? sd : 0.0);
     }
@@ -292,20 +322,21 @@ void draw_curve_plot(QPainter& p, const ClinicianReport& r) {
     QCPGraph* g = plot.addGraph();
     g->setData(x, mean, true);
     g->setPen(QPen(leg_color(c->leg), 1.6));
-    g->setName(QString("%1 knee %2: mean \u00b1 SD, %3 strides")
-                   .arg(qs(c->leg), qs(c->pair))
-                   .arg(c->strides));
+    g->setName(c->name);
   }
   if (means.empty()) plot.legend->setVisible(false);
   // A knee pair's curve is high mid-stride and dips at 0 % and 100 % (the
-  // stride events): the bottom centre is where it leaves room.
-  plot.axisRect()->insetLayout()->setInsetAlignment(0, Qt::AlignBottom | Qt::AlignHCenter);
+  // stride events): the bottom centre is where it leaves room. Knee flexion
+  // peaks in swing (about 70 %) and is low in stance: the top left.
+  plot.axisRect()->insetLayout()->setInsetAlignment(
+      0, angles ? (Qt::AlignTop | Qt::AlignLeft) : (Qt::AlignBottom | Qt::AlignHCenter));
   plot.xAxis->setRange(0, 100);
   QSharedPointer<QCPAxisTickerFixed> ticker(new QCPAxisTickerFixed);
   ticker->setTickStep(10);
   plot.xAxis->setTicker(ticker);
-  const auto [lo, hi] = y_range(all, 1.0);
-  plot.yAxis->setRange(lo, hi);
+  const auto [lo, hi] = y_range(all, angles ? 10.0 : 1.0);
+  // Room above the flexion curves for the legend.
+  plot.yAxis->setRange(lo, angles ? hi + 0.25 * (hi - lo) : hi);
   draw_plot(p, plot, kCurvePlotOuter);
   if (means.empty()) {
     Sheet sheet(p);
@@ -549,20 +580,29 @@ void draw_page_1(QPainter& p, const ClinicianReport& r, int pages) {
              "Distances in cm. Definitions on page 2.",
              kSmallPt, Qt::AlignLeft | Qt::AlignVCenter, false, kMuted);
 
-  // Stride curves.
+  // Stride curves: knee flexion with a static trial, else the distances.
+  const bool angles = !r.knee_flexion.empty();
   const double cy = kCurvePlotOuter.top() - 20;
-  sheet.section(cy, "Knee-pair distance over the stride");
+  sheet.section(cy, angles ? "Knee flexion over the stride" : "Knee-pair distance over the stride");
   sheet.text(QRectF(kMarginPt, cy, kContentWidthPt, 15),
              "mean \u00b1 SD over each leg's strides; left red, right blue", kSmallPt,
              Qt::AlignRight | Qt::AlignVCenter, false, kMuted);
   draw_curve_plot(p, r);
-  sheet.paragraph(kMarginPt, kCurvePlotOuter.bottom() + 2, kContentWidthPt,
-                  QString("Each leg's knee pair (left %1, right %2) over that leg's own strides, "
-                          "time-normalized: 0 % and 100 % are its stride events (the minimum of "
-                          "the knee-pair distance, swing-phase knee flexion; not heel strike). "
-                          "Shaded: \u00b1 1 SD.")
-                      .arg(qs(r.left_knee_pair), qs(r.right_knee_pair)),
-                  kSmallPt, kMuted);
+  const QString events =
+      "time-normalized: 0 % and 100 % are its stride events (the minimum of the knee-pair "
+      "distance, swing-phase knee flexion; not heel strike). Shaded: \u00b1 1 SD.";
+  sheet.paragraph(
+      kMarginPt, kCurvePlotOuter.bottom() + 2, kContentWidthPt,
+      angles ? QString("Knee flexion of each leg (from its knee pair, left %1, right %2) over "
+                       "that leg's own strides, in degrees, flexion positive, 0 = the static "
+                       "trial's posture (joint coordinate system, Grood & Suntay 1983; static "
+                       "trial %3); ")
+                       .arg(qs(r.left_knee_pair), qs(r.right_knee_pair), qs(r.static_trial)) +
+                   events
+             : QString("Each leg's knee pair (left %1, right %2) over that leg's own strides, ")
+                       .arg(qs(r.left_knee_pair), qs(r.right_knee_pair)) +
+                   events,
+      kSmallPt, kMuted);
   draw_footer(sheet, r, 0, pages);
 }
 

@@ -10,6 +10,11 @@ inline const QColor kDistance(0x1f, 0x77, 0xb4);
 // range its dashes would otherwise hide the estimate.
 inline const QColor kReference(0xd6, 0x27, 0x28, 0x8c);
 
+// Gait-report convention, as the clinician report draws them
+// (ui/report/report_renderer.cpp): left red, right blue.
+inline const QColor kLeftLeg(214, 39, 40);
+inline const QColor kRightLeg(31, 78, 200);
+
 // Review shows distances in cm, as Live and the statistics do; the files
 // keep metres.
 inline constexpr double kCmPerM = 100.0;

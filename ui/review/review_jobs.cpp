@@ -24,6 +24,7 @@
 #include "ui/report/report_preview_dialog.h"
 #include "ui/report/report_renderer.h"
 #include "ui/review/bids_export_dialog.h"
+#include "ui/review/knee_angles_tab.h"
 
 namespace metrack::ui {
 
@@ -79,6 +80,7 @@ bool ReviewWorkspace::computeGait() {
   o.session_path = path_.toStdString();
   o.from_s = from_s_;
   o.to_s = to_s_;
+  o.static_path = staticTrial().toStdString();
   auto text = std::make_shared<std::string>();
   const double from = from_s_, to = to_s_;
   if (!startJob(
@@ -157,6 +159,7 @@ bool ReviewWorkspace::exportGaitCsv(const QString& path, bool force) {
   g.session_path = path_.toStdString();
   g.from_s = from_s_;
   g.to_s = to_s_;
+  g.static_path = staticTrial().toStdString();
   const std::string out = path.toStdString();
   auto rows = std::make_shared<std::size_t>(0);
   if (!startJob(
@@ -165,7 +168,9 @@ bool ReviewWorkspace::exportGaitCsv(const QString& path, bool force) {
             // As `metrack export --gait-csv` (app/cli/export.cpp): the same
             // table through the same writer, so the same bytes.
             const auto table = io::gait_parameter_table(io::run_gait(g));
-            io::write_csv_table(out, table.header, table.rows, {{g.session_path}, force});
+            std::vector<std::string> inputs{g.session_path};
+            if (!g.static_path.empty()) inputs.push_back(g.static_path);
+            io::write_csv_table(out, table.header, table.rows, {inputs, force});
             *rows = table.rows.size();
           },
           [this, path, rows](const io::JobOutcome& r) {
@@ -219,6 +224,7 @@ bool ReviewWorkspace::exportBids(const QString& dir, bool force, const QString& 
     return false;
   }
   const std::string session = path_.toStdString(), out = dir.toStdString();
+  const std::string static_path = staticTrial().toStdString();
   const std::string name = dataset_name.trimmed().toStdString();
   std::vector<std::string> author_list;
   for (const QString& a : authors)
@@ -227,11 +233,12 @@ bool ReviewWorkspace::exportBids(const QString& dir, bool force, const QString& 
   auto notes = std::make_shared<std::vector<std::string>>();
   if (!startJob(
           "BIDS export",
-          [session, out, force, name, author_list, result, notes](const io::JobContext&) {
+          [session, out, force, name, author_list, result, notes,
+           static_path](const io::JobContext&) {
             // As `metrack export --bids`: the stride events and the
             // annotations with the recorded events.
             io::BidsExportOptions o;
-            o.sessions.push_back(io::bids_session_input(session, notes.get()));
+            o.sessions.push_back(io::bids_session_input(session, notes.get(), static_path));
             o.out_dir = out;
             o.force = force;
             o.dataset_name = name;
@@ -258,7 +265,51 @@ io::ClinicianReportOptions ReviewWorkspace::reportOptions() const {
   o.session_path = path_.toStdString();
   o.from_s = from_s_;
   o.to_s = to_s_;
+  o.static_path = staticTrial().toStdString();
   return o;
+}
+
+void ReviewWorkspace::setStaticTrial(const QString& path) {
+  knee_tab_->setStaticTrial(path);
+}
+
+QString ReviewWorkspace::staticTrial() const {
+  return knee_tab_->staticTrial();
+}
+
+bool ReviewWorkspace::computeKneeAngles() {
+  if (!overview_) {
+    message("No session open.", true);
+    return false;
+  }
+  if (staticTrial().isEmpty()) {
+    knee_tab_->setError("choose a static trial first (a session of the subject standing still).");
+    message("Knee angles: no static trial chosen.", true);
+    return false;
+  }
+  // As `metrack gait --session S --static T --from --to`: the same job.
+  io::GaitOptions o;
+  o.session_path = path_.toStdString();
+  o.from_s = from_s_;
+  o.to_s = to_s_;
+  o.static_path = staticTrial().toStdString();
+  auto result = std::make_shared<io::GaitJobResult>();
+  if (!startJob(
+          "Knee angles", [o, result](const io::JobContext&) { *result = io::run_gait(o); },
+          [this, result](const io::JobOutcome& r) {
+            if (!r.ok) {
+              knee_tab_->setError(QString::fromStdString(r.error));
+              message("Knee angles: " + QString::fromStdString(r.error), true);
+              return;
+            }
+            knee_tab_->setResult(*result);
+            tabs_->setCurrentWidget(knee_tab_);
+            message(QString("Knee angles of %1 – %2 s")
+                        .arg(result->from_s, 0, 'f', 2)
+                        .arg(result->to_s, 0, 'f', 2));
+          }))
+    return false;
+  return waitForJob();
 }
 
 bool ReviewWorkspace::exportReport(const QString& path, bool force) {
@@ -268,7 +319,9 @@ bool ReviewWorkspace::exportReport(const QString& path, bool force) {
   }
   // The name is checked before the session is read: a refused name costs nothing.
   try {
-    check_report_output(path.toStdString(), {path_.toStdString()}, force);
+    std::vector<std::string> inputs{path_.toStdString()};
+    if (!staticTrial().isEmpty()) inputs.push_back(staticTrial().toStdString());
+    check_report_output(path.toStdString(), inputs, force);
   } catch (const std::exception& e) {
     message("Clinician report: " + QString::fromStdString(e.what()), true);
     return false;

@@ -35,6 +35,7 @@
 
 #include "io/review/session_overview.h"
 #include "ui/plots/plot_widget.h"
+#include "ui/review/knee_angles_tab.h"
 #include "ui/review/review_colors.h"
 
 namespace metrack::ui {
@@ -207,6 +208,8 @@ void ReviewWorkspace::buildUi() {
   mono.setStyleHint(QFont::Monospace);
   gait_text_->setFont(mono);
   tabs->addTab(gait_text_, "Gait");
+  knee_tab_ = new KneeAnglesTab;
+  tabs->addTab(knee_tab_, "Knee angles");
   v->addWidget(tabs, 1);
   setCentralWidget(central);
 
@@ -239,6 +242,13 @@ void ReviewWorkspace::buildUi() {
     if (updating_) return;
     const double width_s = to_s_ - from_s_;
     setRange(to_s <= from_s_ ? to_s - width_s : from_s_, to_s);
+  });
+  connect(knee_tab_, &KneeAnglesTab::computeRequested, this, [this] { computeKneeAngles(); });
+  connect(knee_tab_, &KneeAnglesTab::chooseRequested, this, [this] {
+    const QString dir = path_.isEmpty() ? QString() : QFileInfo(path_).dir().path();
+    const QString p = QFileDialog::getOpenFileName(
+        this, "Choose the static trial (the subject standing still)", dir, "Sessions (*.h5)");
+    if (!p.isEmpty()) setStaticTrial(p);
   });
   connect(gait_button_, &QPushButton::clicked, this, [this] {
     computeGait();

@@ -80,6 +80,7 @@ class SessionOverview;
 
 namespace metrack::ui {
 
+class KneeAnglesTab;
 class PlotWidget;
 
 class ReviewWorkspace : public QMainWindow, public Workspace {
@@ -111,6 +112,16 @@ class ReviewWorkspace : public QMainWindow, public Workspace {
   // The gait parameters of the range into the gait panel; false on an error
   // (shown as text).
   bool computeGait();
+  // The static trial (a session of the subject standing still, task
+  // "static"; docs/dev/knee-angles.md#static-trial) that the gait results,
+  // gait CSV, BIDS export and report of this workspace refer their knee
+  // angles to; empty = none. Chosen in the Knee angles tab.
+  void setStaticTrial(const QString& path);
+  QString staticTrial() const;
+  // The knee angles of the range (io::run_gait with the static trial) into
+  // the Knee angles tab; false on an error (shown there).
+  bool computeKneeAngles();
+  KneeAnglesTab* kneeAnglesTab() const { return knee_tab_; }
   // False + message on errors (an existing file without force, ...).
   bool exportCsv(const QString& path, bool force = false);
   // The gait parameters of the range as `metrack export --gait-csv --from
@@ -223,6 +234,7 @@ class ReviewWorkspace : public QMainWindow, public Workspace {
   std::vector<QLabel*> pair_titles_;
   QTableWidget* stats_table_ = nullptr;
   QPlainTextEdit* gait_text_ = nullptr;
+  KneeAnglesTab* knee_tab_ = nullptr;
   QString gait_body_;                                // the last gait report's text
   std::optional<std::pair<double, double>> gait_range_;  // the range it is of, s
   void showGaitText();

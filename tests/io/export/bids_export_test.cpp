@@ -19,6 +19,8 @@
 #include <nlohmann/json.hpp>
 
 #include "io/export/csv_export.h"
+#include "io/jobs/gait.h"
+#include "io/jobs/record.h"
 #include "io/session_h5/session_reader.h"
 #include "tests/io/export/export_test_sessions.h"
 #include "tests/support/files.h"
@@ -28,6 +30,7 @@ namespace metrack::io {
 namespace {
 
 namespace fs = std::filesystem;
+using gait::Leg;
 
 // Two subjects, two sessions each; the subject and task texts need sanitizing.
 std::vector<std::string> four_sessions() {
@@ -314,6 +317,88 @@ TEST(BidsExport, LabelsKeepTheMeaningOfNumbersAndUnits) {
   for (const char* text : {"treadmill 1.0 m/s", "walk 2,5 km/h", "incline 5%", "Größe-3"})
     for (const char c : bids_label(text))
       EXPECT_TRUE(std::isalnum(static_cast<unsigned char>(c))) << text;
+}
+
+// With a static trial the knee angles are six JNTANG channels (deg) after the
+// pairs, the numbers of `metrack gait --static` for the whole session, and the
+// dataset still passes the validator.
+TEST(BidsExport, KneeAnglesAreJointAngleChannelsThatPassTheValidator) {
+  test::TempDir dir;
+  const auto record = [&](const std::string& scenario, const std::string& task, double s) {
+    RecordOptions o;
+    o.source.kind = SourceKind::kSimulated;
+    o.source.fast = true;
+    o.source.simulation.scenario = scenario;
+    o.source.simulation.seed = 5;
+    o.source.simulation.duration_s = s;
+    o.source.simulation.rig_phases = true;  // the pose needs characterized sensors
+    o.source.simulation.imperfections = "noise-only";
+    o.duration_s = s;
+    o.raw = false;
+    o.metadata.subject = "P01";
+    o.metadata.task = task;
+    o.out_path = dir.file(task + ".h5");
+    EXPECT_TRUE(run_record(o).closed_cleanly);
+    return o.out_path;
+  };
+  const std::string still = record("stand", "static", 3.0);
+  const std::string walk = record("gait", "walk", 12.0);
+  std::vector<std::string> notes;
+  BidsExportOptions o;
+  o.out_dir = dir.file("dataset");
+  o.authors = {"metrack test suite", "second author"};
+  o.sessions.push_back(bids_session_input(walk, &notes, still));
+  ASSERT_EQ(export_bids(o).sessions.size(), 1u);
+  const ValidatorRun run = run_validator(o.out_dir);
+  std::printf("bids-validator exit code %d:\n%s\n", run.exit_code, run.output.c_str());
+  ASSERT_EQ(run.exit_code, 0) << run.output;
+
+  GaitOptions g;
+  g.session_path = walk;
+  g.static_path = still;
+  const GaitJobResult gait = run_gait(g);
+  ASSERT_TRUE(gait.has_knee_angles());
+  const std::string base = o.out_dir + "/sub-P01/ses-1/motion/sub-P01_ses-1_task-walk_tracksys-me";
+  const auto channels = read_tsv(base + "_channels.tsv");
+  const auto motion = read_tsv(base + "_motion.tsv");
+  const auto sidecar = nlohmann::json::parse(test::file_bytes(base + "_motion.json"));
+  const std::size_t pairs = 8;
+  ASSERT_EQ(channels.size(), 2 + pairs + 6);
+  EXPECT_EQ(sidecar["JNTANGChannelCount"], 6);
+  EXPECT_EQ(sidecar["MISCChannelCount"], 8);
+  EXPECT_EQ(sidecar["TrackedPointsCount"], 10);  // 8 pairs, 2 knees
+  const char* names[] = {"knee_flexion_left",  "knee_adduction_left",  "knee_rotation_left",
+                         "knee_flexion_right", "knee_adduction_right", "knee_rotation_right"};
+  for (std::size_t c = 0; c < 6; ++c) {
+    const auto& row = channels[2 + pairs + c];
+    EXPECT_EQ(row[0], names[c]);
+    EXPECT_EQ(row[1], "n/a");
+    EXPECT_EQ(row[2], "JNTANG");
+    EXPECT_EQ(row[3], c < 3 ? "left knee" : "right knee");
+    EXPECT_EQ(row[4], "deg");
+  }
+  // Per frame: the gait result's angles (the shortest text that reads back
+  // as the same double).
+  ASSERT_EQ(motion.size(), gait.knee_angles.time_s.size());
+  int compared = 0;
+  for (std::size_t f = 0; f < motion.size(); ++f) {
+    ASSERT_EQ(motion[f].size(), 1 + pairs + 6);
+    for (const Leg leg : gait::kLegs) {
+      const auto& k = gait.knee_angles.leg(leg);
+      const std::size_t col = 1 + pairs + (leg == Leg::kLeft ? 0 : 3);
+      const double want[] = {k.flexion_deg[f], k.adduction_deg[f], k.internal_rotation_deg[f]};
+      for (std::size_t a = 0; a < 3; ++a) {
+        const std::string& cell = motion[f][col + a];
+        if (std::isnan(want[a])) {
+          EXPECT_EQ(cell, "n/a");
+          continue;
+        }
+        EXPECT_EQ(std::stod(cell), want[a]) << f;
+        ++compared;
+      }
+    }
+  }
+  EXPECT_GT(compared, 6000);
 }
 
 }  // namespace

@@ -9,6 +9,7 @@
 // Offscreen (the main below).
 #include <algorithm>
 #include <clocale>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -280,6 +281,40 @@ TEST(ClinicianReportPdf, LeftCurveIsRedRightCurveIsBlue) {
   EXPECT_EQ(curve_pixels(left_only, bluish), 0);
   EXPECT_GT(curve_pixels(right_only, bluish), kMinCurvePixels);
   EXPECT_EQ(curve_pixels(right_only, reddish), 0);
+}
+
+// With a static trial the knee flexion curves are the main figure, in place
+// of the distance curves (which stay in the report's data): a report whose
+// flexion has only the left leg shows no blue although both distance curves
+// are there.
+TEST(ClinicianReportPdf, KneeFlexionCurvesReplaceTheDistanceCurves) {
+  ClinicianReport r = walk_report();
+  ASSERT_EQ(r.curves.size(), 2u);
+  r.static_trial = "static.h5";
+  for (const char* leg : {"left", "right"}) {
+    metrack::io::ReportAngleCurve c{leg, 20, {}, {}, 55.0};
+    const double peak = std::string(leg) == "left" ? 60.0 : 75.0;  // apart: neither hides the other
+    for (int k = 0; k < 101; ++k) {
+      const double d = (k - peak) / 12.0;
+      c.mean_deg.push_back(5.0 + 55.0 * std::exp(-d * d));
+      c.sd_deg.push_back(2.0);
+    }
+    r.knee_flexion.push_back(c);
+  }
+  EXPECT_GT(curve_pixels(r, reddish), kMinCurvePixels);
+  EXPECT_GT(curve_pixels(r, bluish), kMinCurvePixels);
+  ClinicianReport left_only = r;
+  left_only.knee_flexion.pop_back();
+  EXPECT_GT(curve_pixels(left_only, reddish), kMinCurvePixels);
+  EXPECT_EQ(curve_pixels(left_only, bluish), 0);
+  const metrack::test::TempDir dir;
+  const std::string pdf = dir.file("knee.pdf");
+  metrack::ui::write_report_pdf(r, pdf, false);
+  const std::string text = pdf_text(pdf);
+  // (pdftotext gives the "fl" ligature of the font as one character.)
+  EXPECT_NE(text.find("exion over the stride"), std::string::npos) << text;
+  EXPECT_EQ(text.find("Knee-pair distance over the stride"), std::string::npos);
+  EXPECT_NE(text.find("static.h5"), std::string::npos);
 }
 
 TEST(ClinicianReportPreview, ShowsThePagesAndSaves) {
