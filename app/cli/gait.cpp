@@ -42,6 +42,9 @@ void add_gait(CLI::App& app, Commands& run) {
   gait_cmd->add_flag("--detected", s->detected,
                      "Use the detector's stride events alone, without the edits kept beside the "
                      "session (metrack gait-events)");
+  gait_cmd->add_option("--static", gait.static_path,
+                       "Static trial (task \"static\", same subject and rig): adds the knee "
+                       "angles");
   gait_cmd->add_option("--json", s->json, "Write everything (per stride, curves) as JSON");
   gait_cmd->add_flag("--force", s->force, "Replace an existing --json");
 
@@ -52,9 +55,10 @@ void add_gait(CLI::App& app, Commands& run) {
     if (s->detected) gait.stride_edits.emplace();
     // A bad --json is refused before the session is read.
     std::optional<io::OutputFile> json_out;
+    std::vector<std::string> inputs{gait.session_path};
+    if (!gait.static_path.empty()) inputs.push_back(gait.static_path);
     if (!s->json.empty())
-      json_out.emplace(s->json, std::vector<std::string>{gait.session_path}, s->force,
-                       io::FileKind::kJson, "--json");
+      json_out.emplace(s->json, inputs, s->force, io::FileKind::kJson, "--json");
     // A band that does not load is refused before the session is read too.
     std::optional<io::BandFile> band;
     if (!s->band.empty()) band = io::load_band(s->band);

@@ -4,4 +4,5 @@ target_sources(metrack_core PRIVATE
   gait_analysis.cpp
   knee_pairs.cpp
   normative_band.cpp
+  knee_angles.cpp
 )

@@ -17,6 +17,7 @@ add_library(metrack_jobs STATIC
   export_audio.cpp
   gait.cpp
   compare.cpp
+  static_trial.cpp
   job_runner.cpp
   lsl_stream.cpp
   lsl_reference.cpp

@@ -10,8 +10,8 @@ inline const QColor kDistance(0x1f, 0x77, 0xb4);
 // range its dashes would otherwise hide the estimate.
 inline const QColor kReference(0xd6, 0x27, 0x28, 0x8c);
 
-// Gait convention (as the clinician report): left red, right blue; the stride event
-// editor's lines (stride_event_editor.h).
+// Gait convention, as the clinician report draws them (ui/report/report_renderer.cpp):
+// left red, right blue; also the stride event editor's lines (stride_event_editor.h).
 inline const QColor kLeftLeg(214, 39, 40);
 inline const QColor kRightLeg(31, 78, 200);
 
