@@ -36,6 +36,9 @@ void add_compare(CLI::App& app, Commands& run) {
                   "Normative band: a built-in name (default, terrier2011-treadmill, "
                   "schwartz2008-free) or a band .json file")
       ->capture_default_str();
+  cmd->add_option("--static", s->compare.static_paths,
+                  "Static trial (task \"static\") for knee angles: once for every visit, or once "
+                  "per --session in order (repeat)");
   cmd->add_option("--left", s->compare.left_pair, "Left knee pair (default: from the rig)");
   cmd->add_option("--right", s->compare.right_pair, "Right knee pair (default: from the rig)");
   cmd->add_option("--json", s->json, "Write everything (per visit, curves) as JSON");
@@ -48,16 +51,17 @@ void add_compare(CLI::App& app, Commands& run) {
     if (!s->report.empty()) throw Error("metrack was built without Qt: no --report");
     (void)program;
 #endif
-    // Bad outputs are refused before any session is read.
+    // Bad outputs are refused before any session is read; no input is overwritten.
+    std::vector<std::string> inputs = s->compare.session_paths;
+    inputs.insert(inputs.end(), s->compare.static_paths.begin(), s->compare.static_paths.end());
     std::optional<io::OutputFile> json_out;
     if (!s->json.empty())
-      json_out.emplace(s->json, s->compare.session_paths, s->force, io::FileKind::kJson,
-                       "--json");
+      json_out.emplace(s->json, inputs, s->force, io::FileKind::kJson, "--json");
 #ifdef METRACK_HAVE_REPORT
     const ui::ReportPlugin* plugin = nullptr;
     if (!s->report.empty()) {
       plugin = &report_plugin("metrack compare --report");
-      plugin->check_output(s->report, s->compare.session_paths, s->force);
+      plugin->check_output(s->report, inputs, s->force);
     }
 #endif
     const io::CompareResult r = io::run_compare(s->compare);
@@ -73,7 +77,10 @@ void add_compare(CLI::App& app, Commands& run) {
           io::build_clinician_report({.session_path = s->compare.session_paths.back(),
                                       .left_pair = s->compare.left_pair,
                                       .right_pair = s->compare.right_pair,
-                                      .band = s->compare.band});
+                                      .band = s->compare.band,
+                                      .static_path = s->compare.static_paths.empty()
+                                                         ? std::string()
+                                                         : s->compare.static_paths.back()});
       const int pages = plugin->write_compare_pdf(r, latest, s->report, s->force, program);
       std::printf("wrote %s: %d pages\n", s->report.c_str(), pages);
     }

@@ -24,16 +24,19 @@ struct Identity {
   std::string subject, rig_id, fingerprint;
 };
 
-CompareVisit read_visit(const CompareOptions& o, const std::string& path, Identity& id) {
+CompareVisit read_visit(const CompareOptions& o, const std::string& path,
+                        const std::string& static_path, Identity& id) {
   const SessionReader reader(path);
   (void)session_rig(reader);  // the one session check (session_replay.h)
-  const SessionData data = reader.read_frame_results();
+  SessionData data = reader.read_frame_results();
   const Rig rig = parse_rig(data.layout.rig_json, path + ": /rig_json");
   id = {data.metadata.subject, rig.rig_id, rig_fingerprint(rig)};
   GaitOptions g;
   g.session_path = path;
   g.left_pair = o.left_pair;
   g.right_pair = o.right_pair;
+  g.static_path = static_path;
+  add_knee_poses(g, data);
   CompareVisit v;
   v.session_path = path;
   v.session_name = std::filesystem::path(path).filename().string();
@@ -42,6 +45,12 @@ CompareVisit read_visit(const CompareOptions& o, const std::string& path, Identi
   v.source = data.metadata.source;
   v.gait = run_gait(g, data);
   return v;
+}
+
+// The static trial of visit k: none, the one for all, or its own.
+std::string static_path_of(const CompareOptions& o, std::size_t k) {
+  if (o.static_paths.empty()) return {};
+  return o.static_paths.size() == 1 ? o.static_paths.front() : o.static_paths[k];
 }
 
 std::string quoted_or_none(const std::string& s) {
@@ -121,13 +130,17 @@ CompareResult run_compare(const CompareOptions& o) {
     if (!seen.insert(ec ? p : key).second)
       throw Error("compare: " + p + " is given twice; each visit is a session of its own");
   }
+  if (o.static_paths.size() > 1 && o.static_paths.size() != o.session_paths.size())
+    throw Error("compare: " + std::to_string(o.static_paths.size()) + " static trials for " +
+                std::to_string(o.session_paths.size()) +
+                " sessions; give one for every visit, or one per visit in order");
   CompareResult r;
   r.band = load_band(o.band);  // a bad band is refused before any session is read
   Identity first;
   for (std::size_t k = 0; k < o.session_paths.size(); ++k) {
     const std::string& path = o.session_paths[k];
     Identity id;
-    r.visits.push_back(read_visit(o, path, id));
+    r.visits.push_back(read_visit(o, path, static_path_of(o, k), id));
     if (k == 0) {
       first = id;
       continue;
@@ -176,6 +189,13 @@ CompareResult run_compare(const CompareOptions& o) {
       r.curves.push_back({static_cast<int>(k), gait::to_string(leg), lr.knee_pair,
                           "knee-pair distance", "m", knee.range.count, knee.curve_mean_m,
                           knee.curve_sd_m});
+      const GaitJobResult& gait = r.visits[k].gait;
+      if (gait.has_knee_angles()) {
+        const auto& flexion = gait.knee_angles.legs[static_cast<std::size_t>(gait::index(leg))].flexion;
+        r.curves.push_back({static_cast<int>(k), gait::to_string(leg), lr.knee_pair, "knee flexion",
+                            "deg", flexion.range.count, flexion.curve_mean_deg,
+                            flexion.curve_sd_deg});
+      }
     }
   for (const CompareVisit& v : r.visits)
     for (const std::string& w : v.gait.report.warnings)

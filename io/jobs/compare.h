@@ -23,6 +23,10 @@ struct CompareOptions {
   std::vector<std::string> session_paths;  // two or more, the first is the baseline
   std::string band = kDefaultBand;         // a built-in band's name or a band file
   std::string left_pair, right_pair;       // knee pairs by name; empty = from the rig
+  // Static trials (io/jobs/static_trial.h) for knee angles: none, one for every visit, or
+  // one per visit in session_paths' order. With them each visit gets the knee flexion
+  // rows and curves.
+  std::vector<std::string> static_paths;
 };
 
 struct CompareVisit {
