@@ -1,6 +1,7 @@
 # End-to-end tests of the command line, as a user runs it.
 metrack_add_test(metrack_cli_tests
   SOURCES cli_test.cpp characterize_cli_test.cpp calibrate_cli_test.cpp record_cli_test.cpp
+    record_pulse_cli_test.cpp
     file_safety_cli_test.cpp characterize_session_cli_test.cpp gait_export_cli_test.cpp
     gait_events_cli_test.cpp
     study_workflow_test.cpp session_check_cli_test.cpp interrupt_cli_test.cpp

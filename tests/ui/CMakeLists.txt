@@ -1,6 +1,6 @@
 find_package(Qt6 REQUIRED COMPONENTS Test)
 metrack_add_test(metrack_ui_tests
-  SOURCES live/live_workspace_test.cpp live/wiring_dialog_test.cpp live/pose_panel_test.cpp characterize/characterize_workspace_test.cpp
+  SOURCES live/live_workspace_test.cpp live/live_widgets_test.cpp live/wiring_dialog_test.cpp live/pose_panel_test.cpp characterize/characterize_workspace_test.cpp
     calibrate/calibrate_workspace_test.cpp review/review_workspace_test.cpp shell/soak_stats_test.cpp
     review/compare_dialog_test.cpp review/stride_event_editor_test.cpp
     review/knee_angles_tab_test.cpp
