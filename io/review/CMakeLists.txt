@@ -3,6 +3,7 @@
 add_library(metrack_review_io STATIC
   session_overview.cpp
   annotations.cpp
+  sidecar_envelope.cpp
   sidecar_lock.cpp
   stride_edits.cpp)
 target_include_directories(metrack_review_io PUBLIC ${PROJECT_SOURCE_DIR})

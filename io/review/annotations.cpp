@@ -12,6 +12,7 @@
 #include "io/json_reader.h"
 #include "io/number_text.h"
 #include "io/output_file.h"
+#include "io/review/sidecar_envelope.h"
 #include "io/review/sidecar_lock.h"
 #include "io/session_h5/session_time.h"
 
@@ -37,7 +38,7 @@ std::string file_name(const std::string& path) {
 }
 
 struct Sidecar {
-  std::string session_name, session_created_utc;
+  SidecarSession session;
   std::vector<Annotation> annotations;
 };
 
@@ -50,13 +51,7 @@ bool read_sidecar(const std::string& path, Sidecar& out) {
   const std::string text = read_text_input(path, "annotations", kMaxSidecarBytes);
   const nlohmann::json doc = parse_json_text(text, path);
   const JsonReader r(path);
-  if (!doc.is_object()) r.fail("", "expected an object");
-  const std::string format = r.text(doc, "", "format");
-  if (format != kFormat)
-    r.fail("format", "\"" + format + "\" is not " + kFormat + " (a newer metrack?)");
-  const nlohmann::json& session = r.object(doc, "", "session");
-  out.session_name = r.text(session, "session", "file");
-  out.session_created_utc = r.text(session, "session", "created_utc");
+  out.session = read_sidecar_envelope(doc, r, kFormat);
   const nlohmann::json& list = r.array(doc, "", "annotations");
   for (std::size_t i = 0; i < list.size(); ++i) {
     const std::string at = JsonReader::index("annotations", i);
@@ -83,10 +78,8 @@ bool read_sidecar(const std::string& path, Sidecar& out) {
 
 void check_belongs(const Sidecar& s, const std::string& sidecar_path,
                    const std::string& session_path, const std::string& created_utc) {
-  if (s.session_created_utc != created_utc)
-    throw Error(sidecar_path + ": the annotations of another recording (" + s.session_name +
-                ", created " + s.session_created_utc + "), not of " + session_path + " (created " +
-                created_utc + "); move it away to annotate this session");
+  check_sidecar_belongs(s.session, sidecar_path, session_path, created_utc, "annotations",
+                        "annotate this session");
 }
 
 }  // namespace
@@ -120,14 +113,12 @@ Annotation append_annotation(const std::string& session_path,
   if (read_sidecar(path, s)) {
     check_belongs(s, path, session_path, session_created_utc);
   } else {
-    s.session_created_utc = session_created_utc;
+    s.session.created_utc = session_created_utc;
   }
-  s.session_name = file_name(session_path);
+  s.session.file = file_name(session_path);
   s.annotations.push_back(a);
 
-  nlohmann::ordered_json doc;
-  doc["format"] = kFormat;
-  doc["session"] = {{"file", s.session_name}, {"created_utc", s.session_created_utc}};
+  nlohmann::ordered_json doc = sidecar_envelope_json(kFormat, s.session);
   nlohmann::ordered_json list = nlohmann::ordered_json::array();
   for (const Annotation& x : s.annotations)
     list.push_back({{"onset_s", x.onset_s},

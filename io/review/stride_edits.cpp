@@ -11,6 +11,7 @@
 #include "io/json_reader.h"
 #include "io/number_text.h"
 #include "io/output_file.h"
+#include "io/review/sidecar_envelope.h"
 #include "io/review/sidecar_lock.h"
 #include "io/session_h5/session_reader.h"
 #include "io/session_h5/session_time.h"
@@ -24,7 +25,7 @@ constexpr const char* kFormat = "metrack-stride-edits/1";
 constexpr std::size_t kMaxSidecarBytes = std::size_t{16} << 20;
 
 struct Sidecar {
-  std::string session_name, session_created_utc;
+  SidecarSession session;
   std::vector<StoredStrideEdit> edits;
 };
 
@@ -34,13 +35,7 @@ bool read_sidecar(const std::string& path, Sidecar& out) {
   const std::string text = read_text_input(path, "stride event edits", kMaxSidecarBytes);
   const nlohmann::json doc = parse_json_text(text, path);
   const JsonReader r(path);
-  if (!doc.is_object()) r.fail("", "expected an object");
-  const std::string format = r.text(doc, "", "format");
-  if (format != kFormat)
-    r.fail("format", "\"" + format + "\" is not " + kFormat + " (a newer metrack?)");
-  const nlohmann::json& session = r.object(doc, "", "session");
-  out.session_name = r.text(session, "session", "file");
-  out.session_created_utc = r.text(session, "session", "created_utc");
+  out.session = read_sidecar_envelope(doc, r, kFormat);
   const nlohmann::json& list = r.array(doc, "", "edits");
   // Times within a session: at most a week either side of its first sample (a session's
   // first frame can end a few milliseconds before it; core/plausible_range.h, duration_s).
@@ -75,10 +70,8 @@ bool read_sidecar(const std::string& path, Sidecar& out) {
 
 void check_belongs(const Sidecar& s, const std::string& sidecar_path,
                    const std::string& session_path, const std::string& created_utc) {
-  if (s.session_created_utc != created_utc)
-    throw Error(sidecar_path + ": the stride event edits of another recording (" +
-                s.session_name + ", created " + s.session_created_utc + "), not of " +
-                session_path + " (created " + created_utc + "); move it away to edit this session");
+  check_sidecar_belongs(s.session, sidecar_path, session_path, created_utc, "stride event edits",
+                        "edit this session");
 }
 
 // The sidecar under the lock: read (or started), changed by `change`, written back.
@@ -90,13 +83,11 @@ void rewrite(const std::string& session_path, const std::string& created_utc, Ch
   if (read_sidecar(path, s))
     check_belongs(s, path, session_path, created_utc);
   else
-    s.session_created_utc = created_utc;
-  s.session_name = std::filesystem::path(session_path).filename().string();
+    s.session.created_utc = created_utc;
+  s.session.file = std::filesystem::path(session_path).filename().string();
   if (!change(s.edits)) return;
 
-  nlohmann::ordered_json doc;
-  doc["format"] = kFormat;
-  doc["session"] = {{"file", s.session_name}, {"created_utc", s.session_created_utc}};
+  nlohmann::ordered_json doc = sidecar_envelope_json(kFormat, s.session);
   nlohmann::ordered_json list = nlohmann::ordered_json::array();
   for (const StoredStrideEdit& x : s.edits) {
     nlohmann::ordered_json e = {{"leg", gait::to_string(x.leg)},
